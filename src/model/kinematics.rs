@@ -1,0 +1,59 @@
+//! Forward kinematics and the tip Jacobian.
+
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+
+use super::{Chain, JointKind, ModelData};
+
+/// Places every body for joint positions `q` (rad or m): fills `pose`, `axis`, `origin`,
+/// `com`, `inertia` (world frame) and the tip pose.
+///
+/// `pose_i = pose_{i−1} · origin_i · motion_i(q_i)`, with the motion a rotation about or a
+/// translation along the joint axis.
+pub fn forward_kinematics(chain: &Chain, data: &mut ModelData, q: &[f64]) {
+    assert_eq!(q.len(), chain.dof(), "q has the wrong size");
+    let mut parent = nalgebra::Isometry3::identity();
+    for (i, (joint, body)) in chain.joints.iter().zip(&chain.bodies).enumerate() {
+        let frame = parent * joint.origin;
+        let pose = match joint.kind {
+            JointKind::Prismatic => {
+                frame * Translation3::from(joint.axis.into_inner() * q[i])
+            }
+            _ => frame * UnitQuaternion::from_axis_angle(&joint.axis, q[i]),
+        };
+        let rot = pose.rotation.to_rotation_matrix();
+        data.axis[i] = frame.rotation * joint.axis.into_inner();
+        data.origin[i] = pose.translation.vector;
+        data.com[i] = pose.transform_point(&nalgebra::Point3::from(body.com)).coords;
+        data.inertia[i] = rot.matrix() * body.inertia * rot.matrix().transpose();
+        data.pose[i] = pose;
+        parent = pose;
+    }
+    data.tip_pose = match chain.tip.body {
+        Some(b) => data.pose[b] * chain.tip.offset,
+        None => chain.tip.offset,
+    };
+    data.tip = data.tip_pose.translation.vector;
+}
+
+/// The tip position Jacobian `J2` (3 × n) after [`forward_kinematics`]: column j is
+/// `a_j × (p_tip − o_j)` for a rotary joint, `a_j` for a prismatic one, and zero for joints
+/// beyond the tip's body.
+pub fn jacobian(chain: &Chain, data: &mut ModelData) {
+    let last = chain.tip.body.map_or(0, |b| b + 1);
+    for (j, joint) in chain.joints.iter().enumerate() {
+        let col: Vector3<f64> = if j >= last {
+            Vector3::zeros()
+        } else if joint.kind.is_rotary() {
+            data.axis[j].cross(&(data.tip - data.origin[j]))
+        } else {
+            data.axis[j]
+        };
+        data.jacobian.fixed_view_mut::<3, 1>(0, j).copy_from(&col);
+    }
+}
+
+/// Tip position only (for inverse kinematics iterations): forward kinematics and `J2`.
+pub fn tip_and_jacobian(chain: &Chain, data: &mut ModelData, q: &[f64]) {
+    forward_kinematics(chain, data, q);
+    jacobian(chain, data);
+}

@@ -1,0 +1,16 @@
+//! The controller's analytic model: URDF → validated serial chain, and the algorithms on it
+//! (forward kinematics, tip Jacobian `J2` and bias `J̇2θ̇`, mass matrix by CRBA, bias force and
+//! inverse dynamics by RNEA). f64, nalgebra; no allocation per evaluation.
+
+pub mod chain;
+pub mod crba;
+mod data;
+mod error;
+pub mod kinematics;
+pub mod rnea;
+mod urdf;
+
+pub use chain::{Body, Chain, Joint, JointKind, Tip, GRAVITY};
+pub use data::ModelData;
+pub use error::ModelError;
+pub use urdf::UrdfSource;

@@ -1,0 +1,298 @@
+//! Reading a URDF file once, with its structure checked, for both sides of the bench.
+//!
+//! One parsed [`urdf_rs::Robot`] (urdf-rs 0.9, the version rapier3d-urdf uses) feeds the
+//! controller's analytic [`Chain`](super::Chain) and the Rapier plant. urdf-rs checks no
+//! structure and rapier3d-urdf panics on some bad files, so [`UrdfSource::from_str`] validates
+//! names, parents, roots, cycles and every number before anything else sees the robot.
+
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+
+use rapier3d_urdf::urdf_rs;
+
+use super::ModelError;
+
+/// A parsed, structurally validated URDF and the file it came from.
+#[derive(Debug, Clone)]
+pub struct UrdfSource {
+    /// Where the description came from (used in every error message).
+    pub file: PathBuf,
+    /// The parsed robot.
+    pub robot: urdf_rs::Robot,
+    /// Index of the root link in `robot.links`.
+    pub root: usize,
+}
+
+impl UrdfSource {
+    /// Reads and validates a URDF file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ModelError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_str(&text, path)
+    }
+
+    /// Parses and validates URDF text; `file` names it in errors.
+    pub fn from_str(text: &str, file: impl AsRef<Path>) -> Result<Self, ModelError> {
+        let file = file.as_ref();
+        // urdf-rs (through serde-xml-rs) can panic on some inputs; a panic here must still
+        // become an error that names the file.
+        let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
+        let robot = match parsed {
+            Ok(Ok(robot)) => robot,
+            Ok(Err(e)) => {
+                return Err(ModelError::Parse {
+                    file: file.to_path_buf(),
+                    message: one_line(&e.to_string()),
+                })
+            }
+            Err(_) => {
+                return Err(ModelError::Parse {
+                    file: file.to_path_buf(),
+                    message: "the XML parser failed on this file".into(),
+                })
+            }
+        };
+        let root = validate_structure(&robot, file)?;
+        validate_numbers(&robot, file)?;
+        Ok(Self {
+            file: file.to_path_buf(),
+            robot,
+            root,
+        })
+    }
+
+    /// The link index of each name.
+    pub fn link_index(&self, name: &str) -> Option<usize> {
+        self.robot.links.iter().position(|l| l.name == name)
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Names unique, every joint between existing links, each link the child of at most one
+/// joint, exactly one root, everything reachable from it (no cycles). Returns the root.
+fn validate_structure(robot: &urdf_rs::Robot, file: &Path) -> Result<usize, ModelError> {
+    if robot.links.is_empty() {
+        return Err(ModelError::invalid(file, "<robot>", "has no <link>"));
+    }
+    let mut links: HashMap<&str, usize> = HashMap::new();
+    for (i, l) in robot.links.iter().enumerate() {
+        if l.name.is_empty() {
+            return Err(ModelError::invalid(file, format!("link #{}", i + 1), "has an empty name"));
+        }
+        if links.insert(l.name.as_str(), i).is_some() {
+            return Err(ModelError::invalid(
+                file,
+                format!("link '{}'", l.name),
+                "duplicate link name",
+            ));
+        }
+    }
+    let mut joint_names = HashSet::new();
+    let mut parent_of: HashMap<&str, &str> = HashMap::new();
+    for j in &robot.joints {
+        if !joint_names.insert(j.name.as_str()) {
+            return Err(ModelError::invalid(
+                file,
+                format!("joint '{}'", j.name),
+                "duplicate joint name",
+            ));
+        }
+        for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
+            if !links.contains_key(link.as_str()) {
+                return Err(ModelError::invalid(
+                    file,
+                    format!("joint '{}' <{role} link>", j.name),
+                    format!("names link '{link}', which does not exist"),
+                ));
+            }
+        }
+        if j.parent.link == j.child.link {
+            return Err(ModelError::invalid(
+                file,
+                format!("joint '{}'", j.name),
+                format!("connects link '{}' to itself", j.parent.link),
+            ));
+        }
+        if let Some(other) = parent_of.insert(j.child.link.as_str(), j.name.as_str()) {
+            return Err(ModelError::invalid(
+                file,
+                format!("link '{}'", j.child.link),
+                format!(
+                    "is the child of two joints ('{other}' and '{}'): not a tree",
+                    j.name
+                ),
+            ));
+        }
+    }
+    let roots: Vec<&str> = robot
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|n| !parent_of.contains_key(n))
+        .collect();
+    let root = match roots.as_slice() {
+        [] => {
+            return Err(ModelError::invalid(
+                file,
+                "<robot>",
+                "has no root link (every link is a child): the joints form a cycle",
+            ))
+        }
+        [one] => *one,
+        many => {
+            return Err(ModelError::invalid(
+                file,
+                "<robot>",
+                format!("has more than one root link: {}", many.join(", ")),
+            ))
+        }
+    };
+    // Reachability from the root: with one parent per link and a single root, any link not
+    // reached lies on a cycle.
+    let mut children: HashMap<&str, Vec<&str>> = HashMap::new();
+    for j in &robot.joints {
+        children
+            .entry(j.parent.link.as_str())
+            .or_default()
+            .push(j.child.link.as_str());
+    }
+    let mut seen = HashSet::from([root]);
+    let mut stack = vec![root];
+    while let Some(l) = stack.pop() {
+        for &c in children.get(l).into_iter().flatten() {
+            if seen.insert(c) {
+                stack.push(c);
+            }
+        }
+    }
+    if let Some(l) = robot.links.iter().find(|l| !seen.contains(l.name.as_str())) {
+        return Err(ModelError::invalid(
+            file,
+            format!("link '{}'", l.name),
+            "is not reachable from the root: the joints form a cycle",
+        ));
+    }
+    Ok(links[root])
+}
+
+fn check_finite(file: &Path, element: &str, values: &[f64]) -> Result<(), ModelError> {
+    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+        return Err(ModelError::invalid(
+            file,
+            element,
+            format!("value {v} is not a finite number"),
+        ));
+    }
+    Ok(())
+}
+
+/// Every number finite; axes non-zero; masses and inertias physical; movable joints with a
+/// positive effort limit and ordered position limits.
+fn validate_numbers(robot: &urdf_rs::Robot, file: &Path) -> Result<(), ModelError> {
+    use urdf_rs::JointType as T;
+    for l in &robot.links {
+        let ine = &l.inertial;
+        let el = |what: &str| format!("link '{}' <inertial> {what}", l.name);
+        check_finite(file, &el("<origin xyz>"), &ine.origin.xyz.0)?;
+        check_finite(file, &el("<origin rpy>"), &ine.origin.rpy.0)?;
+        check_finite(file, &el("<mass value>"), &[ine.mass.value])?;
+        let i = &ine.inertia;
+        let iv = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
+        check_finite(file, &el("<inertia>"), &iv)?;
+        let m = ine.mass.value;
+        let all_zero = iv.iter().all(|v| *v == 0.0);
+        if m < 0.0 || (m == 0.0 && !all_zero) {
+            return Err(ModelError::invalid(
+                file,
+                el("<mass value>"),
+                format!("mass {m} kg must be positive"),
+            ));
+        }
+        if m > 0.0 {
+            let mat = nalgebra::Matrix3::new(
+                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+            );
+            let eig = mat.symmetric_eigenvalues();
+            let min = eig.min();
+            if min <= 0.0 {
+                return Err(ModelError::invalid(
+                    file,
+                    el("<inertia>"),
+                    format!(
+                        "inertia tensor [ixx={} ixy={} ixz={} iyy={} iyz={} izz={}] is not positive definite (smallest eigenvalue {min:e})",
+                        i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz
+                    ),
+                ));
+            }
+        }
+    }
+    for j in &robot.joints {
+        let el = |what: &str| format!("joint '{}' {what}", j.name);
+        check_finite(file, &el("<origin xyz>"), &j.origin.xyz.0)?;
+        check_finite(file, &el("<origin rpy>"), &j.origin.rpy.0)?;
+        match j.joint_type {
+            T::Fixed => continue,
+            T::Revolute | T::Continuous | T::Prismatic => {}
+            ref other => {
+                return Err(ModelError::invalid(
+                    file,
+                    el("type"),
+                    format!(
+                        "joint type '{}' is not supported (revolute, continuous, prismatic and fixed are)",
+                        format!("{other:?}").to_lowercase()
+                    ),
+                ))
+            }
+        }
+        check_finite(file, &el("<axis xyz>"), &j.axis.xyz.0)?;
+        let a = nalgebra::Vector3::from(j.axis.xyz.0);
+        if a.norm() < 1e-9 {
+            return Err(ModelError::invalid(
+                file,
+                el("<axis xyz>"),
+                format!("axis {:?} is zero", j.axis.xyz.0),
+            ));
+        }
+        let lim = &j.limit;
+        check_finite(file, &el("<limit effort>"), &[lim.effort])?;
+        if lim.effort <= 0.0 {
+            return Err(ModelError::invalid(
+                file,
+                el("<limit effort>"),
+                format!(
+                    "effort limit {} must be positive (a movable joint needs a torque limit)",
+                    lim.effort
+                ),
+            ));
+        }
+        if !lim.velocity.is_nan() && lim.velocity < 0.0 {
+            return Err(ModelError::invalid(
+                file,
+                el("<limit velocity>"),
+                format!("velocity limit {} must not be negative", lim.velocity),
+            ));
+        }
+        if matches!(j.joint_type, T::Revolute | T::Prismatic) {
+            check_finite(file, &el("<limit lower/upper>"), &[lim.lower, lim.upper])?;
+            if lim.lower >= lim.upper {
+                return Err(ModelError::invalid(
+                    file,
+                    el("<limit lower/upper>"),
+                    format!(
+                        "lower {} must be below upper {} (a {} joint without a range is locked)",
+                        lim.lower,
+                        lim.upper,
+                        format!("{:?}", j.joint_type).to_lowercase()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}

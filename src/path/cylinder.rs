@@ -1,0 +1,110 @@
+//! A circle in a horizontal plane, in cylindrical coordinates (n = 3, method §1).
+
+use nalgebra::DMatrix;
+
+use super::{nearest_copy, PathError, PathMap};
+
+/// `g(x1, x2, s) = [x1 cos α + cx, x1 sin α + cy, x2]`, `α = α0 + σ s`, `s ∈ [0, 2π·laps]`,
+/// `x = [r, z]`, `x_d = [r0, z0]`.
+#[derive(Debug, Clone)]
+pub struct Cylinder {
+    pub center: [f64; 2],
+    pub radius: f64,
+    /// Height of the circle's plane, m.
+    pub height: f64,
+    pub start_angle: f64,
+    pub direction: f64,
+    pub laps: f64,
+    x_d: [f64; 2],
+}
+
+impl Cylinder {
+    pub fn new(
+        center: [f64; 2],
+        radius: f64,
+        height: f64,
+        start_angle: f64,
+        ccw: bool,
+        laps: f64,
+    ) -> Self {
+        Cylinder {
+            center,
+            radius,
+            height,
+            start_angle,
+            direction: if ccw { 1.0 } else { -1.0 },
+            laps,
+            x_d: [radius, height],
+        }
+    }
+    fn angle(&self, s: f64) -> f64 {
+        self.start_angle + self.direction * s
+    }
+}
+
+impl PathMap for Cylinder {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn s_range(&self) -> (f64, f64) {
+        (0.0, std::f64::consts::TAU * self.laps)
+    }
+    fn x_d(&self) -> &[f64] {
+        &self.x_d
+    }
+    fn point(&self, p: &[f64], q: &mut [f64]) {
+        let (sin, cos) = self.angle(p[2]).sin_cos();
+        q[0] = self.center[0] + p[0] * cos;
+        q[1] = self.center[1] + p[0] * sin;
+        q[2] = p[1];
+    }
+    /// `J1 = [e_r, e_z, σ r e_α]`.
+    fn jacobian(&self, p: &[f64], j1: &mut DMatrix<f64>) {
+        let (sin, cos) = self.angle(p[2]).sin_cos();
+        let r = p[0];
+        j1.fill(0.0);
+        j1[(0, 0)] = cos;
+        j1[(1, 0)] = sin;
+        j1[(2, 1)] = 1.0;
+        j1[(0, 2)] = -self.direction * r * sin;
+        j1[(1, 2)] = self.direction * r * cos;
+    }
+    /// `J̇1 ṗ = −r ṡ² e_r + 2σ ṙ ṡ e_α`.
+    fn bias(&self, p: &[f64], pd: &[f64], out: &mut [f64]) {
+        let (sin, cos) = self.angle(p[2]).sin_cos();
+        let (r, rd, sd) = (p[0], pd[0], pd[2]);
+        let er = -r * sd * sd;
+        let ea = 2.0 * self.direction * rd * sd;
+        out[0] = er * cos - ea * sin;
+        out[1] = er * sin + ea * cos;
+        out[2] = 0.0;
+    }
+    fn coords(&self, q: &[f64], s_hint: f64, p: &mut [f64]) -> Result<(), PathError> {
+        let dx = q[0] - self.center[0];
+        let dy = q[1] - self.center[1];
+        if !(dx.is_finite() && dy.is_finite() && q[2].is_finite()) {
+            return Err(PathError::NotFinite);
+        }
+        let r = dx.hypot(dy);
+        if r < 1e-9 * self.radius.max(1e-3) {
+            return Err(PathError::AtCentre { x: q[0], y: q[1] });
+        }
+        let s = self.direction * (dy.atan2(dx) - self.start_angle);
+        p[0] = r;
+        p[1] = q[2];
+        p[2] = nearest_copy(s, s_hint, std::f64::consts::TAU);
+        Ok(())
+    }
+    fn length(&self) -> f64 {
+        std::f64::consts::TAU * self.laps * self.radius
+    }
+    fn arc_length(&self, s: f64) -> f64 {
+        s * self.radius
+    }
+    fn describe(&self) -> String {
+        format!(
+            "cylinder circle centre ({}, {}) m, z {} m, radius {} m, {} lap(s)",
+            self.center[0], self.center[1], self.height, self.radius, self.laps
+        )
+    }
+}

@@ -1,0 +1,189 @@
+//! The dynamics in path coordinates (method §2), shared by the planner and the controller.
+//!
+//! With `J = J1⁻¹ J2`, `H = J⁻¹ = J2⁻¹ J1` and the bias `J̇θ̇ = J1⁻¹ (J̇2 θ̇ − J̇1 ṗ)`:
+//!
+//! ```text
+//! θ̈ = H (p̈ − J̇θ̇),   M̃ = M H = [M̃_x  m̃_s],   b̃ = b − M̃ J̇θ̇
+//! M̃_x ẍ + m̃_s s̈ = τ̃ = τ − b̃                              (paper eq. 17)
+//! τ_min − b̃ ≤ τ̃ ≤ τ_max − b̃                                 (the shifted box T̃)
+//! ```
+
+use nalgebra::{DMatrix, DVector};
+
+use super::{PathError, PathMap};
+use crate::model::ModelData;
+
+/// Why the path-coordinate dynamics could not be evaluated at a state.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DynamicsError {
+    #[error("the arm is at a kinematic singularity (det J2 = {det:.3e})")]
+    KinematicSingularity { det: f64 },
+    #[error("the path map is singular here (det J1 = {det:.3e})")]
+    PathSingularity { det: f64 },
+    #[error(transparent)]
+    Path(#[from] PathError),
+}
+
+/// Relative determinant below which a Jacobian counts as singular.
+pub const SINGULAR_DET: f64 = 1e-9;
+
+/// `det(A) / ‖A‖_F^n`: a scale-free measure of how close a square matrix is to singular.
+fn relative_det(a: &DMatrix<f64>) -> f64 {
+    let n = a.nrows() as i32;
+    let norm = a.norm();
+    if norm == 0.0 {
+        return 0.0;
+    }
+    a.determinant() / norm.powi(n)
+}
+
+/// Path-coordinate state and dynamics at one joint state; buffers allocated once.
+#[derive(Debug, Clone)]
+pub struct PathDynamics {
+    n: usize,
+    /// Path coordinates `p = [x, s]`.
+    pub p: DVector<f64>,
+    /// `ṗ = J θ̇`.
+    pub pd: DVector<f64>,
+    /// `H = J⁻¹` (n × n); its last column `h_s = ∂θ/∂s` on the path.
+    pub h: DMatrix<f64>,
+    /// `J̇θ̇` in path coordinates.
+    pub jdot_qdot: DVector<f64>,
+    /// `M̃ = M H` (n × n): the first n − 1 columns are `M̃_x`, the last `m̃_s`.
+    pub m_tilde: DMatrix<f64>,
+    /// `b̃ = b − M̃ J̇θ̇`.
+    pub b_tilde: DVector<f64>,
+    /// Shifted torque limits `τ_min − b̃`, `τ_max − b̃`.
+    pub lo: DVector<f64>,
+    pub hi: DVector<f64>,
+    j1: DMatrix<f64>,
+    j1_inv: DMatrix<f64>,
+    j2_inv: DMatrix<f64>,
+    task_v: DVector<f64>,
+    task_a: DVector<f64>,
+    bias1: DVector<f64>,
+}
+
+impl PathDynamics {
+    /// Buffers for n path coordinates (= joints).
+    pub fn new(n: usize) -> Self {
+        let m = DMatrix::zeros(n, n);
+        let v = DVector::zeros(n);
+        PathDynamics {
+            n,
+            p: v.clone(),
+            pd: v.clone(),
+            h: m.clone(),
+            jdot_qdot: v.clone(),
+            m_tilde: m.clone(),
+            b_tilde: v.clone(),
+            lo: v.clone(),
+            hi: v.clone(),
+            j1: m.clone(),
+            j1_inv: m.clone(),
+            j2_inv: m,
+            task_v: v.clone(),
+            task_a: v.clone(),
+            bias1: v,
+        }
+    }
+
+    /// n.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// Measures `p` from the tip in `data` (s nearest `s_hint`) and evaluates everything.
+    /// `data` must hold [`ModelData::update`] at `(θ, θ̇ = qd)`; `limits` are the symmetric
+    /// effort limits used for `lo`/`hi`.
+    pub fn update(
+        &mut self,
+        path: &dyn PathMap,
+        data: &ModelData,
+        qd: &[f64],
+        s_hint: f64,
+        limits: &[f64],
+    ) -> Result<(), DynamicsError> {
+        let n = self.n;
+        let mut task = [0.0; 3];
+        task[..n].copy_from_slice(&data.tip.as_slice()[..n]);
+        path.coords(&task[..n], s_hint, self.p.as_mut_slice())?;
+        self.evaluate(path, data, qd, limits)
+    }
+
+    /// As [`update`](Self::update) with the path coordinates `p` given (on the path, say).
+    pub fn update_at(
+        &mut self,
+        path: &dyn PathMap,
+        p: &[f64],
+        data: &ModelData,
+        qd: &[f64],
+        limits: &[f64],
+    ) -> Result<(), DynamicsError> {
+        self.p.as_mut_slice().copy_from_slice(p);
+        self.evaluate(path, data, qd, limits)
+    }
+
+    fn evaluate(
+        &mut self,
+        path: &dyn PathMap,
+        data: &ModelData,
+        qd: &[f64],
+        limits: &[f64],
+    ) -> Result<(), DynamicsError> {
+        let n = self.n;
+        // J2 restricted to the n task rows.
+        for r in 0..n {
+            for c in 0..n {
+                self.j2_inv[(r, c)] = data.jacobian[(r, c)];
+            }
+        }
+        let det2 = relative_det(&self.j2_inv);
+        if det2.abs() < SINGULAR_DET {
+            return Err(DynamicsError::KinematicSingularity { det: det2 });
+        }
+        path.jacobian(self.p.as_slice(), &mut self.j1);
+        let det1 = relative_det(&self.j1);
+        if det1.abs() < SINGULAR_DET {
+            return Err(DynamicsError::PathSingularity { det: det1 });
+        }
+        // In-place inverses: no allocation for n ≤ 4.
+        self.j2_inv.try_inverse_mut();
+        self.j1_inv.copy_from(&self.j1);
+        self.j1_inv.try_inverse_mut();
+
+        // Task velocity and bias acceleration: J2 θ̇, J̇2 θ̇.
+        for r in 0..n {
+            let mut v = 0.0;
+            for c in 0..n {
+                v += data.jacobian[(r, c)] * qd[c];
+            }
+            self.task_v[r] = v;
+            self.task_a[r] = data.jdot_qdot[r];
+        }
+        // ṗ = J1⁻¹ J2 θ̇
+        self.pd.gemv(1.0, &self.j1_inv, &self.task_v, 0.0);
+        // J̇θ̇ = J1⁻¹ (J̇2 θ̇ − J̇1 ṗ)
+        path.bias(self.p.as_slice(), self.pd.as_slice(), self.bias1.as_mut_slice());
+        self.task_a -= &self.bias1;
+        self.jdot_qdot.gemv(1.0, &self.j1_inv, &self.task_a, 0.0);
+        // H = J2⁻¹ J1, M̃ = M H, b̃ = b − M̃ J̇θ̇
+        self.h.gemm(1.0, &self.j2_inv, &self.j1, 0.0);
+        self.m_tilde.gemm(1.0, &data.mass, &self.h, 0.0);
+        self.b_tilde.copy_from(&data.bias);
+        self.b_tilde.gemv(-1.0, &self.m_tilde, &self.jdot_qdot, 1.0);
+        for i in 0..n {
+            self.lo[i] = -limits[i] - self.b_tilde[i];
+            self.hi[i] = limits[i] - self.b_tilde[i];
+        }
+        Ok(())
+    }
+
+    /// The last (s) column of `H`: `∂θ/∂s` at `ẋ = 0`.
+    pub fn h_s(&self, out: &mut [f64]) {
+        let n = self.n;
+        for (i, o) in out.iter_mut().enumerate().take(n) {
+            *o = self.h[(i, n - 1)];
+        }
+    }
+}

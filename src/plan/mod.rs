@@ -1,0 +1,13 @@
+//! The offline half of the method (method §3): the time-optimal profile along a path under
+//! the joint torque limits, and its verification.
+
+pub mod constraints;
+mod error;
+mod planner;
+mod profile;
+pub mod sampler;
+pub mod verify;
+
+pub use error::PlanError;
+pub use planner::{plan, PlanOptions};
+pub use profile::{Plan, SingularPoint, SwitchKind, SwitchPoint};

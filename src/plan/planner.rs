@@ -1,0 +1,658 @@
+//! The minimum-time profile along the path under the joint torque limits (method §3).
+//!
+//! The method is the classical one (Bobrow; Shin & McKay; Pfeiffer & Johanni) written as two
+//! integrations in the phase plane `(s, x = ṡ²)`:
+//!
+//! 1. Sample the arm on a grid of `resolution` uniform intervals, and insert exact nodes at
+//!    every zero-inertia point (`a_i(s) = 0`, found by root finding on the exact dynamics) and at
+//!    every local minimum of the maximum velocity curve (MVC), where the optimal profile touches
+//!    it. Elsewhere the MVC and the profile are smooth and the grid resolves them to second
+//!    order.
+//! 2. Backward from `(sf, 0)`, integrate the maximum-deceleration curve `dx/ds = 2 s̈_min(s, x)`
+//!    (Heun's second-order scheme), clipped to the MVC: `B(s)`, the fastest state from which
+//!    the arm can still stop at sf.
+//! 3. Forward from `(s0, 0)`, integrate the maximum-acceleration curve `dx/ds = 2 s̈_max`,
+//!    clipped to `B`. The result is bang-bang: acceleration arcs and deceleration arcs meeting
+//!    at switching points, touching the MVC at zero-inertia and tangent points.
+//!
+//! The clipped curves are upper bounds on every feasible profile (no feasible state lies above
+//! a maximum-deceleration curve that ends on the MVC or at sf), and the forward curve is
+//! realised, so the result is the optimum up to the second-order integration error; the
+//! convergence test doubles and halves the resolution.
+
+use std::time::Instant;
+
+use super::constraints::{Coefficients, MAX_DOF};
+use super::profile::{Plan, SingularPoint, SwitchKind, SwitchPoint};
+use super::sampler::{Sample, Sampler};
+use super::{verify, PlanError};
+use crate::model::Chain;
+use crate::path::PathMap;
+
+/// Planner options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanOptions {
+    /// Uniform intervals over `[s0, sf]` (default 1000).
+    pub resolution: usize,
+    /// Fraction of each torque limit the plan may use, in (0, 1] (default 1.0).
+    pub torque_margin: f64,
+    /// Sub-samples per interval of the verification replay (default 10).
+    pub verify_factor: usize,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions {
+            resolution: 1000,
+            torque_margin: 1.0,
+            verify_factor: 10,
+        }
+    }
+}
+
+/// Where the velocity curve has no bound (no velocity-dependent torque), `x` is capped here.
+const X_CAP: f64 = 1e12;
+
+/// The profile as it is built, node by node.
+struct Profile {
+    s: Vec<f64>,
+    x: Vec<f64>,
+    u_start: Vec<f64>,
+    u_end: Vec<f64>,
+    theta: Vec<[f64; MAX_DOF]>,
+    mvc: Vec<f64>,
+}
+
+impl Profile {
+    fn with_capacity(m: usize) -> Self {
+        Profile {
+            s: Vec::with_capacity(m),
+            x: Vec::with_capacity(m),
+            u_start: Vec::with_capacity(m),
+            u_end: Vec::with_capacity(m),
+            theta: Vec::with_capacity(m),
+            mvc: Vec::with_capacity(m),
+        }
+    }
+    fn push_node(&mut self, nd: &Sample, x: f64, mvc: f64) {
+        self.s.push(nd.s);
+        self.x.push(x);
+        self.theta.push(nd.theta);
+        self.mvc.push(mvc);
+    }
+    fn push_interval(&mut self, u0: f64, u1: f64) {
+        self.u_start.push(u0);
+        self.u_end.push(u1);
+    }
+}
+
+/// One Heun step of the maximum-acceleration curve from `(s_0, x0)` over `h`:
+/// `(s̈ at the start, s̈ at the end, x at the end)`.
+fn heun_accel(
+    n0: &Sample,
+    n1: &Sample,
+    limits: &[f64],
+    x0: f64,
+    h: f64,
+    mvc0: f64,
+    mvc1: f64,
+) -> (f64, f64, f64) {
+    let a0 = accel(n0, limits, x0, mvc0);
+    let pred = (x0 + 2.0 * h * a0).clamp(0.0, mvc1);
+    let a1 = accel(n1, limits, pred, mvc1);
+    (a0, a1, x0 + h * (a0 + a1))
+}
+
+/// One backward Heun step of the maximum-deceleration curve from `(s_1, x1)` over `h`:
+/// `(s̈ at the start, s̈ at the end, x at the start)`.
+fn heun_decel(
+    n0: &Sample,
+    n1: &Sample,
+    limits: &[f64],
+    x1: f64,
+    h: f64,
+    mvc0: f64,
+    mvc1: f64,
+) -> (f64, f64, f64) {
+    let d1 = decel(n1, limits, x1, mvc1);
+    let pred = (x1 - 2.0 * h * d1).clamp(0.0, mvc0);
+    let d0 = decel(n0, limits, pred, mvc0);
+    (d0, d1, x1 - h * (d0 + d1))
+}
+
+/// Where an acceleration arc meets the deceleration bound inside an interval.
+struct Crossing {
+    sample: Sample,
+    x: f64,
+    mvc: f64,
+    /// Acceleration arc stages on `[s_k, s_c]`, deceleration stages on `[s_c, s_k+1]`.
+    a0: f64,
+    a1: f64,
+    d0: f64,
+    d1: f64,
+}
+
+/// Finds the s in an interval where the Heun acceleration arc from `(s_k, x_k)` equals the
+/// Heun deceleration arc ending at `(s_k+1, B_k+1)` (Illinois regula falsi on the fraction of
+/// the interval). `None` if the crossing is within rounding of an end.
+fn find_crossing(
+    sampler: &mut Sampler,
+    left: (&Sample, f64, f64),
+    right: (&Sample, f64, f64),
+    limits: &[f64],
+    chain: &Chain,
+) -> Result<Option<Crossing>, PlanError> {
+    let (n0, x0, mvc0) = left;
+    let (n1, x1, mvc1) = right;
+    let h = n1.s - n0.s;
+    let eval = |sampler: &mut Sampler, w: f64| -> Result<(f64, Crossing), PlanError> {
+        let s = n0.s + w * h;
+        let sample = sampler.sample(s, &Sampler::predict(n0, w * h))?;
+        let mvc = speed_limit(&sample, limits, chain)?.min(X_CAP);
+        let (a0, a1, xf) = heun_accel(n0, &sample, limits, x0, w * h, mvc0, mvc);
+        let (d0, d1, xb) = heun_decel(&sample, n1, limits, x1, (1.0 - w) * h, mvc, mvc1);
+        let xb = xb.min(mvc);
+        // Make the accel side end exactly on the crossing value.
+        let a1 = if w > 0.0 { (xb - x0) / (w * h) - a0 } else { a1 };
+        let c = Crossing { sample, x: xb, mvc, a0, a1, d0, d1 };
+        Ok((xf - xb, c))
+    };
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let (mut flo, _) = eval(sampler, 1e-9)?;
+    let (mut fhi, _) = eval(sampler, 1.0 - 1e-9)?;
+    if flo >= 0.0 || fhi <= 0.0 {
+        return Ok(None);
+    }
+    let mut side = 0;
+    let mut best: Option<(f64, Crossing)> = None;
+    for _ in 0..40 {
+        let w = (lo + (hi - lo) * flo / (flo - fhi)).clamp(lo + 1e-12, hi - 1e-12);
+        let (f, c) = eval(sampler, w)?;
+        let done = f.abs() <= 1e-13 * c.x.max(1e-9) || hi - lo < 1e-12;
+        if best.as_ref().is_none_or(|(bf, _)| f.abs() < bf.abs()) {
+            best = Some((f, c));
+        }
+        if done {
+            break;
+        }
+        if f < 0.0 {
+            lo = w;
+            flo = f;
+            if side == -1 {
+                fhi *= 0.5;
+            }
+            side = -1;
+        } else {
+            hi = w;
+            fhi = f;
+            if side == 1 {
+                flo *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    Ok(best.map(|(_, c)| c))
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Arc {
+    Accel,
+    Decel,
+}
+
+/// Plans the minimum-time rest-to-rest motion of `chain` along `path`, starting the
+/// inverse kinematics at `ik_seed` (joint positions near the wanted solution at s0).
+pub fn plan(
+    chain: &Chain,
+    path: &dyn PathMap,
+    ik_seed: &[f64],
+    options: &PlanOptions,
+) -> Result<Plan, PlanError> {
+    let started = Instant::now();
+    check_options(options)?;
+    let n = chain.dof();
+    let mut sampler = Sampler::new(chain, path)?;
+    if ik_seed.len() != n {
+        return Err(PlanError::Option {
+            field: "ik_seed",
+            value: format!("{ik_seed:?}"),
+            reason: format!("needs {n} joint values"),
+        });
+    }
+    let limits: Vec<f64> = chain
+        .joints
+        .iter()
+        .map(|j| j.effort * options.torque_margin)
+        .collect();
+    let (s0, sf) = path.s_range();
+
+    // 1. The grid.
+    let count = options.resolution;
+    let mut nodes: Vec<Sample> = Vec::with_capacity(count + 16);
+    let mut seed = [0.0; MAX_DOF];
+    seed[..n].copy_from_slice(ik_seed);
+    for k in 0..=count {
+        let s = s0 + (sf - s0) * k as f64 / count as f64;
+        let sample = sampler.sample(s, &seed)?;
+        seed = Sampler::predict(&sample, (sf - s0) / count as f64);
+        nodes.push(sample);
+    }
+    let mut mvc = Vec::with_capacity(nodes.len());
+    for nd in &nodes {
+        mvc.push(speed_limit(nd, &limits, chain)?);
+    }
+
+    // Zero-inertia points: sign changes of a_i, refined on the exact dynamics.
+    let mut inserts: Vec<(Sample, Option<usize>)> = Vec::new();
+    for k in 0..count {
+        for i in 0..n {
+            let (a0, a1) = (nodes[k].coef.a[i], nodes[k + 1].coef.a[i]);
+            if a0 != 0.0 && a0.signum() != a1.signum() && a1 != 0.0 {
+                let root = find_root(&mut sampler, &nodes[k], &nodes[k + 1], i)?;
+                inserts.push((root, Some(i)));
+            }
+        }
+    }
+    // Local minima of the velocity curve, refined by golden-section search.
+    for k in 1..count {
+        let (l, m, r) = (mvc[k - 1], mvc[k], mvc[k + 1]);
+        if m.is_finite() && m < l && m <= r {
+            let min = find_mvc_minimum(&mut sampler, &nodes[k - 1], &nodes[k + 1], &limits, chain)?;
+            inserts.push((min, None));
+        }
+    }
+    let mut singular_s: Vec<(f64, usize)> = Vec::new();
+    for (mut sample, joint) in inserts {
+        if let Some(i) = joint {
+            singular_s.push((sample.s, i));
+            let x = speed_limit(&sample, &limits, chain)?;
+            let ds = 1e-4 * (sf - s0) / count as f64 * 10.0;
+            sample.slope = singular_slope(&mut sampler, &sample, i, x, ds)?;
+        }
+        let pos = nodes.partition_point(|nd| nd.s < sample.s);
+        let h_min = 1e-9 * (sf - s0);
+        let near = |k: usize| nodes.get(k).is_some_and(|nd| (nd.s - sample.s).abs() < h_min);
+        if near(pos) || (pos > 0 && near(pos - 1)) {
+            continue;
+        }
+        let x = speed_limit(&sample, &limits, chain)?;
+        nodes.insert(pos, sample);
+        mvc.insert(pos, x);
+    }
+    let m = nodes.len();
+    let mvc: Vec<f64> = mvc.into_iter().map(|x| x.min(X_CAP)).collect();
+
+    // 2. Backward: maximum deceleration from (sf, 0), clipped to the velocity curve.
+    let mut b = vec![0.0; m];
+    let mut b_start = vec![0.0; m - 1];
+    let mut b_end = vec![0.0; m - 1];
+    for k in (0..m - 1).rev() {
+        let h = nodes[k + 1].s - nodes[k].s;
+        let x1 = b[k + 1];
+        let d1 = decel(&nodes[k + 1], &limits, x1, mvc[k + 1]);
+        let pred = (x1 - 2.0 * h * d1).clamp(0.0, mvc[k]);
+        let d0 = decel(&nodes[k], &limits, pred, mvc[k]);
+        let x0 = x1 - h * (d0 + d1);
+        if x0 > mvc[k] {
+            b[k] = mvc[k];
+            b_end[k] = d1;
+            b_start[k] = (x1 - mvc[k]) / h - d1;
+        } else if x0 < 0.0 {
+            b[k] = 0.0;
+            b_end[k] = d1;
+            b_start[k] = x1 / h - d1;
+        } else {
+            b[k] = x0;
+            b_start[k] = d0;
+            b_end[k] = d1;
+        }
+    }
+
+    // 3. Forward: maximum acceleration from (s0, 0), clipped to B. Where the acceleration
+    //    arc meets B inside an interval, the crossing becomes a node of its own, so that the
+    //    path acceleration can jump from s̈_max to s̈_min there.
+    let mut out = Profile::with_capacity(m + 8);
+    out.push_node(&nodes[0], 0.0, mvc[0]);
+    let mut switching_points = Vec::new();
+    let mut prev_arc = Arc::Accel;
+    for k in 0..m - 1 {
+        let h = nodes[k + 1].s - nodes[k].s;
+        let x0 = *out.x.last().unwrap_or(&0.0);
+        let (a0, a1, x1) = heun_accel(&nodes[k], &nodes[k + 1], &limits, x0, h, mvc[k], mvc[k + 1]);
+        let arc;
+        if x1 <= b[k + 1] {
+            out.push_interval(a0, a1);
+            out.push_node(&nodes[k + 1], x1, mvc[k + 1]);
+            arc = Arc::Accel;
+        } else if x0 >= b[k] * (1.0 - 1e-12) {
+            out.push_interval(b_start[k], b_end[k]);
+            out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
+            arc = Arc::Decel;
+        } else {
+            // The accel arc crosses B inside (s_k, s_k+1): find the crossing.
+            let cross = find_crossing(
+                &mut sampler,
+                (&nodes[k], x0, mvc[k]),
+                (&nodes[k + 1], b[k + 1], mvc[k + 1]),
+                &limits,
+                chain,
+            )?;
+            match cross {
+                Some(c) => {
+                    out.push_interval(c.a0, c.a1);
+                    out.push_node(&c.sample, c.x, c.mvc);
+                    out.push_interval(c.d0, c.d1);
+                    out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
+                    switching_points.push(SwitchPoint {
+                        s: c.sample.s,
+                        kind: SwitchKind::AccelToDecel,
+                    });
+                }
+                None => {
+                    // The crossing is within rounding of a node: join B directly.
+                    let u1 = b_end[k];
+                    out.push_interval((b[k + 1] - x0) / h - u1, u1);
+                    out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
+                }
+            }
+            arc = Arc::Decel;
+        }
+        if arc == Arc::Accel && prev_arc == Arc::Decel {
+            switching_points.push(SwitchPoint {
+                s: nodes[k].s,
+                kind: SwitchKind::DecelToAccel,
+            });
+        }
+        prev_arc = arc;
+        if k + 1 < m - 1 && *out.x.last().unwrap_or(&0.0) <= 0.0 {
+            return Err(PlanError::Infeasible {
+                s: nodes[k + 1].s,
+                reason: "the arm cannot keep moving along the path within the torque limits"
+                    .into(),
+            });
+        }
+    }
+    let Profile {
+        s: out_s,
+        x,
+        u_start,
+        u_end,
+        theta,
+        mvc,
+    } = out;
+    let m = out_s.len();
+    // Touches of the velocity curve.
+    let singular_at = |s: f64| singular_s.iter().any(|(v, _)| (v - s).abs() < 1e-9 * (sf - s0));
+    for k in 1..m - 1 {
+        if mvc[k] < X_CAP && x[k] >= mvc[k] * (1.0 - 1e-9) {
+            switching_points.push(SwitchPoint {
+                s: out_s[k],
+                kind: if singular_at(out_s[k]) {
+                    SwitchKind::SingularTouch
+                } else {
+                    SwitchKind::TangentTouch
+                },
+            });
+        }
+    }
+    switching_points.sort_by(|a, b| a.s.total_cmp(&b.s));
+
+    // Times: t_{k+1} − t_k = 2h / (ṡ_k + ṡ_{k+1}).
+    let mut t = vec![0.0; m];
+    for k in 0..m - 1 {
+        let h = out_s[k + 1] - out_s[k];
+        let v = x[k].sqrt() + x[k + 1].sqrt();
+        if v <= 0.0 {
+            return Err(PlanError::Infeasible {
+                s: out_s[k],
+                reason: "zero speed on an interval".into(),
+            });
+        }
+        t[k + 1] = t[k] + 2.0 * h / v;
+    }
+    let duration = t[m - 1];
+    if !duration.is_finite() {
+        return Err(PlanError::NonFinite {
+            s: sf,
+            what: "duration".into(),
+        });
+    }
+
+    let singular_points = singular_s
+        .iter()
+        .map(|&(s, i)| {
+            let k = out_s.partition_point(|v| *v < s - 1e-9 * (sf - s0)).min(m - 1);
+            let mvc_sdot = mvc[k].sqrt();
+            let profile_sdot = x[k].sqrt();
+            SingularPoint {
+                s,
+                joint: i,
+                joint_name: chain.joints[i].name.clone(),
+                mvc_sdot,
+                profile_sdot,
+                touches_mvc: profile_sdot >= mvc_sdot * (1.0 - 1e-6),
+            }
+        })
+        .collect();
+
+    let mut plan = Plan {
+        n,
+        s: out_s,
+        x,
+        u_start,
+        u_end,
+        t,
+        mvc,
+        theta,
+        duration,
+        switching_points,
+        singular_points,
+        max_torque_excess: 0.0,
+        max_excess_s: s0,
+        resolution: count,
+        torque_margin: options.torque_margin,
+        limits: limits.clone(),
+        plan_time_ms: 0.0,
+    };
+    plan.plan_time_ms = started.elapsed().as_secs_f64() * 1e3;
+    if options.verify_factor > 0 {
+        let v = verify::replay(&plan, chain, path, options.verify_factor)?;
+        plan.max_torque_excess = v.max_excess;
+        plan.max_excess_s = v.at_s;
+    }
+    Ok(plan)
+}
+
+fn check_options(o: &PlanOptions) -> Result<(), PlanError> {
+    if o.resolution < 10 || o.resolution > 10_000_000 {
+        return Err(PlanError::Option {
+            field: "resolution",
+            value: o.resolution.to_string(),
+            reason: "must be between 10 and 10000000".into(),
+        });
+    }
+    if !(o.torque_margin > 0.0 && o.torque_margin <= 1.0) {
+        return Err(PlanError::Option {
+            field: "torque_margin",
+            value: o.torque_margin.to_string(),
+            reason: "must be in (0, 1]".into(),
+        });
+    }
+    Ok(())
+}
+
+/// The MVC `x_max` at a sample, or the error that the arm cannot even stand still there.
+fn speed_limit(nd: &Sample, limits: &[f64], chain: &Chain) -> Result<f64, PlanError> {
+    match nd.coef.speed_range(limits) {
+        Some((x_min, x_max)) if x_min <= 1e-12 * x_max.min(1.0).max(1e-300) || x_min == 0.0 => {
+            Ok(x_max)
+        }
+        _ => {
+            // Name the joint that cannot hold the path at rest: the largest |c_i|/limit_i.
+            let n = nd.coef.n;
+            let i = (0..n)
+                .max_by(|a, b| {
+                    (nd.coef.c[*a].abs() / limits[*a]).total_cmp(&(nd.coef.c[*b].abs() / limits[*b]))
+                })
+                .unwrap_or(0);
+            if nd.coef.c[i].abs() > limits[i] {
+                Err(PlanError::HoldAtRest {
+                    s: nd.s,
+                    joint: chain.joints[i].name.clone(),
+                    needed: nd.coef.c[i].abs(),
+                    limit: limits[i],
+                })
+            } else {
+                Err(PlanError::Infeasible {
+                    s: nd.s,
+                    reason: "the torque limits leave no feasible path acceleration at rest".into(),
+                })
+            }
+        }
+    }
+}
+
+/// `[s̈_min, s̈_max]` at a sample and `x` (clamped to the velocity curve). On the curve at a
+/// zero-inertia point both ends are the sample's forced slope.
+fn bounds(nd: &Sample, limits: &[f64], x: f64, mvc: f64) -> (f64, f64) {
+    let c: &Coefficients = &nd.coef;
+    let (d, a) = c
+        .accel_bounds(limits, x.min(mvc))
+        .or_else(|| c.accel_bounds(limits, mvc))
+        .unwrap_or((0.0, 0.0));
+    match nd.slope {
+        Some(u) if x >= mvc * (1.0 - 1e-9) => {
+            let u = u.clamp(d, a);
+            (u, u)
+        }
+        _ => (d, a),
+    }
+}
+
+fn accel(nd: &Sample, limits: &[f64], x: f64, mvc: f64) -> f64 {
+    bounds(nd, limits, x, mvc).1
+}
+
+fn decel(nd: &Sample, limits: &[f64], x: f64, mvc: f64) -> f64 {
+    bounds(nd, limits, x, mvc).0
+}
+
+/// The forced slope `u*` at a zero-inertia point of joint i (see [`Sample::slope`]), from
+/// central differences of the exact coefficients.
+fn singular_slope(
+    sampler: &mut Sampler,
+    nd: &Sample,
+    i: usize,
+    x: f64,
+    ds: f64,
+) -> Result<Option<f64>, PlanError> {
+    let plus = sampler.sample(nd.s + ds, &Sampler::predict(nd, ds))?;
+    let minus = sampler.sample(nd.s - ds, &Sampler::predict(nd, -ds))?;
+    let d = |f: fn(&Coefficients) -> f64| (f(&plus.coef) - f(&minus.coef)) / (2.0 * ds);
+    let da = match i {
+        0 => d(|c| c.a[0]),
+        1 => d(|c| c.a[1]),
+        _ => d(|c| c.a[2]),
+    };
+    let db = match i {
+        0 => d(|c| c.b[0]),
+        1 => d(|c| c.b[1]),
+        _ => d(|c| c.b[2]),
+    };
+    let dc = match i {
+        0 => d(|c| c.c[0]),
+        1 => d(|c| c.c[1]),
+        _ => d(|c| c.c[2]),
+    };
+    let den = da + 2.0 * nd.coef.b[i];
+    if den.abs() < 1e-300 || !x.is_finite() {
+        return Ok(None);
+    }
+    Ok(Some(-(db * x + dc) / den))
+}
+
+/// The s in `(left.s, right.s)` where `a_i` changes sign (Illinois regula falsi on the exact
+/// dynamics).
+fn find_root(
+    sampler: &mut Sampler,
+    left: &Sample,
+    right: &Sample,
+    i: usize,
+) -> Result<Sample, PlanError> {
+    let (mut lo, mut hi) = (*left, *right);
+    let (mut flo, mut fhi) = (lo.coef.a[i], hi.coef.a[i]);
+    let mut side = 0;
+    let mut best = if flo.abs() < fhi.abs() { lo } else { hi };
+    for _ in 0..60 {
+        let w = flo / (flo - fhi);
+        let s = lo.s + w * (hi.s - lo.s);
+        let seed = Sampler::predict(&lo, s - lo.s);
+        let mid = sampler.sample(s, &seed)?;
+        let f = mid.coef.a[i];
+        if f.abs() < best.coef.a[i].abs() {
+            best = mid;
+        }
+        if f == 0.0 || (hi.s - lo.s) < 1e-13 * (1.0 + s.abs()) {
+            break;
+        }
+        if f.signum() == flo.signum() {
+            lo = mid;
+            flo = f;
+            if side == -1 {
+                fhi *= 0.5;
+            }
+            side = -1;
+        } else {
+            hi = mid;
+            fhi = f;
+            if side == 1 {
+                flo *= 0.5;
+            }
+            side = 1;
+        }
+        if f.abs() <= 1e-15 * (left.coef.a[i].abs() + right.coef.a[i].abs()) {
+            break;
+        }
+    }
+    Ok(best)
+}
+
+/// The minimum of the velocity curve between two samples (golden-section search).
+fn find_mvc_minimum(
+    sampler: &mut Sampler,
+    left: &Sample,
+    right: &Sample,
+    limits: &[f64],
+    chain: &Chain,
+) -> Result<Sample, PlanError> {
+    const PHI: f64 = 0.618_033_988_749_895;
+    let eval = |s: f64, sampler: &mut Sampler| -> Result<(Sample, f64), PlanError> {
+        let seed = Sampler::predict(left, s - left.s);
+        let smp = sampler.sample(s, &seed)?;
+        let x = speed_limit(&smp, limits, chain)?;
+        Ok((smp, x))
+    };
+    let (mut a, mut b) = (left.s, right.s);
+    let mut c = b - PHI * (b - a);
+    let mut d = a + PHI * (b - a);
+    let (mut sc, mut fc) = eval(c, sampler)?;
+    let (mut sd, mut fd) = eval(d, sampler)?;
+    while b - a > 1e-10 * (1.0 + a.abs()) {
+        if fc < fd {
+            b = d;
+            d = c;
+            sd = sc;
+            fd = fc;
+            c = b - PHI * (b - a);
+            (sc, fc) = eval(c, sampler)?;
+        } else {
+            a = c;
+            c = d;
+            sc = sd;
+            fc = fd;
+            d = a + PHI * (b - a);
+            (sd, fd) = eval(d, sampler)?;
+        }
+    }
+    Ok(if fc < fd { sc } else { sd })
+}

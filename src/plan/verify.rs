@@ -1,0 +1,74 @@
+//! Plan verification: replay the profile through the analytic inverse dynamics at a finer
+//! resolution than the planner's and measure the largest torque excess.
+
+use super::constraints::MAX_DOF;
+use super::profile::Plan;
+use super::sampler::Sampler;
+use super::PlanError;
+use crate::model::{kinematics, rnea, Chain, ModelData};
+use crate::path::PathMap;
+
+/// Result of a replay.
+#[derive(Debug, Clone, Copy)]
+pub struct Replay {
+    /// `max_i max(0, |τ_i| − limit_i) / effort_i` over the replay points.
+    pub max_excess: f64,
+    /// Where.
+    pub at_s: f64,
+    /// The smallest, over replay points, of the largest `|τ_i| / limit_i`: how close the plan
+    /// keeps one joint to its limit everywhere.
+    pub min_peak_ratio: f64,
+}
+
+/// Replays `plan` with `factor` sub-samples per interval. At each point the arm is placed on
+/// the path by inverse kinematics, `θ̇ = θ' ṡ`, `θ̈ = θ' s̈ + θ'' ṡ²` (θ'' by central differences
+/// of θ(s)), and `τ = M θ̈ + b` from Newton–Euler inverse dynamics — independent of the
+/// `a, b, c` coefficients the planner used.
+pub fn replay(plan: &Plan, chain: &Chain, path: &dyn PathMap, factor: usize) -> Result<Replay, PlanError> {
+    let n = chain.dof();
+    let mut sampler = Sampler::new(chain, path)?;
+    let mut data = ModelData::new(chain);
+    let mut out = Replay {
+        max_excess: 0.0,
+        at_s: plan.s[0],
+        min_peak_ratio: f64::INFINITY,
+    };
+    let mut seed = plan.theta[0];
+    let mut qd = [0.0; MAX_DOF];
+    let mut qdd = [0.0; MAX_DOF];
+    for k in 0..plan.s.len() - 1 {
+        let h = plan.s[k + 1] - plan.s[k];
+        for j in 0..factor {
+            let s = plan.s[k] + h * (j as f64 + 0.5) / factor as f64;
+            // Central differences of θ(s): truncation O(d²), rounding O(ε_IK / d²).
+            let d = 2e-4 * (plan.s[plan.s.len() - 1] - plan.s[0]);
+            let mid = sampler.sample(s, &seed)?;
+            let plus = sampler.sample(s + d, &Sampler::predict(&mid, d))?;
+            let minus = sampler.sample(s - d, &Sampler::predict(&mid, -d))?;
+            seed = Sampler::predict(&mid, h / factor as f64);
+            let (x, u) = plan.state(s);
+            let sd = x.sqrt();
+            for i in 0..n {
+                let d1 = (plus.theta[i] - minus.theta[i]) / (2.0 * d);
+                let d2 = (plus.theta[i] - 2.0 * mid.theta[i] + minus.theta[i]) / (d * d);
+                qd[i] = d1 * sd;
+                qdd[i] = d1 * u + d2 * x;
+            }
+            kinematics::forward_kinematics(chain, &mut data, &mid.theta[..n]);
+            rnea::inverse_dynamics(chain, &mut data, &qd[..n], &qdd[..n], true);
+            let mut peak = 0.0f64;
+            for i in 0..n {
+                let tau = data.tau[i];
+                let lim = plan.limits[i];
+                let excess = (tau.abs() - lim).max(0.0) / chain.joints[i].effort;
+                if excess > out.max_excess {
+                    out.max_excess = excess;
+                    out.at_s = s;
+                }
+                peak = peak.max(tau.abs() / lim);
+            }
+            out.min_peak_ratio = out.min_peak_ratio.min(peak);
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,50 @@
+//! The physics side of the bench: a [`Plant`] trait and [`RapierPlant`], the SCARA loaded from
+//! URDF into a Rapier multibody. Joint friction, payloads and timestep effects live here and
+//! only here; controllers never see a plant.
+//!
+//! [`AnalyticPlant`] integrates the controller-side analytic model with RK4: a reference for
+//! testing the engine (and controllers) without any model mismatch.
+
+mod analytic_plant;
+mod error;
+mod rapier_plant;
+
+pub use analytic_plant::AnalyticPlant;
+pub use error::PlantError;
+pub use rapier_plant::{Friction, PlantOptions, RapierPlant};
+
+/// A simulated arm: joint torques in, joint state and tip position out.
+pub trait Plant {
+    /// Number of joints.
+    fn dof(&self) -> usize;
+    /// Joint names, in order.
+    fn joint_names(&self) -> &[String];
+    /// The effort limits each commanded torque is clamped to, N·m or N.
+    fn effort_limits(&self) -> &[f64];
+    /// Puts the arm at rest or in motion at joint positions `q` and velocities `qd`, time 0.
+    fn reset(&mut self, q: &[f64], qd: &[f64]) -> Result<(), PlantError>;
+    /// Applies `tau` (clamped to the effort limits) held constant for one control period
+    /// and advances by it.
+    fn step(&mut self, tau: &[f64]);
+    /// Simulated time since the last reset, s.
+    fn time(&self) -> f64;
+    /// Joint positions, rad or m.
+    fn q(&self) -> &[f64];
+    /// Joint velocities, rad/s or m/s.
+    fn qd(&self) -> &[f64];
+    /// The torque last commanded (before clamping).
+    fn commanded_torque(&self) -> &[f64];
+    /// The torque last applied (after clamping to the effort limits).
+    fn applied_torque(&self) -> &[f64];
+    /// Tip frame position in the world, m, from the engine's own link pose.
+    fn tip_position(&self) -> [f64; 3];
+    /// World poses of the links as `(position, quaternion [x, y, z, w])`, in URDF link order.
+    fn link_poses(&self, out: &mut Vec<([f64; 3], [f64; 4])>);
+}
+
+/// Clamps `cmd` to `±limit` into `applied`.
+pub(crate) fn clamp_torques(cmd: &[f64], limits: &[f64], applied: &mut [f64]) {
+    for ((a, c), l) in applied.iter_mut().zip(cmd).zip(limits) {
+        *a = if c.is_finite() { c.clamp(-l, *l) } else { 0.0 };
+    }
+}

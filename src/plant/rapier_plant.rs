@@ -1,0 +1,578 @@
+//! The physics plant: the URDF in a Rapier multibody (reduced coordinates, fixed root,
+//! self-contacts off).
+//!
+//! Where rapier3d-urdf drops part of the URDF, this plant restores it:
+//! - `<dynamics damping friction>` becomes the multibody's own per-DoF damping (implicit,
+//!   `−d θ̇`) and dry friction (Rapier's `frictionloss`, a velocity constraint bounded by the
+//!   friction torque), optionally scaled or switched off; Rapier's default damping of 0.1 on
+//!   every new DoF is removed.
+//! - `<limit effort>`: every commanded torque is clamped to it here.
+//! - The rotation of `<inertial><origin rpy>`: mass properties are set from the URDF with the
+//!   inertia tensor rotated into the link frame.
+//!
+//! A joint torque is applied as an equal and opposite body torque on the child and parent
+//! links about the joint axis (a force pair at the joint origin for a prismatic joint), which
+//! the multibody projects onto exactly that joint. User forces persist across Rapier steps, so
+//! they are reset and re-applied before every physics step.
+
+use std::path::Path;
+
+use rapier3d::glamx::EulerRot;
+use rapier3d::math::{Matrix, Vector};
+use rapier3d::prelude::*;
+use rapier3d_urdf::{urdf_rs, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+
+use super::{clamp_torques, Plant, PlantError};
+use crate::model::{ModelError, UrdfSource};
+
+/// Which joint friction the plant applies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Friction {
+    /// None at all.
+    None,
+    /// The URDF's `<dynamics damping friction>`, multiplied by `scale` (1.0: as written).
+    Urdf { scale: f64 },
+}
+
+/// Options of the Rapier plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantOptions {
+    /// Control period: how long each commanded torque is held, s (default 0.001).
+    pub control_period: f64,
+    /// Rapier step `IntegrationParameters::dt`, s; must divide the control period
+    /// (default 0.001, one step per period).
+    pub physics_dt: f64,
+    /// Rapier substeps per step (`num_solver_iterations`; each substep is a symplectic Euler
+    /// step of `dt / substeps`) (default 8).
+    pub substeps: usize,
+    /// Joint friction (default: the URDF's).
+    pub friction: Friction,
+    /// An extra point mass at the tip frame the controllers do not know, kg (default 0).
+    pub payload_kg: f64,
+}
+
+impl Default for PlantOptions {
+    fn default() -> Self {
+        PlantOptions {
+            control_period: 0.001,
+            physics_dt: 0.001,
+            substeps: 8,
+            friction: Friction::Urdf { scale: 1.0 },
+            payload_kg: 0.0,
+        }
+    }
+}
+
+impl PlantOptions {
+    /// Physics steps per control period.
+    pub fn steps_per_period(&self) -> usize {
+        (self.control_period / self.physics_dt).round() as usize
+    }
+
+    fn validate(&self) -> Result<(), PlantError> {
+        let bad = |field, value: f64, reason: &str| {
+            Err(PlantError::Option {
+                field,
+                value: value.to_string(),
+                reason: reason.into(),
+            })
+        };
+        if !(self.control_period > 0.0 && self.control_period <= 1.0) {
+            return bad("control_period", self.control_period, "must be in (0, 1] s");
+        }
+        if !(self.physics_dt > 0.0 && self.physics_dt <= self.control_period) {
+            return bad("physics_dt", self.physics_dt, "must be in (0, control_period]");
+        }
+        let k = self.control_period / self.physics_dt;
+        if (k - k.round()).abs() > 1e-6 * k {
+            return bad(
+                "physics_dt",
+                self.physics_dt,
+                "must divide the control period into a whole number of steps",
+            );
+        }
+        if self.substeps == 0 || self.substeps > 1000 {
+            return bad("substeps", self.substeps as f64, "must be between 1 and 1000");
+        }
+        if let Friction::Urdf { scale } = self.friction {
+            if !(scale >= 0.0 && scale.is_finite()) {
+                return bad("friction_scale", scale, "must be a finite number ≥ 0");
+            }
+        }
+        if !(self.payload_kg >= 0.0 && self.payload_kg.is_finite()) {
+            return bad("payload_kg", self.payload_kg, "must be a finite number ≥ 0");
+        }
+        Ok(())
+    }
+}
+
+/// Radius of the sphere that carries the payload's inertia, m.
+const PAYLOAD_RADIUS: f64 = 0.01;
+
+/// How a joint moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Motion {
+    Rotary,
+    Linear,
+}
+
+/// One movable joint as the plant drives it.
+#[derive(Debug, Clone)]
+struct DrivenJoint {
+    kind: Motion,
+    /// Axis in the child link frame.
+    axis: [f64; 3],
+    child: RigidBodyHandle,
+    parent: RigidBodyHandle,
+    link_id: usize,
+    damping: f64,
+    friction: f64,
+}
+
+/// The Rapier multibody plant.
+pub struct RapierPlant {
+    src: UrdfSource,
+    layout: Layout,
+    options: PlantOptions,
+    names: Vec<String>,
+    limits: Vec<f64>,
+    world: PhysicsWorld,
+    joints: Vec<DrivenJoint>,
+    multibody: Option<MultibodyIndex>,
+    link_bodies: Vec<RigidBodyHandle>,
+    tip: RigidBodyHandle,
+    t: f64,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    cmd: Vec<f64>,
+    applied: Vec<f64>,
+}
+
+fn v3(v: [f64; 3]) -> Vector {
+    Vector::new(v[0] as f32, v[1] as f32, v[2] as f32)
+}
+
+impl RapierPlant {
+    /// Loads a URDF file as a plant.
+    pub fn from_file(path: impl AsRef<Path>, tip: Option<&str>, options: PlantOptions) -> Result<Self, PlantError> {
+        Self::new(&UrdfSource::load(path)?, tip, options)
+    }
+
+    /// Builds the plant from an already validated URDF (the same parsed file the controllers'
+    /// models are built from; nothing else is shared with them).
+    pub fn new(src: &UrdfSource, tip: Option<&str>, options: PlantOptions) -> Result<Self, PlantError> {
+        options.validate()?;
+        let layout = Layout::read(src, tip)?;
+        let n = layout.joints.len();
+        let mut plant = RapierPlant {
+            src: src.clone(),
+            options,
+            names: layout.joints.iter().map(|&j| src.robot.joints[j].name.clone()).collect(),
+            limits: layout
+                .joints
+                .iter()
+                .map(|&j| src.robot.joints[j].limit.effort)
+                .collect(),
+            layout: layout.clone(),
+            world: PhysicsWorld::new(),
+            joints: Vec::new(),
+            multibody: None,
+            link_bodies: Vec::new(),
+            tip: RigidBodyHandle::invalid(),
+            t: 0.0,
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            cmd: vec![0.0; n],
+            applied: vec![0.0; n],
+        };
+        plant.build()?;
+        Ok(plant)
+    }
+
+    /// The options the plant runs with.
+    pub fn options(&self) -> &PlantOptions {
+        &self.options
+    }
+
+    /// (Re)creates the Rapier world with every joint at zero.
+    fn build(&mut self) -> Result<(), PlantError> {
+        let robot = &self.src.robot;
+        let loader = UrdfLoaderOptions {
+            create_colliders_from_collision_shapes: false,
+            create_colliders_from_visual_shapes: false,
+            apply_imported_mass_props: false,
+            make_roots_fixed: true,
+            squeeze_empty_fixed_links: false,
+            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+            ..Default::default()
+        };
+        let dir = self.src.file.parent().unwrap_or(Path::new("."));
+        let urdf = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            UrdfRobot::from_robot(robot, loader, dir)
+        }))
+        .map_err(|_| PlantError::Engine {
+            file: self.src.file.clone(),
+            message: "rapier3d-urdf failed on this robot".into(),
+        })?;
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -9.81);
+        world.integration_parameters.dt = self.options.physics_dt as f32;
+        world.integration_parameters.num_solver_iterations = self.options.substeps;
+        let handles = urdf.insert_using_multibody_joints(
+            &mut world.bodies,
+            &mut world.colliders,
+            &mut world.multibody_joints,
+            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+        );
+        let link_bodies: Vec<RigidBodyHandle> = handles.links.iter().map(|l| l.body).collect();
+        if link_bodies.len() != robot.links.len() {
+            return Err(PlantError::Engine {
+                file: self.src.file.clone(),
+                message: format!(
+                    "the engine made {} bodies for {} links",
+                    link_bodies.len(),
+                    robot.links.len()
+                ),
+            });
+        }
+        // Mass properties from the URDF, with the inertial frame's rotation.
+        let tip_index = self.layout.tip;
+        for (i, link) in robot.links.iter().enumerate() {
+            let mut mprops = mass_properties(&link.inertial);
+            if i == tip_index && self.options.payload_kg > 0.0 {
+                let m = self.options.payload_kg;
+                let inertia = 0.4 * m * PAYLOAD_RADIUS * PAYLOAD_RADIUS;
+                mprops += MassProperties::new(Vector::ZERO, m as f32, Vector::splat(inertia as f32));
+            }
+            if let Some(rb) = world.bodies.get_mut(link_bodies[i]) {
+                rb.set_additional_mass_properties(mprops, false);
+            }
+        }
+        // Map the chain's movable joints to multibody links.
+        let mut joints = Vec::new();
+        let mut multibody = None;
+        for &ji in &self.layout.joints {
+            let uj = &robot.joints[ji];
+            let child = link_bodies[self.src.link_index(&uj.child.link).unwrap_or(0)];
+            let parent = link_bodies[self.src.link_index(&uj.parent.link).unwrap_or(0)];
+            let link = world
+                .multibody_joints
+                .rigid_body_link(child)
+                .copied()
+                .ok_or_else(|| PlantError::Engine {
+                    file: self.src.file.clone(),
+                    message: format!("joint '{}' is not in the multibody", uj.name),
+                })?;
+            multibody = Some(link.multibody);
+            let dynamics = uj.dynamics.clone().unwrap_or_default();
+            let (damping, friction) = match self.options.friction {
+                Friction::None => (0.0, 0.0),
+                Friction::Urdf { scale } => (dynamics.damping * scale, dynamics.friction * scale),
+            };
+            let a = uj.axis.xyz.0;
+            let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            joints.push(DrivenJoint {
+                kind: if uj.joint_type == urdf_rs::JointType::Prismatic {
+                    Motion::Linear
+                } else {
+                    Motion::Rotary
+                },
+                axis: [a[0] / norm, a[1] / norm, a[2] / norm],
+                child,
+                parent,
+                link_id: link.id,
+                damping,
+                friction,
+            });
+        }
+        let multibody = multibody.expect("the chain has a movable joint");
+        {
+            let mb = world
+                .multibody_joints
+                .get_multibody_mut(multibody)
+                .expect("the multibody was just inserted");
+            // A new multibody has a free root until the first forward kinematics.
+            mb.forward_kinematics(&world.bodies, true);
+            mb.damping_mut().fill(0.0);
+            mb.frictions_mut().fill(0.0);
+            for dj in &joints {
+                let id = mb.link(dj.link_id).map(|l| l.assembly_id()).unwrap_or(0);
+                mb.damping_mut()[id] = dj.damping as f32;
+                mb.frictions_mut()[id] = dj.friction as f32;
+            }
+            mb.update_rigid_bodies(&mut world.bodies, true);
+        }
+        self.tip = link_bodies[tip_index];
+        self.world = world;
+        self.joints = joints;
+        self.multibody = Some(multibody);
+        self.link_bodies = link_bodies;
+        Ok(())
+    }
+
+    fn mb(&self) -> &Multibody {
+        self.multibody
+            .and_then(|i| self.world.multibody_joints.get_multibody(i))
+            .expect("the plant has its multibody")
+    }
+
+    fn read_state(&mut self) {
+        let mb = self
+            .multibody
+            .and_then(|i| self.world.multibody_joints.get_multibody(i))
+            .expect("the plant has its multibody");
+        let v = mb.generalized_velocity();
+        for (i, dj) in self.joints.iter().enumerate() {
+            if let Some(link) = mb.link(dj.link_id) {
+                let c = link.joint().coords();
+                self.q[i] = match dj.kind {
+                    Motion::Linear => c[0] as f64,
+                    _ => c[3] as f64,
+                };
+                self.qd[i] = v[link.assembly_id()] as f64;
+            }
+        }
+    }
+
+    /// Resets and re-applies this period's joint torques as body torque pairs.
+    fn apply_torques(&mut self) {
+        for h in &self.link_bodies {
+            if let Some(rb) = self.world.bodies.get_mut(*h) {
+                rb.reset_forces(false);
+                rb.reset_torques(false);
+            }
+        }
+        for (dj, tau) in self.joints.iter().zip(&self.applied) {
+            let Some(child) = self.world.bodies.get(dj.child) else { continue };
+            let axis = *child.rotation() * v3(dj.axis);
+            let origin = child.translation();
+            let tau = *tau as f32;
+            match dj.kind {
+                Motion::Linear => {
+                    if let Some(rb) = self.world.bodies.get_mut(dj.child) {
+                        rb.add_force_at_point(axis * tau, origin, false);
+                    }
+                    if let Some(rb) = self.world.bodies.get_mut(dj.parent) {
+                        rb.add_force_at_point(-axis * tau, origin, false);
+                    }
+                }
+                _ => {
+                    if let Some(rb) = self.world.bodies.get_mut(dj.child) {
+                        rb.add_torque(axis * tau, false);
+                    }
+                    if let Some(rb) = self.world.bodies.get_mut(dj.parent) {
+                        rb.add_torque(-axis * tau, false);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The inverse of the engine's own joint-space mass matrix (as of its last step), for
+    /// cross-checks against the analytic model.
+    pub fn engine_inverse_mass_matrix(&self) -> Vec<Vec<f64>> {
+        let mb = self.mb();
+        let n = self.joints.len();
+        let mut out = vec![vec![0.0; n]; n];
+        let lu = mb.inv_augmented_mass();
+        let ids: Vec<usize> = self
+            .joints
+            .iter()
+            .map(|d| mb.link(d.link_id).map_or(0, |l| l.assembly_id()))
+            .collect();
+        for (j, jb) in ids.iter().enumerate() {
+            let mut e = nalgebra::DVector::<f32>::zeros(mb.ndofs());
+            e[*jb] = 1.0;
+            if let Some(col) = lu.solve(&e) {
+                for (i, ia) in ids.iter().enumerate() {
+                    out[i][j] = col[*ia] as f64;
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Rapier mass properties of a URDF `<inertial>`: the tensor, given in the `<inertial>` frame,
+/// rotated into the link frame (`R I Rᵀ`, with `R = Rz(yaw) Ry(pitch) Rx(roll)`), which
+/// rapier3d-urdf does not do.
+fn mass_properties(inertial: &urdf_rs::Inertial) -> MassProperties {
+    if inertial.mass.value <= 0.0 {
+        return MassProperties::default();
+    }
+    let rpy = inertial.origin.rpy.0;
+    let r = Matrix::from_quat(Rotation::from_euler(
+        EulerRot::ZYX,
+        rpy[2] as f32,
+        rpy[1] as f32,
+        rpy[0] as f32,
+    ));
+    let i = &inertial.inertia;
+    let tensor = Matrix::from_cols_array(&[
+        i.ixx as f32, i.ixy as f32, i.ixz as f32, i.ixy as f32, i.iyy as f32, i.iyz as f32,
+        i.ixz as f32, i.iyz as f32, i.izz as f32,
+    ]);
+    let rotated = r * tensor * r.transpose();
+    MassProperties::with_inertia_matrix(v3(inertial.origin.xyz.0), inertial.mass.value as f32, rotated)
+}
+
+/// The plant's own reading of the URDF's structure: movable joints from root to tip, and
+/// the tip link.
+#[derive(Debug, Clone)]
+struct Layout {
+    /// Indices into `robot.joints` of the movable joints, root to tip.
+    joints: Vec<usize>,
+    /// Index into `robot.links` of the tip link.
+    tip: usize,
+}
+
+impl Layout {
+    fn read(src: &UrdfSource, tip: Option<&str>) -> Result<Self, PlantError> {
+        let robot = &src.robot;
+        let err = |element: &str, message: String| {
+            PlantError::Model(ModelError::Invalid {
+                file: src.file.clone(),
+                element: element.into(),
+                message,
+            })
+        };
+        let tip = match tip {
+            Some(name) => src
+                .link_index(name)
+                .ok_or_else(|| err("tip", format!("link '{name}' does not exist")))?,
+            None => {
+                let leaves: Vec<usize> = (0..robot.links.len())
+                    .filter(|&i| !robot.joints.iter().any(|j| j.parent.link == robot.links[i].name))
+                    .collect();
+                match leaves.as_slice() {
+                    [one] => *one,
+                    _ => return Err(err("tip", "the robot has several leaf links: name the tip".into())),
+                }
+            }
+        };
+        // Walk from the tip up to the root; movable joints on that path are the driven ones.
+        let mut joints = Vec::new();
+        let mut link = robot.links[tip].name.as_str();
+        while let Some((ji, j)) = robot.joints.iter().enumerate().find(|(_, j)| j.child.link == link) {
+            if j.joint_type != urdf_rs::JointType::Fixed {
+                joints.push(ji);
+            }
+            link = j.parent.link.as_str();
+        }
+        joints.reverse();
+        let movable = robot
+            .joints
+            .iter()
+            .filter(|j| j.joint_type != urdf_rs::JointType::Fixed)
+            .count();
+        if joints.is_empty() || joints.len() != movable {
+            return Err(err(
+                "<robot>",
+                format!(
+                    "{} movable joints, {} of them between the root and the tip: not a serial chain",
+                    movable,
+                    joints.len()
+                ),
+            ));
+        }
+        Ok(Layout { joints, tip })
+    }
+}
+
+impl Plant for RapierPlant {
+    fn dof(&self) -> usize {
+        self.joints.len()
+    }
+    fn joint_names(&self) -> &[String] {
+        &self.names
+    }
+    fn effort_limits(&self) -> &[f64] {
+        &self.limits
+    }
+    fn reset(&mut self, q: &[f64], qd: &[f64]) -> Result<(), PlantError> {
+        let n = self.dof();
+        if q.len() != n || qd.len() != n {
+            return Err(PlantError::StateSize { got: q.len(), dof: n });
+        }
+        if q.iter().chain(qd).any(|v| !v.is_finite()) {
+            return Err(PlantError::NotFinite([q, qd].concat()));
+        }
+        self.build()?;
+        let ids: Vec<usize> = self
+            .joints
+            .iter()
+            .map(|dj| self.mb().link(dj.link_id).map_or(0, |l| l.assembly_id()))
+            .collect();
+        let mb = self
+            .multibody
+            .and_then(|i| self.world.multibody_joints.get_multibody_mut(i))
+            .expect("the plant has its multibody");
+        let mut disp = vec![0.0f32; mb.ndofs()];
+        for (i, id) in ids.iter().enumerate() {
+            disp[*id] = q[i] as f32;
+        }
+        mb.apply_displacements(&disp);
+        {
+            let mut v = mb.generalized_velocity_mut();
+            for (i, id) in ids.iter().enumerate() {
+                v[*id] = qd[i] as f32;
+            }
+        }
+        mb.forward_kinematics(&self.world.bodies, false);
+        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        self.t = 0.0;
+        self.cmd.fill(0.0);
+        self.applied.fill(0.0);
+        self.read_state();
+        Ok(())
+    }
+    fn step(&mut self, tau: &[f64]) {
+        self.cmd.copy_from_slice(tau);
+        clamp_torques(tau, &self.limits, &mut self.applied);
+        for _ in 0..self.options.steps_per_period() {
+            self.apply_torques();
+            self.world.step();
+        }
+        self.t += self.options.control_period;
+        self.read_state();
+    }
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn q(&self) -> &[f64] {
+        &self.q
+    }
+    fn qd(&self) -> &[f64] {
+        &self.qd
+    }
+    fn commanded_torque(&self) -> &[f64] {
+        &self.cmd
+    }
+    fn applied_torque(&self) -> &[f64] {
+        &self.applied
+    }
+    fn tip_position(&self) -> [f64; 3] {
+        self.world
+            .bodies
+            .get(self.tip)
+            .map(|rb| {
+                let p = rb.translation();
+                [p.x as f64, p.y as f64, p.z as f64]
+            })
+            .unwrap_or([f64::NAN; 3])
+    }
+    fn link_poses(&self, out: &mut Vec<([f64; 3], [f64; 4])>) {
+        out.clear();
+        for h in &self.link_bodies {
+            if let Some(rb) = self.world.bodies.get(*h) {
+                let p = rb.translation();
+                let r = rb.rotation();
+                out.push((
+                    [p.x as f64, p.y as f64, p.z as f64],
+                    [r.x as f64, r.y as f64, r.z as f64, r.w as f64],
+                ));
+            }
+        }
+    }
+}
+
