@@ -1,1 +1,5 @@
-fn main() {}
+//! The `pathtrack` binary: a thin shell over [`pathtrack::cli`].
+
+fn main() -> std::process::ExitCode {
+    pathtrack::cli::main()
+}

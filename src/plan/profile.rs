@@ -137,13 +137,18 @@ impl Plan {
         (a + (b - a) * w).max(0.0).sqrt()
     }
 
-    /// `(s, ṡ, s̈)` of the nominal motion at time t (clamped to `[0, duration]`).
+    /// `(s, ṡ, s̈)` of the nominal motion at time t; at rest at `s0` before 0 and at `sf` after
+    /// the duration.
     ///
     /// Within an interval the motion is taken at constant acceleration
     /// `(x_{k+1} − x_k)/(2h)`, consistent with the node times
     /// `t_{k+1} − t_k = 2h/(ṡ_k + ṡ_{k+1})`.
     pub fn at_time(&self, t: f64) -> (f64, f64, f64) {
-        let t = t.clamp(0.0, self.duration);
+        if t >= self.duration {
+            // At rest at the end.
+            return (self.s_range().1, 0.0, 0.0);
+        }
+        let t = t.max(0.0);
         let k = match self.t.binary_search_by(|v| v.total_cmp(&t)) {
             Ok(k) => k.min(self.s.len() - 2),
             Err(k) => k.saturating_sub(1).min(self.s.len() - 2),

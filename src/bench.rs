@@ -1,0 +1,266 @@
+//! Running a scenario end to end: URDF → models → path → plan → one closed-loop run per
+//! controller, each on a fresh Rapier plant, with the metrics of each.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use crate::control::{
+    AraiTachi, ComputedTorque, Controller, ControllerContext, TimeScaling,
+};
+use crate::model::{kinematics, Chain, ModelData, UrdfSource};
+use crate::path::PathMap;
+use crate::plan::{plan, sampler::Sampler, Plan, PlanError, SingularPoint, SwitchPoint};
+use crate::plant::{PlantOptions, RapierPlant};
+use crate::record::{NullRecorder, Recorder, ScenarioInfo};
+use crate::scenario::{ControllerSpec, Scenario, ScenarioError, UrdfInput};
+use crate::sim::{simulate, Disturbances, Metrics, PathGeometry, Status};
+
+/// The plan as reported with a run.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct PlanSummary {
+    pub duration_s: f64,
+    pub torque_margin: f64,
+    pub resolution: usize,
+    pub nodes: usize,
+    pub max_torque_excess: f64,
+    pub switching_points: Vec<(f64, String)>,
+    pub singular_points: Vec<(f64, String)>,
+}
+
+impl PlanSummary {
+    pub fn of(plan: &Plan) -> Self {
+        let kind = |k| serde_json::to_value(k).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default();
+        PlanSummary {
+            duration_s: plan.duration,
+            torque_margin: plan.torque_margin,
+            resolution: plan.resolution,
+            nodes: plan.s.len(),
+            max_torque_excess: plan.max_torque_excess,
+            switching_points: plan.switching_points.iter().map(|p: &SwitchPoint| (p.s, kind(p.kind))).collect(),
+            singular_points: plan
+                .singular_points
+                .iter()
+                .map(|p: &SingularPoint| (p.s, p.joint_name.clone()))
+                .collect(),
+        }
+    }
+}
+
+/// The result of a scenario: its plan and one set of metrics per controller.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct ScenarioResult {
+    pub scenario: String,
+    pub plan: PlanSummary,
+    pub runs: Vec<Metrics>,
+}
+
+/// Everything a scenario's runs share, prepared once.
+pub struct Prepared {
+    pub scenario: Scenario,
+    pub urdf: UrdfSource,
+    pub chain: Chain,
+    pub path: Arc<dyn PathMap>,
+    pub plan: Arc<Plan>,
+    pub geometry: Arc<PathGeometry>,
+    /// Height of the task plane for planar paths, m.
+    pub z: f64,
+}
+
+/// Loads the URDF, builds the path and plans: every input error comes back naming the
+/// scenario field.
+pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
+    let file = scenario.file.as_path();
+    let urdf = match &scenario.urdf {
+        UrdfInput::File(p) => UrdfSource::load(p),
+        UrdfInput::Builtin { name, text } => UrdfSource::from_str(text, name),
+    }
+    .map_err(|e| ScenarioError::new(file, "robot.urdf", e.to_string()))?;
+    let chain = Chain::from_urdf(&urdf, scenario.tip.as_deref()).map_err(|e| {
+        let field = if scenario.tip.is_some() { "robot.tip" } else { "robot.urdf" };
+        ScenarioError::new(file, field, e.to_string())
+    })?;
+    let n = chain.dof();
+    if scenario.path.dim() != n {
+        return Err(ScenarioError::new(
+            file,
+            "path.type",
+            format!(
+                "a path with {} coordinates needs a {}-joint arm; {} has {n}",
+                scenario.path.dim(),
+                scenario.path.dim(),
+                chain.name
+            ),
+        ));
+    }
+    let seed = match &scenario.ik_seed {
+        Some(s) if s.len() != n => {
+            return Err(ScenarioError::new(
+                file,
+                "robot.ik_seed",
+                format!("{s:?} needs {n} values, one per joint"),
+            ))
+        }
+        Some(s) => s.clone(),
+        None => chain
+            .joints
+            .iter()
+            .map(|j| if j.lower.is_finite() { 0.5 * (j.lower + j.upper) } else { 0.0 })
+            .collect(),
+    };
+    let path = scenario.path.build();
+    let plan = plan(&chain, path.as_ref(), &seed, &scenario.plan).map_err(|e| plan_error(file, e))?;
+    let mut data = ModelData::new(&chain);
+    kinematics::forward_kinematics(&chain, &mut data, &plan.theta[0][..n]);
+    let z = data.tip.z;
+    let geometry = Arc::new(PathGeometry::new(path.as_ref(), z));
+    Ok(Prepared {
+        scenario: scenario.clone(),
+        urdf,
+        chain,
+        path,
+        plan: Arc::new(plan),
+        geometry,
+        z,
+    })
+}
+
+fn plan_error(file: &Path, e: PlanError) -> ScenarioError {
+    let field = match &e {
+        PlanError::Option { field, .. } => format!("plan.{field}"),
+        PlanError::Dimension { .. } => "path.type".into(),
+        _ => "path".into(),
+    };
+    ScenarioError::new(file, field, e.to_string())
+}
+
+impl Prepared {
+    /// Joint state at the start: on the path at s0, offset normal to it by `offset`, at rest.
+    pub fn initial_state(&self, offset: &[f64]) -> Result<Vec<f64>, ScenarioError> {
+        let n = self.chain.dof();
+        let (s0, _) = self.path.s_range();
+        let mut p = [0.0; 3];
+        for k in 0..n - 1 {
+            p[k] = self.path.x_d()[k] + offset.get(k).copied().unwrap_or(0.0);
+        }
+        p[n - 1] = s0;
+        let mut target = [0.0; 3];
+        self.path.point(&p[..n], &mut target[..n]);
+        let mut sampler = Sampler::new(&self.chain, self.path.as_ref())
+            .map_err(|e| plan_error(&self.scenario.file, e))?;
+        let q = sampler
+            .inverse_kinematics(&target, &self.plan.theta[0], s0)
+            .map_err(|e| {
+                ScenarioError::new(
+                    &self.scenario.file,
+                    "initial.normal_offset_m",
+                    format!("the start point is not reachable: {e}"),
+                )
+            })?;
+        Ok(q[..n].to_vec())
+    }
+
+    /// A controller as the scenario specifies it, with its own model.
+    pub fn controller(&self, name: &str, spec: &ControllerSpec) -> Result<Box<dyn Controller>, ScenarioError> {
+        let ctx = ControllerContext {
+            urdf: &self.urdf,
+            tip: self.scenario.tip.as_deref(),
+            path: self.path.clone(),
+            plan: self.plan.clone(),
+            control_period: self.scenario.sim.control_period,
+        };
+        let err = |e: crate::model::ModelError| ScenarioError::new(&self.scenario.file, "robot.urdf", e.to_string());
+        Ok(match spec {
+            ControllerSpec::AraiTachi(g) => Box::new(AraiTachi::new(name, &ctx, *g).map_err(err)?),
+            ControllerSpec::ComputedTorque(g) => Box::new(ComputedTorque::new(name, &ctx, *g).map_err(err)?),
+            ControllerSpec::TimeScaling(g) => Box::new(TimeScaling::new(name, &ctx, *g).map_err(err)?),
+        })
+    }
+
+    /// One controller run on a fresh Rapier plant. A panic inside the run becomes a `fault`.
+    pub fn run_one(
+        &self,
+        name: &str,
+        spec: &ControllerSpec,
+        plant: &PlantOptions,
+        offset: &[f64],
+        disturbances: &Disturbances,
+        recorder: &mut dyn Recorder,
+    ) -> Result<Metrics, ScenarioError> {
+        let mut controller = self.controller(name, spec)?;
+        let q0 = self.initial_state(offset)?;
+        let qd0 = vec![0.0; q0.len()];
+        let mut plant = RapierPlant::new(&self.urdf, self.scenario.tip.as_deref(), *plant)
+            .map_err(|e| ScenarioError::new(&self.scenario.file, "plant", e.to_string()))?;
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            simulate(
+                &mut plant,
+                controller.as_mut(),
+                &self.geometry,
+                self.plan.duration,
+                &q0,
+                &qd0,
+                &self.scenario.sim,
+                disturbances,
+                recorder,
+            )
+        }));
+        Ok(outcome.unwrap_or_else(|panic| {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            let m = Metrics {
+                controller: name.to_string(),
+                kind: spec.kind().to_string(),
+                max_normal_error_m: f64::NAN,
+                rms_normal_error_m: f64::NAN,
+                final_lambda: f64::NAN,
+                completion_time_s: None,
+                plan_duration_s: self.plan.duration,
+                saturation_fraction: f64::NAN,
+                projection_fraction: f64::NAN,
+                max_torque_excess: f64::NAN,
+                end_error_m: f64::NAN,
+                status: Status::Fault,
+                reason: format!("panic inside the run: {what}"),
+                periods: 0,
+                sim_time_s: 0.0,
+            };
+            recorder.end_run(&m);
+            m
+        }))
+    }
+
+    /// Every controller of the scenario, in order.
+    pub fn run_all(&self, recorder: &mut dyn Recorder) -> Result<ScenarioResult, ScenarioError> {
+        let s = &self.scenario;
+        recorder.begin_scenario(&ScenarioInfo {
+            name: &s.name,
+            text: &s.text,
+            urdf: &self.urdf,
+            chain: &self.chain,
+            path: self.path.as_ref(),
+            geometry: &self.geometry,
+            plan: &self.plan,
+        });
+        let mut runs = Vec::new();
+        for (name, spec) in &s.controllers {
+            runs.push(self.run_one(name, spec, &s.plant, &s.normal_offset, &s.disturbance, recorder)?);
+        }
+        let result = ScenarioResult {
+            scenario: s.name.clone(),
+            plan: PlanSummary::of(&self.plan),
+            runs,
+        };
+        recorder.end_scenario(&result);
+        Ok(result)
+    }
+}
+
+/// Prepares and runs a scenario without recording.
+pub fn run_scenario(scenario: &Scenario) -> Result<ScenarioResult, ScenarioError> {
+    prepare(scenario)?.run_all(&mut NullRecorder)
+}

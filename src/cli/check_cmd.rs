@@ -1,0 +1,72 @@
+//! `pathtrack check`: run scenarios and hold their metrics to their `[expect]` bounds.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::{CliError, EXIT_VIOLATION};
+use crate::bench::prepare;
+use crate::check::evaluate;
+use crate::record::NullRecorder;
+use crate::scenario::Scenario;
+
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// Scenario files (default: every .toml file in scenarios/).
+    pub scenarios: Vec<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn default_files() -> Result<Vec<PathBuf>, CliError> {
+    let dir = PathBuf::from("scenarios");
+    let entries = std::fs::read_dir(&dir)
+        .map_err(|e| CliError::bad_input(format!("{}: cannot list scenarios: {e}", dir.display())))?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(CliError::bad_input(format!("{}: no .toml scenario files", dir.display())));
+    }
+    Ok(files)
+}
+
+pub fn run(a: CheckArgs) -> Result<u8, CliError> {
+    let files = if a.scenarios.is_empty() { default_files()? } else { a.scenarios };
+    let scenarios: Vec<Scenario> = files
+        .iter()
+        .map(|f| Scenario::load(f).map_err(CliError::bad_input))
+        .collect::<Result<_, _>>()?;
+    let mut outcomes = Vec::new();
+    for s in &scenarios {
+        let prep = prepare(s).map_err(CliError::bad_input)?;
+        let result = prep.run_all(&mut NullRecorder).map_err(CliError::bad_input)?;
+        outcomes.extend(evaluate(&s.name, &s.expect, &[&result]));
+    }
+    let failed = outcomes.iter().filter(|o| !o.pass).count();
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&outcomes).map_err(CliError::internal)?);
+    } else {
+        for o in &outcomes {
+            println!(
+                "{:<5} {:<22} {:<22} {:<26} {} (bound {})",
+                if o.pass { "ok" } else { "FAIL" },
+                o.scenario,
+                o.controller,
+                o.metric,
+                o.value,
+                o.bound
+            );
+        }
+        println!(
+            "{} bounds checked in {} scenario(s): {} passed, {failed} violated",
+            outcomes.len(),
+            scenarios.len(),
+            outcomes.len() - failed
+        );
+    }
+    Ok(if failed > 0 { EXIT_VIOLATION } else { 0 })
+}

@@ -1,0 +1,109 @@
+//! The command line: parse, run, map errors to exit codes (0 ok, 1 a bound violated,
+//! 2 bad input, 3 an internal failure such as a recording that could not be written).
+
+mod check_cmd;
+mod model_cmd;
+mod plan_cmd;
+mod run_cmd;
+mod table;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Exit code for a violated bound.
+pub const EXIT_VIOLATION: u8 = 1;
+/// Exit code for bad input (URDF, scenario, command line).
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code for an internal failure.
+pub const EXIT_INTERNAL: u8 = 3;
+
+/// A failure of a command, with the exit code it maps to.
+#[derive(Debug)]
+pub struct CliError {
+    pub code: u8,
+    pub message: String,
+}
+
+impl CliError {
+    pub fn bad_input(e: impl std::fmt::Display) -> Self {
+        CliError { code: EXIT_BAD_INPUT, message: e.to_string() }
+    }
+    pub fn internal(e: impl std::fmt::Display) -> Self {
+        CliError { code: EXIT_INTERNAL, message: e.to_string() }
+    }
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "pathtrack",
+    version,
+    about = "Path-tracking controllers under torque saturation (Arai & Tachi) against a Rapier physics plant"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Print a URDF's chain and, at a state, the tip, M, b and J2.
+    Model(model_cmd::ModelArgs),
+    /// Plan the minimum-time profile of a scenario's path.
+    Plan(plan_cmd::PlanArgs),
+    /// Run scenarios (default: the built-in paper friction case) and print the metrics.
+    Run(run_cmd::RunArgs),
+    /// Run scenarios (default: every file in scenarios/) and check their [expect] bounds.
+    Check(check_cmd::CheckArgs),
+}
+
+/// Runs the command line; returns the process exit code.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_BAD_INPUT } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        None => run_cmd::run(run_cmd::RunArgs::default()),
+        Some(Command::Model(a)) => model_cmd::run(a),
+        Some(Command::Plan(a)) => plan_cmd::run(a),
+        Some(Command::Run(a)) => run_cmd::run(a),
+        Some(Command::Check(a)) => check_cmd::run(a),
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            eprintln!("error: {}", e.message);
+            ExitCode::from(e.code)
+        }
+    }
+}
+
+/// Loads scenario files; an empty list gives the built-in default.
+pub(crate) fn load_scenarios(files: &[PathBuf]) -> Result<Vec<crate::scenario::Scenario>, CliError> {
+    if files.is_empty() {
+        return Ok(vec![crate::scenario::Scenario::builtin_default()]);
+    }
+    files
+        .iter()
+        .map(|f| crate::scenario::Scenario::load(f).map_err(CliError::bad_input))
+        .collect()
+}
+
+/// Parses a comma-separated list of numbers.
+pub(crate) fn parse_list(s: &str) -> Result<Vec<f64>, String> {
+    s.split(',')
+        .map(|v| {
+            let v = v.trim();
+            v.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("'{v}' is not a finite number"))
+        })
+        .collect()
+}

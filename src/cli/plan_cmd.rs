@@ -1,0 +1,73 @@
+//! `pathtrack plan`: the time-optimal profile of a scenario's path.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use serde_json::json;
+
+use super::CliError;
+use crate::bench::prepare;
+use crate::scenario::Scenario;
+
+#[derive(Args, Debug)]
+pub struct PlanArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: PlanArgs) -> Result<u8, CliError> {
+    let scenario = Scenario::load(&a.scenario).map_err(CliError::bad_input)?;
+    let prep = prepare(&scenario).map_err(CliError::bad_input)?;
+    let plan = &prep.plan;
+    if a.json {
+        let out = json!({
+            "scenario": scenario.name,
+            "path": prep.path.describe(),
+            "duration_s": plan.duration,
+            "torque_margin": plan.torque_margin,
+            "resolution": plan.resolution,
+            "nodes": plan.s.len(),
+            "switching_points": plan.switching_points,
+            "singular_points": plan.singular_points,
+            "max_torque_excess": plan.max_torque_excess,
+            "max_torque_excess_at_s": plan.max_excess_s,
+            "plan_time_ms": plan.plan_time_ms,
+        });
+        println!("{}", serde_json::to_string_pretty(&out).map_err(CliError::internal)?);
+        return Ok(0);
+    }
+    println!("scenario {}: {}", scenario.name, prep.path.describe());
+    println!(
+        "duration {:.6} s  (torque margin {}, resolution {}, {} nodes, planned in {:.3} ms)",
+        plan.duration,
+        plan.torque_margin,
+        plan.resolution,
+        plan.s.len(),
+        plan.plan_time_ms
+    );
+    println!(
+        "largest torque excess on replay at 10x resolution: {:.4} % of the limit (at s = {:.4})",
+        plan.max_torque_excess * 100.0,
+        plan.max_excess_s
+    );
+    println!("switching points:");
+    for p in &plan.switching_points {
+        let kind = serde_json::to_value(p.kind).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default();
+        println!("  s = {:>9.5}  {kind}", p.s);
+    }
+    println!("zero-inertia points:");
+    for p in &plan.singular_points {
+        println!(
+            "  s = {:>9.5}  {:<10} ṡ_max = {:.4}, ṡ_n = {:.4}{}",
+            p.s,
+            p.joint_name,
+            p.mvc_sdot,
+            p.profile_sdot,
+            if p.touches_mvc { "  (the profile touches the velocity curve)" } else { "" }
+        );
+    }
+    Ok(0)
+}

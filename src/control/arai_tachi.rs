@@ -1,0 +1,226 @@
+//! The proposed method (Arai & Tachi; method §4): control in path coordinates, the normal
+//! direction first.
+
+use std::sync::Arc;
+
+use super::projection::Projector;
+use super::{sdd_interval, ControlError, Controller, ControllerContext, Internals, Phase, MAX_N};
+use crate::model::{Chain, ModelData, ModelError};
+use crate::path::{PathDynamics, PathMap};
+use crate::plan::Plan;
+
+/// Gains of the proposed controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AraiTachiGains {
+    /// PID on the normal deviation: `ẍ_c = −K_v ẋ − K_p (x − x_d) − K_i ∫(x − x_d)`.
+    pub kp: f64,
+    pub kv: f64,
+    pub ki: f64,
+    /// Squared-velocity feedback along the path, 1/rad (per unit of s):
+    /// `s̈_c = s̈_n(s) + K_s (ṡ_n(s)² − ṡ|ṡ|)`.
+    pub ks: f64,
+    /// Bandwidth of the terminal regulator of s to sf, rad/s (PID, triple pole at −ω).
+    pub terminal_omega: f64,
+    /// The terminal phase starts where the plan has this much time left, s (or earlier, if
+    /// the arm stalls in the second half of the path).
+    pub terminal_time: f64,
+}
+
+impl AraiTachiGains {
+    /// PID gains with a triple pole at −ω: `K_v = 3ω`, `K_p = 3ω²`, `K_i = ω³`.
+    pub fn from_omega(omega: f64, ks: f64) -> Self {
+        AraiTachiGains {
+            kp: 3.0 * omega * omega,
+            kv: 3.0 * omega,
+            ki: omega * omega * omega,
+            ks,
+            terminal_omega: omega,
+            terminal_time: 0.03,
+        }
+    }
+}
+
+/// The Arai–Tachi path-tracking controller.
+pub struct AraiTachi {
+    name: String,
+    chain: Chain,
+    data: ModelData,
+    path: Arc<dyn PathMap>,
+    plan: Arc<Plan>,
+    dynm: PathDynamics,
+    proj: Projector,
+    gains: AraiTachiGains,
+    limits: Vec<f64>,
+    period: f64,
+    n: usize,
+    /// s where the terminal phase begins.
+    s_terminal: f64,
+    // State.
+    s_prev: f64,
+    integral: [f64; 2],
+    s_integral: f64,
+    phase: Phase,
+}
+
+impl AraiTachi {
+    pub fn new(name: &str, ctx: &ControllerContext, gains: AraiTachiGains) -> Result<Self, ModelError> {
+        let chain = ctx.chain()?;
+        let n = chain.dof();
+        let (s0, _) = ctx.path.s_range();
+        let (t_end_s, _, _) = ctx.plan.at_time(ctx.plan.duration - gains.terminal_time);
+        Ok(AraiTachi {
+            name: name.to_string(),
+            data: ModelData::new(&chain),
+            limits: chain.effort_limits(),
+            chain,
+            path: ctx.path.clone(),
+            plan: ctx.plan.clone(),
+            dynm: PathDynamics::new(n),
+            proj: Projector::new(n),
+            gains,
+            period: ctx.control_period,
+            n,
+            s_terminal: t_end_s,
+            s_prev: s0,
+            integral: [0.0; 2],
+            s_integral: 0.0,
+            phase: Phase::Tracking,
+        })
+    }
+}
+
+impl Controller for AraiTachi {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn kind(&self) -> &'static str {
+        "arai-tachi"
+    }
+    fn reset(&mut self) {
+        self.s_prev = self.path.s_range().0;
+        self.integral = [0.0; 2];
+        self.s_integral = 0.0;
+        self.phase = Phase::Tracking;
+    }
+
+    fn step(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        qd: &[f64],
+        tau: &mut [f64],
+        out: &mut Internals,
+    ) -> Result<(), ControlError> {
+        let n = self.n;
+        let g = self.gains;
+        let (s0, sf) = self.path.s_range();
+        self.data.update(&self.chain, q, qd);
+        self.dynm
+            .update(self.path.as_ref(), &self.data, qd, self.s_prev, &self.limits)?;
+        let d = &self.dynm;
+        let s = d.p[n - 1];
+        let sd = d.pd[n - 1];
+        self.s_prev = s;
+        let x_d = self.path.x_d();
+
+        // 4.1 Normal direction first: PID.
+        let mut e = [0.0; 2];
+        let mut xdd_c = [0.0; MAX_N];
+        for k in 0..n - 1 {
+            e[k] = d.p[k] - x_d[k];
+            xdd_c[k] = -g.kv * d.pd[k] - g.kp * e[k] - g.ki * self.integral[k];
+        }
+
+        // 4.2 Along the path: squared-velocity feedback on the plan, or the terminal regulator.
+        let (x_n, sdd_n) = self.plan.state(s.clamp(s0, sf));
+        // Terminal phase: near the end of the plan, or where the arm has all but stopped in
+        // the second half of the path while the plan still moves (friction stalls it short).
+        let stalling = self.path.progress(s) > 0.5 && sd < 0.25 * x_n.sqrt();
+        if s >= self.s_terminal.min(sf) || stalling {
+            self.phase = Phase::Terminal;
+        }
+        let sdd_c = match self.phase {
+            Phase::Tracking => sdd_n + g.ks * (x_n - sd * sd.abs()),
+            Phase::Terminal => {
+                let w = g.terminal_omega;
+                -3.0 * w * sd - 3.0 * w * w * (s - sf) - w * w * w * self.s_integral
+            }
+        };
+
+        // Feasibility of ẍ_c (eq. 17 row by row), projection onto Ũ' otherwise.
+        let (mut smin, mut smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1]);
+        let mut xdd_a = xdd_c;
+        let mut projected = false;
+        let mut u_prime = [f64::NAN; 2];
+        if n == 2 {
+            if let Some(iv) = self.proj.interval(&d.m_tilde, &d.lo, &d.hi) {
+                u_prime = [iv.0, iv.1];
+            }
+        }
+        if smin > smax {
+            projected = true;
+            let mut a = [0.0; MAX_N];
+            if self
+                .proj
+                .project(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1], &mut a[..n - 1])
+                .is_none()
+            {
+                return Err(ControlError::NonFinite);
+            }
+            xdd_a[..n - 1].copy_from_slice(&a[..n - 1]);
+            (smin, smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_a[..n - 1]);
+            if smin > smax {
+                // On the boundary of Ũ' the interval is one point, up to rounding.
+                let mid = 0.5 * (smin + smax);
+                smin = mid;
+                smax = mid;
+            }
+        }
+        // Never run backwards past s0.
+        let mut sdd_a = sdd_c.clamp(smin, smax);
+        if s <= s0 && sd <= 0.0 && smax > 0.0 {
+            sdd_a = sdd_a.max(0.0_f64.min(smax));
+        }
+
+        // 4.3 Torque by eq. 17, within the limits by construction (clamped for rounding).
+        for i in 0..n {
+            let mut t = d.b_tilde[i] + d.m_tilde[(i, n - 1)] * sdd_a;
+            for k in 0..n - 1 {
+                t += d.m_tilde[(i, k)] * xdd_a[k];
+            }
+            if !t.is_finite() {
+                return Err(ControlError::NonFinite);
+            }
+            tau[i] = t.clamp(-self.limits[i], self.limits[i]);
+        }
+
+        // Integrators, frozen while the command is not realised (anti-windup).
+        if !projected {
+            for k in 0..n - 1 {
+                self.integral[k] += e[k] * self.period;
+            }
+        }
+        if self.phase == Phase::Terminal && (sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs()) {
+            self.s_integral += (s - sf) * self.period;
+        }
+
+        *out = Internals {
+            s,
+            sdot: sd,
+            sdot_n: x_n.sqrt(),
+            lambda: self.path.progress(s),
+            normal: e,
+            xdd_c: [xdd_c[0], xdd_c[1]],
+            xdd_a: [xdd_a[0], xdd_a[1]],
+            sdd_min: smin,
+            sdd_max: smax,
+            sdd_c,
+            sdd_a,
+            projected,
+            u_prime,
+            phase: self.phase,
+            s_ref: f64::NAN,
+        };
+        Ok(())
+    }
+}

@@ -1,0 +1,170 @@
+//! The paper's conventional baseline (method §4, last paragraph): task-space computed torque
+//! on the time-parameterised plan, each joint clipped to its limit.
+
+use std::sync::Arc;
+
+use nalgebra::DMatrix;
+
+use super::{ControlError, Controller, ControllerContext, Internals, Phase, MAX_N};
+use crate::model::{Chain, ModelData, ModelError};
+use crate::path::{PathDynamics, PathMap};
+use crate::plan::Plan;
+
+/// Gains: `q̈_c = q̈_d + K_v (q̇_d − q̇) + K_p (q_d − q)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ComputedTorqueGains {
+    pub kp: f64,
+    pub kv: f64,
+}
+
+impl ComputedTorqueGains {
+    /// A double pole at −ω: `K_p = ω²`, `K_v = 2ω`.
+    pub fn from_omega(omega: f64) -> Self {
+        ComputedTorqueGains {
+            kp: omega * omega,
+            kv: 2.0 * omega,
+        }
+    }
+}
+
+/// Task-space computed torque, `τ = M J2⁻¹ (q̈_c − J̇2 θ̇) + b`, clipped per joint.
+pub struct ComputedTorque {
+    name: String,
+    chain: Chain,
+    data: ModelData,
+    path: Arc<dyn PathMap>,
+    plan: Arc<Plan>,
+    dynm: PathDynamics,
+    gains: ComputedTorqueGains,
+    limits: Vec<f64>,
+    n: usize,
+    j1: DMatrix<f64>,
+    j2_inv: DMatrix<f64>,
+    s_prev: f64,
+}
+
+impl ComputedTorque {
+    pub fn new(name: &str, ctx: &ControllerContext, gains: ComputedTorqueGains) -> Result<Self, ModelError> {
+        let chain = ctx.chain()?;
+        let n = chain.dof();
+        Ok(ComputedTorque {
+            name: name.to_string(),
+            data: ModelData::new(&chain),
+            limits: chain.effort_limits(),
+            chain,
+            path: ctx.path.clone(),
+            plan: ctx.plan.clone(),
+            dynm: PathDynamics::new(n),
+            gains,
+            n,
+            j1: DMatrix::zeros(n, n),
+            j2_inv: DMatrix::zeros(n, n),
+            s_prev: ctx.path.s_range().0,
+        })
+    }
+}
+
+impl Controller for ComputedTorque {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn kind(&self) -> &'static str {
+        "computed-torque"
+    }
+    fn reset(&mut self) {
+        self.s_prev = self.path.s_range().0;
+    }
+    fn step(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        tau: &mut [f64],
+        out: &mut Internals,
+    ) -> Result<(), ControlError> {
+        let n = self.n;
+        self.data.update(&self.chain, q, qd);
+        // The desired task motion from the plan's time parameterisation.
+        let (s_d, sd_d, sdd_d) = self.plan.at_time(t);
+        let mut p = [0.0; MAX_N];
+        p[..n - 1].copy_from_slice(self.path.x_d());
+        p[n - 1] = s_d;
+        let mut pd = [0.0; MAX_N];
+        pd[n - 1] = sd_d;
+        let mut q_d = [0.0; MAX_N];
+        self.path.point(&p[..n], &mut q_d[..n]);
+        self.path.jacobian(&p[..n], &mut self.j1);
+        let mut bias1 = [0.0; MAX_N];
+        self.path.bias(&p[..n], &pd[..n], &mut bias1[..n]);
+        // q̈_c − J̇2θ̇ in task space.
+        let mut a = [0.0; MAX_N];
+        for r in 0..n {
+            let qd_d = self.j1[(r, n - 1)] * sd_d;
+            let qdd_d = self.j1[(r, n - 1)] * sdd_d + bias1[r];
+            let mut v = 0.0;
+            for c in 0..n {
+                v += self.data.jacobian[(r, c)] * qd[c];
+            }
+            a[r] = qdd_d + self.gains.kv * (qd_d - v) + self.gains.kp * (q_d[r] - self.data.tip[r])
+                - self.data.jdot_qdot[r];
+        }
+        for r in 0..n {
+            for c in 0..n {
+                self.j2_inv[(r, c)] = self.data.jacobian[(r, c)];
+            }
+        }
+        if !self.j2_inv.try_inverse_mut() {
+            return Err(ControlError::Dynamics(
+                crate::path::DynamicsError::KinematicSingularity { det: 0.0 },
+            ));
+        }
+        let mut qdd = [0.0; MAX_N];
+        for r in 0..n {
+            for c in 0..n {
+                qdd[r] += self.j2_inv[(r, c)] * a[c];
+            }
+        }
+        for i in 0..n {
+            let mut t = self.data.bias[i];
+            for k in 0..n {
+                t += self.data.mass[(i, k)] * qdd[k];
+            }
+            if !t.is_finite() {
+                return Err(ControlError::NonFinite);
+            }
+            tau[i] = t.clamp(-self.limits[i], self.limits[i]);
+        }
+        // Its own path-coordinate measurement, for progress and recording.
+        self.dynm
+            .update(self.path.as_ref(), &self.data, qd, self.s_prev, &self.limits)?;
+        let d = &self.dynm;
+        self.s_prev = d.p[n - 1];
+        let x_d = self.path.x_d();
+        let mut e = [0.0; 2];
+        for k in 0..n - 1 {
+            e[k] = d.p[k] - x_d[k];
+        }
+        *out = Internals {
+            s: d.p[n - 1],
+            sdot: d.pd[n - 1],
+            sdot_n: self.plan.sdot(d.p[n - 1]),
+            lambda: self.path.progress(d.p[n - 1]),
+            normal: e,
+            xdd_c: [f64::NAN; 2],
+            xdd_a: [f64::NAN; 2],
+            sdd_min: f64::NAN,
+            sdd_max: f64::NAN,
+            sdd_c: sdd_d,
+            sdd_a: sdd_d,
+            projected: false,
+            u_prime: [f64::NAN; 2],
+            phase: if t >= self.plan.duration {
+                Phase::Terminal
+            } else {
+                Phase::Tracking
+            },
+            s_ref: s_d,
+        };
+        Ok(())
+    }
+}

@@ -1,0 +1,150 @@
+//! Controllers (method §4). Each owns its analytic model of the arm, built from the URDF, and
+//! sees only the measured joint state: never the plant.
+
+mod arai_tachi;
+mod computed_torque;
+pub mod projection;
+mod time_scaling;
+
+pub use arai_tachi::{AraiTachi, AraiTachiGains};
+pub use computed_torque::{ComputedTorque, ComputedTorqueGains};
+pub use time_scaling::{TimeScaling, TimeScalingGains};
+
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use crate::model::{Chain, ModelError, UrdfSource};
+use crate::path::{DynamicsError, PathMap};
+use crate::plan::Plan;
+
+/// Most path coordinates a controller handles (n ≤ 3).
+pub const MAX_N: usize = 3;
+
+/// What a controller is given to build itself: the parsed URDF (it builds its own model), the
+/// path and the offline plan.
+#[derive(Clone)]
+pub struct ControllerContext<'a> {
+    pub urdf: &'a UrdfSource,
+    pub tip: Option<&'a str>,
+    pub path: Arc<dyn PathMap>,
+    pub plan: Arc<Plan>,
+    /// s.
+    pub control_period: f64,
+}
+
+impl ControllerContext<'_> {
+    /// The controller's own analytic model.
+    pub fn chain(&self) -> Result<Chain, ModelError> {
+        Chain::from_urdf(self.urdf, self.tip)
+    }
+}
+
+/// The phase a path controller is in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Phase {
+    /// Following the planned profile along the path.
+    #[default]
+    Tracking,
+    /// Regulating to the end point of the path (method §6, "finishing").
+    Terminal,
+}
+
+/// A controller's view of its own state, for recording: path coordinates as the controller
+/// measures them and the accelerations of method §4.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct Internals {
+    /// Path coordinate s, its rate, and the plan's ṡ_n(s).
+    pub s: f64,
+    pub sdot: f64,
+    pub sdot_n: f64,
+    /// λ = (s − s0)/(sf − s0).
+    pub lambda: f64,
+    /// Normal deviation `x − x_d` (first n − 1 entries used).
+    pub normal: [f64; 2],
+    /// Wanted and realised normal accelerations `ẍ_c`, `ẍ_a`.
+    pub xdd_c: [f64; 2],
+    pub xdd_a: [f64; 2],
+    /// The feasible path acceleration interval `[s̈_min, s̈_max]` at `ẍ_a`, `s̈_c` and `s̈_a`.
+    pub sdd_min: f64,
+    pub sdd_max: f64,
+    pub sdd_c: f64,
+    pub sdd_a: f64,
+    /// Whether `ẍ_c` was infeasible and projected onto Ũ'.
+    pub projected: bool,
+    /// Ũ' for n = 2: the interval of feasible `ẍ` (both NaN for other controllers).
+    pub u_prime: [f64; 2],
+    pub phase: Phase,
+    /// Reference s of the time-scaling baseline (NaN otherwise).
+    pub s_ref: f64,
+}
+
+/// Why a controller could not compute a torque.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ControlError {
+    #[error("path coordinates undefined at the measured state: {0}")]
+    Dynamics(#[from] DynamicsError),
+    #[error("inverse kinematics failed on the path at s = {s:.6}")]
+    Ik { s: f64 },
+    #[error("non-finite torque command")]
+    NonFinite,
+}
+
+/// A controller: measured joint state in, joint torques out, every control period.
+pub trait Controller: Send {
+    /// The name the scenario gave it.
+    fn name(&self) -> &str;
+    /// Its kind (`arai-tachi`, `computed-torque`, `time-scaling`).
+    fn kind(&self) -> &'static str;
+    /// Forgets all internal state (integrators, reference, phase).
+    fn reset(&mut self);
+    /// One control period at time `t` with measured `q`, `qd`: writes `tau` (length n) and
+    /// the internals. Allocates nothing.
+    fn step(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        tau: &mut [f64],
+        internals: &mut Internals,
+    ) -> Result<(), ControlError>;
+}
+
+/// `[s̈_min, s̈_max]` from the n joint rows of eq. 17 at a given `ẍ`:
+/// `lo_i ≤ Σ_k M̃_ik ẍ_k + m̃_si s̈ ≤ hi_i`. Empty intervals come back with `min > max`.
+pub(crate) fn sdd_interval(
+    m_tilde: &nalgebra::DMatrix<f64>,
+    lo: &nalgebra::DVector<f64>,
+    hi: &nalgebra::DVector<f64>,
+    xdd: &[f64],
+) -> (f64, f64) {
+    let n = lo.len();
+    let scale = m_tilde.amax().max(f64::MIN_POSITIVE);
+    let mut smin = f64::NEG_INFINITY;
+    let mut smax = f64::INFINITY;
+    for i in 0..n {
+        let mut mx = 0.0;
+        for k in 0..n - 1 {
+            mx += m_tilde[(i, k)] * xdd[k];
+        }
+        let (rlo, rhi) = (lo[i] - mx, hi[i] - mx);
+        let ms = m_tilde[(i, n - 1)];
+        if ms.abs() <= 1e-12 * scale {
+            // A zero-inertia row: only ẍ is constrained.
+            let tol = 1e-9 * (hi[i] - lo[i]).abs();
+            if rlo > tol || rhi < -tol {
+                return (f64::INFINITY, f64::NEG_INFINITY);
+            }
+            continue;
+        }
+        let (a, b) = if ms > 0.0 {
+            (rlo / ms, rhi / ms)
+        } else {
+            (rhi / ms, rlo / ms)
+        };
+        smin = smin.max(a);
+        smax = smax.min(b);
+    }
+    (smin, smax)
+}

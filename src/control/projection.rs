@@ -1,0 +1,164 @@
+//! Projection of the feasible acceleration set onto the normal directions (method §4.1).
+//!
+//! `M̃` maps the torque box `T̃ = [lo, hi]` to the parallelotope `Ũ` of feasible `(ẍ, s̈)`.
+//! `Ũ'`, its projection along the s̈ axis, is spanned by the `ẍ` parts of the vertices
+//! `M̃⁻¹ τ̃_v`: an interval for n = 2, a convex polygon (hull of 8 points) for n = 3. The
+//! realised `ẍ_a` is the point of `Ũ'` nearest `ẍ_c`.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::MAX_N;
+
+/// Scratch for projections; no allocation after construction.
+#[derive(Debug, Clone)]
+pub struct Projector {
+    n: usize,
+    inv: DMatrix<f64>,
+    /// Projected vertices (the ẍ parts), up to 2^MAX_N.
+    pts: [[f64; 2]; 1 << MAX_N],
+    hull: [[f64; 2]; 1 << MAX_N],
+}
+
+impl Projector {
+    pub fn new(n: usize) -> Self {
+        Projector {
+            n,
+            inv: DMatrix::zeros(n, n),
+            pts: [[0.0; 2]; 1 << MAX_N],
+            hull: [[0.0; 2]; 1 << MAX_N],
+        }
+    }
+
+    /// Fills the projected vertices of `Ũ`; returns how many. `false` if `M̃` is singular.
+    fn vertices(&mut self, m_tilde: &DMatrix<f64>, lo: &DVector<f64>, hi: &DVector<f64>) -> Option<usize> {
+        let n = self.n;
+        self.inv.copy_from(m_tilde);
+        if !self.inv.try_inverse_mut() {
+            return None;
+        }
+        let count = 1usize << n;
+        for v in 0..count {
+            let mut p = [0.0; 2];
+            for (r, pr) in p.iter_mut().enumerate().take(n - 1) {
+                let mut acc = 0.0;
+                for c in 0..n {
+                    let t = if v >> c & 1 == 1 { hi[c] } else { lo[c] };
+                    acc += self.inv[(r, c)] * t;
+                }
+                *pr = acc;
+            }
+            self.pts[v] = p;
+        }
+        Some(count)
+    }
+
+    /// `Ũ'` as an interval `[min, max]` of ẍ (n = 2 only).
+    pub fn interval(&mut self, m_tilde: &DMatrix<f64>, lo: &DVector<f64>, hi: &DVector<f64>) -> Option<(f64, f64)> {
+        debug_assert_eq!(self.n, 2);
+        let count = self.vertices(m_tilde, lo, hi)?;
+        let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in &self.pts[..count] {
+            a = a.min(p[0]);
+            b = b.max(p[0]);
+        }
+        Some((a, b))
+    }
+
+    /// The point of `Ũ'` nearest `xdd_c` (first n − 1 entries), written to `out`.
+    /// Returns the Ũ' interval for n = 2 (NaN for n = 3).
+    pub fn project(
+        &mut self,
+        m_tilde: &DMatrix<f64>,
+        lo: &DVector<f64>,
+        hi: &DVector<f64>,
+        xdd_c: &[f64],
+        out: &mut [f64],
+    ) -> Option<(f64, f64)> {
+        match self.n {
+            2 => {
+                let (a, b) = self.interval(m_tilde, lo, hi)?;
+                out[0] = xdd_c[0].clamp(a, b);
+                Some((a, b))
+            }
+            3 => {
+                let count = self.vertices(m_tilde, lo, hi)?;
+                let h = convex_hull(&self.pts[..count], &mut self.hull);
+                let p = nearest_in_polygon(&self.hull[..h], [xdd_c[0], xdd_c[1]]);
+                out[0] = p[0];
+                out[1] = p[1];
+                Some((f64::NAN, f64::NAN))
+            }
+            _ => None,
+        }
+    }
+}
+
+fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+/// Andrew's monotone chain on at most 8 points; the hull, counter-clockwise, into `out`.
+pub fn convex_hull(points: &[[f64; 2]], out: &mut [[f64; 2]; 1 << MAX_N]) -> usize {
+    let mut pts = [[0.0; 2]; 1 << MAX_N];
+    let n = points.len();
+    pts[..n].copy_from_slice(points);
+    pts[..n].sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    if n < 3 {
+        out[..n].copy_from_slice(&pts[..n]);
+        return n;
+    }
+    let mut hull = [[0.0; 2]; 2 << MAX_N];
+    let mut k = 0;
+    for &p in &pts[..n] {
+        while k >= 2 && cross(hull[k - 2], hull[k - 1], p) <= 0.0 {
+            k -= 1;
+        }
+        hull[k] = p;
+        k += 1;
+    }
+    let lower = k + 1;
+    for &p in pts[..n - 1].iter().rev() {
+        while k >= lower && cross(hull[k - 2], hull[k - 1], p) <= 0.0 {
+            k -= 1;
+        }
+        hull[k] = p;
+        k += 1;
+    }
+    let m = (k - 1).min(out.len());
+    out[..m].copy_from_slice(&hull[..m]);
+    m
+}
+
+/// The point of a convex polygon (counter-clockwise vertices) nearest `p`.
+pub fn nearest_in_polygon(poly: &[[f64; 2]], p: [f64; 2]) -> [f64; 2] {
+    let m = poly.len();
+    match m {
+        0 => return p,
+        1 => return poly[0],
+        _ => {}
+    }
+    let inside = m >= 3 && (0..m).all(|i| cross(poly[i], poly[(i + 1) % m], p) >= 0.0);
+    if inside {
+        return p;
+    }
+    let mut best = poly[0];
+    let mut best_d = f64::INFINITY;
+    for i in 0..m {
+        let a = poly[i];
+        let b = poly[(i + 1) % m];
+        let ab = [b[0] - a[0], b[1] - a[1]];
+        let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+        let t = if len2 > 0.0 {
+            (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let q = [a[0] + t * ab[0], a[1] + t * ab[1]];
+        let d = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2);
+        if d < best_d {
+            best_d = d;
+            best = q;
+        }
+    }
+    best
+}

@@ -1,0 +1,269 @@
+//! The online time-scaling baseline the paper cites (Dahl & Nielsen): a reference point moves
+//! along the path with squared-velocity feedback on its own `s_r`; its acceleration is clamped
+//! to what the torque limits allow after the joint-space tracking terms around `θ(s_r)`.
+
+use std::sync::Arc;
+
+use super::{ControlError, Controller, ControllerContext, Internals, Phase, MAX_N};
+use crate::model::{kinematics, Chain, ModelData, ModelError};
+use crate::path::{PathDynamics, PathMap};
+use crate::plan::Plan;
+
+/// Gains of the time-scaling baseline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeScalingGains {
+    /// Joint-space PD around the reference: `K_p (θ_r − θ) + K_v (θ̇_r − θ̇)`.
+    pub kp: f64,
+    pub kv: f64,
+    /// Squared-velocity gain on the reference, 1/rad.
+    pub ks: f64,
+    /// Bandwidth of the reference's terminal regulation to sf, rad/s.
+    pub terminal_omega: f64,
+    /// The terminal phase starts where the plan has this much time left, s.
+    pub terminal_time: f64,
+}
+
+impl TimeScalingGains {
+    /// A double pole at −ω.
+    pub fn from_omega(omega: f64, ks: f64) -> Self {
+        TimeScalingGains {
+            kp: omega * omega,
+            kv: 2.0 * omega,
+            ks,
+            terminal_omega: omega,
+            terminal_time: 0.03,
+        }
+    }
+}
+
+/// `τ = M (θ' s̈_r + θ'' ṡ_r² + K_v(θ' ṡ_r − θ̇) + K_p(θ(s_r) − θ)) + b = α s̈_r + β`, with
+/// `s̈_r` the value nearest `s̈_n(s_r) + K_s (ṡ_n(s_r)² − ṡ_r|ṡ_r|)` that keeps every
+/// `|τ_i| ≤ limit_i` (or, where no value does, the one of least violation; then clipped).
+pub struct TimeScaling {
+    name: String,
+    chain: Chain,
+    data: ModelData,
+    ref_data: ModelData,
+    path: Arc<dyn PathMap>,
+    plan: Arc<Plan>,
+    dynm: PathDynamics,
+    meas: PathDynamics,
+    gains: TimeScalingGains,
+    limits: Vec<f64>,
+    period: f64,
+    n: usize,
+    theta_r: [f64; MAX_N],
+    s_r: f64,
+    sd_r: f64,
+    s_meas: f64,
+    s_terminal: f64,
+    terminal: bool,
+}
+
+impl TimeScaling {
+    pub fn new(name: &str, ctx: &ControllerContext, gains: TimeScalingGains) -> Result<Self, ModelError> {
+        let chain = ctx.chain()?;
+        let n = chain.dof();
+        let mut theta_r = [0.0; MAX_N];
+        theta_r[..n].copy_from_slice(&ctx.plan.theta[0][..n]);
+        Ok(TimeScaling {
+            name: name.to_string(),
+            data: ModelData::new(&chain),
+            ref_data: ModelData::new(&chain),
+            limits: chain.effort_limits(),
+            chain,
+            path: ctx.path.clone(),
+            plan: ctx.plan.clone(),
+            dynm: PathDynamics::new(n),
+            meas: PathDynamics::new(n),
+            gains,
+            period: ctx.control_period,
+            n,
+            theta_r,
+            s_r: ctx.path.s_range().0,
+            sd_r: 0.0,
+            s_meas: ctx.path.s_range().0,
+            s_terminal: ctx.plan.at_time(ctx.plan.duration - gains.terminal_time).0,
+            terminal: false,
+        })
+    }
+
+    /// θ(s) on the desired path by Newton iterations from the previous reference.
+    fn track_reference(&mut self, s: f64) -> Result<(), ControlError> {
+        let n = self.n;
+        let mut target = [0.0; MAX_N];
+        self.path.desired_point(s, &mut target[..n]);
+        for _ in 0..20 {
+            kinematics::tip_and_jacobian(&self.chain, &mut self.ref_data, &self.theta_r[..n]);
+            let mut e = nalgebra::Vector3::zeros();
+            let mut j = nalgebra::Matrix3::identity();
+            for r in 0..n {
+                e[r] = target[r] - self.ref_data.tip[r];
+                for c in 0..n {
+                    j[(r, c)] = self.ref_data.jacobian[(r, c)];
+                }
+            }
+            if e.norm() < 1e-12 {
+                return Ok(());
+            }
+            let Some(inv) = j.try_inverse() else {
+                return Err(ControlError::Ik { s });
+            };
+            let d = inv * e;
+            for k in 0..n {
+                self.theta_r[k] += d[k];
+            }
+        }
+        Err(ControlError::Ik { s })
+    }
+}
+
+impl Controller for TimeScaling {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn kind(&self) -> &'static str {
+        "time-scaling"
+    }
+    fn reset(&mut self) {
+        let n = self.n;
+        self.theta_r[..n].copy_from_slice(&self.plan.theta[0][..n]);
+        self.s_r = self.path.s_range().0;
+        self.sd_r = 0.0;
+        self.s_meas = self.s_r;
+        self.terminal = false;
+    }
+    fn step(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        qd: &[f64],
+        tau: &mut [f64],
+        out: &mut Internals,
+    ) -> Result<(), ControlError> {
+        let n = self.n;
+        let g = self.gains;
+        let (s0, sf) = self.path.s_range();
+        // The reference configuration and its path derivatives θ', θ'' at s_r.
+        self.track_reference(self.s_r)?;
+        let zeros = [0.0; MAX_N];
+        self.ref_data.update(&self.chain, &self.theta_r[..n], &zeros[..n]);
+        let mut p = [0.0; MAX_N];
+        p[..n - 1].copy_from_slice(self.path.x_d());
+        p[n - 1] = self.s_r;
+        self.dynm
+            .update_at(self.path.as_ref(), &p[..n], &self.ref_data, &zeros[..n], &self.limits)?;
+        let mut dth = [0.0; MAX_N];
+        self.dynm.h_s(&mut dth[..n]);
+        crate::model::rnea::bias(&self.chain, &mut self.ref_data, &dth[..n]);
+        self.dynm
+            .update_at(self.path.as_ref(), &p[..n], &self.ref_data, &dth[..n], &self.limits)?;
+        // θ'' = −H J̇θ̇ at θ̇ = θ' (ẍ = ẋ = 0, ṡ = 1, s̈ = 0).
+        let mut ddth = [0.0; MAX_N];
+        for i in 0..n {
+            for k in 0..n {
+                ddth[i] -= self.dynm.h[(i, k)] * self.dynm.jdot_qdot[k];
+            }
+        }
+        // The arm's model at the measured state.
+        self.data.update(&self.chain, q, qd);
+        let mut alpha = [0.0; MAX_N];
+        let mut beta = [0.0; MAX_N];
+        let sd_r = self.sd_r;
+        let mut v = [0.0; MAX_N];
+        for k in 0..n {
+            v[k] = ddth[k] * sd_r * sd_r
+                + g.kv * (dth[k] * sd_r - qd[k])
+                + g.kp * (self.theta_r[k] - q[k]);
+        }
+        for i in 0..n {
+            beta[i] = self.data.bias[i];
+            for k in 0..n {
+                alpha[i] += self.data.mass[(i, k)] * dth[k];
+                beta[i] += self.data.mass[(i, k)] * v[k];
+            }
+        }
+        // The reference's path acceleration, clamped to the torque limits.
+        let (x_n, sdd_n) = self.plan.state(self.s_r);
+        // The reference stops short under the ṡ² law as ṡ_n → 0: regulate it to sf at the end.
+        if self.s_r >= self.s_terminal
+            || (self.path.progress(self.s_r) > 0.5 && sd_r < 0.25 * x_n.sqrt())
+        {
+            self.terminal = true;
+        }
+        let sdd_c = if self.terminal {
+            let w = g.terminal_omega;
+            -2.0 * w * sd_r - w * w * (self.s_r - sf)
+        } else {
+            sdd_n + g.ks * (x_n - sd_r * sd_r.abs())
+        };
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for i in 0..n {
+            if alpha[i].abs() < 1e-12 {
+                continue;
+            }
+            let a = (-self.limits[i] - beta[i]) / alpha[i];
+            let b = (self.limits[i] - beta[i]) / alpha[i];
+            lo = lo.max(a.min(b));
+            hi = hi.min(a.max(b));
+        }
+        let mut sdd_r = if lo <= hi {
+            sdd_c.clamp(lo, hi)
+        } else {
+            0.5 * (lo + hi)
+        };
+        if !sdd_r.is_finite() {
+            sdd_r = sdd_c;
+        }
+        for i in 0..n {
+            let t = alpha[i] * sdd_r + beta[i];
+            if !t.is_finite() {
+                return Err(ControlError::NonFinite);
+            }
+            tau[i] = t.clamp(-self.limits[i], self.limits[i]);
+        }
+        // Advance the reference (semi-implicit Euler), never past the ends.
+        self.sd_r += sdd_r * self.period;
+        self.s_r += self.sd_r * self.period;
+        if self.s_r >= sf {
+            self.s_r = sf;
+            self.sd_r = 0.0;
+        } else if self.s_r <= s0 && self.sd_r < 0.0 {
+            self.s_r = s0;
+            self.sd_r = 0.0;
+        }
+
+        // Its own measurement of where the arm is, for progress and recording.
+        self.meas
+            .update(self.path.as_ref(), &self.data, qd, self.s_meas, &self.limits)?;
+        let d = &self.meas;
+        self.s_meas = d.p[n - 1];
+        let x_d = self.path.x_d();
+        let mut e = [0.0; 2];
+        for k in 0..n - 1 {
+            e[k] = d.p[k] - x_d[k];
+        }
+        *out = Internals {
+            s: d.p[n - 1],
+            sdot: d.pd[n - 1],
+            sdot_n: self.plan.sdot(d.p[n - 1]),
+            lambda: self.path.progress(d.p[n - 1]),
+            normal: e,
+            xdd_c: [f64::NAN; 2],
+            xdd_a: [f64::NAN; 2],
+            sdd_min: lo,
+            sdd_max: hi,
+            sdd_c,
+            sdd_a: sdd_r,
+            projected: false,
+            u_prime: [f64::NAN; 2],
+            phase: if self.terminal {
+                Phase::Terminal
+            } else {
+                Phase::Tracking
+            },
+            s_ref: self.s_r,
+        };
+        Ok(())
+    }
+}

@@ -1,0 +1,40 @@
+//! Errors of scenario files: each names the file, the field and the bad value.
+
+use std::path::PathBuf;
+
+/// A bad scenario: `file: field: message`.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{file}: {field}: {message}")]
+pub struct ScenarioError {
+    pub file: PathBuf,
+    /// Dotted field path (`path.radius`), or `line N` for syntax errors.
+    pub field: String,
+    pub message: String,
+}
+
+impl ScenarioError {
+    pub fn new(file: &std::path::Path, field: impl Into<String>, message: impl Into<String>) -> Self {
+        ScenarioError {
+            file: file.to_path_buf(),
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+
+    /// From a TOML deserialisation error: the line, and the message on one line.
+    pub fn from_toml(file: &std::path::Path, text: &str, e: &toml::de::Error) -> Self {
+        let line = e
+            .span()
+            .map(|sp| text[..sp.start.min(text.len())].matches('\n').count() + 1);
+        let snippet = line
+            .and_then(|l| text.lines().nth(l - 1))
+            .map(|s| format!(" (`{}`)", s.trim()))
+            .unwrap_or_default();
+        let message: String = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+        ScenarioError::new(
+            file,
+            line.map_or("toml".to_string(), |l| format!("line {l}")),
+            format!("{message}{snippet}"),
+        )
+    }
+}

@@ -1,0 +1,12 @@
+//! TOML scenarios: raw serde structs that mirror the file, converted into validated types.
+//! Unknown keys and bad values are errors naming the file and the field.
+
+mod error;
+mod raw;
+mod scenario;
+
+pub use error::ScenarioError;
+pub use scenario::{
+    percentile_of, set_dotted, Bound, ControllerSpec, Expectation, MonteCarloSpec, PathSpec, Range,
+    Scenario, UrdfInput,
+};

@@ -1,0 +1,137 @@
+//! The scenario file as written: serde structs that mirror the TOML, unknown keys rejected.
+
+use indexmap::IndexMap;
+use serde::Deserialize;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScenario {
+    pub name: Option<String>,
+    pub description: Option<String>,
+    pub robot: RawRobot,
+    pub path: RawPath,
+    #[serde(default)]
+    pub plan: RawPlan,
+    #[serde(default)]
+    pub plant: RawPlant,
+    #[serde(default)]
+    pub initial: RawInitial,
+    #[serde(default)]
+    pub sim: RawSim,
+    #[serde(default)]
+    pub disturbance: RawDisturbance,
+    pub controller: IndexMap<String, RawController>,
+    #[serde(default)]
+    pub expect: IndexMap<String, IndexMap<String, RawBound>>,
+    pub montecarlo: Option<RawMonteCarlo>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRobot {
+    pub urdf: String,
+    pub tip: Option<String>,
+    pub ik_seed: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPath {
+    #[serde(rename = "type")]
+    pub kind: String,
+    pub center: Option<Vec<f64>>,
+    pub radius: Option<f64>,
+    pub height: Option<f64>,
+    pub start_angle: Option<f64>,
+    pub direction: Option<String>,
+    pub laps: Option<f64>,
+    pub start: Option<Vec<f64>>,
+    pub end: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPlan {
+    pub torque_margin: Option<f64>,
+    pub resolution: Option<i64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPlant {
+    pub friction: Option<String>,
+    pub friction_scale: Option<f64>,
+    pub payload_kg: Option<f64>,
+    pub physics_dt: Option<f64>,
+    pub substeps: Option<i64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawInitial {
+    /// Normal offset of the start point, m (a number for n = 2; [r, z] for n = 3).
+    pub normal_offset_m: Option<OneOrMany>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum OneOrMany {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSim {
+    pub control_period: Option<f64>,
+    pub max_time: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDisturbance {
+    pub torque_noise_std: Option<f64>,
+    pub sensor_noise_q_std: Option<f64>,
+    pub sensor_noise_qd_std: Option<f64>,
+    pub seed: Option<i64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawController {
+    pub kind: Option<String>,
+    pub omega: Option<f64>,
+    pub kp: Option<f64>,
+    pub kv: Option<f64>,
+    pub ki: Option<f64>,
+    pub ks: Option<f64>,
+    pub terminal_omega: Option<f64>,
+    pub terminal_time: Option<f64>,
+}
+
+/// A bound on a metric: a number (an upper bound), `{ min, max }`, or a status string.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum RawBound {
+    Max(f64),
+    Range {
+        min: Option<f64>,
+        max: Option<f64>,
+    },
+    Status(String),
+}
+
+/// Distributions of a Monte Carlo study (see `pathtrack montecarlo`).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMonteCarlo {
+    pub runs: Option<i64>,
+    pub seed: Option<i64>,
+    /// `[min, max]` uniform ranges.
+    pub friction_scale: Option<Vec<f64>>,
+    pub payload_kg: Option<Vec<f64>>,
+    pub normal_offset_m: Option<Vec<f64>>,
+    pub torque_noise_std: Option<Vec<f64>>,
+    pub sensor_noise_q_std: Option<Vec<f64>>,
+    pub sensor_noise_qd_std: Option<Vec<f64>>,
+}

@@ -1,0 +1,722 @@
+//! Validated scenarios: every value checked once, at load, with errors naming the field.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use super::raw::{OneOrMany, RawBound, RawController, RawScenario};
+use super::ScenarioError;
+use crate::control::{AraiTachiGains, ComputedTorqueGains, TimeScalingGains};
+use crate::path::{Circle, Cylinder, PathMap, Segment};
+use crate::plan::PlanOptions;
+use crate::plant::{Friction, PlantOptions};
+use crate::sim::{Disturbances, SimConfig, Status};
+
+/// Where the robot description comes from.
+#[derive(Debug, Clone)]
+pub enum UrdfInput {
+    /// A file (resolved relative to the scenario file).
+    File(PathBuf),
+    /// Text built into the binary, with a name for messages.
+    Builtin { name: &'static str, text: &'static str },
+}
+
+/// A controller to run and its gains.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ControllerSpec {
+    AraiTachi(AraiTachiGains),
+    ComputedTorque(ComputedTorqueGains),
+    TimeScaling(TimeScalingGains),
+}
+
+impl ControllerSpec {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ControllerSpec::AraiTachi(_) => "arai-tachi",
+            ControllerSpec::ComputedTorque(_) => "computed-torque",
+            ControllerSpec::TimeScaling(_) => "time-scaling",
+        }
+    }
+}
+
+/// A bound one metric of one controller must meet.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Bound {
+    Range { min: Option<f64>, max: Option<f64> },
+    Status(Status),
+}
+
+/// An `[expect.<controller>]` entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Expectation {
+    pub controller: String,
+    /// A metric key, or `pNN_<metric>` for a Monte Carlo percentile.
+    pub metric: String,
+    pub bound: Bound,
+}
+
+/// A uniform range `[min, max]` of a Monte Carlo parameter.
+pub type Range = [f64; 2];
+
+/// The distributions of a Monte Carlo study.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MonteCarloSpec {
+    pub runs: usize,
+    pub seed: u64,
+    pub friction_scale: Option<Range>,
+    pub payload_kg: Option<Range>,
+    pub normal_offset_m: Option<Range>,
+    pub torque_noise_std: Option<Range>,
+    pub sensor_noise_q_std: Option<Range>,
+    pub sensor_noise_qd_std: Option<Range>,
+}
+
+/// The path of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PathSpec {
+    Circle { center: [f64; 2], radius: f64, start_angle: f64, ccw: bool, laps: f64 },
+    Segment { start: [f64; 2], end: [f64; 2] },
+    Cylinder { center: [f64; 2], radius: f64, height: f64, start_angle: f64, ccw: bool, laps: f64 },
+}
+
+impl PathSpec {
+    /// The path-coordinate map.
+    pub fn build(&self) -> Arc<dyn PathMap> {
+        match *self {
+            PathSpec::Circle { center, radius, start_angle, ccw, laps } => {
+                Arc::new(Circle::new(center, radius, start_angle, ccw, laps))
+            }
+            PathSpec::Segment { start, end } => Arc::new(Segment::new(start, end)),
+            PathSpec::Cylinder { center, radius, height, start_angle, ccw, laps } => {
+                Arc::new(Cylinder::new(center, radius, height, start_angle, ccw, laps))
+            }
+        }
+    }
+    /// Number of path coordinates.
+    pub fn dim(&self) -> usize {
+        match self {
+            PathSpec::Cylinder { .. } => 3,
+            _ => 2,
+        }
+    }
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    /// The scenario file (for messages).
+    pub file: PathBuf,
+    /// The TOML text, recorded with every run.
+    pub text: String,
+    pub urdf: UrdfInput,
+    pub tip: Option<String>,
+    pub ik_seed: Option<Vec<f64>>,
+    pub path: PathSpec,
+    pub plan: PlanOptions,
+    pub plant: PlantOptions,
+    /// Normal offset of the start point from the path (length n − 1), m.
+    pub normal_offset: Vec<f64>,
+    pub sim: SimConfig,
+    pub disturbance: Disturbances,
+    pub controllers: Vec<(String, ControllerSpec)>,
+    pub expect: Vec<Expectation>,
+    pub montecarlo: Option<MonteCarloSpec>,
+}
+
+struct Check<'a> {
+    file: &'a Path,
+}
+
+impl Check<'_> {
+    fn err(&self, field: &str, message: impl Into<String>) -> ScenarioError {
+        ScenarioError::new(self.file, field, message)
+    }
+    fn finite(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(field, format!("{v} is not a finite number")))
+        }
+    }
+    fn positive(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        self.finite(field, v)?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(field, format!("{v} must be > 0")))
+        }
+    }
+    fn non_negative(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        self.finite(field, v)?;
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(field, format!("{v} must be ≥ 0")))
+        }
+    }
+    fn pair(&self, field: &str, v: &[f64]) -> Result<[f64; 2], ScenarioError> {
+        if v.len() != 2 {
+            return Err(self.err(field, format!("{v:?} must have 2 numbers")));
+        }
+        for (i, x) in v.iter().enumerate() {
+            self.finite(&format!("{field}[{i}]"), *x)?;
+        }
+        Ok([v[0], v[1]])
+    }
+    fn range(&self, field: &str, v: &Option<Vec<f64>>) -> Result<Option<Range>, ScenarioError> {
+        let Some(v) = v else { return Ok(None) };
+        let r = self.pair(field, v)?;
+        if r[0] > r[1] {
+            return Err(self.err(field, format!("{v:?}: min must not exceed max")));
+        }
+        Ok(Some(r))
+    }
+    fn direction(&self, field: &str, v: &Option<String>) -> Result<bool, ScenarioError> {
+        match v.as_deref() {
+            None | Some("ccw") => Ok(true),
+            Some("cw") => Ok(false),
+            Some(other) => Err(self.err(field, format!("'{other}' must be \"ccw\" or \"cw\""))),
+        }
+    }
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::new(path, "file", format!("cannot read: {e}")))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        Self::from_str(&text, path, base, &[])
+    }
+
+    /// Parses `text` (named `file`, relative paths resolved against `base`), applying
+    /// `overrides` (dotted key → TOML value) to the document first.
+    pub fn from_str(
+        text: &str,
+        file: &Path,
+        base: &Path,
+        overrides: &[(String, toml::Value)],
+    ) -> Result<Self, ScenarioError> {
+        let mut doc: toml::Table =
+            toml::from_str(text).map_err(|e| ScenarioError::from_toml(file, text, &e))?;
+        for (key, value) in overrides {
+            set_dotted(&mut doc, key, value.clone()).map_err(|m| ScenarioError::new(file, key, m))?;
+        }
+        let raw: RawScenario = if overrides.is_empty() {
+            toml::from_str(text).map_err(|e| ScenarioError::from_toml(file, text, &e))?
+        } else {
+            doc.clone()
+                .try_into()
+                .map_err(|e: toml::de::Error| ScenarioError::new(file, "override", e.message().to_string()))?
+        };
+        let text = if overrides.is_empty() {
+            text.to_string()
+        } else {
+            toml::to_string(&doc).unwrap_or_else(|_| text.to_string())
+        };
+        let mut s = Self::from_raw(raw, file, base, true)?;
+        s.text = text;
+        Ok(s)
+    }
+
+    /// The built-in default: the paper's friction case with the reference arm.
+    pub fn builtin_default() -> Self {
+        const SCENARIO: &str = include_str!("../../scenarios/paper_friction.toml");
+        const URDF: &str = include_str!("../../models/scara.urdf");
+        let file = Path::new("<built-in paper_friction.toml>");
+        let raw: RawScenario = toml::from_str(SCENARIO).expect("the built-in scenario parses");
+        let mut s = Self::from_raw(raw, file, Path::new("."), false)
+            .expect("the built-in scenario is valid");
+        s.text = SCENARIO.to_string();
+        s.urdf = UrdfInput::Builtin {
+            name: "<built-in models/scara.urdf>",
+            text: URDF,
+        };
+        s
+    }
+
+    fn from_raw(
+        raw: RawScenario,
+        file: &Path,
+        base: &Path,
+        check_files: bool,
+    ) -> Result<Self, ScenarioError> {
+        let c = Check { file };
+        let name = raw.name.clone().unwrap_or_else(|| {
+            file.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scenario".into())
+        });
+        if name.is_empty() || name.contains(['/', '\\']) {
+            return Err(c.err("name", format!("'{name}' must be a non-empty file-name-safe string")));
+        }
+
+        // [robot]
+        if raw.robot.urdf.is_empty() {
+            return Err(c.err("robot.urdf", "is empty"));
+        }
+        let urdf_path = base.join(&raw.robot.urdf);
+        if check_files && !urdf_path.is_file() {
+            return Err(c.err(
+                "robot.urdf",
+                format!("'{}' does not exist (resolved to {})", raw.robot.urdf, urdf_path.display()),
+            ));
+        }
+        if let Some(seed) = &raw.robot.ik_seed {
+            for (i, v) in seed.iter().enumerate() {
+                c.finite(&format!("robot.ik_seed[{i}]"), *v)?;
+            }
+        }
+
+        // [path]
+        let p = &raw.path;
+        let allowed: &[&str] = match p.kind.as_str() {
+            "circle" => &["center", "radius", "start_angle", "direction", "laps"],
+            "segment" => &["start", "end"],
+            "cylinder" => &["center", "radius", "height", "start_angle", "direction", "laps"],
+            other => {
+                return Err(c.err(
+                    "path.type",
+                    format!("'{other}' is not a path type (circle, segment, cylinder)"),
+                ))
+            }
+        };
+        let present = [
+            ("center", p.center.is_some()),
+            ("radius", p.radius.is_some()),
+            ("height", p.height.is_some()),
+            ("start_angle", p.start_angle.is_some()),
+            ("direction", p.direction.is_some()),
+            ("laps", p.laps.is_some()),
+            ("start", p.start.is_some()),
+            ("end", p.end.is_some()),
+        ];
+        for (key, is) in present {
+            if is && !allowed.contains(&key) {
+                return Err(c.err(
+                    &format!("path.{key}"),
+                    format!("is not a field of a {} path", p.kind),
+                ));
+            }
+        }
+        let need = |key: &str, v: Option<f64>| {
+            v.ok_or_else(|| c.err(&format!("path.{key}"), "is required"))
+        };
+        let path = match p.kind.as_str() {
+            "segment" => {
+                let start = c.pair("path.start", p.start.as_deref().ok_or_else(|| c.err("path.start", "is required"))?)?;
+                let end = c.pair("path.end", p.end.as_deref().ok_or_else(|| c.err("path.end", "is required"))?)?;
+                if (start[0] - end[0]).hypot(start[1] - end[1]) < 1e-9 {
+                    return Err(c.err("path.end", format!("{end:?} equals path.start: the segment has no length")));
+                }
+                PathSpec::Segment { start, end }
+            }
+            kind => {
+                let center = c.pair("path.center", p.center.as_deref().ok_or_else(|| c.err("path.center", "is required"))?)?;
+                let radius = c.positive("path.radius", need("radius", p.radius)?)?;
+                let start_angle = c.finite("path.start_angle", p.start_angle.unwrap_or(0.0))?;
+                let ccw = c.direction("path.direction", &p.direction)?;
+                let laps = c.positive("path.laps", p.laps.unwrap_or(1.0))?;
+                if laps > 100.0 {
+                    return Err(c.err("path.laps", format!("{laps} must be ≤ 100")));
+                }
+                if kind == "circle" {
+                    PathSpec::Circle { center, radius, start_angle, ccw, laps }
+                } else {
+                    let height = c.finite("path.height", need("height", p.height)?)?;
+                    PathSpec::Cylinder { center, radius, height, start_angle, ccw, laps }
+                }
+            }
+        };
+
+        // [plan]
+        let mut plan = PlanOptions::default();
+        if let Some(m) = raw.plan.torque_margin {
+            c.finite("plan.torque_margin", m)?;
+            if !(m > 0.0 && m <= 1.0) {
+                return Err(c.err("plan.torque_margin", format!("{m} must be in (0, 1]")));
+            }
+            plan.torque_margin = m;
+        }
+        if let Some(r) = raw.plan.resolution {
+            if !(10..=1_000_000).contains(&r) {
+                return Err(c.err("plan.resolution", format!("{r} must be between 10 and 1000000")));
+            }
+            plan.resolution = r as usize;
+        }
+
+        // [sim]
+        let mut sim = SimConfig::default();
+        if let Some(t) = raw.sim.control_period {
+            c.positive("sim.control_period", t)?;
+            if t > 0.1 {
+                return Err(c.err("sim.control_period", format!("{t} s must be ≤ 0.1 s")));
+            }
+            sim.control_period = t;
+        }
+        if let Some(t) = raw.sim.max_time {
+            c.positive("sim.max_time", t)?;
+            if t > 600.0 {
+                return Err(c.err("sim.max_time", format!("{t} s must be ≤ 600 s")));
+            }
+            sim.max_time = t;
+        }
+
+        // [plant]
+        let mut plant = PlantOptions {
+            control_period: sim.control_period,
+            physics_dt: sim.control_period,
+            ..Default::default()
+        };
+        let scale = c.non_negative("plant.friction_scale", raw.plant.friction_scale.unwrap_or(1.0))?;
+        plant.friction = match raw.plant.friction.as_deref() {
+            None | Some("urdf") => Friction::Urdf { scale },
+            Some("none") => {
+                if raw.plant.friction_scale.is_some() {
+                    return Err(c.err("plant.friction_scale", "has no effect with friction = \"none\""));
+                }
+                Friction::None
+            }
+            Some(other) => {
+                return Err(c.err(
+                    "plant.friction",
+                    format!("'{other}' must be \"urdf\" (scaled by friction_scale) or \"none\""),
+                ))
+            }
+        };
+        if let Some(m) = raw.plant.payload_kg {
+            plant.payload_kg = c.non_negative("plant.payload_kg", m)?;
+            if m > 100.0 {
+                return Err(c.err("plant.payload_kg", format!("{m} kg must be ≤ 100")));
+            }
+        }
+        if let Some(dt) = raw.plant.physics_dt {
+            c.positive("plant.physics_dt", dt)?;
+            let k = sim.control_period / dt;
+            if dt > sim.control_period || (k - k.round()).abs() > 1e-6 * k {
+                return Err(c.err(
+                    "plant.physics_dt",
+                    format!("{dt} s must divide sim.control_period = {} s", sim.control_period),
+                ));
+            }
+            plant.physics_dt = dt;
+        }
+        if let Some(n) = raw.plant.substeps {
+            if !(1..=1000).contains(&n) {
+                return Err(c.err("plant.substeps", format!("{n} must be between 1 and 1000")));
+            }
+            plant.substeps = n as usize;
+        }
+
+        // [initial]
+        let n_normal = path.dim() - 1;
+        let normal_offset = match &raw.initial.normal_offset_m {
+            None => vec![0.0; n_normal],
+            Some(OneOrMany::One(v)) if n_normal == 1 => vec![c.finite("initial.normal_offset_m", *v)?],
+            Some(OneOrMany::Many(v)) if v.len() == n_normal => {
+                for (i, x) in v.iter().enumerate() {
+                    c.finite(&format!("initial.normal_offset_m[{i}]"), *x)?;
+                }
+                v.clone()
+            }
+            Some(_) => {
+                return Err(c.err(
+                    "initial.normal_offset_m",
+                    format!("needs {n_normal} number(s) for a {} path", p.kind),
+                ))
+            }
+        };
+        if let PathSpec::Circle { radius, .. } | PathSpec::Cylinder { radius, .. } = path {
+            if radius + normal_offset[0] <= 0.0 {
+                return Err(c.err(
+                    "initial.normal_offset_m",
+                    format!("{} puts the start at or past the centre of the circle", normal_offset[0]),
+                ));
+            }
+        }
+
+        // [disturbance]
+        let d = &raw.disturbance;
+        let disturbance = Disturbances {
+            torque_noise_std: c.non_negative("disturbance.torque_noise_std", d.torque_noise_std.unwrap_or(0.0))?,
+            sensor_noise_q_std: c.non_negative("disturbance.sensor_noise_q_std", d.sensor_noise_q_std.unwrap_or(0.0))?,
+            sensor_noise_qd_std: c.non_negative("disturbance.sensor_noise_qd_std", d.sensor_noise_qd_std.unwrap_or(0.0))?,
+            seed: match d.seed {
+                Some(s) if s < 0 => return Err(c.err("disturbance.seed", format!("{s} must be ≥ 0"))),
+                Some(s) => s as u64,
+                None => 0,
+            },
+        };
+
+        // [controller.<name>]
+        if raw.controller.is_empty() {
+            return Err(c.err("controller", "no controller to run: add a [controller.<name>] table"));
+        }
+        let mut controllers = Vec::new();
+        for (name, rc) in &raw.controller {
+            controllers.push((name.clone(), controller_spec(&c, name, rc)?));
+        }
+
+        // [expect.<controller>]
+        let mut expect = Vec::new();
+        for (ctrl, bounds) in &raw.expect {
+            if !raw.controller.contains_key(ctrl) {
+                return Err(c.err(
+                    &format!("expect.{ctrl}"),
+                    format!(
+                        "names no controller of this scenario ({})",
+                        raw.controller.keys().cloned().collect::<Vec<_>>().join(", ")
+                    ),
+                ));
+            }
+            for (metric, rb) in bounds {
+                let field = format!("expect.{ctrl}.{metric}");
+                let bound = match rb {
+                    RawBound::Status(s) => {
+                        if metric != "status" {
+                            return Err(c.err(&field, format!("'{s}': only `status` takes a string")));
+                        }
+                        Bound::Status(match s.as_str() {
+                            "completed" => Status::Completed,
+                            "stalled" => Status::Stalled,
+                            "diverged" => Status::Diverged,
+                            "fault" => Status::Fault,
+                            other => {
+                                return Err(c.err(
+                                    &field,
+                                    format!("'{other}' is not a status (completed, stalled, diverged, fault)"),
+                                ))
+                            }
+                        })
+                    }
+                    RawBound::Max(v) => {
+                        check_metric(&c, &field, metric)?;
+                        Bound::Range { min: None, max: Some(c.finite(&field, *v)?) }
+                    }
+                    RawBound::Range { min, max } => {
+                        check_metric(&c, &field, metric)?;
+                        if min.is_none() && max.is_none() {
+                            return Err(c.err(&field, "needs min, max or both"));
+                        }
+                        if let Some(v) = min {
+                            c.finite(&format!("{field}.min"), *v)?;
+                        }
+                        if let Some(v) = max {
+                            c.finite(&format!("{field}.max"), *v)?;
+                        }
+                        if let (Some(a), Some(b)) = (min, max) {
+                            if a > b {
+                                return Err(c.err(&field, format!("min {a} exceeds max {b}")));
+                            }
+                        }
+                        Bound::Range { min: *min, max: *max }
+                    }
+                };
+                expect.push(Expectation {
+                    controller: ctrl.clone(),
+                    metric: metric.clone(),
+                    bound,
+                });
+            }
+        }
+
+        // [montecarlo]
+        let montecarlo = match &raw.montecarlo {
+            None => None,
+            Some(mc) => Some(MonteCarloSpec {
+                runs: match mc.runs {
+                    None => 100,
+                    Some(r) if (1..=1_000_000).contains(&r) => r as usize,
+                    Some(r) => return Err(c.err("montecarlo.runs", format!("{r} must be between 1 and 1000000"))),
+                },
+                seed: match mc.seed {
+                    None => 0,
+                    Some(s) if s >= 0 => s as u64,
+                    Some(s) => return Err(c.err("montecarlo.seed", format!("{s} must be ≥ 0"))),
+                },
+                friction_scale: nonneg_range(&c, "montecarlo.friction_scale", &mc.friction_scale)?,
+                payload_kg: nonneg_range(&c, "montecarlo.payload_kg", &mc.payload_kg)?,
+                normal_offset_m: c.range("montecarlo.normal_offset_m", &mc.normal_offset_m)?,
+                torque_noise_std: nonneg_range(&c, "montecarlo.torque_noise_std", &mc.torque_noise_std)?,
+                sensor_noise_q_std: nonneg_range(&c, "montecarlo.sensor_noise_q_std", &mc.sensor_noise_q_std)?,
+                sensor_noise_qd_std: nonneg_range(&c, "montecarlo.sensor_noise_qd_std", &mc.sensor_noise_qd_std)?,
+            }),
+        };
+
+        Ok(Scenario {
+            name,
+            description: raw.description.unwrap_or_default(),
+            file: file.to_path_buf(),
+            text: String::new(),
+            urdf: UrdfInput::File(urdf_path),
+            tip: raw.robot.tip,
+            ik_seed: raw.robot.ik_seed,
+            path,
+            plan,
+            plant,
+            normal_offset,
+            sim,
+            disturbance,
+            controllers,
+            expect,
+            montecarlo,
+        })
+    }
+}
+
+fn nonneg_range(c: &Check, field: &str, v: &Option<Vec<f64>>) -> Result<Option<Range>, ScenarioError> {
+    let r = c.range(field, v)?;
+    if let Some(r) = r {
+        if r[0] < 0.0 {
+            return Err(c.err(field, format!("{r:?} must not go below 0")));
+        }
+    }
+    Ok(r)
+}
+
+/// A metric key, or `pNN_<metric>` (a Monte Carlo percentile), or `completed_fraction`.
+fn check_metric(c: &Check, field: &str, metric: &str) -> Result<(), ScenarioError> {
+    let base = percentile_of(metric).map_or(metric, |(_, m)| m);
+    if crate::sim::Metrics::KEYS.contains(&base) || metric == "completed_fraction" {
+        Ok(())
+    } else {
+        Err(c.err(
+            field,
+            format!(
+                "'{metric}' is not a metric ({}, status, completed_fraction, or pNN_<metric>)",
+                crate::sim::Metrics::KEYS.join(", ")
+            ),
+        ))
+    }
+}
+
+/// `pNN_<metric>` → `(NN, metric)`.
+pub fn percentile_of(metric: &str) -> Option<(f64, &str)> {
+    let rest = metric.strip_prefix('p')?;
+    let (num, name) = rest.split_once('_')?;
+    let p: f64 = num.parse().ok()?;
+    (0.0..=100.0).contains(&p).then_some((p, name))
+}
+
+fn controller_spec(c: &Check, name: &str, rc: &RawController) -> Result<ControllerSpec, ScenarioError> {
+    let field = |k: &str| format!("controller.{name}.{k}");
+    let kind = rc.kind.clone().unwrap_or_else(|| name.to_string());
+    let gain = |k: &str, v: Option<f64>| -> Result<Option<f64>, ScenarioError> {
+        v.map(|x| c.positive(&field(k), x)).transpose()
+    };
+    let omega = gain("omega", rc.omega)?;
+    let (kp, kv, ki) = (gain("kp", rc.kp)?, gain("kv", rc.kv)?, gain("ki", rc.ki)?);
+    let ks = gain("ks", rc.ks)?;
+    let t_omega = gain("terminal_omega", rc.terminal_omega)?;
+    let t_time = gain("terminal_time", rc.terminal_time)?;
+    let unused = |k: &str, v: Option<f64>, kind: &str| -> Result<(), ScenarioError> {
+        match v {
+            Some(_) => Err(c.err(&field(k), format!("is not a gain of a {kind} controller"))),
+            None => Ok(()),
+        }
+    };
+    let base = |kind: &str| -> Result<f64, ScenarioError> {
+        match omega {
+            Some(w) => Ok(w),
+            None if kp.is_some() && kv.is_some() => Ok(0.0),
+            None => Err(c.err(
+                &field("omega"),
+                format!("a {kind} controller needs omega (or kp and kv)"),
+            )),
+        }
+    };
+    match kind.as_str() {
+        "arai-tachi" => {
+            let w = base("arai-tachi")?;
+            let mut g = AraiTachiGains::from_omega(w, ks.unwrap_or(20.0));
+            if let Some(v) = kp {
+                g.kp = v;
+            }
+            if let Some(v) = kv {
+                g.kv = v;
+            }
+            if let Some(v) = ki {
+                g.ki = v;
+            } else if omega.is_none() {
+                g.ki = 0.0;
+            }
+            if let Some(v) = t_omega {
+                g.terminal_omega = v;
+            } else if omega.is_none() {
+                g.terminal_omega = g.kp.sqrt();
+            }
+            if let Some(v) = t_time {
+                g.terminal_time = v;
+            }
+            Ok(ControllerSpec::AraiTachi(g))
+        }
+        "computed-torque" => {
+            let w = base("computed-torque")?;
+            unused("ki", ki, &kind)?;
+            unused("ks", ks, &kind)?;
+            unused("terminal_omega", t_omega, &kind)?;
+            unused("terminal_time", t_time, &kind)?;
+            let mut g = ComputedTorqueGains::from_omega(w);
+            if let Some(v) = kp {
+                g.kp = v;
+            }
+            if let Some(v) = kv {
+                g.kv = v;
+            }
+            Ok(ControllerSpec::ComputedTorque(g))
+        }
+        "time-scaling" => {
+            let w = base("time-scaling")?;
+            unused("ki", ki, &kind)?;
+            let mut g = TimeScalingGains::from_omega(w, ks.unwrap_or(20.0));
+            if let Some(v) = kp {
+                g.kp = v;
+            }
+            if let Some(v) = kv {
+                g.kv = v;
+            }
+            if let Some(v) = t_omega {
+                g.terminal_omega = v;
+            } else if omega.is_none() {
+                g.terminal_omega = g.kp.sqrt();
+            }
+            if let Some(v) = t_time {
+                g.terminal_time = v;
+            }
+            Ok(ControllerSpec::TimeScaling(g))
+        }
+        other => Err(c.err(
+            &field("kind"),
+            format!("'{other}' is not a controller (arai-tachi, computed-torque, time-scaling)"),
+        )),
+    }
+}
+
+/// Sets `key` (dotted, e.g. `controller.arai-tachi.omega`) in a TOML document. The tables on
+/// the way must exist; the last key may be new.
+pub fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut table = doc;
+    for (i, part) in parts.iter().enumerate() {
+        if i + 1 == parts.len() {
+            table.insert(part.to_string(), value);
+            return Ok(());
+        }
+        if !table.contains_key(*part) {
+            // Optional sections ([plant], [initial], ...) may be absent: create them.
+            let optional = ["plan", "plant", "initial", "sim", "disturbance", "montecarlo"];
+            if i == 0 && optional.contains(part) {
+                table.insert(part.to_string(), toml::Value::Table(toml::Table::new()));
+            } else {
+                return Err(format!("the scenario has no '{}'", parts[..=i].join(".")));
+            }
+        }
+        table = match table.get_mut(*part) {
+            Some(toml::Value::Table(t)) => t,
+            _ => return Err(format!("'{}' is not a table", parts[..=i].join("."))),
+        };
+    }
+    Err("empty key".into())
+}

@@ -1,0 +1,251 @@
+//! The closed loop: a controller and a plant at a fixed control period, disturbances, and a
+//! status for every run. No run can hang: every run ends by `max_time`.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use super::geometry::PathGeometry;
+use super::metrics::{Metrics, Status};
+use crate::control::{Controller, Internals};
+use crate::plant::Plant;
+use crate::record::{Recorder, StepRecord};
+
+/// Loop settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Control period, s (default 0.001).
+    pub control_period: f64,
+    /// Simulated time after which an unfinished run is declared stalled, s.
+    pub max_time: f64,
+    /// The tip must end within this distance of the end point, m (default 0.5 mm).
+    pub end_tolerance_m: f64,
+    /// Along the path, "reached the end" means within this arc length of it, m (0.05 mm).
+    pub arrival_tolerance_m: f64,
+    /// At rest: tip speed below this, m/s (default 1 mm/s).
+    pub rest_speed: f64,
+    /// At rest this long without finishing (after the first 0.1 s) is a stall, s (0.3).
+    pub stall_time: f64,
+    /// Completed means at rest within `end_tolerance_m` of the end for this long, s (0.05).
+    pub settle_time: f64,
+    /// Farther than this from the path is a divergence, m (0.1).
+    pub diverge_distance_m: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig {
+            control_period: 0.001,
+            max_time: 3.0,
+            end_tolerance_m: 5e-4,
+            arrival_tolerance_m: 5e-5,
+            rest_speed: 1e-3,
+            stall_time: 0.3,
+            settle_time: 0.05,
+            diverge_distance_m: 0.1,
+        }
+    }
+}
+
+/// Disturbances the loop injects (the plant adds friction and payload itself).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Disturbances {
+    /// White noise added to each commanded torque before the plant clamps it, N·m (std).
+    pub torque_noise_std: f64,
+    /// White noise on the measured joint positions (rad) and velocities (rad/s) (std).
+    pub sensor_noise_q_std: f64,
+    pub sensor_noise_qd_std: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+/// One run of `controller` on `plant` from joint state `(q0, qd0)`.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate(
+    plant: &mut dyn Plant,
+    controller: &mut dyn Controller,
+    geometry: &PathGeometry,
+    plan_duration: f64,
+    q0: &[f64],
+    qd0: &[f64],
+    config: &SimConfig,
+    disturbances: &Disturbances,
+    recorder: &mut dyn Recorder,
+) -> Metrics {
+    let n = plant.dof();
+    let mut m = Metrics {
+        controller: controller.name().to_string(),
+        kind: controller.kind().to_string(),
+        max_normal_error_m: 0.0,
+        rms_normal_error_m: 0.0,
+        final_lambda: 0.0,
+        completion_time_s: None,
+        plan_duration_s: plan_duration,
+        saturation_fraction: 0.0,
+        projection_fraction: 0.0,
+        max_torque_excess: 0.0,
+        end_error_m: f64::NAN,
+        status: Status::Stalled,
+        reason: String::new(),
+        periods: 0,
+        sim_time_s: 0.0,
+    };
+    recorder.begin_run(controller.name(), controller.kind());
+    if let Err(e) = plant.reset(q0, qd0) {
+        m.status = Status::Fault;
+        m.reason = format!("plant reset failed: {e}");
+        recorder.end_run(&m);
+        return m;
+    }
+    controller.reset();
+
+    let mut rng = ChaCha8Rng::seed_from_u64(disturbances.seed);
+    let noise = |std: f64| Normal::new(0.0, std.max(0.0)).unwrap_or(Normal::new(0.0, 0.0).unwrap());
+    let (n_tau, n_q, n_qd) = (
+        noise(disturbances.torque_noise_std),
+        noise(disturbances.sensor_noise_q_std),
+        noise(disturbances.sensor_noise_qd_std),
+    );
+    let mut q = vec![0.0; n];
+    let mut qd = vec![0.0; n];
+    let mut tau = vec![0.0; n];
+    let mut internals = Internals::default();
+    let mut poses = Vec::new();
+    let limits = plant.effort_limits().to_vec();
+    let end = geometry.end();
+    let length = geometry.length();
+    let mut segment = 0usize;
+    let mut sum_sq = 0.0;
+    let mut saturated_periods = 0usize;
+    let mut projected_periods = 0usize;
+    let mut rest_since: Option<f64> = None;
+    let mut settled_since: Option<f64> = None;
+    let mut prev_tip = plant.tip_position();
+    let max_periods = (config.max_time / config.control_period).ceil() as usize;
+    let mut saturated = vec![false; n];
+
+    let mut k = 0usize;
+    loop {
+        let t = k as f64 * config.control_period;
+        let tip = plant.tip_position();
+        let speed = dist(tip, prev_tip) / config.control_period;
+        prev_tip = tip;
+        let err = geometry.distance(tip);
+        let progress = geometry.progress(tip, &mut segment);
+        m.final_lambda = progress / length;
+        m.end_error_m = dist(tip, end);
+        let finite = tip.iter().chain(plant.q()).chain(plant.qd()).all(|v| v.is_finite());
+        if !finite {
+            m.status = Status::Diverged;
+            m.reason = format!("non-finite state at t = {t:.3} s");
+            break;
+        }
+        m.max_normal_error_m = m.max_normal_error_m.max(err);
+        if err > config.diverge_distance_m {
+            m.status = Status::Diverged;
+            m.reason = format!(
+                "the tip left the path by {:.1} mm at t = {t:.3} s",
+                err * 1e3
+            );
+            break;
+        }
+        if m.completion_time_s.is_none() && length - progress <= config.arrival_tolerance_m {
+            m.completion_time_s = Some(t);
+        }
+        let at_rest = speed <= config.rest_speed;
+        if m.completion_time_s.is_some() && at_rest && m.end_error_m <= config.end_tolerance_m {
+            let since = *settled_since.get_or_insert(t);
+            if t - since >= config.settle_time {
+                m.status = Status::Completed;
+                m.reason = format!("at rest {:.3} mm from the end point", m.end_error_m * 1e3);
+                break;
+            }
+        } else {
+            settled_since = None;
+        }
+        if at_rest && t >= 0.1 {
+            let since = *rest_since.get_or_insert(t);
+            if t - since >= config.stall_time {
+                m.status = Status::Stalled;
+                m.reason = format!(
+                    "at rest since t = {since:.3} s, {:.3} mm from the end point (λ = {:.5})",
+                    m.end_error_m * 1e3,
+                    m.final_lambda
+                );
+                break;
+            }
+        } else {
+            rest_since = None;
+        }
+        if k >= max_periods {
+            m.status = Status::Stalled;
+            m.reason = format!(
+                "not finished within max_time = {} s (λ = {:.5}, {:.3} mm from the end point)",
+                config.max_time,
+                m.final_lambda,
+                m.end_error_m * 1e3
+            );
+            break;
+        }
+
+        // Measure (with sensor noise), control, apply (with torque noise).
+        for i in 0..n {
+            q[i] = plant.q()[i] + if n_q.std_dev() > 0.0 { n_q.sample(&mut rng) } else { 0.0 };
+            qd[i] = plant.qd()[i] + if n_qd.std_dev() > 0.0 { n_qd.sample(&mut rng) } else { 0.0 };
+        }
+        if let Err(e) = controller.step(t, &q, &qd, &mut tau, &mut internals) {
+            m.status = Status::Fault;
+            m.reason = format!("controller failed at t = {t:.3} s: {e}");
+            break;
+        }
+        if n_tau.std_dev() > 0.0 {
+            for v in tau.iter_mut() {
+                *v += n_tau.sample(&mut rng);
+            }
+        }
+        plant.step(&tau);
+        let applied = plant.applied_torque();
+        let mut any = false;
+        for i in 0..n {
+            saturated[i] = applied[i].abs() >= limits[i] * (1.0 - 1e-6);
+            any |= saturated[i];
+            m.max_torque_excess = m
+                .max_torque_excess
+                .max((applied[i].abs() - limits[i]).max(0.0) / limits[i]);
+        }
+        saturated_periods += any as usize;
+        projected_periods += internals.projected as usize;
+        sum_sq += err * err;
+        if recorder.wants_steps() {
+            plant.link_poses(&mut poses);
+        }
+        recorder.step(&StepRecord {
+            t,
+            q: &q,
+            qd: &qd,
+            tau_cmd: plant.commanded_torque(),
+            tau_applied: applied,
+            limits: &limits,
+            saturated: &saturated,
+            tip,
+            normal_error: err,
+            lambda: m.final_lambda,
+            internals: &internals,
+            link_poses: &poses,
+        });
+        k += 1;
+    }
+    m.periods = k;
+    m.sim_time_s = k as f64 * config.control_period;
+    if k > 0 {
+        m.rms_normal_error_m = (sum_sq / k as f64).sqrt();
+        m.saturation_fraction = saturated_periods as f64 / k as f64;
+        m.projection_fraction = projected_periods as f64 / k as f64;
+    }
+    recorder.end_run(&m);
+    m
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}

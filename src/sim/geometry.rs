@@ -1,0 +1,108 @@
+//! The desired path as plant-side geometry: a parry3d polyline for point projection, with
+//! arc length along it. Independent of every controller's own path-coordinate estimate.
+
+use parry3d::math::Vector;
+use parry3d::query::PointQuery;
+use parry3d::shape::{Polyline, Segment};
+
+use crate::path::PathMap;
+
+/// Segments per unit of the path's length (m⁻¹); the chord error of a circle of radius r is
+/// about `L²/(8 r N²)`: 0.006 µm for the reference circle.
+const SEGMENTS_PER_METRE: f64 = 20_000.0;
+
+/// The desired path in the world: a fine polyline of its points (planar paths at height `z`).
+pub struct PathGeometry {
+    polyline: Polyline,
+    points: Vec<[f64; 3]>,
+    /// Arc length at each vertex, m.
+    arc: Vec<f64>,
+    length: f64,
+}
+
+impl PathGeometry {
+    pub fn new(path: &dyn PathMap, z: f64) -> Self {
+        let count = ((path.length() * SEGMENTS_PER_METRE).ceil() as usize).clamp(512, 400_000);
+        let points = path.polyline(count, z);
+        let mut arc = Vec::with_capacity(points.len());
+        let mut acc = 0.0;
+        for (i, p) in points.iter().enumerate() {
+            if i > 0 {
+                let q = points[i - 1];
+                acc += ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+            }
+            arc.push(acc);
+        }
+        let vertices = points
+            .iter()
+            .map(|p| Vector::new(p[0] as f32, p[1] as f32, p[2] as f32))
+            .collect();
+        PathGeometry {
+            polyline: Polyline::new(vertices, None),
+            points,
+            arc,
+            length: acc,
+        }
+    }
+
+    /// Length of the desired path, m.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// The end point of the path.
+    pub fn end(&self) -> [f64; 3] {
+        *self.points.last().unwrap_or(&[0.0; 3])
+    }
+
+    /// The start point.
+    pub fn start(&self) -> [f64; 3] {
+        self.points[0]
+    }
+
+    /// The points of the polyline (for drawing).
+    pub fn points(&self) -> &[[f64; 3]] {
+        &self.points
+    }
+
+    /// Distance from `p` to the path (parry3d point projection onto the polyline), m.
+    pub fn distance(&self, p: [f64; 3]) -> f64 {
+        let q = Vector::new(p[0] as f32, p[1] as f32, p[2] as f32);
+        self.polyline.distance_to_local_point(q, false) as f64
+    }
+
+    /// Arc length (m) of the point of the path nearest `p` among the segments near
+    /// `*segment` (updated): progress that follows the motion even where laps overlap.
+    pub fn progress(&self, p: [f64; 3], segment: &mut usize) -> f64 {
+        let last = self.points.len() - 2;
+        let lo = segment.saturating_sub(64);
+        let hi = (*segment + 64).min(last);
+        let mut best = (f64::INFINITY, *segment, 0.0);
+        for k in lo..=hi {
+            let a = self.points[k];
+            let b = self.points[k + 1];
+            let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+            let t = if len2 > 0.0 {
+                (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1] + (p[2] - a[2]) * ab[2]) / len2)
+                    .clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let d2 = (a[0] + t * ab[0] - p[0]).powi(2)
+                + (a[1] + t * ab[1] - p[1]).powi(2)
+                + (a[2] + t * ab[2] - p[2]).powi(2);
+            if d2 < best.0 {
+                best = (d2, k, t);
+            }
+        }
+        *segment = best.1;
+        let k = best.1;
+        self.arc[k] + best.2 * (self.arc[k + 1] - self.arc[k])
+    }
+
+    /// A segment of the polyline as parry3d sees it.
+    pub fn segment(&self, k: usize) -> Segment {
+        self.polyline.segment(k as u32)
+    }
+}
