@@ -6,9 +6,7 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
-use crate::control::{
-    AraiTachi, ComputedTorque, Controller, ControllerContext, TimeScaling,
-};
+use crate::control::{AraiTachi, ComputedTorque, Controller, ControllerContext, TimeScaling};
 use crate::model::{kinematics, Chain, ModelData, UrdfSource};
 use crate::path::PathMap;
 use crate::plan::{plan, sampler::Sampler, Plan, PlanError, SingularPoint, SwitchPoint};
@@ -31,14 +29,23 @@ pub struct PlanSummary {
 
 impl PlanSummary {
     pub fn of(plan: &Plan) -> Self {
-        let kind = |k| serde_json::to_value(k).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default();
+        let kind = |k| {
+            serde_json::to_value(k)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default()
+        };
         PlanSummary {
             duration_s: plan.duration,
             torque_margin: plan.torque_margin,
             resolution: plan.resolution,
             nodes: plan.s.len(),
             max_torque_excess: plan.max_torque_excess,
-            switching_points: plan.switching_points.iter().map(|p: &SwitchPoint| (p.s, kind(p.kind))).collect(),
+            switching_points: plan
+                .switching_points
+                .iter()
+                .map(|p: &SwitchPoint| (p.s, kind(p.kind)))
+                .collect(),
             singular_points: plan
                 .singular_points
                 .iter()
@@ -78,7 +85,11 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
     }
     .map_err(|e| ScenarioError::new(file, "robot.urdf", e.to_string()))?;
     let chain = Chain::from_urdf(&urdf, scenario.tip.as_deref()).map_err(|e| {
-        let field = if scenario.tip.is_some() { "robot.tip" } else { "robot.urdf" };
+        let field = if scenario.tip.is_some() {
+            "robot.tip"
+        } else {
+            "robot.urdf"
+        };
         ScenarioError::new(file, field, e.to_string())
     })?;
     let n = chain.dof();
@@ -106,11 +117,18 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         None => chain
             .joints
             .iter()
-            .map(|j| if j.lower.is_finite() { 0.5 * (j.lower + j.upper) } else { 0.0 })
+            .map(|j| {
+                if j.lower.is_finite() {
+                    0.5 * (j.lower + j.upper)
+                } else {
+                    0.0
+                }
+            })
             .collect(),
     };
     let path = scenario.path.build();
-    let plan = plan(&chain, path.as_ref(), &seed, &scenario.plan).map_err(|e| plan_error(file, e))?;
+    let plan =
+        plan(&chain, path.as_ref(), &seed, &scenario.plan).map_err(|e| plan_error(file, e))?;
     let mut data = ModelData::new(&chain);
     kinematics::forward_kinematics(&chain, &mut data, &plan.theta[0][..n]);
     let z = data.tip.z;
@@ -162,7 +180,11 @@ impl Prepared {
     }
 
     /// A controller as the scenario specifies it, with its own model.
-    pub fn controller(&self, name: &str, spec: &ControllerSpec) -> Result<Box<dyn Controller>, ScenarioError> {
+    pub fn controller(
+        &self,
+        name: &str,
+        spec: &ControllerSpec,
+    ) -> Result<Box<dyn Controller>, ScenarioError> {
         let ctx = ControllerContext {
             urdf: &self.urdf,
             tip: self.scenario.tip.as_deref(),
@@ -170,11 +192,17 @@ impl Prepared {
             plan: self.plan.clone(),
             control_period: self.scenario.sim.control_period,
         };
-        let err = |e: crate::model::ModelError| ScenarioError::new(&self.scenario.file, "robot.urdf", e.to_string());
+        let err = |e: crate::model::ModelError| {
+            ScenarioError::new(&self.scenario.file, "robot.urdf", e.to_string())
+        };
         Ok(match spec {
             ControllerSpec::AraiTachi(g) => Box::new(AraiTachi::new(name, &ctx, *g).map_err(err)?),
-            ControllerSpec::ComputedTorque(g) => Box::new(ComputedTorque::new(name, &ctx, *g).map_err(err)?),
-            ControllerSpec::TimeScaling(g) => Box::new(TimeScaling::new(name, &ctx, *g).map_err(err)?),
+            ControllerSpec::ComputedTorque(g) => {
+                Box::new(ComputedTorque::new(name, &ctx, *g).map_err(err)?)
+            }
+            ControllerSpec::TimeScaling(g) => {
+                Box::new(TimeScaling::new(name, &ctx, *g).map_err(err)?)
+            }
         })
     }
 
@@ -248,7 +276,14 @@ impl Prepared {
         });
         let mut runs = Vec::new();
         for (name, spec) in &s.controllers {
-            runs.push(self.run_one(name, spec, &s.plant, &s.normal_offset, &s.disturbance, recorder)?);
+            runs.push(self.run_one(
+                name,
+                spec,
+                &s.plant,
+                &s.normal_offset,
+                &s.disturbance,
+                recorder,
+            )?);
         }
         let result = ScenarioResult {
             scenario: s.name.clone(),

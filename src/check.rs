@@ -22,10 +22,22 @@ pub struct Outcome {
 fn describe(bound: &Bound) -> String {
     match bound {
         Bound::Status(s) => format!("= {}", s.as_str()),
-        Bound::Range { min: Some(a), max: Some(b) } => format!("in [{a}, {b}]"),
-        Bound::Range { min: Some(a), max: None } => format!("≥ {a}"),
-        Bound::Range { min: None, max: Some(b) } => format!("≤ {b}"),
-        Bound::Range { min: None, max: None } => "any".into(),
+        Bound::Range {
+            min: Some(a),
+            max: Some(b),
+        } => format!("in [{a}, {b}]"),
+        Bound::Range {
+            min: Some(a),
+            max: None,
+        } => format!("≥ {a}"),
+        Bound::Range {
+            min: None,
+            max: Some(b),
+        } => format!("≤ {b}"),
+        Bound::Range {
+            min: None,
+            max: None,
+        } => "any".into(),
     }
 }
 
@@ -54,7 +66,11 @@ pub fn percentile(values: &[f64], p: f64) -> f64 {
 /// Checks every expectation against one result (single run per controller), or against
 /// many results (a Monte Carlo study): plain metrics must hold in every run, `pNN_` bounds
 /// apply to the percentile over the runs, `completed_fraction` to the share completed.
-pub fn evaluate(scenario: &str, expect: &[Expectation], results: &[&ScenarioResult]) -> Vec<Outcome> {
+pub fn evaluate(
+    scenario: &str,
+    expect: &[Expectation],
+    results: &[&ScenarioResult],
+) -> Vec<Outcome> {
     let mut out = Vec::new();
     for e in expect {
         let runs: Vec<&Metrics> = results
@@ -82,12 +98,21 @@ pub fn evaluate(scenario: &str, expect: &[Expectation], results: &[&ScenarioResu
                 let value = match bad.first() {
                     None => want.as_str().to_string(),
                     Some(m) if runs.len() == 1 => format!("{} ({})", m.status.as_str(), m.reason),
-                    Some(m) => format!("{} of {} runs not {} (e.g. {})", bad.len(), runs.len(), want.as_str(), m.reason),
+                    Some(m) => format!(
+                        "{} of {} runs not {} (e.g. {})",
+                        bad.len(),
+                        runs.len(),
+                        want.as_str(),
+                        m.reason
+                    ),
                 };
                 push(value, bad.is_empty());
             }
             (b, "completed_fraction") => {
-                let f = runs.iter().filter(|m| m.status == crate::sim::Status::Completed).count() as f64
+                let f = runs
+                    .iter()
+                    .filter(|m| m.status == crate::sim::Status::Completed)
+                    .count() as f64
                     / runs.len() as f64;
                 push(format!("{f:.4}"), within(f, b));
             }

@@ -9,14 +9,14 @@
 //!
 //! Equations cited as "method §N" refer to `shared/spec/method.md`.
 
+pub mod bench;
+pub mod check;
+pub mod cli;
+pub mod control;
 pub mod model;
 pub mod path;
 pub mod plan;
 pub mod plant;
-pub mod control;
 pub mod record;
-pub mod sim;
 pub mod scenario;
-pub mod bench;
-pub mod check;
-pub mod cli;
+pub mod sim;

@@ -21,21 +21,29 @@ pub struct CheckArgs {
 
 fn default_files() -> Result<Vec<PathBuf>, CliError> {
     let dir = PathBuf::from("scenarios");
-    let entries = std::fs::read_dir(&dir)
-        .map_err(|e| CliError::bad_input(format!("{}: cannot list scenarios: {e}", dir.display())))?;
+    let entries = std::fs::read_dir(&dir).map_err(|e| {
+        CliError::bad_input(format!("{}: cannot list scenarios: {e}", dir.display()))
+    })?;
     let mut files: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
     files.sort();
     if files.is_empty() {
-        return Err(CliError::bad_input(format!("{}: no .toml scenario files", dir.display())));
+        return Err(CliError::bad_input(format!(
+            "{}: no .toml scenario files",
+            dir.display()
+        )));
     }
     Ok(files)
 }
 
 pub fn run(a: CheckArgs) -> Result<u8, CliError> {
-    let files = if a.scenarios.is_empty() { default_files()? } else { a.scenarios };
+    let files = if a.scenarios.is_empty() {
+        default_files()?
+    } else {
+        a.scenarios
+    };
     let scenarios: Vec<Scenario> = files
         .iter()
         .map(|f| Scenario::load(f).map_err(CliError::bad_input))
@@ -43,12 +51,17 @@ pub fn run(a: CheckArgs) -> Result<u8, CliError> {
     let mut outcomes = Vec::new();
     for s in &scenarios {
         let prep = prepare(s).map_err(CliError::bad_input)?;
-        let result = prep.run_all(&mut NullRecorder).map_err(CliError::bad_input)?;
+        let result = prep
+            .run_all(&mut NullRecorder)
+            .map_err(CliError::bad_input)?;
         outcomes.extend(evaluate(&s.name, &s.expect, &[&result]));
     }
     let failed = outcomes.iter().filter(|o| !o.pass).count();
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&outcomes).map_err(CliError::internal)?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&outcomes).map_err(CliError::internal)?
+        );
     } else {
         for o in &outcomes {
             println!(

@@ -28,10 +28,16 @@ pub struct CliError {
 
 impl CliError {
     pub fn bad_input(e: impl std::fmt::Display) -> Self {
-        CliError { code: EXIT_BAD_INPUT, message: e.to_string() }
+        CliError {
+            code: EXIT_BAD_INPUT,
+            message: e.to_string(),
+        }
     }
     pub fn internal(e: impl std::fmt::Display) -> Self {
-        CliError { code: EXIT_INTERNAL, message: e.to_string() }
+        CliError {
+            code: EXIT_INTERNAL,
+            message: e.to_string(),
+        }
     }
 }
 
@@ -85,7 +91,9 @@ pub fn main() -> ExitCode {
 }
 
 /// Loads scenario files; an empty list gives the built-in default.
-pub(crate) fn load_scenarios(files: &[PathBuf]) -> Result<Vec<crate::scenario::Scenario>, CliError> {
+pub(crate) fn load_scenarios(
+    files: &[PathBuf],
+) -> Result<Vec<crate::scenario::Scenario>, CliError> {
     if files.is_empty() {
         return Ok(vec![crate::scenario::Scenario::builtin_default()]);
     }

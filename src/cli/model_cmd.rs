@@ -52,7 +52,9 @@ pub fn run(a: ModelArgs) -> Result<u8, CliError> {
     let mut data = ModelData::new(&chain);
     data.update(&chain, &q, &qd);
     let rows = |m: &nalgebra::DMatrix<f64>| -> Vec<Vec<f64>> {
-        (0..m.nrows()).map(|r| m.row(r).iter().copied().collect()).collect()
+        (0..m.nrows())
+            .map(|r| m.row(r).iter().copied().collect())
+            .collect()
     };
     let joints: Vec<_> = chain
         .joints
@@ -85,11 +87,22 @@ pub fn run(a: ModelArgs) -> Result<u8, CliError> {
             "jacobian": rows(&data.jacobian),
             "jdot_qdot": [data.jdot_qdot.x, data.jdot_qdot.y, data.jdot_qdot.z],
         });
-        println!("{}", serde_json::to_string_pretty(&out).map_err(CliError::internal)?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).map_err(CliError::internal)?
+        );
         return Ok(0);
     }
-    println!("robot '{}' from {}: {n} joints, tip link '{}'", chain.name, chain.file.display(), chain.tip.link);
-    println!("{:<12} {:<10} {:<18} {:>8} {:>22} {:>8}", "joint", "type", "axis", "effort", "limits", "mass kg");
+    println!(
+        "robot '{}' from {}: {n} joints, tip link '{}'",
+        chain.name,
+        chain.file.display(),
+        chain.tip.link
+    );
+    println!(
+        "{:<12} {:<10} {:<18} {:>8} {:>22} {:>8}",
+        "joint", "type", "axis", "effort", "limits", "mass kg"
+    );
     for (j, b) in chain.joints.iter().zip(&chain.bodies) {
         let limits = if j.lower.is_finite() {
             format!("[{:.4}, {:.4}]", j.lower, j.upper)
@@ -107,7 +120,10 @@ pub fn run(a: ModelArgs) -> Result<u8, CliError> {
         );
     }
     println!("at q = {q:?}, qd = {qd:?}:");
-    println!("tip (m)      [{:.6}, {:.6}, {:.6}]", data.tip.x, data.tip.y, data.tip.z);
+    println!(
+        "tip (m)      [{:.6}, {:.6}, {:.6}]",
+        data.tip.x, data.tip.y, data.tip.z
+    );
     let print = |name: &str, m: Vec<Vec<f64>>| {
         for (i, r) in m.iter().enumerate() {
             let cells: Vec<String> = r.iter().map(|v| format!("{v:>12.6}")).collect();

@@ -36,7 +36,10 @@ pub fn run(a: PlanArgs) -> Result<u8, CliError> {
             "max_torque_excess_at_s": plan.max_excess_s,
             "plan_time_ms": plan.plan_time_ms,
         });
-        println!("{}", serde_json::to_string_pretty(&out).map_err(CliError::internal)?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).map_err(CliError::internal)?
+        );
         return Ok(0);
     }
     println!("scenario {}: {}", scenario.name, prep.path.describe());
@@ -55,7 +58,10 @@ pub fn run(a: PlanArgs) -> Result<u8, CliError> {
     );
     println!("switching points:");
     for p in &plan.switching_points {
-        let kind = serde_json::to_value(p.kind).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default();
+        let kind = serde_json::to_value(p.kind)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default();
         println!("  s = {:>9.5}  {kind}", p.s);
     }
     println!("zero-inertia points:");
@@ -66,7 +72,11 @@ pub fn run(a: PlanArgs) -> Result<u8, CliError> {
             p.joint_name,
             p.mvc_sdot,
             p.profile_sdot,
-            if p.touches_mvc { "  (the profile touches the velocity curve)" } else { "" }
+            if p.touches_mvc {
+                "  (the profile touches the velocity curve)"
+            } else {
+                ""
+            }
         );
     }
     Ok(0)

@@ -31,7 +31,9 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
     let mut results = Vec::new();
     for s in &scenarios {
         let prep = prepare(s).map_err(CliError::bad_input)?;
-        let result = prep.run_all(&mut NullRecorder).map_err(CliError::bad_input)?;
+        let result = prep
+            .run_all(&mut NullRecorder)
+            .map_err(CliError::bad_input)?;
         if !a.json {
             table::print(&result, &prep.path.describe());
             println!();

@@ -3,7 +3,11 @@
 use crate::bench::ScenarioResult;
 
 fn mm(v: f64) -> String {
-    if v.is_finite() { format!("{:.4}", v * 1e3) } else { "-".into() }
+    if v.is_finite() {
+        format!("{:.4}", v * 1e3)
+    } else {
+        "-".into()
+    }
 }
 
 /// Prints one scenario's runs as columns.
@@ -30,26 +34,64 @@ pub fn print(result: &ScenarioResult, path: &str) {
     };
     row("", names.iter().map(|n| n.to_string()).collect());
     let runs = &result.runs;
-    row("status", runs.iter().map(|m| m.status.as_str().to_string()).collect());
-    row("max normal error (mm)", runs.iter().map(|m| mm(m.max_normal_error_m)).collect());
-    row("rms normal error (mm)", runs.iter().map(|m| mm(m.rms_normal_error_m)).collect());
+    row(
+        "status",
+        runs.iter().map(|m| m.status.as_str().to_string()).collect(),
+    );
+    row(
+        "max normal error (mm)",
+        runs.iter().map(|m| mm(m.max_normal_error_m)).collect(),
+    );
+    row(
+        "rms normal error (mm)",
+        runs.iter().map(|m| mm(m.rms_normal_error_m)).collect(),
+    );
     row(
         "completion time (s)",
         runs.iter()
-            .map(|m| m.completion_time_s.map_or("-".into(), |t| format!("{t:.3}")))
+            .map(|m| {
+                m.completion_time_s
+                    .map_or("-".into(), |t| format!("{t:.3}"))
+            })
             .collect(),
     );
     row(
         "time / plan",
         runs.iter()
-            .map(|m| m.completion_time_s.map_or("-".into(), |t| format!("{:.3}", t / m.plan_duration_s)))
+            .map(|m| {
+                m.completion_time_s
+                    .map_or("-".into(), |t| format!("{:.3}", t / m.plan_duration_s))
+            })
             .collect(),
     );
-    row("saturated periods", runs.iter().map(|m| format!("{:.3}", m.saturation_fraction)).collect());
-    row("projected periods", runs.iter().map(|m| format!("{:.3}", m.projection_fraction)).collect());
-    row("final λ", runs.iter().map(|m| format!("{:.5}", m.final_lambda)).collect());
-    row("end error (mm)", runs.iter().map(|m| mm(m.end_error_m)).collect());
-    row("torque excess", runs.iter().map(|m| format!("{:.1e}", m.max_torque_excess)).collect());
+    row(
+        "saturated periods",
+        runs.iter()
+            .map(|m| format!("{:.3}", m.saturation_fraction))
+            .collect(),
+    );
+    row(
+        "projected periods",
+        runs.iter()
+            .map(|m| format!("{:.3}", m.projection_fraction))
+            .collect(),
+    );
+    row(
+        "final λ",
+        runs.iter()
+            .map(|m| format!("{:.5}", m.final_lambda))
+            .collect(),
+    );
+    row(
+        "end error (mm)",
+        runs.iter().map(|m| mm(m.end_error_m)).collect(),
+    );
+    row(
+        "torque excess",
+        runs.iter()
+            .map(|m| format!("{:.1e}", m.max_torque_excess))
+            .collect(),
+    );
     for m in runs {
         println!("  {}: {}", m.controller, m.reason);
     }

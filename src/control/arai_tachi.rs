@@ -19,10 +19,10 @@ pub struct AraiTachiGains {
     /// Squared-velocity feedback along the path, 1/rad (per unit of s):
     /// `s̈_c = s̈_n(s) + K_s (ṡ_n(s)² − ṡ|ṡ|)`.
     pub ks: f64,
-    /// Bandwidth of the terminal regulator of s to sf, rad/s (PID, triple pole at −ω).
+    /// Bandwidth of the terminal regulator of s to sf, rad/s (see [`AraiTachi`]).
     pub terminal_omega: f64,
-    /// The terminal phase starts where the plan has this much time left, s (or earlier, if
-    /// the arm stalls in the second half of the path).
+    /// The terminal phase starts where the plan has this much time left, s (default 0: at
+    /// the end of the plan), or earlier if the arm stalls in the second half of the path.
     pub terminal_time: f64,
 }
 
@@ -35,12 +35,20 @@ impl AraiTachiGains {
             ki: omega * omega * omega,
             ks,
             terminal_omega: omega,
-            terminal_time: 0.03,
+            terminal_time: 0.0,
         }
     }
 }
 
 /// The Arai–Tachi path-tracking controller.
+///
+/// The terminal phase (method §6, "finishing") regulates s to sf with a square-root law that
+/// continues the plan's final braking without overshoot:
+/// `v_t(e) = −sgn(e) min(√(2 D |e|), ω_t |e|)` for `e = s − sf` and `D` 0.9 of the plan's
+/// final deceleration, `s̈_c = (dv_t/de) ṡ + 2ω_t (v_t − ṡ) − ω_t³ ∫e`. Its linear part has
+/// poles at −ω_t and −2ω_t; the integral pushes through Coulomb friction that would otherwise
+/// stall the arm short of the end. It integrates only while the arm moves at less than a quarter
+/// of the approach speed `ω_t |e|` (stuck), and never while the command is clamped.
 pub struct AraiTachi {
     name: String,
     chain: Chain,
@@ -55,6 +63,8 @@ pub struct AraiTachi {
     n: usize,
     /// s where the terminal phase begins.
     s_terminal: f64,
+    /// Braking deceleration of the terminal law, rad/s² (per unit of s).
+    brake: f64,
     // State.
     s_prev: f64,
     integral: [f64; 2],
@@ -63,7 +73,11 @@ pub struct AraiTachi {
 }
 
 impl AraiTachi {
-    pub fn new(name: &str, ctx: &ControllerContext, gains: AraiTachiGains) -> Result<Self, ModelError> {
+    pub fn new(
+        name: &str,
+        ctx: &ControllerContext,
+        gains: AraiTachiGains,
+    ) -> Result<Self, ModelError> {
         let chain = ctx.chain()?;
         let n = chain.dof();
         let (s0, _) = ctx.path.s_range();
@@ -81,6 +95,7 @@ impl AraiTachi {
             period: ctx.control_period,
             n,
             s_terminal: t_end_s,
+            brake: 0.9 * ctx.plan.u_end.last().map_or(1.0, |u| u.abs()).max(1e-6),
             s_prev: s0,
             integral: [0.0; 2],
             s_integral: 0.0,
@@ -115,8 +130,13 @@ impl Controller for AraiTachi {
         let g = self.gains;
         let (s0, sf) = self.path.s_range();
         self.data.update(&self.chain, q, qd);
-        self.dynm
-            .update(self.path.as_ref(), &self.data, qd, self.s_prev, &self.limits)?;
+        self.dynm.update(
+            self.path.as_ref(),
+            &self.data,
+            qd,
+            self.s_prev,
+            &self.limits,
+        )?;
         let d = &self.dynm;
         let s = d.p[n - 1];
         let sd = d.pd[n - 1];
@@ -143,7 +163,14 @@ impl Controller for AraiTachi {
             Phase::Tracking => sdd_n + g.ks * (x_n - sd * sd.abs()),
             Phase::Terminal => {
                 let w = g.terminal_omega;
-                -3.0 * w * sd - 3.0 * w * w * (s - sf) - w * w * w * self.s_integral
+                let e = s - sf;
+                let (v_t, slope) = if w * e.abs() <= (2.0 * self.brake * e.abs()).sqrt() {
+                    (-w * e, -w)
+                } else {
+                    let v = -e.signum() * (2.0 * self.brake * e.abs()).sqrt();
+                    (v, -self.brake / v.abs().max(1e-12))
+                };
+                slope * sd + 2.0 * w * (v_t - sd) - w * w * w * self.s_integral
             }
         };
 
@@ -200,7 +227,13 @@ impl Controller for AraiTachi {
                 self.integral[k] += e[k] * self.period;
             }
         }
-        if self.phase == Phase::Terminal && (sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs()) {
+        // The terminal integral acts only where the arm lags well behind the approach law
+        // (stuck on Coulomb friction), so that a normal approach does not wind it up.
+        let lagging = sd.abs() <= 0.25 * g.terminal_omega * (s - sf).abs();
+        if self.phase == Phase::Terminal
+            && lagging
+            && (sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs())
+        {
             self.s_integral += (s - sf) * self.period;
         }
 

@@ -44,7 +44,11 @@ pub struct ComputedTorque {
 }
 
 impl ComputedTorque {
-    pub fn new(name: &str, ctx: &ControllerContext, gains: ComputedTorqueGains) -> Result<Self, ModelError> {
+    pub fn new(
+        name: &str,
+        ctx: &ControllerContext,
+        gains: ComputedTorqueGains,
+    ) -> Result<Self, ModelError> {
         let chain = ctx.chain()?;
         let n = chain.dof();
         Ok(ComputedTorque {
@@ -135,8 +139,13 @@ impl Controller for ComputedTorque {
             tau[i] = t.clamp(-self.limits[i], self.limits[i]);
         }
         // Its own path-coordinate measurement, for progress and recording.
-        self.dynm
-            .update(self.path.as_ref(), &self.data, qd, self.s_prev, &self.limits)?;
+        self.dynm.update(
+            self.path.as_ref(),
+            &self.data,
+            qd,
+            self.s_prev,
+            &self.limits,
+        )?;
         let d = &self.dynm;
         self.s_prev = d.p[n - 1];
         let x_d = self.path.x_d();

@@ -30,7 +30,12 @@ impl Projector {
     }
 
     /// Fills the projected vertices of `Ũ`; returns how many. `false` if `M̃` is singular.
-    fn vertices(&mut self, m_tilde: &DMatrix<f64>, lo: &DVector<f64>, hi: &DVector<f64>) -> Option<usize> {
+    fn vertices(
+        &mut self,
+        m_tilde: &DMatrix<f64>,
+        lo: &DVector<f64>,
+        hi: &DVector<f64>,
+    ) -> Option<usize> {
         let n = self.n;
         self.inv.copy_from(m_tilde);
         if !self.inv.try_inverse_mut() {
@@ -53,7 +58,12 @@ impl Projector {
     }
 
     /// `Ũ'` as an interval `[min, max]` of ẍ (n = 2 only).
-    pub fn interval(&mut self, m_tilde: &DMatrix<f64>, lo: &DVector<f64>, hi: &DVector<f64>) -> Option<(f64, f64)> {
+    pub fn interval(
+        &mut self,
+        m_tilde: &DMatrix<f64>,
+        lo: &DVector<f64>,
+        hi: &DVector<f64>,
+    ) -> Option<(f64, f64)> {
         debug_assert_eq!(self.n, 2);
         let count = self.vertices(m_tilde, lo, hi)?;
         let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);

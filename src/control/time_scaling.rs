@@ -61,7 +61,11 @@ pub struct TimeScaling {
 }
 
 impl TimeScaling {
-    pub fn new(name: &str, ctx: &ControllerContext, gains: TimeScalingGains) -> Result<Self, ModelError> {
+    pub fn new(
+        name: &str,
+        ctx: &ControllerContext,
+        gains: TimeScalingGains,
+    ) -> Result<Self, ModelError> {
         let chain = ctx.chain()?;
         let n = chain.dof();
         let mut theta_r = [0.0; MAX_N];
@@ -147,17 +151,28 @@ impl Controller for TimeScaling {
         // The reference configuration and its path derivatives θ', θ'' at s_r.
         self.track_reference(self.s_r)?;
         let zeros = [0.0; MAX_N];
-        self.ref_data.update(&self.chain, &self.theta_r[..n], &zeros[..n]);
+        self.ref_data
+            .update(&self.chain, &self.theta_r[..n], &zeros[..n]);
         let mut p = [0.0; MAX_N];
         p[..n - 1].copy_from_slice(self.path.x_d());
         p[n - 1] = self.s_r;
-        self.dynm
-            .update_at(self.path.as_ref(), &p[..n], &self.ref_data, &zeros[..n], &self.limits)?;
+        self.dynm.update_at(
+            self.path.as_ref(),
+            &p[..n],
+            &self.ref_data,
+            &zeros[..n],
+            &self.limits,
+        )?;
         let mut dth = [0.0; MAX_N];
         self.dynm.h_s(&mut dth[..n]);
         crate::model::rnea::bias(&self.chain, &mut self.ref_data, &dth[..n]);
-        self.dynm
-            .update_at(self.path.as_ref(), &p[..n], &self.ref_data, &dth[..n], &self.limits)?;
+        self.dynm.update_at(
+            self.path.as_ref(),
+            &p[..n],
+            &self.ref_data,
+            &dth[..n],
+            &self.limits,
+        )?;
         // θ'' = −H J̇θ̇ at θ̇ = θ' (ẍ = ẋ = 0, ṡ = 1, s̈ = 0).
         let mut ddth = [0.0; MAX_N];
         for i in 0..n {
@@ -234,8 +249,13 @@ impl Controller for TimeScaling {
         }
 
         // Its own measurement of where the arm is, for progress and recording.
-        self.meas
-            .update(self.path.as_ref(), &self.data, qd, self.s_meas, &self.limits)?;
+        self.meas.update(
+            self.path.as_ref(),
+            &self.data,
+            qd,
+            self.s_meas,
+            &self.limits,
+        )?;
         let d = &self.meas;
         self.s_meas = d.p[n - 1];
         let x_d = self.path.x_d();

@@ -105,12 +105,17 @@ pub fn rpy_rotation(rpy: [f64; 3]) -> UnitQuaternion<f64> {
 
 /// The pose of a URDF `<origin>`.
 pub fn urdf_pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    Isometry3::from_parts(Translation3::from(Vector3::from(p.xyz.0)), rpy_rotation(p.rpy.0))
+    Isometry3::from_parts(
+        Translation3::from(Vector3::from(p.xyz.0)),
+        rpy_rotation(p.rpy.0),
+    )
 }
 
 /// The inertia tensor of a URDF `<inertia>`, in its `<inertial>` frame.
 pub fn urdf_inertia(i: &urdf_rs::Inertia) -> Matrix3<f64> {
-    Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz)
+    Matrix3::new(
+        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+    )
 }
 
 /// `S(r) = (r·r)E − r rᵀ`: the parallel-axis term of a unit point mass at offset `r`.
@@ -179,7 +184,10 @@ impl Chain {
             robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
         let mut child_joints: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
         for j in &robot.joints {
-            child_joints.entry(j.parent.link.as_str()).or_default().push(j);
+            child_joints
+                .entry(j.parent.link.as_str())
+                .or_default()
+                .push(j);
         }
         let root = robot.links[src.root].name.clone();
 
@@ -239,7 +247,11 @@ impl Chain {
                     child_link: j.child.link.clone(),
                 });
                 lumps.push((Lump::zero(), Vec::new()));
-                stack.push((j.child.link.clone(), Some(lumps.len() - 1), Isometry3::identity()));
+                stack.push((
+                    j.child.link.clone(),
+                    Some(lumps.len() - 1),
+                    Isometry3::identity(),
+                ));
             }
         }
         if joints.is_empty() {

@@ -25,7 +25,11 @@ pub fn mass_matrix(chain: &Chain, data: &mut ModelData) {
         let m_b = chain.bodies[j].mass;
         let c_b = data.com[j];
         let (m, c, inertia) = if j + 1 < n {
-            let (m_c, c_c, i_c) = (data.comp_mass[j + 1], data.comp_com[j + 1], data.comp_inertia[j + 1]);
+            let (m_c, c_c, i_c) = (
+                data.comp_mass[j + 1],
+                data.comp_com[j + 1],
+                data.comp_inertia[j + 1],
+            );
             let m = m_b + m_c;
             let c = if m > 0.0 {
                 (m_b * c_b + m_c * c_c) / m

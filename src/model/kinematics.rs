@@ -15,15 +15,15 @@ pub fn forward_kinematics(chain: &Chain, data: &mut ModelData, q: &[f64]) {
     for (i, (joint, body)) in chain.joints.iter().zip(&chain.bodies).enumerate() {
         let frame = parent * joint.origin;
         let pose = match joint.kind {
-            JointKind::Prismatic => {
-                frame * Translation3::from(joint.axis.into_inner() * q[i])
-            }
+            JointKind::Prismatic => frame * Translation3::from(joint.axis.into_inner() * q[i]),
             _ => frame * UnitQuaternion::from_axis_angle(&joint.axis, q[i]),
         };
         let rot = pose.rotation.to_rotation_matrix();
         data.axis[i] = frame.rotation * joint.axis.into_inner();
         data.origin[i] = pose.translation.vector;
-        data.com[i] = pose.transform_point(&nalgebra::Point3::from(body.com)).coords;
+        data.com[i] = pose
+            .transform_point(&nalgebra::Point3::from(body.com))
+            .coords;
         data.inertia[i] = rot.matrix() * body.inertia * rot.matrix().transpose();
         data.pose[i] = pose;
         parent = pose;

@@ -121,7 +121,13 @@ fn tip_velocity(chain: &Chain, data: &ModelData, qd: &[f64]) -> Vector3<f64> {
 
 /// Inverse dynamics `τ = M(θ) θ̈ + b(θ, θ̇)` into `data.tau` (gravity included when
 /// `gravity` is true). Needs [`forward_kinematics`](super::kinematics::forward_kinematics).
-pub fn inverse_dynamics(chain: &Chain, data: &mut ModelData, qd: &[f64], qdd: &[f64], gravity: bool) {
+pub fn inverse_dynamics(
+    chain: &Chain,
+    data: &mut ModelData,
+    qd: &[f64],
+    qdd: &[f64],
+    gravity: bool,
+) {
     assert_eq!(qd.len(), chain.dof(), "qd has the wrong size");
     assert_eq!(qdd.len(), chain.dof(), "qdd has the wrong size");
     forward_pass(chain, data, qd, Some(qdd), Vector3::zeros());

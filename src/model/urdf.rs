@@ -83,7 +83,11 @@ fn validate_structure(robot: &urdf_rs::Robot, file: &Path) -> Result<usize, Mode
     let mut links: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
         if l.name.is_empty() {
-            return Err(ModelError::invalid(file, format!("link #{}", i + 1), "has an empty name"));
+            return Err(ModelError::invalid(
+                file,
+                format!("link #{}", i + 1),
+                "has an empty name",
+            ));
         }
         if links.insert(l.name.as_str(), i).is_some() {
             return Err(ModelError::invalid(

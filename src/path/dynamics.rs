@@ -164,7 +164,11 @@ impl PathDynamics {
         // ṗ = J1⁻¹ J2 θ̇
         self.pd.gemv(1.0, &self.j1_inv, &self.task_v, 0.0);
         // J̇θ̇ = J1⁻¹ (J̇2 θ̇ − J̇1 ṗ)
-        path.bias(self.p.as_slice(), self.pd.as_slice(), self.bias1.as_mut_slice());
+        path.bias(
+            self.p.as_slice(),
+            self.pd.as_slice(),
+            self.bias1.as_mut_slice(),
+        );
         self.task_a -= &self.bias1;
         self.jdot_qdot.gemv(1.0, &self.j1_inv, &self.task_a, 0.0);
         // H = J2⁻¹ J1, M̃ = M H, b̃ = b − M̃ J̇θ̇

@@ -153,8 +153,20 @@ fn find_crossing(
         let (d0, d1, xb) = heun_decel(&sample, n1, limits, x1, (1.0 - w) * h, mvc, mvc1);
         let xb = xb.min(mvc);
         // Make the accel side end exactly on the crossing value.
-        let a1 = if w > 0.0 { (xb - x0) / (w * h) - a0 } else { a1 };
-        let c = Crossing { sample, x: xb, mvc, a0, a1, d0, d1 };
+        let a1 = if w > 0.0 {
+            (xb - x0) / (w * h) - a0
+        } else {
+            a1
+        };
+        let c = Crossing {
+            sample,
+            x: xb,
+            mvc,
+            a0,
+            a1,
+            d0,
+            d1,
+        };
         Ok((xf - xb, c))
     };
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
@@ -271,7 +283,11 @@ pub fn plan(
         }
         let pos = nodes.partition_point(|nd| nd.s < sample.s);
         let h_min = 1e-9 * (sf - s0);
-        let near = |k: usize| nodes.get(k).is_some_and(|nd| (nd.s - sample.s).abs() < h_min);
+        let near = |k: usize| {
+            nodes
+                .get(k)
+                .is_some_and(|nd| (nd.s - sample.s).abs() < h_min)
+        };
         if near(pos) || (pos > 0 && near(pos - 1)) {
             continue;
         }
@@ -367,8 +383,7 @@ pub fn plan(
         if k + 1 < m - 1 && *out.x.last().unwrap_or(&0.0) <= 0.0 {
             return Err(PlanError::Infeasible {
                 s: nodes[k + 1].s,
-                reason: "the arm cannot keep moving along the path within the torque limits"
-                    .into(),
+                reason: "the arm cannot keep moving along the path within the torque limits".into(),
             });
         }
     }
@@ -382,7 +397,11 @@ pub fn plan(
     } = out;
     let m = out_s.len();
     // Touches of the velocity curve.
-    let singular_at = |s: f64| singular_s.iter().any(|(v, _)| (v - s).abs() < 1e-9 * (sf - s0));
+    let singular_at = |s: f64| {
+        singular_s
+            .iter()
+            .any(|(v, _)| (v - s).abs() < 1e-9 * (sf - s0))
+    };
     for k in 1..m - 1 {
         if mvc[k] < X_CAP && x[k] >= mvc[k] * (1.0 - 1e-9) {
             switching_points.push(SwitchPoint {
@@ -421,7 +440,9 @@ pub fn plan(
     let singular_points = singular_s
         .iter()
         .map(|&(s, i)| {
-            let k = out_s.partition_point(|v| *v < s - 1e-9 * (sf - s0)).min(m - 1);
+            let k = out_s
+                .partition_point(|v| *v < s - 1e-9 * (sf - s0))
+                .min(m - 1);
             let mvc_sdot = mvc[k].sqrt();
             let profile_sdot = x[k].sqrt();
             SingularPoint {
@@ -492,7 +513,8 @@ fn speed_limit(nd: &Sample, limits: &[f64], chain: &Chain) -> Result<f64, PlanEr
             let n = nd.coef.n;
             let i = (0..n)
                 .max_by(|a, b| {
-                    (nd.coef.c[*a].abs() / limits[*a]).total_cmp(&(nd.coef.c[*b].abs() / limits[*b]))
+                    (nd.coef.c[*a].abs() / limits[*a])
+                        .total_cmp(&(nd.coef.c[*b].abs() / limits[*b]))
                 })
                 .unwrap_or(0);
             if nd.coef.c[i].abs() > limits[i] {

@@ -153,7 +153,13 @@ impl<'a> Sampler<'a> {
         // At ṡ = 0: M̃ and the gravity term c = b̃.
         self.data.update(self.chain, &theta[..n], &self.zeros[..n]);
         self.dynm
-            .update_at(self.path, &p[..n], &self.data, &self.zeros[..n], &self.unit_limits[..n])
+            .update_at(
+                self.path,
+                &p[..n],
+                &self.data,
+                &self.zeros[..n],
+                &self.unit_limits[..n],
+            )
             .map_err(map)?;
         let mut out = Sample {
             s,
@@ -169,7 +175,13 @@ impl<'a> Sampler<'a> {
         // At ṡ = 1 (θ̇ = θ'): b = b̃(1) − c. Kinematics and M are unchanged.
         rnea::bias(self.chain, &mut self.data, &out.dtheta[..n]);
         self.dynm
-            .update_at(self.path, &p[..n], &self.data, &out.dtheta[..n], &self.unit_limits[..n])
+            .update_at(
+                self.path,
+                &p[..n],
+                &self.data,
+                &out.dtheta[..n],
+                &self.unit_limits[..n],
+            )
             .map_err(map)?;
         for i in 0..n {
             out.coef.b[i] = self.dynm.b_tilde[i] - out.coef.c[i];

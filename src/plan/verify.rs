@@ -24,7 +24,12 @@ pub struct Replay {
 /// the path by inverse kinematics, `θ̇ = θ' ṡ`, `θ̈ = θ' s̈ + θ'' ṡ²` (θ'' by central differences
 /// of θ(s)), and `τ = M θ̈ + b` from Newton–Euler inverse dynamics — independent of the
 /// `a, b, c` coefficients the planner used.
-pub fn replay(plan: &Plan, chain: &Chain, path: &dyn PathMap, factor: usize) -> Result<Replay, PlanError> {
+pub fn replay(
+    plan: &Plan,
+    chain: &Chain,
+    path: &dyn PathMap,
+    factor: usize,
+) -> Result<Replay, PlanError> {
     let n = chain.dof();
     let mut sampler = Sampler::new(chain, path)?;
     let mut data = ModelData::new(chain);

@@ -46,7 +46,12 @@ impl AnalyticPlant {
         for (i, a) in self.acc.iter_mut().enumerate() {
             *a = self.applied[i] - self.data.bias[i];
         }
-        let chol = self.data.mass.clone().cholesky().expect("mass matrix is positive definite");
+        let chol = self
+            .data
+            .mass
+            .clone()
+            .cholesky()
+            .expect("mass matrix is positive definite");
         chol.solve_mut(&mut self.acc);
         out.copy_from_slice(self.acc.as_slice());
     }
@@ -65,7 +70,10 @@ impl Plant for AnalyticPlant {
     fn reset(&mut self, q: &[f64], qd: &[f64]) -> Result<(), PlantError> {
         let n = self.dof();
         if q.len() != n || qd.len() != n {
-            return Err(PlantError::StateSize { got: q.len(), dof: n });
+            return Err(PlantError::StateSize {
+                got: q.len(),
+                dof: n,
+            });
         }
         self.q.copy_from_slice(q);
         self.qd.copy_from_slice(qd);
@@ -79,7 +87,8 @@ impl Plant for AnalyticPlant {
         clamp_torques(tau, &self.limits, &mut self.applied);
         let n = self.dof();
         let h = self.period / self.substeps as f64;
-        let (mut k1, mut k2, mut k3, mut k4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut k1, mut k2, mut k3, mut k4) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let (mut qt, mut vt) = (vec![0.0; n], vec![0.0; n]);
         for _ in 0..self.substeps {
             let (q0, v0) = (self.q.clone(), self.qd.clone());

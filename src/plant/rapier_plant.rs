@@ -81,7 +81,11 @@ impl PlantOptions {
             return bad("control_period", self.control_period, "must be in (0, 1] s");
         }
         if !(self.physics_dt > 0.0 && self.physics_dt <= self.control_period) {
-            return bad("physics_dt", self.physics_dt, "must be in (0, control_period]");
+            return bad(
+                "physics_dt",
+                self.physics_dt,
+                "must be in (0, control_period]",
+            );
         }
         let k = self.control_period / self.physics_dt;
         if (k - k.round()).abs() > 1e-6 * k {
@@ -92,7 +96,11 @@ impl PlantOptions {
             );
         }
         if self.substeps == 0 || self.substeps > 1000 {
-            return bad("substeps", self.substeps as f64, "must be between 1 and 1000");
+            return bad(
+                "substeps",
+                self.substeps as f64,
+                "must be between 1 and 1000",
+            );
         }
         if let Friction::Urdf { scale } = self.friction {
             if !(scale >= 0.0 && scale.is_finite()) {
@@ -154,20 +162,32 @@ fn v3(v: [f64; 3]) -> Vector {
 
 impl RapierPlant {
     /// Loads a URDF file as a plant.
-    pub fn from_file(path: impl AsRef<Path>, tip: Option<&str>, options: PlantOptions) -> Result<Self, PlantError> {
+    pub fn from_file(
+        path: impl AsRef<Path>,
+        tip: Option<&str>,
+        options: PlantOptions,
+    ) -> Result<Self, PlantError> {
         Self::new(&UrdfSource::load(path)?, tip, options)
     }
 
     /// Builds the plant from an already validated URDF (the same parsed file the controllers'
     /// models are built from; nothing else is shared with them).
-    pub fn new(src: &UrdfSource, tip: Option<&str>, options: PlantOptions) -> Result<Self, PlantError> {
+    pub fn new(
+        src: &UrdfSource,
+        tip: Option<&str>,
+        options: PlantOptions,
+    ) -> Result<Self, PlantError> {
         options.validate()?;
         let layout = Layout::read(src, tip)?;
         let n = layout.joints.len();
         let mut plant = RapierPlant {
             src: src.clone(),
             options,
-            names: layout.joints.iter().map(|&j| src.robot.joints[j].name.clone()).collect(),
+            names: layout
+                .joints
+                .iter()
+                .map(|&j| src.robot.joints[j].name.clone())
+                .collect(),
             limits: layout
                 .joints
                 .iter()
@@ -242,7 +262,8 @@ impl RapierPlant {
             if i == tip_index && self.options.payload_kg > 0.0 {
                 let m = self.options.payload_kg;
                 let inertia = 0.4 * m * PAYLOAD_RADIUS * PAYLOAD_RADIUS;
-                mprops += MassProperties::new(Vector::ZERO, m as f32, Vector::splat(inertia as f32));
+                mprops +=
+                    MassProperties::new(Vector::ZERO, m as f32, Vector::splat(inertia as f32));
             }
             if let Some(rb) = world.bodies.get_mut(link_bodies[i]) {
                 rb.set_additional_mass_properties(mprops, false);
@@ -343,7 +364,9 @@ impl RapierPlant {
             }
         }
         for (dj, tau) in self.joints.iter().zip(&self.applied) {
-            let Some(child) = self.world.bodies.get(dj.child) else { continue };
+            let Some(child) = self.world.bodies.get(dj.child) else {
+                continue;
+            };
             let axis = *child.rotation() * v3(dj.axis);
             let origin = child.translation();
             let tau = *tau as f32;
@@ -409,11 +432,22 @@ fn mass_properties(inertial: &urdf_rs::Inertial) -> MassProperties {
     ));
     let i = &inertial.inertia;
     let tensor = Matrix::from_cols_array(&[
-        i.ixx as f32, i.ixy as f32, i.ixz as f32, i.ixy as f32, i.iyy as f32, i.iyz as f32,
-        i.ixz as f32, i.iyz as f32, i.izz as f32,
+        i.ixx as f32,
+        i.ixy as f32,
+        i.ixz as f32,
+        i.ixy as f32,
+        i.iyy as f32,
+        i.iyz as f32,
+        i.ixz as f32,
+        i.iyz as f32,
+        i.izz as f32,
     ]);
     let rotated = r * tensor * r.transpose();
-    MassProperties::with_inertia_matrix(v3(inertial.origin.xyz.0), inertial.mass.value as f32, rotated)
+    MassProperties::with_inertia_matrix(
+        v3(inertial.origin.xyz.0),
+        inertial.mass.value as f32,
+        rotated,
+    )
 }
 
 /// The plant's own reading of the URDF's structure: movable joints from root to tip, and
@@ -442,18 +476,33 @@ impl Layout {
                 .ok_or_else(|| err("tip", format!("link '{name}' does not exist")))?,
             None => {
                 let leaves: Vec<usize> = (0..robot.links.len())
-                    .filter(|&i| !robot.joints.iter().any(|j| j.parent.link == robot.links[i].name))
+                    .filter(|&i| {
+                        !robot
+                            .joints
+                            .iter()
+                            .any(|j| j.parent.link == robot.links[i].name)
+                    })
                     .collect();
                 match leaves.as_slice() {
                     [one] => *one,
-                    _ => return Err(err("tip", "the robot has several leaf links: name the tip".into())),
+                    _ => {
+                        return Err(err(
+                            "tip",
+                            "the robot has several leaf links: name the tip".into(),
+                        ))
+                    }
                 }
             }
         };
         // Walk from the tip up to the root; movable joints on that path are the driven ones.
         let mut joints = Vec::new();
         let mut link = robot.links[tip].name.as_str();
-        while let Some((ji, j)) = robot.joints.iter().enumerate().find(|(_, j)| j.child.link == link) {
+        while let Some((ji, j)) = robot
+            .joints
+            .iter()
+            .enumerate()
+            .find(|(_, j)| j.child.link == link)
+        {
             if j.joint_type != urdf_rs::JointType::Fixed {
                 joints.push(ji);
             }
@@ -492,7 +541,10 @@ impl Plant for RapierPlant {
     fn reset(&mut self, q: &[f64], qd: &[f64]) -> Result<(), PlantError> {
         let n = self.dof();
         if q.len() != n || qd.len() != n {
-            return Err(PlantError::StateSize { got: q.len(), dof: n });
+            return Err(PlantError::StateSize {
+                got: q.len(),
+                dof: n,
+            });
         }
         if q.iter().chain(qd).any(|v| !v.is_finite()) {
             return Err(PlantError::NotFinite([q, qd].concat()));
@@ -575,4 +627,3 @@ impl Plant for RapierPlant {
         }
     }
 }
-

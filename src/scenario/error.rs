@@ -13,7 +13,11 @@ pub struct ScenarioError {
 }
 
 impl ScenarioError {
-    pub fn new(file: &std::path::Path, field: impl Into<String>, message: impl Into<String>) -> Self {
+    pub fn new(
+        file: &std::path::Path,
+        field: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
         ScenarioError {
             file: file.to_path_buf(),
             field: field.into(),

@@ -114,10 +114,7 @@ pub struct RawController {
 #[serde(untagged)]
 pub enum RawBound {
     Max(f64),
-    Range {
-        min: Option<f64>,
-        max: Option<f64>,
-    },
+    Range { min: Option<f64>, max: Option<f64> },
     Status(String),
 }
 

@@ -17,7 +17,10 @@ pub enum UrdfInput {
     /// A file (resolved relative to the scenario file).
     File(PathBuf),
     /// Text built into the binary, with a name for messages.
-    Builtin { name: &'static str, text: &'static str },
+    Builtin {
+        name: &'static str,
+        text: &'static str,
+    },
 }
 
 /// A controller to run and its gains.
@@ -73,22 +76,54 @@ pub struct MonteCarloSpec {
 /// The path of a scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PathSpec {
-    Circle { center: [f64; 2], radius: f64, start_angle: f64, ccw: bool, laps: f64 },
-    Segment { start: [f64; 2], end: [f64; 2] },
-    Cylinder { center: [f64; 2], radius: f64, height: f64, start_angle: f64, ccw: bool, laps: f64 },
+    Circle {
+        center: [f64; 2],
+        radius: f64,
+        start_angle: f64,
+        ccw: bool,
+        laps: f64,
+    },
+    Segment {
+        start: [f64; 2],
+        end: [f64; 2],
+    },
+    Cylinder {
+        center: [f64; 2],
+        radius: f64,
+        height: f64,
+        start_angle: f64,
+        ccw: bool,
+        laps: f64,
+    },
 }
 
 impl PathSpec {
     /// The path-coordinate map.
     pub fn build(&self) -> Arc<dyn PathMap> {
         match *self {
-            PathSpec::Circle { center, radius, start_angle, ccw, laps } => {
-                Arc::new(Circle::new(center, radius, start_angle, ccw, laps))
-            }
+            PathSpec::Circle {
+                center,
+                radius,
+                start_angle,
+                ccw,
+                laps,
+            } => Arc::new(Circle::new(center, radius, start_angle, ccw, laps)),
             PathSpec::Segment { start, end } => Arc::new(Segment::new(start, end)),
-            PathSpec::Cylinder { center, radius, height, start_angle, ccw, laps } => {
-                Arc::new(Cylinder::new(center, radius, height, start_angle, ccw, laps))
-            }
+            PathSpec::Cylinder {
+                center,
+                radius,
+                height,
+                start_angle,
+                ccw,
+                laps,
+            } => Arc::new(Cylinder::new(
+                center,
+                radius,
+                height,
+                start_angle,
+                ccw,
+                laps,
+            )),
         }
     }
     /// Number of path coordinates.
@@ -202,14 +237,15 @@ impl Scenario {
         let mut doc: toml::Table =
             toml::from_str(text).map_err(|e| ScenarioError::from_toml(file, text, &e))?;
         for (key, value) in overrides {
-            set_dotted(&mut doc, key, value.clone()).map_err(|m| ScenarioError::new(file, key, m))?;
+            set_dotted(&mut doc, key, value.clone())
+                .map_err(|m| ScenarioError::new(file, key, m))?;
         }
         let raw: RawScenario = if overrides.is_empty() {
             toml::from_str(text).map_err(|e| ScenarioError::from_toml(file, text, &e))?
         } else {
-            doc.clone()
-                .try_into()
-                .map_err(|e: toml::de::Error| ScenarioError::new(file, "override", e.message().to_string()))?
+            doc.clone().try_into().map_err(|e: toml::de::Error| {
+                ScenarioError::new(file, "override", e.message().to_string())
+            })?
         };
         let text = if overrides.is_empty() {
             text.to_string()
@@ -250,7 +286,10 @@ impl Scenario {
                 .unwrap_or_else(|| "scenario".into())
         });
         if name.is_empty() || name.contains(['/', '\\']) {
-            return Err(c.err("name", format!("'{name}' must be a non-empty file-name-safe string")));
+            return Err(c.err(
+                "name",
+                format!("'{name}' must be a non-empty file-name-safe string"),
+            ));
         }
 
         // [robot]
@@ -261,7 +300,11 @@ impl Scenario {
         if check_files && !urdf_path.is_file() {
             return Err(c.err(
                 "robot.urdf",
-                format!("'{}' does not exist (resolved to {})", raw.robot.urdf, urdf_path.display()),
+                format!(
+                    "'{}' does not exist (resolved to {})",
+                    raw.robot.urdf,
+                    urdf_path.display()
+                ),
             ));
         }
         if let Some(seed) = &raw.robot.ik_seed {
@@ -275,7 +318,14 @@ impl Scenario {
         let allowed: &[&str] = match p.kind.as_str() {
             "circle" => &["center", "radius", "start_angle", "direction", "laps"],
             "segment" => &["start", "end"],
-            "cylinder" => &["center", "radius", "height", "start_angle", "direction", "laps"],
+            "cylinder" => &[
+                "center",
+                "radius",
+                "height",
+                "start_angle",
+                "direction",
+                "laps",
+            ],
             other => {
                 return Err(c.err(
                     "path.type",
@@ -306,15 +356,33 @@ impl Scenario {
         };
         let path = match p.kind.as_str() {
             "segment" => {
-                let start = c.pair("path.start", p.start.as_deref().ok_or_else(|| c.err("path.start", "is required"))?)?;
-                let end = c.pair("path.end", p.end.as_deref().ok_or_else(|| c.err("path.end", "is required"))?)?;
+                let start = c.pair(
+                    "path.start",
+                    p.start
+                        .as_deref()
+                        .ok_or_else(|| c.err("path.start", "is required"))?,
+                )?;
+                let end = c.pair(
+                    "path.end",
+                    p.end
+                        .as_deref()
+                        .ok_or_else(|| c.err("path.end", "is required"))?,
+                )?;
                 if (start[0] - end[0]).hypot(start[1] - end[1]) < 1e-9 {
-                    return Err(c.err("path.end", format!("{end:?} equals path.start: the segment has no length")));
+                    return Err(c.err(
+                        "path.end",
+                        format!("{end:?} equals path.start: the segment has no length"),
+                    ));
                 }
                 PathSpec::Segment { start, end }
             }
             kind => {
-                let center = c.pair("path.center", p.center.as_deref().ok_or_else(|| c.err("path.center", "is required"))?)?;
+                let center = c.pair(
+                    "path.center",
+                    p.center
+                        .as_deref()
+                        .ok_or_else(|| c.err("path.center", "is required"))?,
+                )?;
                 let radius = c.positive("path.radius", need("radius", p.radius)?)?;
                 let start_angle = c.finite("path.start_angle", p.start_angle.unwrap_or(0.0))?;
                 let ccw = c.direction("path.direction", &p.direction)?;
@@ -323,10 +391,23 @@ impl Scenario {
                     return Err(c.err("path.laps", format!("{laps} must be ≤ 100")));
                 }
                 if kind == "circle" {
-                    PathSpec::Circle { center, radius, start_angle, ccw, laps }
+                    PathSpec::Circle {
+                        center,
+                        radius,
+                        start_angle,
+                        ccw,
+                        laps,
+                    }
                 } else {
                     let height = c.finite("path.height", need("height", p.height)?)?;
-                    PathSpec::Cylinder { center, radius, height, start_angle, ccw, laps }
+                    PathSpec::Cylinder {
+                        center,
+                        radius,
+                        height,
+                        start_angle,
+                        ccw,
+                        laps,
+                    }
                 }
             }
         };
@@ -342,7 +423,10 @@ impl Scenario {
         }
         if let Some(r) = raw.plan.resolution {
             if !(10..=1_000_000).contains(&r) {
-                return Err(c.err("plan.resolution", format!("{r} must be between 10 and 1000000")));
+                return Err(c.err(
+                    "plan.resolution",
+                    format!("{r} must be between 10 and 1000000"),
+                ));
             }
             plan.resolution = r as usize;
         }
@@ -370,12 +454,18 @@ impl Scenario {
             physics_dt: sim.control_period,
             ..Default::default()
         };
-        let scale = c.non_negative("plant.friction_scale", raw.plant.friction_scale.unwrap_or(1.0))?;
+        let scale = c.non_negative(
+            "plant.friction_scale",
+            raw.plant.friction_scale.unwrap_or(1.0),
+        )?;
         plant.friction = match raw.plant.friction.as_deref() {
             None | Some("urdf") => Friction::Urdf { scale },
             Some("none") => {
                 if raw.plant.friction_scale.is_some() {
-                    return Err(c.err("plant.friction_scale", "has no effect with friction = \"none\""));
+                    return Err(c.err(
+                        "plant.friction_scale",
+                        "has no effect with friction = \"none\"",
+                    ));
                 }
                 Friction::None
             }
@@ -398,7 +488,10 @@ impl Scenario {
             if dt > sim.control_period || (k - k.round()).abs() > 1e-6 * k {
                 return Err(c.err(
                     "plant.physics_dt",
-                    format!("{dt} s must divide sim.control_period = {} s", sim.control_period),
+                    format!(
+                        "{dt} s must divide sim.control_period = {} s",
+                        sim.control_period
+                    ),
                 ));
             }
             plant.physics_dt = dt;
@@ -414,7 +507,9 @@ impl Scenario {
         let n_normal = path.dim() - 1;
         let normal_offset = match &raw.initial.normal_offset_m {
             None => vec![0.0; n_normal],
-            Some(OneOrMany::One(v)) if n_normal == 1 => vec![c.finite("initial.normal_offset_m", *v)?],
+            Some(OneOrMany::One(v)) if n_normal == 1 => {
+                vec![c.finite("initial.normal_offset_m", *v)?]
+            }
             Some(OneOrMany::Many(v)) if v.len() == n_normal => {
                 for (i, x) in v.iter().enumerate() {
                     c.finite(&format!("initial.normal_offset_m[{i}]"), *x)?;
@@ -432,7 +527,10 @@ impl Scenario {
             if radius + normal_offset[0] <= 0.0 {
                 return Err(c.err(
                     "initial.normal_offset_m",
-                    format!("{} puts the start at or past the centre of the circle", normal_offset[0]),
+                    format!(
+                        "{} puts the start at or past the centre of the circle",
+                        normal_offset[0]
+                    ),
                 ));
             }
         }
@@ -440,11 +538,22 @@ impl Scenario {
         // [disturbance]
         let d = &raw.disturbance;
         let disturbance = Disturbances {
-            torque_noise_std: c.non_negative("disturbance.torque_noise_std", d.torque_noise_std.unwrap_or(0.0))?,
-            sensor_noise_q_std: c.non_negative("disturbance.sensor_noise_q_std", d.sensor_noise_q_std.unwrap_or(0.0))?,
-            sensor_noise_qd_std: c.non_negative("disturbance.sensor_noise_qd_std", d.sensor_noise_qd_std.unwrap_or(0.0))?,
+            torque_noise_std: c.non_negative(
+                "disturbance.torque_noise_std",
+                d.torque_noise_std.unwrap_or(0.0),
+            )?,
+            sensor_noise_q_std: c.non_negative(
+                "disturbance.sensor_noise_q_std",
+                d.sensor_noise_q_std.unwrap_or(0.0),
+            )?,
+            sensor_noise_qd_std: c.non_negative(
+                "disturbance.sensor_noise_qd_std",
+                d.sensor_noise_qd_std.unwrap_or(0.0),
+            )?,
             seed: match d.seed {
-                Some(s) if s < 0 => return Err(c.err("disturbance.seed", format!("{s} must be ≥ 0"))),
+                Some(s) if s < 0 => {
+                    return Err(c.err("disturbance.seed", format!("{s} must be ≥ 0")))
+                }
                 Some(s) => s as u64,
                 None => 0,
             },
@@ -452,7 +561,10 @@ impl Scenario {
 
         // [controller.<name>]
         if raw.controller.is_empty() {
-            return Err(c.err("controller", "no controller to run: add a [controller.<name>] table"));
+            return Err(c.err(
+                "controller",
+                "no controller to run: add a [controller.<name>] table",
+            ));
         }
         let mut controllers = Vec::new();
         for (name, rc) in &raw.controller {
@@ -467,7 +579,11 @@ impl Scenario {
                     &format!("expect.{ctrl}"),
                     format!(
                         "names no controller of this scenario ({})",
-                        raw.controller.keys().cloned().collect::<Vec<_>>().join(", ")
+                        raw.controller
+                            .keys()
+                            .cloned()
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     ),
                 ));
             }
@@ -476,7 +592,9 @@ impl Scenario {
                 let bound = match rb {
                     RawBound::Status(s) => {
                         if metric != "status" {
-                            return Err(c.err(&field, format!("'{s}': only `status` takes a string")));
+                            return Err(
+                                c.err(&field, format!("'{s}': only `status` takes a string"))
+                            );
                         }
                         Bound::Status(match s.as_str() {
                             "completed" => Status::Completed,
@@ -493,7 +611,10 @@ impl Scenario {
                     }
                     RawBound::Max(v) => {
                         check_metric(&c, &field, metric)?;
-                        Bound::Range { min: None, max: Some(c.finite(&field, *v)?) }
+                        Bound::Range {
+                            min: None,
+                            max: Some(c.finite(&field, *v)?),
+                        }
                     }
                     RawBound::Range { min, max } => {
                         check_metric(&c, &field, metric)?;
@@ -511,7 +632,10 @@ impl Scenario {
                                 return Err(c.err(&field, format!("min {a} exceeds max {b}")));
                             }
                         }
-                        Bound::Range { min: *min, max: *max }
+                        Bound::Range {
+                            min: *min,
+                            max: *max,
+                        }
                     }
                 };
                 expect.push(Expectation {
@@ -529,7 +653,12 @@ impl Scenario {
                 runs: match mc.runs {
                     None => 100,
                     Some(r) if (1..=1_000_000).contains(&r) => r as usize,
-                    Some(r) => return Err(c.err("montecarlo.runs", format!("{r} must be between 1 and 1000000"))),
+                    Some(r) => {
+                        return Err(c.err(
+                            "montecarlo.runs",
+                            format!("{r} must be between 1 and 1000000"),
+                        ))
+                    }
                 },
                 seed: match mc.seed {
                     None => 0,
@@ -539,9 +668,21 @@ impl Scenario {
                 friction_scale: nonneg_range(&c, "montecarlo.friction_scale", &mc.friction_scale)?,
                 payload_kg: nonneg_range(&c, "montecarlo.payload_kg", &mc.payload_kg)?,
                 normal_offset_m: c.range("montecarlo.normal_offset_m", &mc.normal_offset_m)?,
-                torque_noise_std: nonneg_range(&c, "montecarlo.torque_noise_std", &mc.torque_noise_std)?,
-                sensor_noise_q_std: nonneg_range(&c, "montecarlo.sensor_noise_q_std", &mc.sensor_noise_q_std)?,
-                sensor_noise_qd_std: nonneg_range(&c, "montecarlo.sensor_noise_qd_std", &mc.sensor_noise_qd_std)?,
+                torque_noise_std: nonneg_range(
+                    &c,
+                    "montecarlo.torque_noise_std",
+                    &mc.torque_noise_std,
+                )?,
+                sensor_noise_q_std: nonneg_range(
+                    &c,
+                    "montecarlo.sensor_noise_q_std",
+                    &mc.sensor_noise_q_std,
+                )?,
+                sensor_noise_qd_std: nonneg_range(
+                    &c,
+                    "montecarlo.sensor_noise_qd_std",
+                    &mc.sensor_noise_qd_std,
+                )?,
             }),
         };
 
@@ -566,7 +707,11 @@ impl Scenario {
     }
 }
 
-fn nonneg_range(c: &Check, field: &str, v: &Option<Vec<f64>>) -> Result<Option<Range>, ScenarioError> {
+fn nonneg_range(
+    c: &Check,
+    field: &str,
+    v: &Option<Vec<f64>>,
+) -> Result<Option<Range>, ScenarioError> {
     let r = c.range(field, v)?;
     if let Some(r) = r {
         if r[0] < 0.0 {
@@ -600,7 +745,11 @@ pub fn percentile_of(metric: &str) -> Option<(f64, &str)> {
     (0.0..=100.0).contains(&p).then_some((p, name))
 }
 
-fn controller_spec(c: &Check, name: &str, rc: &RawController) -> Result<ControllerSpec, ScenarioError> {
+fn controller_spec(
+    c: &Check,
+    name: &str,
+    rc: &RawController,
+) -> Result<ControllerSpec, ScenarioError> {
     let field = |k: &str| format!("controller.{name}.{k}");
     let kind = rc.kind.clone().unwrap_or_else(|| name.to_string());
     let gain = |k: &str, v: Option<f64>| -> Result<Option<f64>, ScenarioError> {
@@ -706,7 +855,14 @@ pub fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Resul
         }
         if !table.contains_key(*part) {
             // Optional sections ([plant], [initial], ...) may be absent: create them.
-            let optional = ["plan", "plant", "initial", "sim", "disturbance", "montecarlo"];
+            let optional = [
+                "plan",
+                "plant",
+                "initial",
+                "sim",
+                "disturbance",
+                "montecarlo",
+            ];
             if i == 0 && optional.contains(part) {
                 table.insert(part.to_string(), toml::Value::Table(toml::Table::new()));
             } else {

@@ -20,13 +20,12 @@ pub struct SimConfig {
     pub max_time: f64,
     /// The tip must end within this distance of the end point, m (default 0.5 mm).
     pub end_tolerance_m: f64,
-    /// Along the path, "reached the end" means within this arc length of it, m (0.05 mm).
-    pub arrival_tolerance_m: f64,
     /// At rest: tip speed below this, m/s (default 1 mm/s).
     pub rest_speed: f64,
-    /// At rest this long without finishing (after the first 0.1 s) is a stall, s (0.3).
+    /// At rest this long without finishing (after the first 0.1 s) is a stall, s (0.5).
     pub stall_time: f64,
-    /// Completed means at rest within `end_tolerance_m` of the end for this long, s (0.05).
+    /// Completed means at rest within `end_tolerance_m` of the end for this long, s (0.05);
+    /// the run's periods end where that rest began.
     pub settle_time: f64,
     /// Farther than this from the path is a divergence, m (0.1).
     pub diverge_distance_m: f64,
@@ -38,9 +37,8 @@ impl Default for SimConfig {
             control_period: 0.001,
             max_time: 3.0,
             end_tolerance_m: 5e-4,
-            arrival_tolerance_m: 5e-5,
             rest_speed: 1e-3,
-            stall_time: 0.3,
+            stall_time: 0.5,
             settle_time: 0.05,
             diverge_distance_m: 0.1,
         }
@@ -119,7 +117,8 @@ pub fn simulate(
     let mut saturated_periods = 0usize;
     let mut projected_periods = 0usize;
     let mut rest_since: Option<f64> = None;
-    let mut settled_since: Option<f64> = None;
+    // (time, period, Σerr², saturated, projected) when the arm came to rest at the end.
+    let mut settled: Option<(f64, usize, f64, usize, usize)> = None;
     let mut prev_tip = plant.tip_position();
     let max_periods = (config.max_time / config.control_period).ceil() as usize;
     let mut saturated = vec![false; n];
@@ -134,7 +133,11 @@ pub fn simulate(
         let progress = geometry.progress(tip, &mut segment);
         m.final_lambda = progress / length;
         m.end_error_m = dist(tip, end);
-        let finite = tip.iter().chain(plant.q()).chain(plant.qd()).all(|v| v.is_finite());
+        let finite = tip
+            .iter()
+            .chain(plant.q())
+            .chain(plant.qd())
+            .all(|v| v.is_finite());
         if !finite {
             m.status = Status::Diverged;
             m.reason = format!("non-finite state at t = {t:.3} s");
@@ -149,19 +152,27 @@ pub fn simulate(
             );
             break;
         }
-        if m.completion_time_s.is_none() && length - progress <= config.arrival_tolerance_m {
-            m.completion_time_s = Some(t);
-        }
         let at_rest = speed <= config.rest_speed;
-        if m.completion_time_s.is_some() && at_rest && m.end_error_m <= config.end_tolerance_m {
-            let since = *settled_since.get_or_insert(t);
-            if t - since >= config.settle_time {
+        // Finished: λ at 1 (within the end tolerance along the path) and at rest at the end point.
+        let at_end =
+            length - progress <= config.end_tolerance_m && m.end_error_m <= config.end_tolerance_m;
+        if at_rest && at_end {
+            let since =
+                *settled.get_or_insert((t, k, sum_sq, saturated_periods, projected_periods));
+            if t - since.0 >= config.settle_time {
                 m.status = Status::Completed;
-                m.reason = format!("at rest {:.3} mm from the end point", m.end_error_m * 1e3);
+                m.reason = format!(
+                    "at rest {:.3} mm from the end point from t = {:.3} s",
+                    m.end_error_m * 1e3,
+                    since.0
+                );
+                // The run ended when the arm came to rest; the settle window only confirmed it.
+                m.completion_time_s = Some(since.0);
+                (_, k, sum_sq, saturated_periods, projected_periods) = since;
                 break;
             }
         } else {
-            settled_since = None;
+            settled = None;
         }
         if at_rest && t >= 0.1 {
             let since = *rest_since.get_or_insert(t);
@@ -190,8 +201,18 @@ pub fn simulate(
 
         // Measure (with sensor noise), control, apply (with torque noise).
         for i in 0..n {
-            q[i] = plant.q()[i] + if n_q.std_dev() > 0.0 { n_q.sample(&mut rng) } else { 0.0 };
-            qd[i] = plant.qd()[i] + if n_qd.std_dev() > 0.0 { n_qd.sample(&mut rng) } else { 0.0 };
+            q[i] = plant.q()[i]
+                + if n_q.std_dev() > 0.0 {
+                    n_q.sample(&mut rng)
+                } else {
+                    0.0
+                };
+            qd[i] = plant.qd()[i]
+                + if n_qd.std_dev() > 0.0 {
+                    n_qd.sample(&mut rng)
+                } else {
+                    0.0
+                };
         }
         if let Err(e) = controller.step(t, &q, &qd, &mut tau, &mut internals) {
             m.status = Status::Fault;

@@ -29,7 +29,8 @@ impl PathGeometry {
         for (i, p) in points.iter().enumerate() {
             if i > 0 {
                 let q = points[i - 1];
-                acc += ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+                acc +=
+                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
             }
             arc.push(acc);
         }

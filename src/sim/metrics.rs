@@ -39,7 +39,7 @@ pub struct Metrics {
     pub rms_normal_error_m: f64,
     /// Plant-side progress: arc length of the nearest path point over the path length.
     pub final_lambda: f64,
-    /// When the tip first came within 0.05 mm (along the path) of the end, s.
+    /// When the arm came to rest at the end point (for completed runs), s.
     pub completion_time_s: Option<f64>,
     pub plan_duration_s: f64,
     /// Fraction of control periods with a joint's applied torque at its limit.
