@@ -1,4 +1,5 @@
-//! `pathtrack run`: run scenarios and print the controllers side by side.
+//! `pathtrack run`: run scenarios, print the controllers side by side, and record every run
+//! to `<out>/<scenario>.mcap` and `<out>/<scenario>.rrd`.
 
 use std::path::PathBuf;
 
@@ -6,7 +7,7 @@ use clap::Args;
 
 use super::{load_scenarios, table, CliError};
 use crate::bench::prepare;
-use crate::record::NullRecorder;
+use crate::record::{FileRecorder, NullRecorder, RecordError, RecordOptions};
 
 #[derive(Args, Debug, Default)]
 pub struct RunArgs {
@@ -19,7 +20,7 @@ pub struct RunArgs {
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Do not record.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "spawn")]
     pub no_record: bool,
     /// Open a Rerun viewer (`rerun` on PATH) on the recording.
     #[arg(long)]
@@ -28,12 +29,45 @@ pub struct RunArgs {
 
 pub fn run(a: RunArgs) -> Result<u8, CliError> {
     let scenarios = load_scenarios(&a.scenarios)?;
+    let out = if a.out.as_os_str().is_empty() {
+        PathBuf::from("out")
+    } else {
+        a.out.clone()
+    };
+    let options = RecordOptions { spawn: a.spawn };
     let mut results = Vec::new();
+    // Recording failures do not stop the runs: they are reported after them (exit code 3).
+    let mut record_errors: Vec<RecordError> = Vec::new();
     for s in &scenarios {
         let prep = prepare(s).map_err(CliError::bad_input)?;
-        let result = prep
-            .run_all(&mut NullRecorder)
-            .map_err(CliError::bad_input)?;
+        let result = if a.no_record {
+            prep.run_all(&mut NullRecorder)
+        } else {
+            match FileRecorder::create(&out, &s.name, options) {
+                Ok(mut recorder) => {
+                    let result = prep.run_all(&mut recorder);
+                    match recorder.finish() {
+                        Ok(()) => {
+                            let files: Vec<String> = recorder
+                                .files()
+                                .iter()
+                                .map(|f| f.display().to_string())
+                                .collect();
+                            eprintln!("recorded {}", files.join(" and "));
+                        }
+                        Err(e) => record_errors.push(e),
+                    }
+                    result
+                }
+                // Without a viewer there is nothing to show: stop before running.
+                Err(e @ RecordError::Spawn { .. }) => return Err(CliError::internal(e)),
+                Err(e) => {
+                    record_errors.push(e);
+                    prep.run_all(&mut NullRecorder)
+                }
+            }
+        }
+        .map_err(CliError::bad_input)?;
         if !a.json {
             table::print(&result, &prep.path.describe());
             println!();
@@ -48,5 +82,15 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
         };
         println!("{}", text.map_err(CliError::internal)?);
     }
-    Ok(0)
+    match record_errors.len() {
+        0 => Ok(0),
+        1 => Err(CliError::internal(&record_errors[0])),
+        _ => Err(CliError::internal(
+            record_errors
+                .iter()
+                .map(|e| e.to_string())
+                .collect::<Vec<_>>()
+                .join("\n"),
+        )),
+    }
 }

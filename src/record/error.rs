@@ -1,0 +1,56 @@
+//! Errors of the recorders. Every variant names the file (or the viewer) it concerns.
+
+use std::path::PathBuf;
+
+/// Why a recording could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("cannot create the recording directory {dir}: {source}")]
+    CreateDir {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot create {file}: {source}")]
+    Create {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("writing {file}: {source}")]
+    Mcap {
+        file: PathBuf,
+        source: mcap::McapError,
+    },
+    #[error("encoding a message for {file}: {source}")]
+    Json {
+        file: PathBuf,
+        source: serde_json::Error,
+    },
+    #[error("writing {file}: {message}")]
+    Rerun { file: PathBuf, message: String },
+    #[error(
+        "cannot start a Rerun viewer: {message}\n\
+         (install the matching viewer with `pip install rerun-sdk=={version}`, which puts \
+         `rerun` on PATH)"
+    )]
+    Spawn {
+        message: String,
+        version: &'static str,
+    },
+    #[error("the Foxglove schema {name} is unavailable: {message}")]
+    Schema { name: String, message: String },
+}
+
+impl RecordError {
+    pub(crate) fn mcap(file: &std::path::Path, source: mcap::McapError) -> Self {
+        RecordError::Mcap {
+            file: file.to_path_buf(),
+            source,
+        }
+    }
+    pub(crate) fn rerun(file: &std::path::Path, e: impl std::fmt::Display) -> Self {
+        RecordError::Rerun {
+            file: file.to_path_buf(),
+            message: e.to_string(),
+        }
+    }
+}

@@ -1,0 +1,1118 @@
+//! The Rerun recording (`.rrd`, or a live viewer with `--spawn`), with a blueprint that opens
+//! ready to read. Timeline `sim_time`: simulated time (integer nanoseconds); every run starts
+//! at 0, so the controllers overlay.
+//!
+//! Entities (`<c>` is a controller's name):
+//!
+//! - `top/desired_path`, `top/<c>/arm`, `top/<c>/arm/discs`, `top/<c>/tip`, `top/<c>/path`:
+//!   the top view (world x right, world y up: the 2-D view draws `(x, −y)` because its y axis
+//!   points down). The arm is drawn from the URDF visuals every 10 ms of simulated time; the
+//!   tip path of each run in its controller's colour (the paper's Fig. 7 and 9).
+//! - `torque/<c>/{applied,commanded,limits}`, `torque/<c>/saturated/<joint>`: joint torques
+//!   at every control period, ± limit lines, and a marker on every saturated period (Fig. 8
+//!   (b)(c)).
+//! - `error/<c>`: the plant-side distance of the tip from the desired path, m.
+//! - `phase/{axes,mvc,plan}`, `phase/<c>/{trace,now}`: the phase plane ṡ against s: the
+//!   maximum velocity curve, the plan's ṡ_n(s) and each run (Fig. 4 (a), Fig. 8 (a)). The
+//!   plot is scaled to a 1.6 × 1 box; the axes carry the real values.
+//! - `accel/<c>/...`: the acceleration space of method §4 (Fig. 5) at the current step:
+//!   Ũ' (the feasible interval of ẍ), the feasible `[s̈_min, s̈_max]` at ẍ_a, the wanted
+//!   `(ẍ_c, s̈_c)` and the realised `(ẍ_a, s̈_a)`, with an arrow where ẍ_c was projected.
+//!   Drawn for controllers that report Ũ' (Arai–Tachi, n = 2).
+//! - `xdd/<c>/{u_prime,xdd_c,xdd_a,projected}`: the same over time.
+//! - `log/<c>`: how each run ended (status and reason); `summary`: the metrics table;
+//!   `scenario`: the scenario file.
+//!
+//! The per-period series are buffered during a run and sent as columns when it ends (or when
+//! the recording is finished), which keeps the cost per control period to a few pushes.
+
+use std::path::{Path, PathBuf};
+
+use rerun::blueprint::components::PanelState;
+use rerun::blueprint::{
+    Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel,
+    Spatial2DView, Tabs, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
+};
+use rerun::components::MarkerShape;
+use rerun::{
+    Arrows2D, Color, EntityPath, EntityPathPart, LineStrips2D, Points2D, RecordingStream,
+    RecordingStreamBuilder, Scalars, SeriesLines, SeriesPoints, TextDocument, TextLog, TimeCell,
+    TimeColumn,
+};
+
+use super::visuals::{LinkVisuals, TopShape};
+use super::{controller_colour, nanos, RecordError, Recorder, ScenarioInfo, StepRecord};
+use crate::bench::ScenarioResult;
+use crate::sim::{Metrics, Status};
+
+/// The timeline of simulated time.
+pub const TIMELINE: &str = "sim_time";
+/// The arm, the tip and the acceleration picture are drawn every this much simulated time, s.
+pub const FRAME_PERIOD: f64 = 0.01;
+/// The Rerun version of the SDK (and of the viewer to use).
+pub const RERUN_VERSION: &str = "0.36.3";
+
+fn path(parts: &[&str]) -> EntityPath {
+    EntityPath::new(parts.iter().map(|p| EntityPathPart::new(*p)).collect())
+}
+
+fn colour(c: [f32; 4]) -> Color {
+    let u = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    Color::from_unmultiplied_rgba(u(c[0]), u(c[1]), u(c[2]), u(c[3]))
+}
+
+fn lighter(c: [f32; 4], k: f32) -> [f32; 4] {
+    [
+        c[0] + (1.0 - c[0]) * k,
+        c[1] + (1.0 - c[1]) * k,
+        c[2] + (1.0 - c[2]) * k,
+        c[3],
+    ]
+}
+
+/// Joint colours of the torque plots.
+const JOINT_COLOURS: [[f32; 4]; 6] = [
+    [0.12, 0.47, 0.71, 1.0],
+    [1.0, 0.5, 0.05, 1.0],
+    [0.17, 0.63, 0.17, 1.0],
+    [0.84, 0.15, 0.16, 1.0],
+    [0.58, 0.4, 0.74, 1.0],
+    [0.55, 0.34, 0.29, 1.0],
+];
+
+/// `count` round tick values covering `[lo, hi]`.
+fn ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
+    if !(hi > lo) || !lo.is_finite() || !hi.is_finite() {
+        return vec![];
+    }
+    let raw = (hi - lo) / count.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let mut v = (lo / step).ceil() * step;
+    let mut out = Vec::new();
+    while v <= hi + 1e-9 * step {
+        out.push(if v.abs() < 1e-12 * step { 0.0 } else { v });
+        v += step;
+    }
+    out
+}
+
+fn label(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if !(1e-3..1e4).contains(&a) {
+        format!("{v:.1e}")
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else {
+        format!("{v:.3}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string()
+    }
+}
+
+/// A 2-D plot box: data `(x, y)` → view coordinates, y up.
+#[derive(Debug, Clone, Copy)]
+struct PlotBox {
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    /// Size of the box in view units.
+    w: f64,
+    h: f64,
+}
+
+impl PlotBox {
+    /// View coordinates, clamped a little outside the box.
+    fn map(&self, x: f64, y: f64) -> [f32; 2] {
+        let u = ((x - self.x0) / (self.x1 - self.x0)).clamp(-0.08, 1.08) * self.w;
+        let v = ((y - self.y0) / (self.y1 - self.y0)).clamp(-0.08, 1.08) * self.h;
+        [u as f32, -v as f32]
+    }
+}
+
+/// What the scenario gives every run.
+struct ScenarioData {
+    n: usize,
+    joint_names: Vec<String>,
+    visuals: LinkVisuals,
+    phase: PlotBox,
+    /// Scale of s̈ in the acceleration picture (from the plan).
+    sdd_scale: f64,
+}
+
+/// A run as the blueprint and the summary need it.
+struct RunInfo {
+    name: String,
+    accel: bool,
+    xdd: bool,
+    metrics: Option<Metrics>,
+}
+
+/// Buffers of the run being recorded (reused from run to run).
+#[derive(Default)]
+struct Buffers {
+    t: Vec<i64>,
+    applied: Vec<f64>,
+    commanded: Vec<f64>,
+    error: Vec<f64>,
+    /// Per joint: (time, applied torque) at saturated periods.
+    saturated: Vec<(Vec<i64>, Vec<f64>)>,
+    /// Rows with a finite Ũ' / ẍ_c / ẍ_a (first normal coordinate).
+    u_t: Vec<i64>,
+    u_prime: Vec<f64>,
+    xc_t: Vec<i64>,
+    xdd_c: Vec<f64>,
+    xa_t: Vec<i64>,
+    xdd_a: Vec<f64>,
+    projected: (Vec<i64>, Vec<f64>),
+    tip: Vec<[f32; 2]>,
+    trace: Vec<[f32; 2]>,
+    shapes: Vec<(TopShape, [f32; 4])>,
+}
+
+impl Buffers {
+    fn clear(&mut self, n: usize) {
+        self.t.clear();
+        self.applied.clear();
+        self.commanded.clear();
+        self.error.clear();
+        self.saturated.resize_with(n, Default::default);
+        for (t, v) in &mut self.saturated {
+            t.clear();
+            v.clear();
+        }
+        self.u_t.clear();
+        self.u_prime.clear();
+        self.xc_t.clear();
+        self.xdd_c.clear();
+        self.xa_t.clear();
+        self.xdd_a.clear();
+        self.projected.0.clear();
+        self.projected.1.clear();
+        self.tip.clear();
+        self.trace.clear();
+    }
+}
+
+/// The run being recorded.
+struct Run {
+    index: usize,
+    name: String,
+    colour: [f32; 4],
+    next_frame_t: f64,
+    /// The acceleration picture's box, set at the first step with a finite Ũ'.
+    accel: Option<PlotBox>,
+    last_t_ns: i64,
+}
+
+/// Writes `<scenario>.rrd` (and streams to a viewer with `--spawn`).
+pub struct RerunRecorder {
+    rec: Option<RecordingStream>,
+    file: PathBuf,
+    error: Option<RecordError>,
+    scenario: Option<ScenarioData>,
+    runs: Vec<RunInfo>,
+    run: Option<Run>,
+    buf: Buffers,
+    /// Torque limits, N·m, per joint.
+    limits: Vec<f64>,
+}
+
+impl RerunRecorder {
+    /// Creates the recording; with `spawn`, also starts a `rerun` viewer found on PATH and
+    /// streams to it.
+    pub fn create(file: impl AsRef<Path>, name: &str, spawn: bool) -> Result<Self, RecordError> {
+        let file = file.as_ref().to_path_buf();
+        let builder = RecordingStreamBuilder::new("pathtrack").recording_name(name);
+        let rec = if spawn {
+            let info =
+                rerun::spawn(&rerun::SpawnOptions::default()).map_err(|e| RecordError::Spawn {
+                    message: e.to_string(),
+                    version: RERUN_VERSION,
+                })?;
+            let uri: rerun::external::re_uri::ProxyUri =
+                format!("rerun+http://127.0.0.1:{}/proxy", info.port)
+                    .parse()
+                    .map_err(|e| RecordError::Spawn {
+                        message: format!("bad viewer address: {e}"),
+                        version: RERUN_VERSION,
+                    })?;
+            let file_sink =
+                rerun::sink::FileSink::new(&file).map_err(|e| RecordError::rerun(&file, e))?;
+            let rec = builder
+                .buffered()
+                .map_err(|e| RecordError::rerun(&file, e))?;
+            rec.set_sinks((rerun::sink::GrpcSink::new(uri), file_sink));
+            rec
+        } else {
+            builder
+                .save(&file)
+                .map_err(|e| RecordError::rerun(&file, e))?
+        };
+        rec.set_log_time_enabled(false);
+        rec.set_log_tick_enabled(false);
+        Ok(RerunRecorder {
+            rec: Some(rec),
+            file,
+            error: None,
+            scenario: None,
+            runs: Vec::new(),
+            run: None,
+            buf: Buffers::default(),
+            limits: Vec::new(),
+        })
+    }
+
+    /// The file being written.
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+
+    fn check<T, E: std::fmt::Display>(&mut self, r: Result<T, E>) {
+        if let Err(e) = r {
+            if self.error.is_none() {
+                self.error = Some(RecordError::rerun(&self.file, e));
+            }
+        }
+    }
+
+    fn log_static(&mut self, p: EntityPath, what: &dyn rerun::AsComponents) {
+        let Some(rec) = &self.rec else { return };
+        let r = rec.log_static(p, what);
+        self.check(r);
+    }
+
+    fn log_at(&mut self, t_ns: i64, p: EntityPath, what: &dyn rerun::AsComponents) {
+        let Some(rec) = &self.rec else { return };
+        rec.set_time(TIMELINE, TimeCell::from_duration_nanos(t_ns));
+        let r = rec.log(p, what);
+        self.check(r);
+    }
+
+    /// A series of `per_row` scalars at each of `t`.
+    fn send_scalars(&mut self, p: EntityPath, t: &[i64], values: &[f64], per_row: usize) {
+        let Some(rec) = &self.rec else { return };
+        if t.is_empty() || per_row == 0 || values.len() != t.len() * per_row {
+            return;
+        }
+        let times = TimeColumn::new_duration_nanos(TIMELINE, t.iter().copied());
+        let r = Scalars::new(values.iter().copied())
+            .columns(std::iter::repeat_n(per_row, t.len()))
+            .map_err(|e| e.to_string())
+            .and_then(|cols| {
+                rec.send_columns(p, [times], cols)
+                    .map_err(|e| e.to_string())
+            });
+        self.check(r);
+    }
+
+    /// Draws axes with ticks and titles for a plot box.
+    #[allow(clippy::too_many_arguments)]
+    fn axes(&mut self, p: EntityPath, b: &PlotBox, x_title: &str, y_title: &str, zero_y: bool) {
+        let axis = [0.45, 0.45, 0.5, 1.0];
+        let mut strips: Vec<Vec<[f32; 2]>> = Vec::new();
+        let y_axis_x = if b.x0 <= 0.0 && b.x1 >= 0.0 && zero_y {
+            0.0
+        } else {
+            b.x0
+        };
+        let x_axis_y = if b.y0 <= 0.0 && b.y1 >= 0.0 {
+            0.0
+        } else {
+            b.y0
+        };
+        strips.push(vec![b.map(b.x0, x_axis_y), b.map(b.x1, x_axis_y)]);
+        strips.push(vec![b.map(y_axis_x, b.y0), b.map(y_axis_x, b.y1)]);
+        // A light frame around the box.
+        strips.push(vec![
+            b.map(b.x0, b.y0),
+            b.map(b.x1, b.y0),
+            b.map(b.x1, b.y1),
+            b.map(b.x0, b.y1),
+            b.map(b.x0, b.y0),
+        ]);
+        let tick = 0.015 * b.h.max(b.w) as f32;
+        let mut labels = Vec::new();
+        let mut points = Vec::new();
+        for v in ticks(b.x0, b.x1, 5) {
+            let [u, w] = b.map(v, x_axis_y);
+            strips.push(vec![[u, w - tick], [u, w + tick]]);
+            points.push([u, w + 2.5 * tick]);
+            labels.push(label(v));
+        }
+        for v in ticks(b.y0, b.y1, 4) {
+            let [u, w] = b.map(y_axis_x, v);
+            strips.push(vec![[u - tick, w], [u + tick, w]]);
+            points.push([u - 3.0 * tick, w]);
+            labels.push(label(v));
+        }
+        let n_strips = strips.len();
+        let mut colours = vec![colour(axis); n_strips];
+        colours[2] = colour([0.8, 0.8, 0.85, 1.0]);
+        self.log_static(
+            p.join(&path(&["lines"])),
+            &LineStrips2D::new(strips)
+                .with_colors(colours)
+                .with_radii([rerun::Radius::new_ui_points(0.75)])
+                .with_draw_order(0.5),
+        );
+        points.push(b.map(b.x1, x_axis_y));
+        labels.push(x_title.to_string());
+        points.push(b.map(y_axis_x, b.y1));
+        labels.push(y_title.to_string());
+        self.log_static(
+            p.join(&path(&["labels"])),
+            &Points2D::new(points)
+                .with_labels(labels)
+                .with_radii([rerun::Radius::new_ui_points(0.5)])
+                .with_colors([colour(axis)])
+                .with_show_labels(true),
+        );
+    }
+
+    /// Sends the buffered series of the open run.
+    fn flush_run(&mut self, metrics: Option<&Metrics>) {
+        let Some(run) = self.run.take() else { return };
+        let Some(sc) = self.scenario.as_ref() else {
+            return;
+        };
+        let n = sc.n;
+        let names = sc.joint_names.clone();
+        let c = run.name.as_str();
+        let b = std::mem::take(&mut self.buf);
+        self.send_scalars(path(&["torque", c, "applied"]), &b.t, &b.applied, n);
+        self.send_scalars(path(&["torque", c, "commanded"]), &b.t, &b.commanded, n);
+        self.send_scalars(path(&["error", c]), &b.t, &b.error, 1);
+        for (j, (t, v)) in b.saturated.iter().enumerate().take(n) {
+            let name = names.get(j).map(String::as_str).unwrap_or("joint");
+            self.send_scalars(path(&["torque", c, "saturated", name]), t, v, 1);
+        }
+        self.send_scalars(path(&["xdd", c, "u_prime"]), &b.u_t, &b.u_prime, 2);
+        self.send_scalars(path(&["xdd", c, "xdd_c"]), &b.xc_t, &b.xdd_c, 1);
+        self.send_scalars(path(&["xdd", c, "xdd_a"]), &b.xa_t, &b.xdd_a, 1);
+        self.send_scalars(
+            path(&["xdd", c, "projected"]),
+            &b.projected.0,
+            &b.projected.1,
+            1,
+        );
+        // Limit lines from the first to the last period.
+        if let (Some(&t0), Some(&t1)) = (b.t.first(), b.t.last()) {
+            let limits = self.limits.clone();
+            let mut v = Vec::with_capacity(4 * n);
+            for _ in 0..2 {
+                for l in &limits {
+                    v.push(*l);
+                    v.push(-*l);
+                }
+            }
+            self.send_scalars(
+                path(&["torque", c, "limits"]),
+                &[t0, t1.max(t0 + 1)],
+                &v,
+                2 * n,
+            );
+        }
+        let col = colour(run.colour);
+        let label = format!(
+            "{c}{}",
+            metrics
+                .map(|m| format!(" ({})", m.status.as_str()))
+                .unwrap_or_default()
+        );
+        if b.tip.len() >= 2 {
+            self.log_static(
+                path(&["top", c, "path"]),
+                &LineStrips2D::new([b.tip.clone()])
+                    .with_colors([col])
+                    .with_radii([rerun::Radius::new_ui_points(1.5)])
+                    .with_labels([label.clone()])
+                    .with_draw_order(2.0),
+            );
+        }
+        if b.trace.len() >= 2 {
+            self.log_static(
+                path(&["phase", c, "trace"]),
+                &LineStrips2D::new([b.trace.clone()])
+                    .with_colors([col])
+                    .with_radii([rerun::Radius::new_ui_points(1.5)])
+                    .with_labels([label])
+                    .with_draw_order(3.0),
+            );
+        }
+        if let Some(m) = metrics {
+            let level = match m.status {
+                Status::Completed => "INFO",
+                Status::Stalled => "WARN",
+                Status::Diverged | Status::Fault => "ERROR",
+            };
+            let text = format!(
+                "{c} ({}): {} — {} [{} periods, max normal error {:.3} mm]",
+                m.kind,
+                m.status.as_str(),
+                m.reason,
+                m.periods,
+                m.max_normal_error_m * 1e3
+            );
+            let t = run.last_t_ns.max(nanos(m.sim_time_s) as i64);
+            self.log_at(
+                t,
+                path(&["log", c]),
+                &TextLog::new(text).with_level(level).with_color(col),
+            );
+        }
+        if let Some(info) = self.runs.get_mut(run.index) {
+            info.accel = run.accel.is_some();
+            info.xdd = !b.xc_t.is_empty();
+            info.metrics = metrics.cloned();
+        }
+        self.buf = b;
+        self.log_summary();
+    }
+
+    fn log_summary(&mut self) {
+        let mut md = String::from(
+            "| controller | status | max error (mm) | rms error (mm) | completion (s) | plan (s) \
+             | saturated | projected | reason |\n|---|---|---|---|---|---|---|---|---|\n",
+        );
+        for r in &self.runs {
+            match &r.metrics {
+                Some(m) => md.push_str(&format!(
+                    "| {} | {} | {:.3} | {:.3} | {} | {:.3} | {:.0} % | {:.0} % | {} |\n",
+                    r.name,
+                    m.status.as_str(),
+                    m.max_normal_error_m * 1e3,
+                    m.rms_normal_error_m * 1e3,
+                    m.completion_time_s
+                        .map(|t| format!("{t:.3}"))
+                        .unwrap_or_else(|| "—".into()),
+                    m.plan_duration_s,
+                    m.saturation_fraction * 100.0,
+                    m.projection_fraction * 100.0,
+                    m.reason.replace('|', "/"),
+                )),
+                None => md.push_str(&format!(
+                    "| {} | interrupted | | | | | | | the recording ended before the run did |\n",
+                    r.name
+                )),
+            }
+        }
+        self.log_static(path(&["summary"]), &TextDocument::from_markdown(md));
+    }
+
+    fn blueprint(&self) -> Blueprint {
+        let view_top: ContainerLike = Spatial2DView::new("Top view: arm, desired path, tip paths")
+            .with_origin(path(&["top"]))
+            .into();
+        let view_phase: ContainerLike = Spatial2DView::new("Phase plane ṡ(s): MVC, plan, runs")
+            .with_origin(path(&["phase"]))
+            .into();
+        let mut middle: Vec<ContainerLike> = self
+            .runs
+            .iter()
+            .map(|r| {
+                TimeSeriesView::new(format!("Joint torque (N·m): {}", r.name))
+                    .with_origin(path(&["torque", &r.name]))
+                    .into()
+            })
+            .collect();
+        middle.push(
+            TimeSeriesView::new("Normal error |x − x_d| (m)")
+                .with_origin(path(&["error"]))
+                .into(),
+        );
+        let mut right: Vec<ContainerLike> = Vec::new();
+        let accel: Vec<ContainerLike> = self
+            .runs
+            .iter()
+            .filter(|r| r.accel)
+            .map(|r| {
+                Spatial2DView::new(format!("Acceleration space (ẍ, s̈): {}", r.name))
+                    .with_origin(path(&["accel", &r.name]))
+                    .into()
+            })
+            .collect();
+        match accel.len() {
+            0 => {}
+            1 => right.extend(accel),
+            _ => right.push(Tabs::new(accel).into()),
+        }
+        if self.runs.iter().any(|r| r.xdd) {
+            right.push(
+                TimeSeriesView::new("Normal acceleration: Ũ', ẍ_c, ẍ_a")
+                    .with_origin(path(&["xdd"]))
+                    .into(),
+            );
+        }
+        right.push(
+            Tabs::new([
+                TextDocumentView::new("Runs")
+                    .with_origin(path(&["summary"]))
+                    .into(),
+                TextLogView::new("How the runs ended")
+                    .with_origin(path(&["log"]))
+                    .into(),
+                TextDocumentView::new("Scenario")
+                    .with_origin(path(&["scenario"]))
+                    .into(),
+            ])
+            .into(),
+        );
+        let n_middle = middle.len();
+        let n_right = right.len();
+        let mut right_shares = vec![1.0; n_right];
+        if let Some(last) = right_shares.last_mut() {
+            *last = 0.7;
+        }
+        let root = Horizontal::new([
+            Vertical::new([view_top, view_phase])
+                .with_row_shares([3.0, 2.0])
+                .into(),
+            Vertical::new(middle)
+                .with_row_shares(vec![1.0; n_middle])
+                .into(),
+            Vertical::new(right).with_row_shares(right_shares).into(),
+        ])
+        .with_column_shares([1.15, 1.1, 1.0]);
+        Blueprint::new(root)
+            .with_auto_layout(false)
+            .with_auto_views(false)
+            .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+            .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+            .with_time_panel(
+                TimePanel::new()
+                    .with_state(PanelState::Collapsed)
+                    .with_timeline(TIMELINE),
+            )
+    }
+
+    /// Sends the buffered data and the blueprint, flushes and closes the file. Called once;
+    /// later calls return `Ok`.
+    pub fn finish(&mut self) -> Result<(), RecordError> {
+        if self.run.is_some() {
+            self.flush_run(None);
+        }
+        let Some(rec) = self.rec.take() else {
+            return match self.error.take() {
+                Some(e) => Err(e),
+                None => Ok(()),
+            };
+        };
+        let bp = self.blueprint();
+        let r = bp.send(&rec, BlueprintActivation::default());
+        self.rec = Some(rec);
+        self.check(r);
+        if let Some(rec) = self.rec.take() {
+            let r = rec.flush_with_timeout(std::time::Duration::from_secs(30));
+            self.check(r);
+            // Dropping the last handle joins the writer: the file gets its footer.
+            drop(rec);
+        }
+        match self.error.take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Recorder for RerunRecorder {
+    fn begin_scenario(&mut self, info: &ScenarioInfo) {
+        let n = info.chain.dof();
+        let plan = info.plan;
+        let (s0, sf) = (
+            plan.s.first().copied().unwrap_or(0.0),
+            plan.s.last().copied().unwrap_or(1.0),
+        );
+        let sdot_max_plan = plan.x.iter().map(|x| x.max(0.0).sqrt()).fold(0.0, f64::max);
+        let phase = PlotBox {
+            x0: s0,
+            x1: if sf > s0 { sf } else { s0 + 1.0 },
+            y0: 0.0,
+            y1: if sdot_max_plan > 0.0 {
+                1.3 * sdot_max_plan
+            } else {
+                1.0
+            },
+            w: 1.6,
+            h: 1.0,
+        };
+        let sdd_plan = plan
+            .u_start
+            .iter()
+            .chain(&plan.u_end)
+            .fold(0.0f64, |a, u| a.max(u.abs()));
+        self.limits = info.chain.joints.iter().map(|j| j.effort).collect();
+        self.scenario = Some(ScenarioData {
+            n,
+            joint_names: info.chain.joints.iter().map(|j| j.name.clone()).collect(),
+            visuals: LinkVisuals::from_urdf(info.urdf),
+            phase,
+            sdd_scale: if sdd_plan > 0.0 { 1.5 * sdd_plan } else { 1.0 },
+        });
+
+        self.log_static(
+            path(&["scenario"]),
+            &TextDocument::from_markdown(format!(
+                "# {}\n\n{}\n\nRobot `{}` ({} joints), URDF `{}`; pathtrack {}.\n\n```toml\n{}\n```\n",
+                info.name,
+                info.path.describe(),
+                info.chain.name,
+                n,
+                info.urdf.file.display(),
+                env!("CARGO_PKG_VERSION"),
+                info.text
+            )),
+        );
+        // The desired path in the top view.
+        let z = info.geometry.start()[2];
+        let desired: Vec<[f32; 2]> = info
+            .path
+            .polyline(720, z)
+            .iter()
+            .map(|p| [p[0] as f32, -p[1] as f32])
+            .collect();
+        self.log_static(
+            path(&["top", "desired_path"]),
+            &LineStrips2D::new([desired])
+                .with_colors([colour([0.55, 0.55, 0.55, 1.0])])
+                .with_radii([rerun::Radius::new_ui_points(2.5)])
+                .with_labels(["desired path"])
+                .with_draw_order(1.0),
+        );
+        // The phase plane: axes, the MVC (clipped to the box) and the plan.
+        self.axes(path(&["phase", "axes"]), &phase, "s", "ṡ", false);
+        let mvc: Vec<[f32; 2]> = plan
+            .s
+            .iter()
+            .zip(&plan.mvc)
+            .map(|(s, x)| {
+                let v = if x.is_finite() {
+                    x.max(0.0).sqrt()
+                } else {
+                    f64::INFINITY
+                };
+                phase.map(*s, v.min(phase.y1 * 1.06))
+            })
+            .collect();
+        let nominal: Vec<[f32; 2]> = plan
+            .s
+            .iter()
+            .zip(&plan.x)
+            .map(|(s, x)| phase.map(*s, x.max(0.0).sqrt()))
+            .collect();
+        self.log_static(
+            path(&["phase", "mvc"]),
+            &LineStrips2D::new([mvc])
+                .with_colors([colour([0.2, 0.2, 0.2, 1.0])])
+                .with_radii([rerun::Radius::new_ui_points(1.5)])
+                .with_labels(["MVC ṡ_max(s)"])
+                .with_draw_order(1.0),
+        );
+        self.log_static(
+            path(&["phase", "plan"]),
+            &LineStrips2D::new([nominal])
+                .with_colors([colour([0.6, 0.6, 0.6, 1.0])])
+                .with_radii([rerun::Radius::new_ui_points(2.5)])
+                .with_labels(["plan ṡ_n(s)"])
+                .with_draw_order(2.0),
+        );
+    }
+
+    fn begin_run(&mut self, controller: &str, _kind: &str) {
+        if self.run.is_some() {
+            self.flush_run(None);
+        }
+        let Some(sc) = self.scenario.as_ref() else {
+            return;
+        };
+        let n = sc.n;
+        let names = sc.joint_names.clone();
+        let index = self.runs.len();
+        let c_rgba = controller_colour(index);
+        self.runs.push(RunInfo {
+            name: controller.to_string(),
+            accel: false,
+            xdd: false,
+            metrics: None,
+        });
+        self.buf.clear(n);
+        let c = controller;
+        let joint_colours: Vec<[f32; 4]> = (0..n)
+            .map(|j| JOINT_COLOURS[j % JOINT_COLOURS.len()])
+            .collect();
+        // Series styles (static).
+        self.log_static(
+            path(&["torque", c, "applied"]),
+            &SeriesLines::new()
+                .with_colors(joint_colours.iter().map(|c| colour(*c)))
+                .with_names(names.iter().map(|j| format!("{j} applied")))
+                .with_widths([1.5f32]),
+        );
+        self.log_static(
+            path(&["torque", c, "commanded"]),
+            &SeriesLines::new()
+                .with_colors(joint_colours.iter().map(|c| colour(lighter(*c, 0.55))))
+                .with_names(names.iter().map(|j| format!("{j} commanded")))
+                .with_widths([1.0f32]),
+        );
+        let mut limit_colours = Vec::new();
+        let mut limit_names = Vec::new();
+        for (j, name) in names.iter().enumerate() {
+            let c = colour(lighter(joint_colours[j], 0.3));
+            limit_colours.push(c);
+            limit_colours.push(c);
+            limit_names.push(format!("{name} +limit"));
+            limit_names.push(format!("{name} −limit"));
+        }
+        self.log_static(
+            path(&["torque", c, "limits"]),
+            &SeriesLines::new()
+                .with_colors(limit_colours)
+                .with_names(limit_names)
+                .with_widths([0.75f32]),
+        );
+        for (j, name) in names.iter().enumerate() {
+            self.log_static(
+                path(&["torque", c, "saturated", name]),
+                &SeriesPoints::new()
+                    .with_colors([colour(joint_colours[j])])
+                    .with_names([format!("{name} saturated")])
+                    .with_markers([MarkerShape::Square])
+                    .with_marker_sizes([1.5f32]),
+            );
+        }
+        self.log_static(
+            path(&["error", c]),
+            &SeriesLines::new()
+                .with_colors([colour(c_rgba)])
+                .with_names([c.to_string()])
+                .with_widths([1.5f32]),
+        );
+        self.log_static(
+            path(&["xdd", c, "u_prime"]),
+            &SeriesLines::new()
+                .with_colors([colour(lighter(c_rgba, 0.6)); 2])
+                .with_names([format!("{c} Ũ' min"), format!("{c} Ũ' max")])
+                .with_widths([1.0f32]),
+        );
+        self.log_static(
+            path(&["xdd", c, "xdd_c"]),
+            &SeriesLines::new()
+                .with_colors([colour([0.84, 0.15, 0.16, 1.0])])
+                .with_names([format!("{c} ẍ_c")])
+                .with_widths([1.0f32]),
+        );
+        self.log_static(
+            path(&["xdd", c, "xdd_a"]),
+            &SeriesLines::new()
+                .with_colors([colour(c_rgba)])
+                .with_names([format!("{c} ẍ_a")])
+                .with_widths([1.5f32]),
+        );
+        self.log_static(
+            path(&["xdd", c, "projected"]),
+            &SeriesPoints::new()
+                .with_colors([colour([0.84, 0.15, 0.16, 1.0])])
+                .with_names([format!("{c} projected")])
+                .with_markers([MarkerShape::Cross])
+                .with_marker_sizes([1.5f32]),
+        );
+        self.run = Some(Run {
+            index,
+            name: controller.to_string(),
+            colour: c_rgba,
+            next_frame_t: 0.0,
+            accel: None,
+            last_t_ns: 0,
+        });
+    }
+
+    fn wants_steps(&self) -> bool {
+        true
+    }
+
+    fn step(&mut self, r: &StepRecord) {
+        let (Some(run), Some(sc)) = (self.run.as_mut(), self.scenario.as_ref()) else {
+            return;
+        };
+        let n = sc.n.min(r.tau_applied.len());
+        let t = nanos(r.t) as i64;
+        run.last_t_ns = t;
+        let b = &mut self.buf;
+        b.t.push(t);
+        b.applied.extend_from_slice(&r.tau_applied[..n]);
+        b.commanded.extend_from_slice(&r.tau_cmd[..n]);
+        b.error.push(r.normal_error);
+        for (j, (st, sv)) in b.saturated.iter_mut().enumerate().take(n) {
+            if r.saturated.get(j).copied().unwrap_or(false) {
+                st.push(t);
+                sv.push(r.tau_applied[j]);
+            }
+        }
+        let i = r.internals;
+        if i.u_prime[0].is_finite() && i.u_prime[1].is_finite() {
+            b.u_t.push(t);
+            b.u_prime.extend_from_slice(&i.u_prime);
+        }
+        if i.xdd_c[0].is_finite() {
+            b.xc_t.push(t);
+            b.xdd_c.push(i.xdd_c[0]);
+        }
+        if i.xdd_a[0].is_finite() {
+            b.xa_t.push(t);
+            b.xdd_a.push(i.xdd_a[0]);
+            if i.projected {
+                b.projected.0.push(t);
+                b.projected.1.push(i.xdd_a[0]);
+            }
+        }
+        b.tip.push([r.tip[0] as f32, -r.tip[1] as f32]);
+        if i.s.is_finite() && i.sdot.is_finite() {
+            b.trace.push(sc.phase.map(i.s, i.sdot));
+        }
+        if r.t + 1e-9 < run.next_frame_t {
+            return;
+        }
+        while run.next_frame_t <= r.t + 1e-9 {
+            run.next_frame_t += FRAME_PERIOD;
+        }
+        self.draw_frame(r, t);
+    }
+
+    fn end_run(&mut self, metrics: &Metrics) {
+        self.flush_run(Some(metrics));
+    }
+
+    fn end_scenario(&mut self, _result: &ScenarioResult) {
+        if self.run.is_some() {
+            self.flush_run(None);
+        }
+    }
+}
+
+impl RerunRecorder {
+    /// The decimated pictures: arm and tip (top view), the phase-plane point and the
+    /// acceleration space.
+    fn draw_frame(&mut self, r: &StepRecord, t: i64) {
+        let (Some(run), Some(sc)) = (self.run.as_mut(), self.scenario.as_ref()) else {
+            return;
+        };
+        let c = run.name.clone();
+        let c_rgba = run.colour;
+        let col = colour(c_rgba);
+        let phase_pt = sc.phase.map(r.internals.s, r.internals.sdot);
+        let phase_ok = r.internals.s.is_finite() && r.internals.sdot.is_finite();
+        // Top view.
+        let mut shapes = std::mem::take(&mut self.buf.shapes);
+        sc.visuals.top_view(r.link_poses, &mut shapes);
+        let mut bars = Vec::new();
+        let mut bar_radii = Vec::new();
+        let mut bar_colours = Vec::new();
+        let mut discs = Vec::new();
+        let mut disc_radii = Vec::new();
+        let mut disc_colours = Vec::new();
+        for (shape, rgba) in &shapes {
+            match *shape {
+                TopShape::Bar { a, b, radius } => {
+                    bars.push(vec![
+                        [a[0] as f32, -a[1] as f32],
+                        [b[0] as f32, -b[1] as f32],
+                    ]);
+                    bar_radii.push(radius as f32);
+                    bar_colours.push(colour(*rgba));
+                }
+                TopShape::Disc { center, radius } => {
+                    discs.push([center[0] as f32, -center[1] as f32]);
+                    disc_radii.push(radius as f32);
+                    disc_colours.push(colour(*rgba));
+                }
+            }
+        }
+        self.buf.shapes = shapes;
+        // The acceleration picture, for controllers that report Ũ'.
+        let i = *r.internals;
+        let accel = if i.u_prime[0].is_finite() && i.u_prime[1].is_finite() {
+            let sdd_scale = sc.sdd_scale;
+            let b = *run.accel.get_or_insert_with(|| {
+                let xs = 1.5
+                    * [i.u_prime[0], i.u_prime[1], i.xdd_c[0]]
+                        .iter()
+                        .filter(|v| v.is_finite())
+                        .fold(0.0f64, |a, v| a.max(v.abs()))
+                        .max(1e-9);
+                PlotBox {
+                    x0: -xs,
+                    x1: xs,
+                    y0: -sdd_scale,
+                    y1: sdd_scale,
+                    w: 1.4,
+                    h: 1.0,
+                }
+            });
+            Some(b)
+        } else {
+            None
+        };
+        let new_accel = accel.is_some() && !self.runs.get(run.index).is_some_and(|x| x.accel);
+        if let Some(info) = self.runs.get_mut(run.index) {
+            info.accel |= accel.is_some();
+        }
+
+        if !bars.is_empty() {
+            self.log_at(
+                t,
+                path(&["top", &c, "arm"]),
+                &LineStrips2D::new(bars)
+                    .with_radii(bar_radii)
+                    .with_colors(bar_colours)
+                    .with_draw_order(3.0),
+            );
+        }
+        if !discs.is_empty() {
+            self.log_at(
+                t,
+                path(&["top", &c, "arm", "discs"]),
+                &Points2D::new(discs)
+                    .with_radii(disc_radii)
+                    .with_colors(disc_colours)
+                    .with_draw_order(3.5),
+            );
+        }
+        self.log_at(
+            t,
+            path(&["top", &c, "tip"]),
+            &Points2D::new([[r.tip[0] as f32, -r.tip[1] as f32]])
+                .with_radii([rerun::Radius::new_ui_points(5.0)])
+                .with_colors([col])
+                .with_labels([c.clone()])
+                .with_draw_order(5.0),
+        );
+        if phase_ok {
+            self.log_at(
+                t,
+                path(&["phase", &c, "now"]),
+                &Points2D::new([phase_pt])
+                    .with_radii([rerun::Radius::new_ui_points(5.0)])
+                    .with_colors([col])
+                    .with_labels([c.clone()])
+                    .with_draw_order(5.0),
+            );
+        }
+        if let Some(b) = accel {
+            if new_accel {
+                self.axes(path(&["accel", &c, "axes"]), &b, "ẍ", "s̈", true);
+            }
+            self.draw_accel(&c, c_rgba, &b, &i, t);
+        }
+    }
+
+    /// Method §4 (Fig. 5) at one step: Ũ' on the ẍ axis, `[s̈_min, s̈_max]` at ẍ_a, the
+    /// wanted and realised accelerations.
+    fn draw_accel(
+        &mut self,
+        c: &str,
+        c_rgba: [f32; 4],
+        b: &PlotBox,
+        i: &crate::control::Internals,
+        t: i64,
+    ) {
+        let blue = colour([0.2, 0.45, 0.85, 0.75]);
+        let red = colour([0.84, 0.15, 0.16, 1.0]);
+        let green = colour(c_rgba);
+        self.log_at(
+            t,
+            path(&["accel", c, "u_prime"]),
+            &LineStrips2D::new([vec![b.map(i.u_prime[0], 0.0), b.map(i.u_prime[1], 0.0)]])
+                .with_colors([blue])
+                .with_radii([rerun::Radius::new_ui_points(6.0)])
+                .with_labels([format!(
+                    "Ũ' = [{}, {}]",
+                    label(i.u_prime[0]),
+                    label(i.u_prime[1])
+                )])
+                .with_draw_order(2.0),
+        );
+        let xa = i.xdd_a[0];
+        if xa.is_finite() && i.sdd_min.is_finite() && i.sdd_max.is_finite() {
+            let (lo, hi) = if i.sdd_min <= i.sdd_max {
+                (i.sdd_min, i.sdd_max)
+            } else {
+                (i.sdd_max, i.sdd_max)
+            };
+            self.log_at(
+                t,
+                path(&["accel", c, "sdd_interval"]),
+                &LineStrips2D::new([vec![b.map(xa, lo), b.map(xa, hi)]])
+                    .with_colors([colour(lighter(c_rgba, 0.35))])
+                    .with_radii([rerun::Radius::new_ui_points(3.0)])
+                    .with_labels([format!(
+                        "[s̈_min, s̈_max] at ẍ_a = [{}, {}]",
+                        label(lo),
+                        label(hi)
+                    )])
+                    .with_draw_order(2.5),
+            );
+        }
+        if i.xdd_c[0].is_finite() && i.sdd_c.is_finite() {
+            self.log_at(
+                t,
+                path(&["accel", c, "wanted"]),
+                &Points2D::new([b.map(i.xdd_c[0], i.sdd_c)])
+                    .with_radii([rerun::Radius::new_ui_points(5.0)])
+                    .with_colors([red])
+                    .with_labels([format!(
+                        "(ẍ_c, s̈_c) = ({}, {})",
+                        label(i.xdd_c[0]),
+                        label(i.sdd_c)
+                    )])
+                    .with_draw_order(4.0),
+            );
+        }
+        if xa.is_finite() && i.sdd_a.is_finite() {
+            self.log_at(
+                t,
+                path(&["accel", c, "realised"]),
+                &Points2D::new([b.map(xa, i.sdd_a)])
+                    .with_radii([rerun::Radius::new_ui_points(5.0)])
+                    .with_colors([green])
+                    .with_labels([format!(
+                        "(ẍ_a, s̈_a) = ({}, {}){}",
+                        label(xa),
+                        label(i.sdd_a),
+                        if i.projected { " projected" } else { "" }
+                    )])
+                    .with_draw_order(4.5),
+            );
+            // The projection, ẍ_c → ẍ_a (empty when ẍ_c was feasible).
+            let (from, to) = (b.map(i.xdd_c[0], i.sdd_c), b.map(xa, i.sdd_a));
+            let arrows = if i.projected && i.xdd_c[0].is_finite() && i.sdd_c.is_finite() {
+                Arrows2D::from_vectors([[to[0] - from[0], to[1] - from[1]]])
+                    .with_origins([from])
+                    .with_colors([red])
+                    .with_radii([rerun::Radius::new_ui_points(1.0)])
+            } else {
+                Arrows2D::from_vectors(Vec::<[f32; 2]>::new())
+            };
+            self.log_at(t, path(&["accel", c, "projection"]), &arrows);
+        }
+    }
+}
+
+impl Drop for RerunRecorder {
+    /// A safety net: the normal path calls [`RerunRecorder::finish`].
+    fn drop(&mut self) {
+        if self.rec.is_some() {
+            let _ = self.finish();
+        }
+    }
+}
