@@ -38,7 +38,6 @@ fn the_rrd_has_every_view_s_entities_on_the_sim_time_timeline() {
             "top/{c}/tip",
             "top/{c}/path",
             "torque/{c}/applied",
-            "torque/{c}/commanded",
             "torque/{c}/limits",
             "torque/{c}/saturated/joint1",
             "error/{c}",
@@ -98,8 +97,8 @@ fn series_hold_every_control_period_and_the_logged_values() {
             "{c}: the torques logged are the torques applied"
         );
         let error = &d.scalars[&format!("error/{c}")];
-        let expected: Vec<f64> = steps.iter().map(|s| s.normal_error).collect();
-        assert_eq!(error, &expected);
+        let expected: Vec<f64> = steps.iter().map(|s| s.normal_error * 1e3).collect();
+        assert_eq!(error, &expected, "{c}: the normal error, mm");
         // ± limit lines, 2 N·m and 1 N·m, from the first to the last period.
         assert_eq!(
             d.scalars[&format!("torque/{c}/limits")],

@@ -16,6 +16,11 @@ pub enum RecordError {
         source: std::io::Error,
     },
     #[error("writing {file}: {source}")]
+    Io {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("writing {file}: {source}")]
     Mcap {
         file: PathBuf,
         source: mcap::McapError,

@@ -164,7 +164,7 @@ impl Sink {
                 .into_inner()
                 .map_err(|e| e.into_error())
                 .and_then(|mut f| f.flush().and_then(|_| f.sync_data()))
-                .map_err(|source| RecordError::Create {
+                .map_err(|source| RecordError::Io {
                     file: self.file.clone(),
                     source,
                 });

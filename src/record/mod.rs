@@ -6,6 +6,7 @@
 //! (`<scenario>.rrd` with a blueprint, or a live viewer). `docs/recordings.md` lists the
 //! channels and entities.
 
+mod blueprint;
 mod error;
 mod file_recorder;
 pub mod foxglove_json;

@@ -28,11 +28,7 @@
 
 use std::path::{Path, PathBuf};
 
-use rerun::blueprint::components::PanelState;
-use rerun::blueprint::{
-    Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel,
-    Spatial2DView, Tabs, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
-};
+use rerun::blueprint::components::Corner2D;
 use rerun::components::MarkerShape;
 use rerun::{
     Arrows2D, Color, EntityPath, EntityPathPart, LineStrips2D, Points2D, RecordingStream,
@@ -40,6 +36,7 @@ use rerun::{
     TimeColumn,
 };
 
+use super::blueprint::{self, Node};
 use super::visuals::{LinkVisuals, TopShape};
 use super::{controller_colour, nanos, RecordError, Recorder, ScenarioInfo, StepRecord};
 use crate::bench::ScenarioResult;
@@ -51,6 +48,37 @@ pub const TIMELINE: &str = "sim_time";
 pub const FRAME_PERIOD: f64 = 0.01;
 /// The Rerun version of the SDK (and of the viewer to use).
 pub const RERUN_VERSION: &str = "0.36.3";
+/// The application id of the recordings.
+const APP_ID: &str = "pathtrack";
+const RED: [f32; 4] = [0.84, 0.15, 0.16, 1.0];
+/// Saturation markers are drawn at this multiple of the limit (just outside its line).
+const SATURATION_MARK: f64 = 1.06;
+
+/// A legend: a coloured dot and a label per entry, in rows of `columns` entries `dx` apart,
+/// rows `dy` apart downwards from `at` (view units).
+fn legend(
+    at: [f32; 2],
+    columns: usize,
+    dx: f32,
+    dy: f32,
+    entries: &[(String, [f32; 4])],
+) -> Points2D {
+    let columns = columns.max(1);
+    let positions: Vec<[f32; 2]> = (0..entries.len())
+        .map(|k| {
+            [
+                at[0] + dx * (k % columns) as f32,
+                at[1] + dy * (k / columns) as f32,
+            ]
+        })
+        .collect();
+    Points2D::new(positions)
+        .with_colors(entries.iter().map(|(_, c)| colour(*c)))
+        .with_labels(entries.iter().map(|(l, _)| l.clone()))
+        .with_radii([rerun::Radius::new_ui_points(5.0)])
+        .with_show_labels(true)
+        .with_draw_order(6.0)
+}
 
 fn path(parts: &[&str]) -> EntityPath {
     EntityPath::new(parts.iter().map(|p| EntityPathPart::new(*p)).collect())
@@ -82,7 +110,7 @@ const JOINT_COLOURS: [[f32; 4]; 6] = [
 
 /// `count` round tick values covering `[lo, hi]`.
 fn ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
-    if !(hi > lo) || !lo.is_finite() || !hi.is_finite() {
+    if !lo.is_finite() || !hi.is_finite() || hi <= lo {
         return vec![];
     }
     let raw = (hi - lo) / count.max(1) as f64;
@@ -148,6 +176,9 @@ struct ScenarioData {
     phase: PlotBox,
     /// Scale of s̈ in the acceleration picture (from the plan).
     sdd_scale: f64,
+    /// Where the top view's legend starts and its line spacing (view units).
+    top_legend: [f32; 2],
+    top_legend_step: f32,
 }
 
 /// A run as the blueprint and the summary need it.
@@ -219,6 +250,8 @@ struct Run {
 pub struct RerunRecorder {
     rec: Option<RecordingStream>,
     file: PathBuf,
+    /// The scenario name (the recording's name).
+    name: String,
     error: Option<RecordError>,
     scenario: Option<ScenarioData>,
     runs: Vec<RunInfo>,
@@ -233,13 +266,36 @@ impl RerunRecorder {
     /// streams to it.
     pub fn create(file: impl AsRef<Path>, name: &str, spawn: bool) -> Result<Self, RecordError> {
         let file = file.as_ref().to_path_buf();
-        let builder = RecordingStreamBuilder::new("pathtrack").recording_name(name);
+        let builder = RecordingStreamBuilder::new(APP_ID).recording_name(name);
         let rec = if spawn {
             let info =
                 rerun::spawn(&rerun::SpawnOptions::default()).map_err(|e| RecordError::Spawn {
                     message: e.to_string(),
                     version: RERUN_VERSION,
                 })?;
+            // A viewer that cannot open a window exits at once; streaming to it would block.
+            let addr = std::net::SocketAddr::from(([127, 0, 0, 1], info.port));
+            let listening = (0..50).any(|_| {
+                let ok = std::net::TcpStream::connect_timeout(
+                    &addr,
+                    std::time::Duration::from_millis(200),
+                )
+                .is_ok();
+                if !ok {
+                    std::thread::sleep(std::time::Duration::from_millis(200));
+                }
+                ok
+            });
+            if !listening {
+                return Err(RecordError::Spawn {
+                    message: format!(
+                        "a `rerun` viewer was started but is not listening on {addr} \
+                         (it needs a display; without one, record to a file and open it \
+                         elsewhere, or run `rerun --serve-web` on the file)"
+                    ),
+                    version: RERUN_VERSION,
+                });
+            }
             let uri: rerun::external::re_uri::ProxyUri =
                 format!("rerun+http://127.0.0.1:{}/proxy", info.port)
                     .parse()
@@ -264,6 +320,7 @@ impl RerunRecorder {
         Ok(RerunRecorder {
             rec: Some(rec),
             file,
+            name: name.to_string(),
             error: None,
             scenario: None,
             runs: Vec::new(),
@@ -380,7 +437,7 @@ impl RerunRecorder {
         );
     }
 
-    /// Sends the buffered series of the open run.
+    /// Sends the buffered series of the open run, with their styles.
     fn flush_run(&mut self, metrics: Option<&Metrics>) {
         let Some(run) = self.run.take() else { return };
         let Some(sc) = self.scenario.as_ref() else {
@@ -389,23 +446,49 @@ impl RerunRecorder {
         let n = sc.n;
         let names = sc.joint_names.clone();
         let c = run.name.as_str();
+        let c_rgba = run.colour;
         let b = std::mem::take(&mut self.buf);
+        let joint_colours: Vec<[f32; 4]> = (0..n)
+            .map(|j| JOINT_COLOURS[j % JOINT_COLOURS.len()])
+            .collect();
+        // Torques. The applied torque, the limit lines and the saturation markers of a joint
+        // share its name, so the legend has one entry per joint.
         self.send_scalars(path(&["torque", c, "applied"]), &b.t, &b.applied, n);
-        self.send_scalars(path(&["torque", c, "commanded"]), &b.t, &b.commanded, n);
-        self.send_scalars(path(&["error", c]), &b.t, &b.error, 1);
+        self.log_static(
+            path(&["torque", c, "applied"]),
+            &SeriesLines::new()
+                .with_colors(joint_colours.iter().map(|c| colour(*c)))
+                .with_names(names.iter().cloned())
+                .with_widths([1.5f32]),
+        );
+        let differs = b
+            .commanded
+            .iter()
+            .zip(&b.applied)
+            .any(|(c, a)| (c - a).abs() > 1e-9 * (1.0 + a.abs()));
+        if differs {
+            self.send_scalars(path(&["torque", c, "commanded"]), &b.t, &b.commanded, n);
+            self.log_static(
+                path(&["torque", c, "commanded"]),
+                &SeriesLines::new()
+                    .with_colors(joint_colours.iter().map(|c| colour(lighter(*c, 0.55))))
+                    .with_names(names.iter().map(|j| format!("{j} commanded")))
+                    .with_widths([1.0f32]),
+            );
+        }
         for (j, (t, v)) in b.saturated.iter().enumerate().take(n) {
             let name = names.get(j).map(String::as_str).unwrap_or("joint");
-            self.send_scalars(path(&["torque", c, "saturated", name]), t, v, 1);
+            let p = path(&["torque", c, "saturated", name]);
+            self.send_scalars(p.clone(), t, v, 1);
+            self.log_static(
+                p,
+                &SeriesPoints::new()
+                    .with_colors([colour(joint_colours[j])])
+                    .with_names([name.to_string()])
+                    .with_markers([MarkerShape::Square])
+                    .with_marker_sizes([1.5f32]),
+            );
         }
-        self.send_scalars(path(&["xdd", c, "u_prime"]), &b.u_t, &b.u_prime, 2);
-        self.send_scalars(path(&["xdd", c, "xdd_c"]), &b.xc_t, &b.xdd_c, 1);
-        self.send_scalars(path(&["xdd", c, "xdd_a"]), &b.xa_t, &b.xdd_a, 1);
-        self.send_scalars(
-            path(&["xdd", c, "projected"]),
-            &b.projected.0,
-            &b.projected.1,
-            1,
-        );
         // Limit lines from the first to the last period.
         if let (Some(&t0), Some(&t1)) = (b.t.first(), b.t.last()) {
             let limits = self.limits.clone();
@@ -416,27 +499,87 @@ impl RerunRecorder {
                     v.push(-*l);
                 }
             }
-            self.send_scalars(
-                path(&["torque", c, "limits"]),
-                &[t0, t1.max(t0 + 1)],
-                &v,
-                2 * n,
+            let p = path(&["torque", c, "limits"]);
+            self.send_scalars(p.clone(), &[t0, t1.max(t0 + 1)], &v, 2 * n);
+            let mut limit_colours = Vec::new();
+            let mut limit_names = Vec::new();
+            for (j, name) in names.iter().enumerate() {
+                let c = colour(lighter(joint_colours[j], 0.35));
+                limit_colours.extend([c, c]);
+                limit_names.extend([name.clone(), name.clone()]);
+            }
+            self.log_static(
+                p,
+                &SeriesLines::new()
+                    .with_colors(limit_colours)
+                    .with_names(limit_names)
+                    .with_widths([0.75f32]),
             );
         }
-        let col = colour(run.colour);
-        let label = format!(
-            "{c}{}",
-            metrics
-                .map(|m| format!(" ({})", m.status.as_str()))
-                .unwrap_or_default()
+        // The normal error, mm.
+        let error_mm: Vec<f64> = b.error.iter().map(|e| e * 1e3).collect();
+        self.send_scalars(path(&["error", c]), &b.t, &error_mm, 1);
+        self.log_static(
+            path(&["error", c]),
+            &SeriesLines::new()
+                .with_colors([colour(c_rgba)])
+                .with_names([c.to_string()])
+                .with_widths([1.5f32]),
         );
+        // Normal accelerations.
+        if !b.u_t.is_empty() {
+            let p = path(&["xdd", c, "u_prime"]);
+            self.send_scalars(p.clone(), &b.u_t, &b.u_prime, 2);
+            self.log_static(
+                p,
+                &SeriesLines::new()
+                    .with_colors([colour(lighter(c_rgba, 0.5)); 2])
+                    .with_names([format!("{c} Ũ'"), format!("{c} Ũ'")])
+                    .with_widths([1.0f32]),
+            );
+        }
+        if !b.xc_t.is_empty() {
+            let p = path(&["xdd", c, "xdd_c"]);
+            self.send_scalars(p.clone(), &b.xc_t, &b.xdd_c, 1);
+            self.log_static(
+                p,
+                &SeriesLines::new()
+                    .with_colors([colour(RED)])
+                    .with_names([format!("{c} ẍ_c")])
+                    .with_widths([1.0f32]),
+            );
+        }
+        if !b.xa_t.is_empty() {
+            let p = path(&["xdd", c, "xdd_a"]);
+            self.send_scalars(p.clone(), &b.xa_t, &b.xdd_a, 1);
+            self.log_static(
+                p,
+                &SeriesLines::new()
+                    .with_colors([colour(c_rgba)])
+                    .with_names([format!("{c} ẍ_a")])
+                    .with_widths([1.5f32]),
+            );
+        }
+        if !b.projected.0.is_empty() {
+            let p = path(&["xdd", c, "projected"]);
+            self.send_scalars(p.clone(), &b.projected.0, &b.projected.1, 1);
+            self.log_static(
+                p,
+                &SeriesPoints::new()
+                    .with_colors([colour(RED)])
+                    .with_names([format!("{c} projected")])
+                    .with_markers([MarkerShape::Cross])
+                    .with_marker_sizes([2.0f32]),
+            );
+        }
+        // The whole tip path and phase-plane trace.
+        let col = colour(c_rgba);
         if b.tip.len() >= 2 {
             self.log_static(
                 path(&["top", c, "path"]),
                 &LineStrips2D::new([b.tip.clone()])
                     .with_colors([col])
                     .with_radii([rerun::Radius::new_ui_points(1.5)])
-                    .with_labels([label.clone()])
                     .with_draw_order(2.0),
             );
         }
@@ -446,7 +589,6 @@ impl RerunRecorder {
                 &LineStrips2D::new([b.trace.clone()])
                     .with_colors([col])
                     .with_radii([rerun::Radius::new_ui_points(1.5)])
-                    .with_labels([label])
                     .with_draw_order(3.0),
             );
         }
@@ -478,6 +620,49 @@ impl RerunRecorder {
         }
         self.buf = b;
         self.log_summary();
+        self.log_legends();
+    }
+
+    /// The legends of the top view and the phase plane: a dot and a name per curve.
+    fn log_legends(&mut self) {
+        let Some(sc) = self.scenario.as_ref() else {
+            return;
+        };
+        let status = |r: &RunInfo| match &r.metrics {
+            Some(m) => format!("{} ({})", r.name, m.status.as_str()),
+            None => format!("{} (interrupted)", r.name),
+        };
+        let mut entries: Vec<(String, [f32; 4])> =
+            vec![("desired path".into(), [0.55, 0.55, 0.55, 1.0])];
+        entries.extend(
+            self.runs
+                .iter()
+                .enumerate()
+                .map(|(i, r)| (status(r), controller_colour(i))),
+        );
+        // Under the base, two to a row (labels are drawn centred under their dots).
+        let top = legend(
+            sc.top_legend,
+            2,
+            10.0 * sc.top_legend_step,
+            2.0 * sc.top_legend_step,
+            &entries,
+        );
+        let mut entries: Vec<(String, [f32; 4])> = vec![
+            ("MVC ṡ_max(s)".into(), [0.2, 0.2, 0.2, 1.0]),
+            ("plan ṡ_n(s)".into(), [0.6, 0.6, 0.6, 1.0]),
+        ];
+        entries.extend(
+            self.runs
+                .iter()
+                .enumerate()
+                .map(|(i, r)| (r.name.clone(), controller_colour(i))),
+        );
+        // Under the s axis, three to a row.
+        let w = sc.phase.w as f32;
+        let phase = legend([0.15, 0.2], 3, w / 3.0, 0.14, &entries);
+        self.log_static(path(&["top", "legend"]), &top);
+        self.log_static(path(&["phase", "legend"]), &phase);
     }
 
     fn log_summary(&mut self) {
@@ -510,90 +695,88 @@ impl RerunRecorder {
         self.log_static(path(&["summary"]), &TextDocument::from_markdown(md));
     }
 
-    fn blueprint(&self) -> Blueprint {
-        let view_top: ContainerLike = Spatial2DView::new("Top view: arm, desired path, tip paths")
-            .with_origin(path(&["top"]))
-            .into();
-        let view_phase: ContainerLike = Spatial2DView::new("Phase plane ṡ(s): MVC, plan, runs")
-            .with_origin(path(&["phase"]))
-            .into();
-        let mut middle: Vec<ContainerLike> = self
+    /// The layout: top view and phase plane | torques per controller and the normal error |
+    /// acceleration space, normal accelerations, and the run summary.
+    fn layout(&self) -> Node {
+        let top = Node::view(
+            "2D",
+            "Top view: arm, desired path, tip paths",
+            path(&["top"]),
+        );
+        let phase = Node::view("2D", "Phase plane ṡ(s): MVC, plan, runs", path(&["phase"]));
+        let mut middle: Vec<Node> = self
             .runs
             .iter()
             .map(|r| {
-                TimeSeriesView::new(format!("Joint torque (N·m): {}", r.name))
-                    .with_origin(path(&["torque", &r.name]))
-                    .into()
+                Node::view(
+                    "TimeSeries",
+                    format!("Joint torque (N·m), ±limit, ■ saturated: {}", r.name),
+                    path(&["torque", &r.name]),
+                )
+                .legend(Corner2D::RightTop)
             })
             .collect();
-        middle.push(
-            TimeSeriesView::new("Normal error |x − x_d| (m)")
-                .with_origin(path(&["error"]))
-                .into(),
-        );
-        let mut right: Vec<ContainerLike> = Vec::new();
-        let accel: Vec<ContainerLike> = self
+        let mut errors = vec![Node::view(
+            "TimeSeries",
+            "Normal error |x − x_d| (mm)",
+            path(&["error"]),
+        )
+        .legend(Corner2D::LeftTop)];
+        errors.extend(self.runs.iter().map(|r| {
+            Node::view(
+                "TimeSeries",
+                format!("Normal error (mm): {}", r.name),
+                path(&["error", &r.name]),
+            )
+            .legend(Corner2D::LeftTop)
+        }));
+        middle.push(Node::tabs(errors));
+        let n_middle = middle.len();
+        let mut right: Vec<Node> = Vec::new();
+        let accel: Vec<Node> = self
             .runs
             .iter()
             .filter(|r| r.accel)
             .map(|r| {
-                Spatial2DView::new(format!("Acceleration space (ẍ, s̈): {}", r.name))
-                    .with_origin(path(&["accel", &r.name]))
-                    .into()
+                Node::view(
+                    "2D",
+                    format!("Acceleration space (ẍ, s̈) now: {}", r.name),
+                    path(&["accel", &r.name]),
+                )
             })
             .collect();
         match accel.len() {
             0 => {}
             1 => right.extend(accel),
-            _ => right.push(Tabs::new(accel).into()),
+            _ => right.push(Node::tabs(accel)),
         }
         if self.runs.iter().any(|r| r.xdd) {
             right.push(
-                TimeSeriesView::new("Normal acceleration: Ũ', ẍ_c, ẍ_a")
-                    .with_origin(path(&["xdd"]))
-                    .into(),
+                Node::view(
+                    "TimeSeries",
+                    "Normal acceleration: Ũ', ẍ_c, ẍ_a",
+                    path(&["xdd"]),
+                )
+                .legend(Corner2D::LeftBottom),
             );
         }
-        right.push(
-            Tabs::new([
-                TextDocumentView::new("Runs")
-                    .with_origin(path(&["summary"]))
-                    .into(),
-                TextLogView::new("How the runs ended")
-                    .with_origin(path(&["log"]))
-                    .into(),
-                TextDocumentView::new("Scenario")
-                    .with_origin(path(&["scenario"]))
-                    .into(),
-            ])
-            .into(),
-        );
-        let n_middle = middle.len();
-        let n_right = right.len();
-        let mut right_shares = vec![1.0; n_right];
+        right.push(Node::tabs(vec![
+            Node::view("TextDocument", "Runs", path(&["summary"])),
+            Node::view("TextLog", "How the runs ended", path(&["log"])),
+            Node::view("TextDocument", "Scenario", path(&["scenario"])),
+        ]));
+        let mut right_shares = vec![1.0; right.len()];
         if let Some(last) = right_shares.last_mut() {
             *last = 0.7;
         }
-        let root = Horizontal::new([
-            Vertical::new([view_top, view_phase])
-                .with_row_shares([3.0, 2.0])
-                .into(),
-            Vertical::new(middle)
-                .with_row_shares(vec![1.0; n_middle])
-                .into(),
-            Vertical::new(right).with_row_shares(right_shares).into(),
-        ])
-        .with_column_shares([1.15, 1.1, 1.0]);
-        Blueprint::new(root)
-            .with_auto_layout(false)
-            .with_auto_views(false)
-            .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
-            .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
-            .with_time_panel(
-                TimePanel::new()
-                    .with_state(PanelState::Collapsed)
-                    .with_timeline(TIMELINE),
-            )
+        Node::horizontal(
+            vec![
+                Node::vertical(vec![top, phase], vec![3.0, 2.0]),
+                Node::vertical(middle, vec![1.0; n_middle]),
+                Node::vertical(right, right_shares),
+            ],
+            vec![1.15, 1.1, 1.0],
+        )
     }
 
     /// Sends the buffered data and the blueprint, flushes and closes the file. Called once;
@@ -608,8 +791,17 @@ impl RerunRecorder {
                 None => Ok(()),
             };
         };
-        let bp = self.blueprint();
-        let r = bp.send(&rec, BlueprintActivation::default());
+        let seed = self.name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
+        });
+        let r = blueprint::send(
+            &rec,
+            APP_ID,
+            &format!("{}_blueprint", self.name),
+            seed,
+            &self.layout(),
+            TIMELINE,
+        );
         self.rec = Some(rec);
         self.check(r);
         if let Some(rec) = self.rec.take() {
@@ -652,7 +844,25 @@ impl Recorder for RerunRecorder {
             .chain(&plan.u_end)
             .fold(0.0f64, |a, u| a.max(u.abs()));
         self.limits = info.chain.joints.iter().map(|j| j.effort).collect();
+        // The top view spans the desired path and the base; its legend goes to the right.
+        let z = info.geometry.start()[2];
+        let desired: Vec<[f32; 2]> = info
+            .path
+            .polyline(720, z)
+            .iter()
+            .map(|p| [p[0] as f32, -p[1] as f32])
+            .collect();
+        let (mut lo, mut hi) = ([0.0f32; 2], [0.0f32; 2]);
+        for p in &desired {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-3);
         self.scenario = Some(ScenarioData {
+            top_legend: [lo[0] + 0.1 * span, hi[1] + 0.2 * span],
+            top_legend_step: 0.06 * span,
             n,
             joint_names: info.chain.joints.iter().map(|j| j.name.clone()).collect(),
             visuals: LinkVisuals::from_urdf(info.urdf),
@@ -674,19 +884,11 @@ impl Recorder for RerunRecorder {
             )),
         );
         // The desired path in the top view.
-        let z = info.geometry.start()[2];
-        let desired: Vec<[f32; 2]> = info
-            .path
-            .polyline(720, z)
-            .iter()
-            .map(|p| [p[0] as f32, -p[1] as f32])
-            .collect();
         self.log_static(
             path(&["top", "desired_path"]),
             &LineStrips2D::new([desired])
                 .with_colors([colour([0.55, 0.55, 0.55, 1.0])])
                 .with_radii([rerun::Radius::new_ui_points(2.5)])
-                .with_labels(["desired path"])
                 .with_draw_order(1.0),
         );
         // The phase plane: axes, the MVC (clipped to the box) and the plan.
@@ -715,7 +917,6 @@ impl Recorder for RerunRecorder {
             &LineStrips2D::new([mvc])
                 .with_colors([colour([0.2, 0.2, 0.2, 1.0])])
                 .with_radii([rerun::Radius::new_ui_points(1.5)])
-                .with_labels(["MVC ṡ_max(s)"])
                 .with_draw_order(1.0),
         );
         self.log_static(
@@ -723,7 +924,6 @@ impl Recorder for RerunRecorder {
             &LineStrips2D::new([nominal])
                 .with_colors([colour([0.6, 0.6, 0.6, 1.0])])
                 .with_radii([rerun::Radius::new_ui_points(2.5)])
-                .with_labels(["plan ṡ_n(s)"])
                 .with_draw_order(2.0),
         );
     }
@@ -736,9 +936,7 @@ impl Recorder for RerunRecorder {
             return;
         };
         let n = sc.n;
-        let names = sc.joint_names.clone();
         let index = self.runs.len();
-        let c_rgba = controller_colour(index);
         self.runs.push(RunInfo {
             name: controller.to_string(),
             accel: false,
@@ -746,91 +944,10 @@ impl Recorder for RerunRecorder {
             metrics: None,
         });
         self.buf.clear(n);
-        let c = controller;
-        let joint_colours: Vec<[f32; 4]> = (0..n)
-            .map(|j| JOINT_COLOURS[j % JOINT_COLOURS.len()])
-            .collect();
-        // Series styles (static).
-        self.log_static(
-            path(&["torque", c, "applied"]),
-            &SeriesLines::new()
-                .with_colors(joint_colours.iter().map(|c| colour(*c)))
-                .with_names(names.iter().map(|j| format!("{j} applied")))
-                .with_widths([1.5f32]),
-        );
-        self.log_static(
-            path(&["torque", c, "commanded"]),
-            &SeriesLines::new()
-                .with_colors(joint_colours.iter().map(|c| colour(lighter(*c, 0.55))))
-                .with_names(names.iter().map(|j| format!("{j} commanded")))
-                .with_widths([1.0f32]),
-        );
-        let mut limit_colours = Vec::new();
-        let mut limit_names = Vec::new();
-        for (j, name) in names.iter().enumerate() {
-            let c = colour(lighter(joint_colours[j], 0.3));
-            limit_colours.push(c);
-            limit_colours.push(c);
-            limit_names.push(format!("{name} +limit"));
-            limit_names.push(format!("{name} −limit"));
-        }
-        self.log_static(
-            path(&["torque", c, "limits"]),
-            &SeriesLines::new()
-                .with_colors(limit_colours)
-                .with_names(limit_names)
-                .with_widths([0.75f32]),
-        );
-        for (j, name) in names.iter().enumerate() {
-            self.log_static(
-                path(&["torque", c, "saturated", name]),
-                &SeriesPoints::new()
-                    .with_colors([colour(joint_colours[j])])
-                    .with_names([format!("{name} saturated")])
-                    .with_markers([MarkerShape::Square])
-                    .with_marker_sizes([1.5f32]),
-            );
-        }
-        self.log_static(
-            path(&["error", c]),
-            &SeriesLines::new()
-                .with_colors([colour(c_rgba)])
-                .with_names([c.to_string()])
-                .with_widths([1.5f32]),
-        );
-        self.log_static(
-            path(&["xdd", c, "u_prime"]),
-            &SeriesLines::new()
-                .with_colors([colour(lighter(c_rgba, 0.6)); 2])
-                .with_names([format!("{c} Ũ' min"), format!("{c} Ũ' max")])
-                .with_widths([1.0f32]),
-        );
-        self.log_static(
-            path(&["xdd", c, "xdd_c"]),
-            &SeriesLines::new()
-                .with_colors([colour([0.84, 0.15, 0.16, 1.0])])
-                .with_names([format!("{c} ẍ_c")])
-                .with_widths([1.0f32]),
-        );
-        self.log_static(
-            path(&["xdd", c, "xdd_a"]),
-            &SeriesLines::new()
-                .with_colors([colour(c_rgba)])
-                .with_names([format!("{c} ẍ_a")])
-                .with_widths([1.5f32]),
-        );
-        self.log_static(
-            path(&["xdd", c, "projected"]),
-            &SeriesPoints::new()
-                .with_colors([colour([0.84, 0.15, 0.16, 1.0])])
-                .with_names([format!("{c} projected")])
-                .with_markers([MarkerShape::Cross])
-                .with_marker_sizes([1.5f32]),
-        );
         self.run = Some(Run {
             index,
             name: controller.to_string(),
-            colour: c_rgba,
+            colour: controller_colour(index),
             next_frame_t: 0.0,
             accel: None,
             last_t_ns: 0,
@@ -855,8 +972,10 @@ impl Recorder for RerunRecorder {
         b.error.push(r.normal_error);
         for (j, (st, sv)) in b.saturated.iter_mut().enumerate().take(n) {
             if r.saturated.get(j).copied().unwrap_or(false) {
+                // The marker sits just outside the limit line it is at.
                 st.push(t);
-                sv.push(r.tau_applied[j]);
+                let limit = r.limits.get(j).copied().unwrap_or(1.0);
+                sv.push(r.tau_applied[j].signum() * limit * SATURATION_MARK);
             }
         }
         let i = r.internals;
@@ -994,7 +1113,6 @@ impl RerunRecorder {
             &Points2D::new([[r.tip[0] as f32, -r.tip[1] as f32]])
                 .with_radii([rerun::Radius::new_ui_points(5.0)])
                 .with_colors([col])
-                .with_labels([c.clone()])
                 .with_draw_order(5.0),
         );
         if phase_ok {
@@ -1004,7 +1122,6 @@ impl RerunRecorder {
                 &Points2D::new([phase_pt])
                     .with_radii([rerun::Radius::new_ui_points(5.0)])
                     .with_colors([col])
-                    .with_labels([c.clone()])
                     .with_draw_order(5.0),
             );
         }
@@ -1035,14 +1152,31 @@ impl RerunRecorder {
             &LineStrips2D::new([vec![b.map(i.u_prime[0], 0.0), b.map(i.u_prime[1], 0.0)]])
                 .with_colors([blue])
                 .with_radii([rerun::Radius::new_ui_points(6.0)])
-                .with_labels([format!(
-                    "Ũ' = [{}, {}]",
-                    label(i.u_prime[0]),
-                    label(i.u_prime[1])
-                )])
+                .with_labels(["Ũ'"])
                 .with_draw_order(2.0),
         );
         let xa = i.xdd_a[0];
+        let readout = format!(
+            "Ũ' = [{}, {}]   ẍ_c = {}   ẍ_a = {}{}\n[s̈_min, s̈_max] = [{}, {}]   s̈_c = {}   s̈_a = {}",
+            label(i.u_prime[0]),
+            label(i.u_prime[1]),
+            label(i.xdd_c[0]),
+            label(xa),
+            if i.projected { " (projected)" } else { "" },
+            label(i.sdd_min),
+            label(i.sdd_max),
+            label(i.sdd_c),
+            label(i.sdd_a),
+        );
+        self.log_at(
+            t,
+            path(&["accel", c, "readout"]),
+            &Points2D::new([[0.5 * b.w as f32, -(b.h as f32) - 0.14]])
+                .with_labels([readout])
+                .with_radii([rerun::Radius::new_ui_points(0.5)])
+                .with_colors([colour([0.3, 0.3, 0.35, 1.0])])
+                .with_show_labels(true),
+        );
         if xa.is_finite() && i.sdd_min.is_finite() && i.sdd_max.is_finite() {
             let (lo, hi) = if i.sdd_min <= i.sdd_max {
                 (i.sdd_min, i.sdd_max)
@@ -1055,11 +1189,7 @@ impl RerunRecorder {
                 &LineStrips2D::new([vec![b.map(xa, lo), b.map(xa, hi)]])
                     .with_colors([colour(lighter(c_rgba, 0.35))])
                     .with_radii([rerun::Radius::new_ui_points(3.0)])
-                    .with_labels([format!(
-                        "[s̈_min, s̈_max] at ẍ_a = [{}, {}]",
-                        label(lo),
-                        label(hi)
-                    )])
+                    .with_labels(["s̈ range at ẍ_a"])
                     .with_draw_order(2.5),
             );
         }
@@ -1070,11 +1200,7 @@ impl RerunRecorder {
                 &Points2D::new([b.map(i.xdd_c[0], i.sdd_c)])
                     .with_radii([rerun::Radius::new_ui_points(5.0)])
                     .with_colors([red])
-                    .with_labels([format!(
-                        "(ẍ_c, s̈_c) = ({}, {})",
-                        label(i.xdd_c[0]),
-                        label(i.sdd_c)
-                    )])
+                    .with_labels(["ẍ_c"])
                     .with_draw_order(4.0),
             );
         }
@@ -1085,12 +1211,7 @@ impl RerunRecorder {
                 &Points2D::new([b.map(xa, i.sdd_a)])
                     .with_radii([rerun::Radius::new_ui_points(5.0)])
                     .with_colors([green])
-                    .with_labels([format!(
-                        "(ẍ_a, s̈_a) = ({}, {}){}",
-                        label(xa),
-                        label(i.sdd_a),
-                        if i.projected { " projected" } else { "" }
-                    )])
+                    .with_labels(["ẍ_a"])
                     .with_draw_order(4.5),
             );
             // The projection, ẍ_c → ẍ_a (empty when ẍ_c was feasible).
