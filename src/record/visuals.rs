@@ -5,7 +5,7 @@
 //! down −z: a shape whose footprint is long becomes a thick segment (a capsule outline), a
 //! round one a disc.
 
-use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_urdf::urdf_rs;
 
 use crate::model::chain::urdf_pose;
@@ -183,17 +183,6 @@ fn colour(robot: &urdf_rs::Robot, material: Option<&urdf_rs::Material>) -> [f32;
         Some(c) => [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32],
         None => GREY,
     }
-}
-
-/// A world point of a link-frame point, for tests and drawing.
-pub fn transform_point(pose: &([f64; 3], [f64; 4]), p: [f64; 3]) -> [f64; 3] {
-    let (t, q) = pose;
-    let iso = Isometry3::from_parts(
-        Translation3::new(t[0], t[1], t[2]),
-        UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2])),
-    );
-    let w = iso * Point3::new(p[0], p[1], p[2]);
-    [w.x, w.y, w.z]
 }
 
 #[cfg(test)]
