@@ -11,7 +11,7 @@
 //! - `torque/<c>/{applied,commanded,limits}`, `torque/<c>/saturated/<joint>`: joint torques
 //!   at every control period, ± limit lines, and a marker on every saturated period (Fig. 8
 //!   (b)(c)).
-//! - `error/<c>`: the plant-side distance of the tip from the desired path, m.
+//! - `error/<c>`: the plant-side distance of the tip from the desired path, mm.
 //! - `phase/{axes,mvc,plan}`, `phase/<c>/{trace,now}`: the phase plane ṡ against s: the
 //!   maximum velocity curve, the plan's ṡ_n(s) and each run (Fig. 4 (a), Fig. 8 (a)). The
 //!   plot is scaled to a 1.6 × 1 box; the axes carry the real values.
