@@ -132,6 +132,9 @@ struct DrivenJoint {
     axis: [f64; 3],
     child: RigidBodyHandle,
     parent: RigidBodyHandle,
+    /// Indices of the child and parent links in `robot.links`.
+    child_link: usize,
+    parent_link: usize,
     link_id: usize,
     damping: f64,
     friction: f64,
@@ -148,6 +151,8 @@ pub struct RapierPlant {
     joints: Vec<DrivenJoint>,
     multibody: Option<MultibodyIndex>,
     link_bodies: Vec<RigidBodyHandle>,
+    /// Centre of mass of each link body in its own frame (as set from the URDF and payload).
+    local_com: Vec<Vector>,
     tip: RigidBodyHandle,
     t: f64,
     q: Vec<f64>,
@@ -198,6 +203,7 @@ impl RapierPlant {
             joints: Vec::new(),
             multibody: None,
             link_bodies: Vec::new(),
+            local_com: Vec::new(),
             tip: RigidBodyHandle::invalid(),
             t: 0.0,
             q: vec![0.0; n],
@@ -257,6 +263,7 @@ impl RapierPlant {
         }
         // Mass properties from the URDF, with the inertial frame's rotation.
         let tip_index = self.layout.tip;
+        let mut local_com = Vec::with_capacity(robot.links.len());
         for (i, link) in robot.links.iter().enumerate() {
             let mut mprops = mass_properties(&link.inertial);
             if i == tip_index && self.options.payload_kg > 0.0 {
@@ -265,6 +272,7 @@ impl RapierPlant {
                 mprops +=
                     MassProperties::new(Vector::ZERO, m as f32, Vector::splat(inertia as f32));
             }
+            local_com.push(mprops.local_com);
             if let Some(rb) = world.bodies.get_mut(link_bodies[i]) {
                 rb.set_additional_mass_properties(mprops, false);
             }
@@ -274,8 +282,10 @@ impl RapierPlant {
         let mut multibody = None;
         for &ji in &self.layout.joints {
             let uj = &robot.joints[ji];
-            let child = link_bodies[self.src.link_index(&uj.child.link).unwrap_or(0)];
-            let parent = link_bodies[self.src.link_index(&uj.parent.link).unwrap_or(0)];
+            let child_link = self.src.link_index(&uj.child.link).unwrap_or(0);
+            let parent_link = self.src.link_index(&uj.parent.link).unwrap_or(0);
+            let child = link_bodies[child_link];
+            let parent = link_bodies[parent_link];
             let link = world
                 .multibody_joints
                 .rigid_body_link(child)
@@ -301,6 +311,8 @@ impl RapierPlant {
                 axis: [a[0] / norm, a[1] / norm, a[2] / norm],
                 child,
                 parent,
+                child_link,
+                parent_link,
                 link_id: link.id,
                 damping,
                 friction,
@@ -328,6 +340,7 @@ impl RapierPlant {
         self.joints = joints;
         self.multibody = Some(multibody);
         self.link_bodies = link_bodies;
+        self.local_com = local_com;
         Ok(())
     }
 
@@ -355,6 +368,13 @@ impl RapierPlant {
         }
     }
 
+    /// World centre of mass of a link body from its current pose. (The engine's own
+    /// `world_com` is refreshed only inside a step, so it is stale right after a reset.)
+    fn world_com(&self, link: usize) -> Vector {
+        let rb = &self.world.bodies[self.link_bodies[link]];
+        rb.position().transform_point(self.local_com[link])
+    }
+
     /// Resets and re-applies this period's joint torques as body torque pairs.
     fn apply_torques(&mut self) {
         for h in &self.link_bodies {
@@ -363,23 +383,27 @@ impl RapierPlant {
                 rb.reset_torques(false);
             }
         }
-        for (dj, tau) in self.joints.iter().zip(&self.applied) {
+        for (j, dj) in self.joints.iter().enumerate() {
             let Some(child) = self.world.bodies.get(dj.child) else {
                 continue;
             };
             let axis = *child.rotation() * v3(dj.axis);
             let origin = child.translation();
-            let tau = *tau as f32;
+            let tau = self.applied[j] as f32;
             match dj.kind {
                 Motion::Linear => {
-                    if let Some(rb) = self.world.bodies.get_mut(dj.child) {
-                        rb.add_force_at_point(axis * tau, origin, false);
-                    }
-                    if let Some(rb) = self.world.bodies.get_mut(dj.parent) {
-                        rb.add_force_at_point(-axis * tau, origin, false);
+                    // The pair acts at one point (the joint origin) on both bodies: each gets
+                    // the force at its centre of mass plus the moment of the offset.
+                    let f = axis * tau;
+                    for (link, sign) in [(dj.child_link, 1.0f32), (dj.parent_link, -1.0)] {
+                        let com = self.world_com(link);
+                        if let Some(rb) = self.world.bodies.get_mut(self.link_bodies[link]) {
+                            rb.add_force(f * sign, false);
+                            rb.add_torque((origin - com).cross(f * sign), false);
+                        }
                     }
                 }
-                _ => {
+                Motion::Rotary => {
                     if let Some(rb) = self.world.bodies.get_mut(dj.child) {
                         rb.add_torque(axis * tau, false);
                     }
