@@ -336,6 +336,7 @@ pub fn plan(
         let x0 = *out.x.last().unwrap_or(&0.0);
         let (a0, a1, x1) = heun_accel(&nodes[k], &nodes[k + 1], &limits, x0, h, mvc[k], mvc[k + 1]);
         let arc;
+        let mut crossed = false;
         if x1 <= b[k + 1] {
             out.push_interval(a0, a1);
             out.push_node(&nodes[k + 1], x1, mvc[k + 1]);
@@ -363,28 +364,40 @@ pub fn plan(
                         s: c.sample.s,
                         kind: SwitchKind::AccelToDecel,
                     });
+                    crossed = true;
                 }
                 None => {
                     // The crossing is within rounding of a node: join B directly.
                     let u1 = b_end[k];
                     out.push_interval((b[k + 1] - x0) / h - u1, u1);
                     out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
+                    let at_start = b[k] - x0 < x1 - b[k + 1];
+                    switching_points.push(SwitchPoint {
+                        s: if at_start { nodes[k].s } else { nodes[k + 1].s },
+                        kind: SwitchKind::AccelToDecel,
+                    });
+                    crossed = true;
                 }
             }
             arc = Arc::Decel;
         }
-        if arc == Arc::Accel && prev_arc == Arc::Decel {
+        if arc != prev_arc && !crossed {
+            // The arcs meet at a node.
             switching_points.push(SwitchPoint {
                 s: nodes[k].s,
-                kind: SwitchKind::DecelToAccel,
+                kind: if arc == Arc::Accel {
+                    SwitchKind::DecelToAccel
+                } else {
+                    SwitchKind::AccelToDecel
+                },
             });
         }
         prev_arc = arc;
         if k + 1 < m - 1 && *out.x.last().unwrap_or(&0.0) <= 0.0 {
-            return Err(PlanError::Infeasible {
+            return Err(near_singularity(&nodes, k + 1).unwrap_or(PlanError::Infeasible {
                 s: nodes[k + 1].s,
                 reason: "the arm cannot keep moving along the path within the torque limits".into(),
-            });
+            }));
         }
     }
     let Profile {
@@ -500,6 +513,22 @@ fn check_options(o: &PlanOptions) -> Result<(), PlanError> {
         });
     }
     Ok(())
+}
+
+/// Where the path cannot be traversed near node k, a nearby kinematic singularity is the
+/// likely cause: the worst-conditioned node within 2 % of the path around it, if its relative
+/// `det J2` is below 0.05.
+fn near_singularity(nodes: &[Sample], k: usize) -> Option<PlanError> {
+    let (s0, sf) = (nodes[0].s, nodes[nodes.len() - 1].s);
+    let span = 0.02 * (sf - s0);
+    let worst = nodes
+        .iter()
+        .filter(|nd| (nd.s - nodes[k].s).abs() <= span)
+        .min_by(|a, b| a.conditioning.abs().total_cmp(&b.conditioning.abs()))?;
+    (worst.conditioning.abs() < 0.05).then(|| PlanError::Singularity {
+        s: worst.s,
+        det: worst.conditioning,
+    })
 }
 
 /// The MVC `x_max` at a sample, or the error that the arm cannot even stand still there.

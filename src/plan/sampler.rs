@@ -22,6 +22,8 @@ pub struct Sample {
     /// `u* = −(b_i' x* + c_i') / (a_i' + 2 b_i)` (from d/ds of `a_i u + b_i x + c_i = τ_lim`
     /// at `a_i = 0`).
     pub slope: Option<f64>,
+    /// `det J2 / ‖J2‖_F^n` of the task Jacobian: near 0 at a kinematic singularity.
+    pub conditioning: f64,
 }
 
 /// Evaluates [`Sample`]s of one chain along one path; holds its own buffers.
@@ -161,9 +163,16 @@ impl<'a> Sampler<'a> {
                 &self.unit_limits[..n],
             )
             .map_err(map)?;
+        let mut j2 = nalgebra::DMatrix::<f64>::zeros(n, n);
+        for r in 0..n {
+            for c in 0..n {
+                j2[(r, c)] = self.data.jacobian[(r, c)];
+            }
+        }
         let mut out = Sample {
             s,
             theta: *theta,
+            conditioning: j2.determinant() / j2.norm().powi(n as i32),
             ..Default::default()
         };
         out.coef.n = n;
