@@ -172,3 +172,78 @@ pub fn nearest_in_polygon(poly: &[[f64; 2]], p: [f64; 2]) -> [f64; 2] {
     }
     best
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Brute force: the nearest point to `c` of the projection of M̃⁻¹·box, by sampling the
+    /// box densely (the projection of a fine grid of torques).
+    fn brute_nearest(m: &DMatrix<f64>, lo: &DVector<f64>, hi: &DVector<f64>, c: [f64; 2]) -> (f64, [f64; 2]) {
+        let inv = m.clone().try_inverse().unwrap();
+        let steps = 60;
+        let mut best = (f64::INFINITY, [0.0; 2]);
+        for i in 0..=steps {
+            for j in 0..=steps {
+                for k in 0..=steps {
+                    let t = [i, j, k].map(|v| v as f64 / steps as f64);
+                    let tau = DVector::from_fn(3, |r, _| lo[r] + (hi[r] - lo[r]) * t[r]);
+                    let y = &inv * tau;
+                    let d = (y[0] - c[0]).powi(2) + (y[1] - c[1]).powi(2);
+                    if d < best.0 {
+                        best = (d, [y[0], y[1]]);
+                    }
+                }
+            }
+        }
+        (best.0.sqrt(), best.1)
+    }
+
+    #[test]
+    fn polygon_projection_is_the_nearest_feasible_normal_acceleration() {
+        let m = DMatrix::from_row_slice(3, 3, &[0.3, -0.1, 0.05, 0.08, 0.2, -0.07, 0.02, 0.04, 0.5]);
+        let lo = DVector::from_row_slice(&[-2.0, -1.0, -3.0]);
+        let hi = DVector::from_row_slice(&[1.5, 1.2, 4.0]);
+        let mut p = Projector::new(3);
+        for c in [[40.0, -3.0], [-25.0, 30.0], [0.5, 0.5], [3.0, -60.0]] {
+            let mut out = [0.0; 2];
+            p.project(&m, &lo, &hi, &c, &mut out).unwrap();
+            let d = ((out[0] - c[0]).powi(2) + (out[1] - c[1]).powi(2)).sqrt();
+            let (bd, bp) = brute_nearest(&m, &lo, &hi, c);
+            // Never farther than the best sampled feasible point, and within the sampling
+            // resolution of it.
+            assert!(d <= bd + 1e-9, "{c:?}: {out:?} at {d} vs sampled {bp:?} at {bd}");
+            assert!(d >= bd - 0.5, "{c:?}: {out:?} at {d} vs sampled {bp:?} at {bd}");
+            // The projected point is realisable: some s̈ puts every torque within the box.
+            let (smin, smax) = crate::control::sdd_interval(&m, &lo, &hi, &out);
+            assert!(smin <= smax + 1e-9 * (smin.abs() + 1.0), "{c:?}: empty s̈ interval {smin} > {smax}");
+        }
+        // A point inside stays where it is.
+        let mut out = [0.0; 2];
+        p.project(&m, &lo, &hi, &[0.1, -0.2], &mut out).unwrap();
+        assert_eq!(out, [0.1, -0.2]);
+    }
+
+    #[test]
+    fn interval_projection_for_n2() {
+        let m = DMatrix::from_row_slice(2, 2, &[0.2, 0.05, -0.03, 0.1]);
+        let lo = DVector::from_row_slice(&[-2.0, -1.0]);
+        let hi = DVector::from_row_slice(&[2.0, 1.0]);
+        let mut p = Projector::new(2);
+        let (a, b) = p.interval(&m, &lo, &hi).unwrap();
+        // ẍ of the parallelogram's vertices.
+        let inv = m.clone().try_inverse().unwrap();
+        let xs: Vec<f64> = [(-2.0, -1.0), (-2.0, 1.0), (2.0, -1.0), (2.0, 1.0)]
+            .iter()
+            .map(|(t0, t1)| inv[(0, 0)] * t0 + inv[(0, 1)] * t1)
+            .collect();
+        assert!((a - xs.iter().cloned().fold(f64::INFINITY, f64::min)).abs() < 1e-12);
+        assert!((b - xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max)).abs() < 1e-12);
+        let mut out = [0.0; 1];
+        p.project(&m, &lo, &hi, &[1e3], &mut out).unwrap();
+        assert_eq!(out[0], b);
+        // At the boundary of Ũ' the s̈ interval is a single point.
+        let (smin, smax) = crate::control::sdd_interval(&m, &lo, &hi, &out);
+        assert!((smax - smin).abs() < 1e-9 * (1.0 + smax.abs()), "{smin} {smax}");
+    }
+}

@@ -81,3 +81,98 @@ pub trait PathMap: Send + Sync + std::fmt::Debug {
 pub(crate) fn nearest_copy(s: f64, hint: f64, period: f64) -> f64 {
     s + period * ((hint - s) / period).round()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn maps() -> Vec<Box<dyn PathMap>> {
+        vec![
+            Box::new(Circle::new([0.1, 0.4], 0.1, 0.3, true, 1.0)),
+            Box::new(Circle::new([-0.2, 0.3], 0.05, -1.0, false, 2.5)),
+            Box::new(Segment::new([0.1, 0.2], [-0.3, 0.5])),
+            Box::new(Cylinder::new([0.0, 0.4], 0.1, 0.05, 0.5, true, 1.0)),
+        ]
+    }
+
+    fn point(m: &dyn PathMap, p: &[f64]) -> Vec<f64> {
+        let mut q = vec![0.0; m.dim()];
+        m.point(p, &mut q);
+        q
+    }
+
+    #[test]
+    fn jacobian_and_bias_match_finite_differences() {
+        for m in maps() {
+            let n = m.dim();
+            let mut p: Vec<f64> = m.x_d().to_vec();
+            p.iter_mut().for_each(|v| *v += 0.013);
+            p.push(0.7);
+            let pd: Vec<f64> = (0..n).map(|i| 0.3 - 0.2 * i as f64).collect();
+            let mut j1 = DMatrix::zeros(n, n);
+            m.jacobian(&p, &mut j1);
+            let h = 1e-6;
+            for c in 0..n {
+                let mut a = p.clone();
+                let mut b = p.clone();
+                a[c] += h;
+                b[c] -= h;
+                let (qa, qb) = (point(m.as_ref(), &a), point(m.as_ref(), &b));
+                for r in 0..n {
+                    let fd = (qa[r] - qb[r]) / (2.0 * h);
+                    assert!((fd - j1[(r, c)]).abs() < 1e-8, "{}: J1[{r},{c}]", m.describe());
+                }
+            }
+            // J̇1 ṗ = d/dt (J1(p + ṗ t) ṗ).
+            let vel = |t: f64| {
+                let pt: Vec<f64> = p.iter().zip(&pd).map(|(a, b)| a + b * t).collect();
+                let mut j = DMatrix::zeros(n, n);
+                m.jacobian(&pt, &mut j);
+                &j * nalgebra::DVector::from_column_slice(&pd)
+            };
+            let fd = (vel(h) - vel(-h)) / (2.0 * h);
+            let mut bias = vec![0.0; n];
+            m.bias(&p, &pd, &mut bias);
+            for r in 0..n {
+                assert!((fd[r] - bias[r]).abs() < 1e-7, "{}: J̇1ṗ[{r}]", m.describe());
+            }
+        }
+    }
+
+    #[test]
+    fn inverse_map_round_trips_and_picks_the_copy_nearest_the_hint() {
+        for m in maps() {
+            let n = m.dim();
+            let (s0, sf) = m.s_range();
+            for k in 0..=20 {
+                let s = s0 + (sf - s0) * k as f64 / 20.0;
+                let mut p: Vec<f64> = m.x_d().iter().map(|v| v + 0.004).collect();
+                p.push(s);
+                let q = point(m.as_ref(), &p);
+                let mut back = vec![0.0; n];
+                m.coords(&q, s + 0.1, &mut back).unwrap();
+                for i in 0..n {
+                    assert!((back[i] - p[i]).abs() < 1e-12, "{}: p[{i}] at s {s}", m.describe());
+                }
+            }
+        }
+        let c = Circle::new([0.0, 0.0], 1.0, 0.0, true, 1.0);
+        let mut p = [0.0; 2];
+        assert!(c.coords(&[0.0, 0.0], 0.0, &mut p).is_err());
+        assert!(c.coords(&[f64::NAN, 0.0], 0.0, &mut p).is_err());
+    }
+
+    #[test]
+    fn desired_path_has_the_stated_length() {
+        for m in maps() {
+            let pts = m.polyline(20_000, 0.0);
+            let len: f64 = pts
+                .windows(2)
+                .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2) + (w[1][2] - w[0][2]).powi(2)).sqrt())
+                .sum();
+            assert!((len - m.length()).abs() < 1e-6 * m.length(), "{}", m.describe());
+            let (_, sf) = m.s_range();
+            assert!((m.arc_length(sf) - m.length()).abs() < 1e-12);
+        }
+    }
+}
