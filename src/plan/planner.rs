@@ -32,7 +32,7 @@ use crate::path::PathMap;
 /// Planner options.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanOptions {
-    /// Uniform intervals over `[s0, sf]` (default 1000).
+    /// Uniform intervals over `[s0, sf]` (default 500).
     pub resolution: usize,
     /// Fraction of each torque limit the plan may use, in (0, 1] (default 1.0).
     pub torque_margin: f64,
@@ -43,7 +43,7 @@ pub struct PlanOptions {
 impl Default for PlanOptions {
     fn default() -> Self {
         PlanOptions {
-            resolution: 1000,
+            resolution: 500,
             torque_margin: 1.0,
             verify_factor: 10,
         }

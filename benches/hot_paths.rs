@@ -1,0 +1,117 @@
+//! The bench's hot paths: the analytic model evaluation, one control step of each controller,
+//! one plant step of a control period, planning the paper's lap, and a whole paper_friction
+//! run. `cargo bench --bench hot_paths`.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use pathtrack::bench::prepare;
+use pathtrack::control::{
+    AraiTachi, AraiTachiGains, ComputedTorque, ComputedTorqueGains, Controller, ControllerContext,
+    Internals, TimeScaling, TimeScalingGains,
+};
+use pathtrack::model::{Chain, ModelData, UrdfSource};
+use pathtrack::path::{Circle, PathMap};
+use pathtrack::plan::{plan, PlanOptions};
+use pathtrack::plant::{Plant, PlantOptions, RapierPlant};
+use pathtrack::record::NullRecorder;
+use pathtrack::scenario::Scenario;
+
+fn repo(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn model(c: &mut Criterion) {
+    let chain = Chain::from_file(repo("models/scara.urdf"), None).unwrap();
+    let mut data = ModelData::new(&chain);
+    let (q, qd) = ([0.3, 1.2], [0.5, -0.7]);
+    c.bench_function("model: M, b, J2, J̇2θ̇ of the 2-DOF arm", |b| {
+        b.iter(|| {
+            data.update(&chain, black_box(&q), black_box(&qd));
+            black_box(data.mass[(0, 0)] + data.bias[0] + data.jacobian[(0, 0)] + data.jdot_qdot.x)
+        })
+    });
+}
+
+fn planning(c: &mut Criterion) {
+    let chain = Chain::from_file(repo("models/scara.urdf"), None).unwrap();
+    let circle = Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0);
+    for resolution in [500, 1000] {
+        let o = PlanOptions {
+            resolution,
+            verify_factor: 0,
+            ..Default::default()
+        };
+        c.bench_function(&format!("plan: the paper's lap at resolution {resolution}"), |b| {
+            b.iter(|| black_box(plan(&chain, &circle, &[0.0, 1.5], &o).unwrap().duration))
+        });
+    }
+}
+
+fn control(c: &mut Criterion) {
+    let urdf = UrdfSource::load(repo("models/scara.urdf")).unwrap();
+    let chain = Chain::from_urdf(&urdf, None).unwrap();
+    let path: Arc<dyn PathMap> = Arc::new(Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0));
+    let p = Arc::new(plan(&chain, path.as_ref(), &[0.0, 1.5], &PlanOptions::default()).unwrap());
+    let ctx = ControllerContext {
+        urdf: &urdf,
+        tip: None,
+        path: path.clone(),
+        plan: p.clone(),
+        control_period: 1e-3,
+    };
+    // A state on the path near the zero-inertia point of joint 1, moving at the plan's speed.
+    let k = p.s.iter().position(|s| *s > 2.6).unwrap();
+    let q = [p.theta[k][0], p.theta[k][1]];
+    let qd = [0.8, -0.9];
+    let mut controllers: Vec<Box<dyn Controller>> = vec![
+        Box::new(AraiTachi::new("arai-tachi", &ctx, AraiTachiGains::from_omega(60.0, 20.0)).unwrap()),
+        Box::new(ComputedTorque::new("computed-torque", &ctx, ComputedTorqueGains::from_omega(60.0)).unwrap()),
+        Box::new(TimeScaling::new("time-scaling", &ctx, TimeScalingGains::from_omega(60.0, 20.0)).unwrap()),
+    ];
+    let mut tau = [0.0; 2];
+    let mut internals = Internals::default();
+    for ctrl in controllers.iter_mut() {
+        let name = format!("control step: {}", ctrl.kind());
+        c.bench_function(&name, |b| {
+            b.iter(|| {
+                ctrl.step(black_box(0.4), black_box(&q), black_box(&qd), &mut tau, &mut internals).unwrap();
+                black_box(tau[0])
+            })
+        });
+    }
+}
+
+fn plant(c: &mut Criterion) {
+    let urdf = UrdfSource::load(repo("models/scara.urdf")).unwrap();
+    let mut plant = RapierPlant::new(&urdf, None, PlantOptions::default()).unwrap();
+    plant.reset(&[0.3, 1.2], &[0.0, 0.0]).unwrap();
+    c.bench_function("plant: one 1 ms control period (Rapier, 8 substeps)", |b| {
+        b.iter(|| {
+            plant.step(black_box(&[0.05, -0.02]));
+            black_box(plant.q()[0])
+        })
+    });
+}
+
+fn whole_run(c: &mut Criterion) {
+    let s = Scenario::load(repo("scenarios/paper_friction.toml")).unwrap();
+    let prep = prepare(&s).unwrap();
+    let (name, spec) = &s.controllers[0];
+    let mut g = c.benchmark_group("closed loop");
+    g.sample_size(20);
+    g.bench_function("paper_friction: one arai-tachi run on the Rapier plant", |b| {
+        b.iter(|| {
+            let m = prep
+                .run_one(name, spec, &s.plant, &s.normal_offset, &s.disturbance, &mut NullRecorder)
+                .unwrap();
+            black_box(m.sim_time_s)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, model, planning, control, plant, whole_run);
+criterion_main!(benches);

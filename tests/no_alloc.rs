@@ -1,0 +1,101 @@
+//! The hot paths allocate nothing: the model evaluation, the path-coordinate dynamics and one
+//! control step of each controller, counted with a global allocator.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+use common::repo;
+use pathtrack::control::{
+    AraiTachi, AraiTachiGains, ComputedTorque, ComputedTorqueGains, Controller, ControllerContext,
+    Internals, TimeScaling, TimeScalingGains,
+};
+use pathtrack::model::{Chain, ModelData, UrdfSource};
+use pathtrack::path::{Circle, Cylinder, PathDynamics, PathMap};
+use pathtrack::plan::{plan, PlanOptions};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    f();
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+fn controllers_allocate_nothing(urdf_file: &str, path: Arc<dyn PathMap>, seed: &[f64]) {
+    let urdf = UrdfSource::load(repo(urdf_file)).unwrap();
+    let chain = Chain::from_urdf(&urdf, None).unwrap();
+    let n = chain.dof();
+    let p = Arc::new(plan(&chain, path.as_ref(), seed, &PlanOptions::default()).unwrap());
+    let ctx = ControllerContext {
+        urdf: &urdf,
+        tip: None,
+        path: path.clone(),
+        plan: p.clone(),
+        control_period: 1e-3,
+    };
+    let mut controllers: Vec<Box<dyn Controller>> = vec![
+        Box::new(AraiTachi::new("a", &ctx, AraiTachiGains::from_omega(60.0, 20.0)).unwrap()),
+        Box::new(ComputedTorque::new("c", &ctx, ComputedTorqueGains::from_omega(60.0)).unwrap()),
+        Box::new(TimeScaling::new("t", &ctx, TimeScalingGains::from_omega(60.0, 20.0)).unwrap()),
+    ];
+    let mut tau = vec![0.0; n];
+    let mut internals = Internals::default();
+    for c in controllers.iter_mut() {
+        // Several steps along the plan, moving, with infeasible commands among them.
+        for k in [10, 100, 200, 300, 400] {
+            let k = k.min(p.s.len() - 1);
+            let q = p.theta[k][..n].to_vec();
+            let qd = vec![0.7; n];
+            let count = allocations_in(|| {
+                c.step(0.001 * k as f64, &q, &qd, &mut tau, &mut internals).unwrap();
+            });
+            assert_eq!(count, 0, "{} allocated {count} times in one step ({urdf_file})", c.kind());
+        }
+    }
+    // The model and the path dynamics on their own.
+    let mut data = ModelData::new(&chain);
+    let mut dynm = PathDynamics::new(n);
+    let limits = chain.effort_limits();
+    let q = p.theta[50][..n].to_vec();
+    let qd = vec![0.3; n];
+    let count = allocations_in(|| {
+        data.update(&chain, &q, &qd);
+        dynm.update(path.as_ref(), &data, &qd, 0.0, &limits).unwrap();
+        let _ = p.sdot(1.0) + p.sddot(2.0);
+    });
+    assert_eq!(count, 0, "model / path dynamics allocated {count} times");
+}
+
+#[test]
+fn hot_paths_do_not_allocate() {
+    // The counter sees allocations at all.
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
+    controllers_allocate_nothing("models/scara.urdf", Arc::new(Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0)), &[0.0, 1.5]);
+    controllers_allocate_nothing(
+        "models/scara_rrp.urdf",
+        Arc::new(Cylinder::new([0.0, 0.4], 0.1, 0.02, 0.0, true, 1.0)),
+        &[0.0, 1.5, 0.0],
+    );
+}
