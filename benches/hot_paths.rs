@@ -44,9 +44,10 @@ fn planning(c: &mut Criterion) {
             verify_factor: 0,
             ..Default::default()
         };
-        c.bench_function(&format!("plan: the paper's lap at resolution {resolution}"), |b| {
-            b.iter(|| black_box(plan(&chain, &circle, &[0.0, 1.5], &o).unwrap().duration))
-        });
+        c.bench_function(
+            &format!("plan: the paper's lap at resolution {resolution}"),
+            |b| b.iter(|| black_box(plan(&chain, &circle, &[0.0, 1.5], &o).unwrap().duration)),
+        );
     }
 }
 
@@ -67,9 +68,25 @@ fn control(c: &mut Criterion) {
     let q = [p.theta[k][0], p.theta[k][1]];
     let qd = [0.8, -0.9];
     let mut controllers: Vec<Box<dyn Controller>> = vec![
-        Box::new(AraiTachi::new("arai-tachi", &ctx, AraiTachiGains::from_omega(60.0, 20.0)).unwrap()),
-        Box::new(ComputedTorque::new("computed-torque", &ctx, ComputedTorqueGains::from_omega(60.0)).unwrap()),
-        Box::new(TimeScaling::new("time-scaling", &ctx, TimeScalingGains::from_omega(60.0, 20.0)).unwrap()),
+        Box::new(
+            AraiTachi::new("arai-tachi", &ctx, AraiTachiGains::from_omega(60.0, 20.0)).unwrap(),
+        ),
+        Box::new(
+            ComputedTorque::new(
+                "computed-torque",
+                &ctx,
+                ComputedTorqueGains::from_omega(60.0),
+            )
+            .unwrap(),
+        ),
+        Box::new(
+            TimeScaling::new(
+                "time-scaling",
+                &ctx,
+                TimeScalingGains::from_omega(60.0, 20.0),
+            )
+            .unwrap(),
+        ),
     ];
     let mut tau = [0.0; 2];
     let mut internals = Internals::default();
@@ -77,7 +94,14 @@ fn control(c: &mut Criterion) {
         let name = format!("control step: {}", ctrl.kind());
         c.bench_function(&name, |b| {
             b.iter(|| {
-                ctrl.step(black_box(0.4), black_box(&q), black_box(&qd), &mut tau, &mut internals).unwrap();
+                ctrl.step(
+                    black_box(0.4),
+                    black_box(&q),
+                    black_box(&qd),
+                    &mut tau,
+                    &mut internals,
+                )
+                .unwrap();
                 black_box(tau[0])
             })
         });
@@ -102,14 +126,24 @@ fn whole_run(c: &mut Criterion) {
     let (name, spec) = &s.controllers[0];
     let mut g = c.benchmark_group("closed loop");
     g.sample_size(20);
-    g.bench_function("paper_friction: one arai-tachi run on the Rapier plant", |b| {
-        b.iter(|| {
-            let m = prep
-                .run_one(name, spec, &s.plant, &s.normal_offset, &s.disturbance, &mut NullRecorder)
-                .unwrap();
-            black_box(m.sim_time_s)
-        })
-    });
+    g.bench_function(
+        "paper_friction: one arai-tachi run on the Rapier plant",
+        |b| {
+            b.iter(|| {
+                let m = prep
+                    .run_one(
+                        name,
+                        spec,
+                        &s.plant,
+                        &s.normal_offset,
+                        &s.disturbance,
+                        &mut NullRecorder,
+                    )
+                    .unwrap();
+                black_box(m.sim_time_s)
+            })
+        },
+    );
     g.finish();
 }
 

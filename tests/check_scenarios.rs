@@ -15,6 +15,10 @@ fn every_shipped_scenario_meets_its_bounds() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     println!("{stdout}");
-    assert_eq!(out.status.code(), Some(0), "pathtrack check failed:\n{stdout}\n{stderr}");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "pathtrack check failed:\n{stdout}\n{stderr}"
+    );
     assert!(stdout.contains("0 violated"), "{stdout}");
 }

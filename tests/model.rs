@@ -7,8 +7,8 @@ mod common;
 use common::{repo, Rng};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use pathtrack::model::rnea;
-use rapier3d_urdf::urdf_rs;
 use pathtrack::model::{kinematics, Chain, ModelData, GRAVITY};
+use rapier3d_urdf::urdf_rs;
 
 fn scara() -> Chain {
     Chain::from_file(repo("models/scara.urdf"), None).expect("the reference arm loads")
@@ -40,7 +40,9 @@ impl TwoLink {
     fn mass(&self, q: &[f64]) -> [[f64; 2]; 2] {
         let c2 = q[1].cos();
         let (m1, m2) = (self.m[0], self.m[1]);
-        let m11 = self.i[0] + self.i[1] + m1 * self.lc[0].powi(2)
+        let m11 = self.i[0]
+            + self.i[1]
+            + m1 * self.lc[0].powi(2)
             + m2 * (self.l1.powi(2) + self.lc[1].powi(2) + 2.0 * self.l1 * self.lc[1] * c2);
         let m12 = self.i[1] + m2 * (self.lc[1].powi(2) + self.l1 * self.lc[1] * c2);
         let m22 = self.i[1] + m2 * self.lc[1].powi(2);
@@ -48,16 +50,25 @@ impl TwoLink {
     }
     fn bias(&self, q: &[f64], qd: &[f64]) -> [f64; 2] {
         let h = self.m[1] * self.l1 * self.lc[1] * q[1].sin();
-        [-h * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]), h * qd[0] * qd[0]]
+        [
+            -h * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]),
+            h * qd[0] * qd[0],
+        ]
     }
     fn tip(&self, q: &[f64]) -> [f64; 2] {
         let s = q[0] + q[1];
-        [self.l1 * q[0].cos() + self.l2 * s.cos(), self.l1 * q[0].sin() + self.l2 * s.sin()]
+        [
+            self.l1 * q[0].cos() + self.l2 * s.cos(),
+            self.l1 * q[0].sin() + self.l2 * s.sin(),
+        ]
     }
     fn jacobian(&self, q: &[f64]) -> [[f64; 2]; 2] {
         let s = q[0] + q[1];
         [
-            [-self.l1 * q[0].sin() - self.l2 * s.sin(), -self.l2 * s.sin()],
+            [
+                -self.l1 * q[0].sin() - self.l2 * s.sin(),
+                -self.l2 * s.sin(),
+            ],
             [self.l1 * q[0].cos() + self.l2 * s.cos(), self.l2 * s.cos()],
         ]
     }
@@ -78,10 +89,21 @@ fn reference_arm_matches_the_closed_form_two_link_equations() {
         let j = REF.jacobian(&q);
         for r in 0..2 {
             assert!((data.tip[r] - tip[r]).abs() < 1e-12, "tip {r} at {q:?}");
-            assert!((data.bias[r] - b[r]).abs() < 1e-12, "b {r} at {q:?} {qd:?}: {} vs {}", data.bias[r], b[r]);
+            assert!(
+                (data.bias[r] - b[r]).abs() < 1e-12,
+                "b {r} at {q:?} {qd:?}: {} vs {}",
+                data.bias[r],
+                b[r]
+            );
             for c in 0..2 {
-                assert!((data.mass[(r, c)] - m[r][c]).abs() < 1e-12, "M {r}{c} at {q:?}");
-                assert!((data.jacobian[(r, c)] - j[r][c]).abs() < 1e-12, "J2 {r}{c} at {q:?}");
+                assert!(
+                    (data.mass[(r, c)] - m[r][c]).abs() < 1e-12,
+                    "M {r}{c} at {q:?}"
+                );
+                assert!(
+                    (data.jacobian[(r, c)] - j[r][c]).abs() < 1e-12,
+                    "J2 {r}{c} at {q:?}"
+                );
             }
         }
         assert!(data.tip[2].abs() < 1e-15 && data.jacobian.row(2).amax() < 1e-15);
@@ -125,7 +147,10 @@ fn mass_matrix_is_symmetric_positive_definite() {
             let q = rng.vec(n, -3.0, 3.0);
             data.update(&chain, &q, &vec![0.0; n]);
             let m = data.mass.clone();
-            assert!((&m - m.transpose()).amax() < 1e-15, "M not symmetric at {q:?}");
+            assert!(
+                (&m - m.transpose()).amax() < 1e-15,
+                "M not symmetric at {q:?}"
+            );
             let eig = m.symmetric_eigenvalues();
             assert!(eig.min() > 0.0, "M not positive definite at {q:?}: {eig}");
         }
@@ -157,7 +182,12 @@ fn tip_jacobian_matches_finite_differences() {
                 let fd = (tip(&chain, &qp) - tip(&chain, &qm)) / (2.0 * h);
                 let col = data.jacobian.column(j);
                 for r in 0..3 {
-                    assert!((fd[r] - col[r]).abs() < 1e-8, "J2[{r},{j}] {} vs FD {}", col[r], fd[r]);
+                    assert!(
+                        (fd[r] - col[r]).abs() < 1e-8,
+                        "J2[{r},{j}] {} vs FD {}",
+                        col[r],
+                        fd[r]
+                    );
                 }
             }
         }
@@ -185,7 +215,12 @@ fn tip_bias_acceleration_matches_finite_differences() {
             };
             let fd = (vel(h) - vel(-h)) / (2.0 * h);
             for r in 0..3 {
-                assert!((fd[r] - analytic[r]).abs() < 1e-6, "J̇θ̇[{r}] {} vs FD {}", analytic[r], fd[r]);
+                assert!(
+                    (fd[r] - analytic[r]).abs() < 1e-6,
+                    "J̇θ̇[{r}] {} vs FD {}",
+                    analytic[r],
+                    fd[r]
+                );
             }
         }
     }
@@ -216,13 +251,18 @@ fn link_poses(robot: &urdf_rs::Robot, q: &[f64]) -> Vec<(String, Isometry3<f64>)
     while i < out.len() {
         let (name, t) = out[i].clone();
         for j in robot.joints.iter().filter(|j| j.parent.link == name) {
-            let axis = Unit::new_normalize(Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]));
+            let axis =
+                Unit::new_normalize(Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]));
             let k = movable.iter().position(|m| *m == j.name);
             let motion = match (j.joint_type.clone(), k) {
-                (urdf_rs::JointType::Prismatic, Some(k)) => {
-                    Isometry3::from_parts(Translation3::from(axis.into_inner() * q[k]), UnitQuaternion::identity())
-                }
-                (_, Some(k)) => Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&axis, q[k])),
+                (urdf_rs::JointType::Prismatic, Some(k)) => Isometry3::from_parts(
+                    Translation3::from(axis.into_inner() * q[k]),
+                    UnitQuaternion::identity(),
+                ),
+                (_, Some(k)) => Isometry3::from_parts(
+                    Translation3::identity(),
+                    UnitQuaternion::from_axis_angle(&axis, q[k]),
+                ),
                 (_, None) => Isometry3::identity(),
             };
             out.push((j.child.link.clone(), t * pose(&j.origin) * motion));
@@ -263,7 +303,9 @@ fn energies(robot: &urdf_rs::Robot, q: &[f64], qd: &[f64]) -> (f64, f64) {
         let w_hat = (rp - rm) / (2.0 * h) * r0.transpose();
         let w = Vector3::new(w_hat[(2, 1)], w_hat[(0, 2)], w_hat[(1, 0)]);
         let i = &link.inertial.inertia;
-        let local = nalgebra::Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+        let local = nalgebra::Matrix3::new(
+            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+        );
         let r = (t0 * frame).rotation.to_rotation_matrix().into_inner();
         let inertia = r * local * r.transpose();
         kinetic += 0.5 * mass * v.norm_squared() + 0.5 * w.dot(&(inertia * w));
@@ -277,7 +319,9 @@ fn lagrangian_of_the_test_chain_matches_the_model() {
     // T = ½ θ̇ᵀ M θ̇ and gravity torque g = ∂V/∂θ, with rotated inertial frames, products of
     // inertia, a tilted axis and a rotated prismatic axis.
     let chain = general();
-    let robot = pathtrack::model::UrdfSource::load(repo("tests/fixtures/general_chain.urdf")).unwrap().robot;
+    let robot = pathtrack::model::UrdfSource::load(repo("tests/fixtures/general_chain.urdf"))
+        .unwrap()
+        .robot;
     let n = chain.dof();
     let mut data = ModelData::new(&chain);
     let mut rng = Rng(7);
@@ -288,7 +332,10 @@ fn lagrangian_of_the_test_chain_matches_the_model() {
         let qv = DVector::from_column_slice(&qd);
         let t_model = 0.5 * qv.dot(&(&data.mass * &qv));
         let (t_sum, _) = energies(&robot, &q, &qd);
-        assert!((t_model - t_sum).abs() < 1e-7 * (1.0 + t_sum), "T {t_model} vs {t_sum}");
+        assert!(
+            (t_model - t_sum).abs() < 1e-7 * (1.0 + t_sum),
+            "T {t_model} vs {t_sum}"
+        );
         // Gravity torque: b at zero velocity.
         data.update(&chain, &q, &vec![0.0; n]);
         for j in 0..n {
@@ -297,8 +344,14 @@ fn lagrangian_of_the_test_chain_matches_the_model() {
             let mut qm = q.clone();
             qp[j] += h;
             qm[j] -= h;
-            let dv = (energies(&robot, &qp, &vec![0.0; n]).1 - energies(&robot, &qm, &vec![0.0; n]).1) / (2.0 * h);
-            assert!((data.bias[j] - dv).abs() < 1e-6, "gravity torque {j}: {} vs ∂V/∂q {dv}", data.bias[j]);
+            let dv = (energies(&robot, &qp, &vec![0.0; n]).1
+                - energies(&robot, &qm, &vec![0.0; n]).1)
+                / (2.0 * h);
+            assert!(
+                (data.bias[j] - dv).abs() < 1e-6,
+                "gravity torque {j}: {} vs ∂V/∂q {dv}",
+                data.bias[j]
+            );
         }
     }
 }
@@ -335,7 +388,10 @@ fn coriolis_terms_match_the_lagrangian() {
             let dm = (mass_at(&qp) - mass_at(&qm)) / (2.0 * h);
             c[j] -= 0.5 * qv.dot(&(&dm * &qv));
         }
-        assert!((&c - &c_model).amax() < 1e-6, "C θ̇ {c_model} vs Lagrangian {c}");
+        assert!(
+            (&c - &c_model).amax() < 1e-6,
+            "C θ̇ {c_model} vs Lagrangian {c}"
+        );
     }
 }
 
@@ -352,7 +408,10 @@ fn chain_reads_structure_limits_and_no_dynamics() {
     assert!((chain.tip.offset.translation.vector - Vector3::new(0.3, 0.0, 0.0)).norm() < 1e-15);
     let general = general();
     assert_eq!(general.dof(), 3);
-    assert_eq!(general.bodies[0].links, vec!["l1".to_string(), "l1b".to_string()]);
+    assert_eq!(
+        general.bodies[0].links,
+        vec!["l1".to_string(), "l1b".to_string()]
+    );
     // An intermediate link can be named as the tip.
     let mid = Chain::from_file(repo("tests/fixtures/general_chain.urdf"), Some("l2")).unwrap();
     assert_eq!(mid.tip.body, Some(1));

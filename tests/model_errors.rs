@@ -28,7 +28,11 @@ fn robot(body: &str) -> String {
 
 /// (case, URDF text, words the error must contain)
 fn cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
-    let ok_chain = format!("<link name=\"base\"/>{}{}", link("a"), joint("j", "revolute", "base", "a", LIMIT));
+    let ok_chain = format!(
+        "<link name=\"base\"/>{}{}",
+        link("a"),
+        joint("j", "revolute", "base", "a", LIMIT)
+    );
     vec![
         ("malformed xml", "<robot name=\"x\"><link name=\"a\"></robot".to_string(), vec!["malformed URDF"]),
         ("not urdf at all", "hello".to_string(), vec!["malformed URDF"]),
@@ -158,24 +162,32 @@ fn cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
 #[test]
 fn bad_urdfs_are_rejected_with_a_named_reason_by_model_and_plant() {
     for (case, text, words) in cases() {
-        let parsed = UrdfSource::from_str(&text, "case.urdf").and_then(|src| Chain::from_urdf(&src, None).map(|_| src));
+        let parsed = UrdfSource::from_str(&text, "case.urdf")
+            .and_then(|src| Chain::from_urdf(&src, None).map(|_| src));
         match (parsed, words.is_empty()) {
             (Ok(src), true) => {
                 // The good file also builds a plant.
-                RapierPlant::new(&src, None, PlantOptions::default()).expect("plant of the good case");
+                RapierPlant::new(&src, None, PlantOptions::default())
+                    .expect("plant of the good case");
             }
             (Ok(_), false) => panic!("{case}: accepted"),
             (Err(e), true) => panic!("{case}: rejected: {e}"),
             (Err(e), false) => {
                 let msg = e.to_string();
-                assert!(msg.starts_with("case.urdf: "), "{case}: the file is not named: {msg}");
+                assert!(
+                    msg.starts_with("case.urdf: "),
+                    "{case}: the file is not named: {msg}"
+                );
                 assert!(!msg.contains('\n'), "{case}: not one line: {msg}");
                 for w in &words {
                     assert!(msg.contains(w), "{case}: '{msg}' lacks '{w}'");
                 }
                 // The plant path never panics either: it validates the same way.
                 if let Ok(src) = UrdfSource::from_str(&text, "case.urdf") {
-                    assert!(RapierPlant::new(&src, None, PlantOptions::default()).is_err(), "{case}: plant accepted");
+                    assert!(
+                        RapierPlant::new(&src, None, PlantOptions::default()).is_err(),
+                        "{case}: plant accepted"
+                    );
                 }
             }
         }
@@ -184,13 +196,20 @@ fn bad_urdfs_are_rejected_with_a_named_reason_by_model_and_plant() {
 
 #[test]
 fn missing_file_is_named() {
-    let e = Chain::from_file("/nonexistent/robot.urdf", None).unwrap_err().to_string();
-    assert!(e.contains("/nonexistent/robot.urdf") && e.contains("cannot read"), "{e}");
+    let e = Chain::from_file("/nonexistent/robot.urdf", None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("/nonexistent/robot.urdf") && e.contains("cannot read"),
+        "{e}"
+    );
 }
 
 #[test]
 fn tip_must_exist_and_leaves_must_be_unambiguous() {
-    let e = Chain::from_file(common::repo("models/scara.urdf"), Some("nope")).unwrap_err().to_string();
+    let e = Chain::from_file(common::repo("models/scara.urdf"), Some("nope"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("tip") && e.contains("nope"), "{e}");
     let text = robot(&format!(
         "<link name=\"base\"/>{}<link name=\"x\"/><link name=\"y\"/>{}{}{}",
@@ -201,7 +220,10 @@ fn tip_must_exist_and_leaves_must_be_unambiguous() {
     ));
     let src = UrdfSource::from_str(&text, "two_tips.urdf").unwrap();
     let e = Chain::from_urdf(&src, None).unwrap_err().to_string();
-    assert!(e.contains("leaf links") && e.contains("x") && e.contains("y"), "{e}");
+    assert!(
+        e.contains("leaf links") && e.contains("x") && e.contains("y"),
+        "{e}"
+    );
     assert!(Chain::from_urdf(&src, Some("y")).is_ok());
 }
 
@@ -219,7 +241,12 @@ fn the_binary_prints_one_line_and_exits_2_on_bad_urdf() {
             .output()
             .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{case}: exit {:?}, stderr {stderr}", out.status);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{case}: exit {:?}, stderr {stderr}",
+            out.status
+        );
         assert_eq!(stderr.trim_end().lines().count(), 1, "{case}: {stderr}");
         assert!(stderr.contains("bad.urdf"), "{case}: {stderr}");
         assert!(!stderr.contains("panicked"), "{case}: {stderr}");
@@ -234,7 +261,15 @@ fn the_binary_prints_one_line_and_exits_2_on_bad_urdf() {
 #[test]
 fn model_command_json_has_the_documented_keys() {
     let out = Command::new(env!("CARGO_BIN_EXE_pathtrack"))
-        .args(["model", common::repo("models/scara.urdf").to_str().unwrap(), "--q", "0.3,1.2", "--qd", "0.5,-0.7", "--json"])
+        .args([
+            "model",
+            common::repo("models/scara.urdf").to_str().unwrap(),
+            "--q",
+            "0.3,1.2",
+            "--qd",
+            "0.5,-0.7",
+            "--json",
+        ])
         .output()
         .unwrap();
     assert!(out.status.success());
@@ -250,10 +285,18 @@ fn model_command_json_has_the_documented_keys() {
     assert_eq!(v["mass_matrix"].as_array().unwrap().len(), 2);
     assert_eq!(v["jacobian"].as_array().unwrap().len(), 3);
     let bad = Command::new(env!("CARGO_BIN_EXE_pathtrack"))
-        .args(["model", common::repo("models/scara.urdf").to_str().unwrap(), "--q", "0.3"])
+        .args([
+            "model",
+            common::repo("models/scara.urdf").to_str().unwrap(),
+            "--q",
+            "0.3",
+        ])
         .output()
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&bad.stderr);
-    assert!(stderr.contains("--q") && stderr.trim_end().lines().count() == 1, "{stderr}");
+    assert!(
+        stderr.contains("--q") && stderr.trim_end().lines().count() == 1,
+        "{stderr}"
+    );
 }

@@ -69,9 +69,15 @@ fn controllers_allocate_nothing(urdf_file: &str, path: Arc<dyn PathMap>, seed: &
             let q = p.theta[k][..n].to_vec();
             let qd = vec![0.7; n];
             let count = allocations_in(|| {
-                c.step(0.001 * k as f64, &q, &qd, &mut tau, &mut internals).unwrap();
+                c.step(0.001 * k as f64, &q, &qd, &mut tau, &mut internals)
+                    .unwrap();
             });
-            assert_eq!(count, 0, "{} allocated {count} times in one step ({urdf_file})", c.kind());
+            assert_eq!(
+                count,
+                0,
+                "{} allocated {count} times in one step ({urdf_file})",
+                c.kind()
+            );
         }
     }
     // The model and the path dynamics on their own.
@@ -82,7 +88,8 @@ fn controllers_allocate_nothing(urdf_file: &str, path: Arc<dyn PathMap>, seed: &
     let qd = vec![0.3; n];
     let count = allocations_in(|| {
         data.update(&chain, &q, &qd);
-        dynm.update(path.as_ref(), &data, &qd, 0.0, &limits).unwrap();
+        dynm.update(path.as_ref(), &data, &qd, 0.0, &limits)
+            .unwrap();
         let _ = p.sdot(1.0) + p.sddot(2.0);
     });
     assert_eq!(count, 0, "model / path dynamics allocated {count} times");
@@ -92,7 +99,11 @@ fn controllers_allocate_nothing(urdf_file: &str, path: Arc<dyn PathMap>, seed: &
 fn hot_paths_do_not_allocate() {
     // The counter sees allocations at all.
     assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
-    controllers_allocate_nothing("models/scara.urdf", Arc::new(Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0)), &[0.0, 1.5]);
+    controllers_allocate_nothing(
+        "models/scara.urdf",
+        Arc::new(Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0)),
+        &[0.0, 1.5],
+    );
     controllers_allocate_nothing(
         "models/scara_rrp.urdf",
         Arc::new(Cylinder::new([0.0, 0.4], 0.1, 0.02, 0.0, true, 1.0)),

@@ -15,7 +15,10 @@ fn run(file: &str) -> ScenarioResult {
 }
 
 fn by_name<'a>(r: &'a ScenarioResult, name: &str) -> &'a Metrics {
-    r.runs.iter().find(|m| m.controller == name).unwrap_or_else(|| panic!("no run {name}"))
+    r.runs
+        .iter()
+        .find(|m| m.controller == name)
+        .unwrap_or_else(|| panic!("no run {name}"))
 }
 
 fn show(r: &ScenarioResult) {
@@ -26,7 +29,8 @@ fn show(r: &ScenarioResult) {
             m.status.as_str(),
             m.max_normal_error_m * 1e3,
             m.rms_normal_error_m * 1e3,
-            m.completion_time_s.map_or("-".into(), |t| format!("{t:.3}")),
+            m.completion_time_s
+                .map_or("-".into(), |t| format!("{t:.3}")),
             m.saturation_fraction,
             m.projection_fraction,
             m.reason
@@ -40,9 +44,17 @@ fn nominal_tracking_is_exact_with_a_planning_margin() {
     show(&r);
     let at = by_name(&r, "arai-tachi");
     assert_eq!(at.status, Status::Completed, "{}", at.reason);
-    assert!(at.max_normal_error_m <= 0.05e-3, "max normal error {}", at.max_normal_error_m);
+    assert!(
+        at.max_normal_error_m <= 0.05e-3,
+        "max normal error {}",
+        at.max_normal_error_m
+    );
     let t = at.completion_time_s.unwrap();
-    assert!((t / at.plan_duration_s - 1.0).abs() < 0.01, "completion {t} vs plan {}", at.plan_duration_s);
+    assert!(
+        (t / at.plan_duration_s - 1.0).abs() < 0.01,
+        "completion {t} vs plan {}",
+        at.plan_duration_s
+    );
     assert_eq!(at.max_torque_excess, 0.0);
     // Every controller ends with a status.
     assert!(r.runs.iter().all(|m| !m.reason.is_empty()));
@@ -55,10 +67,15 @@ fn without_a_margin_the_zero_inertia_points_cost_millimetres() {
     let r = run("scenarios/paper_nominal_margin1.toml");
     show(&r);
     let at = by_name(&r, "arai-tachi");
-    let with_margin = by_name(&run("scenarios/paper_nominal.toml"), "arai-tachi").max_normal_error_m;
+    let with_margin =
+        by_name(&run("scenarios/paper_nominal.toml"), "arai-tachi").max_normal_error_m;
     assert_eq!(at.status, Status::Completed, "{}", at.reason);
     assert!(at.projection_fraction > 0.0, "no projection at all");
-    assert!(at.max_normal_error_m > 20.0 * with_margin, "{} vs {with_margin}", at.max_normal_error_m);
+    assert!(
+        at.max_normal_error_m > 20.0 * with_margin,
+        "{} vs {with_margin}",
+        at.max_normal_error_m
+    );
 }
 
 #[test]
@@ -68,11 +85,24 @@ fn friction_leaves_the_proposed_method_on_the_path_and_computed_torque_off_it() 
     let at = by_name(&r, "arai-tachi");
     let ct = by_name(&r, "computed-torque");
     assert_eq!(at.status, Status::Completed, "{}", at.reason);
-    assert!(at.max_normal_error_m <= 1.0e-3, "proposed {}", at.max_normal_error_m);
-    assert!(ct.max_normal_error_m >= 20.0 * at.max_normal_error_m, "computed torque {} vs {}", ct.max_normal_error_m, at.max_normal_error_m);
+    assert!(
+        at.max_normal_error_m <= 1.0e-3,
+        "proposed {}",
+        at.max_normal_error_m
+    );
+    assert!(
+        ct.max_normal_error_m >= 20.0 * at.max_normal_error_m,
+        "computed torque {} vs {}",
+        ct.max_normal_error_m,
+        at.max_normal_error_m
+    );
     // Slower than the plan (the time axis stretches), with a joint saturated most of the time.
     assert!(at.completion_time_s.unwrap() > at.plan_duration_s);
-    assert!(at.saturation_fraction > 0.5, "saturated {}", at.saturation_fraction);
+    assert!(
+        at.saturation_fraction > 0.5,
+        "saturated {}",
+        at.saturation_fraction
+    );
     assert_eq!(at.max_torque_excess, 0.0);
     // The time-scaling baseline runs on the same scenario and ends with a status.
     let ts = by_name(&r, "time-scaling");
@@ -91,8 +121,13 @@ impl Recorder for Trace {
         self.current = controller.to_string();
     }
     fn step(&mut self, r: &StepRecord) {
-        self.rows
-            .push((self.current.clone(), r.t, r.normal_error, r.internals.s, r.internals.sdot));
+        self.rows.push((
+            self.current.clone(),
+            r.t,
+            r.normal_error,
+            r.internals.s,
+            r.internals.sdot,
+        ));
     }
     fn end_run(&mut self, _m: &Metrics) {}
 }
@@ -104,23 +139,41 @@ fn an_initial_error_converges_early_and_then_the_plan_is_tracked() {
     let mut trace = Trace::default();
     let r = prep.run_all(&mut trace).unwrap();
     show(&r);
-    let at: Vec<_> = trace.rows.iter().filter(|row| row.0 == "arai-tachi").collect();
+    let at: Vec<_> = trace
+        .rows
+        .iter()
+        .filter(|row| row.0 == "arai-tachi")
+        .collect();
     assert!((at[0].2 - 0.015).abs() < 1e-4, "starts {} m off", at[0].2);
-    let last_above = at.iter().filter(|row| row.2 >= 0.1e-3).map(|row| row.1).fold(0.0, f64::max);
+    let last_above = at
+        .iter()
+        .filter(|row| row.2 >= 0.1e-3)
+        .map(|row| row.1)
+        .fold(0.0, f64::max);
     println!("proposed: last time above 0.1 mm: {last_above:.3} s");
     assert!(last_above < 0.3, "still above 0.1 mm at {last_above} s");
     assert_eq!(by_name(&r, "arai-tachi").status, Status::Completed);
     // After convergence the motion is the time-optimal plan shifted in time: ṡ(s) = ṡ_n(s).
     let mut worst: f64 = 0.0;
-    for row in at.iter().filter(|row| row.1 > 0.4 && row.3 > 3.0 && row.3 < 6.0) {
+    for row in at
+        .iter()
+        .filter(|row| row.1 > 0.4 && row.3 > 3.0 && row.3 < 6.0)
+    {
         let n = prep.plan.sdot(row.3);
         worst = worst.max((row.4 - n).abs() / n);
     }
-    println!("proposed: after convergence ṡ differs from ṡ_n(s) by at most {:.2} %", worst * 100.0);
+    println!(
+        "proposed: after convergence ṡ differs from ṡ_n(s) by at most {:.2} %",
+        worst * 100.0
+    );
     assert!(worst < 0.02, "ṡ off the plan by {worst}");
     // Computed torque at the highest gain forces the error down while saturated: it grows.
     let ct = by_name(&r, "computed-torque-w60");
-    assert!(ct.max_normal_error_m > 0.015, "computed torque at ω = 60: {}", ct.max_normal_error_m);
+    assert!(
+        ct.max_normal_error_m > 0.015,
+        "computed torque at ω = 60: {}",
+        ct.max_normal_error_m
+    );
 }
 
 #[test]
@@ -131,7 +184,11 @@ fn higher_gains_help_the_proposed_method_and_hurt_computed_torque() {
     assert!(e("arai-tachi-w15") > e("arai-tachi-w30") && e("arai-tachi-w30") > e("arai-tachi-w60"));
     assert!(e("computed-torque-w60") > e("computed-torque-w30"));
     for m in &r.runs {
-        assert!(!m.reason.is_empty(), "{} has no status reason", m.controller);
+        assert!(
+            !m.reason.is_empty(),
+            "{} has no status reason",
+            m.controller
+        );
     }
 }
 
@@ -149,7 +206,14 @@ fn three_joint_arm_tracks_the_cylinder_path() {
     show(&r);
     let at = by_name(&r, "arai-tachi");
     assert_eq!(at.status, Status::Completed, "{}", at.reason);
-    assert!(at.projection_fraction > 0.0, "the polygon projection was never exercised");
+    assert!(
+        at.projection_fraction > 0.0,
+        "the polygon projection was never exercised"
+    );
     assert!(at.max_normal_error_m < 7.1e-3);
-    assert!(at.rms_normal_error_m < 2e-3, "rms {}", at.rms_normal_error_m);
+    assert!(
+        at.rms_normal_error_m < 2e-3,
+        "rms {}",
+        at.rms_normal_error_m
+    );
 }

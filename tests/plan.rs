@@ -39,7 +39,10 @@ fn paper_lap_duration_is_resolution_independent() {
     for res in [default / 2, default * 2] {
         let other = plan_with(&chain, &paper_circle(), &SEED, res).duration;
         let change = (other - t).abs() / t;
-        println!("resolution {res}: {other:.7} s vs {t:.7} s at {default}: {:.2e} relative", change);
+        println!(
+            "resolution {res}: {other:.7} s vs {t:.7} s at {default}: {:.2e} relative",
+            change
+        );
         assert!(change < 5e-4, "resolution {res}: {other} vs {t}");
     }
     // The reference figure: the lap is near 0.93 s (method.md §7).
@@ -65,13 +68,19 @@ fn other_paths_are_optimal_against_reachability_analysis() {
     let reference = topp::duration(&chain, &segment, &SEED, &[2.0, 1.0], 20_000);
     let rel = (ours - reference).abs() / reference;
     println!("segment: planner {ours:.6} s, reachability {reference:.6} s ({rel:.2e})");
-    assert!(rel < 1e-3, "segment: planner {ours} vs reachability {reference}");
+    assert!(
+        rel < 1e-3,
+        "segment: planner {ours} vs reachability {reference}"
+    );
     let circle = Circle::new([0.1, 0.35], 0.08, 1.0, false, 1.0);
     let ours = plan_with(&chain, &circle, &SEED, 500).duration;
     let reference = topp::duration(&chain, &circle, &SEED, &[2.0, 1.0], 20_000);
     let rel = (ours - reference).abs() / reference;
     println!("clockwise circle: planner {ours:.6} s, reachability {reference:.6} s ({rel:.2e})");
-    assert!(rel < 1e-3, "circle: planner {ours} vs reachability {reference}");
+    assert!(
+        rel < 1e-3,
+        "circle: planner {ours} vs reachability {reference}"
+    );
 }
 
 #[test]
@@ -88,9 +97,17 @@ fn fig4(resolution: usize, floor: f64) {
     let chain = scara();
     let circle = paper_circle();
     let p = plan_with(&chain, &circle, &SEED, resolution);
-    assert!(p.max_torque_excess < 5e-3, "replay excess {}", p.max_torque_excess);
+    assert!(
+        p.max_torque_excess < 5e-3,
+        "replay excess {}",
+        p.max_torque_excess
+    );
     for k in 0..p.s.len() {
-        assert!(p.x[k] <= p.mvc[k] * (1.0 + 1e-9), "above the velocity curve at s = {}", p.s[k]);
+        assert!(
+            p.x[k] <= p.mvc[k] * (1.0 + 1e-9),
+            "above the velocity curve at s = {}",
+            p.s[k]
+        );
     }
     let mut sampler = Sampler::new(&chain, &circle).unwrap();
     let switches: Vec<f64> = p.switching_points.iter().map(|w| w.s).collect();
@@ -100,7 +117,10 @@ fn fig4(resolution: usize, floor: f64) {
         let h = p.s[k + 1] - p.s[k];
         // Within the resolution: skip the intervals that hold a switch (the acceleration
         // passes from one bound to the other inside them).
-        if switches.iter().any(|w| *w >= p.s[k] - 1e-12 && *w <= p.s[k + 1] + 1e-12) {
+        if switches
+            .iter()
+            .any(|w| *w >= p.s[k] - 1e-12 && *w <= p.s[k + 1] + 1e-12)
+        {
             continue;
         }
         for j in 1..5 {
@@ -115,7 +135,10 @@ fn fig4(resolution: usize, floor: f64) {
         }
     }
     println!("resolution {resolution}: lowest peak |τ_i|/limit along the plan {lowest:.5}");
-    assert!(lowest > floor, "a stretch with no joint at its limit: {lowest}");
+    assert!(
+        lowest > floor,
+        "a stretch with no joint at its limit: {lowest}"
+    );
 }
 
 #[test]
@@ -135,7 +158,11 @@ fn double_integrator_reproduces_the_bang_bang_time() {
     // velocity terms. Along a segment of length L with unit direction t, s̈ ≤ a = min_i F_i /
     // (m_i |t_i|), and the rest-to-rest time is 2 √(L / a).
     let chain = Chain::from_file(repo("tests/fixtures/xy_gantry.urdf"), None).unwrap();
-    for (start, end) in [([0.0, 0.0], [0.5, 0.0]), ([-0.2, 0.1], [0.3, 0.4]), ([0.1, 0.3], [0.1, -0.2])] {
+    for (start, end) in [
+        ([0.0, 0.0], [0.5, 0.0]),
+        ([-0.2, 0.1], [0.3, 0.4]),
+        ([0.1, 0.3], [0.1, -0.2]),
+    ] {
         let seg = Segment::new(start, end);
         let l = seg.length();
         let t = [(end[0] - start[0]) / l, (end[1] - start[1]) / l];
@@ -150,7 +177,10 @@ fn double_integrator_reproduces_the_bang_bang_time() {
         let rel = (p.duration - exact).abs() / exact;
         assert!(rel < 1e-9, "{start:?} → {end:?}: {} vs {exact}", p.duration);
         // One switch from full acceleration to full deceleration, at the middle.
-        let mid = p.switching_points.iter().find(|w| (w.s - l / 2.0).abs() < 1e-6 * l);
+        let mid = p
+            .switching_points
+            .iter()
+            .find(|w| (w.s - l / 2.0).abs() < 1e-6 * l);
         assert!(mid.is_some(), "{:?}", p.switching_points);
     }
 }
@@ -168,7 +198,11 @@ fn time_parameterisation_is_consistent() {
         let (s, sd, _) = p.at_time(t);
         assert!(s >= prev - 1e-12, "s(t) not monotonic at {t}");
         // ṡ(t) agrees with the profile ṡ_n(s) at the same s.
-        assert!((sd - p.sdot(s)).abs() < 0.02 * (1.0 + sd), "t {t}: ṡ {sd} vs ṡ_n(s) {}", p.sdot(s));
+        assert!(
+            (sd - p.sdot(s)).abs() < 0.02 * (1.0 + sd),
+            "t {t}: ṡ {sd} vs ṡ_n(s) {}",
+            p.sdot(s)
+        );
         prev = s;
     }
 }
@@ -177,15 +211,32 @@ fn time_parameterisation_is_consistent() {
 fn planning_margin_scales_the_limits() {
     let chain = scara();
     let full = plan_with(&chain, &paper_circle(), &SEED, 500);
-    let o = PlanOptions { torque_margin: 0.9, resolution: 500, ..Default::default() };
+    let o = PlanOptions {
+        torque_margin: 0.9,
+        resolution: 500,
+        ..Default::default()
+    };
     let reduced = plan(&chain, &paper_circle(), &SEED, &o).unwrap();
     // Torque scales everything at rest-to-rest without gravity: time scales by 1/√margin.
     let expected = full.duration / 0.9f64.sqrt();
-    assert!((reduced.duration - expected).abs() / expected < 1e-6, "{} vs {expected}", reduced.duration);
+    assert!(
+        (reduced.duration - expected).abs() / expected < 1e-6,
+        "{} vs {expected}",
+        reduced.duration
+    );
     assert_eq!(reduced.limits, vec![1.8, 0.9]);
     for bad in [0.0, -0.5, 1.5, f64::NAN] {
-        let o = PlanOptions { torque_margin: bad, ..Default::default() };
-        assert!(matches!(plan(&chain, &paper_circle(), &SEED, &o), Err(PlanError::Option { .. })), "margin {bad}");
+        let o = PlanOptions {
+            torque_margin: bad,
+            ..Default::default()
+        };
+        assert!(
+            matches!(
+                plan(&chain, &paper_circle(), &SEED, &o),
+                Err(PlanError::Option { .. })
+            ),
+            "margin {bad}"
+        );
     }
 }
 
@@ -205,20 +256,39 @@ fn bad_paths_fail_with_the_s_where_they_fail() {
     // Through full extension (θ2 = 0, det J2 = 0) at (0, 0.6).
     let stretched = Circle::new([0.0, 0.5], 0.1, 0.0, true, 1.0);
     let e = plan(&chain, &stretched, &SEED, &o).unwrap_err();
-    assert!(matches!(e, PlanError::Singularity { .. } | PlanError::Workspace { .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            PlanError::Singularity { .. } | PlanError::Workspace { .. }
+        ),
+        "{e}"
+    );
     // A gravity arm whose quill cannot hold itself: joint3 limited to 2 N against 4.9 N.
-    let text = std::fs::read_to_string(repo("models/scara_rrp.urdf")).unwrap().replace("effort=\"20.0\"", "effort=\"2.0\"");
+    let text = std::fs::read_to_string(repo("models/scara_rrp.urdf"))
+        .unwrap()
+        .replace("effort=\"20.0\"", "effort=\"2.0\"");
     let weak = Chain::from_urdf(&UrdfSource::from_str(&text, "weak.urdf").unwrap(), None).unwrap();
     let cyl = pathtrack::path::Cylinder::new([0.0, 0.4], 0.1, 0.0, 0.0, true, 1.0);
     match plan(&weak, &cyl, &[0.0, 1.5, 0.0], &o) {
-        Err(PlanError::HoldAtRest { joint, needed, limit, .. }) => {
+        Err(PlanError::HoldAtRest {
+            joint,
+            needed,
+            limit,
+            ..
+        }) => {
             assert_eq!(joint, "joint3");
-            assert!((needed - 0.5 * 9.81).abs() < 1e-9 && limit == 2.0, "{needed} {limit}");
+            assert!(
+                (needed - 0.5 * 9.81).abs() < 1e-9 && limit == 2.0,
+                "{needed} {limit}"
+            );
         }
         other => panic!("weak quill: {other:?}"),
     }
     // A path with the wrong number of coordinates for the arm.
-    assert!(matches!(plan(&chain, &cyl, &[0.0, 1.5], &o), Err(PlanError::Dimension { .. })));
+    assert!(matches!(
+        plan(&chain, &cyl, &[0.0, 1.5], &o),
+        Err(PlanError::Dimension { .. })
+    ));
 }
 
 #[test]
@@ -229,5 +299,9 @@ fn cylinder_path_plans_for_the_rrp_arm() {
     assert!(p.max_torque_excess < 5e-3);
     // Gravity on the quill is held: the z joint's torque includes m g.
     let flat = plan_with(&scara(), &paper_circle(), &SEED, 1000).duration;
-    assert!(p.duration > flat, "the quill's mass makes the lap slower: {} vs {flat}", p.duration);
+    assert!(
+        p.duration > flat,
+        "the quill's mass makes the lap slower: {} vs {flat}",
+        p.duration
+    );
 }

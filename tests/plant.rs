@@ -14,9 +14,18 @@ use pathtrack::plant::{AnalyticPlant, Friction, Plant, PlantOptions, RapierPlant
 fn open_loop_torque(chain: &Chain, t: f64) -> Vec<f64> {
     let mut d = ModelData::new(chain);
     let (a1, w1, a2, w2) = (0.4, 3.0, 0.3, 5.0);
-    let q = [0.2 + a1 * (1.0 - (w1 * t).cos()), 1.4 + a2 * (1.0 - (w2 * t).cos()) - 0.3 * (2.5 * t).sin()];
-    let qd = [a1 * w1 * (w1 * t).sin(), a2 * w2 * (w2 * t).sin() - 0.75 * (2.5 * t).cos()];
-    let qdd = [a1 * w1 * w1 * (w1 * t).cos(), a2 * w2 * w2 * (w2 * t).cos() + 1.875 * (2.5 * t).sin()];
+    let q = [
+        0.2 + a1 * (1.0 - (w1 * t).cos()),
+        1.4 + a2 * (1.0 - (w2 * t).cos()) - 0.3 * (2.5 * t).sin(),
+    ];
+    let qd = [
+        a1 * w1 * (w1 * t).sin(),
+        a2 * w2 * (w2 * t).sin() - 0.75 * (2.5 * t).cos(),
+    ];
+    let qdd = [
+        a1 * w1 * w1 * (w1 * t).cos(),
+        a2 * w2 * w2 * (w2 * t).cos() + 1.875 * (2.5 * t).sin(),
+    ];
     kinematics::forward_kinematics(chain, &mut d, &q);
     rnea::inverse_dynamics(chain, &mut d, &qd, &qdd, true);
     d.tau.iter().copied().collect()
@@ -31,17 +40,28 @@ struct Deviation {
     tip: f64,
 }
 
-fn deviation(src: &UrdfSource, chain: &Chain, reference: &[(Vec<f64>, [f64; 3])], opts: PlantOptions) -> Deviation {
+fn deviation(
+    src: &UrdfSource,
+    chain: &Chain,
+    reference: &[(Vec<f64>, [f64; 3])],
+    opts: PlantOptions,
+) -> Deviation {
     let mut plant = RapierPlant::new(src, None, opts).unwrap();
     plant.reset(&Q0, &QD0).unwrap();
-    let mut dev = Deviation { joint: 0.0, tip: 0.0 };
+    let mut dev = Deviation {
+        joint: 0.0,
+        tip: 0.0,
+    };
     for (k, (q_ref, tip_ref)) in reference.iter().enumerate() {
         plant.step(&open_loop_torque(chain, k as f64 * 1e-3));
         for i in 0..2 {
             dev.joint = dev.joint.max((plant.q()[i] - q_ref[i]).abs());
         }
         let tip = plant.tip_position();
-        let d = ((tip[0] - tip_ref[0]).powi(2) + (tip[1] - tip_ref[1]).powi(2) + (tip[2] - tip_ref[2]).powi(2)).sqrt();
+        let d = ((tip[0] - tip_ref[0]).powi(2)
+            + (tip[1] - tip_ref[1]).powi(2)
+            + (tip[2] - tip_ref[2]).powi(2))
+        .sqrt();
         dev.tip = dev.tip.max(d);
     }
     dev
@@ -60,7 +80,10 @@ fn plant_follows_the_analytic_model_and_converges_at_first_order() {
             peak[i] = peak[i].max(tau[i].abs());
         }
     }
-    assert!(peak[0] < 2.0 && peak[1] < 1.0 && peak[0] > 0.5 && peak[1] > 0.3, "torque peaks {peak:?}");
+    assert!(
+        peak[0] < 2.0 && peak[1] < 1.0 && peak[0] > 0.5 && peak[1] > 0.3,
+        "torque peaks {peak:?}"
+    );
     // Reference: RK4 on the analytic model, 10 substeps per period (its error is negligible).
     let mut reference = AnalyticPlant::new(chain.clone(), 1e-3, 10);
     reference.reset(&Q0, &QD0).unwrap();
@@ -103,7 +126,15 @@ fn plant_follows_the_analytic_model_and_converges_at_first_order() {
 fn engine_mass_matrix_matches_the_model() {
     let src = UrdfSource::load(repo("models/scara.urdf")).unwrap();
     let chain = Chain::from_urdf(&src, None).unwrap();
-    let mut plant = RapierPlant::new(&src, None, PlantOptions { friction: Friction::None, ..Default::default() }).unwrap();
+    let mut plant = RapierPlant::new(
+        &src,
+        None,
+        PlantOptions {
+            friction: Friction::None,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let mut data = ModelData::new(&chain);
     for q in [[0.0, 0.5], [0.7, 1.9], [-1.2, 2.5]] {
         plant.reset(&q, &[0.0, 0.0]).unwrap();
@@ -114,7 +145,12 @@ fn engine_mass_matrix_matches_the_model() {
         for r in 0..2 {
             for c in 0..2 {
                 let rel = (engine[r][c] - inv[(r, c)]).abs() / inv.amax();
-                assert!(rel < 1e-4, "M⁻¹[{r}{c}] engine {} model {} at {q:?}", engine[r][c], inv[(r, c)]);
+                assert!(
+                    rel < 1e-4,
+                    "M⁻¹[{r}{c}] engine {} model {} at {q:?}",
+                    engine[r][c],
+                    inv[(r, c)]
+                );
             }
         }
     }
@@ -131,14 +167,21 @@ fn rotated_inertial_frames_and_prismatic_joints_are_restored_in_the_engine() {
     let mut data = ModelData::new(&chain);
     data.update(&chain, &q0, &[0.0; 3]);
     let hold: Vec<f64> = data.bias.iter().copied().collect();
-    let opts = PlantOptions { friction: Friction::None, ..Default::default() };
+    let opts = PlantOptions {
+        friction: Friction::None,
+        ..Default::default()
+    };
     let mut plant = RapierPlant::new(&src, None, opts).unwrap();
     plant.reset(&q0, &[0.0; 3]).unwrap();
     for _ in 0..200 {
         plant.step(&hold);
     }
     for i in 0..3 {
-        assert!((plant.q()[i] - q0[i]).abs() < 2e-4, "joint {i} drifted to {} under the gravity torque", plant.q()[i]);
+        assert!(
+            (plant.q()[i] - q0[i]).abs() < 2e-4,
+            "joint {i} drifted to {} under the gravity torque",
+            plant.q()[i]
+        );
     }
     // Zero torque: it falls, like the model.
     let mut reference = AnalyticPlant::new(chain.clone(), 1e-3, 10);
@@ -149,10 +192,19 @@ fn rotated_inertial_frames_and_prismatic_joints_are_restored_in_the_engine() {
         plant.step(&tau);
         reference.step(&tau);
     }
-    let moved = (0..3).map(|i| (reference.q()[i] - q0[i]).abs()).fold(0.0, f64::max);
-    let err = (0..3).map(|i| (plant.q()[i] - reference.q()[i]).abs()).fold(0.0, f64::max);
+    let moved = (0..3)
+        .map(|i| (reference.q()[i] - q0[i]).abs())
+        .fold(0.0, f64::max);
+    let err = (0..3)
+        .map(|i| (plant.q()[i] - reference.q()[i]).abs())
+        .fold(0.0, f64::max);
     assert!(moved > 0.05, "the test motion is too small ({moved})");
-    assert!(err < 0.02 * moved, "engine {:?} vs model {:?}", plant.q(), reference.q());
+    assert!(
+        err < 0.02 * moved,
+        "engine {:?} vs model {:?}",
+        plant.q(),
+        reference.q()
+    );
 }
 
 #[test]
@@ -164,15 +216,31 @@ fn coulomb_friction_holds_a_joint_below_its_level() {
     for _ in 0..500 {
         plant.step(&[0.15, 0.0]);
     }
-    assert!((plant.q()[0] - 0.3).abs() < 1e-4 && (plant.q()[1] - 1.2).abs() < 1e-4, "moved to {:?}", plant.q());
+    assert!(
+        (plant.q()[0] - 0.3).abs() < 1e-4 && (plant.q()[1] - 1.2).abs() < 1e-4,
+        "moved to {:?}",
+        plant.q()
+    );
     // Above them it moves.
     plant.reset(&[0.3, 1.2], &[0.0, 0.0]).unwrap();
     for _ in 0..500 {
         plant.step(&[0.6, 0.0]);
     }
-    assert!((plant.q()[0] - 0.3).abs() > 0.01, "did not move: {:?}", plant.q());
+    assert!(
+        (plant.q()[0] - 0.3).abs() > 0.01,
+        "did not move: {:?}",
+        plant.q()
+    );
     // Without friction even a small torque moves it.
-    let mut free = RapierPlant::new(&src, None, PlantOptions { friction: Friction::None, ..Default::default() }).unwrap();
+    let mut free = RapierPlant::new(
+        &src,
+        None,
+        PlantOptions {
+            friction: Friction::None,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     free.reset(&[0.3, 1.2], &[0.0, 0.0]).unwrap();
     for _ in 0..500 {
         free.step(&[0.15, 0.0]);
@@ -187,7 +255,15 @@ fn a_spinning_joint_decays_at_the_viscous_rate() {
     let inertia = 0.002 + 0.5 * 0.1 * 0.1;
     for scale in [1.0, 2.0] {
         let (d, c) = (0.05 * scale, 0.01 * scale);
-        let mut plant = RapierPlant::new(&src, None, PlantOptions { friction: Friction::Urdf { scale }, ..Default::default() }).unwrap();
+        let mut plant = RapierPlant::new(
+            &src,
+            None,
+            PlantOptions {
+                friction: Friction::Urdf { scale },
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let w0 = 5.0;
         plant.reset(&[0.0], &[w0]).unwrap();
         let mut worst: f64 = 0.0;
@@ -197,7 +273,10 @@ fn a_spinning_joint_decays_at_the_viscous_rate() {
             let expected = (w0 + c / d) * (-d * t / inertia).exp() - c / d;
             worst = worst.max((plant.qd()[0] - expected).abs() / w0);
         }
-        assert!(worst < 2e-3, "scale {scale}: velocity off the closed form by {worst} of θ̇0");
+        assert!(
+            worst < 2e-3,
+            "scale {scale}: velocity off the closed form by {worst} of θ̇0"
+        );
     }
 }
 
@@ -205,7 +284,10 @@ fn a_spinning_joint_decays_at_the_viscous_rate() {
 fn torque_above_the_limit_is_applied_at_the_limit_and_reported() {
     let src = UrdfSource::load(repo("models/scara.urdf")).unwrap();
     let chain = Chain::from_urdf(&src, None).unwrap();
-    let opts = PlantOptions { friction: Friction::None, ..Default::default() };
+    let opts = PlantOptions {
+        friction: Friction::None,
+        ..Default::default()
+    };
     let mut plant = RapierPlant::new(&src, None, opts).unwrap();
     let mut at_limit = RapierPlant::new(&src, None, opts).unwrap();
     plant.reset(&[0.3, 1.2], &[0.0, 0.0]).unwrap();
@@ -241,8 +323,16 @@ fn reset_places_the_arm_and_runs_are_bit_identical() {
     };
     let a = run(&mut plant);
     let b = run(&mut plant);
-    assert!((a.0[0] - 0.4).abs() < 1e-6 && (a.0[1] - 1.1).abs() < 1e-6, "{:?}", a.0);
-    assert!((a.1[0] - 0.5).abs() < 1e-6 && (a.1[1] + 0.3).abs() < 1e-6, "{:?}", a.1);
+    assert!(
+        (a.0[0] - 0.4).abs() < 1e-6 && (a.0[1] - 1.1).abs() < 1e-6,
+        "{:?}",
+        a.0
+    );
+    assert!(
+        (a.1[0] - 0.5).abs() < 1e-6 && (a.1[1] + 0.3).abs() < 1e-6,
+        "{:?}",
+        a.1
+    );
     assert_eq!(a.2, b.2);
     assert_eq!(a.3, b.3);
     // The tip from the engine's link pose agrees with the model's forward kinematics.
@@ -259,7 +349,11 @@ fn reset_places_the_arm_and_runs_are_bit_identical() {
 fn payload_adds_inertia_only_in_the_plant() {
     let src = UrdfSource::load(repo("models/scara.urdf")).unwrap();
     let chain = Chain::from_urdf(&src, None).unwrap();
-    let opts = PlantOptions { friction: Friction::None, payload_kg: 0.5, ..Default::default() };
+    let opts = PlantOptions {
+        friction: Friction::None,
+        payload_kg: 0.5,
+        ..Default::default()
+    };
     let mut plant = RapierPlant::new(&src, None, opts).unwrap();
     plant.reset(&[0.0, 1.0], &[0.0, 0.0]).unwrap();
     plant.step(&[0.0, 0.0]);
@@ -278,7 +372,10 @@ fn payload_adds_inertia_only_in_the_plant() {
     let engine = plant.engine_inverse_mass_matrix();
     for r in 0..2 {
         for c in 0..2 {
-            assert!((engine[r][c] - inv[(r, c)]).abs() / inv.amax() < 1e-4, "{engine:?} vs {inv}");
+            assert!(
+                (engine[r][c] - inv[(r, c)]).abs() / inv.amax() < 1e-4,
+                "{engine:?} vs {inv}"
+            );
         }
     }
 }

@@ -25,49 +25,173 @@ fn pathtrack(args: &[&str]) -> (Option<i32>, String, String) {
 /// relative URDF path still resolves.
 fn variant(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> String {
     let base = std::fs::read_to_string(repo("scenarios/paper_nominal.toml")).unwrap();
-    let text = edit(base).replace("\"../models/scara.urdf\"", &format!("\"{}\"", repo("models/scara.urdf").display()));
+    let text = edit(base).replace(
+        "\"../models/scara.urdf\"",
+        &format!("\"{}\"", repo("models/scara.urdf").display()),
+    );
     let file = dir.join(format!("{name}.toml"));
     std::fs::write(&file, text).unwrap();
     file.to_string_lossy().into_owned()
 }
 
+/// A case: its name, the edit to the scenario text, the words the error must contain.
+type Case = (
+    &'static str,
+    Box<dyn Fn(String) -> String>,
+    Vec<&'static str>,
+);
+
 #[test]
 fn bad_scenarios_get_one_line_naming_the_field_and_exit_2() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: Vec<(&str, Box<dyn Fn(String) -> String>, Vec<&str>)> = vec![
-        ("unknown_key", Box::new(|s: String| s.replace("[plan]", "[plan]\nresolutoin = 100")), vec!["unknown field", "resolutoin"]),
-        ("unknown_section", Box::new(|s: String| s + "\n[plnt]\nx = 1\n"), vec!["unknown field", "plnt"]),
-        ("negative_gain", Box::new(|s: String| s.replacen("omega = 60.0", "omega = -60.0", 1)), vec!["controller.arai-tachi.omega", "-60"]),
-        ("missing_urdf", Box::new(|s: String| s.replace("models/scara.urdf", "models/nope.urdf")), vec!["robot.urdf", "nope.urdf", "does not exist"]),
-        ("zero_radius", Box::new(|s: String| s.replace("radius = 0.1", "radius = 0.0")), vec!["path.radius", "0"]),
-        ("negative_radius", Box::new(|s: String| s.replace("radius = 0.1", "radius = -0.1")), vec!["path.radius", "-0.1"]),
-        ("nan_radius", Box::new(|s: String| s.replace("radius = 0.1", "radius = nan")), vec!["path.radius", "NaN", "finite"]),
-        ("outside_workspace", Box::new(|s: String| s.replace("center = [0.0, 0.4]", "center = [0.0, 0.9]")), vec!["path", "workspace", "s = "]),
-        ("wrong_type", Box::new(|s: String| s.replace("radius = 0.1", "radius = \"big\"")), vec!["line", "radius"]),
-        ("bad_margin", Box::new(|s: String| s.replace("torque_margin = 0.95", "torque_margin = 1.5")), vec!["plan.torque_margin", "1.5"]),
-        ("bad_path_type", Box::new(|s: String| s.replace("type = \"circle\"", "type = \"spiral\"")), vec!["path.type", "spiral"]),
-        ("field_of_other_type", Box::new(|s: String| s.replace("laps = 1", "laps = 1\nstart = [0.0, 0.0]")), vec!["path.start", "not a field of a circle"]),
-        ("bad_friction", Box::new(|s: String| s.replace("friction = \"none\"", "friction = \"lots\"")), vec!["plant.friction", "lots"]),
-        ("bad_physics_dt", Box::new(|s: String| s.replace("[plant]", "[plant]\nphysics_dt = 0.0003")), vec!["plant.physics_dt", "divide"]),
-        ("bad_controller", Box::new(|s: String| s.replace("[controller.time-scaling]", "[controller.time-scaling]\nkind = \"pid\"")), vec!["controller.time-scaling.kind", "pid"]),
-        ("gain_of_other_controller", Box::new(|s: String| s.replace("[controller.computed-torque]", "[controller.computed-torque]\nks = 3.0")), vec!["controller.computed-torque.ks", "not a gain"]),
-        ("expect_unknown_controller", Box::new(|s: String| s + "\n[expect.nobody]\nstatus = \"completed\"\n"), vec!["expect.nobody", "names no controller"]),
-        ("expect_unknown_metric", Box::new(|s: String| s.replace("[expect.computed-torque]", "[expect.computed-torque]\nspeed = 1.0")), vec!["expect.computed-torque.speed", "not a metric"]),
-        ("bad_status", Box::new(|s: String| s.replace("status = \"completed\"", "status = \"great\"")), vec!["status", "great"]),
-        ("bad_seed", Box::new(|s: String| s.replace("ik_seed = [0.0, 1.5]", "ik_seed = [0.0]")), vec!["robot.ik_seed", "2 values"]),
-        ("bad_offset", Box::new(|s: String| s.replace("[sim]", "[initial]\nnormal_offset_m = -0.2\n\n[sim]")), vec!["initial.normal_offset_m", "centre"]),
-        ("syntax", Box::new(|s: String| s.replace("[plan]", "[plan")), vec!["line"]),
+    let cases: Vec<Case> = vec![
+        (
+            "unknown_key",
+            Box::new(|s: String| s.replace("[plan]", "[plan]\nresolutoin = 100")),
+            vec!["unknown field", "resolutoin"],
+        ),
+        (
+            "unknown_section",
+            Box::new(|s: String| s + "\n[plnt]\nx = 1\n"),
+            vec!["unknown field", "plnt"],
+        ),
+        (
+            "negative_gain",
+            Box::new(|s: String| s.replacen("omega = 60.0", "omega = -60.0", 1)),
+            vec!["controller.arai-tachi.omega", "-60"],
+        ),
+        (
+            "missing_urdf",
+            Box::new(|s: String| s.replace("models/scara.urdf", "models/nope.urdf")),
+            vec!["robot.urdf", "nope.urdf", "does not exist"],
+        ),
+        (
+            "zero_radius",
+            Box::new(|s: String| s.replace("radius = 0.1", "radius = 0.0")),
+            vec!["path.radius", "0"],
+        ),
+        (
+            "negative_radius",
+            Box::new(|s: String| s.replace("radius = 0.1", "radius = -0.1")),
+            vec!["path.radius", "-0.1"],
+        ),
+        (
+            "nan_radius",
+            Box::new(|s: String| s.replace("radius = 0.1", "radius = nan")),
+            vec!["path.radius", "NaN", "finite"],
+        ),
+        (
+            "outside_workspace",
+            Box::new(|s: String| s.replace("center = [0.0, 0.4]", "center = [0.0, 0.9]")),
+            vec!["path", "workspace", "s = "],
+        ),
+        (
+            "wrong_type",
+            Box::new(|s: String| s.replace("radius = 0.1", "radius = \"big\"")),
+            vec!["line", "radius"],
+        ),
+        (
+            "bad_margin",
+            Box::new(|s: String| s.replace("torque_margin = 0.95", "torque_margin = 1.5")),
+            vec!["plan.torque_margin", "1.5"],
+        ),
+        (
+            "bad_path_type",
+            Box::new(|s: String| s.replace("type = \"circle\"", "type = \"spiral\"")),
+            vec!["path.type", "spiral"],
+        ),
+        (
+            "field_of_other_type",
+            Box::new(|s: String| s.replace("laps = 1", "laps = 1\nstart = [0.0, 0.0]")),
+            vec!["path.start", "not a field of a circle"],
+        ),
+        (
+            "bad_friction",
+            Box::new(|s: String| s.replace("friction = \"none\"", "friction = \"lots\"")),
+            vec!["plant.friction", "lots"],
+        ),
+        (
+            "bad_physics_dt",
+            Box::new(|s: String| s.replace("[plant]", "[plant]\nphysics_dt = 0.0003")),
+            vec!["plant.physics_dt", "divide"],
+        ),
+        (
+            "bad_controller",
+            Box::new(|s: String| {
+                s.replace(
+                    "[controller.time-scaling]",
+                    "[controller.time-scaling]\nkind = \"pid\"",
+                )
+            }),
+            vec!["controller.time-scaling.kind", "pid"],
+        ),
+        (
+            "gain_of_other_controller",
+            Box::new(|s: String| {
+                s.replace(
+                    "[controller.computed-torque]",
+                    "[controller.computed-torque]\nks = 3.0",
+                )
+            }),
+            vec!["controller.computed-torque.ks", "not a gain"],
+        ),
+        (
+            "expect_unknown_controller",
+            Box::new(|s: String| s + "\n[expect.nobody]\nstatus = \"completed\"\n"),
+            vec!["expect.nobody", "names no controller"],
+        ),
+        (
+            "expect_unknown_metric",
+            Box::new(|s: String| {
+                s.replace(
+                    "[expect.computed-torque]",
+                    "[expect.computed-torque]\nspeed = 1.0",
+                )
+            }),
+            vec!["expect.computed-torque.speed", "not a metric"],
+        ),
+        (
+            "bad_status",
+            Box::new(|s: String| s.replace("status = \"completed\"", "status = \"great\"")),
+            vec!["status", "great"],
+        ),
+        (
+            "bad_seed",
+            Box::new(|s: String| s.replace("ik_seed = [0.0, 1.5]", "ik_seed = [0.0]")),
+            vec!["robot.ik_seed", "2 values"],
+        ),
+        (
+            "bad_offset",
+            Box::new(|s: String| s.replace("[sim]", "[initial]\nnormal_offset_m = -0.2\n\n[sim]")),
+            vec!["initial.normal_offset_m", "centre"],
+        ),
+        (
+            "syntax",
+            Box::new(|s: String| s.replace("[plan]", "[plan")),
+            vec!["line"],
+        ),
     ];
     for (name, edit, words) in cases {
         let file = variant(dir.path(), name, edit);
         for cmd in ["run", "check", "plan"] {
             let (code, _, stderr) = pathtrack(&[cmd, &file]);
             assert_eq!(code, Some(2), "{name} ({cmd}): exit {code:?}: {stderr}");
-            assert_eq!(stderr.trim_end().lines().count(), 1, "{name} ({cmd}): {stderr}");
+            assert_eq!(
+                stderr.trim_end().lines().count(),
+                1,
+                "{name} ({cmd}): {stderr}"
+            );
             assert!(!stderr.contains("panicked"), "{name}: {stderr}");
-            assert!(stderr.contains(&format!("{name}.toml")), "{name}: file not named: {stderr}");
+            assert!(
+                stderr.contains(&format!("{name}.toml")),
+                "{name}: file not named: {stderr}"
+            );
             for w in &words {
-                assert!(stderr.contains(w), "{name} ({cmd}): '{}' lacks '{w}'", stderr.trim());
+                assert!(
+                    stderr.contains(w),
+                    "{name} ({cmd}): '{}' lacks '{w}'",
+                    stderr.trim()
+                );
             }
         }
     }
@@ -80,7 +204,12 @@ fn bad_scenarios_get_one_line_naming_the_field_and_exit_2() {
 
 #[test]
 fn run_json_has_scenario_plan_and_runs() {
-    let (code, stdout, stderr) = pathtrack(&["run", "scenarios/paper_nominal.toml", "--json", "--no-record"]);
+    let (code, stdout, stderr) = pathtrack(&[
+        "run",
+        "scenarios/paper_nominal.toml",
+        "--json",
+        "--no-record",
+    ]);
     assert_eq!(code, Some(0), "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["scenario"], "paper_nominal");
@@ -110,7 +239,13 @@ fn plan_json_has_the_documented_keys() {
     let (code, stdout, stderr) = pathtrack(&["plan", "scenarios/paper_friction.toml", "--json"]);
     assert_eq!(code, Some(0), "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    for key in ["duration_s", "switching_points", "singular_points", "max_torque_excess", "plan_time_ms"] {
+    for key in [
+        "duration_s",
+        "switching_points",
+        "singular_points",
+        "max_torque_excess",
+        "plan_time_ms",
+    ] {
         assert!(v.get(key).is_some(), "plan lacks {key}");
     }
     assert!(v["max_torque_excess"].as_f64().unwrap() < 5e-3);
@@ -119,10 +254,18 @@ fn plan_json_has_the_documented_keys() {
 #[test]
 fn check_exits_1_on_a_violated_bound_and_0_when_all_hold() {
     let dir = tempfile::tempdir().unwrap();
-    let strict = variant(dir.path(), "strict", |s| s.replace("max_normal_error_m = 0.05e-3", "max_normal_error_m = 1.0e-9"));
+    let strict = variant(dir.path(), "strict", |s| {
+        s.replace(
+            "max_normal_error_m = 0.05e-3",
+            "max_normal_error_m = 1.0e-9",
+        )
+    });
     let (code, stdout, _) = pathtrack(&["check", &strict]);
     assert_eq!(code, Some(1), "{stdout}");
-    assert!(stdout.contains("FAIL") && stdout.contains("max_normal_error_m"), "{stdout}");
+    assert!(
+        stdout.contains("FAIL") && stdout.contains("max_normal_error_m"),
+        "{stdout}"
+    );
     let (code, stdout, stderr) = pathtrack(&["check", "scenarios/paper_nominal.toml"]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     assert!(!stdout.contains("FAIL"));

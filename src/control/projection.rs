@@ -179,7 +179,12 @@ mod tests {
 
     /// Brute force: the nearest point to `c` of the projection of M̃⁻¹·box, by sampling the
     /// box densely (the projection of a fine grid of torques).
-    fn brute_nearest(m: &DMatrix<f64>, lo: &DVector<f64>, hi: &DVector<f64>, c: [f64; 2]) -> (f64, [f64; 2]) {
+    fn brute_nearest(
+        m: &DMatrix<f64>,
+        lo: &DVector<f64>,
+        hi: &DVector<f64>,
+        c: [f64; 2],
+    ) -> (f64, [f64; 2]) {
         let inv = m.clone().try_inverse().unwrap();
         let steps = 60;
         let mut best = (f64::INFINITY, [0.0; 2]);
@@ -201,7 +206,8 @@ mod tests {
 
     #[test]
     fn polygon_projection_is_the_nearest_feasible_normal_acceleration() {
-        let m = DMatrix::from_row_slice(3, 3, &[0.3, -0.1, 0.05, 0.08, 0.2, -0.07, 0.02, 0.04, 0.5]);
+        let m =
+            DMatrix::from_row_slice(3, 3, &[0.3, -0.1, 0.05, 0.08, 0.2, -0.07, 0.02, 0.04, 0.5]);
         let lo = DVector::from_row_slice(&[-2.0, -1.0, -3.0]);
         let hi = DVector::from_row_slice(&[1.5, 1.2, 4.0]);
         let mut p = Projector::new(3);
@@ -212,11 +218,20 @@ mod tests {
             let (bd, bp) = brute_nearest(&m, &lo, &hi, c);
             // Never farther than the best sampled feasible point, and within the sampling
             // resolution of it.
-            assert!(d <= bd + 1e-9, "{c:?}: {out:?} at {d} vs sampled {bp:?} at {bd}");
-            assert!(d >= bd - 0.5, "{c:?}: {out:?} at {d} vs sampled {bp:?} at {bd}");
+            assert!(
+                d <= bd + 1e-9,
+                "{c:?}: {out:?} at {d} vs sampled {bp:?} at {bd}"
+            );
+            assert!(
+                d >= bd - 0.5,
+                "{c:?}: {out:?} at {d} vs sampled {bp:?} at {bd}"
+            );
             // The projected point is realisable: some s̈ puts every torque within the box.
             let (smin, smax) = crate::control::sdd_interval(&m, &lo, &hi, &out);
-            assert!(smin <= smax + 1e-9 * (smin.abs() + 1.0), "{c:?}: empty s̈ interval {smin} > {smax}");
+            assert!(
+                smin <= smax + 1e-9 * (smin.abs() + 1.0),
+                "{c:?}: empty s̈ interval {smin} > {smax}"
+            );
         }
         // A point inside stays where it is.
         let mut out = [0.0; 2];
@@ -244,6 +259,9 @@ mod tests {
         assert_eq!(out[0], b);
         // At the boundary of Ũ' the s̈ interval is a single point.
         let (smin, smax) = crate::control::sdd_interval(&m, &lo, &hi, &out);
-        assert!((smax - smin).abs() < 1e-9 * (1.0 + smax.abs()), "{smin} {smax}");
+        assert!(
+            (smax - smin).abs() < 1e-9 * (1.0 + smax.abs()),
+            "{smin} {smax}"
+        );
     }
 }

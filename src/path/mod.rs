@@ -120,7 +120,11 @@ mod tests {
                 let (qa, qb) = (point(m.as_ref(), &a), point(m.as_ref(), &b));
                 for r in 0..n {
                     let fd = (qa[r] - qb[r]) / (2.0 * h);
-                    assert!((fd - j1[(r, c)]).abs() < 1e-8, "{}: J1[{r},{c}]", m.describe());
+                    assert!(
+                        (fd - j1[(r, c)]).abs() < 1e-8,
+                        "{}: J1[{r},{c}]",
+                        m.describe()
+                    );
                 }
             }
             // J̇1 ṗ = d/dt (J1(p + ṗ t) ṗ).
@@ -152,7 +156,11 @@ mod tests {
                 let mut back = vec![0.0; n];
                 m.coords(&q, s + 0.1, &mut back).unwrap();
                 for i in 0..n {
-                    assert!((back[i] - p[i]).abs() < 1e-12, "{}: p[{i}] at s {s}", m.describe());
+                    assert!(
+                        (back[i] - p[i]).abs() < 1e-12,
+                        "{}: p[{i}] at s {s}",
+                        m.describe()
+                    );
                 }
             }
         }
@@ -168,9 +176,18 @@ mod tests {
             let pts = m.polyline(20_000, 0.0);
             let len: f64 = pts
                 .windows(2)
-                .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2) + (w[1][2] - w[0][2]).powi(2)).sqrt())
+                .map(|w| {
+                    ((w[1][0] - w[0][0]).powi(2)
+                        + (w[1][1] - w[0][1]).powi(2)
+                        + (w[1][2] - w[0][2]).powi(2))
+                    .sqrt()
+                })
                 .sum();
-            assert!((len - m.length()).abs() < 1e-6 * m.length(), "{}", m.describe());
+            assert!(
+                (len - m.length()).abs() < 1e-6 * m.length(),
+                "{}",
+                m.describe()
+            );
             let (_, sf) = m.s_range();
             assert!((m.arc_length(sf) - m.length()).abs() < 1e-12);
         }

@@ -394,10 +394,13 @@ pub fn plan(
         }
         prev_arc = arc;
         if k + 1 < m - 1 && *out.x.last().unwrap_or(&0.0) <= 0.0 {
-            return Err(near_singularity(&nodes, k + 1).unwrap_or(PlanError::Infeasible {
-                s: nodes[k + 1].s,
-                reason: "the arm cannot keep moving along the path within the torque limits".into(),
-            }));
+            return Err(
+                near_singularity(&nodes, k + 1).unwrap_or(PlanError::Infeasible {
+                    s: nodes[k + 1].s,
+                    reason: "the arm cannot keep moving along the path within the torque limits"
+                        .into(),
+                }),
+            );
         }
     }
     let Profile {
@@ -525,7 +528,7 @@ fn near_singularity(nodes: &[Sample], k: usize) -> Option<PlanError> {
         .iter()
         .filter(|nd| (nd.s - nodes[k].s).abs() <= span)
         .min_by(|a, b| a.conditioning.abs().total_cmp(&b.conditioning.abs()))?;
-    (worst.conditioning.abs() < 0.05).then(|| PlanError::Singularity {
+    (worst.conditioning.abs() < 0.05).then_some(PlanError::Singularity {
         s: worst.s,
         det: worst.conditioning,
     })
@@ -534,9 +537,8 @@ fn near_singularity(nodes: &[Sample], k: usize) -> Option<PlanError> {
 /// The MVC `x_max` at a sample, or the error that the arm cannot even stand still there.
 fn speed_limit(nd: &Sample, limits: &[f64], chain: &Chain) -> Result<f64, PlanError> {
     match nd.coef.speed_range(limits) {
-        Some((x_min, x_max)) if x_min <= 1e-12 * x_max.min(1.0).max(1e-300) || x_min == 0.0 => {
-            Ok(x_max)
-        }
+        // At rest (x = 0) must be feasible, up to rounding.
+        Some((x_min, x_max)) if x_min <= 1e-9 => Ok(x_max),
         _ => {
             // Name the joint that cannot hold the path at rest: the largest |c_i|/limit_i.
             let n = nd.coef.n;

@@ -3,6 +3,7 @@
 
 mod error;
 mod raw;
+#[allow(clippy::module_inception)]
 mod scenario;
 
 pub use error::ScenarioError;

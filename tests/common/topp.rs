@@ -10,7 +10,13 @@ use pathtrack::path::PathMap;
 use pathtrack::plan::sampler::Sampler;
 
 /// Torque coefficients `τ = a s̈ + b ṡ² + c` at grid point s, by inverse dynamics.
-fn coefficients(chain: &Chain, path: &dyn PathMap, s: f64, seed: &[f64], ds: f64) -> (Vec<[f64; 3]>, [f64; 3]) {
+fn coefficients(
+    chain: &Chain,
+    path: &dyn PathMap,
+    s: f64,
+    seed: &[f64],
+    ds: f64,
+) -> (Vec<[f64; 3]>, [f64; 3]) {
     let n = chain.dof();
     let mut sampler = Sampler::new(chain, path).unwrap();
     let mut point = [0.0; 3];
@@ -58,7 +64,10 @@ fn max_x(rows: &[[f64; 3]], limits: &[f64], delta: f64, x_next_max: f64) -> f64 
     hp.push([1.0, 2.0 * delta, x_next_max]);
     hp.push([-1.0, -2.0 * delta, 0.0]);
     hp.push([-1.0, 0.0, 0.0]);
-    let feasible = |x: f64, u: f64| hp.iter().all(|h| h[0] * x + h[1] * u <= h[2] + 1e-9 * (1.0 + h[2].abs()));
+    let feasible = |x: f64, u: f64| {
+        hp.iter()
+            .all(|h| h[0] * x + h[1] * u <= h[2] + 1e-9 * (1.0 + h[2].abs()))
+    };
     let mut best = f64::NEG_INFINITY;
     for i in 0..hp.len() {
         for j in i + 1..hp.len() {
@@ -116,5 +125,7 @@ pub fn duration(chain: &Chain, path: &dyn PathMap, seed: &[f64], limits: &[f64],
         let u = max_u(&rows[i], limits, delta, x[i], k_max[i + 1]);
         x[i + 1] = (x[i] + 2.0 * delta * u).clamp(0.0, k_max[i + 1]);
     }
-    (0..n).map(|i| 2.0 * delta / (x[i].sqrt() + x[i + 1].sqrt())).sum()
+    (0..n)
+        .map(|i| 2.0 * delta / (x[i].sqrt() + x[i + 1].sqrt()))
+        .sum()
 }
