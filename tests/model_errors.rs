@@ -155,6 +155,16 @@ fn cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
             )),
             vec!["branches the chain", "serial"],
         ),
+        (
+            "mimic joint",
+            robot(&format!(
+                "<link name=\"base\"/>{}{}<joint name=\"m\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 1\"/>{LIMIT}<mimic joint=\"j\"/></joint>{}",
+                link("a"),
+                joint("j", "revolute", "base", "a", LIMIT),
+                link("b")
+            )),
+            vec!["joint 'm' <mimic>", "not supported"],
+        ),
         ("the good one parses", robot(&ok_chain), vec![]),
     ]
 }

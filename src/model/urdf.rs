@@ -254,6 +254,13 @@ fn validate_numbers(robot: &urdf_rs::Robot, file: &Path) -> Result<(), ModelErro
                 ))
             }
         }
+        if j.mimic.is_some() {
+            return Err(ModelError::invalid(
+                file,
+                el("<mimic>"),
+                "mimic joints are not supported (neither the model nor the plant would couple them)",
+            ));
+        }
         check_finite(file, &el("<axis xyz>"), &j.axis.xyz.0)?;
         let a = nalgebra::Vector3::from(j.axis.xyz.0);
         if a.norm() < 1e-9 {

@@ -9,6 +9,8 @@
 //! - `<limit effort>`: every commanded torque is clamped to it here.
 //! - The rotation of `<inertial><origin rpy>`: mass properties are set from the URDF with the
 //!   inertia tensor rotated into the link frame.
+//! - `<limit velocity>` is a limit for controllers, not a physical stop: the plant does not
+//!   enforce it (neither does a real joint). Position limits are the engine's joint limits.
 //!
 //! A joint torque is applied as an equal and opposite body torque on the child and parent
 //! links about the joint axis (a force pair at the joint origin for a prismatic joint), which
