@@ -19,6 +19,18 @@ pub enum SwitchKind {
     TangentTouch,
 }
 
+impl SwitchKind {
+    /// The kebab-case name used in JSON and tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SwitchKind::AccelToDecel => "accel-to-decel",
+            SwitchKind::DecelToAccel => "decel-to-accel",
+            SwitchKind::SingularTouch => "singular-touch",
+            SwitchKind::TangentTouch => "tangent-touch",
+        }
+    }
+}
+
 /// A switching point of the profile.
 #[derive(Debug, Clone, Serialize)]
 pub struct SwitchPoint {

@@ -19,6 +19,7 @@ pub struct AnalyticPlant {
     cmd: Vec<f64>,
     applied: Vec<f64>,
     acc: DVector<f64>,
+    tip: [f64; 3],
 }
 
 impl AnalyticPlant {
@@ -37,7 +38,13 @@ impl AnalyticPlant {
             cmd: vec![0.0; n],
             applied: vec![0.0; n],
             acc: DVector::zeros(n),
+            tip: [0.0; 3],
         }
+    }
+
+    fn update_tip(&mut self) {
+        kinematics::forward_kinematics(&self.chain, &mut self.data, &self.q);
+        self.tip = [self.data.tip.x, self.data.tip.y, self.data.tip.z];
     }
 
     /// θ̈ = M⁻¹ (τ − b).
@@ -80,6 +87,7 @@ impl Plant for AnalyticPlant {
         self.t = 0.0;
         self.cmd.fill(0.0);
         self.applied.fill(0.0);
+        self.update_tip();
         Ok(())
     }
     fn step(&mut self, tau: &[f64]) {
@@ -117,6 +125,7 @@ impl Plant for AnalyticPlant {
             }
         }
         self.t += self.period;
+        self.update_tip();
     }
     fn time(&self) -> f64 {
         self.t
@@ -134,9 +143,7 @@ impl Plant for AnalyticPlant {
         &self.applied
     }
     fn tip_position(&self) -> [f64; 3] {
-        let mut data = ModelData::new(&self.chain);
-        kinematics::forward_kinematics(&self.chain, &mut data, &self.q);
-        [data.tip.x, data.tip.y, data.tip.z]
+        self.tip
     }
     fn link_poses(&self, out: &mut Vec<([f64; 3], [f64; 4])>) {
         out.clear();
