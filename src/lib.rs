@@ -20,3 +20,4 @@ pub mod plant;
 pub mod record;
 pub mod scenario;
 pub mod sim;
+pub mod study;

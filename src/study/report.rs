@@ -1,0 +1,316 @@
+//! `--report DIR`: a Markdown summary of a study with SVG charts and, for a Monte Carlo
+//! study, the worst run of each controller as a replayable scenario file.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::plot::{chart, histogram, ChartStyle, Series};
+use super::table::{number, percentile_table, status_table, sweep_table};
+use super::{worst_case, Design, Sample, StudyError, StudyFile};
+
+/// A file-name-safe form of a key (`controller.*.omega` → `controller_all_omega`).
+fn slug(key: &str) -> String {
+    key.replace('*', "all")
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect()
+}
+
+/// Writes `DIR/summary.md`, the charts and (Monte Carlo) `DIR/worst_<controller>.toml`;
+/// returns the files written.
+pub fn write_report(study: &StudyFile, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+    std::fs::create_dir_all(dir).map_err(|e| StudyError::write(dir, e))?;
+    let mut md = String::new();
+    let mut files = Vec::new();
+    let kind = match study.design {
+        Design::Sweep { .. } => "sweep",
+        Design::MonteCarlo { .. } => "Monte Carlo study",
+    };
+    let _ = writeln!(md, "# {} of `{}`\n", capitalise(kind), study.scenario);
+    let _ = writeln!(
+        md,
+        "Scenario file `{}`; {} point(s){}, {} controller run(s) per point.",
+        study.scenario_file,
+        study.total_points,
+        study
+            .shard
+            .map_or(String::new(), |s| format!(" (this file: shard {s}, {} points)", study.points.len())),
+        study.controllers.len()
+    );
+    if let Some(p) = &study.plan {
+        let _ = writeln!(
+            md,
+            "Plan: {:.4} s at torque margin {} ({} nodes).",
+            p.duration_s, p.torque_margin, p.nodes
+        );
+    }
+    md.push('\n');
+    match &study.design {
+        Design::Sweep { grid } => {
+            for a in &grid.axes {
+                let _ = writeln!(
+                    md,
+                    "- `{}` ∈ {{{}}}{}",
+                    a.key,
+                    a.values.iter().map(|v| number(*v)).collect::<Vec<_>>().join(", "),
+                    if a.keys.len() > 1 || a.keys[0] != a.key {
+                        format!(" (sets {})", a.keys.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", "))
+                    } else {
+                        String::new()
+                    }
+                );
+            }
+            md.push('\n');
+            files.extend(sweep_charts(study, dir, &mut md)?);
+            let _ = writeln!(md, "## Runs\n\n{}", sweep_table(study).markdown());
+        }
+        Design::MonteCarlo { distributions: d } => {
+            let _ = writeln!(md, "Seed {}, {} runs; uniform ranges:\n", d.seed, d.runs);
+            for (k, r) in ranges(d) {
+                let _ = writeln!(md, "- `{k}` ∈ [{}, {}]", number(r[0]), number(r[1]));
+            }
+            md.push('\n');
+            let _ = writeln!(md, "## Status\n\n{}", status_table(study).markdown());
+            let _ = writeln!(md, "## Percentiles\n\n{}", percentile_table(study).markdown());
+            files.extend(montecarlo_charts(study, dir, &mut md)?);
+            let mut worst = String::new();
+            for (name, _) in &study.controllers {
+                if let Some(text) = worst_case(study, name) {
+                    let f = dir.join(format!("worst_{}.toml", slug(name)));
+                    std::fs::write(&f, text?).map_err(|e| StudyError::write(&f, e))?;
+                    let _ = writeln!(
+                        worst,
+                        "- `{name}`: [{0}]({0}) (`pathtrack run {0}`)",
+                        f.file_name().unwrap_or_default().to_string_lossy()
+                    );
+                    files.push(f);
+                }
+            }
+            if !worst.is_empty() {
+                let _ = writeln!(md, "## Worst runs, replayable\n\n{worst}");
+            }
+        }
+    }
+    let f = dir.join("summary.md");
+    std::fs::write(&f, md).map_err(|e| StudyError::write(&f, e))?;
+    files.insert(0, f);
+    Ok(files)
+}
+
+fn capitalise(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().collect::<String>() + c.as_str())
+        .unwrap_or_default()
+}
+
+/// The ranged parameters of a Monte Carlo design and how to read them from a sample.
+type Getter = fn(&Sample) -> Option<f64>;
+
+fn ranges(d: &super::Distributions) -> Vec<(&'static str, [f64; 2])> {
+    params()
+        .into_iter()
+        .filter_map(|(k, r, _)| r(d).map(|r| (k, r)))
+        .collect()
+}
+
+#[allow(clippy::type_complexity)]
+fn params() -> Vec<(&'static str, fn(&super::Distributions) -> Option<[f64; 2]>, Getter)> {
+    vec![
+        ("friction_scale", |d| d.friction_scale, |s| s.friction_scale),
+        ("payload_kg", |d| d.payload_kg, |s| s.payload_kg),
+        ("normal_offset_m", |d| d.normal_offset_m, |s| s.normal_offset_m),
+        ("torque_noise_std", |d| d.torque_noise_std, |s| s.torque_noise_std),
+        ("sensor_noise_q_std", |d| d.sensor_noise_q_std, |s| s.sensor_noise_q_std),
+        ("sensor_noise_qd_std", |d| d.sensor_noise_qd_std, |s| s.sensor_noise_qd_std),
+    ]
+}
+
+fn image(md: &mut String, file: &Path, caption: &str) {
+    let name = file.file_name().unwrap_or_default().to_string_lossy();
+    let _ = writeln!(md, "![{caption}]({name})\n");
+}
+
+/// Error and completion time against the first axis, one line per controller (and per value
+/// of the other axes).
+fn sweep_charts(study: &StudyFile, dir: &Path, md: &mut String) -> Result<Vec<PathBuf>, StudyError> {
+    let Design::Sweep { grid } = &study.design else {
+        return Ok(vec![]);
+    };
+    let axis = &grid.axes[0];
+    // Series key: (controller position, values of the other axes).
+    let mut err: BTreeMap<(usize, String), Vec<(f64, f64)>> = BTreeMap::new();
+    let mut time: BTreeMap<(usize, String), Vec<(f64, f64)>> = BTreeMap::new();
+    for p in &study.points {
+        let rest: Vec<String> = grid.axes[1..]
+            .iter()
+            .zip(&p.values[1..])
+            .map(|(a, v)| format!("{}={}", a.key, number(*v)))
+            .collect();
+        for (c, m) in p.runs.iter().enumerate() {
+            let key = (c, rest.join(", "));
+            err.entry(key.clone())
+                .or_default()
+                .push((p.values[0], m.max_normal_error_m * 1e3));
+            if let Some(t) = m.completion_time_s {
+                time.entry(key).or_default().push((p.values[0], t / m.plan_duration_s));
+            }
+        }
+    }
+    let label = |(c, rest): &(usize, String)| {
+        let name = &study.controllers[*c].0;
+        if rest.is_empty() {
+            name.clone()
+        } else {
+            format!("{name} ({rest})")
+        }
+    };
+    let to_series = |m: BTreeMap<(usize, String), Vec<(f64, f64)>>| -> Vec<Series> {
+        m.into_iter()
+            .map(|(k, mut points)| {
+                points.sort_by(|a, b| a.0.total_cmp(&b.0));
+                Series {
+                    label: label(&k),
+                    points,
+                }
+            })
+            .collect()
+    };
+    let s = slug(&axis.key);
+    let f_err = dir.join(format!("error_vs_{s}.svg"));
+    let title = format!("max normal error against {}", axis.key);
+    chart(
+        &f_err,
+        &ChartStyle {
+            title: &title,
+            x_desc: &axis.key,
+            y_desc: "max normal error (mm, log)",
+            log_y: true,
+            lines: true,
+            reference: None,
+        },
+        &to_series(err),
+    )?;
+    let _ = writeln!(md, "## Normal error against `{}`\n", axis.key);
+    if axis.key.ends_with("omega") {
+        let _ = writeln!(
+            md,
+            "The paper's claim on gains (method §5): raising the feedback gains makes the proposed \
+             method's error fall and the conventional (computed-torque) method's error rise.\n"
+        );
+    }
+    image(md, &f_err, &title);
+    let f_time = dir.join(format!("completion_vs_{s}.svg"));
+    let title = format!("completion time / plan duration against {}", axis.key);
+    chart(
+        &f_time,
+        &ChartStyle {
+            title: &title,
+            x_desc: &axis.key,
+            y_desc: "completion time / plan (completed runs)",
+            log_y: false,
+            lines: true,
+            reference: Some((1.0, "plan")),
+        },
+        &to_series(time),
+    )?;
+    let _ = writeln!(md, "## Completion time against the plan\n");
+    image(md, &f_time, &title);
+    Ok(vec![f_err, f_time])
+}
+
+/// Histograms of the error per controller, completion time against the plan, and the error
+/// against each varied parameter.
+fn montecarlo_charts(
+    study: &StudyFile,
+    dir: &Path,
+    md: &mut String,
+) -> Result<Vec<PathBuf>, StudyError> {
+    let Design::MonteCarlo { distributions } = &study.design else {
+        return Ok(vec![]);
+    };
+    let mut files = Vec::new();
+    let _ = writeln!(md, "## Distribution of the max normal error\n");
+    for (c, (name, _)) in study.controllers.iter().enumerate() {
+        let v: Vec<f64> = study
+            .points
+            .iter()
+            .map(|p| p.runs[c].max_normal_error_m * 1e3)
+            .collect();
+        let f = dir.join(format!("hist_max_normal_error_{}.svg", slug(name)));
+        let title = format!("{name}: max normal error over {} runs", v.len());
+        histogram(&f, &title, "max normal error (mm)", &[(name.clone(), v)], 30, None)?;
+        image(md, &f, &title);
+        files.push(f);
+    }
+    let times: Vec<(String, Vec<f64>)> = study
+        .controllers
+        .iter()
+        .enumerate()
+        .map(|(c, (name, _))| {
+            let v = study
+                .points
+                .iter()
+                .filter_map(|p| p.runs[c].completion_time_s)
+                .collect();
+            (name.clone(), v)
+        })
+        .collect();
+    let f = dir.join("completion_time.svg");
+    let plan = study.plan.as_ref().map(|p| p.duration_s);
+    histogram(
+        &f,
+        "completion time of the completed runs against the plan",
+        "completion time (s)",
+        &times,
+        40,
+        plan.map(|d| (d, "plan duration")),
+    )?;
+    let _ = writeln!(md, "## Completion time against the plan\n");
+    image(md, &f, "completion time");
+    files.push(f);
+    let varied: Vec<(&str, Getter)> = params()
+        .into_iter()
+        .filter(|(_, r, _)| r(distributions).is_some())
+        .map(|(k, _, g)| (k, g))
+        .collect();
+    if !varied.is_empty() {
+        let _ = writeln!(md, "## Normal error against each varied parameter\n");
+    }
+    for (key, get) in varied {
+        let series: Vec<Series> = study
+            .controllers
+            .iter()
+            .enumerate()
+            .map(|(c, (name, _))| Series {
+                label: name.clone(),
+                points: study
+                    .points
+                    .iter()
+                    .filter_map(|p| {
+                        let x = p.sample.as_ref().and_then(get)?;
+                        Some((x, p.runs[c].max_normal_error_m * 1e3))
+                    })
+                    .collect(),
+            })
+            .collect();
+        let f = dir.join(format!("error_vs_{key}.svg"));
+        let title = format!("max normal error against {key}");
+        chart(
+            &f,
+            &ChartStyle {
+                title: &title,
+                x_desc: key,
+                y_desc: "max normal error (mm, log)",
+                log_y: true,
+                lines: false,
+                reference: None,
+            },
+            &series,
+        )?;
+        image(md, &f, &title);
+        files.push(f);
+    }
+    Ok(files)
+}

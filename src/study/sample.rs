@@ -1,0 +1,224 @@
+//! The distributions of a Monte Carlo study and the parameters of each run, drawn from
+//! `(seed, run index)` alone so that any run can be reproduced on its own, in any order, on any
+//! thread or machine.
+
+use rand::{Rng, RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::plant::{Friction, PlantOptions};
+use crate::scenario::{MonteCarloSpec, PathSpec, Range, Scenario, ScenarioError};
+use crate::sim::Disturbances;
+
+/// The `[montecarlo]` table of a scenario (with `runs` and `seed` possibly overridden on the
+/// command line): uniform `[min, max]` ranges; an absent range keeps the scenario's value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Distributions {
+    pub runs: usize,
+    pub seed: u64,
+    /// Scale of the URDF joint friction (1: as written).
+    pub friction_scale: Option<Range>,
+    /// Point mass at the tip the controllers do not know, kg.
+    pub payload_kg: Option<Range>,
+    /// Normal offset of the start point from the path (the radial one for a cylinder), m.
+    pub normal_offset_m: Option<Range>,
+    /// Std of the white noise on each commanded torque, N·m.
+    pub torque_noise_std: Option<Range>,
+    /// Std of the noise on the measured joint positions (rad) and velocities (rad/s).
+    pub sensor_noise_q_std: Option<Range>,
+    pub sensor_noise_qd_std: Option<Range>,
+}
+
+impl From<&MonteCarloSpec> for Distributions {
+    fn from(m: &MonteCarloSpec) -> Self {
+        Distributions {
+            runs: m.runs,
+            seed: m.seed,
+            friction_scale: m.friction_scale,
+            payload_kg: m.payload_kg,
+            normal_offset_m: m.normal_offset_m,
+            torque_noise_std: m.torque_noise_std,
+            sensor_noise_q_std: m.sensor_noise_q_std,
+            sensor_noise_qd_std: m.sensor_noise_qd_std,
+        }
+    }
+}
+
+impl Distributions {
+    /// Checks the ranges against the scenario they vary: the whole range must be a valid
+    /// scenario value, so no run fails for an input the file allowed.
+    pub fn check(&self, s: &Scenario) -> Result<(), ScenarioError> {
+        let err = |field: &str, m: String| ScenarioError::new(&s.file, field, m);
+        if !(1..=1_000_000).contains(&self.runs) {
+            return Err(err(
+                "montecarlo.runs",
+                format!("{} must be between 1 and 1000000", self.runs),
+            ));
+        }
+        if self.friction_scale.is_some() && s.plant.friction == Friction::None {
+            return Err(err(
+                "montecarlo.friction_scale",
+                "varies nothing with plant.friction = \"none\"".into(),
+            ));
+        }
+        if let Some([_, hi]) = self.payload_kg {
+            if hi > 100.0 {
+                return Err(err("montecarlo.payload_kg", format!("{hi} kg must be ≤ 100")));
+            }
+        }
+        if let (Some([lo, _]), PathSpec::Circle { radius, .. } | PathSpec::Cylinder { radius, .. }) =
+            (self.normal_offset_m, &s.path)
+        {
+            if radius + lo <= 0.0 {
+                return Err(err(
+                    "montecarlo.normal_offset_m",
+                    format!("{lo} puts the start at or past the centre of the circle"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The parameters of one Monte Carlo run. `None`: the scenario's own value (no range given).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_scale: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload_kg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal_offset_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_noise_std: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor_noise_q_std: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor_noise_qd_std: Option<f64>,
+    /// Seed of the run's torque and sensor noise (< 2⁶³, so a TOML integer holds it).
+    pub disturbance_seed: u64,
+}
+
+impl Sample {
+    /// The parameters of run `index`: a ChaCha8 generator keyed by `seed` on stream `index`;
+    /// six uniforms in a fixed order (one per parameter, drawn whether or not it has a range, so
+    /// adding a range changes no other parameter), then the noise seed.
+    pub fn draw(d: &Distributions, index: usize) -> Sample {
+        let mut rng = ChaCha8Rng::seed_from_u64(d.seed);
+        rng.set_stream(index as u64);
+        let mut uniform = |r: Option<Range>| {
+            let u: f64 = rng.random();
+            r.map(|[lo, hi]| lo + (hi - lo) * u)
+        };
+        let friction_scale = uniform(d.friction_scale);
+        let payload_kg = uniform(d.payload_kg);
+        let normal_offset_m = uniform(d.normal_offset_m);
+        let torque_noise_std = uniform(d.torque_noise_std);
+        let sensor_noise_q_std = uniform(d.sensor_noise_q_std);
+        let sensor_noise_qd_std = uniform(d.sensor_noise_qd_std);
+        Sample {
+            friction_scale,
+            payload_kg,
+            normal_offset_m,
+            torque_noise_std,
+            sensor_noise_q_std,
+            sensor_noise_qd_std,
+            disturbance_seed: rng.next_u64() >> 1,
+        }
+    }
+
+    /// The plant options of the run.
+    pub fn plant(&self, base: &PlantOptions) -> PlantOptions {
+        let mut p = *base;
+        if let Some(scale) = self.friction_scale {
+            p.friction = Friction::Urdf { scale };
+        }
+        if let Some(m) = self.payload_kg {
+            p.payload_kg = m;
+        }
+        p
+    }
+
+    /// The initial normal offset of the run (the sampled value replaces the first component).
+    pub fn offset(&self, base: &[f64]) -> Vec<f64> {
+        let mut o = base.to_vec();
+        if let (Some(v), Some(first)) = (self.normal_offset_m, o.first_mut()) {
+            *first = v;
+        }
+        o
+    }
+
+    /// The disturbances of the run.
+    pub fn disturbances(&self, base: &Disturbances) -> Disturbances {
+        Disturbances {
+            torque_noise_std: self.torque_noise_std.unwrap_or(base.torque_noise_std),
+            sensor_noise_q_std: self.sensor_noise_q_std.unwrap_or(base.sensor_noise_q_std),
+            sensor_noise_qd_std: self.sensor_noise_qd_std.unwrap_or(base.sensor_noise_qd_std),
+            seed: self.disturbance_seed,
+        }
+    }
+
+    /// The scenario overrides that replay this run (dotted key → value).
+    pub fn overrides(&self, base_offset: &[f64]) -> Vec<(String, toml::Value)> {
+        let mut out = Vec::new();
+        let mut put = |k: &str, v: Option<f64>| {
+            if let Some(v) = v {
+                out.push((k.to_string(), toml::Value::Float(v)));
+            }
+        };
+        put("plant.friction_scale", self.friction_scale);
+        put("plant.payload_kg", self.payload_kg);
+        put("disturbance.torque_noise_std", self.torque_noise_std);
+        put("disturbance.sensor_noise_q_std", self.sensor_noise_q_std);
+        put("disturbance.sensor_noise_qd_std", self.sensor_noise_qd_std);
+        if self.normal_offset_m.is_some() {
+            let o = self.offset(base_offset);
+            let v = if o.len() == 1 {
+                toml::Value::Float(o[0])
+            } else {
+                toml::Value::Array(o.into_iter().map(toml::Value::Float).collect())
+            };
+            out.push(("initial.normal_offset_m".into(), v));
+        }
+        out.push((
+            "disturbance.seed".into(),
+            toml::Value::Integer(self.disturbance_seed as i64),
+        ));
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dist() -> Distributions {
+        Distributions {
+            runs: 10,
+            seed: 7,
+            friction_scale: Some([0.5, 1.5]),
+            payload_kg: Some([0.0, 0.5]),
+            normal_offset_m: None,
+            torque_noise_std: None,
+            sensor_noise_q_std: None,
+            sensor_noise_qd_std: None,
+        }
+    }
+
+    #[test]
+    fn a_run_depends_on_seed_and_index_only() {
+        let d = dist();
+        assert_eq!(Sample::draw(&d, 3), Sample::draw(&d, 3));
+        assert_ne!(Sample::draw(&d, 3), Sample::draw(&d, 4));
+        let s = Sample::draw(&d, 3);
+        let f = s.friction_scale.unwrap();
+        assert!((0.5..1.5).contains(&f));
+        assert!(s.normal_offset_m.is_none());
+        // Adding a range leaves the other parameters as they were.
+        let mut wider = d.clone();
+        wider.torque_noise_std = Some([0.0, 0.01]);
+        let t = Sample::draw(&wider, 3);
+        assert_eq!(t.friction_scale, s.friction_scale);
+        assert_eq!(t.disturbance_seed, s.disturbance_seed);
+    }
+}

@@ -1,0 +1,189 @@
+//! The result of a study (or of one shard of it) as one JSON document: what was studied, the
+//! points in index order, and their summary. Merging the shards of a study gives the same
+//! document, byte for byte, as running it unsharded.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::{Distributions, Sample, Shard, Summary, SweepGrid, StudyError};
+use crate::bench::{PlanSummary, ScenarioResult};
+use crate::sim::Metrics;
+
+/// The format tag of study files.
+pub const FORMAT: &str = "pathtrack-study/1";
+
+/// What a study varies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Design {
+    /// The cartesian product of scenario keys.
+    Sweep { grid: SweepGrid },
+    /// Seeded random draws from the `[montecarlo]` distributions.
+    MonteCarlo { distributions: Distributions },
+}
+
+/// One point of a study (a sweep combination or a Monte Carlo run): one run per controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    /// Index in the study, 0-based.
+    pub index: usize,
+    /// Sweep: the value of each axis.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub values: Vec<f64>,
+    /// Monte Carlo: the drawn parameters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample: Option<Sample>,
+    /// One per controller, in scenario order.
+    pub runs: Vec<Metrics>,
+}
+
+/// A study's results: the header that identifies the study, its points, their summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyFile {
+    /// [`FORMAT`].
+    pub format: String,
+    /// The scenario name.
+    pub scenario: String,
+    /// The scenario file as given on the command line.
+    pub scenario_file: String,
+    /// Its TOML text (without the study's overrides).
+    pub scenario_text: String,
+    pub design: Design,
+    /// Points in the whole study (all shards).
+    pub total_points: usize,
+    /// The slice this file holds (`None`: the whole study).
+    pub shard: Option<Shard>,
+    /// The plan, when the study has one plan (no plan key swept).
+    pub plan: Option<PlanSummary>,
+    /// `(name, kind)` of each controller, in scenario order.
+    pub controllers: Vec<(String, String)>,
+    pub summary: Summary,
+    pub points: Vec<Point>,
+}
+
+impl StudyFile {
+    /// Reads a study file.
+    pub fn read(path: &Path) -> Result<StudyFile, StudyError> {
+        let read = |message: String| StudyError::Read {
+            path: path.to_path_buf(),
+            message,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| read(format!("cannot read: {e}")))?;
+        let file: StudyFile = serde_json::from_str(&text)
+            .map_err(|e| read(format!("not a pathtrack study file: {e}")))?;
+        if file.format != FORMAT {
+            return Err(read(format!(
+                "format '{}' is not {FORMAT}",
+                file.format
+            )));
+        }
+        Ok(file)
+    }
+
+    /// The JSON text (pretty, with a final newline).
+    pub fn to_json(&self) -> Result<String, StudyError> {
+        let mut s = serde_json::to_string_pretty(self)
+            .map_err(|e| StudyError::write("<json>", e))?;
+        s.push('\n');
+        Ok(s)
+    }
+
+    /// Writes the JSON text to `path`.
+    pub fn write(&self, path: &Path) -> Result<(), StudyError> {
+        std::fs::write(path, self.to_json()?).map_err(|e| StudyError::write(path, e))
+    }
+
+    /// The points as scenario results (for `[expect]` checks), one per point.
+    pub fn results(&self, plan: &PlanSummary) -> Vec<ScenarioResult> {
+        self.points
+            .iter()
+            .map(|p| ScenarioResult {
+                scenario: self.scenario.clone(),
+                plan: plan.clone(),
+                runs: p.runs.clone(),
+            })
+            .collect()
+    }
+
+    /// Combines the shard files of one study into the whole study. The shards must share the
+    /// header (scenario text, design, controllers, shard count) and together hold every point
+    /// exactly once; the summary is recomputed from the merged points.
+    pub fn merge(files: Vec<(String, StudyFile)>) -> Result<StudyFile, StudyError> {
+        let mut it = files.into_iter();
+        let Some((first_name, first)) = it.next() else {
+            return Err(StudyError::Merge {
+                file: "-".into(),
+                message: "no shard files given".into(),
+            });
+        };
+        let mut points: BTreeMap<usize, (String, Point)> = BTreeMap::new();
+        let mut shards_seen = Vec::new();
+        let mut head = first.clone();
+        head.points.clear();
+        let mut add = |name: &str, f: StudyFile| -> Result<(), StudyError> {
+            let err = |message: String| StudyError::Merge {
+                file: name.to_string(),
+                message,
+            };
+            let same = f.scenario_text == first.scenario_text
+                && f.design == first.design
+                && f.total_points == first.total_points
+                && f.controllers == first.controllers
+                && f.plan == first.plan;
+            if !same {
+                return Err(err(format!(
+                    "is not a shard of the same study as {first_name} (scenario, design or controllers differ)"
+                )));
+            }
+            match (f.shard, first.shard) {
+                (Some(a), Some(b)) if a.n == b.n => {
+                    if shards_seen.contains(&a.k) {
+                        return Err(err(format!("shard {a} is given twice")));
+                    }
+                    shards_seen.push(a.k);
+                }
+                (a, b) => {
+                    let show = |s: Option<Shard>| s.map_or("unsharded".into(), |s| s.to_string());
+                    return Err(err(format!(
+                        "shard {} does not fit with shard {} of {first_name}",
+                        show(a),
+                        show(b)
+                    )));
+                }
+            }
+            for p in f.points {
+                if p.index >= f.total_points {
+                    return Err(err(format!(
+                        "point {} is outside the study's {} points",
+                        p.index, f.total_points
+                    )));
+                }
+                if let Some((other, _)) = points.get(&p.index) {
+                    return Err(err(format!("point {} is also in {other}", p.index)));
+                }
+                points.insert(p.index, (name.to_string(), p));
+            }
+            Ok(())
+        };
+        add(&first_name, first.clone())?;
+        for (name, f) in it {
+            add(&name, f)?;
+        }
+        if let Some(missing) = (0..head.total_points).find(|i| !points.contains_key(i)) {
+            let n = head.shard.map_or(1, |s| s.n);
+            return Err(StudyError::Merge {
+                file: first_name,
+                message: format!(
+                    "point {missing} is in none of the files (shard {}/{n} is missing)",
+                    missing % n + 1
+                ),
+            });
+        }
+        head.shard = None;
+        head.points = points.into_values().map(|(_, p)| p).collect();
+        head.summary = Summary::of(&head.controllers, &head.points);
+        Ok(head)
+    }
+}

@@ -1,0 +1,206 @@
+//! The study's tables, for the terminal and for the Markdown report.
+
+use super::{Design, StudyFile};
+use crate::sim::Metrics;
+
+/// A table of text cells; the first `left` columns are left-aligned, the rest right-aligned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+    pub left: usize,
+}
+
+impl Table {
+    fn widths(&self) -> Vec<usize> {
+        let mut w: Vec<usize> = self.header.iter().map(|h| h.chars().count()).collect();
+        for r in &self.rows {
+            for (i, c) in r.iter().enumerate() {
+                w[i] = w[i].max(c.chars().count());
+            }
+        }
+        w
+    }
+
+    /// Aligned columns for a terminal.
+    pub fn text(&self) -> String {
+        let w = self.widths();
+        let line = |cells: &[String]| {
+            let mut out = String::new();
+            for (i, c) in cells.iter().enumerate() {
+                let pad = w[i] - c.chars().count();
+                if i > 0 {
+                    out.push_str("  ");
+                }
+                if i < self.left {
+                    out.push_str(c);
+                    out.push_str(&" ".repeat(pad));
+                } else {
+                    out.push_str(&" ".repeat(pad));
+                    out.push_str(c);
+                }
+            }
+            out.trim_end().to_string() + "\n"
+        };
+        let mut out = line(&self.header);
+        for r in &self.rows {
+            out.push_str(&line(r));
+        }
+        out
+    }
+
+    /// A GitHub-flavoured Markdown table.
+    pub fn markdown(&self) -> String {
+        let row = |cells: &[String]| format!("| {} |\n", cells.join(" | "));
+        let mut out = row(&self.header);
+        let rule: Vec<String> = (0..self.header.len())
+            .map(|i| if i < self.left { ":--".into() } else { "--:".into() })
+            .collect();
+        out.push_str(&row(&rule));
+        for r in &self.rows {
+            out.push_str(&row(r));
+        }
+        out
+    }
+}
+
+/// A length in mm with 4 decimals, `-` when not finite.
+pub fn mm(v: f64) -> String {
+    if v.is_finite() {
+        format!("{:.4}", v * 1e3)
+    } else {
+        "-".into()
+    }
+}
+
+fn fixed(v: Option<f64>, digits: usize) -> String {
+    v.filter(|x| x.is_finite())
+        .map_or("-".into(), |x| format!("{x:.digits$}"))
+}
+
+/// A number as the user would type it (`15`, `0.5`, `1e-3`).
+pub fn number(v: f64) -> String {
+    format!("{v}")
+}
+
+/// One row per (sweep combination, controller).
+pub fn sweep_table(study: &StudyFile) -> Table {
+    let Design::Sweep { grid } = &study.design else {
+        return Table {
+            header: vec![],
+            rows: vec![],
+            left: 0,
+        };
+    };
+    let mut header: Vec<String> = grid.axes.iter().map(|a| a.key.clone()).collect();
+    let left = header.len() + 1;
+    header.extend(
+        [
+            "controller",
+            "status",
+            "max err (mm)",
+            "rms err (mm)",
+            "completion (s)",
+            "time/plan",
+            "saturated",
+        ]
+        .map(String::from),
+    );
+    let mut rows = Vec::new();
+    for p in &study.points {
+        for m in &p.runs {
+            let mut r: Vec<String> = p.values.iter().map(|v| number(*v)).collect();
+            r.push(m.controller.clone());
+            r.push(m.status.as_str().into());
+            r.push(mm(m.max_normal_error_m));
+            r.push(mm(m.rms_normal_error_m));
+            r.push(fixed(m.completion_time_s, 3));
+            r.push(fixed(
+                m.completion_time_s.map(|t| t / m.plan_duration_s),
+                3,
+            ));
+            r.push(fixed(Some(m.saturation_fraction), 3));
+            rows.push(r);
+        }
+    }
+    Table { header, rows, left }
+}
+
+/// Runs per status and the worst run, one row per controller.
+pub fn status_table(study: &StudyFile) -> Table {
+    let header = [
+        "controller",
+        "runs",
+        "completed",
+        "stalled",
+        "diverged",
+        "fault",
+        "worst run",
+        "worst max err (mm)",
+    ]
+    .map(String::from)
+    .to_vec();
+    let rows = study
+        .summary
+        .controllers
+        .iter()
+        .map(|c| {
+            vec![
+                c.controller.clone(),
+                c.runs.to_string(),
+                c.status.completed.to_string(),
+                c.status.stalled.to_string(),
+                c.status.diverged.to_string(),
+                c.status.fault.to_string(),
+                c.worst.as_ref().map_or("-".into(), |w| w.index.to_string()),
+                c.worst
+                    .as_ref()
+                    .map_or("-".into(), |w| mm(w.max_normal_error_m.unwrap_or(f64::NAN))),
+            ]
+        })
+        .collect();
+    Table {
+        header,
+        rows,
+        left: 1,
+    }
+}
+
+/// The metrics shown in percentile tables: key, label, scale to the shown unit, digits.
+pub const PERCENTILE_METRICS: [(&str, &str, f64, usize); 5] = [
+    ("max_normal_error_m", "max normal error (mm)", 1e3, 4),
+    ("rms_normal_error_m", "rms normal error (mm)", 1e3, 4),
+    ("time_ratio", "completion time / plan", 1.0, 3),
+    ("saturation_fraction", "saturated periods", 1.0, 3),
+    ("end_error_m", "end error (mm)", 1e3, 4),
+];
+
+/// Percentiles of the main metrics, one row per (controller, metric).
+pub fn percentile_table(study: &StudyFile) -> Table {
+    let header = ["controller", "metric", "n", "p5", "p50", "p95", "p99", "max"]
+        .map(String::from)
+        .to_vec();
+    let mut rows = Vec::new();
+    for c in &study.summary.controllers {
+        for (key, label, scale, digits) in PERCENTILE_METRICS {
+            debug_assert!(Metrics::KEYS.contains(&key));
+            let Some(s) = c.stats(key) else { continue };
+            let f = |v: Option<f64>| fixed(v.map(|x| x * scale), digits);
+            rows.push(vec![
+                c.controller.clone(),
+                label.to_string(),
+                s.finite.to_string(),
+                f(s.p5),
+                f(s.p50),
+                f(s.p95),
+                f(s.p99),
+                f(s.max),
+            ]);
+        }
+    }
+    Table {
+        header,
+        rows,
+        left: 2,
+    }
+}

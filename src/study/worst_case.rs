@@ -1,0 +1,76 @@
+//! The worst run of a Monte Carlo study as a scenario file of its own: the study's draws
+//! written in as plain values, so `pathtrack run` replays exactly that run.
+
+use std::path::{Path, PathBuf};
+
+use super::{Design, StudyError, StudyFile};
+use crate::scenario::{set_dotted, Scenario};
+
+/// The replayable scenario of the worst run of `controller` (largest maximum normal error),
+/// or `None` for a sweep or a controller without runs. The text is the study's scenario with
+/// the run's friction, payload, offset, noise and noise seed written in, `[montecarlo]` and
+/// `[expect]` removed (they describe the distribution, not this run), and the URDF path made
+/// absolute so the file replays from any directory.
+pub fn worst_case(study: &StudyFile, controller: &str) -> Option<Result<String, StudyError>> {
+    let Design::MonteCarlo { distributions } = &study.design else {
+        return None;
+    };
+    let c = study
+        .summary
+        .controllers
+        .iter()
+        .find(|c| c.controller == controller)?;
+    let worst = c.worst.as_ref()?;
+    let point = study.points.iter().find(|p| p.index == worst.index)?;
+    let sample = point.sample?;
+    Some((|| {
+        let file = Path::new(&study.scenario_file);
+        let base = Scenario::from_str(
+            &study.scenario_text,
+            file,
+            file.parent().unwrap_or(Path::new(".")),
+            &[],
+        )?;
+        let mut doc: toml::Table = toml::from_str(&study.scenario_text)
+            .map_err(|e| crate::scenario::ScenarioError::from_toml(file, &study.scenario_text, &e))?;
+        let bad = |m: String| StudyError::Option {
+            option: "worst case",
+            message: m,
+        };
+        doc.remove("montecarlo");
+        doc.remove("expect");
+        let name = format!("{}_worst_{controller}_run{}", study.scenario, worst.index);
+        doc.insert("name".into(), toml::Value::String(name.clone()));
+        if let crate::scenario::UrdfInput::File(p) = &base.urdf {
+            let abs = std::fs::canonicalize(p).unwrap_or_else(|_| PathBuf::from(p));
+            set_dotted(
+                &mut doc,
+                "robot.urdf",
+                toml::Value::String(abs.display().to_string()),
+            )
+            .map_err(bad)?;
+        }
+        for (k, v) in sample.overrides(&base.normal_offset) {
+            set_dotted(&mut doc, &k, v).map_err(bad)?;
+        }
+        let body = toml::to_string(&doc).map_err(|e| bad(e.to_string()))?;
+        let err = worst
+            .max_normal_error_m
+            .map_or("no finite error".into(), |e| format!("{:.4} mm", e * 1e3));
+        let header = format!(
+            "# The worst run of `{controller}` in a Monte Carlo of {runs} runs of {file} \
+             (seed {seed}): run {index}, max normal error {err}, {status} ({reason}).\n\
+             # Replay: pathtrack run <this file>\n",
+            runs = distributions.runs,
+            file = study.scenario_file,
+            seed = distributions.seed,
+            index = worst.index,
+            status = worst.status.as_str(),
+            reason = worst.reason,
+        );
+        let text = format!("{header}{body}");
+        // It must load as a scenario of its own.
+        Scenario::from_str(&text, Path::new(&format!("{name}.toml")), Path::new("."), &[])?;
+        Ok(text)
+    })())
+}
