@@ -5,10 +5,11 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::{CliError, EXIT_VIOLATION};
-use crate::bench::prepare;
+use crate::bench::{prepare, PlanSummary, ScenarioResult};
 use crate::check::evaluate;
 use crate::record::NullRecorder;
-use crate::scenario::Scenario;
+use crate::scenario::{percentile_of, Scenario};
+use crate::study::{run_montecarlo, Distributions};
 
 #[derive(Args, Debug)]
 pub struct CheckArgs {
@@ -51,6 +52,27 @@ pub fn run(a: CheckArgs) -> Result<u8, CliError> {
     let mut outcomes = Vec::new();
     for s in &scenarios {
         let prep = prepare(s).map_err(CliError::bad_input)?;
+        // Percentile and completed-fraction bounds of a scenario with a [montecarlo] table
+        // hold over its Monte Carlo runs; other bounds then hold in every run.
+        let over_runs = s.expect.iter().any(|e| {
+            percentile_of(&e.metric).is_some() || e.metric == "completed_fraction"
+        });
+        if let (Some(mc), true) = (&s.montecarlo, over_runs) {
+            let dist = Distributions::from(mc);
+            let start = std::time::Instant::now();
+            let study = run_montecarlo(&prep, &dist, None, &|| ())?;
+            eprintln!(
+                "{}: Monte Carlo of {} runs (seed {}) in {:.1} s",
+                s.name,
+                dist.runs,
+                dist.seed,
+                start.elapsed().as_secs_f64()
+            );
+            let results = study.results(&PlanSummary::of(&prep.plan));
+            let refs: Vec<&ScenarioResult> = results.iter().collect();
+            outcomes.extend(evaluate(&s.name, &s.expect, &refs));
+            continue;
+        }
         let result = prep
             .run_all(&mut NullRecorder)
             .map_err(CliError::bad_input)?;

@@ -2,9 +2,13 @@
 //! 2 bad input, 3 an internal failure such as a recording that could not be written).
 
 mod check_cmd;
+mod merge_cmd;
 mod model_cmd;
+mod montecarlo_cmd;
 mod plan_cmd;
 mod run_cmd;
+mod study_out;
+mod sweep_cmd;
 mod table;
 
 use std::path::PathBuf;
@@ -62,6 +66,12 @@ pub enum Command {
     Run(run_cmd::RunArgs),
     /// Run scenarios (default: every file in scenarios/) and check their [expect] bounds.
     Check(check_cmd::CheckArgs),
+    /// Sweep numeric scenario keys (cartesian product), every combination in parallel.
+    Sweep(sweep_cmd::SweepArgs),
+    /// Seeded Monte Carlo over a scenario's [montecarlo] distributions, in parallel.
+    Montecarlo(montecarlo_cmd::MonteCarloArgs),
+    /// Merge the shard files of a sweep or Monte Carlo study into the whole study.
+    Merge(merge_cmd::MergeArgs),
 }
 
 /// Runs the command line; returns the process exit code.
@@ -80,6 +90,9 @@ pub fn main() -> ExitCode {
         Some(Command::Plan(a)) => plan_cmd::run(a),
         Some(Command::Run(a)) => run_cmd::run(a),
         Some(Command::Check(a)) => check_cmd::run(a),
+        Some(Command::Sweep(a)) => sweep_cmd::run(a),
+        Some(Command::Montecarlo(a)) => montecarlo_cmd::run(a),
+        Some(Command::Merge(a)) => merge_cmd::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -1,6 +1,6 @@
 //! Run status and the metrics of one controller run, measured on the plant side.
 
-use serde::Serialize;
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
@@ -34,27 +34,42 @@ pub struct Metrics {
     pub controller: String,
     pub kind: String,
     /// Largest distance of the tip from the desired path, m.
+    #[serde(deserialize_with = "null_as_nan")]
     pub max_normal_error_m: f64,
     /// Root mean square of that distance over the control periods, m.
+    #[serde(deserialize_with = "null_as_nan")]
     pub rms_normal_error_m: f64,
     /// Plant-side progress: arc length of the nearest path point over the path length.
+    #[serde(deserialize_with = "null_as_nan")]
     pub final_lambda: f64,
     /// When the arm came to rest at the end point (for completed runs), s.
     pub completion_time_s: Option<f64>,
+    #[serde(deserialize_with = "null_as_nan")]
     pub plan_duration_s: f64,
     /// Fraction of control periods with a joint's applied torque at its limit.
+    #[serde(deserialize_with = "null_as_nan")]
     pub saturation_fraction: f64,
     /// Fraction of control periods where `ẍ_c` was infeasible and projected.
+    #[serde(deserialize_with = "null_as_nan")]
     pub projection_fraction: f64,
     /// Largest applied torque beyond its limit, relative to the limit (must be 0).
+    #[serde(deserialize_with = "null_as_nan")]
     pub max_torque_excess: f64,
     /// Distance of the tip from the path's end point when the run ended, m.
+    #[serde(deserialize_with = "null_as_nan")]
     pub end_error_m: f64,
     pub status: Status,
     pub reason: String,
     /// Control periods simulated and the simulated time, s.
     pub periods: usize,
+    #[serde(deserialize_with = "null_as_nan")]
     pub sim_time_s: f64,
+}
+
+/// JSON writes a NaN (the metrics of a faulted run) as `null`: read it back as NaN, so every
+/// run's metrics round-trip through a study file.
+fn null_as_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 impl Metrics {

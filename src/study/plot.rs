@@ -13,6 +13,8 @@ use super::StudyError;
 pub struct Series {
     pub label: String,
     pub points: Vec<(f64, f64)>,
+    /// Per point: drawn as an open circle (e.g. a run that did not complete). Empty: none.
+    pub open: Vec<bool>,
 }
 
 /// How the points of a [`chart`] are drawn and scaled.
@@ -29,6 +31,24 @@ pub struct ChartStyle<'a> {
 }
 
 const SIZE: (u32, u32) = (900, 560);
+
+/// Series colours (the "tab10" palette), cycled.
+fn colour(i: usize) -> RGBAColor {
+    const TAB10: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (214, 39, 40),
+        (44, 160, 44),
+        (255, 127, 14),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    let (r, g, b) = TAB10[i % TAB10.len()];
+    RGBColor(r, g, b).to_rgba()
+}
 
 fn span(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     values
@@ -53,9 +73,19 @@ pub fn chart(path: &Path, style: &ChartStyle, series: &[Series]) -> Result<(), S
     let keep = |&(x, y): &(f64, f64)| x.is_finite() && y.is_finite() && (!style.log_y || y > 0.0);
     let series: Vec<Series> = series
         .iter()
-        .map(|s| Series {
-            label: s.label.clone(),
-            points: s.points.iter().copied().filter(keep).collect(),
+        .map(|s| {
+            let (points, open) = s
+                .points
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| keep(p))
+                .map(|(i, p)| (*p, s.open.get(i).copied().unwrap_or(false)))
+                .unzip();
+            Series {
+                label: s.label.clone(),
+                points,
+                open,
+            }
         })
         .collect();
     let all = || series.iter().flat_map(|s| s.points.iter());
@@ -65,9 +95,11 @@ pub fn chart(path: &Path, style: &ChartStyle, series: &[Series]) -> Result<(), S
     let xr = padded(x0, x1);
     let r = if style.log_y {
         let (lo, hi) = if y1 > y0 { (y0, y1) } else { (y0 * 0.5, y0 * 2.0) };
-        draw(path, style, &series, xr, (lo / 1.5..hi * 1.5).log_scale())
+        // Head room above the data for the legend.
+        let top = hi * (hi / lo).powf(0.3) * 1.5;
+        draw(path, style, &series, xr, (lo / 1.5..top).log_scale())
     } else {
-        draw(path, style, &series, xr, padded(y0.min(0.0), y1))
+        draw(path, style, &series, xr, padded(y0, y1 + 0.3 * (y1 - y0)))
     };
     r.map_err(|e| StudyError::write(path, e))
 }
@@ -98,13 +130,20 @@ where
         .y_desc(style.y_desc)
         .draw()?;
     for (i, s) in series.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
+        let color = colour(i);
         if style.lines {
             chart
                 .draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2)))?
                 .label(s.label.clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-            chart.draw_series(s.points.iter().map(|p| Circle::new(*p, 4, color.filled())))?;
+            chart.draw_series(s.points.iter().zip(&s.open).map(|(p, &open)| {
+                let style = if open {
+                    color.stroke_width(2)
+                } else {
+                    color.filled()
+                };
+                Circle::new(*p, 4, style)
+            }))?;
         } else {
             chart
                 .draw_series(s.points.iter().map(|p| Circle::new(*p, 3, color.mix(0.6).filled())))?
@@ -181,7 +220,7 @@ fn hist(
         .draw()?;
     let edge = |i: usize| lo + i as f64 * width;
     for (k, ((label, _), c)) in series.iter().zip(&counts).enumerate() {
-        let color = Palette99::pick(k).to_rgba();
+        let color = colour(k);
         if series.len() == 1 {
             chart.draw_series(c.iter().enumerate().map(|(i, &n)| {
                 Rectangle::new([(edge(i), 0.0), (edge(i + 1), n as f64)], color.mix(0.7).filled())

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use super::plot::{chart, histogram, ChartStyle, Series};
 use super::table::{number, percentile_table, status_table, sweep_table};
 use super::{worst_case, Design, Sample, StudyError, StudyFile};
+use crate::sim::Status;
 
 /// A file-name-safe form of a key (`controller.*.omega` → `controller_all_omega`).
 fn slug(key: &str) -> String {
@@ -140,8 +141,9 @@ fn sweep_charts(study: &StudyFile, dir: &Path, md: &mut String) -> Result<Vec<Pa
     };
     let axis = &grid.axes[0];
     // Series key: (controller position, values of the other axes).
-    let mut err: BTreeMap<(usize, String), Vec<(f64, f64)>> = BTreeMap::new();
-    let mut time: BTreeMap<(usize, String), Vec<(f64, f64)>> = BTreeMap::new();
+    type Points = Vec<(f64, f64, bool)>;
+    let mut err: BTreeMap<(usize, String), Points> = BTreeMap::new();
+    let mut time: BTreeMap<(usize, String), Points> = BTreeMap::new();
     for p in &study.points {
         let rest: Vec<String> = grid.axes[1..]
             .iter()
@@ -152,9 +154,11 @@ fn sweep_charts(study: &StudyFile, dir: &Path, md: &mut String) -> Result<Vec<Pa
             let key = (c, rest.join(", "));
             err.entry(key.clone())
                 .or_default()
-                .push((p.values[0], m.max_normal_error_m * 1e3));
+                .push((p.values[0], m.max_normal_error_m * 1e3, m.status != Status::Completed));
             if let Some(t) = m.completion_time_s {
-                time.entry(key).or_default().push((p.values[0], t / m.plan_duration_s));
+                time.entry(key)
+                    .or_default()
+                    .push((p.values[0], t / m.plan_duration_s, false));
             }
         }
     }
@@ -166,13 +170,14 @@ fn sweep_charts(study: &StudyFile, dir: &Path, md: &mut String) -> Result<Vec<Pa
             format!("{name} ({rest})")
         }
     };
-    let to_series = |m: BTreeMap<(usize, String), Vec<(f64, f64)>>| -> Vec<Series> {
+    let to_series = |m: BTreeMap<(usize, String), Points>| -> Vec<Series> {
         m.into_iter()
             .map(|(k, mut points)| {
                 points.sort_by(|a, b| a.0.total_cmp(&b.0));
                 Series {
                     label: label(&k),
-                    points,
+                    points: points.iter().map(|p| (p.0, p.1)).collect(),
+                    open: points.iter().map(|p| p.2).collect(),
                 }
             })
             .collect()
@@ -201,6 +206,7 @@ fn sweep_charts(study: &StudyFile, dir: &Path, md: &mut String) -> Result<Vec<Pa
         );
     }
     image(md, &f_err, &title);
+    let _ = writeln!(md, "Open circles: runs that did not complete (stalled, diverged or faulted).\n");
     let f_time = dir.join(format!("completion_vs_{s}.svg"));
     let title = format!("completion time / plan duration against {}", axis.key);
     chart(
@@ -293,6 +299,7 @@ fn montecarlo_charts(
                         Some((x, p.runs[c].max_normal_error_m * 1e3))
                     })
                     .collect(),
+                open: vec![],
             })
             .collect();
         let f = dir.join(format!("error_vs_{key}.svg"));

@@ -204,3 +204,71 @@ pub fn percentile_table(study: &StudyFile) -> Table {
         left: 2,
     }
 }
+
+fn csv_cell(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn csv_number(v: Option<f64>) -> String {
+    v.filter(|x| x.is_finite()).map_or(String::new(), |x| x.to_string())
+}
+
+/// One CSV row per (point, controller): the point's parameters, the status and every metric
+/// (empty cells for non-finite values).
+pub fn csv(study: &StudyFile) -> String {
+    let mut header: Vec<String> = vec!["index".into()];
+    let params: Vec<String> = match &study.design {
+        Design::Sweep { grid } => grid.axes.iter().map(|a| a.key.clone()).collect(),
+        Design::MonteCarlo { .. } => [
+            "friction_scale",
+            "payload_kg",
+            "normal_offset_m",
+            "torque_noise_std",
+            "sensor_noise_q_std",
+            "sensor_noise_qd_std",
+            "disturbance_seed",
+        ]
+        .map(String::from)
+        .to_vec(),
+    };
+    header.extend(params.iter().cloned());
+    header.extend(["controller", "kind", "status"].map(String::from));
+    header.extend(Metrics::KEYS.iter().map(|k| k.to_string()));
+    header.extend(["periods", "reason"].map(String::from));
+    let mut out = header.iter().map(|h| csv_cell(h)).collect::<Vec<_>>().join(",") + "\n";
+    for p in &study.points {
+        let mut head = vec![p.index.to_string()];
+        match &p.sample {
+            Some(s) => {
+                for v in [
+                    s.friction_scale,
+                    s.payload_kg,
+                    s.normal_offset_m,
+                    s.torque_noise_std,
+                    s.sensor_noise_q_std,
+                    s.sensor_noise_qd_std,
+                ] {
+                    head.push(csv_number(v));
+                }
+                head.push(s.disturbance_seed.to_string());
+            }
+            None => head.extend(p.values.iter().map(|v| csv_number(Some(*v)))),
+        }
+        for m in &p.runs {
+            let mut row = head.clone();
+            row.push(csv_cell(&m.controller));
+            row.push(csv_cell(&m.kind));
+            row.push(m.status.as_str().into());
+            row.extend(Metrics::KEYS.iter().map(|k| csv_number(m.get(k))));
+            row.push(m.periods.to_string());
+            row.push(csv_cell(&m.reason));
+            out.push_str(&row.join(","));
+            out.push('\n');
+        }
+    }
+    out
+}

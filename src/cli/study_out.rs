@@ -1,0 +1,134 @@
+//! What `sweep`, `montecarlo` and `merge` share: the thread pool, the progress bar, the
+//! throughput line, and writing a study's JSON, CSV and report.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::CliError;
+use crate::study::{table, write_report, Design, Shard, StudyError, StudyFile};
+
+impl From<StudyError> for CliError {
+    fn from(e: StudyError) -> Self {
+        if e.is_bad_input() {
+            CliError::bad_input(e)
+        } else {
+            CliError::internal(e)
+        }
+    }
+}
+
+/// Parses `--shard K/N`.
+pub fn shard(arg: Option<&str>) -> Result<Option<Shard>, CliError> {
+    arg.map(|s| s.parse::<Shard>()).transpose().map_err(CliError::from)
+}
+
+/// Runs `f` on a pool of `threads` threads (`None`: rayon's global pool, one thread per
+/// core unless `RAYON_NUM_THREADS` says otherwise); returns its result and the thread count.
+pub fn with_threads<T: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> T + Send,
+) -> Result<(T, usize), CliError> {
+    match threads {
+        None => Ok((f(), rayon::current_num_threads())),
+        Some(0) => Err(CliError::bad_input("--threads 0: needs at least one thread")),
+        Some(t) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(CliError::internal)?;
+            Ok((pool.install(f), t))
+        }
+    }
+}
+
+/// A progress bar of `total` controller runs on stderr (hidden when stderr is not a
+/// terminal).
+pub fn progress(total: usize, what: &str) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs, {per_sec}, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}
+
+/// The throughput line on stderr.
+pub fn throughput(runs: usize, points: usize, start: Instant, threads: usize) {
+    let s = start.elapsed().as_secs_f64();
+    eprintln!(
+        "{runs} controller runs ({points} points) in {s:.2} s: {:.1} runs/s on {threads} thread(s)",
+        runs as f64 / s.max(1e-9)
+    );
+}
+
+/// The tables of a study, as text.
+pub fn tables(study: &StudyFile) -> String {
+    match study.design {
+        Design::Sweep { .. } => table::sweep_table(study).text(),
+        Design::MonteCarlo { .. } => format!(
+            "{}\n{}",
+            table::status_table(study).text(),
+            table::percentile_table(study).text()
+        ),
+    }
+}
+
+/// Where the outputs of a study go.
+pub struct Outputs<'a> {
+    pub json: Option<&'a Path>,
+    pub csv: Option<&'a Path>,
+    pub report: Option<&'a Path>,
+}
+
+fn is_stdout(p: Option<&Path>) -> bool {
+    p.is_some_and(|p| p == Path::new("-"))
+}
+
+/// Prints the tables (to stderr when the JSON or CSV goes to stdout) and writes the outputs.
+pub fn emit(study: &StudyFile, out: &Outputs) -> Result<(), CliError> {
+    let header = format!(
+        "{} of {} ({} of {} points{}):",
+        match study.design {
+            Design::Sweep { .. } => "sweep",
+            Design::MonteCarlo { .. } => "Monte Carlo",
+        },
+        study.scenario,
+        study.points.len(),
+        study.total_points,
+        study.shard.map_or(String::new(), |s| format!(", shard {s}"))
+    );
+    let text = format!("{header}\n{}", tables(study));
+    if is_stdout(out.json) || is_stdout(out.csv) {
+        eprint!("{text}");
+    } else {
+        print!("{text}");
+    }
+    let write = |path: &Path, what: &str, body: String| -> Result<(), CliError> {
+        if path == Path::new("-") {
+            print!("{body}");
+        } else {
+            std::fs::write(path, body).map_err(|e| CliError::from(StudyError::write(path, e)))?;
+            eprintln!("wrote {what} {}", path.display());
+        }
+        Ok(())
+    };
+    if let Some(p) = out.json {
+        write(p, "JSON", study.to_json()?)?;
+    }
+    if let Some(p) = out.csv {
+        write(p, "CSV", table::csv(study))?;
+    }
+    if let Some(dir) = out.report {
+        let files: Vec<PathBuf> = write_report(study, dir)?;
+        eprintln!(
+            "wrote the report {} ({} files)",
+            dir.join("summary.md").display(),
+            files.len()
+        );
+    }
+    Ok(())
+}

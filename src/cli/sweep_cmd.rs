@@ -1,0 +1,77 @@
+//! `pathtrack sweep`: the cartesian product of scenario keys, every combination with every
+//! controller, in parallel.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+
+use super::study_out::{emit, progress, shard, throughput, with_threads, Outputs};
+use super::CliError;
+use crate::scenario::Scenario;
+use crate::study::{run_count, run_sweep, Axis, SweepGrid};
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// A numeric scenario key by its dotted path and its values, KEY=V1,V2,.. (repeat for the
+    /// cartesian product). A `*` stands for every table at that level:
+    /// `controller.*.omega=15,30,60` sets the ω of every controller.
+    #[arg(long = "set", value_name = "KEY=V1,V2,..", required = true, allow_hyphen_values = true)]
+    pub set: Vec<String>,
+    /// Write the study as JSON (`-`: stdout).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write one CSV row per run (`-`: stdout).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Write a Markdown summary and SVG charts into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+    /// Run only shard K of N (the combinations i with i % N = K − 1); merge with `pathtrack merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_name = "T")]
+    pub threads: Option<usize>,
+}
+
+pub fn run(a: SweepArgs) -> Result<u8, CliError> {
+    let shard = shard(a.shard.as_deref())?;
+    let base = Scenario::load(&a.scenario).map_err(CliError::bad_input)?;
+    let doc: toml::Table = toml::from_str(&base.text).map_err(CliError::bad_input)?;
+    let axes = a
+        .set
+        .iter()
+        .map(|s| Axis::parse(s, &doc))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (i, ax) in axes.iter().enumerate() {
+        if let Some(other) = axes[..i].iter().find(|o| o.keys.iter().any(|k| ax.keys.contains(k))) {
+            return Err(CliError::bad_input(format!(
+                "--set {}: sets a key that --set {} sets too",
+                ax.key, other.key
+            )));
+        }
+    }
+    let grid = SweepGrid { axes };
+    let points = crate::study::shard_indices(shard, grid.len()).len();
+    let runs = run_count(&base, points);
+    let bar = progress(runs, "sweep");
+    let start = Instant::now();
+    let (study, threads) = with_threads(a.threads, || {
+        run_sweep(&base, &grid, shard, &|| bar.inc(1))
+    })?;
+    bar.finish_and_clear();
+    let study = study?;
+    throughput(runs, points, start, threads);
+    emit(
+        &study,
+        &Outputs {
+            json: a.json.as_deref(),
+            csv: a.csv.as_deref(),
+            report: a.report.as_deref(),
+        },
+    )?;
+    Ok(0)
+}
