@@ -44,7 +44,14 @@ fn bad_sweeps_are_refused_with_one_line() {
         "controller.arai-tachi.omega",
     );
     assert_bad_input(
-        &["sweep", &f, "--set", "controller.arai-tachi.omega=10", "--shard", "3/2"],
+        &[
+            "sweep",
+            &f,
+            "--set",
+            "controller.arai-tachi.omega=10",
+            "--shard",
+            "3/2",
+        ],
         "--shard 3/2",
     );
 }
@@ -53,11 +60,25 @@ fn bad_sweeps_are_refused_with_one_line() {
 fn bad_monte_carlo_options_are_refused_with_one_line() {
     let f = scenario("mc_friction.toml");
     assert_bad_input(&["montecarlo", &f, "--runs", "0"], "--runs 0");
-    assert_bad_input(&["montecarlo", &f, "--runs", "4", "--shard", "3/2"], "--shard 3/2");
-    assert_bad_input(&["montecarlo", &f, "--runs", "4", "--shard", "0/2"], "--shard 0/2");
-    assert_bad_input(&["montecarlo", &f, "--runs", "4", "--threads", "0"], "--threads 0");
     assert_bad_input(
-        &["montecarlo", &scenario("paper_friction.toml"), "--runs", "4"],
+        &["montecarlo", &f, "--runs", "4", "--shard", "3/2"],
+        "--shard 3/2",
+    );
+    assert_bad_input(
+        &["montecarlo", &f, "--runs", "4", "--shard", "0/2"],
+        "--shard 0/2",
+    );
+    assert_bad_input(
+        &["montecarlo", &f, "--runs", "4", "--threads", "0"],
+        "--threads 0",
+    );
+    assert_bad_input(
+        &[
+            "montecarlo",
+            &scenario("paper_friction.toml"),
+            "--runs",
+            "4",
+        ],
         "[montecarlo]",
     );
 }

@@ -11,7 +11,9 @@ use pathtrack::sim::Status;
 use pathtrack::study::{run_montecarlo, worst_case, Distributions, StudyFile};
 
 fn scenario_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name)
 }
 
 fn mc_friction() -> Scenario {
@@ -36,7 +38,10 @@ fn study_in_pool(threads: Option<usize>, runs: usize, seed: u64) -> StudyFile {
             .build()
             .unwrap()
             .install(run),
-        None => rayon::ThreadPoolBuilder::new().build().unwrap().install(run),
+        None => rayon::ThreadPoolBuilder::new()
+            .build()
+            .unwrap()
+            .install(run),
     }
 }
 
@@ -70,7 +75,12 @@ fn every_run_has_a_status_under_wide_distributions() {
     for p in &study.points {
         assert_eq!(p.runs.len(), s.controllers.len());
         for m in &p.runs {
-            assert!(!m.reason.is_empty(), "run {} of {} has no reason", p.index, m.controller);
+            assert!(
+                !m.reason.is_empty(),
+                "run {} of {} has no reason",
+                p.index,
+                m.controller
+            );
             assert!(m.sim_time_s <= s.sim.max_time + s.sim.control_period);
             assert!(
                 !m.reason.contains("panic"),
@@ -94,7 +104,9 @@ fn the_worst_run_replays_exactly_from_its_scenario_file() {
     let study = study_in_pool(None, 10, 3);
     let dir = tempfile::tempdir().unwrap();
     for (name, _) in &study.controllers {
-        let text = worst_case(&study, name).expect("a Monte Carlo study").unwrap();
+        let text = worst_case(&study, name)
+            .expect("a Monte Carlo study")
+            .unwrap();
         assert!(!text.contains("[montecarlo]"));
         let file = dir.path().join(format!("worst_{name}.toml"));
         std::fs::write(&file, &text).unwrap();
@@ -121,13 +133,16 @@ fn the_worst_run_replays_exactly_from_its_scenario_file() {
     }
 }
 
-/// `mc_friction.toml` with a smaller study and the given `[expect]` table, URDF made absolute.
+/// `mc_friction.toml` with a smaller study and the given `[expect]` tables instead of its own,
+/// the URDF path made absolute.
 fn small_mc(dir: &Path, expect: &str) -> PathBuf {
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/scara.urdf");
     let text = std::fs::read_to_string(scenario_path("mc_friction.toml"))
         .unwrap()
         .replace("../models/scara.urdf", &urdf.display().to_string())
         .replace("runs = 200", "runs = 12");
+    // The file's own bounds are for 200 runs: keep everything before them.
+    let text = text.split("\n[expect").next().unwrap();
     let file = dir.join("mc_small.toml");
     std::fs::write(&file, format!("{text}\n{expect}")).unwrap();
     file
@@ -156,7 +171,10 @@ fn check_holds_percentile_bounds_over_the_monte_carlo_runs() {
     assert_eq!(code, 0, "{out}");
     assert!(out.contains("p95_max_normal_error_m"), "{out}");
     // A bound below the initial offsets the distribution draws cannot hold.
-    let bad = small_mc(dir.path(), "[expect.arai-tachi]\np50_max_normal_error_m = 1.0e-3\n");
+    let bad = small_mc(
+        dir.path(),
+        "[expect.arai-tachi]\np50_max_normal_error_m = 1.0e-3\n",
+    );
     let (code, out) = check(&bad);
     assert_eq!(code, 1, "{out}");
     assert!(out.contains("FAIL"), "{out}");

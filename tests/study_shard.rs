@@ -8,10 +8,14 @@ use std::process::Command;
 use pathtrack::bench::prepare;
 use pathtrack::scenario::Scenario;
 use pathtrack::sim::{Metrics, Status};
-use pathtrack::study::{run_montecarlo, run_sweep, Axis, Distributions, Shard, StudyFile, SweepGrid};
+use pathtrack::study::{
+    run_montecarlo, run_sweep, Axis, Distributions, Shard, StudyFile, SweepGrid,
+};
 
 fn scenario_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name)
 }
 
 fn through_json(f: &StudyFile) -> StudyFile {
@@ -86,16 +90,45 @@ fn shards_merge_on_the_command_line() {
     };
     let path = |name: &str| dir.path().join(name).display().to_string();
     let sc = scenario.display().to_string();
-    run(&["montecarlo", &sc, "--runs", "6", "--seed", "5", "--json", &path("whole.json")]);
+    run(&[
+        "montecarlo",
+        &sc,
+        "--runs",
+        "6",
+        "--seed",
+        "5",
+        "--json",
+        &path("whole.json"),
+    ]);
     for k in 1..=2 {
         let shard = format!("{k}/2");
         let out = path(&format!("shard{k}.json"));
-        run(&["montecarlo", &sc, "--runs", "6", "--seed", "5", "--shard", &shard, "--json", &out]);
+        run(&[
+            "montecarlo",
+            &sc,
+            "--runs",
+            "6",
+            "--seed",
+            "5",
+            "--shard",
+            &shard,
+            "--json",
+            &out,
+        ]);
     }
-    run(&["merge", &path("shard2.json"), &path("shard1.json"), "--json", &path("merged.json")]);
+    run(&[
+        "merge",
+        &path("shard2.json"),
+        &path("shard1.json"),
+        "--json",
+        &path("merged.json"),
+    ]);
     let whole = std::fs::read(path("whole.json")).unwrap();
     let merged = std::fs::read(path("merged.json")).unwrap();
-    assert!(whole == merged, "merged shards differ from the unsharded study");
+    assert!(
+        whole == merged,
+        "merged shards differ from the unsharded study"
+    );
 }
 
 #[test]

@@ -9,7 +9,9 @@ use pathtrack::scenario::Scenario;
 use pathtrack::study::{run_sweep, Axis, StudyFile, SweepGrid};
 
 fn scenario_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name)
 }
 
 fn error(study: &StudyFile, controller: &str, omega: f64) -> f64 {
@@ -32,7 +34,13 @@ fn a_gain_sweep_shows_the_papers_claim() {
     let at = |w| error(&study, "arai-tachi", w);
     let ct = |w| error(&study, "computed-torque", w);
     // The proposed method: the error falls as the gains rise.
-    assert!(at(15.0) > at(30.0) && at(30.0) > at(60.0), "{} {} {}", at(15.0), at(30.0), at(60.0));
+    assert!(
+        at(15.0) > at(30.0) && at(30.0) > at(60.0),
+        "{} {} {}",
+        at(15.0),
+        at(30.0),
+        at(60.0)
+    );
     assert!(at(15.0) > 5.0 * at(90.0));
     // Computed torque: past a middle gain, raising it makes the error larger.
     assert!(ct(90.0) > 1.5 * ct(30.0), "{} {}", ct(90.0), ct(30.0));

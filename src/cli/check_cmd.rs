@@ -54,9 +54,10 @@ pub fn run(a: CheckArgs) -> Result<u8, CliError> {
         let prep = prepare(s).map_err(CliError::bad_input)?;
         // Percentile and completed-fraction bounds of a scenario with a [montecarlo] table
         // hold over its Monte Carlo runs; other bounds then hold in every run.
-        let over_runs = s.expect.iter().any(|e| {
-            percentile_of(&e.metric).is_some() || e.metric == "completed_fraction"
-        });
+        let over_runs = s
+            .expect
+            .iter()
+            .any(|e| percentile_of(&e.metric).is_some() || e.metric == "completed_fraction");
         if let (Some(mc), true) = (&s.montecarlo, over_runs) {
             let dist = Distributions::from(mc);
             let start = std::time::Instant::now();

@@ -62,7 +62,10 @@ pub fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
         dist.seed = s;
     }
     dist.check(&scenario).map_err(|e| {
-        CliError::bad_input(e.to_string().replace("montecarlo.runs", "--runs / montecarlo.runs"))
+        CliError::bad_input(
+            e.to_string()
+                .replace("montecarlo.runs", "--runs / montecarlo.runs"),
+        )
     })?;
     let prep = prepare(&scenario).map_err(CliError::bad_input)?;
     let points = shard_indices(shard, dist.runs).len();

@@ -21,7 +21,9 @@ impl From<StudyError> for CliError {
 
 /// Parses `--shard K/N`.
 pub fn shard(arg: Option<&str>) -> Result<Option<Shard>, CliError> {
-    arg.map(|s| s.parse::<Shard>()).transpose().map_err(CliError::from)
+    arg.map(|s| s.parse::<Shard>())
+        .transpose()
+        .map_err(CliError::from)
 }
 
 /// Runs `f` on a pool of `threads` threads (`None`: rayon's global pool, one thread per
@@ -32,7 +34,9 @@ pub fn with_threads<T: Send>(
 ) -> Result<(T, usize), CliError> {
     match threads {
         None => Ok((f(), rayon::current_num_threads())),
-        Some(0) => Err(CliError::bad_input("--threads 0: needs at least one thread")),
+        Some(0) => Err(CliError::bad_input(
+            "--threads 0: needs at least one thread",
+        )),
         Some(t) => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
@@ -99,7 +103,9 @@ pub fn emit(study: &StudyFile, out: &Outputs) -> Result<(), CliError> {
         study.scenario,
         study.points.len(),
         study.total_points,
-        study.shard.map_or(String::new(), |s| format!(", shard {s}"))
+        study
+            .shard
+            .map_or(String::new(), |s| format!(", shard {s}"))
     );
     let text = format!("{header}\n{}", tables(study));
     if is_stdout(out.json) || is_stdout(out.csv) {

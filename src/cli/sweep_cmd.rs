@@ -18,7 +18,12 @@ pub struct SweepArgs {
     /// A numeric scenario key by its dotted path and its values, KEY=V1,V2,.. (repeat for the
     /// cartesian product). A `*` stands for every table at that level:
     /// `controller.*.omega=15,30,60` sets the ω of every controller.
-    #[arg(long = "set", value_name = "KEY=V1,V2,..", required = true, allow_hyphen_values = true)]
+    #[arg(
+        long = "set",
+        value_name = "KEY=V1,V2,..",
+        required = true,
+        allow_hyphen_values = true
+    )]
     pub set: Vec<String>,
     /// Write the study as JSON (`-`: stdout).
     #[arg(long, value_name = "FILE")]
@@ -47,7 +52,10 @@ pub fn run(a: SweepArgs) -> Result<u8, CliError> {
         .map(|s| Axis::parse(s, &doc))
         .collect::<Result<Vec<_>, _>>()?;
     for (i, ax) in axes.iter().enumerate() {
-        if let Some(other) = axes[..i].iter().find(|o| o.keys.iter().any(|k| ax.keys.contains(k))) {
+        if let Some(other) = axes[..i]
+            .iter()
+            .find(|o| o.keys.iter().any(|k| ax.keys.contains(k)))
+        {
             return Err(CliError::bad_input(format!(
                 "--set {}: sets a key that --set {} sets too",
                 ax.key, other.key
@@ -59,9 +67,8 @@ pub fn run(a: SweepArgs) -> Result<u8, CliError> {
     let runs = run_count(&base, points);
     let bar = progress(runs, "sweep");
     let start = Instant::now();
-    let (study, threads) = with_threads(a.threads, || {
-        run_sweep(&base, &grid, shard, &|| bar.inc(1))
-    })?;
+    let (study, threads) =
+        with_threads(a.threads, || run_sweep(&base, &grid, shard, &|| bar.inc(1)))?;
     bar.finish_and_clear();
     let study = study?;
     throughput(runs, points, start, threads);

@@ -28,9 +28,9 @@ impl Axis {
             arg: arg.to_string(),
             message,
         };
-        let (key, list) = arg
-            .split_once('=')
-            .ok_or_else(|| err("must be KEY=V1,V2,.. (e.g. controller.arai-tachi.omega=15,30,60)".into()))?;
+        let (key, list) = arg.split_once('=').ok_or_else(|| {
+            err("must be KEY=V1,V2,.. (e.g. controller.arai-tachi.omega=15,30,60)".into())
+        })?;
         let key = key.trim();
         if key.is_empty() || key.split('.').any(|p| p.trim().is_empty()) {
             return Err(err(format!("'{key}' is not a dotted scenario key")));
@@ -216,7 +216,13 @@ mod tests {
     #[test]
     fn bad_axes_are_rejected() {
         let d = doc();
-        for arg in ["controller.a.omega", "=1", "controller.a.omega=x", "controller.a.omega=1,1", "nothing.*.x=1"] {
+        for arg in [
+            "controller.a.omega",
+            "=1",
+            "controller.a.omega=x",
+            "controller.a.omega=1,1",
+            "nothing.*.x=1",
+        ] {
             assert!(Axis::parse(arg, &d).is_err(), "{arg}");
         }
     }

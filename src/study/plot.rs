@@ -90,11 +90,18 @@ pub fn chart(path: &Path, style: &ChartStyle, series: &[Series]) -> Result<(), S
         .collect();
     let all = || series.iter().flat_map(|s| s.points.iter());
     let (x0, x1) = span(all().map(|p| p.0)).unwrap_or((0.0, 1.0));
-    let refs = style.reference.map(|r| r.0).filter(|v| !style.log_y || *v > 0.0);
+    let refs = style
+        .reference
+        .map(|r| r.0)
+        .filter(|v| !style.log_y || *v > 0.0);
     let (y0, y1) = span(all().map(|p| p.1).chain(refs)).unwrap_or((0.1, 1.0));
     let xr = padded(x0, x1);
     let r = if style.log_y {
-        let (lo, hi) = if y1 > y0 { (y0, y1) } else { (y0 * 0.5, y0 * 2.0) };
+        let (lo, hi) = if y1 > y0 {
+            (y0, y1)
+        } else {
+            (y0 * 0.5, y0 * 2.0)
+        };
         // Head room above the data for the legend.
         let top = hi * (hi / lo).powf(0.3) * 1.5;
         draw(path, style, &series, xr, (lo / 1.5..top).log_scale())
@@ -133,9 +140,14 @@ where
         let color = colour(i);
         if style.lines {
             chart
-                .draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2)))?
+                .draw_series(LineSeries::new(
+                    s.points.iter().copied(),
+                    color.stroke_width(2),
+                ))?
                 .label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
             chart.draw_series(s.points.iter().zip(&s.open).map(|(p, &open)| {
                 let style = if open {
                     color.stroke_width(2)
@@ -146,7 +158,11 @@ where
             }))?;
         } else {
             chart
-                .draw_series(s.points.iter().map(|p| Circle::new(*p, 3, color.mix(0.6).filled())))?
+                .draw_series(
+                    s.points
+                        .iter()
+                        .map(|p| Circle::new(*p, 3, color.mix(0.6).filled())),
+                )?
                 .label(s.label.clone())
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
         }
@@ -192,7 +208,11 @@ fn hist(
 ) -> Result<(), Box<dyn std::error::Error>> {
     let values = || series.iter().flat_map(|s| s.1.iter().copied());
     let (lo, hi) = span(values().chain(reference.map(|r| r.0))).unwrap_or((0.0, 1.0));
-    let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, hi + 0.5) };
+    let (lo, hi) = if hi > lo {
+        (lo, hi)
+    } else {
+        (lo - 0.5, hi + 0.5)
+    };
     let width = (hi - lo) / bins as f64;
     let counts: Vec<Vec<usize>> = series
         .iter()
@@ -223,7 +243,10 @@ fn hist(
         let color = colour(k);
         if series.len() == 1 {
             chart.draw_series(c.iter().enumerate().map(|(i, &n)| {
-                Rectangle::new([(edge(i), 0.0), (edge(i + 1), n as f64)], color.mix(0.7).filled())
+                Rectangle::new(
+                    [(edge(i), 0.0), (edge(i + 1), n as f64)],
+                    color.mix(0.7).filled(),
+                )
             }))?;
         }
         let mut outline = vec![(edge(0), 0.0)];
@@ -235,7 +258,9 @@ fn hist(
         chart
             .draw_series(LineSeries::new(outline, color.stroke_width(2)))?
             .label(label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
     }
     if let Some((x, label)) = reference {
         let grey = RGBColor(90, 90, 90);

@@ -34,9 +34,10 @@ pub fn write_report(study: &StudyFile, dir: &Path) -> Result<Vec<PathBuf>, Study
         "Scenario file `{}`; {} point(s){}, {} controller run(s) per point.",
         study.scenario_file,
         study.total_points,
-        study
-            .shard
-            .map_or(String::new(), |s| format!(" (this file: shard {s}, {} points)", study.points.len())),
+        study.shard.map_or(String::new(), |s| format!(
+            " (this file: shard {s}, {} points)",
+            study.points.len()
+        )),
         study.controllers.len()
     );
     if let Some(p) = &study.plan {
@@ -54,9 +55,20 @@ pub fn write_report(study: &StudyFile, dir: &Path) -> Result<Vec<PathBuf>, Study
                     md,
                     "- `{}` ∈ {{{}}}{}",
                     a.key,
-                    a.values.iter().map(|v| number(*v)).collect::<Vec<_>>().join(", "),
+                    a.values
+                        .iter()
+                        .map(|v| number(*v))
+                        .collect::<Vec<_>>()
+                        .join(", "),
                     if a.keys.len() > 1 || a.keys[0] != a.key {
-                        format!(" (sets {})", a.keys.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", "))
+                        format!(
+                            " (sets {})",
+                            a.keys
+                                .iter()
+                                .map(|k| format!("`{k}`"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        )
                     } else {
                         String::new()
                     }
@@ -73,7 +85,11 @@ pub fn write_report(study: &StudyFile, dir: &Path) -> Result<Vec<PathBuf>, Study
             }
             md.push('\n');
             let _ = writeln!(md, "## Status\n\n{}", status_table(study).markdown());
-            let _ = writeln!(md, "## Percentiles\n\n{}", percentile_table(study).markdown());
+            let _ = writeln!(
+                md,
+                "## Percentiles\n\n{}",
+                percentile_table(study).markdown()
+            );
             files.extend(montecarlo_charts(study, dir, &mut md)?);
             let mut worst = String::new();
             for (name, _) in &study.controllers {
@@ -117,14 +133,34 @@ fn ranges(d: &super::Distributions) -> Vec<(&'static str, [f64; 2])> {
 }
 
 #[allow(clippy::type_complexity)]
-fn params() -> Vec<(&'static str, fn(&super::Distributions) -> Option<[f64; 2]>, Getter)> {
+fn params() -> Vec<(
+    &'static str,
+    fn(&super::Distributions) -> Option<[f64; 2]>,
+    Getter,
+)> {
     vec![
         ("friction_scale", |d| d.friction_scale, |s| s.friction_scale),
         ("payload_kg", |d| d.payload_kg, |s| s.payload_kg),
-        ("normal_offset_m", |d| d.normal_offset_m, |s| s.normal_offset_m),
-        ("torque_noise_std", |d| d.torque_noise_std, |s| s.torque_noise_std),
-        ("sensor_noise_q_std", |d| d.sensor_noise_q_std, |s| s.sensor_noise_q_std),
-        ("sensor_noise_qd_std", |d| d.sensor_noise_qd_std, |s| s.sensor_noise_qd_std),
+        (
+            "normal_offset_m",
+            |d| d.normal_offset_m,
+            |s| s.normal_offset_m,
+        ),
+        (
+            "torque_noise_std",
+            |d| d.torque_noise_std,
+            |s| s.torque_noise_std,
+        ),
+        (
+            "sensor_noise_q_std",
+            |d| d.sensor_noise_q_std,
+            |s| s.sensor_noise_q_std,
+        ),
+        (
+            "sensor_noise_qd_std",
+            |d| d.sensor_noise_qd_std,
+            |s| s.sensor_noise_qd_std,
+        ),
     ]
 }
 
@@ -135,7 +171,11 @@ fn image(md: &mut String, file: &Path, caption: &str) {
 
 /// Error and completion time against the first axis, one line per controller (and per value
 /// of the other axes).
-fn sweep_charts(study: &StudyFile, dir: &Path, md: &mut String) -> Result<Vec<PathBuf>, StudyError> {
+fn sweep_charts(
+    study: &StudyFile,
+    dir: &Path,
+    md: &mut String,
+) -> Result<Vec<PathBuf>, StudyError> {
     let Design::Sweep { grid } = &study.design else {
         return Ok(vec![]);
     };
@@ -152,9 +192,11 @@ fn sweep_charts(study: &StudyFile, dir: &Path, md: &mut String) -> Result<Vec<Pa
             .collect();
         for (c, m) in p.runs.iter().enumerate() {
             let key = (c, rest.join(", "));
-            err.entry(key.clone())
-                .or_default()
-                .push((p.values[0], m.max_normal_error_m * 1e3, m.status != Status::Completed));
+            err.entry(key.clone()).or_default().push((
+                p.values[0],
+                m.max_normal_error_m * 1e3,
+                m.status != Status::Completed,
+            ));
             if let Some(t) = m.completion_time_s {
                 time.entry(key)
                     .or_default()
@@ -206,7 +248,10 @@ fn sweep_charts(study: &StudyFile, dir: &Path, md: &mut String) -> Result<Vec<Pa
         );
     }
     image(md, &f_err, &title);
-    let _ = writeln!(md, "Open circles: runs that did not complete (stalled, diverged or faulted).\n");
+    let _ = writeln!(
+        md,
+        "Open circles: runs that did not complete (stalled, diverged or faulted).\n"
+    );
     let f_time = dir.join(format!("completion_vs_{s}.svg"));
     let title = format!("completion time / plan duration against {}", axis.key);
     chart(
@@ -246,7 +291,14 @@ fn montecarlo_charts(
             .collect();
         let f = dir.join(format!("hist_max_normal_error_{}.svg", slug(name)));
         let title = format!("{name}: max normal error over {} runs", v.len());
-        histogram(&f, &title, "max normal error (mm)", &[(name.clone(), v)], 30, None)?;
+        histogram(
+            &f,
+            &title,
+            "max normal error (mm)",
+            &[(name.clone(), v)],
+            30,
+            None,
+        )?;
         image(md, &f, &title);
         files.push(f);
     }

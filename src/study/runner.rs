@@ -47,7 +47,12 @@ impl Task<'_> {
     }
 }
 
-fn fault(name: &str, spec: &ControllerSpec, plan_duration: f64, e: impl std::fmt::Display) -> Metrics {
+fn fault(
+    name: &str,
+    spec: &ControllerSpec,
+    plan_duration: f64,
+    e: impl std::fmt::Display,
+) -> Metrics {
     Metrics {
         controller: name.to_string(),
         kind: spec.kind().to_string(),

@@ -63,11 +63,16 @@ impl Distributions {
         }
         if let Some([_, hi]) = self.payload_kg {
             if hi > 100.0 {
-                return Err(err("montecarlo.payload_kg", format!("{hi} kg must be ≤ 100")));
+                return Err(err(
+                    "montecarlo.payload_kg",
+                    format!("{hi} kg must be ≤ 100"),
+                ));
             }
         }
-        if let (Some([lo, _]), PathSpec::Circle { radius, .. } | PathSpec::Cylinder { radius, .. }) =
-            (self.normal_offset_m, &s.path)
+        if let (
+            Some([lo, _]),
+            PathSpec::Circle { radius, .. } | PathSpec::Cylinder { radius, .. },
+        ) = (self.normal_offset_m, &s.path)
         {
             if radius + lo <= 0.0 {
                 return Err(err(

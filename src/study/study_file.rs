@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{Distributions, Sample, Shard, Summary, SweepGrid, StudyError};
+use super::{Distributions, Sample, Shard, StudyError, Summary, SweepGrid};
 use crate::bench::{PlanSummary, ScenarioResult};
 use crate::sim::Metrics;
 
@@ -74,18 +74,15 @@ impl StudyFile {
         let file: StudyFile = serde_json::from_str(&text)
             .map_err(|e| read(format!("not a pathtrack study file: {e}")))?;
         if file.format != FORMAT {
-            return Err(read(format!(
-                "format '{}' is not {FORMAT}",
-                file.format
-            )));
+            return Err(read(format!("format '{}' is not {FORMAT}", file.format)));
         }
         Ok(file)
     }
 
     /// The JSON text (pretty, with a final newline).
     pub fn to_json(&self) -> Result<String, StudyError> {
-        let mut s = serde_json::to_string_pretty(self)
-            .map_err(|e| StudyError::write("<json>", e))?;
+        let mut s =
+            serde_json::to_string_pretty(self).map_err(|e| StudyError::write("<json>", e))?;
         s.push('\n');
         Ok(s)
     }

@@ -134,8 +134,7 @@ impl Summary {
                 let metrics = Metrics::KEYS
                     .iter()
                     .map(|k| {
-                        let values: Vec<f64> =
-                            runs.iter().filter_map(|(_, m)| m.get(k)).collect();
+                        let values: Vec<f64> = runs.iter().filter_map(|(_, m)| m.get(k)).collect();
                         MetricStats::of(k, &values)
                     })
                     .collect();

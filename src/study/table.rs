@@ -54,7 +54,13 @@ impl Table {
         let row = |cells: &[String]| format!("| {} |\n", cells.join(" | "));
         let mut out = row(&self.header);
         let rule: Vec<String> = (0..self.header.len())
-            .map(|i| if i < self.left { ":--".into() } else { "--:".into() })
+            .map(|i| {
+                if i < self.left {
+                    ":--".into()
+                } else {
+                    "--:".into()
+                }
+            })
             .collect();
         out.push_str(&row(&rule));
         for r in &self.rows {
@@ -115,10 +121,7 @@ pub fn sweep_table(study: &StudyFile) -> Table {
             r.push(mm(m.max_normal_error_m));
             r.push(mm(m.rms_normal_error_m));
             r.push(fixed(m.completion_time_s, 3));
-            r.push(fixed(
-                m.completion_time_s.map(|t| t / m.plan_duration_s),
-                3,
-            ));
+            r.push(fixed(m.completion_time_s.map(|t| t / m.plan_duration_s), 3));
             r.push(fixed(Some(m.saturation_fraction), 3));
             rows.push(r);
         }
@@ -177,9 +180,18 @@ pub const PERCENTILE_METRICS: [(&str, &str, f64, usize); 5] = [
 
 /// Percentiles of the main metrics, one row per (controller, metric).
 pub fn percentile_table(study: &StudyFile) -> Table {
-    let header = ["controller", "metric", "n", "p5", "p50", "p95", "p99", "max"]
-        .map(String::from)
-        .to_vec();
+    let header = [
+        "controller",
+        "metric",
+        "n",
+        "p5",
+        "p50",
+        "p95",
+        "p99",
+        "max",
+    ]
+    .map(String::from)
+    .to_vec();
     let mut rows = Vec::new();
     for c in &study.summary.controllers {
         for (key, label, scale, digits) in PERCENTILE_METRICS {
@@ -214,7 +226,8 @@ fn csv_cell(s: &str) -> String {
 }
 
 fn csv_number(v: Option<f64>) -> String {
-    v.filter(|x| x.is_finite()).map_or(String::new(), |x| x.to_string())
+    v.filter(|x| x.is_finite())
+        .map_or(String::new(), |x| x.to_string())
 }
 
 /// One CSV row per (point, controller): the point's parameters, the status and every metric
@@ -239,7 +252,12 @@ pub fn csv(study: &StudyFile) -> String {
     header.extend(["controller", "kind", "status"].map(String::from));
     header.extend(Metrics::KEYS.iter().map(|k| k.to_string()));
     header.extend(["periods", "reason"].map(String::from));
-    let mut out = header.iter().map(|h| csv_cell(h)).collect::<Vec<_>>().join(",") + "\n";
+    let mut out = header
+        .iter()
+        .map(|h| csv_cell(h))
+        .collect::<Vec<_>>()
+        .join(",")
+        + "\n";
     for p in &study.points {
         let mut head = vec![p.index.to_string()];
         match &p.sample {

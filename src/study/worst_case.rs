@@ -31,8 +31,9 @@ pub fn worst_case(study: &StudyFile, controller: &str) -> Option<Result<String, 
             file.parent().unwrap_or(Path::new(".")),
             &[],
         )?;
-        let mut doc: toml::Table = toml::from_str(&study.scenario_text)
-            .map_err(|e| crate::scenario::ScenarioError::from_toml(file, &study.scenario_text, &e))?;
+        let mut doc: toml::Table = toml::from_str(&study.scenario_text).map_err(|e| {
+            crate::scenario::ScenarioError::from_toml(file, &study.scenario_text, &e)
+        })?;
         let bad = |m: String| StudyError::Option {
             option: "worst case",
             message: m,
@@ -70,7 +71,12 @@ pub fn worst_case(study: &StudyFile, controller: &str) -> Option<Result<String, 
         );
         let text = format!("{header}{body}");
         // It must load as a scenario of its own.
-        Scenario::from_str(&text, Path::new(&format!("{name}.toml")), Path::new("."), &[])?;
+        Scenario::from_str(
+            &text,
+            Path::new(&format!("{name}.toml")),
+            Path::new("."),
+            &[],
+        )?;
         Ok(text)
     })())
 }
