@@ -103,6 +103,19 @@ fn every_run_has_a_status_under_wide_distributions() {
 fn the_worst_run_replays_exactly_from_its_scenario_file() {
     let study = study_in_pool(None, 10, 3);
     let dir = tempfile::tempdir().unwrap();
+    // The report writes the same files.
+    let report = pathtrack::study::write_report(&study, &dir.path().join("report")).unwrap();
+    let names: Vec<String> = report
+        .iter()
+        .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    for want in [
+        "summary.md",
+        "worst_arai_tachi.toml",
+        "hist_max_normal_error_arai_tachi.svg",
+    ] {
+        assert!(names.iter().any(|n| n == want), "{want} not in {names:?}");
+    }
     for (name, _) in &study.controllers {
         let text = worst_case(&study, name)
             .expect("a Monte Carlo study")

@@ -72,3 +72,27 @@ fn a_sweep_point_equals_a_run_of_the_overridden_scenario() {
         serde_json::to_string(&direct.runs).unwrap()
     );
 }
+
+#[test]
+fn a_sweep_report_has_its_summary_and_charts() {
+    let base = Scenario::load(scenario_path("paper_friction.toml")).unwrap();
+    let doc: toml::Table = toml::from_str(&base.text).unwrap();
+    let axis = Axis::parse("controller.*.omega=30,60", &doc).unwrap();
+    let study = run_sweep(&base, &SweepGrid { axes: vec![axis] }, None, &|| ()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let files = pathtrack::study::write_report(&study, dir.path()).unwrap();
+    let md = std::fs::read_to_string(dir.path().join("summary.md")).unwrap();
+    assert!(md.contains("error_vs_controller_all_omega.svg"), "{md}");
+    assert!(md.contains("| 60 | arai-tachi | completed |"), "{md}");
+    for f in files
+        .iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "svg"))
+    {
+        let svg = std::fs::read_to_string(f).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains("arai-tachi"),
+            "{}",
+            f.display()
+        );
+    }
+}

@@ -93,15 +93,23 @@ pub fn write_report(study: &StudyFile, dir: &Path) -> Result<Vec<PathBuf>, Study
             files.extend(montecarlo_charts(study, dir, &mut md)?);
             let mut worst = String::new();
             for (name, _) in &study.controllers {
-                if let Some(text) = worst_case(study, name) {
-                    let f = dir.join(format!("worst_{}.toml", slug(name)));
-                    std::fs::write(&f, text?).map_err(|e| StudyError::write(&f, e))?;
-                    let _ = writeln!(
-                        worst,
-                        "- `{name}`: [{0}]({0}) (`pathtrack run {0}`)",
-                        f.file_name().unwrap_or_default().to_string_lossy()
-                    );
-                    files.push(f);
+                match worst_case(study, name) {
+                    None => {}
+                    Some(Ok(text)) => {
+                        let f = dir.join(format!("worst_{}.toml", slug(name)));
+                        std::fs::write(&f, text).map_err(|e| StudyError::write(&f, e))?;
+                        let _ = writeln!(
+                            worst,
+                            "- `{name}`: [{0}]({0}) (`pathtrack run {0}`)",
+                            f.file_name().unwrap_or_default().to_string_lossy()
+                        );
+                        files.push(f);
+                    }
+                    // E.g. a merge on a machine without the scenario's URDF: the report
+                    // still stands, without this file.
+                    Some(Err(e)) => {
+                        let _ = writeln!(worst, "- `{name}`: not written: {e}");
+                    }
                 }
             }
             if !worst.is_empty() {
