@@ -176,6 +176,8 @@ struct ScenarioData {
     phase: PlotBox,
     /// Scale of s̈ in the acceleration picture (from the plan).
     sdd_scale: f64,
+    /// Whether a joint is prismatic (its effort is a force, N).
+    prismatic: bool,
     /// Where the top view's legend starts and its line spacing (view units).
     top_legend: [f32; 2],
     top_legend_step: f32,
@@ -704,13 +706,17 @@ impl RerunRecorder {
             path(&["top"]),
         );
         let phase = Node::view("2D", "Phase plane ṡ(s): MVC, plan, runs", path(&["phase"]));
+        let unit = match &self.scenario {
+            Some(sc) if sc.prismatic => "N·m; N for prismatic joints",
+            _ => "N·m",
+        };
         let mut middle: Vec<Node> = self
             .runs
             .iter()
             .map(|r| {
                 Node::view(
                     "TimeSeries",
-                    format!("Joint torque (N·m), ±limit, ■ saturated: {}", r.name),
+                    format!("Joint torque ({unit}), ±limit, ■ saturated: {}", r.name),
                     path(&["torque", &r.name]),
                 )
                 .legend(Corner2D::RightTop)
@@ -861,6 +867,11 @@ impl Recorder for RerunRecorder {
         }
         let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-3);
         self.scenario = Some(ScenarioData {
+            prismatic: info
+                .chain
+                .joints
+                .iter()
+                .any(|j| j.kind == crate::model::JointKind::Prismatic),
             top_legend: [lo[0] + 0.1 * span, hi[1] + 0.2 * span],
             top_legend_step: 0.06 * span,
             n,
