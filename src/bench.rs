@@ -13,7 +13,7 @@ use crate::plan::{plan, sampler::Sampler, Plan, PlanError, SingularPoint, Switch
 use crate::plant::{PlantOptions, RapierPlant};
 use crate::record::{NullRecorder, Recorder, ScenarioInfo};
 use crate::scenario::{ControllerSpec, Scenario, ScenarioError, UrdfInput};
-use crate::sim::{simulate, Disturbances, Metrics, PathGeometry, Status};
+use crate::sim::{simulate, Disturbances, Metrics, PathGeometry};
 
 /// The plan as reported with a run.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
@@ -240,23 +240,12 @@ impl Prepared {
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown".into());
-            let m = Metrics {
-                controller: name.to_string(),
-                kind: spec.kind().to_string(),
-                max_normal_error_m: f64::NAN,
-                rms_normal_error_m: f64::NAN,
-                final_lambda: f64::NAN,
-                completion_time_s: None,
-                plan_duration_s: self.plan.duration,
-                saturation_fraction: f64::NAN,
-                projection_fraction: f64::NAN,
-                max_torque_excess: f64::NAN,
-                end_error_m: f64::NAN,
-                status: Status::Fault,
-                reason: format!("panic inside the run: {what}"),
-                periods: 0,
-                sim_time_s: 0.0,
-            };
+            let m = Metrics::fault(
+                name,
+                spec.kind(),
+                self.plan.duration,
+                format!("panic inside the run: {what}"),
+            );
             recorder.end_run(&m);
             m
         }))

@@ -183,6 +183,14 @@ fn higher_gains_help_the_proposed_method_and_hurt_computed_torque() {
     let e = |n: &str| by_name(&r, n).max_normal_error_m;
     assert!(e("arai-tachi-w15") > e("arai-tachi-w30") && e("arai-tachi-w30") > e("arai-tachi-w60"));
     assert!(e("computed-torque-w60") > e("computed-torque-w30"));
+    // The conventional method's commanded and real torque part further as the gains rise.
+    let c = |n: &str| by_name(&r, n).max_command_excess;
+    assert!(
+        c("computed-torque-w15") < c("computed-torque-w30")
+            && c("computed-torque-w30") < c("computed-torque-w60")
+    );
+    // The proposed method never commands beyond the limits.
+    assert_eq!(c("arai-tachi-w60"), 0.0);
     for m in &r.runs {
         assert!(
             !m.reason.is_empty(),

@@ -135,23 +135,7 @@ fn shards_merge_on_the_command_line() {
 fn a_faulted_run_round_trips_through_json() {
     //! A NaN metric is written as `null`; it must read back (as NaN) or shard files with a
     //! faulted run could not be merged.
-    let m = Metrics {
-        controller: "c".into(),
-        kind: "arai-tachi".into(),
-        max_normal_error_m: f64::NAN,
-        rms_normal_error_m: f64::NAN,
-        final_lambda: f64::NAN,
-        completion_time_s: None,
-        plan_duration_s: 1.0,
-        saturation_fraction: f64::NAN,
-        projection_fraction: f64::NAN,
-        max_torque_excess: f64::NAN,
-        end_error_m: f64::NAN,
-        status: Status::Fault,
-        reason: "x".into(),
-        periods: 0,
-        sim_time_s: 0.0,
-    };
+    let m = Metrics::fault("c", "arai-tachi", 1.0, "x".into());
     let back: Metrics = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
     assert!(back.max_normal_error_m.is_nan() && back.end_error_m.is_nan());
     assert_eq!(back.status, Status::Fault);

@@ -87,9 +87,15 @@ pub fn print(result: &ScenarioResult, path: &str) {
         runs.iter().map(|m| mm(m.end_error_m)).collect(),
     );
     row(
-        "torque excess",
+        "applied beyond limit",
         runs.iter()
             .map(|m| format!("{:.1e}", m.max_torque_excess))
+            .collect(),
+    );
+    row(
+        "commanded beyond limit",
+        runs.iter()
+            .map(|m| format!("{:.0} %", m.max_command_excess * 100.0))
             .collect(),
     );
     for m in runs {

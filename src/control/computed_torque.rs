@@ -1,5 +1,10 @@
 //! The paper's conventional baseline (method §4, last paragraph): task-space computed torque
 //! on the time-parameterised plan, each joint clipped to its limit.
+//!
+//! The controller outputs the torque it wants; the clip to each joint's limit is the
+//! actuator's, applied by the plant at its boundary (the same effort limits). That way the
+//! recordings show what the paper's gain claim is about: the commanded and the real torque
+//! part further as the gains rise.
 
 use std::sync::Arc;
 
@@ -27,7 +32,8 @@ impl ComputedTorqueGains {
     }
 }
 
-/// Task-space computed torque, `τ = M J2⁻¹ (q̈_c − J̇2 θ̇) + b`, clipped per joint.
+/// Task-space computed torque, `τ = M J2⁻¹ (q̈_c − J̇2 θ̇) + b` (clipped per joint by the
+/// actuator).
 pub struct ComputedTorque {
     name: String,
     chain: Chain,
@@ -136,7 +142,7 @@ impl Controller for ComputedTorque {
             if !t.is_finite() {
                 return Err(ControlError::NonFinite);
             }
-            tau[i] = t.clamp(-self.limits[i], self.limits[i]);
+            tau[i] = t;
         }
         // Its own path-coordinate measurement, for progress and recording.
         self.dynm.update(

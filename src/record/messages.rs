@@ -226,6 +226,7 @@ pub fn schema(name: &str) -> Option<Value> {
                 "saturation_fraction": number(""),
                 "projection_fraction": number(""),
                 "max_torque_excess": number("relative to the limit"),
+                "max_command_excess": number("relative to the limit"),
                 "end_error_m": number("m"),
                 "status": {"type": "string", "enum": ["completed", "stalled", "diverged", "fault"]},
                 "reason": {"type": "string"},

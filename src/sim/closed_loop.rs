@@ -71,23 +71,7 @@ pub fn simulate(
     recorder: &mut dyn Recorder,
 ) -> Metrics {
     let n = plant.dof();
-    let mut m = Metrics {
-        controller: controller.name().to_string(),
-        kind: controller.kind().to_string(),
-        max_normal_error_m: 0.0,
-        rms_normal_error_m: 0.0,
-        final_lambda: 0.0,
-        completion_time_s: None,
-        plan_duration_s: plan_duration,
-        saturation_fraction: 0.0,
-        projection_fraction: 0.0,
-        max_torque_excess: 0.0,
-        end_error_m: f64::NAN,
-        status: Status::Stalled,
-        reason: String::new(),
-        periods: 0,
-        sim_time_s: 0.0,
-    };
+    let mut m = Metrics::start(controller.name(), controller.kind(), plan_duration);
     recorder.begin_run(controller.name(), controller.kind());
     if let Err(e) = plant.reset(q0, qd0) {
         m.status = Status::Fault;
@@ -233,6 +217,10 @@ pub fn simulate(
             m.max_torque_excess = m
                 .max_torque_excess
                 .max((applied[i].abs() - limits[i]).max(0.0) / limits[i]);
+            let commanded = plant.commanded_torque()[i].abs();
+            m.max_command_excess = m
+                .max_command_excess
+                .max((commanded - limits[i]).max(0.0) / limits[i]);
         }
         saturated_periods += any as usize;
         projected_periods += internals.projected as usize;

@@ -69,7 +69,8 @@ impl PathGeometry {
     /// Distance from `p` to the path (parry3d point projection onto the polyline), m.
     pub fn distance(&self, p: [f64; 3]) -> f64 {
         let q = Vector::new(p[0] as f32, p[1] as f32, p[2] as f32);
-        self.polyline.distance_to_local_point(q, false) as f64
+        // f32 round-off can make a point on the polyline come out a hair below zero.
+        (self.polyline.distance_to_local_point(q, false) as f64).max(0.0)
     }
 
     /// Arc length (m) of the point of the path nearest `p` among the segments near

@@ -55,6 +55,10 @@ pub struct Metrics {
     /// Largest applied torque beyond its limit, relative to the limit (must be 0).
     #[serde(deserialize_with = "null_as_nan")]
     pub max_torque_excess: f64,
+    /// Largest commanded torque beyond its limit, relative to the limit: how far the command
+    /// and the real (clamped) torque part.
+    #[serde(deserialize_with = "null_as_nan")]
+    pub max_command_excess: f64,
     /// Distance of the tip from the path's end point when the run ended, m.
     #[serde(deserialize_with = "null_as_nan")]
     pub end_error_m: f64,
@@ -73,6 +77,44 @@ fn null_as_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 }
 
 impl Metrics {
+    /// The metrics of a run before its first period.
+    pub fn start(controller: &str, kind: &str, plan_duration: f64) -> Self {
+        Metrics {
+            controller: controller.to_string(),
+            kind: kind.to_string(),
+            max_normal_error_m: 0.0,
+            rms_normal_error_m: 0.0,
+            final_lambda: 0.0,
+            completion_time_s: None,
+            plan_duration_s: plan_duration,
+            saturation_fraction: 0.0,
+            projection_fraction: 0.0,
+            max_torque_excess: 0.0,
+            max_command_excess: 0.0,
+            end_error_m: f64::NAN,
+            status: Status::Stalled,
+            reason: String::new(),
+            periods: 0,
+            sim_time_s: 0.0,
+        }
+    }
+
+    /// A run that failed before or outside the loop: no figures, status `fault`.
+    pub fn fault(controller: &str, kind: &str, plan_duration: f64, reason: String) -> Self {
+        Metrics {
+            max_normal_error_m: f64::NAN,
+            rms_normal_error_m: f64::NAN,
+            final_lambda: f64::NAN,
+            saturation_fraction: f64::NAN,
+            projection_fraction: f64::NAN,
+            max_torque_excess: f64::NAN,
+            max_command_excess: f64::NAN,
+            status: Status::Fault,
+            reason,
+            ..Self::start(controller, kind, plan_duration)
+        }
+    }
+
     /// A numeric metric by its key, for bounds and tables.
     pub fn get(&self, key: &str) -> Option<f64> {
         Some(match key {
@@ -84,6 +126,7 @@ impl Metrics {
             "saturation_fraction" => self.saturation_fraction,
             "projection_fraction" => self.projection_fraction,
             "max_torque_excess" => self.max_torque_excess,
+            "max_command_excess" => self.max_command_excess,
             "end_error_m" => self.end_error_m,
             "sim_time_s" => self.sim_time_s,
             "time_ratio" => self.completion_time_s.unwrap_or(f64::INFINITY) / self.plan_duration_s,
@@ -92,7 +135,7 @@ impl Metrics {
     }
 
     /// The numeric metric keys.
-    pub const KEYS: [&'static str; 11] = [
+    pub const KEYS: [&'static str; 12] = [
         "max_normal_error_m",
         "rms_normal_error_m",
         "final_lambda",
@@ -101,6 +144,7 @@ impl Metrics {
         "saturation_fraction",
         "projection_fraction",
         "max_torque_excess",
+        "max_command_excess",
         "end_error_m",
         "sim_time_s",
         "time_ratio",

@@ -15,7 +15,7 @@ use crate::bench::{prepare, PlanSummary, Prepared};
 use crate::plant::PlantOptions;
 use crate::record::NullRecorder;
 use crate::scenario::{ControllerSpec, Scenario};
-use crate::sim::{Disturbances, Metrics, Status};
+use crate::sim::{Disturbances, Metrics};
 
 /// Called once per finished controller run (from any thread): drives a progress bar.
 pub type Progress<'a> = &'a (dyn Fn() + Sync);
@@ -53,23 +53,12 @@ fn fault(
     plan_duration: f64,
     e: impl std::fmt::Display,
 ) -> Metrics {
-    Metrics {
-        controller: name.to_string(),
-        kind: spec.kind().to_string(),
-        max_normal_error_m: f64::NAN,
-        rms_normal_error_m: f64::NAN,
-        final_lambda: f64::NAN,
-        completion_time_s: None,
-        plan_duration_s: plan_duration,
-        saturation_fraction: f64::NAN,
-        projection_fraction: f64::NAN,
-        max_torque_excess: f64::NAN,
-        end_error_m: f64::NAN,
-        status: Status::Fault,
-        reason: format!("the run could not be set up: {e}"),
-        periods: 0,
-        sim_time_s: 0.0,
-    }
+    Metrics::fault(
+        name,
+        spec.kind(),
+        plan_duration,
+        format!("the run could not be set up: {e}"),
+    )
 }
 
 /// Runs the tasks on the current rayon pool and returns their metrics in task order.
