@@ -30,6 +30,8 @@ use std::path::{Path, PathBuf};
 
 use rerun::blueprint::components::Corner2D;
 use rerun::components::MarkerShape;
+use rerun::components::Range1D;
+use rerun::external::re_sdk_types::blueprint::archetypes::ScalarAxis;
 use rerun::{
     Arrows2D, Color, EntityPath, EntityPathPart, LineStrips2D, Points2D, RecordingStream,
     RecordingStreamBuilder, Scalars, SeriesLines, SeriesPoints, TextDocument, TextLog, TimeCell,
@@ -714,12 +716,22 @@ impl RerunRecorder {
             .runs
             .iter()
             .map(|r| {
+                // The range shows the limits and the applied torque; a command far beyond
+                // them (the computed-torque baseline at high gain) runs off the top and
+                // bottom rather than flattening everything else.
+                let top = 1.3 * self.limits.iter().copied().fold(0.0, f64::max).max(1e-9);
                 Node::view(
                     "TimeSeries",
                     format!("Joint torque ({unit}), ±limit, ■ saturated: {}", r.name),
                     path(&["torque", &r.name]),
                 )
                 .legend(Corner2D::RightTop)
+                .with(
+                    "ScalarAxis",
+                    &ScalarAxis::new()
+                        .with_range(Range1D::new(-top, top))
+                        .with_zoom_lock(true),
+                )
             })
             .collect();
         let mut errors = vec![Node::view(
