@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::study_out::{emit, Outputs};
+use super::study_out::{emit, OutputArgs};
 use super::CliError;
 use crate::study::StudyFile;
 
@@ -14,15 +14,8 @@ pub struct MergeArgs {
     /// The shard files (every shard of one study, in any order).
     #[arg(required = true, value_name = "SHARD.json")]
     pub shards: Vec<PathBuf>,
-    /// Write the merged study as JSON (`-`: stdout).
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
-    /// Write one CSV row per run (`-`: stdout).
-    #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
-    /// Write a Markdown summary and SVG charts into this directory.
-    #[arg(long, value_name = "DIR")]
-    pub report: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 pub fn run(a: MergeArgs) -> Result<u8, CliError> {
@@ -32,13 +25,6 @@ pub fn run(a: MergeArgs) -> Result<u8, CliError> {
         .map(|p| Ok((p.display().to_string(), StudyFile::read(p)?)))
         .collect::<Result<Vec<_>, CliError>>()?;
     let study = StudyFile::merge(files)?;
-    emit(
-        &study,
-        &Outputs {
-            json: a.json.as_deref(),
-            csv: a.csv.as_deref(),
-            report: a.report.as_deref(),
-        },
-    )?;
+    emit(&study, &a.output.outputs())?;
     Ok(0)
 }

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use clap::Args;
 
-use super::study_out::{emit, progress, shard, throughput, with_threads, Outputs};
+use super::study_out::{emit, progress, shard, throughput, with_threads, OutputArgs, SliceArgs};
 use super::CliError;
 use crate::bench::prepare;
 use crate::scenario::Scenario;
@@ -22,25 +22,14 @@ pub struct MonteCarloArgs {
     /// Seed (default: montecarlo.seed). Run i depends on (seed, i) only.
     #[arg(long, value_name = "S")]
     pub seed: Option<u64>,
-    /// Write the study as JSON (`-`: stdout).
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
-    /// Write one CSV row per run (`-`: stdout).
-    #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
-    /// Write a Markdown summary, SVG charts and the worst runs as scenario files into DIR.
-    #[arg(long, value_name = "DIR")]
-    pub report: Option<PathBuf>,
-    /// Run only shard K of N (the runs i with i % N = K − 1); merge with `pathtrack merge`.
-    #[arg(long, value_name = "K/N")]
-    pub shard: Option<String>,
-    /// Worker threads (default: one per core). The results do not depend on it.
-    #[arg(long, value_name = "T")]
-    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub output: OutputArgs,
+    #[command(flatten)]
+    pub slice: SliceArgs,
 }
 
 pub fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
-    let shard = shard(a.shard.as_deref())?;
+    let shard = shard(a.slice.shard.as_deref())?;
     if a.runs == Some(0) {
         return Err(CliError::bad_input("--runs 0: needs at least one run"));
     }
@@ -72,19 +61,12 @@ pub fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
     let runs = run_count(&scenario, points);
     let bar = progress(runs, "montecarlo");
     let start = Instant::now();
-    let (study, threads) = with_threads(a.threads, || {
+    let (study, threads) = with_threads(a.slice.threads, || {
         run_montecarlo(&prep, &dist, shard, &|| bar.inc(1))
     })?;
     bar.finish_and_clear();
     let study = study?;
     throughput(runs, points, start, threads);
-    emit(
-        &study,
-        &Outputs {
-            json: a.json.as_deref(),
-            csv: a.csv.as_deref(),
-            report: a.report.as_deref(),
-        },
-    )?;
+    emit(&study, &a.output.outputs())?;
     Ok(0)
 }

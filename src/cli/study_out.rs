@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::CliError;
@@ -17,6 +18,42 @@ impl From<StudyError> for CliError {
             CliError::internal(e)
         }
     }
+}
+
+/// Where a study's results go (`sweep`, `montecarlo`, `merge`).
+#[derive(Args, Debug)]
+pub struct OutputArgs {
+    /// Write the study as JSON (`-`: stdout).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write one CSV row per run (`-`: stdout).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Write a Markdown summary and SVG charts into DIR (for a Monte Carlo also the worst
+    /// run of each controller as a scenario file).
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+}
+
+impl OutputArgs {
+    pub fn outputs(&self) -> Outputs<'_> {
+        Outputs {
+            json: self.json.as_deref(),
+            csv: self.csv.as_deref(),
+            report: self.report.as_deref(),
+        }
+    }
+}
+
+/// How a study is spread (`sweep`, `montecarlo`).
+#[derive(Args, Debug)]
+pub struct SliceArgs {
+    /// Run only shard K of N (the points i with i % N = K − 1); merge with `pathtrack merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Worker threads (default: one per core). The results do not depend on it.
+    #[arg(long, value_name = "T")]
+    pub threads: Option<usize>,
 }
 
 /// Parses `--shard K/N`.

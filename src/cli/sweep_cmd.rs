@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use clap::Args;
 
-use super::study_out::{emit, progress, shard, throughput, with_threads, Outputs};
+use super::study_out::{emit, progress, shard, throughput, with_threads, OutputArgs, SliceArgs};
 use super::CliError;
 use crate::scenario::Scenario;
 use crate::study::{run_count, run_sweep, Axis, SweepGrid};
@@ -25,25 +25,14 @@ pub struct SweepArgs {
         allow_hyphen_values = true
     )]
     pub set: Vec<String>,
-    /// Write the study as JSON (`-`: stdout).
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
-    /// Write one CSV row per run (`-`: stdout).
-    #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
-    /// Write a Markdown summary and SVG charts into this directory.
-    #[arg(long, value_name = "DIR")]
-    pub report: Option<PathBuf>,
-    /// Run only shard K of N (the combinations i with i % N = K − 1); merge with `pathtrack merge`.
-    #[arg(long, value_name = "K/N")]
-    pub shard: Option<String>,
-    /// Worker threads (default: one per core).
-    #[arg(long, value_name = "T")]
-    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub output: OutputArgs,
+    #[command(flatten)]
+    pub slice: SliceArgs,
 }
 
 pub fn run(a: SweepArgs) -> Result<u8, CliError> {
-    let shard = shard(a.shard.as_deref())?;
+    let shard = shard(a.slice.shard.as_deref())?;
     let base = Scenario::load(&a.scenario).map_err(CliError::bad_input)?;
     let doc: toml::Table = toml::from_str(&base.text).map_err(CliError::bad_input)?;
     let axes = a
@@ -67,18 +56,12 @@ pub fn run(a: SweepArgs) -> Result<u8, CliError> {
     let runs = run_count(&base, points);
     let bar = progress(runs, "sweep");
     let start = Instant::now();
-    let (study, threads) =
-        with_threads(a.threads, || run_sweep(&base, &grid, shard, &|| bar.inc(1)))?;
+    let (study, threads) = with_threads(a.slice.threads, || {
+        run_sweep(&base, &grid, shard, &|| bar.inc(1))
+    })?;
     bar.finish_and_clear();
     let study = study?;
     throughput(runs, points, start, threads);
-    emit(
-        &study,
-        &Outputs {
-            json: a.json.as_deref(),
-            csv: a.csv.as_deref(),
-            report: a.report.as_deref(),
-        },
-    )?;
+    emit(&study, &a.output.outputs())?;
     Ok(0)
 }

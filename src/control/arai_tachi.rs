@@ -155,8 +155,7 @@ impl Controller for AraiTachi {
         let (x_n, sdd_n) = self.plan.state(s.clamp(s0, sf));
         // Terminal phase: near the end of the plan, or where the arm has all but stopped in
         // the second half of the path while the plan still moves (friction stalls it short).
-        let stalling = self.path.progress(s) > 0.5 && sd < 0.25 * x_n.sqrt();
-        if s >= self.s_terminal.min(sf) || stalling {
+        if s >= self.s_terminal.min(sf) || super::stalling(self.path.as_ref(), s, sd, x_n) {
             self.phase = Phase::Terminal;
         }
         let sdd_c = match self.phase {

@@ -145,40 +145,25 @@ impl Controller for ComputedTorque {
             tau[i] = t;
         }
         // Its own path-coordinate measurement, for progress and recording.
-        self.dynm.update(
+        let measured = super::measure_on_path(
+            &mut self.dynm,
             self.path.as_ref(),
+            &self.plan,
             &self.data,
             qd,
-            self.s_prev,
+            &mut self.s_prev,
             &self.limits,
         )?;
-        let d = &self.dynm;
-        self.s_prev = d.p[n - 1];
-        let x_d = self.path.x_d();
-        let mut e = [0.0; 2];
-        for k in 0..n - 1 {
-            e[k] = d.p[k] - x_d[k];
-        }
         *out = Internals {
-            s: d.p[n - 1],
-            sdot: d.pd[n - 1],
-            sdot_n: self.plan.sdot(d.p[n - 1]),
-            lambda: self.path.progress(d.p[n - 1]),
-            normal: e,
-            xdd_c: [f64::NAN; 2],
-            xdd_a: [f64::NAN; 2],
-            sdd_min: f64::NAN,
-            sdd_max: f64::NAN,
             sdd_c: sdd_d,
             sdd_a: sdd_d,
-            projected: false,
-            u_prime: [f64::NAN; 2],
             phase: if t >= self.plan.duration {
                 Phase::Terminal
             } else {
                 Phase::Tracking
             },
             s_ref: s_d,
+            ..measured
         };
         Ok(())
     }

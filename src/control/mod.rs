@@ -111,6 +111,54 @@ pub trait Controller: Send {
     ) -> Result<(), ControlError>;
 }
 
+/// Whether motion along the path has stalled short of the end: in the second half of the path,
+/// slower than a quarter of the plan's `ṡ_n(s) = √x_n` there. (Under the ṡ² law with Coulomb
+/// friction, or as ṡ_n → 0, the arm stops before sf; the controllers then finish with their
+/// terminal regulators.)
+pub(crate) fn stalling(path: &dyn PathMap, s: f64, sd: f64, x_n: f64) -> bool {
+    path.progress(s) > 0.5 && sd < 0.25 * x_n.sqrt()
+}
+
+/// Where a baseline controller measures the arm on the path: `Internals` with s, ṡ, ṡ_n(s), λ
+/// and the normal deviation from its own path-coordinate measurement (s nearest `*s_prev`,
+/// updated), the accelerations of method §4 left NaN. `data` holds the model at the measured
+/// state.
+pub(crate) fn measure_on_path(
+    meas: &mut crate::path::PathDynamics,
+    path: &dyn PathMap,
+    plan: &Plan,
+    data: &crate::model::ModelData,
+    qd: &[f64],
+    s_prev: &mut f64,
+    limits: &[f64],
+) -> Result<Internals, ControlError> {
+    meas.update(path, data, qd, *s_prev, limits)?;
+    let n = meas.dim();
+    let s = meas.p[n - 1];
+    *s_prev = s;
+    let mut normal = [0.0; 2];
+    for k in 0..n - 1 {
+        normal[k] = meas.p[k] - path.x_d()[k];
+    }
+    Ok(Internals {
+        s,
+        sdot: meas.pd[n - 1],
+        sdot_n: plan.sdot(s),
+        lambda: path.progress(s),
+        normal,
+        xdd_c: [f64::NAN; 2],
+        xdd_a: [f64::NAN; 2],
+        sdd_min: f64::NAN,
+        sdd_max: f64::NAN,
+        sdd_c: f64::NAN,
+        sdd_a: f64::NAN,
+        projected: false,
+        u_prime: [f64::NAN; 2],
+        phase: Phase::Tracking,
+        s_ref: f64::NAN,
+    })
+}
+
 /// `[s̈_min, s̈_max]` from the n joint rows of eq. 17 at a given `ẍ`:
 /// `lo_i ≤ Σ_k M̃_ik ẍ_k + m̃_si s̈ ≤ hi_i`. Empty intervals come back with `min > max`.
 pub(crate) fn sdd_interval(

@@ -201,9 +201,7 @@ impl Controller for TimeScaling {
         // The reference's path acceleration, clamped to the torque limits.
         let (x_n, sdd_n) = self.plan.state(self.s_r);
         // The reference stops short under the ṡ² law as ṡ_n → 0: regulate it to sf at the end.
-        if self.s_r >= self.s_terminal
-            || (self.path.progress(self.s_r) > 0.5 && sd_r < 0.25 * x_n.sqrt())
-        {
+        if self.s_r >= self.s_terminal || super::stalling(self.path.as_ref(), self.s_r, sd_r, x_n) {
             self.terminal = true;
         }
         let sdd_c = if self.terminal {
@@ -249,40 +247,27 @@ impl Controller for TimeScaling {
         }
 
         // Its own measurement of where the arm is, for progress and recording.
-        self.meas.update(
+        let measured = super::measure_on_path(
+            &mut self.meas,
             self.path.as_ref(),
+            &self.plan,
             &self.data,
             qd,
-            self.s_meas,
+            &mut self.s_meas,
             &self.limits,
         )?;
-        let d = &self.meas;
-        self.s_meas = d.p[n - 1];
-        let x_d = self.path.x_d();
-        let mut e = [0.0; 2];
-        for k in 0..n - 1 {
-            e[k] = d.p[k] - x_d[k];
-        }
         *out = Internals {
-            s: d.p[n - 1],
-            sdot: d.pd[n - 1],
-            sdot_n: self.plan.sdot(d.p[n - 1]),
-            lambda: self.path.progress(d.p[n - 1]),
-            normal: e,
-            xdd_c: [f64::NAN; 2],
-            xdd_a: [f64::NAN; 2],
             sdd_min: lo,
             sdd_max: hi,
             sdd_c,
             sdd_a: sdd_r,
-            projected: false,
-            u_prime: [f64::NAN; 2],
             phase: if self.terminal {
                 Phase::Terminal
             } else {
                 Phase::Tracking
             },
             s_ref: self.s_r,
+            ..measured
         };
         Ok(())
     }
