@@ -21,7 +21,7 @@ fn mc_friction() -> Scenario {
 }
 
 fn distributions(s: &Scenario, runs: usize, seed: u64) -> Distributions {
-    let mut d = Distributions::from(s.montecarlo.as_ref().expect("a [montecarlo] table"));
+    let mut d = s.montecarlo.clone().expect("a [montecarlo] table");
     d.runs = runs;
     d.seed = seed;
     d

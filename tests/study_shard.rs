@@ -8,9 +8,7 @@ use std::process::Command;
 use pathtrack::bench::prepare;
 use pathtrack::scenario::Scenario;
 use pathtrack::sim::{Metrics, Status};
-use pathtrack::study::{
-    run_montecarlo, run_sweep, Axis, Distributions, Shard, StudyFile, SweepGrid,
-};
+use pathtrack::study::{run_montecarlo, run_sweep, Axis, Shard, StudyFile, SweepGrid};
 
 fn scenario_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -26,7 +24,7 @@ fn through_json(f: &StudyFile) -> StudyFile {
 fn merged_monte_carlo_shards_are_the_unsharded_study() {
     let s = Scenario::load(scenario_path("mc_friction.toml")).unwrap();
     let prep = prepare(&s).unwrap();
-    let mut d = Distributions::from(s.montecarlo.as_ref().unwrap());
+    let mut d = s.montecarlo.clone().unwrap();
     d.runs = 10;
     let whole = run_montecarlo(&prep, &d, None, &|| ()).unwrap();
     let n = 3;

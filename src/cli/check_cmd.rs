@@ -9,7 +9,7 @@ use crate::bench::{prepare, PlanSummary, ScenarioResult};
 use crate::check::evaluate;
 use crate::record::NullRecorder;
 use crate::scenario::{percentile_of, Scenario};
-use crate::study::{run_montecarlo, Distributions};
+use crate::study::run_montecarlo;
 
 #[derive(Args, Debug)]
 pub struct CheckArgs {
@@ -59,7 +59,7 @@ pub fn run(a: CheckArgs) -> Result<u8, CliError> {
             .iter()
             .any(|e| percentile_of(&e.metric).is_some() || e.metric == "completed_fraction");
         if let (Some(mc), true) = (&s.montecarlo, over_runs) {
-            let dist = Distributions::from(mc);
+            let dist = mc.clone();
             let start = std::time::Instant::now();
             let study = run_montecarlo(&prep, &dist, None, &|| ())?;
             eprintln!(

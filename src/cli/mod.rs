@@ -116,15 +116,7 @@ pub(crate) fn load_scenarios(
         .collect()
 }
 
-/// Parses a comma-separated list of numbers.
+/// Parses a comma-separated list of finite numbers.
 pub(crate) fn parse_list(s: &str) -> Result<Vec<f64>, String> {
-    s.split(',')
-        .map(|v| {
-            let v = v.trim();
-            v.parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| format!("'{v}' is not a finite number"))
-        })
-        .collect()
+    crate::study::parse_values(s)
 }

@@ -10,7 +10,7 @@ use super::study_out::{emit, progress, shard, throughput, with_threads, OutputAr
 use super::CliError;
 use crate::bench::prepare;
 use crate::scenario::Scenario;
-use crate::study::{run_count, run_montecarlo, shard_indices, Distributions};
+use crate::study::{run_count, run_montecarlo, shard_indices};
 
 #[derive(Args, Debug)]
 pub struct MonteCarloArgs {
@@ -40,7 +40,7 @@ pub fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
             a.scenario.display()
         )));
     };
-    let mut dist = Distributions::from(spec);
+    let mut dist = spec.clone();
     if let Some(n) = a.runs {
         dist.runs = n;
     }

@@ -60,15 +60,21 @@ pub struct Expectation {
 /// A uniform range `[min, max]` of a Monte Carlo parameter.
 pub type Range = [f64; 2];
 
-/// The distributions of a Monte Carlo study.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// The distributions of a Monte Carlo study: uniform `[min, max]` ranges; an absent range
+/// keeps the scenario's value.
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct MonteCarloSpec {
     pub runs: usize,
     pub seed: u64,
+    /// Scale of the URDF joint friction (1: as written).
     pub friction_scale: Option<Range>,
+    /// Point mass at the tip the controllers do not know, kg.
     pub payload_kg: Option<Range>,
+    /// Normal offset of the start point from the path (the radial one for a cylinder), m.
     pub normal_offset_m: Option<Range>,
+    /// Std of the white noise on each commanded torque, N·m.
     pub torque_noise_std: Option<Range>,
+    /// Std of the noise on the measured joint positions (rad) and velocities (rad/s).
     pub sensor_noise_q_std: Option<Range>,
     pub sensor_noise_qd_std: Option<Range>,
 }

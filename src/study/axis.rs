@@ -66,8 +66,8 @@ impl Axis {
     }
 }
 
-/// Parses `V1,V2,..`: finite numbers.
-fn parse_values(list: &str) -> Result<Vec<f64>, String> {
+/// Parses `V1,V2,..`: finite numbers (also the command line's `--q θ1,θ2,..`).
+pub fn parse_values(list: &str) -> Result<Vec<f64>, String> {
     list.split(',')
         .map(|v| {
             let v = v.trim();

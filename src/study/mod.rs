@@ -23,7 +23,7 @@ mod summary;
 pub mod table;
 mod worst_case;
 
-pub use axis::{toml_number, Axis, SweepGrid, PLAN_SECTIONS};
+pub use axis::{parse_values, toml_number, Axis, SweepGrid, PLAN_SECTIONS};
 pub use error::StudyError;
 pub use report::write_report;
 pub use runner::{run_count, run_montecarlo, run_sweep, sweep_scenarios, Progress};

@@ -12,37 +12,7 @@ use crate::sim::Disturbances;
 
 /// The `[montecarlo]` table of a scenario (with `runs` and `seed` possibly overridden on the
 /// command line): uniform `[min, max]` ranges; an absent range keeps the scenario's value.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Distributions {
-    pub runs: usize,
-    pub seed: u64,
-    /// Scale of the URDF joint friction (1: as written).
-    pub friction_scale: Option<Range>,
-    /// Point mass at the tip the controllers do not know, kg.
-    pub payload_kg: Option<Range>,
-    /// Normal offset of the start point from the path (the radial one for a cylinder), m.
-    pub normal_offset_m: Option<Range>,
-    /// Std of the white noise on each commanded torque, N·m.
-    pub torque_noise_std: Option<Range>,
-    /// Std of the noise on the measured joint positions (rad) and velocities (rad/s).
-    pub sensor_noise_q_std: Option<Range>,
-    pub sensor_noise_qd_std: Option<Range>,
-}
-
-impl From<&MonteCarloSpec> for Distributions {
-    fn from(m: &MonteCarloSpec) -> Self {
-        Distributions {
-            runs: m.runs,
-            seed: m.seed,
-            friction_scale: m.friction_scale,
-            payload_kg: m.payload_kg,
-            normal_offset_m: m.normal_offset_m,
-            torque_noise_std: m.torque_noise_std,
-            sensor_noise_q_std: m.sensor_noise_q_std,
-            sensor_noise_qd_std: m.sensor_noise_qd_std,
-        }
-    }
-}
+pub type Distributions = MonteCarloSpec;
 
 impl Distributions {
     /// Checks the ranges against the scenario they vary: the whole range must be a valid
