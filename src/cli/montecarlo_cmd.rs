@@ -2,11 +2,10 @@
 //! distributions, every controller on every draw, in parallel and reproducibly.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use clap::Args;
 
-use super::study_out::{emit, progress, shard, throughput, with_threads, OutputArgs, SliceArgs};
+use super::study_out::{run_study, shard, OutputArgs, SliceArgs};
 use super::CliError;
 use crate::bench::prepare;
 use crate::scenario::Scenario;
@@ -59,14 +58,12 @@ pub fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
     let prep = prepare(&scenario).map_err(CliError::bad_input)?;
     let points = shard_indices(shard, dist.runs).len();
     let runs = run_count(&scenario, points);
-    let bar = progress(runs, "montecarlo");
-    let start = Instant::now();
-    let (study, threads) = with_threads(a.slice.threads, || {
-        run_montecarlo(&prep, &dist, shard, &|| bar.inc(1))
-    })?;
-    bar.finish_and_clear();
-    let study = study?;
-    throughput(runs, points, start, threads);
-    emit(&study, &a.output.outputs())?;
-    Ok(0)
+    run_study(
+        "montecarlo",
+        runs,
+        points,
+        a.slice.threads,
+        &a.output,
+        |p| run_montecarlo(&prep, &dist, shard, p),
+    )
 }

@@ -56,6 +56,26 @@ pub struct SliceArgs {
     pub threads: Option<usize>,
 }
 
+/// Runs a study of `runs` controller runs over `points` points on `threads` threads with a
+/// progress bar, prints the throughput, and writes the outputs.
+pub fn run_study(
+    what: &str,
+    runs: usize,
+    points: usize,
+    threads: Option<usize>,
+    output: &OutputArgs,
+    study: impl FnOnce(crate::study::Progress) -> Result<StudyFile, StudyError> + Send,
+) -> Result<u8, CliError> {
+    let bar = progress(runs, what);
+    let start = Instant::now();
+    let (result, threads) = with_threads(threads, || study(&|| bar.inc(1)))?;
+    bar.finish_and_clear();
+    let result = result?;
+    throughput(runs, points, start, threads);
+    emit(&result, &output.outputs())?;
+    Ok(0)
+}
+
 /// Parses `--shard K/N`.
 pub fn shard(arg: Option<&str>) -> Result<Option<Shard>, CliError> {
     arg.map(|s| s.parse::<Shard>())

@@ -2,11 +2,10 @@
 //! controller, in parallel.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use clap::Args;
 
-use super::study_out::{emit, progress, shard, throughput, with_threads, OutputArgs, SliceArgs};
+use super::study_out::{run_study, shard, OutputArgs, SliceArgs};
 use super::CliError;
 use crate::scenario::Scenario;
 use crate::study::{run_count, run_sweep, Axis, SweepGrid};
@@ -54,14 +53,7 @@ pub fn run(a: SweepArgs) -> Result<u8, CliError> {
     let grid = SweepGrid { axes };
     let points = crate::study::shard_indices(shard, grid.len()).len();
     let runs = run_count(&base, points);
-    let bar = progress(runs, "sweep");
-    let start = Instant::now();
-    let (study, threads) = with_threads(a.slice.threads, || {
-        run_sweep(&base, &grid, shard, &|| bar.inc(1))
-    })?;
-    bar.finish_and_clear();
-    let study = study?;
-    throughput(runs, points, start, threads);
-    emit(&study, &a.output.outputs())?;
-    Ok(0)
+    run_study("sweep", runs, points, a.slice.threads, &a.output, |p| {
+        run_sweep(&base, &grid, shard, p)
+    })
 }

@@ -782,29 +782,24 @@ fn controller_spec(
             )),
         }
     };
+    // Explicit gains override the ω placement; without ω the terminal regulator takes the
+    // bandwidth √kp (and the Arai–Tachi integral is off unless given).
+    let set = |slot: &mut f64, v: Option<f64>| {
+        if let Some(v) = v {
+            *slot = v;
+        }
+    };
+    let terminal = |kp: f64, t_w: &mut f64, t_t: &mut f64| {
+        *t_w = t_omega.unwrap_or(if omega.is_some() { *t_w } else { kp.sqrt() });
+        set(t_t, t_time);
+    };
     match kind.as_str() {
         "arai-tachi" => {
-            let w = base("arai-tachi")?;
-            let mut g = AraiTachiGains::from_omega(w, ks.unwrap_or(20.0));
-            if let Some(v) = kp {
-                g.kp = v;
-            }
-            if let Some(v) = kv {
-                g.kv = v;
-            }
-            if let Some(v) = ki {
-                g.ki = v;
-            } else if omega.is_none() {
-                g.ki = 0.0;
-            }
-            if let Some(v) = t_omega {
-                g.terminal_omega = v;
-            } else if omega.is_none() {
-                g.terminal_omega = g.kp.sqrt();
-            }
-            if let Some(v) = t_time {
-                g.terminal_time = v;
-            }
+            let mut g = AraiTachiGains::from_omega(base("arai-tachi")?, ks.unwrap_or(20.0));
+            set(&mut g.kp, kp);
+            set(&mut g.kv, kv);
+            g.ki = ki.unwrap_or(if omega.is_some() { g.ki } else { 0.0 });
+            terminal(g.kp, &mut g.terminal_omega, &mut g.terminal_time);
             Ok(ControllerSpec::AraiTachi(g))
         }
         "computed-torque" => {
@@ -814,32 +809,17 @@ fn controller_spec(
             unused("terminal_omega", t_omega, &kind)?;
             unused("terminal_time", t_time, &kind)?;
             let mut g = ComputedTorqueGains::from_omega(w);
-            if let Some(v) = kp {
-                g.kp = v;
-            }
-            if let Some(v) = kv {
-                g.kv = v;
-            }
+            set(&mut g.kp, kp);
+            set(&mut g.kv, kv);
             Ok(ControllerSpec::ComputedTorque(g))
         }
         "time-scaling" => {
             let w = base("time-scaling")?;
             unused("ki", ki, &kind)?;
             let mut g = TimeScalingGains::from_omega(w, ks.unwrap_or(20.0));
-            if let Some(v) = kp {
-                g.kp = v;
-            }
-            if let Some(v) = kv {
-                g.kv = v;
-            }
-            if let Some(v) = t_omega {
-                g.terminal_omega = v;
-            } else if omega.is_none() {
-                g.terminal_omega = g.kp.sqrt();
-            }
-            if let Some(v) = t_time {
-                g.terminal_time = v;
-            }
+            set(&mut g.kp, kp);
+            set(&mut g.kv, kv);
+            terminal(g.kp, &mut g.terminal_omega, &mut g.terminal_time);
             Ok(ControllerSpec::TimeScaling(g))
         }
         other => Err(c.err(
