@@ -177,22 +177,18 @@ impl Controller for AraiTachi {
         let (mut smin, mut smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1]);
         let mut xdd_a = xdd_c;
         let mut projected = false;
+        // Ũ' (n = 2: an interval, reported for the recordings).
         let mut u_prime = [f64::NAN; 2];
-        if n == 2 {
-            if let Some(iv) = self.proj.interval(&d.m_tilde, &d.lo, &d.hi) {
-                u_prime = [iv.0, iv.1];
-            }
-        }
         if smin > smax {
             projected = true;
             let mut a = [0.0; MAX_N];
-            if self
-                .proj
-                .project(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1], &mut a[..n - 1])
-                .is_none()
-            {
+            let Some(iv) =
+                self.proj
+                    .project(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1], &mut a[..n - 1])
+            else {
                 return Err(ControlError::NonFinite);
-            }
+            };
+            u_prime = [iv.0, iv.1];
             xdd_a[..n - 1].copy_from_slice(&a[..n - 1]);
             (smin, smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_a[..n - 1]);
             if smin > smax {
@@ -200,6 +196,10 @@ impl Controller for AraiTachi {
                 let mid = 0.5 * (smin + smax);
                 smin = mid;
                 smax = mid;
+            }
+        } else if n == 2 {
+            if let Some(iv) = self.proj.interval(&d.m_tilde, &d.lo, &d.hi) {
+                u_prime = [iv.0, iv.1];
             }
         }
         // Never run backwards past s0.
