@@ -63,6 +63,20 @@ pub struct ScenarioResult {
     pub runs: Vec<Metrics>,
 }
 
+/// Builds a controller in place of the scenario's own, from its name, its spec and the
+/// context every controller gets, or returns `None` to build the scenario's. The bench's own
+/// tests use it to substitute deliberately broken controllers for `arai-tachi` and check that
+/// the shipped bounds catch them.
+pub type ControllerHook = Arc<
+    dyn Fn(
+            &str,
+            &ControllerSpec,
+            &ControllerContext,
+        ) -> Option<Result<Box<dyn Controller>, crate::model::ModelError>>
+        + Send
+        + Sync,
+>;
+
 /// Everything a scenario's runs share, prepared once.
 pub struct Prepared {
     pub scenario: Scenario,
@@ -73,6 +87,8 @@ pub struct Prepared {
     pub geometry: Arc<PathGeometry>,
     /// Height of the task plane for planar paths, m.
     pub z: f64,
+    /// Substitutes controllers for the scenario's (see [`ControllerHook`]); `None` by default.
+    pub substitute: Option<ControllerHook>,
 }
 
 /// Loads the URDF, builds the path and plans: every input error comes back naming the
@@ -141,12 +157,14 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         plan: Arc::new(plan),
         geometry,
         z,
+        substitute: None,
     })
 }
 
 fn plan_error(file: &Path, e: PlanError) -> ScenarioError {
     let field = match &e {
         PlanError::Option { field, .. } => format!("plan.{field}"),
+        PlanError::Verification { .. } => "path, plan.resolution".into(),
         PlanError::Dimension { .. } => "path.type".into(),
         _ => "path".into(),
     };
@@ -195,6 +213,9 @@ impl Prepared {
         let err = |e: crate::model::ModelError| {
             ScenarioError::new(&self.scenario.file, "robot.urdf", e.to_string())
         };
+        if let Some(built) = self.substitute.as_ref().and_then(|f| f(name, spec, &ctx)) {
+            return built.map_err(err);
+        }
         Ok(match spec {
             ControllerSpec::AraiTachi(g) => Box::new(AraiTachi::new(name, &ctx, *g).map_err(err)?),
             ControllerSpec::ComputedTorque(g) => {

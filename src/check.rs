@@ -2,9 +2,11 @@
 
 use serde::Serialize;
 
-use crate::bench::ScenarioResult;
-use crate::scenario::{percentile_of, Bound, Expectation};
+use crate::bench::{PlanSummary, Prepared, ScenarioResult};
+use crate::record::NullRecorder;
+use crate::scenario::{percentile_of, Bound, Expectation, Scenario};
 use crate::sim::Metrics;
+use crate::study::{percentile, run_montecarlo, StudyError};
 
 /// The outcome of one bound.
 #[derive(Debug, Clone, Serialize)]
@@ -25,15 +27,15 @@ fn describe(bound: &Bound) -> String {
         Bound::Range {
             min: Some(a),
             max: Some(b),
-        } => format!("in [{a}, {b}]"),
+        } => format!("in [{a:?}, {b:?}]"),
         Bound::Range {
             min: Some(a),
             max: None,
-        } => format!("≥ {a}"),
+        } => format!("≥ {a:?}"),
         Bound::Range {
             min: None,
             max: Some(b),
-        } => format!("≤ {b}"),
+        } => format!("≤ {b:?}"),
         Bound::Range {
             min: None,
             max: None,
@@ -50,22 +52,14 @@ fn within(v: f64, bound: &Bound) -> bool {
     }
 }
 
-/// Percentile `p` (0–100) of `values` by linear interpolation between order statistics;
-/// NaN sorts last.
-pub fn percentile(values: &[f64], p: f64) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    let mut v = values.to_vec();
-    v.sort_by(|a, b| a.total_cmp(b));
-    let rank = p / 100.0 * (v.len() - 1) as f64;
-    let (lo, hi) = (rank.floor() as usize, rank.ceil() as usize);
-    v[lo] + (v[hi] - v[lo]) * (rank - lo as f64)
-}
-
 /// Checks every expectation against one result (single run per controller), or against
 /// many results (a Monte Carlo study): plain metrics must hold in every run, `pNN_` bounds
 /// apply to the percentile over the runs, `completed_fraction` to the share completed.
+///
+/// A metric that is undefined for a run (the completion time or time ratio of a run that did
+/// not complete, the settle time of a run that never settled, a figure of a faulted run)
+/// fails every bound on it, and a percentile over runs of which one is undefined fails too:
+/// the outcome's value says why.
 pub fn evaluate(
     scenario: &str,
     expect: &[Expectation],
@@ -116,24 +110,74 @@ pub fn evaluate(
                     / runs.len() as f64;
                 push(format!("{f:.4}"), within(f, b));
             }
-            (b, metric) => match percentile_of(metric) {
-                Some((p, name)) => {
-                    let values: Vec<f64> = runs.iter().filter_map(|m| m.get(name)).collect();
-                    let v = percentile(&values, p);
-                    push(format!("{v:.6e}"), within(v, b));
+            (b, metric) => {
+                let (p, name) = match percentile_of(metric) {
+                    Some((p, name)) => (Some(p), name),
+                    None => (None, metric),
+                };
+                let mut values = Vec::with_capacity(runs.len());
+                let mut undefined = Vec::new();
+                for m in &runs {
+                    match m.value(name) {
+                        Some(Ok(v)) => values.push(v),
+                        Some(Err(why)) => undefined.push(why),
+                        None => undefined.push(format!("'{name}' is not a metric")),
+                    }
                 }
-                None => {
-                    let values: Vec<f64> = runs.iter().filter_map(|m| m.get(metric)).collect();
-                    let worst = values
-                        .iter()
-                        .copied()
-                        .find(|v| !within(*v, b))
-                        .unwrap_or_else(|| values.iter().copied().fold(f64::NAN, f64::max));
-                    let pass = values.iter().all(|v| within(*v, b));
-                    push(format!("{worst:.6e}"), pass);
+                if let Some(why) = undefined.first() {
+                    let value = if runs.len() == 1 {
+                        why.clone()
+                    } else {
+                        format!("{} of {} runs {why}", undefined.len(), runs.len())
+                    };
+                    push(value, false);
+                    continue;
                 }
-            },
+                match p {
+                    Some(p) => {
+                        let v = percentile(&values, p);
+                        push(format!("{v:.6e}"), within(v, b));
+                    }
+                    None => {
+                        let worst = values
+                            .iter()
+                            .copied()
+                            .find(|v| !within(*v, b))
+                            .unwrap_or_else(|| values.iter().copied().fold(f64::NAN, f64::max));
+                        let pass = values.iter().all(|v| within(*v, b));
+                        push(format!("{worst:.6e}"), pass);
+                    }
+                }
+            }
         }
     }
     out
+}
+
+/// Whether a scenario's bounds hold over its Monte Carlo runs: it has a `[montecarlo]` table
+/// and a percentile or completed-fraction bound.
+pub fn over_montecarlo(scenario: &Scenario) -> bool {
+    scenario.montecarlo.is_some()
+        && scenario
+            .expect
+            .iter()
+            .any(|e| percentile_of(&e.metric).is_some() || e.metric == "completed_fraction")
+}
+
+/// `pathtrack check` on one prepared scenario: runs it (its Monte Carlo, when its bounds
+/// hold over runs; `runs` overrides the study's run count) and checks its `[expect]` bounds.
+pub fn check_prepared(prep: &Prepared, runs: Option<usize>) -> Result<Vec<Outcome>, StudyError> {
+    let s = &prep.scenario;
+    if let (Some(mc), true) = (&s.montecarlo, over_montecarlo(s)) {
+        let mut dist = mc.clone();
+        if let Some(r) = runs {
+            dist.runs = r;
+        }
+        let study = run_montecarlo(prep, &dist, None, &|| ())?;
+        let results = study.results(&PlanSummary::of(&prep.plan));
+        let refs: Vec<&ScenarioResult> = results.iter().collect();
+        return Ok(evaluate(&s.name, &s.expect, &refs));
+    }
+    let result = prep.run_all(&mut NullRecorder)?;
+    Ok(evaluate(&s.name, &s.expect, &[&result]))
 }

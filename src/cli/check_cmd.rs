@@ -5,11 +5,9 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::{CliError, EXIT_VIOLATION};
-use crate::bench::{prepare, PlanSummary, ScenarioResult};
-use crate::check::evaluate;
-use crate::record::NullRecorder;
-use crate::scenario::{percentile_of, Scenario};
-use crate::study::run_montecarlo;
+use crate::bench::prepare;
+use crate::check::{check_prepared, over_montecarlo};
+use crate::scenario::Scenario;
 
 #[derive(Args, Debug)]
 pub struct CheckArgs {
@@ -52,32 +50,19 @@ pub fn run(a: CheckArgs) -> Result<u8, CliError> {
     let mut outcomes = Vec::new();
     for s in &scenarios {
         let prep = prepare(s).map_err(CliError::bad_input)?;
-        // Percentile and completed-fraction bounds of a scenario with a [montecarlo] table
-        // hold over its Monte Carlo runs; other bounds then hold in every run.
-        let over_runs = s
-            .expect
-            .iter()
-            .any(|e| percentile_of(&e.metric).is_some() || e.metric == "completed_fraction");
-        if let (Some(mc), true) = (&s.montecarlo, over_runs) {
-            let dist = mc.clone();
-            let start = std::time::Instant::now();
-            let study = run_montecarlo(&prep, &dist, None, &|| ())?;
+        let start = std::time::Instant::now();
+        outcomes.extend(check_prepared(&prep, None)?);
+        if let (Some(mc), true) = (&s.montecarlo, over_montecarlo(s)) {
+            // Percentile and completed-fraction bounds hold over the Monte Carlo runs; the
+            // other bounds then hold in every run.
             eprintln!(
                 "{}: Monte Carlo of {} runs (seed {}) in {:.1} s",
                 s.name,
-                dist.runs,
-                dist.seed,
+                mc.runs,
+                mc.seed,
                 start.elapsed().as_secs_f64()
             );
-            let results = study.results(&PlanSummary::of(&prep.plan));
-            let refs: Vec<&ScenarioResult> = results.iter().collect();
-            outcomes.extend(evaluate(&s.name, &s.expect, &refs));
-            continue;
         }
-        let result = prep
-            .run_all(&mut NullRecorder)
-            .map_err(CliError::bad_input)?;
-        outcomes.extend(evaluate(&s.name, &s.expect, &[&result]));
     }
     let failed = outcomes.iter().filter(|o| !o.pass).count();
     if a.json {

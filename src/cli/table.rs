@@ -47,6 +47,25 @@ pub fn print(result: &ScenarioResult, path: &str) {
         runs.iter().map(|m| mm(m.rms_normal_error_m)).collect(),
     );
     row(
+        "settled at (s)",
+        runs.iter()
+            .map(|m| {
+                m.settle_time_s
+                    .map_or("never".into(), |t| format!("{t:.3}"))
+            })
+            .collect(),
+    );
+    row(
+        "settled max error (mm)",
+        runs.iter()
+            .map(|m| m.settled_max_normal_error_m.map_or("-".into(), mm))
+            .collect(),
+    );
+    row(
+        "final normal error (mm)",
+        runs.iter().map(|m| mm(m.final_normal_error_m)).collect(),
+    );
+    row(
         "completion time (s)",
         runs.iter()
             .map(|m| {
@@ -87,9 +106,9 @@ pub fn print(result: &ScenarioResult, path: &str) {
         runs.iter().map(|m| mm(m.end_error_m)).collect(),
     );
     row(
-        "applied beyond limit",
+        "eq. 17 beyond limit",
         runs.iter()
-            .map(|m| format!("{:.1e}", m.max_torque_excess))
+            .map(|m| format!("{:.1e}", m.max_eq17_excess))
             .collect(),
     );
     row(

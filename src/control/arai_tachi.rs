@@ -40,6 +40,24 @@ impl AraiTachiGains {
     }
 }
 
+/// Deliberate faults of the proposed method, for proving that the bench's bounds catch a
+/// broken controller (`tests/broken_controllers.rs`). Not reachable from scenario files.
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Sabotage {
+    /// The method as specified.
+    #[default]
+    None,
+    /// No projection onto Ũ': an infeasible `ẍ_c` is kept and the torque clipped per joint.
+    ClipInsteadOfProject,
+    /// The PID integral keeps integrating while `ẍ_c` is projected (no anti-windup).
+    WindUp,
+    /// Regulates the normal error to the offset it started with instead of to the path.
+    HoldInitialOffset,
+    /// Treats λ = this fraction of the path as its end.
+    StopAt(f64),
+}
+
 /// The Arai–Tachi path-tracking controller.
 ///
 /// The terminal phase (method §6, "finishing") regulates s to sf with a square-root law that
@@ -70,6 +88,9 @@ pub struct AraiTachi {
     integral: [f64; 2],
     s_integral: f64,
     phase: Phase,
+    sabotage: Sabotage,
+    /// The normal offset at the first step (for [`Sabotage::HoldInitialOffset`]).
+    x_start: Option<[f64; 2]>,
 }
 
 impl AraiTachi {
@@ -100,7 +121,29 @@ impl AraiTachi {
             integral: [0.0; 2],
             s_integral: 0.0,
             phase: Phase::Tracking,
+            sabotage: Sabotage::None,
+            x_start: None,
         })
+    }
+
+    /// The controller with a deliberate fault (test use only).
+    #[doc(hidden)]
+    pub fn sabotaged(mut self, sabotage: Sabotage) -> Self {
+        self.sabotage = sabotage;
+        if let Sabotage::StopAt(lambda) = sabotage {
+            let (s0, sf) = self.path.s_range();
+            self.s_terminal = self.s_terminal.min(s0 + lambda * (sf - s0));
+        }
+        self
+    }
+
+    /// The end of the path as this controller regulates to it.
+    fn s_end(&self) -> f64 {
+        let (s0, sf) = self.path.s_range();
+        match self.sabotage {
+            Sabotage::StopAt(lambda) => s0 + lambda * (sf - s0),
+            _ => sf,
+        }
     }
 }
 
@@ -116,6 +159,7 @@ impl Controller for AraiTachi {
         self.integral = [0.0; 2];
         self.s_integral = 0.0;
         self.phase = Phase::Tracking;
+        self.x_start = None;
     }
 
     fn step(
@@ -128,7 +172,8 @@ impl Controller for AraiTachi {
     ) -> Result<(), ControlError> {
         let n = self.n;
         let g = self.gains;
-        let (s0, sf) = self.path.s_range();
+        let (s0, _) = self.path.s_range();
+        let sf = self.s_end();
         self.data.update(&self.chain, q, qd);
         self.dynm.update(
             self.path.as_ref(),
@@ -141,7 +186,12 @@ impl Controller for AraiTachi {
         let s = d.p[n - 1];
         let sd = d.pd[n - 1];
         self.s_prev = s;
-        let x_d = self.path.x_d();
+        let mut x_d = [0.0; 2];
+        x_d[..n - 1].copy_from_slice(&self.path.x_d()[..n - 1]);
+        if self.sabotage == Sabotage::HoldInitialOffset {
+            let start = *self.x_start.get_or_insert([d.p[0], d.p[1.min(n - 2)]]);
+            x_d[..n - 1].copy_from_slice(&start[..n - 1]);
+        }
 
         // 4.1 Normal direction first: PID.
         let mut e = [0.0; 2];
@@ -179,7 +229,12 @@ impl Controller for AraiTachi {
         let mut projected = false;
         // Ũ' (n = 2: an interval, reported for the recordings).
         let mut u_prime = [f64::NAN; 2];
-        if smin > smax {
+        if smin > smax && self.sabotage == Sabotage::ClipInsteadOfProject {
+            // Broken on purpose: keep ẍ_c and the wanted s̈, and let the clip decide.
+            projected = true;
+            smin = sdd_c;
+            smax = sdd_c;
+        } else if smin > smax {
             projected = true;
             let mut a = [0.0; MAX_N];
             let Some(iv) =
@@ -208,7 +263,9 @@ impl Controller for AraiTachi {
             sdd_a = sdd_a.max(0.0_f64.min(smax));
         }
 
-        // 4.3 Torque by eq. 17, within the limits by construction (clamped for rounding).
+        // 4.3 Torque by eq. 17, within the limits by construction (clamped for rounding; how
+        // far it was beyond them before the clamp is reported as `eq17_excess`).
+        let mut excess: f64 = 0.0;
         for i in 0..n {
             let mut t = d.b_tilde[i] + d.m_tilde[(i, n - 1)] * sdd_a;
             for k in 0..n - 1 {
@@ -217,11 +274,12 @@ impl Controller for AraiTachi {
             if !t.is_finite() {
                 return Err(ControlError::NonFinite);
             }
+            excess = excess.max((t.abs() - self.limits[i]).max(0.0) / self.limits[i]);
             tau[i] = t.clamp(-self.limits[i], self.limits[i]);
         }
 
-        // Integrators, frozen while the command is not realised (anti-windup).
-        if !projected {
+        // Integrators, frozen while the command is not realised (anti-windup, method §6).
+        if !projected || self.sabotage == Sabotage::WindUp {
             for k in 0..n - 1 {
                 self.integral[k] += e[k] * self.period;
             }
@@ -252,6 +310,7 @@ impl Controller for AraiTachi {
             u_prime,
             phase: self.phase,
             s_ref: f64::NAN,
+            eq17_excess: excess,
         };
         Ok(())
     }

@@ -6,7 +6,7 @@ mod computed_torque;
 pub mod projection;
 mod time_scaling;
 
-pub use arai_tachi::{AraiTachi, AraiTachiGains};
+pub use arai_tachi::{AraiTachi, AraiTachiGains, Sabotage};
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains};
 pub use time_scaling::{TimeScaling, TimeScalingGains};
 
@@ -78,6 +78,10 @@ pub struct Internals {
     pub phase: Phase,
     /// Reference s of the time-scaling baseline (NaN otherwise).
     pub s_ref: f64,
+    /// How far the controller's own torque exceeded a limit before it clamped it, relative
+    /// to the limit (max over joints; 0 for a controller that does not clamp: the loop then
+    /// measures its output). The bench's `max_eq17_excess`.
+    pub eq17_excess: f64,
 }
 
 /// Why a controller could not compute a torque.
@@ -156,7 +160,17 @@ pub(crate) fn measure_on_path(
         u_prime: [f64::NAN; 2],
         phase: Phase::Tracking,
         s_ref: f64::NAN,
+        eq17_excess: 0.0,
     })
+}
+
+/// `max_i (|τ_i| − τ_max,i)⁺ / τ_max,i`: how far a torque exceeds its limits, relative.
+pub fn torque_excess(tau: &[f64], limits: &[f64]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (t, l) in tau.iter().zip(limits) {
+        worst = worst.max((t.abs() - l).max(0.0) / l);
+    }
+    worst
 }
 
 /// `[s̈_min, s̈_max]` from the n joint rows of eq. 17 at a given `ẍ`:

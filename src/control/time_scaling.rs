@@ -228,11 +228,13 @@ impl Controller for TimeScaling {
         if !sdd_r.is_finite() {
             sdd_r = sdd_c;
         }
+        let mut excess: f64 = 0.0;
         for i in 0..n {
             let t = alpha[i] * sdd_r + beta[i];
             if !t.is_finite() {
                 return Err(ControlError::NonFinite);
             }
+            excess = excess.max((t.abs() - self.limits[i]).max(0.0) / self.limits[i]);
             tau[i] = t.clamp(-self.limits[i], self.limits[i]);
         }
         // Advance the reference (semi-implicit Euler), never past the ends.
@@ -267,6 +269,7 @@ impl Controller for TimeScaling {
                 Phase::Tracking
             },
             s_ref: self.s_r,
+            eq17_excess: excess,
             ..measured
         };
         Ok(())

@@ -8,6 +8,12 @@ use super::PlanError;
 use crate::model::{kinematics, rnea, Chain, ModelData};
 use crate::path::PathMap;
 
+/// The largest replay torque excess a usable plan may have, relative to the effort limit
+/// (0.5 %): above it the plan is refused ([`super::PlanError::Verification`]), since its
+/// coefficients no longer describe the torque the path needs (a resolution far too coarse for
+/// the path's length or curvature).
+pub const MAX_REPLAY_EXCESS: f64 = 5e-3;
+
 /// Result of a replay.
 #[derive(Debug, Clone, Copy)]
 pub struct Replay {

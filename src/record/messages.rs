@@ -208,7 +208,8 @@ pub fn schema(name: &str) -> Option<Value> {
                 "sdd_a": number("realised s̈_a"),
                 "projected": {"type": "boolean"},
                 "phase": {"type": "string", "enum": ["tracking", "terminal"]},
-                "s_ref": number("reference s (time-scaling baseline)")
+                "s_ref": number("reference s (time-scaling baseline)"),
+                "eq17_excess": number("the controller's torque before its clamp beyond a limit, relative")
             }),
         ),
         METRICS => object(
@@ -221,11 +222,15 @@ pub fn schema(name: &str) -> Option<Value> {
                 "max_normal_error_m": number("m"),
                 "rms_normal_error_m": number("m"),
                 "final_lambda": number(""),
-                "completion_time_s": number("s"),
+                "completion_time_s": number("s; null if the run did not complete"),
+                "settle_time_s": number("s: last time the normal error exceeded sim.settle_threshold_m; null if it never settled"),
+                "settled_max_normal_error_m": number("m: the largest normal error after settling; null if it never settled"),
+                "final_normal_error_m": number("m"),
                 "plan_duration_s": number("s"),
                 "saturation_fraction": number(""),
                 "projection_fraction": number(""),
-                "max_torque_excess": number("relative to the limit"),
+                "max_torque_excess": number("applied beyond the limit, relative (plant sanity figure: 0)"),
+                "max_eq17_excess": number("the controller's torque before any clamp beyond a limit, relative"),
                 "max_command_excess": number("relative to the limit"),
                 "end_error_m": number("m"),
                 "status": {"type": "string", "enum": ["completed", "stalled", "diverged", "fault"]},

@@ -671,27 +671,37 @@ impl RerunRecorder {
 
     fn log_summary(&mut self) {
         let mut md = String::from(
-            "| controller | status | max error (mm) | rms error (mm) | completion (s) | plan (s) \
-             | saturated | projected | reason |\n|---|---|---|---|---|---|---|---|---|\n",
+            "| controller | status | max error (mm) | rms error (mm) | settled at (s) \
+             | settled max (mm) | final error (mm) | completion (s) | plan (s) | saturated \
+             | projected | eq. 17 excess | reason |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         for r in &self.runs {
             match &r.metrics {
                 Some(m) => md.push_str(&format!(
-                    "| {} | {} | {:.3} | {:.3} | {} | {:.3} | {:.0} % | {:.0} % | {} |\n",
+                    "| {} | {} | {:.3} | {:.3} | {} | {} | {:.4} | {} | {:.3} | {:.0} % | {:.0} % | {:.1e} | {} |\n",
                     r.name,
                     m.status.as_str(),
                     m.max_normal_error_m * 1e3,
                     m.rms_normal_error_m * 1e3,
+                    m.settle_time_s
+                        .map(|t| format!("{t:.3}"))
+                        .unwrap_or_else(|| "never".into()),
+                    m.settled_max_normal_error_m
+                        .map(|e| format!("{:.4}", e * 1e3))
+                        .unwrap_or_else(|| "—".into()),
+                    m.final_normal_error_m * 1e3,
                     m.completion_time_s
                         .map(|t| format!("{t:.3}"))
                         .unwrap_or_else(|| "—".into()),
                     m.plan_duration_s,
                     m.saturation_fraction * 100.0,
                     m.projection_fraction * 100.0,
+                    m.max_eq17_excess,
                     m.reason.replace('|', "/"),
                 )),
                 None => md.push_str(&format!(
-                    "| {} | interrupted | | | | | | | the recording ended before the run did |\n",
+                    "| {} | interrupted | | | | | | | | | | | the recording ended before the run did |\n",
                     r.name
                 )),
             }

@@ -22,7 +22,7 @@ pub struct RawScenario {
     pub disturbance: RawDisturbance,
     pub controller: IndexMap<String, RawController>,
     #[serde(default)]
-    pub expect: IndexMap<String, IndexMap<String, RawBound>>,
+    pub expect: IndexMap<String, IndexMap<String, toml::Value>>,
     pub montecarlo: Option<RawMonteCarlo>,
 }
 
@@ -85,6 +85,8 @@ pub enum OneOrMany {
 pub struct RawSim {
     pub control_period: Option<f64>,
     pub max_time: Option<f64>,
+    pub end_tolerance_m: Option<f64>,
+    pub settle_threshold_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -107,15 +109,6 @@ pub struct RawController {
     pub ks: Option<f64>,
     pub terminal_omega: Option<f64>,
     pub terminal_time: Option<f64>,
-}
-
-/// A bound on a metric: a number (an upper bound), `{ min, max }`, or a status string.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(untagged)]
-pub enum RawBound {
-    Max(f64),
-    Range { min: Option<f64>, max: Option<f64> },
-    Status(String),
 }
 
 /// Distributions of a Monte Carlo study (see `pathtrack montecarlo`).

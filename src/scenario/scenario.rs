@@ -3,8 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::raw::{OneOrMany, RawBound, RawController, RawScenario};
+use super::raw::{OneOrMany, RawController, RawScenario};
 use super::ScenarioError;
+use serde::Deserialize;
 use crate::control::{AraiTachiGains, ComputedTorqueGains, TimeScalingGains};
 use crate::path::{Circle, Cylinder, PathMap, Segment};
 use crate::plan::PlanOptions;
@@ -453,6 +454,26 @@ impl Scenario {
             }
             sim.max_time = t;
         }
+        if let Some(t) = raw.sim.end_tolerance_m {
+            c.positive("sim.end_tolerance_m", t)?;
+            if t > 0.01 {
+                return Err(c.err("sim.end_tolerance_m", format!("{t} m must be ≤ 0.01 m")));
+            }
+            sim.end_tolerance_m = t;
+        }
+        if let Some(t) = raw.sim.settle_threshold_m {
+            c.positive("sim.settle_threshold_m", t)?;
+            if t > sim.diverge_distance_m {
+                return Err(c.err(
+                    "sim.settle_threshold_m",
+                    format!(
+                        "{t} m must be ≤ the divergence distance {} m",
+                        sim.diverge_distance_m
+                    ),
+                ));
+            }
+            sim.settle_threshold_m = t;
+        }
 
         // [plant]
         let mut plant = PlantOptions {
@@ -595,55 +616,7 @@ impl Scenario {
             }
             for (metric, rb) in bounds {
                 let field = format!("expect.{ctrl}.{metric}");
-                let bound = match rb {
-                    RawBound::Status(s) => {
-                        if metric != "status" {
-                            return Err(
-                                c.err(&field, format!("'{s}': only `status` takes a string"))
-                            );
-                        }
-                        Bound::Status(match s.as_str() {
-                            "completed" => Status::Completed,
-                            "stalled" => Status::Stalled,
-                            "diverged" => Status::Diverged,
-                            "fault" => Status::Fault,
-                            other => {
-                                return Err(c.err(
-                                    &field,
-                                    format!("'{other}' is not a status (completed, stalled, diverged, fault)"),
-                                ))
-                            }
-                        })
-                    }
-                    RawBound::Max(v) => {
-                        check_metric(&c, &field, metric)?;
-                        Bound::Range {
-                            min: None,
-                            max: Some(c.finite(&field, *v)?),
-                        }
-                    }
-                    RawBound::Range { min, max } => {
-                        check_metric(&c, &field, metric)?;
-                        if min.is_none() && max.is_none() {
-                            return Err(c.err(&field, "needs min, max or both"));
-                        }
-                        if let Some(v) = min {
-                            c.finite(&format!("{field}.min"), *v)?;
-                        }
-                        if let Some(v) = max {
-                            c.finite(&format!("{field}.max"), *v)?;
-                        }
-                        if let (Some(a), Some(b)) = (min, max) {
-                            if a > b {
-                                return Err(c.err(&field, format!("min {a} exceeds max {b}")));
-                            }
-                        }
-                        Bound::Range {
-                            min: *min,
-                            max: *max,
-                        }
-                    }
-                };
+                let bound = bound_of(&c, &field, metric, rb)?;
                 expect.push(Expectation {
                     controller: ctrl.clone(),
                     metric: metric.clone(),
@@ -713,6 +686,79 @@ impl Scenario {
     }
 }
 
+/// One `[expect]` entry: a number (an upper bound), a table `{ min, max }` (no other keys, not
+/// empty), or a status string for `status`.
+fn bound_of(
+    c: &Check,
+    field: &str,
+    metric: &str,
+    v: &toml::Value,
+) -> Result<Bound, ScenarioError> {
+    let number = |field: &str, v: &toml::Value| -> Result<f64, ScenarioError> {
+        match v {
+            toml::Value::Float(x) => c.finite(field, *x),
+            toml::Value::Integer(i) => Ok(*i as f64),
+            other => Err(c.err(field, format!("{other} is not a number"))),
+        }
+    };
+    match v {
+        toml::Value::String(s) => {
+            if metric != "status" {
+                return Err(c.err(field, format!("'{s}': only `status` takes a string")));
+            }
+            let status: Status = Status::deserialize(toml::Value::String(s.clone())).map_err(|_| {
+                c.err(
+                    field,
+                    format!("'{s}' is not a status (completed, stalled, diverged, fault)"),
+                )
+            })?;
+            Ok(Bound::Status(status))
+        }
+        _ if metric == "status" => Err(c.err(
+            field,
+            format!("{v} is not a status: write \"completed\", \"stalled\", \"diverged\" or \"fault\""),
+        )),
+        toml::Value::Table(t) => {
+            check_metric(c, field, metric)?;
+            if t.is_empty() {
+                return Err(c.err(field, "an empty bound table: give min, max or both"));
+            }
+            let mut min = None;
+            let mut max = None;
+            for (k, x) in t {
+                let sub = format!("{field}.{k}");
+                match k.as_str() {
+                    "min" => min = Some(number(&sub, x)?),
+                    "max" => max = Some(number(&sub, x)?),
+                    other => {
+                        return Err(c.err(
+                            &sub,
+                            format!("unknown key '{other}' in a bound table (only min and max)"),
+                        ))
+                    }
+                }
+            }
+            if let (Some(a), Some(b)) = (min, max) {
+                if a > b {
+                    return Err(c.err(field, format!("min {a} exceeds max {b}")));
+                }
+            }
+            Ok(Bound::Range { min, max })
+        }
+        toml::Value::Float(_) | toml::Value::Integer(_) => {
+            check_metric(c, field, metric)?;
+            Ok(Bound::Range {
+                min: None,
+                max: Some(number(field, v)?),
+            })
+        }
+        other => Err(c.err(
+            field,
+            format!("{other} is not a bound (a number, {{ min, max }}, or a status)"),
+        )),
+    }
+}
+
 fn nonneg_range(
     c: &Check,
     field: &str,
@@ -730,6 +776,12 @@ fn nonneg_range(
 /// A metric key, or `pNN_<metric>` (a Monte Carlo percentile), or `completed_fraction`.
 fn check_metric(c: &Check, field: &str, metric: &str) -> Result<(), ScenarioError> {
     let base = percentile_of(metric).map_or(metric, |(_, m)| m);
+    if let Some((_, why)) = crate::sim::Metrics::NOT_BOUNDS
+        .iter()
+        .find(|(k, _)| *k == base)
+    {
+        return Err(c.err(field, format!("'{metric}' {why}")));
+    }
     if crate::sim::Metrics::KEYS.contains(&base) || metric == "completed_fraction" {
         Ok(())
     } else {

@@ -18,8 +18,12 @@ pub struct SimConfig {
     pub control_period: f64,
     /// Simulated time after which an unfinished run is declared stalled, s.
     pub max_time: f64,
-    /// The tip must end within this distance of the end point, m (default 0.5 mm).
+    /// Finishing (method §4.4: λ ≥ 1): the tip must come within this distance of the end,
+    /// along the path and in space, m (default 0.1 mm; scenario key `sim.end_tolerance_m`).
     pub end_tolerance_m: f64,
+    /// The normal error has settled once it stays at or below this, m (default 0.1 mm;
+    /// `sim.settle_threshold_m`): the `settle_time_s` and `settled_max_normal_error_m` metrics.
+    pub settle_threshold_m: f64,
     /// At rest: tip speed below this, m/s (default 1 mm/s).
     pub rest_speed: f64,
     /// At rest this long without finishing (after the first 0.1 s) is a stall, s (0.5).
@@ -36,7 +40,8 @@ impl Default for SimConfig {
         SimConfig {
             control_period: 0.001,
             max_time: 3.0,
-            end_tolerance_m: 5e-4,
+            end_tolerance_m: 1e-4,
+            settle_threshold_m: 1e-4,
             rest_speed: 1e-3,
             stall_time: 0.5,
             settle_time: 0.05,
@@ -106,6 +111,10 @@ pub fn simulate(
     let mut prev_tip = plant.tip_position();
     let max_periods = (config.max_time / config.control_period).ceil() as usize;
     let mut saturated = vec![false; n];
+    // Settling: the last evaluation above the threshold and the largest error since.
+    let mut last_above: Option<f64> = None;
+    let mut max_since_above = 0.0_f64;
+    let mut err: f64;
 
     let mut k = 0usize;
     loop {
@@ -113,7 +122,13 @@ pub fn simulate(
         let tip = plant.tip_position();
         let speed = dist(tip, prev_tip) / config.control_period;
         prev_tip = tip;
-        let err = geometry.distance(tip);
+        err = geometry.distance(tip);
+        if err > config.settle_threshold_m || !err.is_finite() {
+            last_above = Some(t);
+            max_since_above = 0.0;
+        } else {
+            max_since_above = max_since_above.max(err);
+        }
         let progress = geometry.progress(tip, &mut segment);
         m.final_lambda = progress / length;
         m.end_error_m = dist(tip, end);
@@ -203,6 +218,8 @@ pub fn simulate(
             m.reason = format!("controller failed at t = {t:.3} s: {e}");
             break;
         }
+        let own = internals.eq17_excess.max(crate::control::torque_excess(&tau, &limits));
+        m.max_eq17_excess = m.max_eq17_excess.max(own);
         if n_tau.std_dev() > 0.0 {
             for v in tau.iter_mut() {
                 *v += n_tau.sample(&mut rng);
@@ -245,6 +262,13 @@ pub fn simulate(
         k += 1;
     }
     m.periods = k;
+    m.final_normal_error_m = err;
+    // Settled unless the error was above the threshold at the last evaluation.
+    let above_at_end = !err.is_finite() || err > config.settle_threshold_m;
+    if !above_at_end {
+        m.settle_time_s = Some(last_above.unwrap_or(0.0));
+        m.settled_max_normal_error_m = Some(max_since_above);
+    }
     m.sim_time_s = k as f64 * config.control_period;
     if k > 0 {
         m.rms_normal_error_m = (sum_sq / k as f64).sqrt();

@@ -6,7 +6,8 @@ use serde::{Deserialize, Deserializer, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
-    /// λ reached 1 and the tip came to rest at the end point (within 0.5 mm).
+    /// λ reached 1 (within `sim.end_tolerance_m` along the path, default 0.1 mm) and the tip
+    /// came to rest at the end point (within the same distance) for the settle window.
     Completed,
     /// The arm stopped (or time ran out) before finishing.
     Stalled,
@@ -42,8 +43,21 @@ pub struct Metrics {
     /// Plant-side progress: arc length of the nearest path point over the path length.
     #[serde(deserialize_with = "null_as_nan")]
     pub final_lambda: f64,
-    /// When the arm came to rest at the end point (for completed runs), s.
+    /// When the arm came to rest at the end point (for completed runs), s; undefined
+    /// (`null`) for a run that did not complete.
     pub completion_time_s: Option<f64>,
+    /// The last time the normal error exceeded `sim.settle_threshold_m` (default 0.1 mm), s:
+    /// 0 if it never did; undefined (`null`) if the error was above it when the run ended
+    /// (it never settled).
+    #[serde(default)]
+    pub settle_time_s: Option<f64>,
+    /// The largest normal error after `settle_time_s` (≤ the threshold by definition: how
+    /// exactly the path is tracked once the error came down), m; undefined if never settled.
+    #[serde(default)]
+    pub settled_max_normal_error_m: Option<f64>,
+    /// The normal error when the run ended, m.
+    #[serde(deserialize_with = "null_as_nan", default = "nan")]
+    pub final_normal_error_m: f64,
     #[serde(deserialize_with = "null_as_nan")]
     pub plan_duration_s: f64,
     /// Fraction of control periods with a joint's applied torque at its limit.
@@ -52,9 +66,15 @@ pub struct Metrics {
     /// Fraction of control periods where `ẍ_c` was infeasible and projected.
     #[serde(deserialize_with = "null_as_nan")]
     pub projection_fraction: f64,
-    /// Largest applied torque beyond its limit, relative to the limit (must be 0).
+    /// Largest applied torque beyond its limit, relative to the limit: a sanity figure of the
+    /// plant, which clamps every command (so it is 0). Not a bound: see `max_eq17_excess`.
     #[serde(deserialize_with = "null_as_nan")]
     pub max_torque_excess: f64,
+    /// Largest amount by which the controller's own torque, before any clamp (its own, the
+    /// actuator's), exceeds a limit, relative to the limit. For the proposed method eq. 17
+    /// gives a torque within the limits by construction: 0 up to rounding.
+    #[serde(deserialize_with = "null_as_nan", default = "nan")]
+    pub max_eq17_excess: f64,
     /// Largest commanded torque beyond its limit, relative to the limit: how far the command
     /// and the real (clamped) torque part.
     #[serde(deserialize_with = "null_as_nan")]
@@ -72,6 +92,10 @@ pub struct Metrics {
 
 /// JSON writes a NaN (the metrics of a faulted run) as `null`: read it back as NaN, so every
 /// run's metrics round-trip through a study file.
+fn nan() -> f64 {
+    f64::NAN
+}
+
 fn null_as_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
@@ -86,10 +110,14 @@ impl Metrics {
             rms_normal_error_m: 0.0,
             final_lambda: 0.0,
             completion_time_s: None,
+            settle_time_s: None,
+            settled_max_normal_error_m: None,
+            final_normal_error_m: f64::NAN,
             plan_duration_s: plan_duration,
             saturation_fraction: 0.0,
             projection_fraction: 0.0,
             max_torque_excess: 0.0,
+            max_eq17_excess: 0.0,
             max_command_excess: 0.0,
             end_error_m: f64::NAN,
             status: Status::Stalled,
@@ -108,6 +136,7 @@ impl Metrics {
             saturation_fraction: f64::NAN,
             projection_fraction: f64::NAN,
             max_torque_excess: f64::NAN,
+            max_eq17_excess: f64::NAN,
             max_command_excess: f64::NAN,
             status: Status::Fault,
             reason,
@@ -115,38 +144,93 @@ impl Metrics {
         }
     }
 
-    /// A numeric metric by its key, for bounds and tables.
-    pub fn get(&self, key: &str) -> Option<f64> {
-        Some(match key {
+    /// A numeric metric by its key, for bounds: `None` for an unknown key, `Some(Err(why))`
+    /// where the metric is undefined for this run (the completion time of a run that did not
+    /// complete, the settle time of a run that never settled, any figure of a faulted run).
+    pub fn value(&self, key: &str) -> Option<Result<f64, String>> {
+        let not_completed = || {
+            format!(
+                "undefined: the run did not complete ({}: {})",
+                self.status.as_str(),
+                self.reason
+            )
+        };
+        let not_settled = || {
+            format!(
+                "undefined: the error never settled (final normal error {:.4} mm)",
+                self.final_normal_error_m * 1e3
+            )
+        };
+        let v = match key {
             "max_normal_error_m" => self.max_normal_error_m,
             "rms_normal_error_m" => self.rms_normal_error_m,
             "final_lambda" => self.final_lambda,
-            "completion_time_s" => self.completion_time_s.unwrap_or(f64::INFINITY),
+            "completion_time_s" => match self.completion_time_s {
+                Some(t) => t,
+                None => return Some(Err(not_completed())),
+            },
+            "settle_time_s" => match self.settle_time_s {
+                Some(t) => t,
+                None => return Some(Err(not_settled())),
+            },
+            "settled_max_normal_error_m" => match self.settled_max_normal_error_m {
+                Some(e) => e,
+                None => return Some(Err(not_settled())),
+            },
+            "final_normal_error_m" => self.final_normal_error_m,
             "plan_duration_s" => self.plan_duration_s,
             "saturation_fraction" => self.saturation_fraction,
             "projection_fraction" => self.projection_fraction,
             "max_torque_excess" => self.max_torque_excess,
+            "max_eq17_excess" => self.max_eq17_excess,
             "max_command_excess" => self.max_command_excess,
             "end_error_m" => self.end_error_m,
             "sim_time_s" => self.sim_time_s,
-            "time_ratio" => self.completion_time_s.unwrap_or(f64::INFINITY) / self.plan_duration_s,
+            "time_ratio" => match self.completion_time_s {
+                Some(t) => t / self.plan_duration_s,
+                None => return Some(Err(not_completed())),
+            },
             _ => return None,
+        };
+        Some(if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!(
+                "undefined: not a finite value ({}: {})",
+                self.status.as_str(),
+                self.reason
+            ))
         })
     }
 
+    /// A numeric metric by its key, for tables and statistics: NaN where it is undefined.
+    pub fn get(&self, key: &str) -> Option<f64> {
+        self.value(key).map(|v| v.unwrap_or(f64::NAN))
+    }
+
     /// The numeric metric keys.
-    pub const KEYS: [&'static str; 12] = [
+    pub const KEYS: [&'static str; 16] = [
         "max_normal_error_m",
         "rms_normal_error_m",
         "final_lambda",
         "completion_time_s",
+        "settle_time_s",
+        "settled_max_normal_error_m",
+        "final_normal_error_m",
         "plan_duration_s",
         "saturation_fraction",
         "projection_fraction",
         "max_torque_excess",
+        "max_eq17_excess",
         "max_command_excess",
         "end_error_m",
         "sim_time_s",
         "time_ratio",
     ];
+
+    /// Keys that are reported but cannot be bounds, with the reason.
+    pub const NOT_BOUNDS: [(&'static str, &'static str); 1] = [(
+        "max_torque_excess",
+        "is a plant sanity figure (always 0: the plant clamps every command); bound max_eq17_excess (the controller's torque before any clamp) or max_command_excess instead",
+    )];
 }

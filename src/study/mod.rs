@@ -30,5 +30,5 @@ pub use runner::{run_count, run_montecarlo, run_sweep, sweep_scenarios, Progress
 pub use sample::{Distributions, Sample};
 pub use shard::{shard_indices, Shard};
 pub use study_file::{Design, Point, StudyFile, FORMAT};
-pub use summary::{ControllerSummary, MetricStats, StatusCounts, Summary, Worst};
+pub use summary::{percentile, ControllerSummary, MetricStats, StatusCounts, Summary, Worst};
 pub use worst_case::worst_case;

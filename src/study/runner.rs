@@ -228,6 +228,7 @@ pub fn run_sweep(
                 plan: p.plan.clone(),
                 geometry: p.geometry.clone(),
                 z: p.z,
+                substitute: p.substitute.clone(),
             }
         })
         .collect();

@@ -5,7 +5,6 @@
 use serde::{Deserialize, Serialize};
 
 use super::Point;
-use crate::check::percentile;
 use crate::sim::{Metrics, Status};
 
 /// Runs per status.
@@ -64,6 +63,19 @@ impl MetricStats {
             max: some(v.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
         }
     }
+}
+
+/// Percentile `p` (0–100) of `values` by linear interpolation between order statistics;
+/// NaN sorts last.
+pub fn percentile(values: &[f64], p: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(|a, b| a.total_cmp(b));
+    let rank = p / 100.0 * (v.len() - 1) as f64;
+    let (lo, hi) = (rank.floor() as usize, rank.ceil() as usize);
+    v[lo] + (v[hi] - v[lo]) * (rank - lo as f64)
 }
 
 /// The run with the largest maximum normal error (a run without a finite error, i.e. a fault
