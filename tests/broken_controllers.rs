@@ -3,8 +3,9 @@
 //! least one shipped `[expect]` bound under `pathtrack check`'s own logic. A variant that
 //! passes everything means a bound is missing.
 //!
-//! The Monte Carlo scenario runs with fewer draws than `pathtrack check` (its per-run bounds
-//! bite on any run); the genuine controller is checked with the same count and must pass.
+//! Only the scenarios' `arai-tachi` controllers and their bounds are run (the baselines and
+//! their bounds are untouched by the substitution); the Monte Carlo scenario runs its full
+//! study, as `pathtrack check` does.
 
 mod common;
 
@@ -14,9 +15,6 @@ use pathtrack::bench::{prepare, ControllerHook, Prepared};
 use pathtrack::check::check_prepared;
 use pathtrack::control::{AraiTachi, Controller, ControllerContext, Sabotage};
 use pathtrack::scenario::{ControllerSpec, Scenario};
-
-/// Draws of the Monte Carlo scenario in this test.
-const MC_RUNS: usize = 24;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Variant {
@@ -81,14 +79,22 @@ fn shipped() -> Vec<Prepared> {
     files.sort();
     files
         .iter()
-        .map(|f| prepare(&Scenario::load(f).unwrap()).unwrap())
+        .map(|f| {
+            let mut s = Scenario::load(f).unwrap();
+            s.controllers
+                .retain(|(_, spec)| matches!(spec, ControllerSpec::AraiTachi(_)));
+            let kept: Vec<String> = s.controllers.iter().map(|(n, _)| n.clone()).collect();
+            s.expect.retain(|e| kept.contains(&e.controller));
+            assert!(!s.expect.is_empty(), "{}: no arai-tachi bound", s.name);
+            prepare(&s).unwrap()
+        })
         .collect()
 }
 
 /// The bounds a variant fails in one prepared scenario (as `controller.metric = value`).
 fn failures(prep: &mut Prepared, v: Variant) -> Vec<String> {
     prep.substitute = Some(hook(v));
-    let outcomes = check_prepared(prep, Some(MC_RUNS)).unwrap();
+    let outcomes = check_prepared(prep, None).unwrap();
     prep.substitute = None;
     outcomes
         .iter()
@@ -101,7 +107,7 @@ fn failures(prep: &mut Prepared, v: Variant) -> Vec<String> {
 fn every_broken_variant_of_the_proposed_method_fails_a_shipped_bound() {
     let mut preps = shipped();
     let names: Vec<String> = preps.iter().map(|p| p.scenario.name.clone()).collect();
-    // The genuine controller passes every bound at this Monte Carlo size.
+    // The genuine controller passes every bound.
     for p in preps.iter_mut() {
         let f = failures(p, Variant::Genuine);
         assert!(f.is_empty(), "genuine arai-tachi fails {}: {f:?}", p.scenario.name);
