@@ -43,31 +43,33 @@ const BROKEN: [Variant; 6] = [
 ];
 
 fn hook(v: Variant) -> ControllerHook {
-    Arc::new(move |name: &str, spec: &ControllerSpec, ctx: &ControllerContext| {
-        let ControllerSpec::AraiTachi(g) = spec else {
-            return None;
-        };
-        let mut g = *g;
-        let sabotage = match v {
-            Variant::Genuine => Sabotage::None,
-            Variant::NoProjection => Sabotage::ClipInsteadOfProject,
-            Variant::NoNormalFeedback => {
-                (g.kp, g.kv, g.ki) = (0.0, 0.0, 0.0);
-                Sabotage::None
-            }
-            Variant::NoSpeedFeedback => {
-                g.ks = 0.0;
-                Sabotage::None
-            }
-            Variant::WindUp => Sabotage::WindUp,
-            Variant::HoldsInitialOffset => Sabotage::HoldInitialOffset,
-            Variant::StopsAt098 => Sabotage::StopAt(0.98),
-        };
-        Some(
-            AraiTachi::new(name, ctx, g)
-                .map(|c| Box::new(c.sabotaged(sabotage)) as Box<dyn Controller>),
-        )
-    })
+    Arc::new(
+        move |name: &str, spec: &ControllerSpec, ctx: &ControllerContext| {
+            let ControllerSpec::AraiTachi(g) = spec else {
+                return None;
+            };
+            let mut g = *g;
+            let sabotage = match v {
+                Variant::Genuine => Sabotage::None,
+                Variant::NoProjection => Sabotage::ClipInsteadOfProject,
+                Variant::NoNormalFeedback => {
+                    (g.kp, g.kv, g.ki) = (0.0, 0.0, 0.0);
+                    Sabotage::None
+                }
+                Variant::NoSpeedFeedback => {
+                    g.ks = 0.0;
+                    Sabotage::None
+                }
+                Variant::WindUp => Sabotage::WindUp,
+                Variant::HoldsInitialOffset => Sabotage::HoldInitialOffset,
+                Variant::StopsAt098 => Sabotage::StopAt(0.98),
+            };
+            Some(
+                AraiTachi::new(name, ctx, g)
+                    .map(|c| Box::new(c.sabotaged(sabotage)) as Box<dyn Controller>),
+            )
+        },
+    )
 }
 
 fn shipped() -> Vec<Prepared> {
@@ -110,7 +112,11 @@ fn every_broken_variant_of_the_proposed_method_fails_a_shipped_bound() {
     // The genuine controller passes every bound.
     for p in preps.iter_mut() {
         let f = failures(p, Variant::Genuine);
-        assert!(f.is_empty(), "genuine arai-tachi fails {}: {f:?}", p.scenario.name);
+        assert!(
+            f.is_empty(),
+            "genuine arai-tachi fails {}: {f:?}",
+            p.scenario.name
+        );
     }
     println!(
         "| variant | {} |\n|---|{}",

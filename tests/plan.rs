@@ -45,8 +45,12 @@ fn paper_lap_duration_is_resolution_independent() {
         );
         assert!(change < 5e-4, "resolution {res}: {other} vs {t}");
     }
-    // The reference figure: the lap is near 0.93 s (method.md §7).
-    assert!((t - 0.93).abs() < 0.01, "lap {t}");
+    // The reference figure: the lap is near 0.93 s (method.md §7); measured 0.9292976 s at the
+    // default resolution (the planner is deterministic: any change of it shows here).
+    assert!(
+        (t - 0.9292976).abs() < 1e-6,
+        "lap {t} s, measured 0.9292976 s"
+    );
 }
 
 #[test]
@@ -57,7 +61,11 @@ fn paper_lap_is_optimal_against_reachability_analysis() {
     let reference = topp::duration(&chain, &circle, &SEED, &[2.0, 1.0], 20_000);
     let rel = (ours - reference).abs() / reference;
     println!("paper circle: planner {ours:.6} s, reachability on 20000 intervals {reference:.6} s ({rel:.2e})");
-    assert!(rel < 1e-3, "planner {ours} vs reachability {reference}");
+    // Measured 4.8e-5.
+    assert!(
+        rel < 1e-4,
+        "planner {ours} vs reachability {reference}: {rel:.2e} (measured 4.8e-5)"
+    );
 }
 
 #[test]
@@ -69,8 +77,8 @@ fn other_paths_are_optimal_against_reachability_analysis() {
     let rel = (ours - reference).abs() / reference;
     println!("segment: planner {ours:.6} s, reachability {reference:.6} s ({rel:.2e})");
     assert!(
-        rel < 1e-3,
-        "segment: planner {ours} vs reachability {reference}"
+        rel < 1e-4,
+        "segment: planner {ours} vs reachability {reference}: {rel:.2e} (measured 1.25e-5)"
     );
     let circle = Circle::new([0.1, 0.35], 0.08, 1.0, false, 1.0);
     let ours = plan_with(&chain, &circle, &SEED, 500).duration;
@@ -78,8 +86,8 @@ fn other_paths_are_optimal_against_reachability_analysis() {
     let rel = (ours - reference).abs() / reference;
     println!("clockwise circle: planner {ours:.6} s, reachability {reference:.6} s ({rel:.2e})");
     assert!(
-        rel < 1e-3,
-        "circle: planner {ours} vs reachability {reference}"
+        rel < 1e-4,
+        "circle: planner {ours} vs reachability {reference}: {rel:.2e} (measured 1.24e-5)"
     );
 }
 
@@ -97,10 +105,11 @@ fn fig4(resolution: usize, floor: f64) {
     let chain = scara();
     let circle = paper_circle();
     let p = plan_with(&chain, &circle, &SEED, resolution);
+    // Measured 0.027 % at 500 intervals.
     assert!(
-        p.max_torque_excess < 5e-3,
-        "replay excess {}",
-        p.max_torque_excess
+        p.max_torque_excess < 1e-3,
+        "replay excess {:.4} % (measured 0.027 % at 500)",
+        p.max_torque_excess * 100.0
     );
     for k in 0..p.s.len() {
         assert!(
@@ -296,7 +305,11 @@ fn cylinder_path_plans_for_the_rrp_arm() {
     let chain = Chain::from_file(repo("models/scara_rrp.urdf"), None).unwrap();
     let cyl = pathtrack::path::Cylinder::new([0.0, 0.4], 0.1, 0.02, 0.0, true, 1.0);
     let p = plan(&chain, &cyl, &[0.0, 1.5, 0.0], &PlanOptions::default()).unwrap();
-    assert!(p.max_torque_excess < 5e-3);
+    assert!(
+        p.max_torque_excess < 1e-3,
+        "replay excess {:.4} % (measured 0.024 %)",
+        p.max_torque_excess * 100.0
+    );
     // Gravity on the quill is held: the z joint's torque includes m g.
     let flat = plan_with(&scara(), &paper_circle(), &SEED, 1000).duration;
     assert!(

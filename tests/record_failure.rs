@@ -43,10 +43,13 @@ fn a_panic_inside_a_run_leaves_two_readable_files_that_say_so() {
     let ct = &r.result.runs[1];
     assert_eq!(ct.status, Status::Fault);
     assert!(ct.reason.contains("injected panic"), "{}", ct.reason);
+    // The next run goes on as without the panic (time-scaling stops 0.34 mm short of the end
+    // under friction: stalled).
     assert_eq!(
         r.result.runs[2].status,
-        Status::Completed,
-        "the next run is recorded"
+        Status::Stalled,
+        "the next run is recorded: {}",
+        r.result.runs[2].reason
     );
 
     let mcap = read_mcap(&r.mcap);

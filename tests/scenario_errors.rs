@@ -226,6 +226,11 @@ fn run_json_has_scenario_plan_and_runs() {
         "saturation_fraction",
         "projection_fraction",
         "max_torque_excess",
+        "max_eq17_excess",
+        "max_command_excess",
+        "settle_time_s",
+        "settled_max_normal_error_m",
+        "final_normal_error_m",
         "end_error_m",
         "status",
         "reason",
@@ -248,17 +253,15 @@ fn plan_json_has_the_documented_keys() {
     ] {
         assert!(v.get(key).is_some(), "plan lacks {key}");
     }
-    assert!(v["max_torque_excess"].as_f64().unwrap() < 5e-3);
+    let excess = v["max_torque_excess"].as_f64().unwrap();
+    assert!(excess < 1e-3, "replay excess {excess} (measured 2.46e-4)");
 }
 
 #[test]
 fn check_exits_1_on_a_violated_bound_and_0_when_all_hold() {
     let dir = tempfile::tempdir().unwrap();
     let strict = variant(dir.path(), "strict", |s| {
-        s.replace(
-            "max_normal_error_m = 0.05e-3",
-            "max_normal_error_m = 1.0e-9",
-        )
+        s.replace("max_normal_error_m = 8.5e-6", "max_normal_error_m = 1.0e-9")
     });
     let (code, stdout, _) = pathtrack(&["check", &strict]);
     assert_eq!(code, Some(1), "{stdout}");

@@ -78,6 +78,8 @@ pub struct Internals<'a> {
     pub phase: Phase,
     /// Reference s of the time-scaling baseline.
     pub s_ref: f64,
+    /// The controller's torque before its own clamp beyond a limit, relative.
+    pub eq17_excess: f64,
 }
 
 /// `pathtrack.Metrics`: a run's final metrics, its status and why it ended.

@@ -5,12 +5,12 @@ use std::sync::Arc;
 
 use super::raw::{OneOrMany, RawController, RawScenario};
 use super::ScenarioError;
-use serde::Deserialize;
 use crate::control::{AraiTachiGains, ComputedTorqueGains, TimeScalingGains};
 use crate::path::{Circle, Cylinder, PathMap, Segment};
 use crate::plan::PlanOptions;
 use crate::plant::{Friction, PlantOptions};
 use crate::sim::{Disturbances, SimConfig, Status};
+use serde::Deserialize;
 
 /// Where the robot description comes from.
 #[derive(Debug, Clone)]
@@ -688,12 +688,7 @@ impl Scenario {
 
 /// One `[expect]` entry: a number (an upper bound), a table `{ min, max }` (no other keys, not
 /// empty), or a status string for `status`.
-fn bound_of(
-    c: &Check,
-    field: &str,
-    metric: &str,
-    v: &toml::Value,
-) -> Result<Bound, ScenarioError> {
+fn bound_of(c: &Check, field: &str, metric: &str, v: &toml::Value) -> Result<Bound, ScenarioError> {
     let number = |field: &str, v: &toml::Value| -> Result<f64, ScenarioError> {
         match v {
             toml::Value::Float(x) => c.finite(field, *x),
@@ -706,17 +701,20 @@ fn bound_of(
             if metric != "status" {
                 return Err(c.err(field, format!("'{s}': only `status` takes a string")));
             }
-            let status: Status = Status::deserialize(toml::Value::String(s.clone())).map_err(|_| {
-                c.err(
-                    field,
-                    format!("'{s}' is not a status (completed, stalled, diverged, fault)"),
-                )
-            })?;
+            let status: Status =
+                Status::deserialize(toml::Value::String(s.clone())).map_err(|_| {
+                    c.err(
+                        field,
+                        format!("'{s}' is not a status (completed, stalled, diverged, fault)"),
+                    )
+                })?;
             Ok(Bound::Status(status))
         }
         _ if metric == "status" => Err(c.err(
             field,
-            format!("{v} is not a status: write \"completed\", \"stalled\", \"diverged\" or \"fault\""),
+            format!(
+                "{v} is not a status: write \"completed\", \"stalled\", \"diverged\" or \"fault\""
+            ),
         )),
         toml::Value::Table(t) => {
             check_metric(c, field, metric)?;

@@ -218,7 +218,9 @@ pub fn simulate(
             m.reason = format!("controller failed at t = {t:.3} s: {e}");
             break;
         }
-        let own = internals.eq17_excess.max(crate::control::torque_excess(&tau, &limits));
+        let own = internals
+            .eq17_excess
+            .max(crate::control::torque_excess(&tau, &limits));
         m.max_eq17_excess = m.max_eq17_excess.max(own);
         if n_tau.std_dev() > 0.0 {
             for v in tau.iter_mut() {
