@@ -496,7 +496,7 @@ pub fn plan(
         let v = verify::replay(&plan, chain, path, options.verify_factor)?;
         plan.max_torque_excess = v.max_excess;
         plan.max_excess_s = v.at_s;
-        if !(v.max_excess <= verify::MAX_REPLAY_EXCESS) {
+        if v.max_excess.is_nan() || v.max_excess > verify::MAX_REPLAY_EXCESS {
             return Err(PlanError::Verification {
                 s: v.at_s,
                 excess: v.max_excess,
