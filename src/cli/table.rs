@@ -106,7 +106,7 @@ pub fn print(result: &ScenarioResult, path: &str) {
         runs.iter().map(|m| mm(m.end_error_m)).collect(),
     );
     row(
-        "eq. 17 beyond limit",
+        "before-clamp excess",
         runs.iter()
             .map(|m| format!("{:.1e}", m.max_eq17_excess))
             .collect(),
