@@ -5,33 +5,11 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
-use common::repo;
+use common::{pathtrack, scenario_variant};
 
-fn pathtrack(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_pathtrack"))
-        .args(args)
-        .current_dir(repo(""))
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-/// A copy of `scenarios/<base>.toml` with `edit` applied and the URDF path made absolute.
 fn variant(dir: &Path, base: &str, name: &str, edit: impl Fn(String) -> String) -> String {
-    let text = std::fs::read_to_string(repo(&format!("scenarios/{base}.toml"))).unwrap();
-    let text = edit(text).replace(
-        "\"../models/scara.urdf\"",
-        &format!("\"{}\"", repo("models/scara.urdf").display()),
-    );
-    let file = dir.join(format!("{name}.toml"));
-    std::fs::write(&file, text).unwrap();
-    file.to_string_lossy().into_owned()
+    scenario_variant(dir, base, name, edit)
 }
 
 /// Appends `lines` to the arai-tachi bounds of paper_nominal (its last `[expect]` table is

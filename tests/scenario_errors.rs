@@ -4,34 +4,12 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
-use common::repo;
+use common::{pathtrack, scenario_variant};
 
-fn pathtrack(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_pathtrack"))
-        .args(args)
-        .current_dir(repo(""))
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-/// The paper_nominal scenario with one edit, written next to the real scenarios so its
-/// relative URDF path still resolves.
+/// A copy of paper_nominal with `edit` applied (the URDF path made absolute).
 fn variant(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> String {
-    let base = std::fs::read_to_string(repo("scenarios/paper_nominal.toml")).unwrap();
-    let text = edit(base).replace(
-        "\"../models/scara.urdf\"",
-        &format!("\"{}\"", repo("models/scara.urdf").display()),
-    );
-    let file = dir.join(format!("{name}.toml"));
-    std::fs::write(&file, text).unwrap();
-    file.to_string_lossy().into_owned()
+    scenario_variant(dir, "paper_nominal", name, edit)
 }
 
 /// A case: its name, the edit to the scenario text, the words the error must contain.

@@ -1,11 +1,44 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::Command;
 
 /// Path of a file in the repository.
 pub fn repo(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// Runs the `pathtrack` binary in the repository: exit code, stdout, stderr.
+pub fn pathtrack(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_pathtrack"))
+        .args(args)
+        .current_dir(repo(""))
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A copy of `scenarios/<base>.toml` in `dir` as `<name>.toml`, with `edit` applied and the
+/// URDF path made absolute; returns its path.
+pub fn scenario_variant(
+    dir: &Path,
+    base: &str,
+    name: &str,
+    edit: impl Fn(String) -> String,
+) -> String {
+    let text = std::fs::read_to_string(repo(&format!("scenarios/{base}.toml"))).unwrap();
+    let text = edit(text).replace(
+        "\"../models/scara.urdf\"",
+        &format!("\"{}\"", repo("models/scara.urdf").display()),
+    );
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, text).unwrap();
+    file.to_string_lossy().into_owned()
 }
 
 /// A small deterministic generator (SplitMix64) for test states.
