@@ -5,16 +5,19 @@
 //! (x, y for a planar arm; x, y, z for n = 3).
 
 mod circle;
+pub mod curve;
 mod cylinder;
 pub mod dynamics;
 mod error;
 mod segment;
+mod tube;
 
 pub use circle::Circle;
 pub use cylinder::Cylinder;
 pub use dynamics::{DynamicsError, PathDynamics};
 pub use error::PathError;
 pub use segment::Segment;
+pub use tube::TubeMap;
 
 use nalgebra::DMatrix;
 

@@ -1,0 +1,630 @@
+//! Planar C² curves for the tube map ([`super::TubeMap`]): a curve by arc length, and the
+//! curves users write (cubic splines through points, ellipses), reparametrised by arc length.
+//!
+//! A curve given in any parameter σ (`c(σ)`, `c′`, `c″`, `c‴`) is turned into one by arc
+//! length `s` with a table of `s(σ)` (Gauss–Legendre quadrature of `|c′|` on sub-intervals)
+//! inverted by Newton's method. Geometry in σ (method §8, planar tube coordinates):
+//! `t = c′/|c′|`, `κ = (c′ × c″)/|c′|³`,
+//! `dκ/ds = ((c′ × c‴)/|c′|³ − 3 (c′ × c″)(c′ · c″)/|c′|⁵) / |c′|`.
+
+/// A curve point by arc length: position, unit tangent, signed curvature (κ > 0 turning left)
+/// and its derivative along the curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurveFrame {
+    pub point: [f64; 2],
+    pub tangent: [f64; 2],
+    /// 1/m.
+    pub kappa: f64,
+    /// dκ/ds, 1/m².
+    pub dkappa: f64,
+}
+
+impl CurveFrame {
+    /// The left normal `n` (t turned by +90°).
+    pub fn normal(&self) -> [f64; 2] {
+        [-self.tangent[1], self.tangent[0]]
+    }
+}
+
+/// A planar curve by arc length `s ∈ [0, length]`; a closed curve is periodic in s.
+pub trait Curve: Send + Sync + std::fmt::Debug {
+    /// Length, m.
+    fn length(&self) -> f64;
+    /// Whether the curve closes on itself (C² across the seam).
+    fn closed(&self) -> bool;
+    /// The frame at arc length `s` (in [0, length]; closed curves take any s).
+    fn frame_at(&self, s: f64) -> CurveFrame;
+    /// A short description for tables.
+    fn describe(&self) -> String;
+
+    /// The frame at any s: a closed curve wraps; an open one continues along its end
+    /// tangents as straight lines (so the tube map is defined past the ends).
+    fn frame(&self, s: f64) -> CurveFrame {
+        let l = self.length();
+        if self.closed() {
+            return self.frame_at(s.rem_euclid(l));
+        }
+        let (end, past) = if s < 0.0 {
+            (0.0, s)
+        } else if s > l {
+            (l, s - l)
+        } else {
+            return self.frame_at(s);
+        };
+        let f = self.frame_at(end);
+        CurveFrame {
+            point: [
+                f.point[0] + past * f.tangent[0],
+                f.point[1] + past * f.tangent[1],
+            ],
+            tangent: f.tangent,
+            kappa: 0.0,
+            dkappa: 0.0,
+        }
+    }
+}
+
+/// A curve in a parameter σ (from the first to the last break), smooth on each piece:
+/// `derivatives(σ)` gives `[c, c′, c″, c‴]`. `breaks` are the ends of its smooth pieces.
+pub trait ParamCurve: Send + Sync + std::fmt::Debug {
+    fn breaks(&self) -> &[f64];
+    fn derivatives(&self, sigma: f64) -> [[f64; 2]; 4];
+    fn closed(&self) -> bool;
+    fn describe(&self) -> String;
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1], 8 points.
+const GL_X: [f64; 8] = [
+    -0.960_289_856_497_536_3,
+    -0.796_666_477_413_626_7,
+    -0.525_532_409_916_329,
+    -0.183_434_642_495_649_8,
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+const GL_W: [f64; 8] = [
+    0.101_228_536_290_376_26,
+    0.222_381_034_453_374_47,
+    0.313_706_645_877_887_3,
+    0.362_683_783_378_362,
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_47,
+    0.101_228_536_290_376_26,
+];
+
+/// Sub-intervals of the arc-length table per smooth piece.
+const SUBDIVISIONS: usize = 8;
+
+/// A [`ParamCurve`] by arc length.
+#[derive(Debug)]
+pub struct ArcLength<P: ParamCurve> {
+    curve: P,
+    /// σ at the table's nodes and the arc length there.
+    sigma: Vec<f64>,
+    arc: Vec<f64>,
+}
+
+impl<P: ParamCurve> ArcLength<P> {
+    pub fn new(curve: P) -> Self {
+        let b = curve.breaks().to_vec();
+        let mut sigma = vec![b[0]];
+        let mut arc = vec![0.0];
+        for w in b.windows(2) {
+            for k in 1..=SUBDIVISIONS {
+                let s1 = w[0] + (w[1] - w[0]) * k as f64 / SUBDIVISIONS as f64;
+                let s0 = *sigma.last().unwrap();
+                let l = *arc.last().unwrap() + integrate(&curve, s0, s1);
+                sigma.push(s1);
+                arc.push(l);
+            }
+        }
+        ArcLength { curve, sigma, arc }
+    }
+
+    /// The parameter σ at arc length s ∈ [0, length].
+    fn sigma_at(&self, s: f64) -> f64 {
+        let j = match self.arc.binary_search_by(|a| a.total_cmp(&s)) {
+            Ok(j) => return self.sigma[j],
+            Err(0) => return self.sigma[0],
+            Err(j) if j >= self.arc.len() => return *self.sigma.last().unwrap(),
+            Err(j) => j - 1,
+        };
+        let (s0, s1) = (self.sigma[j], self.sigma[j + 1]);
+        let (a0, a1) = (self.arc[j], self.arc[j + 1]);
+        // Newton on S(σ) − s, from the linear guess, kept inside the sub-interval.
+        let mut x = s0 + (s1 - s0) * (s - a0) / (a1 - a0).max(f64::MIN_POSITIVE);
+        for _ in 0..8 {
+            let f = a0 + integrate(&self.curve, s0, x) - s;
+            let d = speed(&self.curve, x);
+            let step = f / d.max(f64::MIN_POSITIVE);
+            x = (x - step).clamp(s0, s1);
+            if step.abs() <= 1e-15 * (1.0 + x.abs()) {
+                break;
+            }
+        }
+        x
+    }
+
+    pub fn inner(&self) -> &P {
+        &self.curve
+    }
+}
+
+fn speed<P: ParamCurve>(c: &P, sigma: f64) -> f64 {
+    let d = c.derivatives(sigma)[1];
+    d[0].hypot(d[1])
+}
+
+fn integrate<P: ParamCurve>(c: &P, a: f64, b: f64) -> f64 {
+    let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
+    let mut acc = 0.0;
+    for k in 0..8 {
+        acc += GL_W[k] * speed(c, m + h * GL_X[k]);
+    }
+    acc * h
+}
+
+impl<P: ParamCurve> Curve for ArcLength<P> {
+    fn length(&self) -> f64 {
+        *self.arc.last().unwrap()
+    }
+    fn closed(&self) -> bool {
+        self.curve.closed()
+    }
+    fn frame_at(&self, s: f64) -> CurveFrame {
+        let sigma = self.sigma_at(s);
+        let [c, v, a, j] = self.curve.derivatives(sigma);
+        let w = v[0].hypot(v[1]);
+        let cross = |p: [f64; 2], q: [f64; 2]| p[0] * q[1] - p[1] * q[0];
+        let va = cross(v, a);
+        let vj = cross(v, j);
+        let dot = v[0] * a[0] + v[1] * a[1];
+        let w3 = w * w * w;
+        CurveFrame {
+            point: c,
+            tangent: [v[0] / w, v[1] / w],
+            kappa: va / w3,
+            dkappa: (vj / w3 - 3.0 * va * dot / (w3 * w * w)) / w,
+        }
+    }
+    fn describe(&self) -> String {
+        self.curve.describe()
+    }
+}
+
+/// A circle of radius `r` by arc length, exactly (for cross-checks of the tube map).
+#[derive(Debug, Clone)]
+pub struct ArcCircle {
+    pub center: [f64; 2],
+    pub radius: f64,
+    pub start_angle: f64,
+    /// +1 counter-clockwise, −1 clockwise.
+    pub direction: f64,
+}
+
+impl Curve for ArcCircle {
+    fn length(&self) -> f64 {
+        std::f64::consts::TAU * self.radius
+    }
+    fn closed(&self) -> bool {
+        true
+    }
+    fn frame_at(&self, s: f64) -> CurveFrame {
+        let a = self.start_angle + self.direction * s / self.radius;
+        let (sin, cos) = a.sin_cos();
+        CurveFrame {
+            point: [
+                self.center[0] + self.radius * cos,
+                self.center[1] + self.radius * sin,
+            ],
+            tangent: [-self.direction * sin, self.direction * cos],
+            kappa: self.direction / self.radius,
+            dkappa: 0.0,
+        }
+    }
+    fn describe(&self) -> String {
+        format!(
+            "circle (tube) centre ({}, {}) m, radius {} m",
+            self.center[0], self.center[1], self.radius
+        )
+    }
+}
+
+/// An ellipse `c(σ) = centre + R(rotation) [a cos σ, b sin σ]`, σ from `start_angle`,
+/// counter-clockwise or clockwise.
+#[derive(Debug, Clone)]
+pub struct Ellipse {
+    pub center: [f64; 2],
+    pub semi_axes: [f64; 2],
+    pub rotation: f64,
+    pub start_angle: f64,
+    pub direction: f64,
+    breaks: Vec<f64>,
+}
+
+impl Ellipse {
+    pub fn new(
+        center: [f64; 2],
+        semi_axes: [f64; 2],
+        rotation: f64,
+        start_angle: f64,
+        ccw: bool,
+    ) -> Self {
+        let pieces = 16;
+        Ellipse {
+            center,
+            semi_axes,
+            rotation,
+            start_angle,
+            direction: if ccw { 1.0 } else { -1.0 },
+            breaks: (0..=pieces)
+                .map(|k| std::f64::consts::TAU * k as f64 / pieces as f64)
+                .collect(),
+        }
+    }
+}
+
+impl ParamCurve for Ellipse {
+    fn breaks(&self) -> &[f64] {
+        &self.breaks
+    }
+    fn derivatives(&self, sigma: f64) -> [[f64; 2]; 4] {
+        let d = self.direction;
+        let (sin, cos) = (self.start_angle + d * sigma).sin_cos();
+        let (a, b) = (self.semi_axes[0], self.semi_axes[1]);
+        let (rs, rc) = self.rotation.sin_cos();
+        let rot = |x: f64, y: f64| [rc * x - rs * y, rs * x + rc * y];
+        let p = rot(a * cos, b * sin);
+        let v = rot(-a * sin * d, b * cos * d);
+        let acc = rot(-a * cos, -b * sin);
+        let j = rot(a * sin * d, -b * cos * d);
+        [[self.center[0] + p[0], self.center[1] + p[1]], v, acc, j]
+    }
+    fn closed(&self) -> bool {
+        true
+    }
+    fn describe(&self) -> String {
+        format!(
+            "ellipse centre ({}, {}) m, semi-axes {} × {} m",
+            self.center[0], self.center[1], self.semi_axes[0], self.semi_axes[1]
+        )
+    }
+}
+
+/// Why spline points do not make a curve.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CurveError {
+    #[error("needs at least {need} points ({got} given)")]
+    TooFew { need: usize, got: usize },
+    #[error("point {index} ({x}, {y}) is not finite")]
+    NotFinite { index: usize, x: f64, y: f64 },
+    #[error("point {index} repeats point {} ({x}, {y})", .index - 1)]
+    Repeated { index: usize, x: f64, y: f64 },
+    #[error("the closed curve crosses itself near ({x:.4}, {y:.4})")]
+    SelfIntersecting { x: f64, y: f64 },
+}
+
+/// The cubic spline through points, parametrised by chord length: periodic when closed,
+/// with natural ends (zero second derivative) when open — the curve of
+/// `scipy.interpolate.CubicSpline(chord, points, bc_type="periodic" | "natural")`.
+#[derive(Debug, Clone)]
+pub struct CubicSpline {
+    /// Knots σ_k (chord length) and the points there (closed: the first point repeated last).
+    knots: Vec<f64>,
+    points: Vec<[f64; 2]>,
+    /// Second derivatives at the knots.
+    m: Vec<[f64; 2]>,
+    closed: bool,
+}
+
+impl CubicSpline {
+    pub fn new(points: &[[f64; 2]], closed: bool) -> Result<Self, CurveError> {
+        let mut pts = points.to_vec();
+        for (index, p) in pts.iter().enumerate() {
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                return Err(CurveError::NotFinite {
+                    index,
+                    x: p[0],
+                    y: p[1],
+                });
+            }
+        }
+        if closed && pts.len() > 1 && pts.first() == pts.last() {
+            pts.pop();
+        }
+        let need = if closed { 3 } else { 2 };
+        if pts.len() < need {
+            return Err(CurveError::TooFew {
+                need,
+                got: pts.len(),
+            });
+        }
+        for index in 1..pts.len() {
+            let (a, b) = (pts[index - 1], pts[index]);
+            if (a[0] - b[0]).hypot(a[1] - b[1]) <= 1e-9 {
+                return Err(CurveError::Repeated {
+                    index,
+                    x: b[0],
+                    y: b[1],
+                });
+            }
+        }
+        if closed {
+            pts.push(pts[0]);
+        }
+        let mut knots = vec![0.0];
+        for w in pts.windows(2) {
+            let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+            knots.push(knots.last().unwrap() + l);
+        }
+        let mut m = vec![[0.0; 2]; pts.len()];
+        for d in 0..2 {
+            let y: Vec<f64> = pts.iter().map(|p| p[d]).collect();
+            let sol = if closed {
+                periodic_second_derivatives(&knots, &y)
+            } else {
+                natural_second_derivatives(&knots, &y)
+            };
+            for (k, v) in sol.into_iter().enumerate() {
+                m[k][d] = v;
+            }
+        }
+        let spline = CubicSpline {
+            knots,
+            points: pts,
+            m,
+            closed,
+        };
+        if closed {
+            spline.check_simple()?;
+        }
+        Ok(spline)
+    }
+
+    /// A closed curve must not cross itself: the segments of a fine sampling are tested pair
+    /// by pair (neighbours excepted).
+    fn check_simple(&self) -> Result<(), CurveError> {
+        let per = 16;
+        let total = *self.knots.last().unwrap();
+        let count = per * (self.knots.len() - 1);
+        let pts: Vec<[f64; 2]> = (0..count)
+            .map(|k| self.derivatives(total * k as f64 / count as f64)[0])
+            .collect();
+        let seg = |i: usize| (pts[i], pts[(i + 1) % count]);
+        let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+            (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+        };
+        for i in 0..count {
+            for j in i + 2..count {
+                if i == 0 && j == count - 1 {
+                    continue;
+                }
+                let ((p1, p2), (q1, q2)) = (seg(i), seg(j));
+                let d1 = cross(q1, q2, p1);
+                let d2 = cross(q1, q2, p2);
+                let d3 = cross(p1, p2, q1);
+                let d4 = cross(p1, p2, q2);
+                if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+                    return Err(CurveError::SelfIntersecting { x: p1[0], y: p1[1] });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Natural end conditions: `M_0 = M_last = 0`, the tridiagonal system of the interior knots.
+fn natural_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = y.len();
+    let mut m = vec![0.0; n];
+    if n < 3 {
+        return m;
+    }
+    let k = n - 2;
+    let (mut a, mut b, mut c, mut d) = (vec![0.0; k], vec![0.0; k], vec![0.0; k], vec![0.0; k]);
+    for i in 1..n - 1 {
+        let (h0, h1) = (t[i] - t[i - 1], t[i + 1] - t[i]);
+        a[i - 1] = h0;
+        b[i - 1] = 2.0 * (h0 + h1);
+        c[i - 1] = h1;
+        d[i - 1] = 6.0 * ((y[i + 1] - y[i]) / h1 - (y[i] - y[i - 1]) / h0);
+    }
+    let x = thomas(&a, &b, &c, &d);
+    m[1..n - 1].copy_from_slice(&x);
+    m
+}
+
+/// Periodic conditions (`y` closes: `y[last] = y[0]`): the cyclic tridiagonal system of the
+/// knots 0..last−1 by Sherman–Morrison; `M_last = M_0`.
+fn periodic_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = y.len() - 1; // unknowns M_0..M_{n−1}
+    let h = |i: usize| t[i + 1] - t[i]; // segment i, i in 0..n
+    let (mut a, mut b, mut c, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for i in 0..n {
+        let im = (i + n - 1) % n;
+        let (h0, h1) = (h(im), h(i));
+        let yp = y[(i + 1) % n];
+        let ym = y[im];
+        a[i] = h0;
+        b[i] = 2.0 * (h0 + h1);
+        c[i] = h1;
+        d[i] = 6.0 * ((yp - y[i]) / h1 - (y[i] - ym) / h0);
+    }
+    let mut m = if n == 2 {
+        // Two unknowns, both neighbours the same knot: a 2 × 2 system.
+        let (a00, a01, a10, a11) = (b[0], a[0] + c[0], a[1] + c[1], b[1]);
+        let det = a00 * a11 - a01 * a10;
+        vec![
+            (d[0] * a11 - a01 * d[1]) / det,
+            (a00 * d[1] - a10 * d[0]) / det,
+        ]
+    } else {
+        // A = T + u vᵀ with the corners a[0] (row 0, col n−1) and c[n−1] (row n−1, col 0).
+        let gamma = -b[0];
+        let mut bb = b.clone();
+        bb[0] -= gamma;
+        bb[n - 1] -= c[n - 1] * a[0] / gamma;
+        let (mut aa, mut cc) = (a.clone(), c.clone());
+        aa[0] = 0.0;
+        cc[n - 1] = 0.0;
+        let x = thomas(&aa, &bb, &cc, &d);
+        let mut u = vec![0.0; n];
+        u[0] = gamma;
+        u[n - 1] = c[n - 1];
+        let z = thomas(&aa, &bb, &cc, &u);
+        let v0 = 1.0;
+        let vn = a[0] / gamma;
+        let fact = (v0 * x[0] + vn * x[n - 1]) / (1.0 + v0 * z[0] + vn * z[n - 1]);
+        x.iter().zip(&z).map(|(xi, zi)| xi - fact * zi).collect()
+    };
+    m.push(m[0]);
+    m
+}
+
+/// Solves a tridiagonal system (sub-diagonal `a[i]` multiplies x[i−1], `c[i]` x[i+1]).
+fn thomas(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> Vec<f64> {
+    let n = d.len();
+    let mut cp = vec![0.0; n];
+    let mut dp = vec![0.0; n];
+    cp[0] = c[0] / b[0];
+    dp[0] = d[0] / b[0];
+    for i in 1..n {
+        let den = b[i] - a[i] * cp[i - 1];
+        cp[i] = c[i] / den;
+        dp[i] = (d[i] - a[i] * dp[i - 1]) / den;
+    }
+    let mut x = vec![0.0; n];
+    x[n - 1] = dp[n - 1];
+    for i in (0..n - 1).rev() {
+        x[i] = dp[i] - cp[i] * x[i + 1];
+    }
+    x
+}
+
+impl ParamCurve for CubicSpline {
+    fn breaks(&self) -> &[f64] {
+        &self.knots
+    }
+    fn derivatives(&self, sigma: f64) -> [[f64; 2]; 4] {
+        let last = self.knots.len() - 2;
+        let k = match self.knots.binary_search_by(|v| v.total_cmp(&sigma)) {
+            Ok(k) => k.min(last),
+            Err(k) => k.saturating_sub(1).min(last),
+        };
+        let (t0, t1) = (self.knots[k], self.knots[k + 1]);
+        let h = t1 - t0;
+        let (u, w) = (t1 - sigma, sigma - t0);
+        let mut out = [[0.0; 2]; 4];
+        for d in 0..2 {
+            let (m0, m1) = (self.m[k][d], self.m[k + 1][d]);
+            let (y0, y1) = (self.points[k][d], self.points[k + 1][d]);
+            let (c0, c1) = (y0 / h - m0 * h / 6.0, y1 / h - m1 * h / 6.0);
+            out[0][d] = m0 * u * u * u / (6.0 * h) + m1 * w * w * w / (6.0 * h) + c0 * u + c1 * w;
+            out[1][d] = -m0 * u * u / (2.0 * h) + m1 * w * w / (2.0 * h) - c0 + c1;
+            out[2][d] = m0 * u / h + m1 * w / h;
+            out[3][d] = (m1 - m0) / h;
+        }
+        out
+    }
+    fn closed(&self) -> bool {
+        self.closed
+    }
+    fn describe(&self) -> String {
+        format!(
+            "{} spline through {} points",
+            if self.closed { "closed" } else { "open" },
+            self.points.len() - self.closed as usize
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn natural_spline_matches_a_hand_solution() {
+        // Three points (0,0), (1,1), (2,0) at chord knots h0 = h1 = √2: the one interior
+        // equation 2 (h0 + h1) M1 = 6 (Δ1 − Δ0) with the slopes Δ of y.
+        let s = CubicSpline::new(&[[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], false).unwrap();
+        let h = 2f64.sqrt();
+        let m1y = 6.0 * ((-1.0 / h) - (1.0 / h)) / (2.0 * (2.0 * h));
+        assert!((s.m[1][1] - m1y).abs() < 1e-12, "{} vs {m1y}", s.m[1][1]);
+        assert_eq!(s.m[0], [0.0, 0.0]);
+        // Interpolates its points.
+        for (k, p) in [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]].iter().enumerate() {
+            let c = s.derivatives(s.knots[k])[0];
+            assert!((c[0] - p[0]).abs() < 1e-12 && (c[1] - p[1]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn periodic_spline_is_c2_across_the_seam_and_derivatives_match_differences() {
+        let pts = [
+            [0.1, 0.0],
+            [0.05, 0.08],
+            [-0.06, 0.07],
+            [-0.1, -0.01],
+            [-0.02, -0.06],
+            [0.07, -0.07],
+        ];
+        let s = CubicSpline::new(&pts, true).unwrap();
+        let end = *s.knots.last().unwrap();
+        let (a, b) = (s.derivatives(0.0), s.derivatives(end));
+        for k in 0..3 {
+            for d in 0..2 {
+                assert!((a[k][d] - b[k][d]).abs() < 1e-10, "derivative {k}");
+            }
+        }
+        let h = 1e-6;
+        for sigma in [0.013, 0.11, 0.3, 0.47] {
+            let (p, m, c) = (
+                s.derivatives(sigma + h),
+                s.derivatives(sigma - h),
+                s.derivatives(sigma),
+            );
+            for k in 0..3 {
+                for d in 0..2 {
+                    let fd = (p[k][d] - m[k][d]) / (2.0 * h);
+                    assert!((fd - c[k + 1][d]).abs() < 1e-5 * (1.0 + fd.abs()), "k {k}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn arc_length_reparametrisation_is_exact_on_an_ellipse_circle() {
+        // An ellipse with equal axes is a circle: length 2πr, curvature 1/r, frames exact.
+        let c = ArcLength::new(Ellipse::new([0.1, 0.2], [0.05, 0.05], 0.3, 0.0, true));
+        let r = 0.05;
+        assert!((c.length() - std::f64::consts::TAU * r).abs() < 1e-13);
+        for k in 0..50 {
+            let s = c.length() * k as f64 / 50.0;
+            let f = c.frame_at(s);
+            assert!((f.kappa - 1.0 / r).abs() < 1e-9, "κ {}", f.kappa);
+            let a = s / r + 0.3;
+            assert!((f.point[0] - (0.1 + r * a.cos())).abs() < 1e-12);
+            assert!((f.point[1] - (0.2 + r * a.sin())).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn bad_points_are_named() {
+        assert!(matches!(
+            CubicSpline::new(&[[0.0, 0.0], [1.0, 0.0]], true),
+            Err(CurveError::TooFew { need: 3, got: 2 })
+        ));
+        assert!(matches!(
+            CubicSpline::new(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]], false),
+            Err(CurveError::Repeated { index: 2, .. })
+        ));
+        // A bow tie crosses itself.
+        assert!(matches!(
+            CubicSpline::new(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]], true),
+            Err(CurveError::SelfIntersecting { .. })
+        ));
+    }
+}

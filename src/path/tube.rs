@@ -1,0 +1,259 @@
+//! Tube coordinates about any planar C² curve (method §1 and §8): `p = [x, s]` with `s` the
+//! arc length and `x` the signed offset along the left normal `n`, `g(x, s) = c(s) + x n(s)`,
+//! the desired path `x = 0`. Valid inside the tube `|x| < 1/|κ|` (there `h = 1 − κ x > 0`).
+
+use std::sync::Arc;
+
+use nalgebra::DMatrix;
+
+use super::curve::Curve;
+use super::{PathError, PathMap};
+
+/// The tube map of a [`Curve`] (closed curves for `laps` laps, open ones end to end).
+#[derive(Debug, Clone)]
+pub struct TubeMap {
+    curve: Arc<dyn Curve>,
+    /// `sf`: the curve's length × laps (closed) or its length (open), m.
+    s_end: f64,
+    laps: f64,
+}
+
+impl TubeMap {
+    /// `laps` is used for closed curves only.
+    pub fn new(curve: Arc<dyn Curve>, laps: f64) -> Self {
+        let laps = if curve.closed() { laps } else { 1.0 };
+        TubeMap {
+            s_end: curve.length() * laps,
+            curve,
+            laps,
+        }
+    }
+
+    pub fn curve(&self) -> &dyn Curve {
+        self.curve.as_ref()
+    }
+}
+
+impl PathMap for TubeMap {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn s_range(&self) -> (f64, f64) {
+        (0.0, self.s_end)
+    }
+    fn x_d(&self) -> &[f64] {
+        &[0.0]
+    }
+    fn point(&self, p: &[f64], q: &mut [f64]) {
+        let f = self.curve.frame(p[1]);
+        let n = f.normal();
+        q[0] = f.point[0] + p[0] * n[0];
+        q[1] = f.point[1] + p[0] * n[1];
+    }
+    /// `J1 = [n, h t]`, `h = 1 − κ x`.
+    fn jacobian(&self, p: &[f64], j1: &mut DMatrix<f64>) {
+        let f = self.curve.frame(p[1]);
+        let n = f.normal();
+        let h = 1.0 - f.kappa * p[0];
+        j1[(0, 0)] = n[0];
+        j1[(1, 0)] = n[1];
+        j1[(0, 1)] = h * f.tangent[0];
+        j1[(1, 1)] = h * f.tangent[1];
+    }
+    /// `J̇1 ṗ = −(κ′ x ṡ² + 2 κ ẋ ṡ) t + h κ ṡ² n`.
+    fn bias(&self, p: &[f64], pd: &[f64], out: &mut [f64]) {
+        let f = self.curve.frame(p[1]);
+        let n = f.normal();
+        let (x, xd, sd) = (p[0], pd[0], pd[1]);
+        let h = 1.0 - f.kappa * x;
+        let along = -(f.dkappa * x * sd * sd + 2.0 * f.kappa * xd * sd);
+        let across = h * f.kappa * sd * sd;
+        out[0] = along * f.tangent[0] + across * n[0];
+        out[1] = along * f.tangent[1] + across * n[1];
+    }
+    /// The foot of the normal through `q` nearest `s_hint`: Newton on `(q − c(s)) · t(s) = 0`,
+    /// whose derivative is `−h`. A point outside the tube (`h ≤ 0`: farther than 1/κ on the
+    /// inner side) is refused.
+    fn coords(&self, q: &[f64], s_hint: f64, p: &mut [f64]) -> Result<(), PathError> {
+        if !(q[0].is_finite() && q[1].is_finite() && s_hint.is_finite()) {
+            return Err(PathError::NotFinite);
+        }
+        let mut s = s_hint;
+        let scale = self.curve.length().max(1e-9);
+        for _ in 0..50 {
+            let f = self.curve.frame(s);
+            let d = [q[0] - f.point[0], q[1] - f.point[1]];
+            let along = d[0] * f.tangent[0] + d[1] * f.tangent[1];
+            let n = f.normal();
+            let x = d[0] * n[0] + d[1] * n[1];
+            let h = 1.0 - f.kappa * x;
+            if h <= 1e-9 {
+                return Err(PathError::OutsideTube {
+                    s,
+                    offset: x,
+                    radius: 1.0 / f.kappa.abs(),
+                });
+            }
+            // Keep each step within a tenth of the curve so a far hint cannot jump copies.
+            let step = (along / h).clamp(-0.1 * scale, 0.1 * scale);
+            s += step;
+            if step.abs() <= 1e-14 * (1.0 + s.abs()) {
+                let f = self.curve.frame(s);
+                let n = f.normal();
+                p[0] = (q[0] - f.point[0]) * n[0] + (q[1] - f.point[1]) * n[1];
+                p[1] = s;
+                return Ok(());
+            }
+        }
+        Err(PathError::NoFoot { s: s_hint })
+    }
+    fn length(&self) -> f64 {
+        self.s_end
+    }
+    fn arc_length(&self, s: f64) -> f64 {
+        s
+    }
+    fn describe(&self) -> String {
+        if self.curve.closed() {
+            format!("{}, {} lap(s)", self.curve.describe(), self.laps)
+        } else {
+            self.curve.describe()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::curve::{ArcCircle, ArcLength, CubicSpline, Ellipse};
+    use super::*;
+
+    fn maps() -> Vec<TubeMap> {
+        let spline = CubicSpline::new(
+            &[
+                [0.12, 0.4],
+                [0.08, 0.47],
+                [0.0, 0.46],
+                [-0.06, 0.5],
+                [-0.1, 0.42],
+                [-0.05, 0.33],
+                [0.06, 0.34],
+            ],
+            true,
+        )
+        .unwrap();
+        let open = CubicSpline::new(&[[0.15, 0.3], [0.05, 0.38], [-0.05, 0.36], [-0.12, 0.45]], false)
+            .unwrap();
+        vec![
+            TubeMap::new(
+                Arc::new(ArcCircle {
+                    center: [0.0, 0.4],
+                    radius: 0.1,
+                    start_angle: 0.0,
+                    direction: 1.0,
+                }),
+                1.0,
+            ),
+            TubeMap::new(Arc::new(ArcLength::new(spline)), 2.0),
+            TubeMap::new(Arc::new(ArcLength::new(open)), 1.0),
+            TubeMap::new(
+                Arc::new(ArcLength::new(Ellipse::new(
+                    [0.0, 0.4],
+                    [0.12, 0.06],
+                    0.4,
+                    0.2,
+                    false,
+                ))),
+                1.0,
+            ),
+        ]
+    }
+
+    fn point(m: &TubeMap, p: &[f64]) -> [f64; 2] {
+        let mut q = [0.0; 2];
+        m.point(p, &mut q);
+        q
+    }
+
+    #[test]
+    fn jacobian_and_bias_match_finite_differences_of_g() {
+        let mut rng = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for m in maps() {
+            let (_, sf) = m.s_range();
+            for _ in 0..200 {
+                let p = [(next() - 0.5) * 0.01, next() * sf];
+                let pd = [(next() - 0.5) * 0.2, (next() - 0.5) * 2.0];
+                let mut j1 = DMatrix::zeros(2, 2);
+                m.jacobian(&p, &mut j1);
+                let h = 1e-6;
+                for c in 0..2 {
+                    let (mut a, mut b) = (p, p);
+                    a[c] += h;
+                    b[c] -= h;
+                    let (qa, qb) = (point(&m, &a), point(&m, &b));
+                    for r in 0..2 {
+                        let fd = (qa[r] - qb[r]) / (2.0 * h);
+                        assert!(
+                            (fd - j1[(r, c)]).abs() < 1e-6,
+                            "{}: J1[{r},{c}] {fd} vs {} at {p:?}",
+                            m.describe(),
+                            j1[(r, c)]
+                        );
+                    }
+                }
+                // J̇1 ṗ = d/dt (J1(p + ṗ t) ṗ).
+                let vel = |t: f64| {
+                    let pt = [p[0] + pd[0] * t, p[1] + pd[1] * t];
+                    let mut j = DMatrix::zeros(2, 2);
+                    m.jacobian(&pt, &mut j);
+                    &j * nalgebra::DVector::from_column_slice(&pd)
+                };
+                let fd = (vel(h) - vel(-h)) / (2.0 * h);
+                let mut bias = [0.0; 2];
+                m.bias(&p, &pd, &mut bias);
+                for r in 0..2 {
+                    assert!(
+                        (fd[r] - bias[r]).abs() < 1e-5 * (1.0 + fd[r].abs()),
+                        "{}: J̇1ṗ[{r}] {} vs {} at {p:?}",
+                        m.describe(),
+                        fd[r],
+                        bias[r]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn g_and_its_inverse_round_trip_inside_the_tube_and_refuse_outside() {
+        for m in maps() {
+            let (_, sf) = m.s_range();
+            for k in 0..=40 {
+                let s = sf * k as f64 / 40.0;
+                for x in [-0.004, 0.0, 0.003] {
+                    let q = point(&m, &[x, s]);
+                    let mut back = [0.0; 2];
+                    m.coords(&q, s + 0.002, &mut back).unwrap();
+                    assert!(
+                        (back[0] - x).abs() < 1e-12 && (back[1] - s).abs() < 1e-12,
+                        "{}: {back:?} vs [{x}, {s}]",
+                        m.describe()
+                    );
+                }
+            }
+        }
+        // The circle's centre side beyond 1/κ: a point past the centre is outside the tube.
+        let circle = &maps()[0];
+        let mut p = [0.0; 2];
+        let err = circle.coords(&[0.0, 0.4], 0.0, &mut p);
+        assert!(matches!(err, Err(PathError::OutsideTube { .. })), "{err:?}");
+        let q = point(circle, &[0.15, 0.3]);
+        let err = circle.coords(&q, 0.3, &mut p);
+        assert!(matches!(err, Err(PathError::OutsideTube { .. })), "{err:?}");
+    }
+}
