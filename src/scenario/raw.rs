@@ -47,6 +47,13 @@ pub struct RawPath {
     pub laps: Option<f64>,
     pub start: Option<Vec<f64>>,
     pub end: Option<Vec<f64>>,
+    /// Spline points `[[x, y], ...]`, or a CSV file of them (relative to the scenario).
+    pub points: Option<Vec<Vec<f64>>>,
+    pub points_file: Option<String>,
+    pub closed: Option<bool>,
+    /// Ellipse semi-axes `[a, b]` (m) and rotation (rad).
+    pub semi_axes: Option<Vec<f64>>,
+    pub rotation: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]

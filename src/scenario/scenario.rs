@@ -6,7 +6,8 @@ use std::sync::Arc;
 use super::raw::{OneOrMany, RawController, RawScenario};
 use super::ScenarioError;
 use crate::control::{AraiTachiGains, ComputedTorqueGains, TimeScalingGains};
-use crate::path::{Circle, Cylinder, PathMap, Segment};
+use crate::path::curve::{ArcLength, CubicSpline, Ellipse};
+use crate::path::{Circle, Cylinder, PathMap, Segment, TubeMap};
 use crate::plan::PlanOptions;
 use crate::plant::{Friction, PlantOptions};
 use crate::sim::{Disturbances, SimConfig, Status};
@@ -102,6 +103,21 @@ pub enum PathSpec {
         ccw: bool,
         laps: f64,
     },
+    /// The cubic spline through `points` by chord length (periodic when closed), in tube
+    /// coordinates (method §8).
+    Spline {
+        points: Vec<[f64; 2]>,
+        closed: bool,
+        laps: f64,
+    },
+    Ellipse {
+        center: [f64; 2],
+        semi_axes: [f64; 2],
+        rotation: f64,
+        start_angle: f64,
+        ccw: bool,
+        laps: f64,
+    },
 }
 
 impl PathSpec {
@@ -129,6 +145,33 @@ impl PathSpec {
                 height,
                 start_angle,
                 ccw,
+                laps,
+            )),
+            PathSpec::Spline {
+                ref points,
+                closed,
+                laps,
+            } => {
+                // The points were checked by the same constructor at load.
+                let spline = CubicSpline::new(points, closed)
+                    .expect("spline points are validated when the scenario is loaded");
+                Arc::new(TubeMap::new(Arc::new(ArcLength::new(spline)), laps))
+            }
+            PathSpec::Ellipse {
+                center,
+                semi_axes,
+                rotation,
+                start_angle,
+                ccw,
+                laps,
+            } => Arc::new(TubeMap::new(
+                Arc::new(ArcLength::new(Ellipse::new(
+                    center,
+                    semi_axes,
+                    rotation,
+                    start_angle,
+                    ccw,
+                ))),
                 laps,
             )),
         }
@@ -325,6 +368,15 @@ impl Scenario {
         let allowed: &[&str] = match p.kind.as_str() {
             "circle" => &["center", "radius", "start_angle", "direction", "laps"],
             "segment" => &["start", "end"],
+            "spline" => &["points", "points_file", "closed", "laps"],
+            "ellipse" => &[
+                "center",
+                "semi_axes",
+                "rotation",
+                "start_angle",
+                "direction",
+                "laps",
+            ],
             "cylinder" => &[
                 "center",
                 "radius",
@@ -336,7 +388,7 @@ impl Scenario {
             other => {
                 return Err(c.err(
                     "path.type",
-                    format!("'{other}' is not a path type (circle, segment, cylinder)"),
+                    format!("'{other}' is not a path type (circle, segment, cylinder, spline, ellipse)"),
                 ))
             }
         };
@@ -349,6 +401,11 @@ impl Scenario {
             ("laps", p.laps.is_some()),
             ("start", p.start.is_some()),
             ("end", p.end.is_some()),
+            ("points", p.points.is_some()),
+            ("points_file", p.points_file.is_some()),
+            ("closed", p.closed.is_some()),
+            ("semi_axes", p.semi_axes.is_some()),
+            ("rotation", p.rotation.is_some()),
         ];
         for (key, is) in present {
             if is && !allowed.contains(&key) {
@@ -382,6 +439,39 @@ impl Scenario {
                     ));
                 }
                 PathSpec::Segment { start, end }
+            }
+            "spline" => spline_spec(&c, p, base)?,
+            "ellipse" => {
+                let center = c.pair(
+                    "path.center",
+                    p.center
+                        .as_deref()
+                        .ok_or_else(|| c.err("path.center", "is required"))?,
+                )?;
+                let semi_axes = c.pair(
+                    "path.semi_axes",
+                    p.semi_axes
+                        .as_deref()
+                        .ok_or_else(|| c.err("path.semi_axes", "is required"))?,
+                )?;
+                for (k, v) in semi_axes.iter().enumerate() {
+                    c.positive(&format!("path.semi_axes[{k}]"), *v)?;
+                }
+                let rotation = c.finite("path.rotation", p.rotation.unwrap_or(0.0))?;
+                let start_angle = c.finite("path.start_angle", p.start_angle.unwrap_or(0.0))?;
+                let ccw = c.direction("path.direction", &p.direction)?;
+                let laps = c.positive("path.laps", p.laps.unwrap_or(1.0))?;
+                if laps > 100.0 {
+                    return Err(c.err("path.laps", format!("{laps} must be ≤ 100")));
+                }
+                PathSpec::Ellipse {
+                    center,
+                    semi_axes,
+                    rotation: rotation.rem_euclid(std::f64::consts::TAU),
+                    start_angle: start_angle.rem_euclid(std::f64::consts::TAU),
+                    ccw,
+                    laps,
+                }
             }
             kind => {
                 let center = c.pair(
@@ -755,6 +845,100 @@ fn bound_of(c: &Check, field: &str, metric: &str, v: &toml::Value) -> Result<Bou
             format!("{other} is not a bound (a number, {{ min, max }}, or a status)"),
         )),
     }
+}
+
+/// Largest points file, bytes.
+const MAX_POINTS_FILE: u64 = 16 << 20;
+
+/// `[path] type = "spline"`: `points` or `points_file` (one `x,y` per line; blank lines and
+/// `#` comments skipped), `closed`, `laps` (closed only).
+fn spline_spec(
+    c: &Check,
+    p: &super::raw::RawPath,
+    base: &Path,
+) -> Result<PathSpec, ScenarioError> {
+    let closed = p.closed.unwrap_or(false);
+    let (field, raw): (&str, Vec<Vec<f64>>) = match (&p.points, &p.points_file) {
+        (Some(_), Some(_)) => {
+            return Err(c.err("path.points_file", "give points or points_file, not both"))
+        }
+        (None, None) => return Err(c.err("path.points", "is required (or points_file)")),
+        (Some(pts), None) => ("path.points", pts.clone()),
+        (None, Some(name)) => {
+            let csv = base.join(name);
+            let size = std::fs::metadata(&csv)
+                .map_err(|e| c.err("path.points_file", format!("{}: {e}", csv.display())))?
+                .len();
+            if size > MAX_POINTS_FILE {
+                return Err(c.err(
+                    "path.points_file",
+                    format!(
+                        "{}: {size} bytes is larger than the limit of {MAX_POINTS_FILE}",
+                        csv.display()
+                    ),
+                ));
+            }
+            let text = std::fs::read_to_string(&csv)
+                .map_err(|e| c.err("path.points_file", format!("{}: {e}", csv.display())))?;
+            let mut pts = Vec::new();
+            for (k, line) in text.lines().enumerate() {
+                let line = line.trim();
+                if line.is_empty() || line.starts_with('#') {
+                    continue;
+                }
+                let row: Result<Vec<f64>, _> =
+                    line.split(',').map(|v| v.trim().parse::<f64>()).collect();
+                match row {
+                    Ok(r) if r.len() == 2 || r.len() == 3 => pts.push(r),
+                    _ => {
+                        return Err(c.err(
+                            "path.points_file",
+                            format!(
+                                "{} line {}: '{line}' is not x,y (two numbers)",
+                                csv.display(),
+                                k + 1
+                            ),
+                        ))
+                    }
+                }
+            }
+            ("path.points_file", pts)
+        }
+    };
+    let mut points = Vec::with_capacity(raw.len());
+    for (k, v) in raw.iter().enumerate() {
+        match v.as_slice() {
+            [x, y] => points.push([*x, *y]),
+            [_, _, _] => {
+                return Err(c.err(
+                    field,
+                    format!(
+                        "point {k} {v:?}: 3-D splines (n = 3) are not supported yet; give [x, y] points"
+                    ),
+                ))
+            }
+            _ => return Err(c.err(field, format!("point {k} {v:?} is not [x, y]"))),
+        }
+    }
+    let laps = match p.laps {
+        Some(_) if !closed => {
+            return Err(c.err("path.laps", "only a closed spline has laps"));
+        }
+        Some(l) => {
+            let l = c.positive("path.laps", l)?;
+            if l > 100.0 {
+                return Err(c.err("path.laps", format!("{l} must be ≤ 100")));
+            }
+            l
+        }
+        None => 1.0,
+    };
+    CubicSpline::new(&points, closed).map_err(|e| c.err(field, e.to_string()))?;
+    Ok(PathSpec::Spline {
+        points,
+        closed,
+        laps,
+    })
 }
 
 fn nonneg_range(
