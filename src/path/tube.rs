@@ -141,8 +141,11 @@ mod tests {
             true,
         )
         .unwrap();
-        let open = CubicSpline::new(&[[0.15, 0.3], [0.05, 0.38], [-0.05, 0.36], [-0.12, 0.45]], false)
-            .unwrap();
+        let open = CubicSpline::new(
+            &[[0.15, 0.3], [0.05, 0.38], [-0.05, 0.36], [-0.12, 0.45]],
+            false,
+        )
+        .unwrap();
         vec![
             TubeMap::new(
                 Arc::new(ArcCircle {

@@ -365,33 +365,34 @@ impl Scenario {
 
         // [path]
         let p = &raw.path;
-        let allowed: &[&str] = match p.kind.as_str() {
-            "circle" => &["center", "radius", "start_angle", "direction", "laps"],
-            "segment" => &["start", "end"],
-            "spline" => &["points", "points_file", "closed", "laps"],
-            "ellipse" => &[
-                "center",
-                "semi_axes",
-                "rotation",
-                "start_angle",
-                "direction",
-                "laps",
-            ],
-            "cylinder" => &[
-                "center",
-                "radius",
-                "height",
-                "start_angle",
-                "direction",
-                "laps",
-            ],
-            other => {
-                return Err(c.err(
+        let allowed: &[&str] =
+            match p.kind.as_str() {
+                "circle" => &["center", "radius", "start_angle", "direction", "laps"],
+                "segment" => &["start", "end"],
+                "spline" => &["points", "points_file", "closed", "laps"],
+                "ellipse" => &[
+                    "center",
+                    "semi_axes",
+                    "rotation",
+                    "start_angle",
+                    "direction",
+                    "laps",
+                ],
+                "cylinder" => &[
+                    "center",
+                    "radius",
+                    "height",
+                    "start_angle",
+                    "direction",
+                    "laps",
+                ],
+                other => return Err(c.err(
                     "path.type",
-                    format!("'{other}' is not a path type (circle, segment, cylinder, spline, ellipse)"),
-                ))
-            }
-        };
+                    format!(
+                        "'{other}' is not a path type (circle, segment, cylinder, spline, ellipse)"
+                    ),
+                )),
+            };
         let present = [
             ("center", p.center.is_some()),
             ("radius", p.radius.is_some()),
@@ -852,11 +853,7 @@ const MAX_POINTS_FILE: u64 = 16 << 20;
 
 /// `[path] type = "spline"`: `points` or `points_file` (one `x,y` per line; blank lines and
 /// `#` comments skipped), `closed`, `laps` (closed only).
-fn spline_spec(
-    c: &Check,
-    p: &super::raw::RawPath,
-    base: &Path,
-) -> Result<PathSpec, ScenarioError> {
+fn spline_spec(c: &Check, p: &super::raw::RawPath, base: &Path) -> Result<PathSpec, ScenarioError> {
     let closed = p.closed.unwrap_or(false);
     let (field, raw): (&str, Vec<Vec<f64>>) = match (&p.points, &p.points_file) {
         (Some(_), Some(_)) => {
