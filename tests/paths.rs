@@ -158,10 +158,13 @@ fn a_points_file_gives_the_same_path_as_points() {
     assert_eq!(from_file.plan.duration, inline.plan.duration);
 }
 
+/// A case: its name, the edit to the scenario text, the words the error must contain.
+type Case = (&'static str, Box<dyn Fn(String) -> String>, Vec<&'static str>);
+
 #[test]
 fn bad_spline_input_is_named() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: Vec<(&str, Box<dyn Fn(String) -> String>, Vec<&str>)> = vec![
+    let cases: Vec<Case> = vec![
         (
             "two_points_closed",
             Box::new(|s: String| {
