@@ -7,6 +7,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use pathtrack::path::curve::{ArcLength, CubicSpline};
+use pathtrack::path::TubeMap;
 use pathtrack::bench::prepare;
 use pathtrack::control::{
     AraiTachi, AraiTachiGains, ComputedTorque, ComputedTorqueGains, Controller, ControllerContext,
@@ -147,5 +149,83 @@ fn whole_run(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, model, planning, control, plant, whole_run);
+/// The contour of `scenarios/spline_contour.toml` as a tube map.
+fn contour() -> Arc<dyn PathMap> {
+    let pts = [
+        [0.12, 0.40],
+        [0.08, 0.49],
+        [0.00, 0.47],
+        [-0.08, 0.50],
+        [-0.12, 0.41],
+        [-0.07, 0.32],
+        [0.00, 0.31],
+        [0.07, 0.32],
+    ];
+    let spline = CubicSpline::new(&pts, true).unwrap();
+    Arc::new(TubeMap::new(Arc::new(ArcLength::new(spline)), 1.0))
+}
+
+fn tube_paths(c: &mut Criterion) {
+    let urdf = UrdfSource::load(repo("models/scara.urdf")).unwrap();
+    let chain = Chain::from_urdf(&urdf, None).unwrap();
+    c.bench_function("tube: build the 8-point closed spline's map", |b| {
+        b.iter(|| black_box(contour().length()))
+    });
+    let path = contour();
+    for resolution in [500, 1000] {
+        let o = PlanOptions {
+            resolution,
+            torque_margin: 0.9,
+            verify_factor: 0,
+        };
+        c.bench_function(
+            &format!("tube: plan the spline contour at resolution {resolution}"),
+            |b| b.iter(|| black_box(plan(&chain, path.as_ref(), &[0.0, 1.5], &o).unwrap().duration)),
+        );
+    }
+    let mut q = [0.0; 2];
+    let mut pc = [0.0; 2];
+    c.bench_function("tube: g and its inverse on the spline", |b| {
+        b.iter(|| {
+            path.point(black_box(&[0.001, 0.3]), &mut q);
+            path.coords(&q, black_box(0.31), &mut pc).unwrap();
+            black_box(pc[1])
+        })
+    });
+    let o = PlanOptions {
+        resolution: 1000,
+        torque_margin: 0.9,
+        ..Default::default()
+    };
+    let p = Arc::new(plan(&chain, path.as_ref(), &[0.0, 1.5], &o).unwrap());
+    let ctx = ControllerContext {
+        urdf: &urdf,
+        tip: None,
+        path: path.clone(),
+        plan: p.clone(),
+        control_period: 1e-3,
+    };
+    let k = p.s.len() / 3;
+    let qs = [p.theta[k][0], p.theta[k][1]];
+    let qd = [0.8, -0.9];
+    let mut ctrl =
+        AraiTachi::new("arai-tachi", &ctx, AraiTachiGains::from_omega(60.0, 200.0)).unwrap();
+    let mut tau = [0.0; 2];
+    let mut internals = Internals::default();
+    c.bench_function("tube: control step arai-tachi on the spline", |b| {
+        b.iter(|| {
+            ctrl.step(
+                black_box(0.4),
+                black_box(&qs),
+                black_box(&qd),
+                &mut tau,
+                &mut internals,
+            )
+            .unwrap();
+            black_box(tau[0])
+        })
+    });
+}
+
+criterion_group!(benches, model, planning, control, plant, whole_run, tube_paths);
 criterion_main!(benches);
