@@ -273,6 +273,11 @@ impl Prepared {
                 &s.disturbance,
                 recorder,
             )?);
+            // SIGINT / SIGTERM: no further run; the recording says so.
+            if let Some(sig) = crate::interrupt::requested() {
+                recorder.interrupted(sig.name());
+                break;
+            }
         }
         let result = ScenarioResult {
             scenario: s.name.clone(),

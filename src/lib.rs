@@ -13,6 +13,8 @@ pub mod bench;
 pub mod check;
 pub mod cli;
 pub mod control;
+pub mod input;
+pub mod interrupt;
 pub mod model;
 pub mod path;
 pub mod plan;

@@ -274,13 +274,26 @@ fn the_scene_has_the_desired_circle_the_arm_and_the_tip_trail() {
     );
     assert_eq!(first[1]["frame_locked"], true);
     assert_eq!(first[1]["cubes"][0]["size"]["x"].as_f64(), Some(0.3));
-    let trail = arm.last().unwrap();
-    assert_eq!(trail.json["entities"][0]["id"], "arai-tachi/tip_trail");
-    assert!(
-        trail.json["entities"][0]["lines"][0]["points"]
-            .as_array()
-            .unwrap()
-            .len()
-            > 100
-    );
+    // The trail comes in pieces `<c>/tip_trail/<k>`, each only the points since the last
+    // piece (so the file grows linearly), each starting where the previous one ended.
+    let pieces = &arm[1..];
+    assert!(pieces.len() > 10);
+    let mut total = 0;
+    let mut prev_end: Option<serde_json::Value> = None;
+    for (k, piece) in pieces.iter().enumerate() {
+        let e = &piece.json["entities"][0];
+        assert_eq!(e["id"], format!("arai-tachi/tip_trail/{k}"));
+        let points = e["lines"][0]["points"].as_array().unwrap();
+        assert!(
+            (2..=7).contains(&points.len()),
+            "piece {k}: {} points",
+            points.len()
+        );
+        if let Some(end) = &prev_end {
+            assert_eq!(&points[0], end, "piece {k} starts where the last ended");
+        }
+        prev_end = points.last().cloned();
+        total += points.len() - 1;
+    }
+    assert!(total > 100, "{total} trail points");
 }

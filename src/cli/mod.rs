@@ -76,6 +76,9 @@ pub enum Command {
 
 /// Runs the command line; returns the process exit code.
 pub fn main() -> ExitCode {
+    quiet_broken_pipe();
+    // `ulimit -f`: a write beyond the limit fails (exit 3 naming the file) instead of killing.
+    crate::interrupt::ignore_file_size_signal();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -101,6 +104,25 @@ pub fn main() -> ExitCode {
             ExitCode::from(e.code)
         }
     }
+}
+
+/// A closed stdout (`pathtrack model .. | head -1`) ends the process quietly with exit 0
+/// instead of the standard library's "failed printing to stdout" panic. Everything written
+/// before (recordings, study files) is complete: files are renamed into place when finished.
+fn quiet_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let msg = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.starts_with("failed printing to std") && msg.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default(info)
+    }));
 }
 
 /// Loads scenario files; an empty list gives the built-in default.

@@ -9,7 +9,7 @@ use super::study_out::{run_study, shard, OutputArgs, SliceArgs};
 use super::CliError;
 use crate::bench::prepare;
 use crate::scenario::Scenario;
-use crate::study::{run_count, run_montecarlo, shard_indices};
+use crate::study::{run_count, run_montecarlo};
 
 #[derive(Args, Debug)]
 pub struct MonteCarloArgs {
@@ -55,8 +55,19 @@ pub fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
                 .replace("montecarlo.runs", "--runs / montecarlo.runs"),
         )
     })?;
+    super::study_out::check_threads(a.slice.threads)?;
+    let points = match shard {
+        Some(s) => (dist.runs + s.n - s.k) / s.n,
+        None => dist.runs,
+    };
+    if points > super::study_out::MAX_STUDY_POINTS {
+        return Err(CliError::bad_input(format!(
+            "--runs {}: {points} runs in one invocation, more than the limit of {}: split the study with --shard K/N",
+            dist.runs,
+            super::study_out::MAX_STUDY_POINTS
+        )));
+    }
     let prep = prepare(&scenario).map_err(CliError::bad_input)?;
-    let points = shard_indices(shard, dist.runs).len();
     let runs = run_count(&scenario, points);
     run_study(
         "montecarlo",

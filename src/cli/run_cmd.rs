@@ -34,6 +34,25 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
     } else {
         a.out.clone()
     };
+    // Two scenarios that would write the same files: an error before any run.
+    if !a.no_record {
+        let mut seen: Vec<(PathBuf, &std::path::Path)> = Vec::new();
+        for s in &scenarios {
+            let (mcap, _) = FileRecorder::paths(&out, &s.name);
+            if let Some((_, other)) = seen.iter().find(|(m, _)| *m == mcap) {
+                return Err(CliError::bad_input(format!(
+                    "{}: name: '{}' records to {} like {}: give the scenarios distinct names",
+                    s.file.display(),
+                    s.name.escape_debug(),
+                    mcap.display(),
+                    other.display()
+                )));
+            }
+            seen.push((mcap, &s.file));
+        }
+    }
+    // SIGINT / SIGTERM end the run in progress and finish the recordings (exit 130 / 143).
+    crate::interrupt::install();
     let options = RecordOptions { spawn: a.spawn };
     let mut results = Vec::new();
     // Recording failures do not stop the runs: they are reported after them (exit code 3).
@@ -73,6 +92,9 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
             println!();
         }
         results.push(result);
+        if crate::interrupt::requested().is_some() {
+            break;
+        }
     }
     if a.json {
         let text = if results.len() == 1 {
@@ -81,6 +103,17 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
             serde_json::to_string_pretty(&results)
         };
         println!("{}", text.map_err(CliError::internal)?);
+    }
+    if let Some(sig) = crate::interrupt::requested() {
+        for e in &record_errors {
+            eprintln!("error: {e}");
+        }
+        eprintln!(
+            "interrupted by {}: the runs so far are recorded; exit code {}",
+            sig.name(),
+            sig.exit_code()
+        );
+        return Ok(sig.exit_code());
     }
     match record_errors.len() {
         0 => Ok(0),

@@ -66,6 +66,14 @@ pub fn run_study(
     output: &OutputArgs,
     study: impl FnOnce(crate::study::Progress) -> Result<StudyFile, StudyError> + Send,
 ) -> Result<u8, CliError> {
+    check_threads(threads)?;
+    if points > MAX_STUDY_POINTS {
+        return Err(CliError::bad_input(format!(
+            "{what}: {points} points in one invocation, more than the limit of {MAX_STUDY_POINTS}: split the study with --shard K/N"
+        )));
+    }
+    // No more threads than runs: a 4-run study needs no 64-thread pool.
+    let threads = threads.map(|t| t.min(runs.max(1)));
     let bar = progress(runs, what);
     let start = Instant::now();
     let (result, threads) = with_threads(threads, || study(&|| bar.inc(1)))?;
@@ -74,6 +82,25 @@ pub fn run_study(
     throughput(runs, points, start, threads);
     emit(&result, &output.outputs())?;
     Ok(0)
+}
+
+/// The most worker threads `--threads` may ask for.
+pub const MAX_THREADS: usize = 256;
+/// The most points (sweep combinations, Monte Carlo runs) one `sweep` or `montecarlo`
+/// invocation runs; a larger study runs as shards (`--shard K/N`) and `merge`.
+pub const MAX_STUDY_POINTS: usize = 100_000;
+
+/// `--threads T`: at least 1, at most [`MAX_THREADS`].
+pub fn check_threads(threads: Option<usize>) -> Result<(), CliError> {
+    match threads {
+        Some(0) => Err(CliError::bad_input(
+            "--threads 0: needs at least one thread",
+        )),
+        Some(t) if t > MAX_THREADS => Err(CliError::bad_input(format!(
+            "--threads {t}: more than the limit of {MAX_THREADS}"
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// Parses `--shard K/N`.
@@ -174,7 +201,8 @@ pub fn emit(study: &StudyFile, out: &Outputs) -> Result<(), CliError> {
         if path == Path::new("-") {
             print!("{body}");
         } else {
-            std::fs::write(path, body).map_err(|e| CliError::from(StudyError::write(path, e)))?;
+            write_atomic(path, body.as_bytes())
+                .map_err(|e| CliError::from(StudyError::write(path, e)))?;
             eprintln!("wrote {what} {}", path.display());
         }
         Ok(())
@@ -194,4 +222,15 @@ pub fn emit(study: &StudyFile, out: &Outputs) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// Writes `bytes` to `path` through a temporary file renamed into place: a reader (or a
+/// `merge`) never sees a half-written study file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let (mut f, mut atomic) = crate::record::AtomicFile::create(path)?;
+    f.write_all(bytes)?;
+    f.sync_data()?;
+    drop(f);
+    atomic.commit()
 }

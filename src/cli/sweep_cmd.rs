@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::study_out::{run_study, shard, OutputArgs, SliceArgs};
+use super::study_out::{run_study, shard, OutputArgs, SliceArgs, MAX_STUDY_POINTS};
 use super::CliError;
 use crate::scenario::Scenario;
 use crate::study::{run_count, run_sweep, Axis, SweepGrid};
@@ -50,8 +50,22 @@ pub fn run(a: SweepArgs) -> Result<u8, CliError> {
             )));
         }
     }
+    // The size of the product, before anything is allocated for it.
+    let total = axes
+        .iter()
+        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+        .filter(|n| *n <= 1_000_000_000)
+        .ok_or_else(|| CliError::bad_input("--set: the sweep has more than 1e9 combinations"))?;
+    let points = match shard {
+        Some(s) => (total + s.n - s.k) / s.n,
+        None => total,
+    };
+    if points > MAX_STUDY_POINTS {
+        return Err(CliError::bad_input(format!(
+            "--set: {points} combinations in one invocation, more than the limit of {MAX_STUDY_POINTS}: split the sweep with --shard K/N"
+        )));
+    }
     let grid = SweepGrid { axes };
-    let points = crate::study::shard_indices(shard, grid.len()).len();
     let runs = run_count(&base, points);
     run_study("sweep", runs, points, a.slice.threads, &a.output, |p| {
         run_sweep(&base, &grid, shard, p)

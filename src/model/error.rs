@@ -12,6 +12,9 @@ pub enum ModelError {
         #[source]
         source: std::io::Error,
     },
+    /// The file could not be read as text within the size limit (or is not a file).
+    #[error("{file}: {message}")]
+    Read { file: PathBuf, message: String },
     /// The XML does not parse as URDF.
     #[error("{file}: malformed URDF: {message}")]
     Parse { file: PathBuf, message: String },

@@ -27,16 +27,21 @@ impl UrdfSource {
     /// Reads and validates a URDF file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ModelError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            crate::input::read_text(path, crate::input::MAX_URDF_BYTES).map_err(|message| {
+                ModelError::Read {
+                    file: path.to_path_buf(),
+                    message,
+                }
+            })?;
         Self::from_str(&text, path)
     }
 
     /// Parses and validates URDF text; `file` names it in errors.
     pub fn from_str(text: &str, file: impl AsRef<Path>) -> Result<Self, ModelError> {
         let file = file.as_ref();
+        // The XML parser recurses per element: refuse deep nesting before it sees the text.
+        check_depth(text, file)?;
         // urdf-rs (through serde-xml-rs) can panic on some inputs; a panic here must still
         // become an error that names the file.
         let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
@@ -68,6 +73,76 @@ impl UrdfSource {
     pub fn link_index(&self, name: &str) -> Option<usize> {
         self.robot.links.iter().position(|l| l.name == name)
     }
+}
+
+/// The deepest element nesting a URDF may have (a real robot description needs about 5).
+pub const MAX_XML_DEPTH: usize = 64;
+
+/// Refuses XML nested deeper than [`MAX_XML_DEPTH`] elements, with a scan that does not
+/// recurse (comments, CDATA, processing instructions and declarations are skipped; quoted
+/// attribute values may hold `>`).
+fn check_depth(text: &str, file: &Path) -> Result<(), ModelError> {
+    let b = text.as_bytes();
+    let find = |from: usize, pat: &[u8]| {
+        b[from.min(b.len())..]
+            .windows(pat.len())
+            .position(|w| w == pat)
+            .map(|p| from + p + pat.len())
+    };
+    let (mut i, mut depth, mut line) = (0usize, 0usize, 1usize);
+    while i < b.len() {
+        match b[i] {
+            b'\n' => {
+                line += 1;
+                i += 1;
+            }
+            b'<' => {
+                let rest = &b[i + 1..];
+                let end = if rest.starts_with(b"!--") {
+                    find(i + 4, b"-->")
+                } else if rest.starts_with(b"![CDATA[") {
+                    find(i + 9, b"]]>")
+                } else if rest.starts_with(b"?") || rest.starts_with(b"!") {
+                    find(i + 1, b">")
+                } else {
+                    // A start, end or empty-element tag: to its '>' outside quotes.
+                    let mut j = i + 1;
+                    let mut quote = None;
+                    while j < b.len() {
+                        match (quote, b[j]) {
+                            (None, b'"' | b'\'') => quote = Some(b[j]),
+                            (Some(q), c) if c == q => quote = None,
+                            (None, b'>') => break,
+                            _ => {}
+                        }
+                        j += 1;
+                    }
+                    if rest.starts_with(b"/") {
+                        depth = depth.saturating_sub(1);
+                    } else if j < b.len() && b[j - 1] != b'/' {
+                        depth += 1;
+                        if depth > MAX_XML_DEPTH {
+                            return Err(ModelError::Parse {
+                                file: file.to_path_buf(),
+                                message: format!(
+                                    "elements nested deeper than the limit of {MAX_XML_DEPTH} (line {line})"
+                                ),
+                            });
+                        }
+                    }
+                    Some(j + 1)
+                };
+                let end = end.unwrap_or(b.len()).max(i + 1);
+                line += b[i..end.min(b.len())]
+                    .iter()
+                    .filter(|c| **c == b'\n')
+                    .count();
+                i = end;
+            }
+            _ => i += 1,
+        }
+    }
+    Ok(())
 }
 
 fn one_line(s: &str) -> String {
@@ -269,6 +344,19 @@ fn validate_numbers(robot: &urdf_rs::Robot, file: &Path) -> Result<(), ModelErro
                 el("<axis xyz>"),
                 format!("axis {:?} is zero", j.axis.xyz.0),
             ));
+        }
+        if let Some(d) = &j.dynamics {
+            for (what, v) in [("damping", d.damping), ("friction", d.friction)] {
+                let element = el(&format!("<dynamics {what}>"));
+                check_finite(file, &element, &[v])?;
+                if v < 0.0 {
+                    return Err(ModelError::invalid(
+                        file,
+                        element,
+                        format!("{what} {v} must be ≥ 0 (a negative one would add energy)"),
+                    ));
+                }
+            }
         }
         let lim = &j.limit;
         check_finite(file, &el("<limit effort>"), &[lim.effort])?;

@@ -98,7 +98,7 @@ fn heun_accel(
     mvc1: f64,
 ) -> (f64, f64, f64) {
     let a0 = accel(n0, limits, x0, mvc0);
-    let pred = (x0 + 2.0 * h * a0).clamp(0.0, mvc1);
+    let pred = clamp_or_point(x0 + 2.0 * h * a0, 0.0, mvc1);
     let a1 = accel(n1, limits, pred, mvc1);
     (a0, a1, x0 + h * (a0 + a1))
 }
@@ -115,7 +115,7 @@ fn heun_decel(
     mvc1: f64,
 ) -> (f64, f64, f64) {
     let d1 = decel(n1, limits, x1, mvc1);
-    let pred = (x1 - 2.0 * h * d1).clamp(0.0, mvc0);
+    let pred = clamp_or_point(x1 - 2.0 * h * d1, 0.0, mvc0);
     let d0 = decel(n0, limits, pred, mvc0);
     (d0, d1, x1 - h * (d0 + d1))
 }
@@ -178,7 +178,9 @@ fn find_crossing(
     let mut side = 0;
     let mut best: Option<(f64, Crossing)> = None;
     for _ in 0..40 {
-        let w = (lo + (hi - lo) * flo / (flo - fhi)).clamp(lo + 1e-12, hi - 1e-12);
+        // Regula falsi kept 1e-12 inside the bracket; a bracket narrower than that is a
+        // point (its midpoint), never an inverted interval.
+        let w = clamp_or_point(lo + (hi - lo) * flo / (flo - fhi), lo + 1e-12, hi - 1e-12);
         let (f, c) = eval(sampler, w)?;
         let done = f.abs() <= 1e-13 * c.x.max(1e-9) || hi - lo < 1e-12;
         if best.as_ref().is_none_or(|(bf, _)| f.abs() < bf.abs()) {
@@ -306,7 +308,7 @@ pub fn plan(
         let h = nodes[k + 1].s - nodes[k].s;
         let x1 = b[k + 1];
         let d1 = decel(&nodes[k + 1], &limits, x1, mvc[k + 1]);
-        let pred = (x1 - 2.0 * h * d1).clamp(0.0, mvc[k]);
+        let pred = clamp_or_point(x1 - 2.0 * h * d1, 0.0, mvc[k]);
         let d0 = decel(&nodes[k], &limits, pred, mvc[k]);
         let x0 = x1 - h * (d0 + d1);
         if x0 > mvc[k] {
@@ -565,6 +567,19 @@ fn speed_limit(nd: &Sample, limits: &[f64], chain: &Chain) -> Result<f64, PlanEr
     }
 }
 
+/// `v` clamped to `[lo, hi]`, like `f64::clamp` whenever `lo ≤ hi`. An inverted interval
+/// (`lo > hi`, from rounding when the two ends meet) is degenerate: a point, its midpoint. A NaN
+/// end leaves `v` as it is. Never panics, unlike `f64::clamp`.
+pub(crate) fn clamp_or_point(v: f64, lo: f64, hi: f64) -> f64 {
+    if lo <= hi {
+        v.clamp(lo, hi)
+    } else if lo.is_nan() || hi.is_nan() {
+        v
+    } else {
+        0.5 * (lo + hi)
+    }
+}
+
 /// `[s̈_min, s̈_max]` at a sample and `x` (clamped to the velocity curve). On the curve at a
 /// zero-inertia point both ends are the sample's forced slope.
 fn bounds(nd: &Sample, limits: &[f64], x: f64, mvc: f64) -> (f64, f64) {
@@ -575,7 +590,7 @@ fn bounds(nd: &Sample, limits: &[f64], x: f64, mvc: f64) -> (f64, f64) {
         .unwrap_or((0.0, 0.0));
     match nd.slope {
         Some(u) if x >= mvc * (1.0 - 1e-9) => {
-            let u = u.clamp(d, a);
+            let u = clamp_or_point(u, d, a);
             (u, u)
         }
         _ => (d, a),

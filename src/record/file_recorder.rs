@@ -124,6 +124,9 @@ impl Recorder for FileRecorder {
     fn end_run(&mut self, metrics: &Metrics) {
         self.each(|r| r.end_run(metrics));
     }
+    fn interrupted(&mut self, signal: &str) {
+        self.each(|r| r.interrupted(signal));
+    }
 }
 
 impl Drop for FileRecorder {

@@ -10,7 +10,7 @@
 //! | `/<c>/path`                  | `pathtrack.PathState`         | every control period  |
 //! | `/<c>/internals`             | `pathtrack.Internals`         | every control period  |
 //! | `/<c>/transforms`            | `foxglove.FrameTransforms`    | every 10 ms           |
-//! | `/<c>/scene`                 | `foxglove.SceneUpdate`        | arm at 0, trail 50 ms |
+//! | `/<c>/scene`                 | `foxglove.SceneUpdate`        | arm at 0, trail pieces 50 ms |
 //! | `/<c>/metrics`               | `pathtrack.Metrics`           | once, at the run's end|
 //! | `/scene`                     | `foxglove.SceneUpdate`        | the desired path, at 0|
 //! | `/plan`                      | `pathtrack.Plan`              | once, at 0            |
@@ -28,6 +28,7 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions};
 use serde::Serialize;
 
+use super::atomic_file::AtomicFile;
 use super::foxglove_json::{
     self as fj, Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms,
     LinePrimitive, Pose, PoseInFrame, SceneEntity, SceneUpdate, SpherePrimitive, Time, Vector3,
@@ -41,7 +42,8 @@ use crate::sim::Metrics;
 
 /// Link transforms are written every this much simulated time, s.
 pub const POSE_PERIOD: f64 = 0.01;
-/// The tip trail in the scene is rewritten every this much simulated time, s.
+/// A new piece of the tip trail (the points since the last piece) is sent every this much
+/// simulated time, s.
 pub const TRAIL_PERIOD: f64 = 0.05;
 /// Target size of a compressed chunk (a crash loses at most the open chunk).
 const CHUNK_SIZE: u64 = 256 * 1024;
@@ -49,7 +51,9 @@ const CHUNK_SIZE: u64 = 256 * 1024;
 /// The file and its writer; every write goes through here so that the first error is kept
 /// and later writes are skipped.
 struct Sink {
+    /// The recording's name (errors name it); the bytes go to `atomic.tmp` until finished.
     file: PathBuf,
+    atomic: Option<AtomicFile>,
     writer: Option<mcap::Writer<BufWriter<File>>>,
     buf: Vec<u8>,
     error: Option<RecordError>,
@@ -172,6 +176,15 @@ impl Sink {
                 self.fail(e);
             }
         }
+        // Complete: rename into place. Failed: the previous recording of the name stays.
+        if let Some(mut atomic) = self.atomic.take() {
+            if self.error.is_some() {
+                atomic.discard();
+            } else if let Err(source) = atomic.commit() {
+                let file = self.file.clone();
+                self.fail(RecordError::Io { file, source });
+            }
+        }
         match self.error.take() {
             Some(e) => Err(e),
             None => Ok(()),
@@ -240,7 +253,7 @@ impl McapRecorder {
     /// Creates the file (its directory must exist).
     pub fn create(file: impl AsRef<Path>) -> Result<Self, RecordError> {
         let file = file.as_ref().to_path_buf();
-        let f = File::create(&file).map_err(|source| RecordError::Create {
+        let (f, atomic) = AtomicFile::create(&file).map_err(|source| RecordError::Create {
             file: file.clone(),
             source,
         })?;
@@ -253,6 +266,7 @@ impl McapRecorder {
         Ok(McapRecorder {
             sink: Sink {
                 file,
+                atomic: Some(atomic),
                 writer: Some(writer),
                 buf: Vec::with_capacity(4096),
                 error: None,
@@ -372,7 +386,14 @@ impl McapRecorder {
         );
     }
 
+    /// The trail since the last piece, as a new entity `<c>/tip_trail/<k>` (lifetime 0: it
+    /// stays), starting at the last point of the previous piece. Each message holds only the
+    /// new points, so the file grows linearly with simulated time.
     fn write_trail(sink: &mut Sink, run: &mut Run, t_ns: u64) {
+        if run.trail.len() < 2 {
+            return;
+        }
+        let id = format!("{}/{}", run.trail_id, run.scenes_written);
         let line = [LinePrimitive {
             kind: fj::LINE_STRIP,
             pose: Pose::IDENTITY,
@@ -385,7 +406,7 @@ impl McapRecorder {
         }];
         let entity = [SceneEntity {
             lines: &line,
-            ..SceneEntity::empty(Time::from_nanos(t_ns), "world", &run.trail_id)
+            ..SceneEntity::empty(Time::from_nanos(t_ns), "world", &id)
         }];
         run.scenes_written += 1;
         sink.write(
@@ -397,6 +418,9 @@ impl McapRecorder {
                 entities: &entity,
             },
         );
+        let last = run.trail[run.trail.len() - 1];
+        run.trail.clear();
+        run.trail.push(last);
     }
 }
 
@@ -662,10 +686,8 @@ impl Recorder for McapRecorder {
             return;
         };
         let t_ns = run.last_t_ns.max(nanos(metrics.sim_time_s));
-        if !run.trail.is_empty() {
-            let t_last = run.last_t_ns;
-            Self::write_trail(&mut self.sink, &mut run, t_last);
-        }
+        let t_last = run.last_t_ns;
+        Self::write_trail(&mut self.sink, &mut run, t_last);
         self.sink.write(
             run.metrics,
             0,
@@ -689,6 +711,19 @@ impl Recorder for McapRecorder {
         }
         self.sink.metadata(&format!("run {}", run.name), m);
         self.sink.flush();
+    }
+
+    fn interrupted(&mut self, signal: &str) {
+        let mut m = BTreeMap::new();
+        m.insert("signal".into(), signal.to_string());
+        m.insert("runs_recorded".into(), self.runs.to_string());
+        m.insert(
+            "message".into(),
+            format!(
+                "interrupted by {signal}: the recording holds the runs so far; the last one ended early"
+            ),
+        );
+        self.sink.metadata("interrupted", m);
     }
 
     fn end_scenario(&mut self, result: &ScenarioResult) {

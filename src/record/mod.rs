@@ -6,6 +6,7 @@
 //! (`<scenario>.rrd` with a blueprint, or a live viewer). `docs/recordings.md` lists the
 //! channels and entities.
 
+mod atomic_file;
 mod blueprint;
 mod error;
 mod file_recorder;
@@ -14,8 +15,10 @@ pub mod foxglove_schema;
 mod mcap_writer;
 pub mod messages;
 mod rerun_writer;
+mod rrd_sink;
 pub mod visuals;
 
+pub use atomic_file::AtomicFile;
 pub use error::RecordError;
 pub use file_recorder::{FileRecorder, RecordOptions};
 pub use mcap_writer::McapRecorder;
@@ -80,6 +83,9 @@ pub trait Recorder {
     fn step(&mut self, record: &StepRecord);
     /// The run ended with these metrics.
     fn end_run(&mut self, metrics: &Metrics);
+    /// The process was asked to stop (`signal`: SIGINT or SIGTERM) after the runs so far; no
+    /// further run follows.
+    fn interrupted(&mut self, _signal: &str) {}
 }
 
 /// Records nothing.

@@ -39,6 +39,7 @@ use rerun::{
 };
 
 use super::blueprint::{self, Node};
+use super::rrd_sink::RrdFile;
 use super::visuals::{LinkVisuals, TopShape};
 use super::{controller_colour, nanos, RecordError, Recorder, ScenarioInfo, StepRecord};
 use crate::bench::ScenarioResult;
@@ -253,6 +254,8 @@ struct Run {
 /// Writes `<scenario>.rrd` (and streams to a viewer with `--spawn`).
 pub struct RerunRecorder {
     rec: Option<RecordingStream>,
+    /// The file the stream's sink writes; finished after the stream is dropped.
+    rrd: RrdFile,
     file: PathBuf,
     /// The scenario name (the recording's name).
     name: String,
@@ -271,7 +274,7 @@ impl RerunRecorder {
     pub fn create(file: impl AsRef<Path>, name: &str, spawn: bool) -> Result<Self, RecordError> {
         let file = file.as_ref().to_path_buf();
         let builder = RecordingStreamBuilder::new(APP_ID).recording_name(name);
-        let rec = if spawn {
+        let viewer = if spawn {
             let info =
                 rerun::spawn(&rerun::SpawnOptions::default()).map_err(|e| RecordError::Spawn {
                     message: e.to_string(),
@@ -307,22 +310,21 @@ impl RerunRecorder {
                         message: format!("bad viewer address: {e}"),
                         version: RERUN_VERSION,
                     })?;
-            let file_sink =
-                rerun::sink::FileSink::new(&file).map_err(|e| RecordError::rerun(&file, e))?;
-            let rec = builder
-                .buffered()
-                .map_err(|e| RecordError::rerun(&file, e))?;
-            rec.set_sinks((rerun::sink::GrpcSink::new(uri), file_sink));
-            rec
+            Some(rerun::sink::GrpcSink::new(uri))
         } else {
-            builder
-                .save(&file)
-                .map_err(|e| RecordError::rerun(&file, e))?
+            None
         };
+        // The file through a sink the bench controls (see `rrd_sink`): no flush can hang.
+        let (rrd, sink) = RrdFile::create(&file, viewer)?;
+        let rec = builder
+            .buffered()
+            .map_err(|e| RecordError::rerun(&file, e))?;
+        rec.set_sink(sink);
         rec.set_log_time_enabled(false);
         rec.set_log_tick_enabled(false);
         Ok(RerunRecorder {
             rec: Some(rec),
+            rrd,
             file,
             name: name.to_string(),
             error: None,
@@ -825,8 +827,12 @@ impl RerunRecorder {
         if let Some(rec) = self.rec.take() {
             let r = rec.flush_with_timeout(std::time::Duration::from_secs(30));
             self.check(r);
-            // Dropping the last handle joins the writer: the file gets its footer.
             drop(rec);
+        }
+        // The footer, then the rename into place (or, after an error, nothing replaces the
+        // previous recording).
+        if let Err(e) = self.rrd.finish() {
+            self.error.get_or_insert(e);
         }
         match self.error.take() {
             Some(e) => Err(e),
@@ -1039,6 +1045,14 @@ impl Recorder for RerunRecorder {
         if self.run.is_some() {
             self.flush_run(None);
         }
+    }
+
+    fn interrupted(&mut self, signal: &str) {
+        let text = format!(
+            "interrupted by {signal}: the recording holds the runs so far ({}); the last one ended early",
+            self.runs.len()
+        );
+        self.log_static(path(&["interrupted"]), &TextDocument::new(text));
     }
 }
 

@@ -9,5 +9,5 @@ mod scenario;
 pub use error::ScenarioError;
 pub use scenario::{
     percentile_of, set_dotted, Bound, ControllerSpec, Expectation, MonteCarloSpec, PathSpec, Range,
-    Scenario, UrdfInput,
+    Scenario, UrdfInput, MAX_CONTROL_PERIODS, MAX_PHYSICS_SUBSTEPS,
 };

@@ -165,6 +165,16 @@ pub struct Scenario {
     pub montecarlo: Option<MonteCarloSpec>,
 }
 
+/// Most control periods one run may take (`sim.max_time / sim.control_period`): 2 million,
+/// e.g. 600 s at 0.3 ms. Bounds the work and the recording of a run.
+pub const MAX_CONTROL_PERIODS: u64 = 2_000_000;
+/// Most physics substeps one run may take (`sim.max_time / plant.physics_dt ×
+/// plant.substeps`): 50 million, e.g. 600 s at 0.1 ms with 8 substeps is 48 million.
+pub const MAX_PHYSICS_SUBSTEPS: u64 = 50_000_000;
+
+/// The shortest segment path, m (twice the end tolerance of a run).
+pub const MIN_SEGMENT_M: f64 = 1e-3;
+
 struct Check<'a> {
     file: &'a Path,
 }
@@ -226,8 +236,8 @@ impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ScenarioError::new(path, "file", format!("cannot read: {e}")))?;
+        let text = crate::input::read_text(path, crate::input::MAX_SCENARIO_BYTES)
+            .map_err(|m| ScenarioError::new(path, "file", m))?;
         let base = path.parent().unwrap_or(Path::new("."));
         Self::from_str(&text, path, base, &[])
     }
@@ -291,10 +301,10 @@ impl Scenario {
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "scenario".into())
         });
-        if name.is_empty() || name.contains(['/', '\\']) {
+        if name.is_empty() || name.contains(['/', '\\']) || name.chars().any(char::is_control) {
             return Err(c.err(
                 "name",
-                format!("'{name}' must be a non-empty file-name-safe string"),
+                format!("'{}' must be a non-empty file-name-safe string (no '/', '\\' or control characters)", name.escape_debug()),
             ));
         }
 
@@ -304,10 +314,17 @@ impl Scenario {
         }
         let urdf_path = base.join(&raw.robot.urdf);
         if check_files && !urdf_path.is_file() {
+            let what = if !urdf_path.exists() {
+                "does not exist"
+            } else if urdf_path.is_dir() {
+                "is a directory, not a file"
+            } else {
+                "is not a regular file"
+            };
             return Err(c.err(
                 "robot.urdf",
                 format!(
-                    "'{}' does not exist (resolved to {})",
+                    "'{}' {what} (resolved to {})",
                     raw.robot.urdf,
                     urdf_path.display()
                 ),
@@ -374,10 +391,14 @@ impl Scenario {
                         .as_deref()
                         .ok_or_else(|| c.err("path.end", "is required"))?,
                 )?;
-                if (start[0] - end[0]).hypot(start[1] - end[1]) < 1e-9 {
+                // Shorter than the end tolerance (0.5 mm), any run would "complete" at once.
+                let length = (start[0] - end[0]).hypot(start[1] - end[1]);
+                if length < MIN_SEGMENT_M {
                     return Err(c.err(
                         "path.end",
-                        format!("{end:?} equals path.start: the segment has no length"),
+                        format!(
+                            "{end:?} is {length:e} m from path.start: a segment must be at least {MIN_SEGMENT_M} m long"
+                        ),
                     ));
                 }
                 PathSpec::Segment { start, end }
@@ -390,7 +411,11 @@ impl Scenario {
                         .ok_or_else(|| c.err("path.center", "is required"))?,
                 )?;
                 let radius = c.positive("path.radius", need("radius", p.radius)?)?;
-                let start_angle = c.finite("path.start_angle", p.start_angle.unwrap_or(0.0))?;
+                // Reduced modulo 2π: a huge angle is the same point, and the path maps need
+                // an angle whose sine and cosine still carry precision.
+                let start_angle = c
+                    .finite("path.start_angle", p.start_angle.unwrap_or(0.0))?
+                    .rem_euclid(std::f64::consts::TAU);
                 let ccw = c.direction("path.direction", &p.direction)?;
                 let laps = c.positive("path.laps", p.laps.unwrap_or(1.0))?;
                 if laps > 100.0 {
@@ -507,6 +532,28 @@ impl Scenario {
                 return Err(c.err("plant.substeps", format!("{n} must be between 1 and 1000")));
             }
             plant.substeps = n as usize;
+        }
+
+        // Bounded work: the number of control periods and of physics substeps of one run.
+        let periods = sim.max_time / sim.control_period;
+        if periods > MAX_CONTROL_PERIODS as f64 {
+            return Err(c.err(
+                "sim.control_period",
+                format!(
+                    "{:?} s with sim.max_time = {:?} s is {periods:.3e} control periods, more than the limit of {MAX_CONTROL_PERIODS} per run",
+                    sim.control_period, sim.max_time
+                ),
+            ));
+        }
+        let substeps = sim.max_time / plant.physics_dt * plant.substeps as f64;
+        if substeps > MAX_PHYSICS_SUBSTEPS as f64 {
+            return Err(c.err(
+                "plant.physics_dt",
+                format!(
+                    "{:?} s with {} substeps and sim.max_time = {:?} s is {substeps:.3e} physics substeps, more than the limit of {MAX_PHYSICS_SUBSTEPS} per run",
+                    plant.physics_dt, plant.substeps, sim.max_time
+                ),
+            ));
         }
 
         // [initial]

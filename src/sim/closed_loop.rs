@@ -172,6 +172,11 @@ pub fn simulate(
         } else {
             rest_since = None;
         }
+        if let Some(sig) = crate::interrupt::requested() {
+            m.status = Status::Fault;
+            m.reason = format!("interrupted by {} at t = {t:.3} s", sig.name());
+            break;
+        }
         if k >= max_periods {
             m.status = Status::Stalled;
             m.reason = format!(

@@ -29,6 +29,6 @@ pub use report::write_report;
 pub use runner::{run_count, run_montecarlo, run_sweep, sweep_scenarios, Progress};
 pub use sample::{Distributions, Sample};
 pub use shard::{shard_indices, Shard};
-pub use study_file::{Design, Point, StudyFile, FORMAT};
+pub use study_file::{scenario_hash, Design, Point, StudyFile, BENCH_VERSION, FORMAT};
 pub use summary::{ControllerSummary, MetricStats, StatusCounts, Summary, Worst};
 pub use worst_case::worst_case;

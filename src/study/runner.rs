@@ -115,6 +115,7 @@ pub fn run_montecarlo(
 ) -> Result<StudyFile, StudyError> {
     let s = &prep.scenario;
     dist.check(s)?;
+    dist.check_reachable(prep)?;
     let heads: Vec<(usize, Vec<f64>, Option<Sample>)> = shard_indices(shard, dist.runs)
         .into_iter()
         .map(|i| (i, Vec::new(), Some(Sample::draw(dist, i))))
@@ -277,6 +278,8 @@ fn finish(
     let controllers = controllers(s);
     StudyFile {
         format: FORMAT.to_string(),
+        bench_version: super::study_file::BENCH_VERSION.to_string(),
+        scenario_hash: super::study_file::scenario_hash(&s.text),
         scenario: s.name.clone(),
         scenario_file: s.file.display().to_string(),
         scenario_text: s.text.clone(),

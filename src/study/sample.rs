@@ -55,6 +55,36 @@ impl Distributions {
     }
 }
 
+impl Distributions {
+    /// Checks that every start point the `normal_offset_m` range can draw is reachable, as a
+    /// single run with that offset requires (its ends and 15 points between them): a range
+    /// that would make runs fail is refused before any run, naming the value.
+    pub fn check_reachable(&self, prep: &crate::bench::Prepared) -> Result<(), ScenarioError> {
+        let Some([lo, hi]) = self.normal_offset_m else {
+            return Ok(());
+        };
+        const POINTS: usize = 17;
+        for k in 0..POINTS {
+            let v = lo + (hi - lo) * k as f64 / (POINTS - 1) as f64;
+            let mut offset = prep.scenario.normal_offset.clone();
+            if let Some(first) = offset.first_mut() {
+                *first = v;
+            }
+            prep.initial_state(&offset).map_err(|e| {
+                ScenarioError::new(
+                    &prep.scenario.file,
+                    "montecarlo.normal_offset_m",
+                    format!(
+                        "[{lo}, {hi}] can draw {v}, which a single run refuses: {}",
+                        e.message
+                    ),
+                )
+            })?;
+        }
+        Ok(())
+    }
+}
+
 /// The parameters of one Monte Carlo run. `None`: the scenario's own value (no range given).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sample {

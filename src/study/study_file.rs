@@ -11,8 +11,45 @@ use super::{Distributions, Sample, Shard, StudyError, Summary, SweepGrid};
 use crate::bench::{PlanSummary, ScenarioResult};
 use crate::sim::Metrics;
 
-/// The format tag of study files.
-pub const FORMAT: &str = "pathtrack-study/1";
+/// The format tag of study files (2: with `bench_version` and `scenario_hash`).
+pub const FORMAT: &str = "pathtrack-study/2";
+
+/// The version of the bench that writes (and alone may merge) study files.
+pub const BENCH_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The hash a study file carries of its scenario text: FNV-1a, 64 bits, as
+/// `fnv1a64:<16 hex digits>` (an identity check, not a cryptographic one).
+pub fn scenario_hash(text: &str) -> String {
+    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
+    });
+    format!("fnv1a64:{h:016x}")
+}
+
+/// The first key of `given` (a parsed file) that `known` (the same file as the bench writes
+/// it) does not have, as a dotted path.
+fn unknown_key(given: &serde_json::Value, known: &serde_json::Value, at: &str) -> Option<String> {
+    use serde_json::Value as V;
+    match (given, known) {
+        (V::Object(g), V::Object(k)) => g.iter().find_map(|(key, v)| {
+            let path = if at.is_empty() {
+                key.clone()
+            } else {
+                format!("{at}.{key}")
+            };
+            match k.get(key) {
+                None => Some(path),
+                Some(kv) => unknown_key(v, kv, &path),
+            }
+        }),
+        (V::Array(g), V::Array(k)) => g
+            .iter()
+            .zip(k)
+            .enumerate()
+            .find_map(|(i, (a, b))| unknown_key(a, b, &format!("{at}[{i}]"))),
+        _ => None,
+    }
+}
 
 /// What a study varies.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,6 +81,10 @@ pub struct Point {
 pub struct StudyFile {
     /// [`FORMAT`].
     pub format: String,
+    /// The bench version that wrote the file ([`BENCH_VERSION`]).
+    pub bench_version: String,
+    /// [`scenario_hash`] of `scenario_text`.
+    pub scenario_hash: String,
     /// The scenario name.
     pub scenario: String,
     /// The scenario file as given on the command line.
@@ -70,11 +111,45 @@ impl StudyFile {
             path: path.to_path_buf(),
             message,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| read(format!("cannot read: {e}")))?;
-        let file: StudyFile = serde_json::from_str(&text)
-            .map_err(|e| read(format!("not a pathtrack study file: {e}")))?;
-        if file.format != FORMAT {
-            return Err(read(format!("format '{}' is not {FORMAT}", file.format)));
+        let text = crate::input::read_text(path, crate::input::MAX_STUDY_BYTES).map_err(read)?;
+        Self::from_json(&text).map_err(read)
+    }
+
+    /// Parses and verifies a study file's text: its format and bench version are this
+    /// bench's, it has no key the bench does not write, its scenario hash matches its
+    /// scenario text, and its summary is the summary of its points.
+    pub fn from_json(text: &str) -> Result<StudyFile, String> {
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| format!("not a JSON study file: {e}"))?;
+        let field = |k: &str| value.get(k).and_then(|v| v.as_str()).unwrap_or("(none)");
+        if field("format") != FORMAT {
+            return Err(format!(
+                "format: '{}' is not {FORMAT} (a file of another pathtrack version?)",
+                field("format")
+            ));
+        }
+        if field("bench_version") != BENCH_VERSION {
+            return Err(format!(
+                "bench_version: '{}' is not this bench's {BENCH_VERSION}: results of another build do not merge",
+                field("bench_version")
+            ));
+        }
+        let file: StudyFile = serde_json::from_value(value.clone())
+            .map_err(|e| format!("not a pathtrack study file: {e}"))?;
+        let known = serde_json::to_value(&file).map_err(|e| e.to_string())?;
+        if let Some(key) = unknown_key(&value, &known, "") {
+            return Err(format!("{key}: unknown key"));
+        }
+        let hash = scenario_hash(&file.scenario_text);
+        if file.scenario_hash != hash {
+            return Err(format!(
+                "scenario_hash: '{}' is not the hash of its scenario_text ({hash}): the file was edited",
+                file.scenario_hash
+            ));
+        }
+        let summary = Summary::of(&file.controllers, &file.points);
+        if serde_json::to_value(&summary).ok() != serde_json::to_value(&file.summary).ok() {
+            return Err("summary: does not match the file's own runs (the file was edited)".into());
         }
         Ok(file)
     }
@@ -108,6 +183,7 @@ impl StudyFile {
     /// header (scenario text, design, controllers, shard count) and together hold every point
     /// exactly once; the summary is recomputed from the merged points.
     pub fn merge(files: Vec<(String, StudyFile)>) -> Result<StudyFile, StudyError> {
+        let single = files.len() == 1;
         let mut it = files.into_iter();
         let Some((first_name, first)) = it.next() else {
             return Err(StudyError::Merge {
@@ -124,7 +200,9 @@ impl StudyFile {
                 file: name.to_string(),
                 message,
             };
-            let same = f.scenario_text == first.scenario_text
+            let same = f.scenario_hash == first.scenario_hash
+                && f.bench_version == first.bench_version
+                && f.scenario_text == first.scenario_text
                 && f.design == first.design
                 && f.total_points == first.total_points
                 && f.controllers == first.controllers
@@ -135,6 +213,13 @@ impl StudyFile {
                 )));
             }
             match (f.shard, first.shard) {
+                // One whole study: merging it gives itself.
+                (None, None) if single => {}
+                (None, None) => {
+                    return Err(err(format!(
+                        "is a whole study (unsharded), like {first_name}: only shards of one study merge"
+                    )))
+                }
                 (Some(a), Some(b)) if a.n == b.n => {
                     if shards_seen.contains(&a.k) {
                         return Err(err(format!("shard {a} is given twice")));

@@ -1,0 +1,84 @@
+//! Reading input files with a size limit, so that no file (`/dev/zero`, a huge or growing file)
+//! can exhaust memory: every file the bench reads (scenario, URDF, study and shard files) goes
+//! through [`read_text`].
+//!
+//! | input | limit |
+//! |---|---|
+//! | scenario file | [`MAX_SCENARIO_BYTES`] (1 MiB) |
+//! | URDF file | [`MAX_URDF_BYTES`] (16 MiB) |
+//! | study / shard file (`merge`) | [`MAX_STUDY_BYTES`] (1 GiB) |
+
+use std::io::Read;
+use std::path::Path;
+
+/// Largest scenario file, bytes (1 MiB).
+pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+/// Largest URDF file, bytes (16 MiB).
+pub const MAX_URDF_BYTES: u64 = 16 << 20;
+/// Largest study or shard file, bytes (1 GiB).
+pub const MAX_STUDY_BYTES: u64 = 1 << 30;
+
+/// Reads the UTF-8 text of `path`, refusing directories, devices and anything longer than
+/// `limit` bytes (without reading more than `limit + 1` bytes). The error is one sentence
+/// without the file name (callers prefix it with the file and field), starting "cannot read"
+/// or "is ... bytes".
+pub fn read_text(path: &Path, limit: u64) -> Result<String, String> {
+    let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => "cannot read: the file does not exist".to_string(),
+        _ => format!("cannot read: {e}"),
+    })?;
+    if meta.is_dir() {
+        return Err("cannot read: it is a directory, not a file".into());
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_char_device() || t.is_block_device() || t.is_socket() {
+            return Err("cannot read: it is a device or socket, not a file".into());
+        }
+    }
+    if meta.is_file() && meta.len() > limit {
+        return Err(format!(
+            "is {} bytes, larger than the limit of {limit} bytes",
+            meta.len()
+        ));
+    }
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read: {e}"))?;
+    let mut bytes = Vec::new();
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read: {e}"))?;
+    if bytes.len() as u64 > limit {
+        return Err(format!("is larger than the limit of {limit} bytes"));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "is not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refuses_devices_directories_and_large_files() {
+        assert!(read_text(Path::new("/dev/zero"), 100)
+            .unwrap_err()
+            .contains("device"));
+        assert!(read_text(Path::new("/"), 100)
+            .unwrap_err()
+            .contains("directory"));
+        assert!(read_text(Path::new("/no/such/file"), 100)
+            .unwrap_err()
+            .contains("does not exist"));
+        let d = tempfile::tempdir().unwrap();
+        let f = d.path().join("big.toml");
+        std::fs::write(&f, vec![b'a'; 101]).unwrap();
+        assert!(read_text(&f, 100).unwrap_err().contains("limit of 100"));
+        assert_eq!(read_text(&f, 101).unwrap().len(), 101);
+    }
+}
