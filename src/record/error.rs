@@ -41,6 +41,9 @@ pub enum RecordError {
         message: String,
         version: &'static str,
     },
+    /// Both files failed: every error, one per line.
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
+    Several(Vec<RecordError>),
     #[error("the Foxglove schema {name} is unavailable: {message}")]
     Schema { name: String, message: String },
 }

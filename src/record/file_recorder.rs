@@ -80,8 +80,8 @@ impl FileRecorder {
         &self.files
     }
 
-    /// Finishes both files (summary, footer, blueprint, flush). The first error of either
-    /// format is returned; the other file is finished regardless.
+    /// Finishes both files (summary, footer, blueprint, flush). The error of each format
+    /// that failed is returned (both, if both failed); the other file is finished regardless.
     pub fn finish(&mut self) -> Result<(), RecordError> {
         if self.finished {
             return Ok(());
@@ -89,7 +89,11 @@ impl FileRecorder {
         self.finished = true;
         let a = self.mcap.as_mut().map(|m| m.finish()).unwrap_or(Ok(()));
         let b = self.rerun.as_mut().map(|r| r.finish()).unwrap_or(Ok(()));
-        a.and(b)
+        match (a, b) {
+            (Ok(()), Ok(())) => Ok(()),
+            (Err(e), Ok(())) | (Ok(()), Err(e)) => Err(e),
+            (Err(a), Err(b)) => Err(RecordError::Several(vec![a, b])),
+        }
     }
 
     fn each(&mut self, mut f: impl FnMut(&mut dyn Recorder)) {
