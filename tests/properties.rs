@@ -151,7 +151,7 @@ fn scenario_text() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(config(400))]
+    #![proptest_config(config(1500))]
 
     #[test]
     fn the_scenario_loader_never_panics_and_names_file_and_field(text in scenario_text()) {
@@ -270,14 +270,18 @@ fn urdf_text() -> impl Strategy<Value = String> {
             }
             t.push_str("</robot>\n");
             if let Some(c) = cut {
-                t.truncate(c.min(t.len()));
+                let mut c = c.min(t.len());
+                while !t.is_char_boundary(c) {
+                    c -= 1;
+                }
+                t.truncate(c);
             }
             t
         })
 }
 
 proptest! {
-    #![proptest_config(config(400))]
+    #![proptest_config(config(1500))]
 
     #[test]
     fn the_urdf_loader_never_panics_and_names_the_file(text in urdf_text()) {
@@ -395,7 +399,7 @@ fn apply(v: &mut serde_json::Value, path: &[usize], e: &Edit) -> bool {
 }
 
 proptest! {
-    #![proptest_config(config(300))]
+    #![proptest_config(config(600))]
 
     #[test]
     fn the_shard_loader_never_panics_and_refuses_edits(
@@ -409,7 +413,11 @@ proptest! {
         let changed = apply(&mut v, &path, &e);
         let mut edited = serde_json::to_string_pretty(&v).unwrap();
         if let Some(c) = cut {
-            edited.truncate(c.min(edited.len()));
+            let mut c = c.min(edited.len());
+            while !edited.is_char_boundary(c) {
+                c -= 1;
+            }
+            edited.truncate(c);
         }
         let _ = changed;
         match StudyFile::from_json(&edited) {
@@ -438,7 +446,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(config(120))]
+    #![proptest_config(config(300))]
 
     #[test]
     fn the_planner_never_panics(

@@ -122,6 +122,11 @@ impl StudyFile {
         let value: serde_json::Value =
             serde_json::from_str(text).map_err(|e| format!("not a JSON study file: {e}"))?;
         let field = |k: &str| value.get(k).and_then(|v| v.as_str()).unwrap_or("(none)");
+        if value.get("format").is_none() {
+            return Err(format!(
+                "not a pathtrack study file (it has no format, expected {FORMAT})"
+            ));
+        }
         if field("format") != FORMAT {
             return Err(format!(
                 "format: '{}' is not {FORMAT} (a file of another pathtrack version?)",
