@@ -127,8 +127,13 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
             .collect(),
     };
     let path = scenario.path.build();
-    let plan =
-        plan(&chain, path.as_ref(), &seed, &scenario.plan).map_err(|e| plan_error(file, e))?;
+    let plan = plan(&chain, path.as_ref(), &seed, &scenario.plan).map_err(|e| {
+        let mut e = plan_error(file, e);
+        if let Some(hint) = non_planar(&chain, scenario.path.dim()) {
+            e.message = format!("{} ({hint})", e.message);
+        }
+        e
+    })?;
     let mut data = ModelData::new(&chain);
     kinematics::forward_kinematics(&chain, &mut data, &plan.theta[0][..n]);
     let z = data.tip.z;
@@ -142,6 +147,32 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         geometry,
         z,
     })
+}
+
+/// For a planar path (2 coordinates in the horizontal plane): the first joint that does not
+/// move the tip in that plane at the zero pose (a revolute joint not about the vertical, a
+/// prismatic one not horizontal), as a hint for a planning failure.
+fn non_planar(chain: &Chain, dim: usize) -> Option<String> {
+    if dim != 2 {
+        return None;
+    }
+    let z = nalgebra::Vector3::z();
+    let mut rot = nalgebra::UnitQuaternion::identity();
+    for j in &chain.joints {
+        rot *= j.origin.rotation;
+        let axis = rot * j.axis.into_inner();
+        let bad = match j.kind {
+            crate::model::JointKind::Prismatic => axis.dot(&z).abs() > 1e-6,
+            _ => axis.cross(&z).norm() > 1e-6,
+        };
+        if bad {
+            return Some(format!(
+                "the arm is not planar: joint '{}' has the axis [{:.3}, {:.3}, {:.3}] in the base frame; a planar path needs revolute joints about z and prismatic joints in the x-y plane",
+                j.name, axis.x, axis.y, axis.z
+            ));
+        }
+    }
+    None
 }
 
 fn plan_error(file: &Path, e: PlanError) -> ScenarioError {

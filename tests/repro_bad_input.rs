@@ -637,6 +637,17 @@ fn repro_13_mc_offset_range_all_fault() {
             "not reachable",
         ],
     );
+    // The same in a sweep: the unreachable combination is refused before any run.
+    let base = fixture("02_base.toml");
+    assert_refused(
+        &[
+            "sweep",
+            base.to_str().unwrap(),
+            "--set",
+            "initial.normal_offset_m=0,1e6",
+        ],
+        &["initial.normal_offset_m=1000000", "not reachable"],
+    );
 }
 
 // 14: merge accepted shards with unknown keys, edited metrics, or of another build.
@@ -793,6 +804,27 @@ fn repro_16_minor() {
     assert_refused(
         &["run", dir.to_str().unwrap(), "--no-record"],
         &["robot.urdf", "directory"],
+    );
+    // A non-planar arm on a planar path: the failure says why.
+    let urdf = std::fs::read_to_string(fixture("models/scara.urdf"))
+        .unwrap()
+        .replacen("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 1 0\"/>", 2);
+    std::fs::write(d.path().join("tilted.urdf"), urdf).unwrap();
+    let tilted = variant(
+        d.path(),
+        "02_base.toml",
+        "tilted.toml",
+        &[(
+            "urdf",
+            &format!("\"{}\"", d.path().join("tilted.urdf").display()),
+        )],
+    );
+    let o = bench(&["run", tilted.to_str().unwrap(), "--no-record"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("not planar") && err.contains("joint1"),
+        "{err}"
     );
     // A 10 nm segment: refused, not "completed" with λ = 0.
     let text = std::fs::read_to_string(fixture("02_base.toml")).unwrap();

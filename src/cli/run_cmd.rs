@@ -59,6 +59,10 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
     let mut record_errors: Vec<RecordError> = Vec::new();
     for s in &scenarios {
         let prep = prepare(s).map_err(CliError::bad_input)?;
+        // Interrupted while planning: no run started, so nothing replaces a recording.
+        if crate::interrupt::requested().is_some() {
+            break;
+        }
         let result = if a.no_record {
             prep.run_all(&mut NullRecorder)
         } else {

@@ -20,7 +20,7 @@ pub enum RecordError {
         file: PathBuf,
         source: std::io::Error,
     },
-    #[error("writing {file}: {source}")]
+    #[error("writing {file}: {source}{}", causes(source))]
     Mcap {
         file: PathBuf,
         source: mcap::McapError,
@@ -61,4 +61,17 @@ impl RecordError {
             message: e.to_string(),
         }
     }
+}
+
+/// The causes of an error (its `source` chain) as `: cause: cause`, so that e.g. "File too
+/// large" under the MCAP writer's "I/O error" reaches the message.
+fn causes(e: &dyn std::error::Error) -> String {
+    let mut out = String::new();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        out.push_str(": ");
+        out.push_str(&c.to_string());
+        cur = c.source();
+    }
+    out
 }

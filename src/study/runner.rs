@@ -232,6 +232,21 @@ pub fn run_sweep(
             }
         })
         .collect();
+    // A combination a single run would refuse (an unreachable start point) is refused here,
+    // before any run, rather than faulting every run of it.
+    for (prep, &i) in views.iter().zip(&indices) {
+        prep.initial_state(&prep.scenario.normal_offset)
+            .map_err(|e| StudyError::Axis {
+                arg: grid
+                    .axes
+                    .iter()
+                    .zip(grid.values(i))
+                    .map(|(a, v)| format!("{}={v}", a.key))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                message: e.to_string(),
+            })?;
+    }
     let tasks: Vec<Task> = views
         .iter()
         .flat_map(|prep| {
