@@ -32,7 +32,14 @@ impl ScenarioError {
             .map(|sp| text[..sp.start.min(text.len())].matches('\n').count() + 1);
         let snippet = line
             .and_then(|l| text.lines().nth(l - 1))
-            .map(|s| format!(" (`{}`)", s.trim()))
+            .map(|s| {
+                let s = s.trim();
+                // A long line (a hostile file) is cut to its first 80 characters.
+                match s.char_indices().nth(80) {
+                    Some((i, _)) => format!(" (`{}…`)", &s[..i]),
+                    None => format!(" (`{s}`)"),
+                }
+            })
             .unwrap_or_default();
         let message: String = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
         ScenarioError::new(
