@@ -724,3 +724,21 @@ fn find_mvc_minimum(
     }
     Ok(if fc < fd { sc } else { sd })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::clamp_or_point;
+
+    #[test]
+    fn a_degenerate_interval_is_a_point_not_a_panic() {
+        // As f64::clamp on an ordered interval.
+        assert_eq!(clamp_or_point(5.0, 0.0, 1.0), 1.0);
+        assert_eq!(clamp_or_point(-5.0, 0.0, 1.0), 0.0);
+        assert_eq!(clamp_or_point(0.25, 0.0, 1.0), 0.25);
+        // The regula-falsi bracket narrower than its 2e-12 margin: the midpoint.
+        let (lo, hi) = (2.0f64, 2.0 + 1e-12);
+        assert_eq!(clamp_or_point(7.0, lo + 1e-12, hi - 1e-12), 0.5 * (lo + hi));
+        // A NaN end leaves the value as it is.
+        assert_eq!(clamp_or_point(3.0, f64::NAN, 1.0), 3.0);
+    }
+}
