@@ -381,6 +381,8 @@ fn interrupt(signal: libc::c_int, expect_code: i32, name: &str) {
         .expect("the interrupted run's record");
     assert_eq!(run.metadata["status"], "fault");
     assert!(run.metadata["reason"].contains(&format!("interrupted by {name}")));
+    // No run starts after the signal.
+    assert!(meta.iter().all(|m| m.name != "run time-scaling"));
 
     // The .rrd through rerun's decoder: complete, with the blueprint and the marker.
     let rrd = read_rrd(&rrd_file);
