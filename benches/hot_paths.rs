@@ -7,14 +7,14 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pathtrack::path::curve::{ArcLength, CubicSpline};
-use pathtrack::path::TubeMap;
 use pathtrack::bench::prepare;
 use pathtrack::control::{
     AraiTachi, AraiTachiGains, ComputedTorque, ComputedTorqueGains, Controller, ControllerContext,
     Internals, TimeScaling, TimeScalingGains,
 };
 use pathtrack::model::{Chain, ModelData, UrdfSource};
+use pathtrack::path::curve::{ArcLength, CubicSpline};
+use pathtrack::path::TubeMap;
 use pathtrack::path::{Circle, PathMap};
 use pathtrack::plan::{plan, PlanOptions};
 use pathtrack::plant::{Plant, PlantOptions, RapierPlant};
@@ -180,7 +180,15 @@ fn tube_paths(c: &mut Criterion) {
         };
         c.bench_function(
             &format!("tube: plan the spline contour at resolution {resolution}"),
-            |b| b.iter(|| black_box(plan(&chain, path.as_ref(), &[0.0, 1.5], &o).unwrap().duration)),
+            |b| {
+                b.iter(|| {
+                    black_box(
+                        plan(&chain, path.as_ref(), &[0.0, 1.5], &o)
+                            .unwrap()
+                            .duration,
+                    )
+                })
+            },
         );
     }
     let mut q = [0.0; 2];

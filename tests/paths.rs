@@ -159,7 +159,11 @@ fn a_points_file_gives_the_same_path_as_points() {
 }
 
 /// A case: its name, the edit to the scenario text, the words the error must contain.
-type Case = (&'static str, Box<dyn Fn(String) -> String>, Vec<&'static str>);
+type Case = (
+    &'static str,
+    Box<dyn Fn(String) -> String>,
+    Vec<&'static str>,
+);
 
 #[test]
 fn bad_spline_input_is_named() {

@@ -115,6 +115,7 @@ pub fn run_montecarlo(
 ) -> Result<StudyFile, StudyError> {
     let s = &prep.scenario;
     dist.check(s)?;
+    dist.check_reachable(prep)?;
     let heads: Vec<(usize, Vec<f64>, Option<Sample>)> = shard_indices(shard, dist.runs)
         .into_iter()
         .map(|i| (i, Vec::new(), Some(Sample::draw(dist, i))))
@@ -232,6 +233,21 @@ pub fn run_sweep(
             }
         })
         .collect();
+    // A combination a single run would refuse (an unreachable start point) is refused here,
+    // before any run, rather than faulting every run of it.
+    for (prep, &i) in views.iter().zip(&indices) {
+        prep.initial_state(&prep.scenario.normal_offset)
+            .map_err(|e| StudyError::Axis {
+                arg: grid
+                    .axes
+                    .iter()
+                    .zip(grid.values(i))
+                    .map(|(a, v)| format!("{}={v}", a.key))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                message: e.to_string(),
+            })?;
+    }
     let tasks: Vec<Task> = views
         .iter()
         .flat_map(|prep| {
@@ -278,6 +294,8 @@ fn finish(
     let controllers = controllers(s);
     StudyFile {
         format: FORMAT.to_string(),
+        bench_version: super::study_file::BENCH_VERSION.to_string(),
+        scenario_hash: super::study_file::scenario_hash(&s.text),
         scenario: s.name.clone(),
         scenario_file: s.file.display().to_string(),
         scenario_text: s.text.clone(),
