@@ -1,5 +1,6 @@
 //! Running a scenario end to end: URDF → models → path → plan → one closed-loop run per
-//! controller, each on a fresh Rapier plant, with the metrics of each.
+//! controller, each on a fresh Rapier plant behind its drive and sensors, with the metrics of
+//! each.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -10,7 +11,7 @@ use crate::control::{AraiTachi, ComputedTorque, Controller, ControllerContext, T
 use crate::model::{kinematics, Chain, ModelData, UrdfSource};
 use crate::path::PathMap;
 use crate::plan::{plan, sampler::Sampler, Plan, PlanError, SingularPoint, SwitchPoint};
-use crate::plant::{PlantOptions, RapierPlant};
+use crate::plant::{DrivenPlant, PlantOptions, RapierPlant};
 use crate::record::{NullRecorder, Recorder, ScenarioInfo};
 use crate::scenario::{ControllerSpec, Scenario, ScenarioError, UrdfInput};
 use crate::sim::{simulate, Disturbances, Metrics, PathGeometry};
@@ -219,8 +220,15 @@ impl Prepared {
         let mut controller = self.controller(name, spec)?;
         let q0 = self.initial_state(offset)?;
         let qd0 = vec![0.0; q0.len()];
-        let mut plant = RapierPlant::new(&self.urdf, self.scenario.tip.as_deref(), *plant)
-            .map_err(|e| ScenarioError::new(&self.scenario.file, "plant", e.to_string()))?;
+        let plant_err = |e: crate::plant::PlantError| {
+            ScenarioError::new(&self.scenario.file, "plant", e.to_string())
+        };
+        let engine = RapierPlant::new(&self.urdf, self.scenario.tip.as_deref(), *plant)
+            .map_err(plant_err)?;
+        // The drive and its sensors around the engine (a pass-through with them off).
+        let prismatic = engine.prismatic_joints();
+        let mut plant = DrivenPlant::new(engine, &plant.drive, plant.control_period, &prismatic)
+            .map_err(plant_err)?;
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             simulate(
                 &mut plant,

@@ -68,6 +68,7 @@ fn every_run_has_a_status_under_wide_distributions() {
         torque_noise_std: Some([0.0, 0.3]),
         sensor_noise_q_std: Some([0.0, 2e-3]),
         sensor_noise_qd_std: Some([0.0, 2e-2]),
+        drive: Default::default(),
     };
     let study = run_montecarlo(&prep, &d, None, &|| ()).unwrap();
     assert_eq!(study.points.len(), 12);

@@ -4,13 +4,25 @@
 //!
 //! [`AnalyticPlant`] integrates the controller-side analytic model with RK4: a reference for
 //! testing the engine (and controllers) without any model mismatch.
+//!
+//! [`DrivenPlant`] puts a drive and its sensors around a plant (delay, bandwidth, slew rate,
+//! encoders; see `docs/drive.md`); timed pushes and payload changes ([`PlantEvent`]) and the
+//! hard-stop and overspeed trips are the Rapier plant's own.
 
+mod actuator;
 mod analytic_plant;
+mod drive;
+mod encoder;
 mod error;
+mod events;
 mod rapier_plant;
 
+pub use actuator::Actuator;
 pub use analytic_plant::AnalyticPlant;
+pub use drive::{DriveOptions, DrivenPlant, DRIVE_KEYS};
+pub use encoder::Encoder;
 pub use error::PlantError;
+pub use events::{EventKind, PlantEvent, PlantEvents, MAX_EVENTS};
 pub use rapier_plant::{Friction, PlantOptions, RapierPlant};
 
 /// A simulated arm: joint torques in, joint state and tip position out.
@@ -40,6 +52,11 @@ pub trait Plant {
     fn tip_position(&self) -> [f64; 3];
     /// World poses of the links as `(position, quaternion [x, y, z, w])`, in URDF link order.
     fn link_poses(&self, out: &mut Vec<([f64; 3], [f64; 4])>);
+    /// Why the plant tripped, if it did (a joint at its hard stop, an overspeed; see
+    /// [`PlantOptions::hard_stop_fault`]): the run then ends `fault` with this reason.
+    fn fault(&self) -> Option<&str> {
+        None
+    }
 }
 
 /// Clamps `cmd` to `±limit` into `applied`.

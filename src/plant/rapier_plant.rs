@@ -10,7 +10,14 @@
 //! - The rotation of `<inertial><origin rpy>`: mass properties are set from the URDF with the
 //!   inertia tensor rotated into the link frame.
 //! - `<limit velocity>` is a limit for controllers, not a physical stop: the plant does not
-//!   enforce it (neither does a real joint). Position limits are the engine's joint limits.
+//!   enforce it (neither does a real joint); with `overspeed_fault` a joint beyond it trips the
+//!   drive (the run ends `fault`).
+//! - `<limit lower upper>` are the engine's joint limits, hard stops: rapier3d-urdf sets them
+//!   on the multibody, whose solver holds a joint that passes one (a velocity constraint with
+//!   position correction). With `hard_stop_fault` a joint at its stop ends the run `fault`.
+//!
+//! Timed events (`events`): a force at the tip frame's origin for a time, or the tip payload
+//! changing; see [`super::events`].
 //!
 //! A joint torque is applied as an equal and opposite body torque on the child and parent
 //! links about the joint axis (a force pair at the joint origin for a prismatic joint), which
@@ -24,7 +31,7 @@ use rapier3d::math::{Matrix, Vector};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{urdf_rs, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
-use super::{clamp_torques, Plant, PlantError};
+use super::{clamp_torques, DriveOptions, EventKind, Plant, PlantError, PlantEvents};
 use crate::model::{ModelError, UrdfSource};
 
 /// Which joint friction the plant applies.
@@ -51,6 +58,17 @@ pub struct PlantOptions {
     pub friction: Friction,
     /// An extra point mass at the tip frame the controllers do not know, kg (default 0).
     pub payload_kg: f64,
+    /// Drive and sensor effects, applied by [`super::DrivenPlant`] around this plant
+    /// (default: all off).
+    pub drive: DriveOptions,
+    /// Timed pushes at the tip and payload changes (default: none).
+    pub events: PlantEvents,
+    /// A joint at (or past) its URDF position limit, the engine's hard stop, trips the plant:
+    /// the run ends `fault` naming the joint, the stop and the time (default false: the stop
+    /// holds the joint and the run goes on).
+    pub hard_stop_fault: bool,
+    /// A joint faster than its URDF `<limit velocity>` trips the plant (default false).
+    pub overspeed_fault: bool,
 }
 
 impl Default for PlantOptions {
@@ -61,6 +79,10 @@ impl Default for PlantOptions {
             substeps: 8,
             friction: Friction::Urdf { scale: 1.0 },
             payload_kg: 0.0,
+            drive: DriveOptions::default(),
+            events: PlantEvents::default(),
+            hard_stop_fault: false,
+            overspeed_fault: false,
         }
     }
 }
@@ -112,6 +134,27 @@ impl PlantOptions {
         if !(self.payload_kg >= 0.0 && self.payload_kg.is_finite()) {
             return bad("payload_kg", self.payload_kg, "must be a finite number ≥ 0");
         }
+        self.drive.validate()?;
+        for e in self.events.iter() {
+            if !(e.time >= 0.0 && e.time.is_finite()) {
+                return bad("events.time", e.time, "must be a finite number ≥ 0");
+            }
+            match e.kind {
+                EventKind::Push { force, duration } => {
+                    if !(duration > 0.0 && duration.is_finite()) {
+                        return bad("events.duration", duration, "must be a finite number > 0");
+                    }
+                    if let Some(f) = force.iter().find(|f| !f.is_finite()) {
+                        return bad("events.force", *f, "must be finite");
+                    }
+                }
+                EventKind::Payload { kg } => {
+                    if !(kg >= 0.0 && kg <= 100.0) {
+                        return bad("events.payload_kg", kg, "must be between 0 and 100 kg");
+                    }
+                }
+            }
+        }
         Ok(())
     }
 }
@@ -140,6 +183,11 @@ struct DrivenJoint {
     link_id: usize,
     damping: f64,
     friction: f64,
+    /// URDF position limits (the engine's stops; `lower ≥ upper`: none) and speed limit
+    /// (≤ 0: none).
+    lower: f64,
+    upper: f64,
+    max_speed: f64,
 }
 
 /// The Rapier multibody plant.
@@ -161,6 +209,10 @@ pub struct RapierPlant {
     qd: Vec<f64>,
     cmd: Vec<f64>,
     applied: Vec<f64>,
+    /// Physics steps since the reset (the clock of the events).
+    steps: u64,
+    /// Why the plant tripped (hard stop, overspeed), once it has.
+    fault: Option<String>,
 }
 
 fn v3(v: [f64; 3]) -> Vector {
@@ -212,6 +264,8 @@ impl RapierPlant {
             qd: vec![0.0; n],
             cmd: vec![0.0; n],
             applied: vec![0.0; n],
+            steps: 0,
+            fault: None,
         };
         plant.build()?;
         Ok(plant)
@@ -267,13 +321,12 @@ impl RapierPlant {
         let tip_index = self.layout.tip;
         let mut local_com = Vec::with_capacity(robot.links.len());
         for (i, link) in robot.links.iter().enumerate() {
-            let mut mprops = mass_properties(&link.inertial);
-            if i == tip_index && self.options.payload_kg > 0.0 {
-                let m = self.options.payload_kg;
-                let inertia = 0.4 * m * PAYLOAD_RADIUS * PAYLOAD_RADIUS;
-                mprops +=
-                    MassProperties::new(Vector::ZERO, m as f32, Vector::splat(inertia as f32));
-            }
+            let payload = if i == tip_index {
+                self.options.payload_kg
+            } else {
+                0.0
+            };
+            let mprops = link_mass_properties(&link.inertial, payload);
             local_com.push(mprops.local_com);
             if let Some(rb) = world.bodies.get_mut(link_bodies[i]) {
                 rb.set_additional_mass_properties(mprops, false);
@@ -304,6 +357,10 @@ impl RapierPlant {
             };
             let a = uj.axis.xyz.0;
             let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            let stops = matches!(
+                uj.joint_type,
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic
+            );
             joints.push(DrivenJoint {
                 kind: if uj.joint_type == urdf_rs::JointType::Prismatic {
                     Motion::Linear
@@ -318,6 +375,9 @@ impl RapierPlant {
                 link_id: link.id,
                 damping,
                 friction,
+                lower: if stops { uj.limit.lower } else { 0.0 },
+                upper: if stops { uj.limit.upper } else { 0.0 },
+                max_speed: uj.limit.velocity,
             });
         }
         let multibody = multibody.expect("the chain has a movable joint");
@@ -417,6 +477,98 @@ impl RapierPlant {
         }
     }
 
+    /// A payload change taking effect at physics step `self.steps` (before its torques).
+    fn apply_payload_events(&mut self) {
+        let n = self.steps;
+        let mut payload = None;
+        for e in self.options.events.iter() {
+            if let EventKind::Payload { kg } = e.kind {
+                if PlantEvents::steps(e, self.options.physics_dt).0 == n {
+                    payload = Some(kg);
+                }
+            }
+        }
+        if let Some(kg) = payload {
+            let tip = self.layout.tip;
+            let mprops = link_mass_properties(&self.src.robot.links[tip].inertial, kg);
+            self.local_com[tip] = mprops.local_com;
+            if let Some(rb) = self.world.bodies.get_mut(self.tip) {
+                rb.set_additional_mass_properties(mprops, false);
+            }
+        }
+    }
+
+    /// The tip force of the pushes acting during physics step `self.steps` (after
+    /// [`Self::apply_torques`] reset the forces).
+    fn apply_push_events(&mut self) {
+        let n = self.steps;
+        let mut force = [0.0f64; 3];
+        for e in self.options.events.iter() {
+            if let EventKind::Push { force: f, .. } = e.kind {
+                let (start, end) = PlantEvents::steps(e, self.options.physics_dt);
+                if start <= n && n < end {
+                    for k in 0..3 {
+                        force[k] += f[k];
+                    }
+                }
+            }
+        }
+        if force != [0.0; 3] {
+            // At the tip frame's origin: the force at the centre of mass plus its moment.
+            let f = v3(force);
+            let com = self.world_com(self.layout.tip);
+            if let Some(rb) = self.world.bodies.get_mut(self.tip) {
+                let origin = rb.translation();
+                rb.add_force(f, false);
+                rb.add_torque((origin - com).cross(f), false);
+            }
+        }
+    }
+
+    /// Trips the plant when a joint is at its stop or over its speed limit (once).
+    fn check_limits(&mut self) {
+        for (i, dj) in self.joints.iter().enumerate() {
+            let (q, qd) = (self.q[i], self.qd[i]);
+            let unit = if dj.kind == Motion::Linear {
+                "m"
+            } else {
+                "rad"
+            };
+            let name = &self.names[i];
+            let t = self.t;
+            if self.options.hard_stop_fault && dj.lower < dj.upper {
+                let stop = if q >= dj.upper {
+                    Some(("upper", dj.upper))
+                } else if q <= dj.lower {
+                    Some(("lower", dj.lower))
+                } else {
+                    None
+                };
+                if let Some((side, at)) = stop {
+                    self.fault = Some(format!(
+                        "{name} hit its {side} stop ({at} {unit}) at t = {t:.3} s"
+                    ));
+                    return;
+                }
+            }
+            if self.options.overspeed_fault && dj.max_speed > 0.0 && qd.abs() > dj.max_speed {
+                self.fault = Some(format!(
+                    "{name} at {qd:.3} {unit}/s exceeded its <limit velocity> {} {unit}/s at t = {t:.3} s",
+                    dj.max_speed
+                ));
+                return;
+            }
+        }
+    }
+
+    /// Whether joint `i` is prismatic (its encoder resolution is a length).
+    pub fn prismatic_joints(&self) -> Vec<bool> {
+        self.joints
+            .iter()
+            .map(|dj| dj.kind == Motion::Linear)
+            .collect()
+    }
+
     /// The inverse of the engine's own joint-space mass matrix (as of its last step), for
     /// cross-checks against the analytic model.
     pub fn engine_inverse_mass_matrix(&self) -> Vec<Vec<f64>> {
@@ -440,6 +592,18 @@ impl RapierPlant {
         }
         out
     }
+}
+
+/// The mass properties of a link with a point payload of `payload_kg` at its frame's origin
+/// (carried by a sphere of radius [`PAYLOAD_RADIUS`]).
+fn link_mass_properties(inertial: &urdf_rs::Inertial, payload_kg: f64) -> MassProperties {
+    let mut mprops = mass_properties(inertial);
+    if payload_kg > 0.0 {
+        let m = payload_kg;
+        let inertia = 0.4 * m * PAYLOAD_RADIUS * PAYLOAD_RADIUS;
+        mprops += MassProperties::new(Vector::ZERO, m as f32, Vector::splat(inertia as f32));
+    }
+    mprops
 }
 
 /// Rapier mass properties of a URDF `<inertial>`: the tensor, given in the `<inertial>` frame,
@@ -599,6 +763,8 @@ impl Plant for RapierPlant {
         mb.forward_kinematics(&self.world.bodies, false);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
         self.t = 0.0;
+        self.steps = 0;
+        self.fault = None;
         self.cmd.fill(0.0);
         self.applied.fill(0.0);
         self.read_state();
@@ -607,12 +773,23 @@ impl Plant for RapierPlant {
     fn step(&mut self, tau: &[f64]) {
         self.cmd.copy_from_slice(tau);
         clamp_torques(tau, &self.limits, &mut self.applied);
+        let events = !self.options.events.is_empty();
         for _ in 0..self.options.steps_per_period() {
+            if events {
+                self.apply_payload_events();
+            }
             self.apply_torques();
+            if events {
+                self.apply_push_events();
+            }
             self.world.step();
+            self.steps += 1;
         }
         self.t += self.options.control_period;
         self.read_state();
+        if (self.options.hard_stop_fault || self.options.overspeed_fault) && self.fault.is_none() {
+            self.check_limits();
+        }
     }
     fn time(&self) -> f64 {
         self.t
@@ -638,6 +815,9 @@ impl Plant for RapierPlant {
                 [p.x as f64, p.y as f64, p.z as f64]
             })
             .unwrap_or([f64::NAN; 3])
+    }
+    fn fault(&self) -> Option<&str> {
+        self.fault.as_deref()
     }
     fn link_poses(&self, out: &mut Vec<([f64; 3], [f64; 4])>) {
         out.clear();

@@ -1,11 +1,13 @@
 //! TOML scenarios: raw serde structs that mirror the file, converted into validated types.
 //! Unknown keys and bad values are errors naming the file and the field.
 
+mod drive_keys;
 mod error;
 mod raw;
 #[allow(clippy::module_inception)]
 mod scenario;
 
+pub use drive_keys::DriveRanges;
 pub use error::ScenarioError;
 pub use scenario::{
     percentile_of, set_dotted, Bound, ControllerSpec, Expectation, MonteCarloSpec, PathSpec, Range,

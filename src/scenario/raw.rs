@@ -64,6 +64,26 @@ pub struct RawPlant {
     pub payload_kg: Option<f64>,
     pub physics_dt: Option<f64>,
     pub substeps: Option<i64>,
+    // Drive and sensor effects (src/plant/drive.rs), each off when absent.
+    pub delay_periods: Option<f64>,
+    pub actuator_bandwidth_hz: Option<f64>,
+    pub torque_slew_rate: Option<f64>,
+    pub encoder_counts_per_rev: Option<f64>,
+    pub encoder_resolution_m: Option<f64>,
+    pub velocity_filter_hz: Option<f64>,
+    pub hard_stop_fault: Option<bool>,
+    pub overspeed_fault: Option<bool>,
+    pub events: Option<Vec<RawEvent>>,
+}
+
+/// A `[[plant.events]]` entry: a push (`force`, `duration`) or a payload change.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawEvent {
+    pub time: f64,
+    pub duration: Option<f64>,
+    pub force: Option<Vec<f64>>,
+    pub payload_kg: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -131,4 +151,11 @@ pub struct RawMonteCarlo {
     pub torque_noise_std: Option<Vec<f64>>,
     pub sensor_noise_q_std: Option<Vec<f64>>,
     pub sensor_noise_qd_std: Option<Vec<f64>>,
+    // Drive and sensor effects: `[min, max]` (whole numbers for the integer keys).
+    pub delay_periods: Option<Vec<f64>>,
+    pub actuator_bandwidth_hz: Option<Vec<f64>>,
+    pub torque_slew_rate: Option<Vec<f64>>,
+    pub encoder_counts_per_rev: Option<Vec<f64>>,
+    pub encoder_resolution_m: Option<Vec<f64>>,
+    pub velocity_filter_hz: Option<Vec<f64>>,
 }

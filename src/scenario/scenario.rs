@@ -77,6 +77,9 @@ pub struct MonteCarloSpec {
     /// Std of the noise on the measured joint positions (rad) and velocities (rad/s).
     pub sensor_noise_q_std: Option<Range>,
     pub sensor_noise_qd_std: Option<Range>,
+    /// Ranges of the drive and sensor options (`delay_periods`, ...).
+    #[serde(flatten, default)]
+    pub drive: super::DriveRanges,
 }
 
 /// The path of a scenario.
@@ -508,6 +511,7 @@ impl Scenario {
             }
             plant.substeps = n as usize;
         }
+        super::drive_keys::read_plant(file, &raw.plant, &mut plant)?;
 
         // [initial]
         let n_normal = path.dim() - 1;
@@ -689,6 +693,7 @@ impl Scenario {
                     "montecarlo.sensor_noise_qd_std",
                     &mc.sensor_noise_qd_std,
                 )?,
+                drive: super::drive_keys::read_ranges(file, mc)?,
             }),
         };
 

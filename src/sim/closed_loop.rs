@@ -128,6 +128,12 @@ pub fn simulate(
             break;
         }
         m.max_normal_error_m = m.max_normal_error_m.max(err);
+        // The plant tripped (a hard stop, an overspeed: plant options that are off by default).
+        if let Some(reason) = plant.fault() {
+            m.status = Status::Fault;
+            m.reason = format!("plant fault: {reason}");
+            break;
+        }
         if err > config.diverge_distance_m {
             m.status = Status::Diverged;
             m.reason = format!(

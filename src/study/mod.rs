@@ -27,7 +27,7 @@ pub use axis::{parse_values, toml_number, Axis, SweepGrid, PLAN_SECTIONS};
 pub use error::StudyError;
 pub use report::write_report;
 pub use runner::{run_count, run_montecarlo, run_sweep, sweep_scenarios, Progress};
-pub use sample::{Distributions, Sample};
+pub use sample::{Distributions, DriveSample, Sample};
 pub use shard::{shard_indices, Shard};
 pub use study_file::{Design, Point, StudyFile, FORMAT};
 pub use summary::{ControllerSummary, MetricStats, StatusCounts, Summary, Worst};

@@ -169,6 +169,36 @@ fn params() -> Vec<(
             |d| d.sensor_noise_qd_std,
             |s| s.sensor_noise_qd_std,
         ),
+        (
+            "delay_periods",
+            |d| d.drive.delay_periods,
+            |s| s.drive.delay_periods,
+        ),
+        (
+            "actuator_bandwidth_hz",
+            |d| d.drive.actuator_bandwidth_hz,
+            |s| s.drive.actuator_bandwidth_hz,
+        ),
+        (
+            "torque_slew_rate",
+            |d| d.drive.torque_slew_rate,
+            |s| s.drive.torque_slew_rate,
+        ),
+        (
+            "encoder_counts_per_rev",
+            |d| d.drive.encoder_counts_per_rev,
+            |s| s.drive.encoder_counts_per_rev,
+        ),
+        (
+            "encoder_resolution_m",
+            |d| d.drive.encoder_resolution_m,
+            |s| s.drive.encoder_resolution_m,
+        ),
+        (
+            "velocity_filter_hz",
+            |d| d.drive.velocity_filter_hz,
+            |s| s.drive.velocity_filter_hz,
+        ),
     ]
 }
 

@@ -6,7 +6,7 @@ use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::plant::{Friction, PlantOptions};
+use crate::plant::{DriveOptions, Friction, PlantOptions, DRIVE_KEYS};
 use crate::scenario::{MonteCarloSpec, PathSpec, Range, Scenario, ScenarioError};
 use crate::sim::Disturbances;
 
@@ -24,6 +24,14 @@ impl Distributions {
                 "montecarlo.runs",
                 format!("{} must be between 1 and 1000000", self.runs),
             ));
+        }
+        for (key, _) in DRIVE_KEYS {
+            if let Some(r) = self.drive.get(key) {
+                for v in r {
+                    DriveOptions::check(key, v)
+                        .map_err(|m| err(&format!("montecarlo.{key}"), m))?;
+                }
+            }
         }
         if self.friction_scale.is_some() && s.plant.friction == Friction::None {
             return Err(err(
@@ -72,6 +80,48 @@ pub struct Sample {
     pub sensor_noise_qd_std: Option<f64>,
     /// Seed of the run's torque and sensor noise (< 2⁶³, so a TOML integer holds it).
     pub disturbance_seed: u64,
+    /// The drive and sensor options of the run (`None`: the scenario's).
+    #[serde(flatten, default)]
+    pub drive: DriveSample,
+}
+
+/// The drawn drive options of one run, in the order of [`DRIVE_KEYS`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct DriveSample {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_periods: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator_bandwidth_hz: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_slew_rate: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder_counts_per_rev: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder_resolution_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_filter_hz: Option<f64>,
+}
+
+impl DriveSample {
+    fn slots(&mut self) -> [(&'static str, &mut Option<f64>); 6] {
+        [
+            ("delay_periods", &mut self.delay_periods),
+            ("actuator_bandwidth_hz", &mut self.actuator_bandwidth_hz),
+            ("torque_slew_rate", &mut self.torque_slew_rate),
+            ("encoder_counts_per_rev", &mut self.encoder_counts_per_rev),
+            ("encoder_resolution_m", &mut self.encoder_resolution_m),
+            ("velocity_filter_hz", &mut self.velocity_filter_hz),
+        ]
+    }
+
+    /// `(key, value)` of each drawn option, in [`DRIVE_KEYS`] order.
+    pub fn values(&self) -> Vec<(&'static str, f64)> {
+        let mut copy = *self;
+        copy.slots()
+            .into_iter()
+            .filter_map(|(k, v)| v.map(|v| (k, v)))
+            .collect()
+    }
 }
 
 impl Sample {
@@ -91,6 +141,21 @@ impl Sample {
         let torque_noise_std = uniform(d.torque_noise_std);
         let sensor_noise_q_std = uniform(d.sensor_noise_q_std);
         let sensor_noise_qd_std = uniform(d.sensor_noise_qd_std);
+        let disturbance_seed = rng.next_u64() >> 1;
+        // The drive options after the noise seed (so studies without them draw as before):
+        // one uniform each, in DRIVE_KEYS order, drawn whether or not it has a range; an
+        // integer key takes each whole number of [min, max] with equal probability.
+        let mut drive = DriveSample::default();
+        for ((key, slot), (_, integer)) in drive.slots().into_iter().zip(DRIVE_KEYS) {
+            let u: f64 = rng.random();
+            *slot = d.drive.get(key).map(|[lo, hi]| {
+                if integer {
+                    (lo + (hi - lo + 1.0) * u).floor().min(hi)
+                } else {
+                    lo + (hi - lo) * u
+                }
+            });
+        }
         Sample {
             friction_scale,
             payload_kg,
@@ -98,7 +163,8 @@ impl Sample {
             torque_noise_std,
             sensor_noise_q_std,
             sensor_noise_qd_std,
-            disturbance_seed: rng.next_u64() >> 1,
+            disturbance_seed,
+            drive,
         }
     }
 
@@ -110,6 +176,10 @@ impl Sample {
         }
         if let Some(m) = self.payload_kg {
             p.payload_kg = m;
+        }
+        for (key, v) in self.drive.values() {
+            // The range ends were checked with the same rule at load: any draw is valid.
+            let _ = p.drive.set(key, v);
         }
         p
     }
@@ -146,6 +216,9 @@ impl Sample {
         put("disturbance.torque_noise_std", self.torque_noise_std);
         put("disturbance.sensor_noise_q_std", self.sensor_noise_q_std);
         put("disturbance.sensor_noise_qd_std", self.sensor_noise_qd_std);
+        for (key, v) in self.drive.values() {
+            out.push((format!("plant.{key}"), crate::study::toml_number(v)));
+        }
         if self.normal_offset_m.is_some() {
             let o = self.offset(base_offset);
             let v = if o.len() == 1 {
@@ -177,6 +250,7 @@ mod tests {
             torque_noise_std: None,
             sensor_noise_q_std: None,
             sensor_noise_qd_std: None,
+            drive: Default::default(),
         }
     }
 
