@@ -551,3 +551,120 @@ fn bad_drive_keys_get_one_line_naming_the_field_and_exit_2() {
         "{err}"
     );
 }
+
+mod study {
+    use super::common::repo;
+    use pathtrack::bench::{prepare, run_scenario};
+    use pathtrack::scenario::{DriveRanges, Scenario};
+    use pathtrack::sim::Status;
+    use pathtrack::study::{run_montecarlo, run_sweep, worst_case, Axis, StudyFile, SweepGrid};
+
+    fn error(study: &StudyFile, values: [f64; 2], controller: &str) -> (f64, Status) {
+        let p = study.points.iter().find(|p| p.values == values).unwrap();
+        let m = p.runs.iter().find(|m| m.controller == controller).unwrap();
+        (m.max_normal_error_m, m.status)
+    }
+
+    #[test]
+    fn the_drive_study_shows_each_controller_degrading() {
+        let base = Scenario::load(repo("scenarios/drive_effects.toml")).unwrap();
+        let doc: toml::Table = toml::from_str(&base.text).unwrap();
+        let grid = SweepGrid {
+            axes: vec![
+                Axis::parse("plant.delay_periods=0,1,2", &doc).unwrap(),
+                Axis::parse("plant.encoder_counts_per_rev=0,4096,1048576", &doc).unwrap(),
+            ],
+        };
+        let study = run_sweep(&base, &grid, None, &|| ()).unwrap();
+        // The ideal point is the paper's friction case, to the bit.
+        let friction =
+            run_scenario(&Scenario::load(repo("scenarios/paper_friction.toml")).unwrap()).unwrap();
+        let ideal = study
+            .points
+            .iter()
+            .find(|p| p.values == [0.0, 0.0])
+            .unwrap();
+        for (a, b) in ideal.runs.iter().zip(&friction.runs) {
+            assert_eq!(
+                a.max_normal_error_m.to_bits(),
+                b.max_normal_error_m.to_bits()
+            );
+            assert_eq!(a.periods, b.periods);
+        }
+        let at = |d: f64, c: f64| error(&study, [d, c], "arai-tachi");
+        let ct = |d: f64, c: f64| error(&study, [d, c], "computed-torque");
+        // Measured (mm): arai-tachi 0.459 / 0.541 / 0.676 at delay 0 / 1 / 2; 2^20 counts 0.493;
+        // 2^12 counts: stalled at 5.68.
+        let (d0, d1, d2) = (at(0.0, 0.0).0, at(1.0, 0.0).0, at(2.0, 0.0).0);
+        println!("arai-tachi: delay 0/1/2: {d0:.4e} {d1:.4e} {d2:.4e} m");
+        assert!(d0 < d1 && d1 < d2, "{d0} {d1} {d2}");
+        assert!((d2 - 0.6759e-3).abs() < 0.02e-3, "{d2}");
+        let fine = at(0.0, 1048576.0).0;
+        assert!(
+            fine > d0 && fine < 1.15 * d0,
+            "2^20 counts: {fine} vs ideal {d0}"
+        );
+        let coarse = at(0.0, 4096.0);
+        assert!(coarse.0 > 10.0 * d0, "2^12 counts: {:?}", coarse);
+        assert_eq!(coarse.1, Status::Stalled, "2^12 counts: {:?}", coarse);
+        // The conventional method is the worse one at every point.
+        for d in [0.0, 1.0, 2.0] {
+            for c in [0.0, 4096.0, 1048576.0] {
+                assert!(ct(d, c).0 > 5.0 * at(d, c).0, "delay {d}, {c} counts");
+            }
+        }
+        // Seeded and deterministic: the same study again is the same document.
+        let again = run_sweep(&base, &grid, None, &|| ()).unwrap();
+        assert_eq!(study.to_json().unwrap(), again.to_json().unwrap());
+    }
+
+    #[test]
+    fn monte_carlo_draws_whole_delays_and_counts_and_replays_them() {
+        let s = Scenario::load(repo("scenarios/drive_effects.toml")).unwrap();
+        let prep = prepare(&s).unwrap();
+        let d = pathtrack::study::Distributions {
+            runs: 6,
+            seed: 11,
+            drive: DriveRanges {
+                delay_periods: Some([0.0, 2.0]),
+                encoder_counts_per_rev: Some([65536.0, 1048576.0]),
+                actuator_bandwidth_hz: Some([200.0, 400.0]),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let study = run_montecarlo(&prep, &d, None, &|| ()).unwrap();
+        let mut delays = Vec::new();
+        for p in &study.points {
+            let dr = p.sample.unwrap().drive;
+            let (k, c, f) = (
+                dr.delay_periods.unwrap(),
+                dr.encoder_counts_per_rev.unwrap(),
+                dr.actuator_bandwidth_hz.unwrap(),
+            );
+            assert!(k.fract() == 0.0 && (0.0..=2.0).contains(&k), "{k}");
+            assert!(
+                c.fract() == 0.0 && (65536.0..=1048576.0).contains(&c),
+                "{c}"
+            );
+            assert!((200.0..=400.0).contains(&f), "{f}");
+            delays.push(k);
+        }
+        assert!(delays.iter().any(|k| *k != delays[0]), "{delays:?}");
+        // The worst run, replayed from its scenario file, gives the same metrics.
+        let text = worst_case(&study, "arai-tachi").unwrap().unwrap();
+        let file = repo("scenarios/worst_drive_tmp.toml");
+        let replay = Scenario::from_str(&text, &file, &repo("scenarios"), &[]).unwrap();
+        let r = run_scenario(&replay).unwrap();
+        let worst = study.summary.controllers[0].worst.as_ref().unwrap();
+        let p = study
+            .points
+            .iter()
+            .find(|p| p.index == worst.index)
+            .unwrap();
+        assert_eq!(
+            r.runs[0].max_normal_error_m.to_bits(),
+            p.runs[0].max_normal_error_m.to_bits()
+        );
+    }
+}

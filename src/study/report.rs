@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::plot::{chart, histogram, ChartStyle, Series};
-use super::table::{number, percentile_table, status_table, sweep_table};
+use super::table::{number, percentile_table, status_table, sweep_error_table, sweep_table};
 use super::{worst_case, Design, Sample, StudyError, StudyFile};
 use crate::sim::Status;
 
@@ -75,6 +75,11 @@ pub fn write_report(study: &StudyFile, dir: &Path) -> Result<Vec<PathBuf>, Study
                 );
             }
             md.push('\n');
+            let _ = writeln!(
+                md,
+                "## Max normal error (mm)\n\nIn brackets: runs that did not complete.\n\n{}",
+                sweep_error_table(study).markdown()
+            );
             files.extend(sweep_charts(study, dir, &mut md)?);
             let _ = writeln!(md, "## Runs\n\n{}", sweep_table(study).markdown());
         }

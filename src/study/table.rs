@@ -129,6 +129,63 @@ pub fn sweep_table(study: &StudyFile) -> Table {
     Table { header, rows, left }
 }
 
+/// The max normal error (mm) of a sweep at a glance: one row per controller (and per value
+/// of the axes after the first), one column per value of the first axis; runs that did not
+/// complete in brackets.
+pub fn sweep_error_table(study: &StudyFile) -> Table {
+    let Design::Sweep { grid } = &study.design else {
+        return Table {
+            header: vec![],
+            rows: vec![],
+            left: 0,
+        };
+    };
+    let first = &grid.axes[0];
+    let mut header = vec!["controller".to_string()];
+    header.extend(grid.axes[1..].iter().map(|a| a.key.clone()));
+    let left = header.len();
+    header.extend(
+        first
+            .values
+            .iter()
+            .map(|v| format!("{} = {}", first.key, number(*v))),
+    );
+    // Row key: (other axes' values, controller); cells in first-axis order.
+    let mut rows: Vec<(Vec<u64>, usize, Vec<String>)> = Vec::new();
+    for p in &study.points {
+        let rest: Vec<u64> = p.values[1..].iter().map(|v| v.to_bits()).collect();
+        let col = first
+            .values
+            .iter()
+            .position(|v| *v == p.values[0])
+            .unwrap_or(0);
+        for (c, m) in p.runs.iter().enumerate() {
+            let i = match rows.iter().position(|r| r.0 == rest && r.1 == c) {
+                Some(i) => i,
+                None => {
+                    let mut cells = vec![study.controllers[c].0.clone()];
+                    cells.extend(p.values[1..].iter().map(|v| number(*v)));
+                    cells.extend(first.values.iter().map(|_| "-".to_string()));
+                    rows.push((rest.clone(), c, cells));
+                    rows.len() - 1
+                }
+            };
+            let e = mm(m.max_normal_error_m);
+            rows[i].2[left + col] = if m.status == crate::sim::Status::Completed {
+                e
+            } else {
+                format!("({e})")
+            };
+        }
+    }
+    rows.sort_by(|a, b| a.1.cmp(&b.1));
+    Table {
+        header,
+        rows: rows.into_iter().map(|r| r.2).collect(),
+        left,
+    }
+}
+
 /// Runs per status and the worst run, one row per controller.
 pub fn status_table(study: &StudyFile) -> Table {
     let header = [
