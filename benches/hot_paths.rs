@@ -15,7 +15,7 @@ use pathtrack::control::{
 use pathtrack::model::{Chain, ModelData, UrdfSource};
 use pathtrack::path::{Circle, PathMap};
 use pathtrack::plan::{plan, PlanOptions};
-use pathtrack::plant::{Plant, PlantOptions, RapierPlant};
+use pathtrack::plant::{DriveOptions, DrivenPlant, Plant, PlantOptions, RapierPlant};
 use pathtrack::record::NullRecorder;
 use pathtrack::scenario::Scenario;
 
@@ -118,6 +118,30 @@ fn plant(c: &mut Criterion) {
             black_box(plant.q()[0])
         })
     });
+    let opts = PlantOptions {
+        drive: DriveOptions {
+            delay_periods: 1,
+            actuator_bandwidth_hz: 300.0,
+            encoder_counts_per_rev: 1 << 16,
+            velocity_filter_hz: 100.0,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let engine = RapierPlant::new(&urdf, None, opts).unwrap();
+    let prismatic = engine.prismatic_joints();
+    let mut driven =
+        DrivenPlant::new(engine, &opts.drive, opts.control_period, &prismatic).unwrap();
+    driven.reset(&[0.3, 1.2], &[0.0, 0.0]).unwrap();
+    c.bench_function(
+        "plant: one 1 ms control period behind a drive (delay, lag, encoder, filter)",
+        |b| {
+            b.iter(|| {
+                driven.step(black_box(&[0.05, -0.02]));
+                black_box(driven.q()[0])
+            })
+        },
+    );
 }
 
 fn whole_run(c: &mut Criterion) {
