@@ -110,3 +110,34 @@ fn hot_paths_do_not_allocate() {
         &[0.0, 1.5, 0.0],
     );
 }
+
+#[test]
+fn the_drive_and_its_sensors_do_not_allocate() {
+    use pathtrack::plant::{Actuator, DriveOptions, Encoder};
+    let o = DriveOptions {
+        delay_periods: 2,
+        actuator_bandwidth_hz: 300.0,
+        torque_slew_rate: 100.0,
+        encoder_counts_per_rev: 4096,
+        encoder_resolution_m: 1e-5,
+        velocity_filter_hz: 100.0,
+    };
+    let mut a = Actuator::new(&o, &[2.0, 1.0, 50.0], 1e-3);
+    let mut e = Encoder::new(&o, &[false, false, true], 1e-3);
+    e.reset(&[0.1, 0.2, 0.01], &[0.0; 3]);
+    let mut q = [0.1, 0.2, 0.01];
+    let n = allocations_in(|| {
+        for k in 0..100 {
+            let cmd = [k as f64 * 0.01, -0.5, 3.0];
+            let tau = a.step(&cmd);
+            for i in 0..3 {
+                q[i] += 1e-3 * tau[i];
+            }
+            e.read(&q, &[0.0; 3]);
+        }
+    });
+    assert_eq!(
+        n, 0,
+        "{n} allocations in 100 periods of the drive and its sensors"
+    );
+}
