@@ -625,12 +625,12 @@ mod study {
         let d = pathtrack::study::Distributions {
             runs: 6,
             seed: 11,
-            drive: DriveRanges {
+            drive: Box::new(DriveRanges {
                 delay_periods: Some([0.0, 2.0]),
                 encoder_counts_per_rev: Some([65536.0, 1048576.0]),
                 actuator_bandwidth_hz: Some([200.0, 400.0]),
                 ..Default::default()
-            },
+            }),
             ..Default::default()
         };
         let study = run_montecarlo(&prep, &d, None, &|| ()).unwrap();

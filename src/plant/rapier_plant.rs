@@ -149,7 +149,7 @@ impl PlantOptions {
                     }
                 }
                 EventKind::Payload { kg } => {
-                    if !(kg >= 0.0 && kg <= 100.0) {
+                    if !(0.0..=100.0).contains(&kg) {
                         return bad("events.payload_kg", kg, "must be between 0 and 100 kg");
                     }
                 }

@@ -78,8 +78,9 @@ pub struct MonteCarloSpec {
     pub sensor_noise_q_std: Option<Range>,
     pub sensor_noise_qd_std: Option<Range>,
     /// Ranges of the drive and sensor options (`delay_periods`, ...).
+    /// (Boxed: it is the larger part of the spec.)
     #[serde(flatten, default)]
-    pub drive: super::DriveRanges,
+    pub drive: Box<super::DriveRanges>,
 }
 
 /// The path of a scenario.
@@ -693,7 +694,7 @@ impl Scenario {
                     "montecarlo.sensor_noise_qd_std",
                     &mc.sensor_noise_qd_std,
                 )?,
-                drive: super::drive_keys::read_ranges(file, mc)?,
+                drive: Box::new(super::drive_keys::read_ranges(file, mc)?),
             }),
         };
 

@@ -178,7 +178,7 @@ pub fn sweep_error_table(study: &StudyFile) -> Table {
             };
         }
     }
-    rows.sort_by(|a, b| a.1.cmp(&b.1));
+    rows.sort_by_key(|r| r.1);
     Table {
         header,
         rows: rows.into_iter().map(|r| r.2).collect(),
@@ -291,6 +291,15 @@ fn csv_number(v: Option<f64>) -> String {
 /// (empty cells for non-finite values).
 pub fn csv(study: &StudyFile) -> String {
     let mut header: Vec<String> = vec!["index".into()];
+    // The drive keys with a Monte Carlo range (none: the columns as before they existed).
+    let drive: Vec<&str> = match &study.design {
+        Design::MonteCarlo { distributions } => crate::plant::DRIVE_KEYS
+            .iter()
+            .map(|(k, _)| *k)
+            .filter(|k| distributions.drive.get(k).is_some())
+            .collect(),
+        Design::Sweep { .. } => vec![],
+    };
     let params: Vec<String> = match &study.design {
         Design::Sweep { grid } => grid.axes.iter().map(|a| a.key.clone()).collect(),
         Design::MonteCarlo { .. } => [
@@ -302,8 +311,10 @@ pub fn csv(study: &StudyFile) -> String {
             "sensor_noise_qd_std",
             "disturbance_seed",
         ]
-        .map(String::from)
-        .to_vec(),
+        .iter()
+        .chain(&drive)
+        .map(|k| k.to_string())
+        .collect(),
     };
     header.extend(params.iter().cloned());
     header.extend(["controller", "kind", "status"].map(String::from));
@@ -330,6 +341,12 @@ pub fn csv(study: &StudyFile) -> String {
                     head.push(csv_number(v));
                 }
                 head.push(s.disturbance_seed.to_string());
+                let drawn = s.drive.values();
+                for k in &drive {
+                    head.push(csv_number(
+                        drawn.iter().find(|(d, _)| d == k).map(|(_, v)| *v),
+                    ));
+                }
             }
             None => head.extend(p.values.iter().map(|v| csv_number(Some(*v)))),
         }
