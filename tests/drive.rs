@@ -668,3 +668,70 @@ mod study {
         );
     }
 }
+
+#[test]
+fn a_run_that_reaches_a_hard_stop_ends_fault_naming_the_joint_and_time() {
+    use pathtrack::bench::{prepare, run_scenario};
+    use pathtrack::scenario::Scenario;
+    use pathtrack::sim::Status;
+    // The friction lap's plan keeps joint 1 within [q1min, q1max] (the planner rejects a path
+    // outside the limits). A copy of the arm whose joint 1 stops 0.02 rad outside that range:
+    // computed torque leaves the circle by centimetres (joint 1 from q1min − 0.055 to q1max +
+    // 0.035 rad) and runs into the upper stop at t = 0.382 s (measured); arai-tachi and
+    // time-scaling stay within 1e-3 rad of the plan, unchanged.
+    let friction = Scenario::load(repo("scenarios/paper_friction.toml")).unwrap();
+    let prep = prepare(&friction).unwrap();
+    let q1 = prep.plan.theta.iter().map(|t| t[0]);
+    let (lo, hi) = (
+        q1.clone().fold(f64::MAX, f64::min) - 0.02,
+        q1.fold(f64::MIN, f64::max) + 0.02,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = std::fs::read_to_string(repo("models/scara.urdf"))
+        .unwrap()
+        .replace(
+            "lower=\"-3.14159265\" upper=\"3.14159265\"",
+            &format!("lower=\"{lo}\" upper=\"{hi}\""),
+        );
+    let urdf_file = dir.path().join("short.urdf");
+    std::fs::write(&urdf_file, urdf).unwrap();
+    let text = std::fs::read_to_string(repo("scenarios/paper_friction.toml"))
+        .unwrap()
+        .replace(
+            "\"../models/scara.urdf\"",
+            &format!("\"{}\"", urdf_file.display()),
+        );
+    let run = |text: &str| {
+        let s = Scenario::from_str(text, &dir.path().join("s.toml"), dir.path(), &[]).unwrap();
+        run_scenario(&s).unwrap()
+    };
+    let held = run(&text);
+    let tripped = run(&text.replace("[plant]", "[plant]\nhard_stop_fault = true"));
+    for (h, t) in held.runs.iter().zip(&tripped.runs) {
+        println!(
+            "{}: without the trip {} ({:.2} mm); with it: {}: {}",
+            h.controller,
+            h.status.as_str(),
+            h.max_normal_error_m * 1e3,
+            t.status.as_str(),
+            t.reason
+        );
+    }
+    let (h, t) = (&held.runs[1], &tripped.runs[1]);
+    assert_eq!(t.status, Status::Fault, "{}", t.reason);
+    assert!(
+        t.reason.contains("joint1 hit its upper stop") && t.reason.contains(" at t = 0.382 s"),
+        "{}",
+        t.reason
+    );
+    assert_ne!(h.status, Status::Fault, "{}", h.reason);
+    for c in [0, 2] {
+        assert_eq!(
+            tripped.runs[c].status,
+            Status::Completed,
+            "{}",
+            tripped.runs[c].reason
+        );
+        assert_eq!(tripped.runs[c], held.runs[c]);
+    }
+}

@@ -63,7 +63,8 @@ pub struct PlantOptions {
     pub drive: DriveOptions,
     /// Timed pushes at the tip and payload changes (default: none).
     pub events: PlantEvents,
-    /// A joint at (or past) its URDF position limit, the engine's hard stop, trips the plant:
+    /// A joint at (within 1e-5 rad or m of, or past) its URDF position limit, the engine's
+    /// hard stop, trips the plant:
     /// the run ends `fault` naming the joint, the stop and the time (default false: the stop
     /// holds the joint and the run goes on).
     pub hard_stop_fault: bool,
@@ -158,6 +159,11 @@ impl PlantOptions {
         Ok(())
     }
 }
+
+/// A joint this close to a position limit is at its stop, rad or m. The engine holds the
+/// limit in f32 and corrects a penetration within the step, so a joint that struck its stop
+/// can read up to a few µrad inside it at the end of a period.
+const STOP_TOLERANCE: f64 = 1e-5;
 
 /// Radius of the sphere that carries the payload's inertia, m.
 const PAYLOAD_RADIUS: f64 = 0.01;
@@ -537,9 +543,9 @@ impl RapierPlant {
             let name = &self.names[i];
             let t = self.t;
             if self.options.hard_stop_fault && dj.lower < dj.upper {
-                let stop = if q >= dj.upper {
+                let stop = if q >= dj.upper - STOP_TOLERANCE {
                     Some(("upper", dj.upper))
-                } else if q <= dj.lower {
+                } else if q <= dj.lower + STOP_TOLERANCE {
                     Some(("lower", dj.lower))
                 } else {
                     None
