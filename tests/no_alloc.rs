@@ -4,7 +4,7 @@
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 use std::sync::Arc;
 
 use common::repo;
@@ -18,18 +18,25 @@ use pathtrack::plan::{plan, PlanOptions};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread: the tests of this file run in parallel, each counts only its own.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -38,9 +45,9 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = ALLOCATIONS.with(Cell::get);
     f();
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.with(Cell::get) - before
 }
 
 fn controllers_allocate_nothing(urdf_file: &str, path: Arc<dyn PathMap>, seed: &[f64]) {
@@ -108,5 +115,36 @@ fn hot_paths_do_not_allocate() {
         "models/scara_rrp.urdf",
         Arc::new(Cylinder::new([0.0, 0.4], 0.1, 0.02, 0.0, true, 1.0)),
         &[0.0, 1.5, 0.0],
+    );
+}
+
+#[test]
+fn the_drive_and_its_sensors_do_not_allocate() {
+    use pathtrack::plant::{Actuator, DriveOptions, Encoder};
+    let o = DriveOptions {
+        delay_periods: 2,
+        actuator_bandwidth_hz: 300.0,
+        torque_slew_rate: 100.0,
+        encoder_counts_per_rev: 4096,
+        encoder_resolution_m: 1e-5,
+        velocity_filter_hz: 100.0,
+    };
+    let mut a = Actuator::new(&o, &[2.0, 1.0, 50.0], 1e-3);
+    let mut e = Encoder::new(&o, &[false, false, true], 1e-3);
+    e.reset(&[0.1, 0.2, 0.01], &[0.0; 3]);
+    let mut q = [0.1, 0.2, 0.01];
+    let n = allocations_in(|| {
+        for k in 0..100 {
+            let cmd = [k as f64 * 0.01, -0.5, 3.0];
+            let tau = a.step(&cmd);
+            for i in 0..3 {
+                q[i] += 1e-3 * tau[i];
+            }
+            e.read(&q, &[0.0; 3]);
+        }
+    });
+    assert_eq!(
+        n, 0,
+        "{n} allocations in 100 periods of the drive and its sensors"
     );
 }

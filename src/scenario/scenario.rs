@@ -79,6 +79,10 @@ pub struct MonteCarloSpec {
     /// Std of the noise on the measured joint positions (rad) and velocities (rad/s).
     pub sensor_noise_q_std: Option<Range>,
     pub sensor_noise_qd_std: Option<Range>,
+    /// Ranges of the drive and sensor options (`delay_periods`, ...).
+    /// (Boxed: it is the larger part of the spec.)
+    #[serde(flatten, default)]
+    pub drive: Box<super::DriveRanges>,
 }
 
 /// The path of a scenario.
@@ -646,6 +650,7 @@ impl Scenario {
             }
             plant.substeps = n as usize;
         }
+        super::drive_keys::read_plant(file, &raw.plant, &mut plant)?;
 
         // Bounded work: the number of control periods and of physics substeps of one run.
         let periods = sim.max_time / sim.control_period;
@@ -801,6 +806,7 @@ impl Scenario {
                     "montecarlo.sensor_noise_qd_std",
                     &mc.sensor_noise_qd_std,
                 )?,
+                drive: Box::new(super::drive_keys::read_ranges(file, mc)?),
             }),
         };
 

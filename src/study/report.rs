@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::plot::{chart, histogram, ChartStyle, Series};
-use super::table::{number, percentile_table, status_table, sweep_table};
+use super::table::{number, percentile_table, status_table, sweep_error_table, sweep_table};
 use super::{worst_case, Design, Sample, StudyError, StudyFile};
 use crate::sim::Status;
 
@@ -75,6 +75,11 @@ pub fn write_report(study: &StudyFile, dir: &Path) -> Result<Vec<PathBuf>, Study
                 );
             }
             md.push('\n');
+            let _ = writeln!(
+                md,
+                "## Max normal error (mm)\n\nIn brackets: runs that did not complete.\n\n{}",
+                sweep_error_table(study).markdown()
+            );
             files.extend(sweep_charts(study, dir, &mut md)?);
             let _ = writeln!(md, "## Runs\n\n{}", sweep_table(study).markdown());
         }
@@ -168,6 +173,36 @@ fn params() -> Vec<(
             "sensor_noise_qd_std",
             |d| d.sensor_noise_qd_std,
             |s| s.sensor_noise_qd_std,
+        ),
+        (
+            "delay_periods",
+            |d| d.drive.delay_periods,
+            |s| s.drive.delay_periods,
+        ),
+        (
+            "actuator_bandwidth_hz",
+            |d| d.drive.actuator_bandwidth_hz,
+            |s| s.drive.actuator_bandwidth_hz,
+        ),
+        (
+            "torque_slew_rate",
+            |d| d.drive.torque_slew_rate,
+            |s| s.drive.torque_slew_rate,
+        ),
+        (
+            "encoder_counts_per_rev",
+            |d| d.drive.encoder_counts_per_rev,
+            |s| s.drive.encoder_counts_per_rev,
+        ),
+        (
+            "encoder_resolution_m",
+            |d| d.drive.encoder_resolution_m,
+            |s| s.drive.encoder_resolution_m,
+        ),
+        (
+            "velocity_filter_hz",
+            |d| d.drive.velocity_filter_hz,
+            |s| s.drive.velocity_filter_hz,
         ),
     ]
 }

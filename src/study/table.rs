@@ -129,6 +129,63 @@ pub fn sweep_table(study: &StudyFile) -> Table {
     Table { header, rows, left }
 }
 
+/// The max normal error (mm) of a sweep at a glance: one row per controller (and per value
+/// of the axes after the first), one column per value of the first axis; runs that did not
+/// complete in brackets.
+pub fn sweep_error_table(study: &StudyFile) -> Table {
+    let Design::Sweep { grid } = &study.design else {
+        return Table {
+            header: vec![],
+            rows: vec![],
+            left: 0,
+        };
+    };
+    let first = &grid.axes[0];
+    let mut header = vec!["controller".to_string()];
+    header.extend(grid.axes[1..].iter().map(|a| a.key.clone()));
+    let left = header.len();
+    header.extend(
+        first
+            .values
+            .iter()
+            .map(|v| format!("{} = {}", first.key, number(*v))),
+    );
+    // Row key: (other axes' values, controller); cells in first-axis order.
+    let mut rows: Vec<(Vec<u64>, usize, Vec<String>)> = Vec::new();
+    for p in &study.points {
+        let rest: Vec<u64> = p.values[1..].iter().map(|v| v.to_bits()).collect();
+        let col = first
+            .values
+            .iter()
+            .position(|v| *v == p.values[0])
+            .unwrap_or(0);
+        for (c, m) in p.runs.iter().enumerate() {
+            let i = match rows.iter().position(|r| r.0 == rest && r.1 == c) {
+                Some(i) => i,
+                None => {
+                    let mut cells = vec![study.controllers[c].0.clone()];
+                    cells.extend(p.values[1..].iter().map(|v| number(*v)));
+                    cells.extend(first.values.iter().map(|_| "-".to_string()));
+                    rows.push((rest.clone(), c, cells));
+                    rows.len() - 1
+                }
+            };
+            let e = mm(m.max_normal_error_m);
+            rows[i].2[left + col] = if m.status == crate::sim::Status::Completed {
+                e
+            } else {
+                format!("({e})")
+            };
+        }
+    }
+    rows.sort_by_key(|r| r.1);
+    Table {
+        header,
+        rows: rows.into_iter().map(|r| r.2).collect(),
+        left,
+    }
+}
+
 /// Runs per status and the worst run, one row per controller.
 pub fn status_table(study: &StudyFile) -> Table {
     let header = [
@@ -234,6 +291,15 @@ fn csv_number(v: Option<f64>) -> String {
 /// (empty cells for non-finite values).
 pub fn csv(study: &StudyFile) -> String {
     let mut header: Vec<String> = vec!["index".into()];
+    // The drive keys with a Monte Carlo range (none: the columns as before they existed).
+    let drive: Vec<&str> = match &study.design {
+        Design::MonteCarlo { distributions } => crate::plant::DRIVE_KEYS
+            .iter()
+            .map(|(k, _)| *k)
+            .filter(|k| distributions.drive.get(k).is_some())
+            .collect(),
+        Design::Sweep { .. } => vec![],
+    };
     let params: Vec<String> = match &study.design {
         Design::Sweep { grid } => grid.axes.iter().map(|a| a.key.clone()).collect(),
         Design::MonteCarlo { .. } => [
@@ -245,8 +311,10 @@ pub fn csv(study: &StudyFile) -> String {
             "sensor_noise_qd_std",
             "disturbance_seed",
         ]
-        .map(String::from)
-        .to_vec(),
+        .iter()
+        .chain(&drive)
+        .map(|k| k.to_string())
+        .collect(),
     };
     header.extend(params.iter().cloned());
     header.extend(["controller", "kind", "status"].map(String::from));
@@ -273,6 +341,12 @@ pub fn csv(study: &StudyFile) -> String {
                     head.push(csv_number(v));
                 }
                 head.push(s.disturbance_seed.to_string());
+                let drawn = s.drive.values();
+                for k in &drive {
+                    head.push(csv_number(
+                        drawn.iter().find(|(d, _)| d == k).map(|(_, v)| *v),
+                    ));
+                }
             }
             None => head.extend(p.values.iter().map(|v| csv_number(Some(*v)))),
         }
