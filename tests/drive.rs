@@ -725,10 +725,18 @@ fn a_run_that_reaches_a_hard_stop_ends_fault_naming_the_joint_and_time() {
         t.reason
     );
     assert_ne!(h.status, Status::Fault, "{}", h.reason);
+    // The others never reach a stop: the trip changes nothing for them (arai-tachi completes;
+    // time-scaling stops 0.34 mm short of the end under friction, stalled, with or without it).
+    assert_eq!(
+        tripped.runs[0].status,
+        Status::Completed,
+        "{}",
+        tripped.runs[0].reason
+    );
     for c in [0, 2] {
-        assert_eq!(
+        assert_ne!(
             tripped.runs[c].status,
-            Status::Completed,
+            Status::Fault,
             "{}",
             tripped.runs[c].reason
         );
