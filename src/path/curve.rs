@@ -102,9 +102,10 @@ const SUBDIVISIONS: usize = 8;
 #[derive(Debug)]
 pub struct ArcLength<P: ParamCurve> {
     curve: P,
-    /// σ at the table's nodes and the arc length there.
+    /// σ at the table's nodes, the arc length there, and dσ/ds = 1/|c′(σ)| there.
     sigma: Vec<f64>,
     arc: Vec<f64>,
+    dsigma: Vec<f64>,
 }
 
 impl<P: ParamCurve> ArcLength<P> {
@@ -121,7 +122,16 @@ impl<P: ParamCurve> ArcLength<P> {
                 arc.push(l);
             }
         }
-        ArcLength { curve, sigma, arc }
+        let dsigma = sigma
+            .iter()
+            .map(|x| 1.0 / speed(&curve, *x).max(f64::MIN_POSITIVE))
+            .collect();
+        ArcLength {
+            curve,
+            sigma,
+            arc,
+            dsigma,
+        }
     }
 
     /// The parameter σ at arc length s ∈ [0, length].
@@ -134,8 +144,16 @@ impl<P: ParamCurve> ArcLength<P> {
         };
         let (s0, s1) = (self.sigma[j], self.sigma[j + 1]);
         let (a0, a1) = (self.arc[j], self.arc[j + 1]);
-        // Newton on S(σ) − s, from the linear guess, kept inside the sub-interval.
-        let mut x = s0 + (s1 - s0) * (s - a0) / (a1 - a0).max(f64::MIN_POSITIVE);
+        // Newton on S(σ) − s from the cubic Hermite guess of σ(s) (ends and slopes dσ/ds known),
+        // kept inside the sub-interval.
+        let h = (a1 - a0).max(f64::MIN_POSITIVE);
+        let t = (s - a0) / h;
+        let (t2, t3) = (t * t, t * t * t);
+        let mut x = (2.0 * t3 - 3.0 * t2 + 1.0) * s0
+            + (t3 - 2.0 * t2 + t) * h * self.dsigma[j]
+            + (-2.0 * t3 + 3.0 * t2) * s1
+            + (t3 - t2) * h * self.dsigma[j + 1];
+        x = x.clamp(s0, s1);
         for _ in 0..8 {
             let f = a0 + integrate(&self.curve, s0, x) - s;
             let d = speed(&self.curve, x);

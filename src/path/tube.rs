@@ -73,12 +73,56 @@ impl PathMap for TubeMap {
     }
     /// The foot of the normal through `q` nearest `s_hint`: Newton on `(q − c(s)) · t(s) = 0`,
     /// whose derivative is `−h`. A point outside the tube (`h ≤ 0`: farther than 1/κ on the
-    /// inner side) is refused.
+    /// inner side) is refused. Where Newton from the hint fails (a hint far from the point),
+    /// the nearest of 256 samples of the curve around the hint starts it again.
     fn coords(&self, q: &[f64], s_hint: f64, p: &mut [f64]) -> Result<(), PathError> {
         if !(q[0].is_finite() && q[1].is_finite() && s_hint.is_finite()) {
             return Err(PathError::NotFinite);
         }
-        let mut s = s_hint;
+        match self.foot(q, s_hint, p) {
+            Ok(()) => Ok(()),
+            Err(first) => {
+                let l = self.curve.length();
+                let (lo, hi) = if self.curve.closed() {
+                    (s_hint - 0.5 * l, s_hint + 0.5 * l)
+                } else {
+                    (0.0, l)
+                };
+                let mut best = (f64::INFINITY, s_hint);
+                for k in 0..=256 {
+                    let s = lo + (hi - lo) * k as f64 / 256.0;
+                    let f = self.curve.frame(s);
+                    let d = (q[0] - f.point[0]).hypot(q[1] - f.point[1]);
+                    if d < best.0 {
+                        best = (d, s);
+                    }
+                }
+                if (best.1 - s_hint).abs() <= 1e-12 * (1.0 + l) {
+                    return Err(first);
+                }
+                self.foot(q, best.1, p).map_err(|_| first)
+            }
+        }
+    }
+    fn length(&self) -> f64 {
+        self.s_end
+    }
+    fn arc_length(&self, s: f64) -> f64 {
+        s
+    }
+    fn describe(&self) -> String {
+        if self.curve.closed() {
+            format!("{}, {} lap(s)", self.curve.describe(), self.laps)
+        } else {
+            self.curve.describe()
+        }
+    }
+}
+
+impl TubeMap {
+    /// Newton for the foot of the normal from `s_start`.
+    fn foot(&self, q: &[f64], s_start: f64, p: &mut [f64]) -> Result<(), PathError> {
+        let mut s = s_start;
         let scale = self.curve.length().max(1e-9);
         for _ in 0..50 {
             let f = self.curve.frame(s);
@@ -105,20 +149,7 @@ impl PathMap for TubeMap {
                 return Ok(());
             }
         }
-        Err(PathError::NoFoot { s: s_hint })
-    }
-    fn length(&self) -> f64 {
-        self.s_end
-    }
-    fn arc_length(&self, s: f64) -> f64 {
-        s
-    }
-    fn describe(&self) -> String {
-        if self.curve.closed() {
-            format!("{}, {} lap(s)", self.curve.describe(), self.laps)
-        } else {
-            self.curve.describe()
-        }
+        Err(PathError::NoFoot { s: s_start })
     }
 }
 
@@ -250,13 +281,17 @@ mod tests {
                 }
             }
         }
-        // The circle's centre side beyond 1/κ: a point past the centre is outside the tube.
+        // The centre of the circle (h = 0 at x = 1/κ) is outside the tube: refused.
         let circle = &maps()[0];
         let mut p = [0.0; 2];
         let err = circle.coords(&[0.0, 0.4], 0.0, &mut p);
         assert!(matches!(err, Err(PathError::OutsideTube { .. })), "{err:?}");
+        // A point past the centre is not mapped from the far side (x = 0.15 > 1/κ at s = 0.3):
+        // it is mapped to its true foot on the near side, 0.05 m inside the circle.
         let q = point(circle, &[0.15, 0.3]);
-        let err = circle.coords(&q, 0.3, &mut p);
-        assert!(matches!(err, Err(PathError::OutsideTube { .. })), "{err:?}");
+        circle.coords(&q, 0.3, &mut p).unwrap();
+        assert!((p[0] - 0.05).abs() < 1e-12, "{p:?}");
+        let back = point(circle, &p);
+        assert!((back[0] - q[0]).abs() < 1e-12 && (back[1] - q[1]).abs() < 1e-12);
     }
 }
