@@ -469,12 +469,7 @@ impl Scenario {
             }
             "spline" => spline_spec(&c, p, base)?,
             "ellipse" => {
-                let center = c.pair(
-                    "path.center",
-                    p.center
-                        .as_deref()
-                        .ok_or_else(|| c.err("path.center", "is required"))?,
-                )?;
+                let (center, start_angle, ccw, laps) = round_path(&c, p)?;
                 let semi_axes = c.pair(
                     "path.semi_axes",
                     p.semi_axes
@@ -485,39 +480,18 @@ impl Scenario {
                     c.positive(&format!("path.semi_axes[{k}]"), *v)?;
                 }
                 let rotation = c.finite("path.rotation", p.rotation.unwrap_or(0.0))?;
-                let start_angle = c.finite("path.start_angle", p.start_angle.unwrap_or(0.0))?;
-                let ccw = c.direction("path.direction", &p.direction)?;
-                let laps = c.positive("path.laps", p.laps.unwrap_or(1.0))?;
-                if laps > 100.0 {
-                    return Err(c.err("path.laps", format!("{laps} must be ≤ 100")));
-                }
                 PathSpec::Ellipse {
                     center,
                     semi_axes,
                     rotation: rotation.rem_euclid(std::f64::consts::TAU),
-                    start_angle: start_angle.rem_euclid(std::f64::consts::TAU),
+                    start_angle,
                     ccw,
                     laps,
                 }
             }
             kind => {
-                let center = c.pair(
-                    "path.center",
-                    p.center
-                        .as_deref()
-                        .ok_or_else(|| c.err("path.center", "is required"))?,
-                )?;
+                let (center, start_angle, ccw, laps) = round_path(&c, p)?;
                 let radius = c.positive("path.radius", need("radius", p.radius)?)?;
-                // Reduced modulo 2π: a huge angle is the same point, and the path maps need
-                // an angle whose sine and cosine still carry precision.
-                let start_angle = c
-                    .finite("path.start_angle", p.start_angle.unwrap_or(0.0))?
-                    .rem_euclid(std::f64::consts::TAU);
-                let ccw = c.direction("path.direction", &p.direction)?;
-                let laps = c.positive("path.laps", p.laps.unwrap_or(1.0))?;
-                if laps > 100.0 {
-                    return Err(c.err("path.laps", format!("{laps} must be ≤ 100")));
-                }
                 if kind == "circle" {
                     PathSpec::Circle {
                         center,
@@ -900,6 +874,30 @@ fn bound_of(c: &Check, field: &str, metric: &str, v: &toml::Value) -> Result<Bou
             format!("{other} is not a bound (a number, {{ min, max }}, or a status)"),
         )),
     }
+}
+
+/// The keys a circle, a cylinder and an ellipse share: `center`, `start_angle` (reduced
+/// modulo 2π: a huge angle is the same point, and the path maps need an angle whose sine and
+/// cosine still carry precision), `direction` and `laps` (at most 100).
+fn round_path(
+    c: &Check,
+    p: &super::raw::RawPath,
+) -> Result<([f64; 2], f64, bool, f64), ScenarioError> {
+    let center = c.pair(
+        "path.center",
+        p.center
+            .as_deref()
+            .ok_or_else(|| c.err("path.center", "is required"))?,
+    )?;
+    let start_angle = c
+        .finite("path.start_angle", p.start_angle.unwrap_or(0.0))?
+        .rem_euclid(std::f64::consts::TAU);
+    let ccw = c.direction("path.direction", &p.direction)?;
+    let laps = c.positive("path.laps", p.laps.unwrap_or(1.0))?;
+    if laps > 100.0 {
+        return Err(c.err("path.laps", format!("{laps} must be ≤ 100")));
+    }
+    Ok((center, start_angle, ccw, laps))
 }
 
 /// Largest points file, bytes.
