@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
-use crate::control::{AraiTachi, ComputedTorque, Controller, ControllerContext, TimeScaling};
+use crate::control::{BuildError, Controller, ControllerContext};
 use crate::model::{kinematics, Chain, ModelData, UrdfSource};
 use crate::path::PathMap;
 use crate::plan::{plan, sampler::Sampler, Plan, PlanError, SingularPoint, SwitchPoint};
@@ -197,7 +197,8 @@ impl Prepared {
         Ok(q[..n].to_vec())
     }
 
-    /// A controller as the scenario specifies it, with its own model.
+    /// A controller as the scenario specifies it, with its own model, built by its kind (see
+    /// [`crate::control::registry`]).
     pub fn controller(
         &self,
         name: &str,
@@ -216,14 +217,13 @@ impl Prepared {
         if let Some(built) = self.substitute.as_ref().and_then(|f| f(name, spec, &ctx)) {
             return built.map_err(err);
         }
-        Ok(match spec {
-            ControllerSpec::AraiTachi(g) => Box::new(AraiTachi::new(name, &ctx, *g).map_err(err)?),
-            ControllerSpec::ComputedTorque(g) => {
-                Box::new(ComputedTorque::new(name, &ctx, *g).map_err(err)?)
-            }
-            ControllerSpec::TimeScaling(g) => {
-                Box::new(TimeScaling::new(name, &ctx, *g).map_err(err)?)
-            }
+        spec.build(name, &ctx).map_err(|e| match e {
+            BuildError::Model(e) => err(e),
+            BuildError::Config(e) => ScenarioError::new(
+                &self.scenario.file,
+                format!("controller.{name}.{}", e.key),
+                e.message,
+            ),
         })
     }
 

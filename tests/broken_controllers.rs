@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 use pathtrack::bench::{prepare, ControllerHook, Prepared};
 use pathtrack::check::check_prepared;
-use pathtrack::control::{AraiTachi, Controller, ControllerContext, Sabotage};
+use pathtrack::control::{AraiTachi, AraiTachiGains, Controller, ControllerContext, Sabotage};
 use pathtrack::scenario::{ControllerSpec, Scenario};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,10 +45,7 @@ const BROKEN: [Variant; 6] = [
 fn hook(v: Variant) -> ControllerHook {
     Arc::new(
         move |name: &str, spec: &ControllerSpec, ctx: &ControllerContext| {
-            let ControllerSpec::AraiTachi(g) = spec else {
-                return None;
-            };
-            let mut g = *g;
+            let mut g = *spec.config::<AraiTachiGains>()?;
             let sabotage = match v {
                 Variant::Genuine => Sabotage::None,
                 Variant::NoProjection => Sabotage::ClipInsteadOfProject,
@@ -84,7 +81,7 @@ fn shipped() -> Vec<Prepared> {
         .map(|f| {
             let mut s = Scenario::load(f).unwrap();
             s.controllers
-                .retain(|(_, spec)| matches!(spec, ControllerSpec::AraiTachi(_)));
+                .retain(|(_, spec)| spec.kind() == "arai-tachi");
             let kept: Vec<String> = s.controllers.iter().map(|(n, _)| n.clone()).collect();
             s.expect.retain(|e| kept.contains(&e.controller));
             assert!(!s.expect.is_empty(), "{}: no arai-tachi bound", s.name);

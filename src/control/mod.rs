@@ -1,13 +1,24 @@
 //! Controllers (method §4). Each owns its analytic model of the arm, built from the URDF, and
 //! sees only the measured joint state: never the plant.
+//!
+//! The kinds a scenario can name live in a [`registry`]: the built-in ones
+//! ([`builtin_kinds`]: `arai-tachi`, `computed-torque`, `time-scaling`; [`process`]: a
+//! controller in another process) and any a user registers ([`ControllerKind`]).
 
 mod arai_tachi;
+pub mod builtin_kinds;
 mod computed_torque;
+pub mod process;
 pub mod projection;
+pub mod registry;
 mod time_scaling;
 
 pub use arai_tachi::{AraiTachi, AraiTachiGains, Sabotage};
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains};
+pub use process::{ProcessConfig, ProcessController, ProcessKind};
+pub use registry::{
+    register, BuildError, ConfigError, ControllerKind, ControllerSpec, ControllerTable,
+};
 pub use time_scaling::{TimeScaling, TimeScalingGains};
 
 use std::sync::Arc;
@@ -22,19 +33,25 @@ use crate::plan::Plan;
 pub const MAX_N: usize = 3;
 
 /// What a controller is given to build itself: the parsed URDF (it builds its own model), the
-/// path and the offline plan.
+/// path and the offline plan. Nothing of the plant: the URDF's `<dynamics>` (joint friction)
+/// is not part of [`Chain`], and the plant's payload, friction scale and engine are out of
+/// reach.
 #[derive(Clone)]
 pub struct ControllerContext<'a> {
+    /// The parsed URDF, for [`ControllerContext::chain`].
     pub urdf: &'a UrdfSource,
+    /// The tip link the scenario names (`None`: the chain's single leaf).
     pub tip: Option<&'a str>,
+    /// The desired path and its path-coordinate map.
     pub path: Arc<dyn PathMap>,
+    /// The offline time-optimal plan: `ṡ_n(s)`, `s̈_n(s)`, `θ(s)` and the node times.
     pub plan: Arc<Plan>,
     /// s.
     pub control_period: f64,
 }
 
 impl ControllerContext<'_> {
-    /// The controller's own analytic model.
+    /// The controller's own analytic model (kinematics, inertias, effort limits; no friction).
     pub fn chain(&self) -> Result<Chain, ModelError> {
         Chain::from_urdf(self.urdf, self.tip)
     }
@@ -93,18 +110,36 @@ pub enum ControlError {
     Ik { s: f64 },
     #[error("non-finite torque command")]
     NonFinite,
+    /// A controller process failed (see [`process`]): the reason names the line.
+    #[error("{0}")]
+    Process(String),
+    /// Any other failure of a user's controller.
+    #[error("{0}")]
+    Other(String),
 }
 
 /// A controller: measured joint state in, joint torques out, every control period.
+///
+/// **What a controller may see**: the time `t`, the measured joint state `q`, `q̇` (with the
+/// scenario's sensor noise), and what it was built from ([`ControllerContext`]): its own
+/// analytic model of the arm ([`Chain`], from the URDF without `<dynamics>`), the path and
+/// the plan. Nothing else: not the plant, its friction, payload or true state, not the tip
+/// position the metrics are measured on. The loop clamps the torque at the effort limits
+/// (the actuator) after the controller; an error ends the run with status `fault`, and so
+/// does a panic.
+///
+/// The loop calls [`Controller::reset`] once before the first period of a run, then
+/// [`Controller::step`] every `control_period` with `t = k · control_period`.
 pub trait Controller: Send {
     /// The name the scenario gave it.
     fn name(&self) -> &str;
-    /// Its kind (`arai-tachi`, `computed-torque`, `time-scaling`).
+    /// Its kind (`arai-tachi`, `computed-torque`, `time-scaling`, `process`, or a user's).
     fn kind(&self) -> &'static str;
     /// Forgets all internal state (integrators, reference, phase).
     fn reset(&mut self);
-    /// One control period at time `t` with measured `q`, `qd`: writes `tau` (length n) and
-    /// the internals. Allocates nothing.
+    /// One control period at time `t` (s) with measured `q` (rad or m), `qd` (rad/s or m/s):
+    /// writes `tau` (length n, N·m or N) and the internals (for the recordings; leave fields
+    /// NaN that do not apply). The built-in controllers allocate nothing here.
     fn step(
         &mut self,
         t: f64,

@@ -20,7 +20,8 @@ pub struct RawScenario {
     pub sim: RawSim,
     #[serde(default)]
     pub disturbance: RawDisturbance,
-    pub controller: IndexMap<String, RawController>,
+    /// Each controller's table, validated by its kind (see `crate::control::registry`).
+    pub controller: IndexMap<String, toml::Table>,
     #[serde(default)]
     pub expect: IndexMap<String, IndexMap<String, toml::Value>>,
     pub montecarlo: Option<RawMonteCarlo>,
@@ -96,19 +97,6 @@ pub struct RawDisturbance {
     pub sensor_noise_q_std: Option<f64>,
     pub sensor_noise_qd_std: Option<f64>,
     pub seed: Option<i64>,
-}
-
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawController {
-    pub kind: Option<String>,
-    pub omega: Option<f64>,
-    pub kp: Option<f64>,
-    pub kv: Option<f64>,
-    pub ki: Option<f64>,
-    pub ks: Option<f64>,
-    pub terminal_omega: Option<f64>,
-    pub terminal_time: Option<f64>,
 }
 
 /// Distributions of a Monte Carlo study (see `pathtrack montecarlo`).

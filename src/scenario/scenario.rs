@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::raw::{OneOrMany, RawController, RawScenario};
+use super::raw::{OneOrMany, RawScenario};
 use super::ScenarioError;
-use crate::control::{AraiTachiGains, ComputedTorqueGains, TimeScalingGains};
+pub use crate::control::ControllerSpec;
 use crate::path::{Circle, Cylinder, PathMap, Segment};
 use crate::plan::PlanOptions;
 use crate::plant::{Friction, PlantOptions};
@@ -22,24 +22,6 @@ pub enum UrdfInput {
         name: &'static str,
         text: &'static str,
     },
-}
-
-/// A controller to run and its gains.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ControllerSpec {
-    AraiTachi(AraiTachiGains),
-    ComputedTorque(ComputedTorqueGains),
-    TimeScaling(TimeScalingGains),
-}
-
-impl ControllerSpec {
-    pub fn kind(&self) -> &'static str {
-        match self {
-            ControllerSpec::AraiTachi(_) => "arai-tachi",
-            ControllerSpec::ComputedTorque(_) => "computed-torque",
-            ControllerSpec::TimeScaling(_) => "time-scaling",
-        }
-    }
 }
 
 /// A bound one metric of one controller must meet.
@@ -594,8 +576,10 @@ impl Scenario {
             ));
         }
         let mut controllers = Vec::new();
-        for (name, rc) in &raw.controller {
-            controllers.push((name.clone(), controller_spec(&c, name, rc)?));
+        for (name, table) in &raw.controller {
+            let spec = ControllerSpec::parse(name, table, base)
+                .map_err(|e| c.err(&format!("controller.{name}.{}", e.key), e.message))?;
+            controllers.push((name.clone(), spec));
         }
 
         // [expect.<controller>]
@@ -799,84 +783,6 @@ pub fn percentile_of(metric: &str) -> Option<(f64, &str)> {
     let (num, name) = rest.split_once('_')?;
     let p: f64 = num.parse().ok()?;
     (0.0..=100.0).contains(&p).then_some((p, name))
-}
-
-fn controller_spec(
-    c: &Check,
-    name: &str,
-    rc: &RawController,
-) -> Result<ControllerSpec, ScenarioError> {
-    let field = |k: &str| format!("controller.{name}.{k}");
-    let kind = rc.kind.clone().unwrap_or_else(|| name.to_string());
-    let gain = |k: &str, v: Option<f64>| -> Result<Option<f64>, ScenarioError> {
-        v.map(|x| c.positive(&field(k), x)).transpose()
-    };
-    let omega = gain("omega", rc.omega)?;
-    let (kp, kv, ki) = (gain("kp", rc.kp)?, gain("kv", rc.kv)?, gain("ki", rc.ki)?);
-    let ks = gain("ks", rc.ks)?;
-    let t_omega = gain("terminal_omega", rc.terminal_omega)?;
-    let t_time = gain("terminal_time", rc.terminal_time)?;
-    let unused = |k: &str, v: Option<f64>, kind: &str| -> Result<(), ScenarioError> {
-        match v {
-            Some(_) => Err(c.err(&field(k), format!("is not a gain of a {kind} controller"))),
-            None => Ok(()),
-        }
-    };
-    let base = |kind: &str| -> Result<f64, ScenarioError> {
-        match omega {
-            Some(w) => Ok(w),
-            None if kp.is_some() && kv.is_some() => Ok(0.0),
-            None => Err(c.err(
-                &field("omega"),
-                format!("a {kind} controller needs omega (or kp and kv)"),
-            )),
-        }
-    };
-    // Explicit gains override the ω placement; without ω the terminal regulator takes the
-    // bandwidth √kp (and the Arai–Tachi integral is off unless given).
-    let set = |slot: &mut f64, v: Option<f64>| {
-        if let Some(v) = v {
-            *slot = v;
-        }
-    };
-    let terminal = |kp: f64, t_w: &mut f64, t_t: &mut f64| {
-        *t_w = t_omega.unwrap_or(if omega.is_some() { *t_w } else { kp.sqrt() });
-        set(t_t, t_time);
-    };
-    match kind.as_str() {
-        "arai-tachi" => {
-            let mut g = AraiTachiGains::from_omega(base("arai-tachi")?, ks.unwrap_or(20.0));
-            set(&mut g.kp, kp);
-            set(&mut g.kv, kv);
-            g.ki = ki.unwrap_or(if omega.is_some() { g.ki } else { 0.0 });
-            terminal(g.kp, &mut g.terminal_omega, &mut g.terminal_time);
-            Ok(ControllerSpec::AraiTachi(g))
-        }
-        "computed-torque" => {
-            let w = base("computed-torque")?;
-            unused("ki", ki, &kind)?;
-            unused("ks", ks, &kind)?;
-            unused("terminal_omega", t_omega, &kind)?;
-            unused("terminal_time", t_time, &kind)?;
-            let mut g = ComputedTorqueGains::from_omega(w);
-            set(&mut g.kp, kp);
-            set(&mut g.kv, kv);
-            Ok(ControllerSpec::ComputedTorque(g))
-        }
-        "time-scaling" => {
-            let w = base("time-scaling")?;
-            unused("ki", ki, &kind)?;
-            let mut g = TimeScalingGains::from_omega(w, ks.unwrap_or(20.0));
-            set(&mut g.kp, kp);
-            set(&mut g.kv, kv);
-            terminal(g.kp, &mut g.terminal_omega, &mut g.terminal_time);
-            Ok(ControllerSpec::TimeScaling(g))
-        }
-        other => Err(c.err(
-            &field("kind"),
-            format!("'{other}' is not a controller (arai-tachi, computed-torque, time-scaling)"),
-        )),
-    }
 }
 
 /// Sets `key` (dotted, e.g. `controller.arai-tachi.omega`) in a TOML document. The tables on

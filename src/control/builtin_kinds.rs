@@ -1,0 +1,160 @@
+//! The built-in controller kinds, registered like any other (see [`super::registry`]):
+//! `arai-tachi`, `computed-torque` and `time-scaling`, with their gain keys `omega`, `kp`,
+//! `kv`, `ki`, `ks`, `terminal_omega`, `terminal_time`.
+
+use super::registry::{BuildError, ConfigError, ControllerKind, ControllerTable};
+use super::{
+    AraiTachi, AraiTachiGains, ComputedTorque, ComputedTorqueGains, Controller, ControllerContext,
+    TimeScaling, TimeScalingGains,
+};
+
+/// The gain keys as written (each > 0 when given).
+struct Written {
+    omega: Option<f64>,
+    kp: Option<f64>,
+    kv: Option<f64>,
+    ki: Option<f64>,
+    ks: Option<f64>,
+    t_omega: Option<f64>,
+    t_time: Option<f64>,
+}
+
+impl Written {
+    fn read(t: &mut ControllerTable) -> Result<Self, ConfigError> {
+        let w = Written {
+            omega: t.positive("omega")?,
+            kp: t.positive("kp")?,
+            kv: t.positive("kv")?,
+            ki: t.positive("ki")?,
+            ks: t.positive("ks")?,
+            t_omega: t.positive("terminal_omega")?,
+            t_time: t.positive("terminal_time")?,
+        };
+        t.finish()?;
+        Ok(w)
+    }
+    fn unused(k: &str, v: Option<f64>, kind: &str) -> Result<(), ConfigError> {
+        match v {
+            Some(_) => Err(ConfigError::new(
+                k,
+                format!("is not a gain of a {kind} controller"),
+            )),
+            None => Ok(()),
+        }
+    }
+    /// ω, or 0 when kp and kv are given instead.
+    fn base(&self, kind: &str) -> Result<f64, ConfigError> {
+        match self.omega {
+            Some(w) => Ok(w),
+            None if self.kp.is_some() && self.kv.is_some() => Ok(0.0),
+            None => Err(ConfigError::new(
+                "omega",
+                format!("a {kind} controller needs omega (or kp and kv)"),
+            )),
+        }
+    }
+    /// Without ω the terminal regulator takes the bandwidth √kp.
+    fn terminal(&self, kp: f64, t_w: &mut f64, t_t: &mut f64) {
+        *t_w = self.t_omega.unwrap_or(if self.omega.is_some() {
+            *t_w
+        } else {
+            kp.sqrt()
+        });
+        set(t_t, self.t_time);
+    }
+}
+
+// Explicit gains override the ω placement.
+fn set(slot: &mut f64, v: Option<f64>) {
+    if let Some(v) = v {
+        *slot = v;
+    }
+}
+
+/// `kind = "arai-tachi"`: the proposed method ([`AraiTachi`]).
+pub struct AraiTachiKind;
+
+impl ControllerKind for AraiTachiKind {
+    type Config = AraiTachiGains;
+    fn kind(&self) -> &'static str {
+        "arai-tachi"
+    }
+    fn parse(&self, t: &mut ControllerTable) -> Result<AraiTachiGains, ConfigError> {
+        let w = Written::read(t)?;
+        let mut g = AraiTachiGains::from_omega(w.base("arai-tachi")?, w.ks.unwrap_or(20.0));
+        set(&mut g.kp, w.kp);
+        set(&mut g.kv, w.kv);
+        // The integral is off unless given when ω is not.
+        g.ki = w.ki.unwrap_or(if w.omega.is_some() { g.ki } else { 0.0 });
+        w.terminal(g.kp, &mut g.terminal_omega, &mut g.terminal_time);
+        Ok(g)
+    }
+    fn build(
+        &self,
+        name: &str,
+        g: &AraiTachiGains,
+        ctx: &ControllerContext,
+    ) -> Result<Box<dyn Controller>, BuildError> {
+        Ok(Box::new(AraiTachi::new(name, ctx, *g)?))
+    }
+}
+
+/// `kind = "computed-torque"`: the paper's baseline ([`ComputedTorque`]).
+pub struct ComputedTorqueKind;
+
+impl ControllerKind for ComputedTorqueKind {
+    type Config = ComputedTorqueGains;
+    fn kind(&self) -> &'static str {
+        "computed-torque"
+    }
+    fn parse(&self, t: &mut ControllerTable) -> Result<ComputedTorqueGains, ConfigError> {
+        let kind = self.kind();
+        let w = Written::read(t)?;
+        let base = w.base(kind)?;
+        Written::unused("ki", w.ki, kind)?;
+        Written::unused("ks", w.ks, kind)?;
+        Written::unused("terminal_omega", w.t_omega, kind)?;
+        Written::unused("terminal_time", w.t_time, kind)?;
+        let mut g = ComputedTorqueGains::from_omega(base);
+        set(&mut g.kp, w.kp);
+        set(&mut g.kv, w.kv);
+        Ok(g)
+    }
+    fn build(
+        &self,
+        name: &str,
+        g: &ComputedTorqueGains,
+        ctx: &ControllerContext,
+    ) -> Result<Box<dyn Controller>, BuildError> {
+        Ok(Box::new(ComputedTorque::new(name, ctx, *g)?))
+    }
+}
+
+/// `kind = "time-scaling"`: Dahl & Nielsen's online time scaling ([`TimeScaling`]).
+pub struct TimeScalingKind;
+
+impl ControllerKind for TimeScalingKind {
+    type Config = TimeScalingGains;
+    fn kind(&self) -> &'static str {
+        "time-scaling"
+    }
+    fn parse(&self, t: &mut ControllerTable) -> Result<TimeScalingGains, ConfigError> {
+        let kind = self.kind();
+        let w = Written::read(t)?;
+        let base = w.base(kind)?;
+        Written::unused("ki", w.ki, kind)?;
+        let mut g = TimeScalingGains::from_omega(base, w.ks.unwrap_or(20.0));
+        set(&mut g.kp, w.kp);
+        set(&mut g.kv, w.kv);
+        w.terminal(g.kp, &mut g.terminal_omega, &mut g.terminal_time);
+        Ok(g)
+    }
+    fn build(
+        &self,
+        name: &str,
+        g: &TimeScalingGains,
+        ctx: &ControllerContext,
+    ) -> Result<Box<dyn Controller>, BuildError> {
+        Ok(Box::new(TimeScaling::new(name, ctx, *g)?))
+    }
+}

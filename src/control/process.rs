@@ -1,0 +1,626 @@
+//! `kind = "process"`: a controller in another process, in any language, over one JSON line
+//! per control period on its stdin and stdout (the protocol: `docs/controller-protocol.md`).
+//!
+//! The bench starts `command` in the scenario file's folder, once per run, writes one set-up
+//! line ([`Setup`]: joint names, effort limits, control period, the path as points, the plan
+//! as samples, the arm without `<dynamics>`, the table's other keys as `config`), then per
+//! period `{"t": .., "q": [..], "qd": [..]}` and reads `{"tau": [..]}` back. A reader thread
+//! feeds a channel, so a reply that does not come within `timeout_s` (default 1 s; the first
+//! within `startup_timeout_s`, default 10 s) ends the run `fault`, as does a process that
+//! exits, a reply that is not JSON, of the wrong length or not finite. The child is killed and
+//! reaped when the controller is dropped.
+//!
+//! Unlike the built-in controllers this one allocates every period (a line out, a line in).
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::PathBuf;
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use super::registry::{BuildError, ConfigError, ControllerKind, ControllerTable};
+use super::{ControlError, Controller, ControllerContext, Internals};
+use crate::model::{Chain, ModelData};
+use crate::path::{PathDynamics, PathMap};
+use crate::plan::Plan;
+
+/// Default per-period timeout, s (`timeout_s`).
+pub const DEFAULT_TIMEOUT_S: f64 = 1.0;
+/// Default timeout of the first reply, s (`startup_timeout_s`): covers the interpreter's start.
+pub const DEFAULT_STARTUP_TIMEOUT_S: f64 = 10.0;
+/// Points of the path in the set-up line.
+pub const PATH_POINTS: usize = 1000;
+/// The protocol's name and version, the set-up line's `protocol`.
+pub const PROTOCOL: &str = "pathtrack-controller/1";
+
+/// A process controller's table: `command`, `timeout_s`, `startup_timeout_s`; every other key
+/// goes to the process as `config` (its own gains: the process validates them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProcessConfig {
+    /// Program and arguments.
+    pub command: Vec<String>,
+    /// Working directory: the scenario file's folder.
+    pub cwd: PathBuf,
+    pub timeout: Duration,
+    pub startup_timeout: Duration,
+    /// The table's other keys, as JSON.
+    pub config: serde_json::Value,
+}
+
+/// `kind = "process"`.
+pub struct ProcessKind;
+
+impl ControllerKind for ProcessKind {
+    type Config = ProcessConfig;
+    fn kind(&self) -> &'static str {
+        "process"
+    }
+    fn parse(&self, t: &mut ControllerTable) -> Result<ProcessConfig, ConfigError> {
+        let command = match t.strings("command")? {
+            Some(c) if !c.is_empty() && !c[0].is_empty() => c,
+            _ => {
+                return Err(t.error(
+                    "command",
+                    "a process controller needs command = [\"program\", \"arg\", ..], e.g. \
+                     [\"python3\", \"controllers/pd.py\"]",
+                ))
+            }
+        };
+        let secs = |t: &mut ControllerTable, key: &str, default: f64| {
+            let v = t.positive(key)?.unwrap_or(default);
+            if v > 3600.0 {
+                return Err(t.error(key, format!("{v} s must be ≤ 3600")));
+            }
+            Ok::<_, ConfigError>(Duration::from_secs_f64(v))
+        };
+        let timeout = secs(t, "timeout_s", DEFAULT_TIMEOUT_S)?;
+        let startup_timeout = secs(t, "startup_timeout_s", DEFAULT_STARTUP_TIMEOUT_S)?;
+        let config = serde_json::to_value(t.unread())
+            .map_err(|e| t.error("config", format!("cannot be sent as JSON: {e}")))?;
+        Ok(ProcessConfig {
+            command,
+            cwd: match t.base_dir() {
+                b if b.as_os_str().is_empty() => PathBuf::from("."),
+                b => b.to_path_buf(),
+            },
+            timeout,
+            startup_timeout,
+            config,
+        })
+    }
+    fn build(
+        &self,
+        name: &str,
+        config: &ProcessConfig,
+        ctx: &ControllerContext,
+    ) -> Result<Box<dyn Controller>, BuildError> {
+        Ok(Box::new(ProcessController::new(name, ctx, config.clone())?))
+    }
+}
+
+/// The set-up line: everything the process may know, nothing of the plant.
+#[derive(Debug, Clone, Serialize)]
+pub struct Setup {
+    pub protocol: &'static str,
+    /// The controller's name in the scenario.
+    pub name: String,
+    /// Movable joints, base to tip.
+    pub joints: Vec<String>,
+    /// `|τ_i| ≤ effort_limits[i]`, N·m (N for prismatic joints).
+    pub effort_limits: Vec<f64>,
+    /// s.
+    pub control_period: f64,
+    pub path: SetupPath,
+    pub plan: SetupPlan,
+    /// The arm's analytic parameters from the URDF, without `<dynamics>`.
+    pub arm: SetupArm,
+    /// The controller table's other keys.
+    pub config: serde_json::Value,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SetupPath {
+    pub description: String,
+    /// Path coordinates: n − 1 normal ones, then s.
+    pub dim: usize,
+    /// `[s0, sf]`.
+    pub s_range: [f64; 2],
+    /// The normal coordinates of the desired path (x_d).
+    pub x_d: Vec<f64>,
+    /// Length, m.
+    pub length: f64,
+    /// Task-space points `[x, y, z]` along the desired path, m, uniform in s.
+    pub points: Vec<[f64; 3]>,
+}
+
+/// The plan at its nodes.
+#[derive(Debug, Clone, Serialize)]
+pub struct SetupPlan {
+    pub duration: f64,
+    pub torque_margin: f64,
+    /// s at the nodes.
+    pub s: Vec<f64>,
+    /// Nominal time at the nodes, s.
+    pub t: Vec<f64>,
+    /// ṡ_n(s) at the nodes.
+    pub sdot: Vec<f64>,
+    /// s̈_n(s) at the nodes.
+    pub sddot: Vec<f64>,
+    /// θ(s) at the nodes (n values each), rad or m.
+    pub q: Vec<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SetupArm {
+    pub name: String,
+    pub root_link: String,
+    pub joints: Vec<SetupJoint>,
+    pub tip: SetupTip,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SetupJoint {
+    pub name: String,
+    /// `revolute`, `continuous` or `prismatic`.
+    pub kind: String,
+    /// Pose of the joint frame in the previous body's frame at zero position: translation (m)
+    /// and unit quaternion `[x, y, z, w]`.
+    pub origin_xyz: [f64; 3],
+    pub origin_quat: [f64; 4],
+    /// Unit axis in the joint frame.
+    pub axis: [f64; 3],
+    pub effort: f64,
+    pub lower: f64,
+    pub upper: f64,
+    pub velocity: f64,
+    /// The body the joint moves: kg, centre of mass (m) and inertia about it (kg·m², row
+    /// major), in the body frame.
+    pub mass: f64,
+    pub com: [f64; 3],
+    pub inertia: [[f64; 3]; 3],
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SetupTip {
+    pub link: String,
+    /// Index of the joint whose body carries the tip (`null`: the base).
+    pub body: Option<usize>,
+    pub offset_xyz: [f64; 3],
+    pub offset_quat: [f64; 4],
+}
+
+fn quat(q: &nalgebra::UnitQuaternion<f64>) -> [f64; 4] {
+    [q.i, q.j, q.k, q.w]
+}
+
+impl Setup {
+    /// The set-up of controller `name` in a context.
+    pub fn new(
+        name: &str,
+        chain: &Chain,
+        ctx: &ControllerContext,
+        config: serde_json::Value,
+    ) -> Self {
+        let path: &dyn PathMap = ctx.path.as_ref();
+        let plan: &Plan = &ctx.plan;
+        let n = chain.dof();
+        let (s0, sf) = path.s_range();
+        let mut data = ModelData::new(chain);
+        crate::model::kinematics::forward_kinematics(chain, &mut data, &plan.theta[0][..n]);
+        let z = data.tip.z;
+        let joints = chain
+            .joints
+            .iter()
+            .zip(&chain.bodies)
+            .map(|(j, b)| SetupJoint {
+                name: j.name.clone(),
+                kind: format!("{:?}", j.kind).to_lowercase(),
+                origin_xyz: j.origin.translation.vector.into(),
+                origin_quat: quat(&j.origin.rotation),
+                axis: [j.axis.x, j.axis.y, j.axis.z],
+                effort: j.effort,
+                lower: j.lower,
+                upper: j.upper,
+                velocity: j.velocity,
+                mass: b.mass,
+                com: b.com.into(),
+                inertia: b.inertia.transpose().into(),
+            })
+            .collect();
+        Setup {
+            protocol: PROTOCOL,
+            name: name.to_string(),
+            joints: chain.joints.iter().map(|j| j.name.clone()).collect(),
+            effort_limits: chain.effort_limits(),
+            control_period: ctx.control_period,
+            path: SetupPath {
+                description: path.describe(),
+                dim: path.dim(),
+                s_range: [s0, sf],
+                x_d: path.x_d().to_vec(),
+                length: path.length(),
+                points: path.polyline(PATH_POINTS, z),
+            },
+            plan: SetupPlan {
+                duration: plan.duration,
+                torque_margin: plan.torque_margin,
+                s: plan.s.clone(),
+                t: plan.t.clone(),
+                sdot: plan.s.iter().map(|&s| plan.sdot(s)).collect(),
+                sddot: plan.s.iter().map(|&s| plan.sddot(s)).collect(),
+                q: plan.theta.iter().map(|th| th[..n].to_vec()).collect(),
+            },
+            arm: SetupArm {
+                name: chain.name.clone(),
+                root_link: chain.root_link.clone(),
+                joints,
+                tip: SetupTip {
+                    link: chain.tip.link.clone(),
+                    body: chain.tip.body,
+                    offset_xyz: chain.tip.offset.translation.vector.into(),
+                    offset_quat: quat(&chain.tip.offset.rotation),
+                },
+            },
+            config,
+        }
+    }
+}
+
+/// One line from the child, or why there is none.
+type Line = Result<String, String>;
+
+/// A started child: its stdin, a channel of its stdout lines, the tail of its stderr.
+struct Running {
+    child: Child,
+    stdin: Option<ChildStdin>,
+    lines: Receiver<Line>,
+    stderr: Arc<Mutex<String>>,
+}
+
+impl Running {
+    fn start(config: &ProcessConfig) -> std::io::Result<Self> {
+        let mut child = Command::new(&config.command[0])
+            .args(&config.command[1..])
+            .current_dir(&config.cwd)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()?;
+        let stdout = child.stdout.take().expect("piped stdout");
+        let mut stderr_pipe = child.stderr.take().expect("piped stderr");
+        let (tx, lines) = mpsc::channel();
+        std::thread::spawn(move || {
+            let mut r = BufReader::new(stdout);
+            loop {
+                let mut s = String::new();
+                let msg = match r.read_line(&mut s) {
+                    Ok(0) => Err("end of output".to_string()),
+                    Ok(_) => Ok(s),
+                    Err(e) => Err(format!("unreadable output: {e}")),
+                };
+                let end = msg.is_err();
+                if tx.send(msg).is_err() || end {
+                    break;
+                }
+            }
+        });
+        let stderr = Arc::new(Mutex::new(String::new()));
+        let tail = stderr.clone();
+        std::thread::spawn(move || {
+            let mut buf = [0u8; 4096];
+            while let Ok(k) = stderr_pipe.read(&mut buf) {
+                if k == 0 {
+                    break;
+                }
+                let mut t = tail.lock().unwrap_or_else(|e| e.into_inner());
+                t.push_str(&String::from_utf8_lossy(&buf[..k]));
+                if t.len() > 8192 {
+                    let cut = t.len() - 4096;
+                    let cut = (cut..t.len()).find(|&i| t.is_char_boundary(i)).unwrap_or(0);
+                    t.drain(..cut);
+                }
+            }
+        });
+        let stdin = child.stdin.take();
+        Ok(Running {
+            child,
+            stdin,
+            lines,
+            stderr,
+        })
+    }
+
+    fn write_line(&mut self, line: &str) -> std::io::Result<()> {
+        let stdin = self
+            .stdin
+            .as_mut()
+            .ok_or_else(|| std::io::Error::other("stdin closed"))?;
+        stdin.write_all(line.as_bytes())?;
+        stdin.write_all(b"\n")?;
+        stdin.flush()
+    }
+
+    /// How the child ended (waiting up to 0.5 s for it, then killing it), and its last stderr
+    /// line.
+    fn ended(&mut self) -> String {
+        let deadline = Instant::now() + Duration::from_millis(500);
+        let status = loop {
+            match self.child.try_wait() {
+                Ok(Some(s)) => break s.to_string(),
+                Ok(None) if Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(5))
+                }
+                _ => {
+                    let _ = self.child.kill();
+                    break match self.child.wait() {
+                        Ok(s) => format!("killed after closing its output ({s})"),
+                        Err(e) => format!("unknown status ({e})"),
+                    };
+                }
+            }
+        };
+        // Give the stderr reader a moment to drain.
+        std::thread::sleep(Duration::from_millis(20));
+        let tail = self.stderr.lock().unwrap_or_else(|e| e.into_inner());
+        match tail.lines().rev().find(|l| !l.trim().is_empty()) {
+            Some(l) => format!("{status}; stderr: {}", l.trim()),
+            None => status,
+        }
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        self.stdin = None;
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// A controller in another process (see the module docs).
+pub struct ProcessController {
+    name: String,
+    config: ProcessConfig,
+    setup: String,
+    n: usize,
+    running: Option<Running>,
+    /// An error of the start, reported at the first step.
+    pending: Option<String>,
+    /// Replies read in this run (reply k answers the state of period k − 1).
+    replies: usize,
+    out: String,
+    // The bench's own path-coordinate measurement, for the recordings' internals.
+    chain: Chain,
+    data: ModelData,
+    dynm: PathDynamics,
+    path: Arc<dyn PathMap>,
+    plan: Arc<Plan>,
+    limits: Vec<f64>,
+    s_prev: f64,
+}
+
+#[derive(Serialize)]
+struct State<'a> {
+    t: f64,
+    q: &'a [f64],
+    qd: &'a [f64],
+}
+
+impl ProcessController {
+    /// Starts the process and writes the set-up line. A command that cannot be started is an
+    /// error on `command`; a process that dies at once faults at the first period.
+    pub fn new(
+        name: &str,
+        ctx: &ControllerContext,
+        config: ProcessConfig,
+    ) -> Result<Self, BuildError> {
+        let chain = ctx.chain()?;
+        let n = chain.dof();
+        let setup = Setup::new(name, &chain, ctx, config.config.clone());
+        let setup = serde_json::to_string(&setup)
+            .map_err(|e| ConfigError::new("config", format!("cannot be sent as JSON: {e}")))?;
+        let mut c = ProcessController {
+            name: name.to_string(),
+            setup,
+            n,
+            running: None,
+            pending: None,
+            replies: 0,
+            out: String::new(),
+            data: ModelData::new(&chain),
+            limits: chain.effort_limits(),
+            chain,
+            dynm: PathDynamics::new(n),
+            path: ctx.path.clone(),
+            plan: ctx.plan.clone(),
+            s_prev: ctx.path.s_range().0,
+            config,
+        };
+        c.start().map_err(|e| {
+            ConfigError::new(
+                "command",
+                format!(
+                    "{:?} does not start in {}: {e}",
+                    c.config.command,
+                    c.config.cwd.display()
+                ),
+            )
+        })?;
+        Ok(c)
+    }
+
+    fn start(&mut self) -> std::io::Result<()> {
+        self.running = None;
+        self.replies = 0;
+        self.pending = None;
+        let mut r = Running::start(&self.config)?;
+        if let Err(e) = r.write_line(&self.setup) {
+            self.pending = Some(format!(
+                "the process did not take the set-up line ({e}): {}",
+                r.ended()
+            ));
+        }
+        self.running = Some(r);
+        Ok(())
+    }
+
+    fn fail(&mut self, why: String) -> ControlError {
+        // Stop the child now; the run ends here.
+        self.running = None;
+        ControlError::Process(format!("process {:?}: {why}", self.config.command))
+    }
+
+    /// The torque of one reply line (`line` numbers the replies from 1).
+    fn parse_reply(&self, line: usize, text: &str, tau: &mut [f64]) -> Result<(), String> {
+        let shown = || {
+            let t = text.trim_end();
+            let mut s: String = t.chars().take(80).collect();
+            if t.chars().count() > 80 {
+                s.push('…');
+            }
+            format!("{s:?}")
+        };
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            let why = if ["NaN", "Infinity"].iter().any(|w| text.contains(w)) {
+                "has a non-finite number (NaN and Infinity are not JSON)".to_string()
+            } else {
+                format!("is not JSON ({e})")
+            };
+            format!("reply line {line} {why}: {}", shown())
+        })?;
+        if let Some(e) = v.get("error") {
+            return Err(format!(
+                "reply line {line}: the controller reports an error: {}",
+                e.as_str()
+                    .map(String::from)
+                    .unwrap_or_else(|| e.to_string())
+            ));
+        }
+        let Some(arr) = v.get("tau").and_then(|t| t.as_array()) else {
+            return Err(format!(
+                "reply line {line} has no \"tau\" array: {}",
+                shown()
+            ));
+        };
+        if arr.len() != self.n {
+            return Err(format!(
+                "reply line {line}: \"tau\" has {} values, needs {} (one per joint): {}",
+                arr.len(),
+                self.n,
+                shown()
+            ));
+        }
+        for (i, x) in arr.iter().enumerate() {
+            match x.as_f64() {
+                Some(f) if f.is_finite() => tau[i] = f,
+                _ => {
+                    return Err(format!(
+                        "reply line {line}: tau[{i}] = {x} is not a finite number: {}",
+                        shown()
+                    ))
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Controller for ProcessController {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn kind(&self) -> &'static str {
+        "process"
+    }
+    /// Before the first period: nothing (the process was just started). After: the process
+    /// is restarted (one process per run).
+    fn reset(&mut self) {
+        if self.replies > 0 || self.running.is_none() {
+            if let Err(e) = self.start() {
+                self.pending = Some(format!("does not restart: {e}"));
+            }
+        }
+    }
+    fn step(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        tau: &mut [f64],
+        internals: &mut Internals,
+    ) -> Result<(), ControlError> {
+        if let Some(why) = self.pending.take() {
+            return Err(self.fail(why));
+        }
+        let line = self.replies + 1;
+        let timeout = if line == 1 {
+            self.config.startup_timeout
+        } else {
+            self.config.timeout
+        };
+        self.out.clear();
+        // Serialising three finite slices cannot fail.
+        self.out = serde_json::to_string(&State { t, q, qd }).unwrap_or_default();
+        let Some(r) = self.running.as_mut() else {
+            return Err(self.fail("is not running".into()));
+        };
+        if let Err(e) = r.write_line(&self.out) {
+            let why = format!("cannot take line {line} ({e}): {}", r.ended());
+            return Err(self.fail(why));
+        }
+        let text = match r.lines.recv_timeout(timeout) {
+            Ok(Ok(text)) => text,
+            Ok(Err(end)) => {
+                let why = format!("{end} before reply line {line}: {}", r.ended());
+                return Err(self.fail(why));
+            }
+            Err(RecvTimeoutError::Disconnected) => {
+                let end = "end of output";
+                let why = format!("{end} before reply line {line}: {}", r.ended());
+                return Err(self.fail(why));
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                let why = format!(
+                    "no reply line {line} within {} s (timeout_s); killed",
+                    timeout.as_secs_f64()
+                );
+                return Err(self.fail(why));
+            }
+        };
+        self.replies = line;
+        if let Err(why) = self.parse_reply(line, &text, tau) {
+            return Err(self.fail(why));
+        }
+        // The bench's own measurement of where the arm is on the path, for the recordings.
+        self.data.update(&self.chain, q, qd);
+        *internals = super::measure_on_path(
+            &mut self.dynm,
+            self.path.as_ref(),
+            &self.plan,
+            &self.data,
+            qd,
+            &mut self.s_prev,
+            &self.limits,
+        )
+        .unwrap_or(Internals {
+            s: f64::NAN,
+            sdot: f64::NAN,
+            sdot_n: f64::NAN,
+            lambda: f64::NAN,
+            normal: [f64::NAN; 2],
+            xdd_c: [f64::NAN; 2],
+            xdd_a: [f64::NAN; 2],
+            sdd_min: f64::NAN,
+            sdd_max: f64::NAN,
+            sdd_c: f64::NAN,
+            sdd_a: f64::NAN,
+            u_prime: [f64::NAN; 2],
+            s_ref: f64::NAN,
+            ..Internals::default()
+        });
+        Ok(())
+    }
+}
