@@ -161,8 +161,9 @@ pub(crate) fn stalling(path: &dyn PathMap, s: f64, sd: f64, x_n: f64) -> bool {
 /// Where a baseline controller measures the arm on the path: `Internals` with s, ṡ, ṡ_n(s), λ
 /// and the normal deviation from its own path-coordinate measurement (s nearest `*s_prev`,
 /// updated), the accelerations of method §4 left NaN. `data` holds the model at the measured
-/// state.
-pub(crate) fn measure_on_path(
+/// state ([`ModelData::update`](crate::model::ModelData::update)). A user's controller can
+/// fill its recorded internals with it.
+pub fn measure_on_path(
     meas: &mut crate::path::PathDynamics,
     path: &dyn PathMap,
     plan: &Plan,

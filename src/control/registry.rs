@@ -171,9 +171,9 @@ impl<'a> ControllerTable<'a> {
             return Err(self.error(
                 key,
                 format!(
-                    "unknown field `{key}` of a {} controller, expected one of {}",
-                    self.kind,
-                    expected.join(", ")
+                    "unknown field `{key}`, expected one of {} (kind {})",
+                    expected.join(", "),
+                    self.kind
                 ),
             ));
         }
