@@ -197,6 +197,37 @@ impl Prepared {
         Ok(q[..n].to_vec())
     }
 
+    /// What every controller of this scenario is built from (see [`ControllerContext`]).
+    pub fn context(&self) -> ControllerContext<'_> {
+        ControllerContext {
+            urdf: &self.urdf,
+            tip: self.scenario.tip.as_deref(),
+            path: self.path.clone(),
+            plan: self.plan.clone(),
+            control_period: self.scenario.sim.control_period,
+        }
+    }
+
+    /// Runs any controller (a user's own, not named in the scenario) through the scenario's
+    /// closed loop: a fresh Rapier plant with the scenario's plant options, initial offset and
+    /// disturbances, the same metrics, and the recorder's run under the controller's name
+    /// (call [`Recorder::begin_scenario`] first, or use [`Prepared::run_all`] for the
+    /// scenario's own). A panic inside the run becomes a `fault`.
+    pub fn run_controller(
+        &self,
+        controller: Box<dyn Controller>,
+        recorder: &mut dyn Recorder,
+    ) -> Result<Metrics, ScenarioError> {
+        let s = &self.scenario;
+        self.run_built(
+            controller,
+            &s.plant,
+            &s.normal_offset,
+            &s.disturbance,
+            recorder,
+        )
+    }
+
     /// A controller as the scenario specifies it, with its own model, built by its kind (see
     /// [`crate::control::registry`]).
     pub fn controller(
@@ -204,13 +235,7 @@ impl Prepared {
         name: &str,
         spec: &ControllerSpec,
     ) -> Result<Box<dyn Controller>, ScenarioError> {
-        let ctx = ControllerContext {
-            urdf: &self.urdf,
-            tip: self.scenario.tip.as_deref(),
-            path: self.path.clone(),
-            plan: self.plan.clone(),
-            control_period: self.scenario.sim.control_period,
-        };
+        let ctx = self.context();
         let err = |e: crate::model::ModelError| {
             ScenarioError::new(&self.scenario.file, "robot.urdf", e.to_string())
         };
@@ -237,7 +262,18 @@ impl Prepared {
         disturbances: &Disturbances,
         recorder: &mut dyn Recorder,
     ) -> Result<Metrics, ScenarioError> {
-        let mut controller = self.controller(name, spec)?;
+        let controller = self.controller(name, spec)?;
+        self.run_built(controller, plant, offset, disturbances, recorder)
+    }
+
+    fn run_built(
+        &self,
+        mut controller: Box<dyn Controller>,
+        plant: &PlantOptions,
+        offset: &[f64],
+        disturbances: &Disturbances,
+        recorder: &mut dyn Recorder,
+    ) -> Result<Metrics, ScenarioError> {
         let q0 = self.initial_state(offset)?;
         let qd0 = vec![0.0; q0.len()];
         let mut plant = RapierPlant::new(&self.urdf, self.scenario.tip.as_deref(), *plant)
@@ -262,8 +298,8 @@ impl Prepared {
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown".into());
             let m = Metrics::fault(
-                name,
-                spec.kind(),
+                controller.name(),
+                controller.kind(),
                 self.plan.duration,
                 format!("panic inside the run: {what}"),
             );
