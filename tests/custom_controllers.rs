@@ -194,20 +194,43 @@ fn faulty_processes_end_fault_naming_the_line_and_the_others_still_run() {
 }
 
 #[test]
-fn replies_of_the_wrong_length_or_null_fault_too() {
-    for (mode, words) in [
-        ("short", vec!["reply line 5", "has 1 values, needs 2"]),
-        ("null", vec!["reply line 5", "tau[0] = null"]),
+fn replies_of_the_wrong_length_or_null_and_a_deaf_process_fault_too() {
+    let sleeper = ["python3", "-c", "import time; time.sleep(60)"];
+    for (command, startup, words) in [
+        (
+            &["python3", "controllers/faulty.py", "short", "5"][..],
+            10.0,
+            vec!["reply line 5", "has 1 values, needs 2"],
+        ),
+        (
+            &["python3", "controllers/faulty.py", "null", "5"][..],
+            10.0,
+            vec!["reply line 5", "tau[0] = null"],
+        ),
+        // Never reads its stdin (the 100 kB set-up line fills the pipe) nor answers: the
+        // bench must not block writing to it.
+        (
+            &sleeper[..],
+            0.3,
+            vec!["no reply line 1 within 0.3 s (startup_timeout_s)"],
+        ),
     ] {
+        let mode = command.join(" ");
         let cmd = toml::Value::Array(
-            ["python3", "controllers/faulty.py", mode, "5"]
+            command
                 .iter()
                 .map(|s| toml::Value::String(s.to_string()))
                 .collect(),
         );
         let s = load(
             "tests/fixtures/process_faults.toml",
-            &[("controller.garbage.command", cmd)],
+            &[
+                ("controller.garbage.command", cmd),
+                (
+                    "controller.garbage.startup_timeout_s",
+                    toml::Value::Float(startup),
+                ),
+            ],
         );
         let prep = prepare(&s).unwrap();
         let (name, spec) = s.controllers.iter().find(|(n, _)| n == "garbage").unwrap();

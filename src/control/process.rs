@@ -15,7 +15,7 @@
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::PathBuf;
 use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -275,7 +275,9 @@ type Line = Result<String, String>;
 /// A started child: its stdin, a channel of its stdout lines, the tail of its stderr.
 struct Running {
     child: Child,
-    stdin: Option<ChildStdin>,
+    /// Lines to write, by a writer thread: a child that does not read its stdin can fill the
+    /// pipe, and the bench must not block on it.
+    stdin: Option<Sender<String>>,
     lines: Receiver<Line>,
     stderr: Arc<Mutex<String>>,
 }
@@ -324,23 +326,25 @@ impl Running {
                 }
             }
         });
-        let stdin = child.stdin.take();
+        let pipe = child.stdin.take().expect("piped stdin");
+        let (stdin, to_write) = mpsc::channel::<String>();
+        std::thread::spawn(move || write_lines(pipe, to_write));
         Ok(Running {
             child,
-            stdin,
+            stdin: Some(stdin),
             lines,
             stderr,
         })
     }
 
+    /// Queues a line for the child's stdin (a newline is added). Fails once the writer has
+    /// stopped (the child closed its stdin).
     fn write_line(&mut self, line: &str) -> std::io::Result<()> {
-        let stdin = self
-            .stdin
-            .as_mut()
-            .ok_or_else(|| std::io::Error::other("stdin closed"))?;
-        stdin.write_all(line.as_bytes())?;
-        stdin.write_all(b"\n")?;
-        stdin.flush()
+        self.stdin
+            .as_ref()
+            .ok_or_else(|| std::io::Error::other("stdin closed"))?
+            .send(line.to_string())
+            .map_err(|_| std::io::Error::other("its stdin is closed"))
     }
 
     /// How the child ended (waiting up to 0.5 s for it, then killing it), and its last stderr
@@ -368,6 +372,20 @@ impl Running {
         match tail.lines().rev().find(|l| !l.trim().is_empty()) {
             Some(l) => format!("{status}; stderr: {}", l.trim()),
             None => status,
+        }
+    }
+}
+
+/// The writer thread: each queued line to the child's stdin, until the queue closes (then
+/// stdin closes) or the pipe breaks.
+fn write_lines(mut pipe: ChildStdin, lines: Receiver<String>) {
+    for line in lines {
+        let ok = pipe
+            .write_all(line.as_bytes())
+            .and_then(|_| pipe.write_all(b"\n"))
+            .and_then(|_| pipe.flush());
+        if ok.is_err() {
+            break;
         }
     }
 }
@@ -584,8 +602,13 @@ impl Controller for ProcessController {
             }
             Err(RecvTimeoutError::Timeout) => {
                 let why = format!(
-                    "no reply line {line} within {} s (timeout_s); killed",
-                    timeout.as_secs_f64()
+                    "no reply line {line} within {} s ({}); killed",
+                    timeout.as_secs_f64(),
+                    if line == 1 {
+                        "startup_timeout_s"
+                    } else {
+                        "timeout_s"
+                    }
                 );
                 return Err(self.fail(why));
             }
