@@ -351,3 +351,59 @@ fn lookup(name: &str) -> Option<Arc<dyn ErasedKind>> {
     let kinds = global().read().unwrap_or_else(|e| e.into_inner());
     kinds.iter().find(|k| k.kind() == name).cloned()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(text: &str) -> toml::Table {
+        toml::from_str(text).unwrap()
+    }
+
+    #[test]
+    fn the_table_reads_numbers_as_written_and_rejects_unread_keys() {
+        let t =
+            table("kind = \"x\"\na = 2\nb = 1.5\nc = -1.0\nd = \"s\"\ne = [\"p\", \"q\"]\nf = 1\n");
+        let mut ct = ControllerTable::new("ctl", "x", &t, Path::new("."));
+        assert_eq!(ct.number("a").unwrap(), Some(2.0));
+        assert_eq!(ct.positive("b").unwrap(), Some(1.5));
+        assert_eq!(ct.positive("c").unwrap_err().message, "-1 must be > 0");
+        assert_eq!(ct.number("d").unwrap_err().message, "\"s\" is not a number");
+        assert_eq!(ct.number("missing").unwrap(), None);
+        assert_eq!(
+            ct.strings("e").unwrap(),
+            Some(vec!["p".to_string(), "q".to_string()])
+        );
+        assert_eq!(ct.finish().unwrap_err().key, "f");
+        assert_eq!(ct.unread().len(), 1);
+        let _ = ct.value("f");
+        ct.finish().unwrap();
+    }
+
+    #[test]
+    fn built_in_kinds_are_registered_and_specs_compare_as_written() {
+        for k in ["arai-tachi", "computed-torque", "time-scaling", "process"] {
+            assert!(kinds().contains(&k), "{k}");
+        }
+        let base = Path::new(".");
+        let a = ControllerSpec::parse("arai-tachi", &table("omega = 60"), base).unwrap();
+        let b = ControllerSpec::parse("x", &table("kind = \"arai-tachi\"\nomega = 60"), base);
+        assert_eq!(a.kind(), "arai-tachi");
+        assert_eq!(
+            a.config::<super::super::AraiTachiGains>().unwrap().kp,
+            3.0 * 3600.0
+        );
+        assert!(a.config::<super::super::ComputedTorqueGains>().is_none());
+        assert_ne!(a, b.unwrap());
+        let e = ControllerSpec::parse("pid", &table(""), base).unwrap_err();
+        assert_eq!(e.key, "kind");
+        assert!(e.message.contains("'pid' is not a controller") && e.message.contains("process"));
+        let e = ControllerSpec::parse("arai-tachi", &table("omgea = 1"), base).unwrap_err();
+        assert_eq!(e.key, "omgea");
+        assert!(
+            e.message.starts_with("unknown field `omgea`"),
+            "{}",
+            e.message
+        );
+    }
+}
