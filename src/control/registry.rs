@@ -3,8 +3,10 @@
 //! A kind parses its `[controller.<name>]` table (every key but `kind`) into a config, checked
 //! once at load, and builds a [`Controller`] from that config and a [`ControllerContext`] for
 //! each run. The built-in kinds (`arai-tachi`, `computed-torque`, `time-scaling`, `process`)
-//! are registered through [`register`] like any user kind; a user's binary registers its own
-//! before loading scenarios (or calls [`crate::cli::main_with`]).
+//! enter the registry on first use by the same insertion as [`register`], and are looked up
+//! like any user kind: there is no other path from a scenario to a controller. A user's
+//! binary registers its own kinds before loading scenarios, then calls [`crate::cli::main`]
+//! for the whole command line (`examples/custom_controller.rs`).
 //!
 //! ```
 //! use pathtrack::control::{registry, ConfigError, ControllerKind, ControllerTable};
