@@ -59,8 +59,7 @@ fn control(c: &mut Criterion) {
     let path: Arc<dyn PathMap> = Arc::new(Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0));
     let p = Arc::new(plan(&chain, path.as_ref(), &[0.0, 1.5], &PlanOptions::default()).unwrap());
     let ctx = ControllerContext {
-        urdf: &urdf,
-        tip: None,
+        model: &chain,
         path: path.clone(),
         plan: p.clone(),
         control_period: 1e-3,
@@ -231,8 +230,7 @@ fn tube_paths(c: &mut Criterion) {
     };
     let p = Arc::new(plan(&chain, path.as_ref(), &[0.0, 1.5], &o).unwrap());
     let ctx = ControllerContext {
-        urdf: &urdf,
-        tip: None,
+        model: &chain,
         path: path.clone(),
         plan: p.clone(),
         control_period: 1e-3,

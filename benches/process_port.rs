@@ -27,8 +27,7 @@ fn round_trip(c: &mut Criterion) {
     let path: Arc<dyn PathMap> = Arc::new(Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0));
     let p = Arc::new(plan(&chain, path.as_ref(), &[0.0, 1.5], &PlanOptions::default()).unwrap());
     let ctx = ControllerContext {
-        urdf: &urdf,
-        tip: None,
+        model: &chain,
         path,
         plan: p.clone(),
         control_period: 1e-3,

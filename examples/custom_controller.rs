@@ -110,7 +110,7 @@ impl JointPd {
         ctx: &ControllerContext,
         gains: JointPdGains,
     ) -> Result<Self, pathtrack::model::ModelError> {
-        let chain = ctx.chain()?;
+        let chain = ctx.chain();
         let n = chain.dof();
         Ok(JointPd {
             name: name.to_string(),

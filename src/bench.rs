@@ -232,8 +232,7 @@ impl Prepared {
     /// What every controller of this scenario is built from (see [`ControllerContext`]).
     pub fn context(&self) -> ControllerContext<'_> {
         ControllerContext {
-            urdf: &self.urdf,
-            tip: self.scenario.tip.as_deref(),
+            model: &self.chain,
             path: self.path.clone(),
             plan: self.plan.clone(),
             control_period: self.scenario.sim.control_period,

@@ -56,8 +56,7 @@ fn controllers_allocate_nothing(urdf_file: &str, path: Arc<dyn PathMap>, seed: &
     let n = chain.dof();
     let p = Arc::new(plan(&chain, path.as_ref(), seed, &PlanOptions::default()).unwrap());
     let ctx = ControllerContext {
-        urdf: &urdf,
-        tip: None,
+        model: &chain,
         path: path.clone(),
         plan: p.clone(),
         control_period: 1e-3,

@@ -99,7 +99,7 @@ impl AraiTachi {
         ctx: &ControllerContext,
         gains: AraiTachiGains,
     ) -> Result<Self, ModelError> {
-        let chain = ctx.chain()?;
+        let chain = ctx.chain();
         let n = chain.dof();
         let (s0, _) = ctx.path.s_range();
         let (t_end_s, _, _) = ctx.plan.at_time(ctx.plan.duration - gains.terminal_time);

@@ -55,7 +55,7 @@ impl ComputedTorque {
         ctx: &ControllerContext,
         gains: ComputedTorqueGains,
     ) -> Result<Self, ModelError> {
-        let chain = ctx.chain()?;
+        let chain = ctx.chain();
         let n = chain.dof();
         Ok(ComputedTorque {
             name: name.to_string(),

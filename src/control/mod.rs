@@ -25,23 +25,38 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
-use crate::model::{Chain, ModelError, UrdfSource};
+use crate::model::Chain;
 use crate::path::{DynamicsError, PathMap};
 use crate::plan::Plan;
 
 /// Most path coordinates a controller handles (n ≤ 3).
 pub const MAX_N: usize = 3;
 
-/// What a controller is given to build itself: the parsed URDF (it builds its own model), the
-/// path and the offline plan. Nothing of the plant: the URDF's `<dynamics>` (joint friction)
-/// is not part of [`Chain`], and the plant's payload, friction scale and engine are out of
-/// reach.
+/// What a controller is given to build itself: its own analytic model of the arm (the
+/// controller-side [`Chain`], built once from the URDF), the path and the offline plan.
+///
+/// Nothing of the plant is here, by type: a [`Chain`] holds the kinematics, the inertias and
+/// the effort and position limits, and no `<dynamics>` (joint friction, damping), payload,
+/// friction scale or engine state. A controller cannot reach the parsed URDF through it:
+///
+/// ```compile_fail
+/// // The URDF's <dynamics> (the paper's unmodelled friction) is not reachable from here.
+/// fn friction(ctx: &pathtrack::control::ControllerContext) -> f64 {
+///     ctx.urdf.robot.joints[0].dynamics.as_ref().unwrap().friction
+/// }
+/// ```
+///
+/// while the model it does get is there:
+///
+/// ```
+/// fn limits(ctx: &pathtrack::control::ControllerContext) -> Vec<f64> {
+///     ctx.chain().effort_limits()
+/// }
+/// ```
 #[derive(Clone)]
 pub struct ControllerContext<'a> {
-    /// The parsed URDF, for [`ControllerContext::chain`].
-    pub urdf: &'a UrdfSource,
-    /// The tip link the scenario names (`None`: the chain's single leaf).
-    pub tip: Option<&'a str>,
+    /// The controller's analytic model (see [`ControllerContext::chain`]).
+    pub model: &'a Chain,
     /// The desired path and its path-coordinate map.
     pub path: Arc<dyn PathMap>,
     /// The offline time-optimal plan: `ṡ_n(s)`, `s̈_n(s)`, `θ(s)` and the node times.
@@ -51,9 +66,10 @@ pub struct ControllerContext<'a> {
 }
 
 impl ControllerContext<'_> {
-    /// The controller's own analytic model (kinematics, inertias, effort limits; no friction).
-    pub fn chain(&self) -> Result<Chain, ModelError> {
-        Chain::from_urdf(self.urdf, self.tip)
+    /// A copy of the controller's own analytic model (kinematics, inertias, effort limits;
+    /// no friction), for it to own.
+    pub fn chain(&self) -> Chain {
+        self.model.clone()
     }
 }
 

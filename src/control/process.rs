@@ -435,7 +435,7 @@ impl ProcessController {
         ctx: &ControllerContext,
         config: ProcessConfig,
     ) -> Result<Self, BuildError> {
-        let chain = ctx.chain()?;
+        let chain = ctx.chain();
         let n = chain.dof();
         let setup = Setup::new(name, &chain, ctx, config.config.clone());
         let setup = serde_json::to_string(&setup)

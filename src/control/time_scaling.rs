@@ -66,7 +66,7 @@ impl TimeScaling {
         ctx: &ControllerContext,
         gains: TimeScalingGains,
     ) -> Result<Self, ModelError> {
-        let chain = ctx.chain()?;
+        let chain = ctx.chain();
         let n = chain.dof();
         let mut theta_r = [0.0; MAX_N];
         theta_r[..n].copy_from_slice(&ctx.plan.theta[0][..n]);
