@@ -8,8 +8,6 @@
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
-use rapier3d_urdf::urdf_rs;
-
 use super::ModelError;
 
 /// A parsed, structurally validated URDF and the file it came from.
