@@ -5,64 +5,18 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use serde::Serialize;
-
 use crate::control::{BuildError, Controller, ControllerContext};
 use crate::model::{kinematics, Chain, ModelData, UrdfSource};
 use crate::path::PathMap;
-use crate::plan::{plan, sampler::Sampler, Plan, PlanError, SingularPoint, SwitchPoint};
+use crate::plan::{plan, sampler::Sampler, Plan, PlanError};
 use crate::plant::{DrivenPlant, PlantOptions, RapierPlant};
-use crate::record::{NullRecorder, Recorder, ScenarioInfo};
 use crate::scenario::{ControllerSpec, Scenario, ScenarioError, UrdfInput};
-use crate::sim::{simulate, Disturbances, Metrics, PathGeometry};
+use crate::sim::{
+    simulate, Disturbances, Metrics, NullRecorder, PathGeometry, Recorder, ScenarioInfo,
+};
 
-/// The plan as reported with a run.
-#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
-pub struct PlanSummary {
-    pub duration_s: f64,
-    pub torque_margin: f64,
-    pub resolution: usize,
-    pub nodes: usize,
-    pub max_torque_excess: f64,
-    pub switching_points: Vec<(f64, String)>,
-    pub singular_points: Vec<(f64, String)>,
-}
-
-impl PlanSummary {
-    pub fn of(plan: &Plan) -> Self {
-        let kind = |k| {
-            serde_json::to_value(k)
-                .ok()
-                .and_then(|v| v.as_str().map(String::from))
-                .unwrap_or_default()
-        };
-        PlanSummary {
-            duration_s: plan.duration,
-            torque_margin: plan.torque_margin,
-            resolution: plan.resolution,
-            nodes: plan.s.len(),
-            max_torque_excess: plan.max_torque_excess,
-            switching_points: plan
-                .switching_points
-                .iter()
-                .map(|p: &SwitchPoint| (p.s, kind(p.kind)))
-                .collect(),
-            singular_points: plan
-                .singular_points
-                .iter()
-                .map(|p: &SingularPoint| (p.s, p.joint_name.clone()))
-                .collect(),
-        }
-    }
-}
-
-/// The result of a scenario: its plan and one set of metrics per controller.
-#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
-pub struct ScenarioResult {
-    pub scenario: String,
-    pub plan: PlanSummary,
-    pub runs: Vec<Metrics>,
-}
+pub use crate::plan::PlanSummary;
+pub use crate::sim::ScenarioResult;
 
 /// Builds a controller in place of the scenario's own, from its name, its spec and the
 /// context every controller gets, or returns `None` to build the scenario's. The bench's own

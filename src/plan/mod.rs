@@ -6,8 +6,10 @@ mod error;
 mod planner;
 mod profile;
 pub mod sampler;
+mod summary;
 pub mod verify;
 
 pub use error::PlanError;
 pub use planner::{plan, PlanOptions};
 pub use profile::{Plan, SingularPoint, SwitchKind, SwitchPoint};
+pub use summary::PlanSummary;

@@ -10,8 +10,8 @@
 use std::path::{Path, PathBuf};
 
 use super::{McapRecorder, RecordError, Recorder, RerunRecorder, ScenarioInfo, StepRecord};
-use crate::bench::ScenarioResult;
 use crate::sim::Metrics;
+use crate::sim::ScenarioResult;
 
 /// How to record.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

@@ -37,8 +37,9 @@ use super::foxglove_schema::foxglove_json_schema;
 use super::messages::{self, Header, JointState, PathState, PlanCurves, RunMetrics, Torque};
 use super::visuals::{LinkVisuals, Shape};
 use super::{controller_colour, nanos, RecordError, Recorder, ScenarioInfo, StepRecord};
-use crate::bench::{PlanSummary, ScenarioResult};
+use crate::plan::PlanSummary;
 use crate::sim::Metrics;
+use crate::sim::ScenarioResult;
 
 /// Link transforms are written every this much simulated time, s.
 pub const POSE_PERIOD: f64 = 0.01;

@@ -1,5 +1,5 @@
-//! Recording of runs: one recorder interface fed by the closed loop, so both formats get the
-//! same data.
+//! Recording of runs: the writers of the loop's output port ([`crate::sim::Recorder`], which
+//! the loop owns and this module implements), so both formats get the same data.
 //!
 //! [`FileRecorder`] fans every call out to an [`McapRecorder`] (`<scenario>.mcap`, JSON
 //! messages with JSON schemas for Foxglove and MCAP tools) and a [`RerunRecorder`]
@@ -24,78 +24,7 @@ pub use file_recorder::{FileRecorder, RecordOptions};
 pub use mcap_writer::McapRecorder;
 pub use rerun_writer::{RerunRecorder, RERUN_VERSION, TIMELINE};
 
-use crate::bench::ScenarioResult;
-use crate::control::Internals;
-use crate::model::{Chain, UrdfSource};
-use crate::path::PathMap;
-use crate::plan::Plan;
-use crate::sim::{Metrics, PathGeometry};
-
-/// What a recording knows about the scenario before the runs.
-pub struct ScenarioInfo<'a> {
-    pub name: &'a str,
-    /// The scenario's TOML text.
-    pub text: &'a str,
-    pub urdf: &'a UrdfSource,
-    pub chain: &'a Chain,
-    pub path: &'a dyn PathMap,
-    pub geometry: &'a PathGeometry,
-    pub plan: &'a Plan,
-}
-
-/// What the loop reports every control period.
-pub struct StepRecord<'a> {
-    /// Simulated time, s.
-    pub t: f64,
-    /// Joint state as the controller measured it.
-    pub q: &'a [f64],
-    pub qd: &'a [f64],
-    /// Commanded and applied torque, N·m, and the limits.
-    pub tau_cmd: &'a [f64],
-    pub tau_applied: &'a [f64],
-    pub limits: &'a [f64],
-    pub saturated: &'a [bool],
-    /// Plant tip position, m.
-    pub tip: [f64; 3],
-    /// Plant-side distance to the path, m.
-    pub normal_error: f64,
-    /// Plant-side progress.
-    pub lambda: f64,
-    pub internals: &'a Internals,
-    /// Link poses (position, quaternion xyzw) in URDF link order; empty unless
-    /// [`Recorder::wants_steps`].
-    pub link_poses: &'a [([f64; 3], [f64; 4])],
-}
-
-/// Receives a run as it happens.
-pub trait Recorder {
-    /// Before the runs of a scenario.
-    fn begin_scenario(&mut self, _info: &ScenarioInfo) {}
-    /// After the last run, with every run's metrics.
-    fn end_scenario(&mut self, _result: &ScenarioResult) {}
-    /// A controller run starts.
-    fn begin_run(&mut self, controller: &str, kind: &str);
-    /// Whether per-step detail (link poses) is wanted.
-    fn wants_steps(&self) -> bool {
-        false
-    }
-    /// One control period.
-    fn step(&mut self, record: &StepRecord);
-    /// The run ended with these metrics.
-    fn end_run(&mut self, metrics: &Metrics);
-    /// The process was asked to stop (`signal`: SIGINT or SIGTERM) after the runs so far; no
-    /// further run follows.
-    fn interrupted(&mut self, _signal: &str) {}
-}
-
-/// Records nothing.
-pub struct NullRecorder;
-
-impl Recorder for NullRecorder {
-    fn begin_run(&mut self, _controller: &str, _kind: &str) {}
-    fn step(&mut self, _record: &StepRecord) {}
-    fn end_run(&mut self, _metrics: &Metrics) {}
-}
+pub use crate::sim::{NullRecorder, Recorder, ScenarioInfo, StepRecord};
 
 /// The colour of the `index`-th controller of a scenario (RGBA in [0, 1]), the same in both
 /// formats.

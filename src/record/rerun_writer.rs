@@ -42,7 +42,7 @@ use super::blueprint::{self, Node};
 use super::rrd_sink::RrdFile;
 use super::visuals::{LinkVisuals, TopShape};
 use super::{controller_colour, nanos, RecordError, Recorder, ScenarioInfo, StepRecord};
-use crate::bench::ScenarioResult;
+use crate::sim::ScenarioResult;
 use crate::sim::{Metrics, Status};
 
 /// The timeline of simulated time.

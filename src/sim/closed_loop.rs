@@ -7,9 +7,9 @@ use rand_distr::{Distribution, Normal};
 
 use super::geometry::PathGeometry;
 use super::metrics::{Metrics, Status};
+use super::output::{Recorder, StepRecord};
 use crate::control::{Controller, Internals};
 use crate::plant::Plant;
-use crate::record::{Recorder, StepRecord};
 
 /// Loop settings.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,85 @@
+//! The loop's output port: what a run reports as it happens (a [`Recorder`] receives it), and
+//! the result of a scenario. The writers (`crate::record`) implement [`Recorder`]; the loop
+//! knows nothing of them.
+
+use serde::Serialize;
+
+use super::{Metrics, PathGeometry};
+use crate::control::Internals;
+use crate::model::{Chain, UrdfSource};
+use crate::path::PathMap;
+use crate::plan::{Plan, PlanSummary};
+
+/// The result of a scenario: its plan and one set of metrics per controller.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct ScenarioResult {
+    pub scenario: String,
+    pub plan: PlanSummary,
+    pub runs: Vec<Metrics>,
+}
+
+/// What a recording knows about the scenario before the runs.
+pub struct ScenarioInfo<'a> {
+    pub name: &'a str,
+    /// The scenario's TOML text.
+    pub text: &'a str,
+    pub urdf: &'a UrdfSource,
+    pub chain: &'a Chain,
+    pub path: &'a dyn PathMap,
+    pub geometry: &'a PathGeometry,
+    pub plan: &'a Plan,
+}
+
+/// What the loop reports every control period.
+pub struct StepRecord<'a> {
+    /// Simulated time, s.
+    pub t: f64,
+    /// Joint state as the controller measured it.
+    pub q: &'a [f64],
+    pub qd: &'a [f64],
+    /// Commanded and applied torque, N·m, and the limits.
+    pub tau_cmd: &'a [f64],
+    pub tau_applied: &'a [f64],
+    pub limits: &'a [f64],
+    pub saturated: &'a [bool],
+    /// Plant tip position, m.
+    pub tip: [f64; 3],
+    /// Plant-side distance to the path, m.
+    pub normal_error: f64,
+    /// Plant-side progress.
+    pub lambda: f64,
+    pub internals: &'a Internals,
+    /// Link poses (position, quaternion xyzw) in URDF link order; empty unless
+    /// [`Recorder::wants_steps`].
+    pub link_poses: &'a [([f64; 3], [f64; 4])],
+}
+
+/// Receives a run as it happens.
+pub trait Recorder {
+    /// Before the runs of a scenario.
+    fn begin_scenario(&mut self, _info: &ScenarioInfo) {}
+    /// After the last run, with every run's metrics.
+    fn end_scenario(&mut self, _result: &ScenarioResult) {}
+    /// A controller run starts.
+    fn begin_run(&mut self, controller: &str, kind: &str);
+    /// Whether per-step detail (link poses) is wanted.
+    fn wants_steps(&self) -> bool {
+        false
+    }
+    /// One control period.
+    fn step(&mut self, record: &StepRecord);
+    /// The run ended with these metrics.
+    fn end_run(&mut self, metrics: &Metrics);
+    /// The process was asked to stop (`signal`: SIGINT or SIGTERM) after the runs so far; no
+    /// further run follows.
+    fn interrupted(&mut self, _signal: &str) {}
+}
+
+/// Records nothing.
+pub struct NullRecorder;
+
+impl Recorder for NullRecorder {
+    fn begin_run(&mut self, _controller: &str, _kind: &str) {}
+    fn step(&mut self, _record: &StepRecord) {}
+    fn end_run(&mut self, _metrics: &Metrics) {}
+}
