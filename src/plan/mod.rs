@@ -2,6 +2,7 @@
 //! the joint torque limits, and its verification.
 
 pub mod constraints;
+pub mod controllable;
 mod error;
 mod planner;
 mod profile;
@@ -9,6 +10,7 @@ pub mod sampler;
 mod summary;
 pub mod verify;
 
+pub use controllable::ControllableSets;
 pub use error::PlanError;
 pub use planner::{plan, PlanOptions};
 pub use profile::{Plan, SingularPoint, SwitchKind, SwitchPoint};

@@ -1,0 +1,169 @@
+//! Controllable sets of the path (method §8, Pham & Pham 2018): on a grid `s_0 < … < s_N`, with
+//! `x = ṡ²`, `u = s̈` and `x_{i+1} = x_i + 2 Δ_i u`, the set `K_i = [K_i⁻, K_i⁺]` of the `x` at
+//! `s_i` from which the end can still be reached at rest within the torque limits. Backward
+//! from `K_N = {0}`: `K_i = { x ≥ 0 : ∃ u, lo ≤ a u + b x + c ≤ hi, x + 2 Δ_i u ∈ K_{i+1} }`, two
+//! 2-variable linear programmes per node. A state with `ṡ² > K⁺(s)` can no longer stop at the
+//! end within the limits: the quantity a robust tracker keeps a margin from.
+//!
+//! `margin` shrinks every limit to `(1 − margin)` of itself before the sets are computed: a
+//! robustness margin for errors in the coefficients (friction, payload).
+
+use super::constraints::{Coefficients, MAX_DOF};
+use super::sampler::Sampler;
+use super::PlanError;
+use crate::model::Chain;
+use crate::path::PathMap;
+
+/// The controllable sets on a grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllableSets {
+    /// Grid, path coordinate s.
+    pub s: Vec<f64>,
+    /// `K_i⁻` and `K_i⁺` (ṡ², per unit of s squared); an empty set has `lower > upper`.
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+}
+
+impl ControllableSets {
+    /// Computes the sets of `path` for `chain` on `grid` (increasing, from s0 to sf), the arm
+    /// placed on the path by inverse kinematics from `seed`, under `|τ_i| ≤ (1 − margin) limit_i`.
+    pub fn compute(
+        chain: &Chain,
+        path: &dyn PathMap,
+        grid: &[f64],
+        seed: &[f64],
+        limits: &[f64],
+        margin: f64,
+    ) -> Result<Self, PlanError> {
+        if !(0.0..1.0).contains(&margin) {
+            return Err(PlanError::Option {
+                field: "margin",
+                value: margin.to_string(),
+                reason: "must be in [0, 1)".into(),
+            });
+        }
+        let mut sampler = Sampler::new(chain, path)?;
+        let lim: Vec<f64> = limits.iter().map(|l| l * (1.0 - margin)).collect();
+        let mut coef = Vec::with_capacity(grid.len());
+        let mut theta = [0.0; MAX_DOF];
+        theta[..seed.len()].copy_from_slice(seed);
+        for (k, &s) in grid.iter().enumerate() {
+            let sample = sampler.sample(s, &theta)?;
+            if k + 1 < grid.len() {
+                theta = Sampler::predict(&sample, grid[k + 1] - s);
+            }
+            coef.push(sample.coef);
+        }
+        let n = grid.len();
+        let mut lower = vec![0.0; n];
+        let mut upper = vec![0.0; n];
+        for i in (0..n - 1).rev() {
+            let delta = grid[i + 1] - grid[i];
+            let (lo, hi) = stage(&coef[i], &lim, delta, lower[i + 1], upper[i + 1]);
+            lower[i] = lo;
+            upper[i] = hi;
+        }
+        Ok(ControllableSets {
+            s: grid.to_vec(),
+            lower,
+            upper,
+        })
+    }
+
+    /// `K⁺` at any s, linear between nodes (0 outside the grid's end).
+    pub fn upper_at(&self, s: f64) -> f64 {
+        interpolate(&self.s, &self.upper, s)
+    }
+
+    /// `K⁻` at any s, linear between nodes.
+    pub fn lower_at(&self, s: f64) -> f64 {
+        interpolate(&self.s, &self.lower, s)
+    }
+
+    /// The duration of the greedy forward pass inside the sets (maximum u that keeps
+    /// `x_{i+1} ≤ K⁺_{i+1}`): the time-optimal profile on this grid (Pham & Pham).
+    pub fn greedy_duration(
+        &self,
+        chain: &Chain,
+        path: &dyn PathMap,
+        seed: &[f64],
+        limits: &[f64],
+    ) -> Result<f64, PlanError> {
+        let mut sampler = Sampler::new(chain, path)?;
+        let mut theta = [0.0; MAX_DOF];
+        theta[..seed.len()].copy_from_slice(seed);
+        let mut x = 0.0f64;
+        let mut t = 0.0;
+        for k in 0..self.s.len() - 1 {
+            let sample = sampler.sample(self.s[k], &theta)?;
+            let delta = self.s[k + 1] - self.s[k];
+            theta = Sampler::predict(&sample, delta);
+            let mut u = (self.upper[k + 1] - x) / (2.0 * delta);
+            for i in 0..sample.coef.n {
+                let (a, b, c) = (sample.coef.a[i], sample.coef.b[i], sample.coef.c[i]);
+                if a.abs() < 1e-14 {
+                    continue;
+                }
+                let (u1, u2) = ((limits[i] - b * x - c) / a, (-limits[i] - b * x - c) / a);
+                u = u.min(u1.max(u2));
+            }
+            let next = (x + 2.0 * delta * u).clamp(0.0, self.upper[k + 1].max(0.0));
+            t += 2.0 * delta / (x.sqrt() + next.sqrt()).max(f64::MIN_POSITIVE);
+            x = next;
+        }
+        Ok(t)
+    }
+}
+
+fn interpolate(s: &[f64], v: &[f64], at: f64) -> f64 {
+    let k = s.partition_point(|x| *x <= at);
+    if k == 0 {
+        return v[0];
+    }
+    if k >= s.len() {
+        return *v.last().unwrap_or(&0.0);
+    }
+    let w = (at - s[k - 1]) / (s[k] - s[k - 1]);
+    v[k - 1] + w * (v[k] - v[k - 1])
+}
+
+/// `[min x, max x]` of the stage programme: half-planes `α x + β u ≤ γ` from the joint rows,
+/// `K⁻_{next} ≤ x + 2Δu ≤ K⁺_{next}` and `x ≥ 0`, by enumerating the vertices of the feasible
+/// polygon (at most 2n + 3 lines). Empty: `(+∞, −∞)`.
+fn stage(c: &Coefficients, lim: &[f64], delta: f64, next_lo: f64, next_hi: f64) -> (f64, f64) {
+    let mut hp = [[0.0f64; 3]; 2 * MAX_DOF + 3];
+    let mut m = 0;
+    for i in 0..c.n {
+        let (a, b, cc) = (c.a[i], c.b[i], c.c[i]);
+        hp[m] = [b, a, lim[i] - cc];
+        hp[m + 1] = [-b, -a, lim[i] + cc];
+        m += 2;
+    }
+    hp[m] = [1.0, 2.0 * delta, next_hi];
+    hp[m + 1] = [-1.0, -2.0 * delta, -next_lo];
+    hp[m + 2] = [-1.0, 0.0, 0.0];
+    m += 3;
+    let hp = &hp[..m];
+    let feasible = |x: f64, u: f64| {
+        hp.iter()
+            .all(|h| h[0] * x + h[1] * u <= h[2] + 1e-9 * (1.0 + h[2].abs()))
+    };
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..m {
+        for j in i + 1..m {
+            let (a1, b1, c1) = (hp[i][0], hp[i][1], hp[i][2]);
+            let (a2, b2, c2) = (hp[j][0], hp[j][1], hp[j][2]);
+            let det = a1 * b2 - a2 * b1;
+            if det.abs() < 1e-14 {
+                continue;
+            }
+            let x = (c1 * b2 - c2 * b1) / det;
+            let u = (a1 * c2 - a2 * c1) / det;
+            if x.is_finite() && u.is_finite() && feasible(x, u) {
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+    }
+    (lo.max(0.0), hi)
+}
