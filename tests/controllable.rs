@@ -78,3 +78,22 @@ fn controllable_sets_of_the_paper_lap_match_the_reachability_reference() {
         .all(|(r, s)| *r <= *s + 1e-12));
     assert!(ControllableSets::compute(&chain, &circle, &grid, &SEED, &LIMITS, 1.0).is_err());
 }
+
+#[test]
+fn the_controllable_set_peer_is_a_kind_with_a_checked_margin() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = common::scenario_variant(dir.path(), "beyond_nominal_full", "bad_margin", |s| {
+        s.replace("margin = 0.05 ", "margin = 1.5 ")
+    });
+    let (code, _, stderr) = common::pathtrack(&["run", &f, "--no-record"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(
+        stderr.contains("controller.controllable-set.margin") && stderr.contains("1.5"),
+        "{stderr}"
+    );
+    // At the full limits, no friction, the peer stays on the path (measured 0.0222 mm) where
+    // the paper's method loses 9.5 mm; the bounds of the scenario hold both.
+    let (code, stdout, stderr) =
+        common::pathtrack(&["check", "scenarios/beyond_nominal_full.toml"]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+}

@@ -8,6 +8,54 @@ use super::{
     TimeScaling, TimeScalingGains,
 };
 
+/// `kind = "controllable-set"`: the peer baseline of Pham & Pham (ICRA 2018), robust
+/// controllable-set path tracking ([`TimeScaling::controllable_set`]). Keys: `omega` (or `kp`,
+/// `kv`) of the joint tracking law, `margin` (the robustness margin on the limits, default
+/// 0.05), `terminal_omega`, `terminal_time`.
+pub struct ControllableSetKind;
+
+/// The controllable-set peer's configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllableSetConfig {
+    pub gains: TimeScalingGains,
+    /// Fraction by which every limit is shrunk for the sets, in [0, 1).
+    pub margin: f64,
+}
+
+impl ControllerKind for ControllableSetKind {
+    type Config = ControllableSetConfig;
+    fn kind(&self) -> &'static str {
+        "controllable-set"
+    }
+    fn parse(&self, t: &mut ControllerTable) -> Result<ControllableSetConfig, ConfigError> {
+        let kind = self.kind();
+        let margin = match t.number("margin")? {
+            None => 0.05,
+            Some(m) if (0.0..1.0).contains(&m) => m,
+            Some(m) => return Err(ConfigError::new("margin", format!("{m} must be in [0, 1)"))),
+        };
+        let w = Written::read(t)?;
+        let base = w.base(kind)?;
+        Written::unused("ki", w.ki, kind)?;
+        Written::unused("ks", w.ks, kind)?;
+        let mut g = TimeScalingGains::from_omega(base, 0.0);
+        set(&mut g.kp, w.kp);
+        set(&mut g.kv, w.kv);
+        w.terminal(g.kp, &mut g.terminal_omega, &mut g.terminal_time);
+        Ok(ControllableSetConfig { gains: g, margin })
+    }
+    fn build(
+        &self,
+        name: &str,
+        c: &ControllableSetConfig,
+        ctx: &ControllerContext,
+    ) -> Result<Box<dyn Controller>, BuildError> {
+        Ok(Box::new(TimeScaling::controllable_set(
+            name, ctx, c.gains, c.margin,
+        )?))
+    }
+}
+
 /// The gain keys as written (each > 0 when given).
 struct Written {
     omega: Option<f64>,

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use super::{ControlError, Controller, ControllerContext, Internals, Phase, MAX_N};
 use crate::model::{kinematics, Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
-use crate::plan::Plan;
+use crate::plan::{ControllableSets, Plan};
 
 /// Gains of the time-scaling baseline.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,6 +58,10 @@ pub struct TimeScaling {
     s_meas: f64,
     s_terminal: f64,
     terminal: bool,
+    /// The `controllable-set` peer: the reference's path acceleration aims at the sets' upper
+    /// edge instead of following the ṡ² law (see [`TimeScaling::controllable_set`]).
+    sets: Option<Arc<ControllableSets>>,
+    kind: &'static str,
 }
 
 impl TimeScaling {
@@ -89,7 +93,47 @@ impl TimeScaling {
             s_meas: ctx.path.s_range().0,
             s_terminal: ctx.plan.at_time(ctx.plan.duration - gains.terminal_time).0,
             terminal: false,
+            sets: None,
+            kind: "time-scaling",
         })
+    }
+
+    /// The peer baseline `controllable-set` (H. Pham and Q.-C. Pham, "Time-optimal path
+    /// tracking via reachability analysis", ICRA 2018): the same joint-space computed-torque
+    /// tracking of a reference `s_r` as this controller, but with `s̈_r` aimed at the upper edge
+    /// of the next controllable set, `u = (K⁺(s_r + Δ) − ṡ_r²) / (2Δ)` (Δ the plan's grid step
+    /// at `s_r`, at least `ṡ_r T`), floored at its lower edge, then clipped to the interval the
+    /// torque limits allow after the tracking terms. The sets are computed once, on the plan's
+    /// nodes, with every limit shrunk by `margin` (the robustness margin on the constraint
+    /// coefficients; the paper leaves its size open). Choices the paper leaves open: the
+    /// tracking law is the joint PD of this module (double pole at −ω), and near the end the
+    /// reference is regulated to sf as here.
+    pub fn controllable_set(
+        name: &str,
+        ctx: &ControllerContext,
+        gains: TimeScalingGains,
+        margin: f64,
+    ) -> Result<Self, ModelError> {
+        let mut c = Self::new(name, ctx, gains)?;
+        let n = c.n;
+        let sets = ControllableSets::compute(
+            &c.chain,
+            c.path.as_ref(),
+            &ctx.plan.s,
+            &ctx.plan.theta[0][..n],
+            &c.limits,
+            margin,
+        )
+        .map_err(|e| {
+            ModelError::invalid(
+                &c.chain.file,
+                "controllable sets of the path",
+                e.to_string(),
+            )
+        })?;
+        c.sets = Some(Arc::new(sets));
+        c.kind = "controllable-set";
+        Ok(c)
     }
 
     /// θ(s) on the desired path by Newton iterations from the previous reference.
@@ -127,7 +171,7 @@ impl Controller for TimeScaling {
         &self.name
     }
     fn kind(&self) -> &'static str {
-        "time-scaling"
+        self.kind
     }
     fn reset(&mut self) {
         let n = self.n;
@@ -207,6 +251,20 @@ impl Controller for TimeScaling {
         let sdd_c = if self.terminal {
             let w = g.terminal_omega;
             -2.0 * w * sd_r - w * w * (self.s_r - sf)
+        } else if let Some(k) = &self.sets {
+            // Aim ṡ² at the upper edge of the next controllable set, floored at its lower edge.
+            let j = k.s.partition_point(|v| *v <= self.s_r).min(k.s.len() - 1);
+            let step = if j > 0 {
+                k.s[j] - k.s[j - 1]
+            } else {
+                k.s[1] - k.s[0]
+            };
+            let delta = step.max(sd_r.abs() * self.period).max(1e-12);
+            let ahead = (self.s_r + delta).min(sf);
+            let x = sd_r * sd_r.abs();
+            let aim = (k.upper_at(ahead) - x) / (2.0 * delta);
+            let floor = (k.lower_at(ahead) - x) / (2.0 * delta);
+            aim.max(floor)
         } else {
             sdd_n + g.ks * (x_n - sd_r * sd_r.abs())
         };
