@@ -51,9 +51,7 @@ fn controllable_sets_of_the_paper_lap_match_the_reachability_reference() {
     // The greedy forward pass inside the sets is the reference's time-optimal profile on the
     // same grid; both are first order in the grid (u constant per interval), so they sit
     // below the planner's lap by O(Δ) (5.7e-4 at 2000 intervals, 4.8e-5 at 20000).
-    let greedy = sets
-        .greedy_duration(&chain, &circle, &SEED, &LIMITS)
-        .unwrap();
+    let greedy = sets.greedy_duration(&LIMITS);
     let same_grid = topp::duration(&chain, &circle, &SEED, &LIMITS, n);
     let planned = plan(&chain, &circle, &SEED, &PlanOptions::default())
         .unwrap()

@@ -22,6 +22,8 @@ pub struct ControllableSets {
     /// `K_i⁻` and `K_i⁺` (ṡ², per unit of s squared); an empty set has `lower > upper`.
     pub lower: Vec<f64>,
     pub upper: Vec<f64>,
+    /// The path-dynamics coefficients at the nodes (for the greedy pass).
+    coef: Vec<Coefficients>,
 }
 
 impl ControllableSets {
@@ -67,6 +69,7 @@ impl ControllableSets {
             s: grid.to_vec(),
             lower,
             upper,
+            coef,
         })
     }
 
@@ -80,38 +83,28 @@ impl ControllableSets {
         interpolate(&self.s, &self.lower, s)
     }
 
-    /// The duration of the greedy forward pass inside the sets (maximum u that keeps
-    /// `x_{i+1} ≤ K⁺_{i+1}`): the time-optimal profile on this grid (Pham & Pham).
-    pub fn greedy_duration(
-        &self,
-        chain: &Chain,
-        path: &dyn PathMap,
-        seed: &[f64],
-        limits: &[f64],
-    ) -> Result<f64, PlanError> {
-        let mut sampler = Sampler::new(chain, path)?;
-        let mut theta = [0.0; MAX_DOF];
-        theta[..seed.len()].copy_from_slice(seed);
+    /// The duration of the greedy forward pass inside the sets (maximum u under `|τ_i| ≤
+    /// limits_i` that keeps `x_{i+1} ≤ K⁺_{i+1}`): the time-optimal profile on this grid
+    /// (Pham & Pham).
+    pub fn greedy_duration(&self, limits: &[f64]) -> f64 {
         let mut x = 0.0f64;
         let mut t = 0.0;
-        for k in 0..self.s.len() - 1 {
-            let sample = sampler.sample(self.s[k], &theta)?;
+        for (k, c) in self.coef[..self.s.len() - 1].iter().enumerate() {
             let delta = self.s[k + 1] - self.s[k];
-            theta = Sampler::predict(&sample, delta);
             let mut u = (self.upper[k + 1] - x) / (2.0 * delta);
-            for i in 0..sample.coef.n {
-                let (a, b, c) = (sample.coef.a[i], sample.coef.b[i], sample.coef.c[i]);
+            for i in 0..c.n {
+                let (a, b, cc) = (c.a[i], c.b[i], c.c[i]);
                 if a.abs() < 1e-14 {
                     continue;
                 }
-                let (u1, u2) = ((limits[i] - b * x - c) / a, (-limits[i] - b * x - c) / a);
+                let (u1, u2) = ((limits[i] - b * x - cc) / a, (-limits[i] - b * x - cc) / a);
                 u = u.min(u1.max(u2));
             }
             let next = (x + 2.0 * delta * u).clamp(0.0, self.upper[k + 1].max(0.0));
             t += 2.0 * delta / (x.sqrt() + next.sqrt()).max(f64::MIN_POSITIVE);
             x = next;
         }
-        Ok(t)
+        t
     }
 }
 

@@ -101,6 +101,37 @@ fn max_u(rows: &[[f64; 3]], limits: &[f64], delta: f64, x: f64, x_next_max: f64)
     hi
 }
 
+/// The stage coefficients on `n` uniform intervals: the interval Δ and the rows at each node.
+fn rows_on_grid(
+    chain: &Chain,
+    path: &dyn PathMap,
+    seed: &[f64],
+    n: usize,
+) -> (f64, Vec<Vec<[f64; 3]>>) {
+    let (s0, sf) = path.s_range();
+    let delta = (sf - s0) / n as f64;
+    let ds = 1e-4 * (sf - s0);
+    let mut rows = Vec::with_capacity(n + 1);
+    let mut q = seed.to_vec();
+    for k in 0..=n {
+        let s = s0 + delta * k as f64;
+        let (r, q0) = coefficients(chain, path, s, &q, ds);
+        q = q0[..chain.dof()].to_vec();
+        rows.push(r);
+    }
+    (delta, rows)
+}
+
+/// Backward: the upper edges `K_i⁺` of the controllable sets (rest at the end).
+fn upper_edges(rows: &[Vec<[f64; 3]>], limits: &[f64], delta: f64) -> Vec<f64> {
+    let n = rows.len() - 1;
+    let mut k_max = vec![0.0; n + 1];
+    for i in (0..n).rev() {
+        k_max[i] = max_x(&rows[i], limits, delta, k_max[i + 1]).max(0.0);
+    }
+    k_max
+}
+
 /// The upper edges `K_i⁺` of the controllable sets on `n` uniform intervals (rest at the end).
 pub fn controllable_upper(
     chain: &Chain,
@@ -109,42 +140,14 @@ pub fn controllable_upper(
     limits: &[f64],
     n: usize,
 ) -> Vec<f64> {
-    let (s0, sf) = path.s_range();
-    let delta = (sf - s0) / n as f64;
-    let ds = 1e-4 * (sf - s0);
-    let mut rows = Vec::with_capacity(n + 1);
-    let mut q = seed.to_vec();
-    for k in 0..=n {
-        let s = s0 + delta * k as f64;
-        let (r, q0) = coefficients(chain, path, s, &q, ds);
-        q = q0[..chain.dof()].to_vec();
-        rows.push(r);
-    }
-    let mut k_max = vec![0.0; n + 1];
-    for i in (0..n).rev() {
-        k_max[i] = max_x(&rows[i], limits, delta, k_max[i + 1]).max(0.0);
-    }
-    k_max
+    let (delta, rows) = rows_on_grid(chain, path, seed, n);
+    upper_edges(&rows, limits, delta)
 }
 
 /// The minimum rest-to-rest duration along `path` under `|τ_i| ≤ limits_i`, on `n` intervals.
 pub fn duration(chain: &Chain, path: &dyn PathMap, seed: &[f64], limits: &[f64], n: usize) -> f64 {
-    let (s0, sf) = path.s_range();
-    let delta = (sf - s0) / n as f64;
-    let ds = 1e-4 * (sf - s0);
-    let mut rows = Vec::with_capacity(n + 1);
-    let mut q = seed.to_vec();
-    for k in 0..=n {
-        let s = s0 + delta * k as f64;
-        let (r, q0) = coefficients(chain, path, s, &q, ds);
-        q = q0[..chain.dof()].to_vec();
-        rows.push(r);
-    }
-    // Backward: controllable sets [0, k_max].
-    let mut k_max = vec![0.0; n + 1];
-    for i in (0..n).rev() {
-        k_max[i] = max_x(&rows[i], limits, delta, k_max[i + 1]).max(0.0);
-    }
+    let (delta, rows) = rows_on_grid(chain, path, seed, n);
+    let k_max = upper_edges(&rows, limits, delta);
     // Forward: greedy maximum acceleration within the controllable sets.
     let mut x = vec![0.0; n + 1];
     for i in 0..n {
