@@ -1,16 +1,18 @@
 //! A user's own path through the tube map (method §8): the tube map of a circle reproduces
-//! the polar circle of the paper, the planner converges and is optimal on a spline contour,
-//! and bad spline input is named.
+//! the polar circle of the paper, the planner converges and is optimal on a spline contour
+//! and on a blended polyline (whose curvature breaks it takes as nodes), and bad spline and
+//! polyline input is named.
 
 mod common;
 
 use std::sync::Arc;
 
 use common::{pathtrack, repo, scenario_variant};
+use nalgebra::DMatrix;
 use pathtrack::bench::prepare;
 use pathtrack::model::Chain;
 use pathtrack::path::curve::{ArcCircle, ArcLength, CubicSpline};
-use pathtrack::path::{Circle, PathMap, TubeMap};
+use pathtrack::path::{BlendedPolyline, Circle, PathError, PathMap, TubeMap};
 use pathtrack::plan::{plan, PlanOptions};
 use pathtrack::record::NullRecorder;
 use pathtrack::scenario::Scenario;
@@ -156,6 +158,211 @@ fn a_points_file_gives_the_same_path_as_points() {
     let from_file = prepare(&Scenario::load(&f).unwrap()).unwrap();
     let inline = prepare(&Scenario::load(repo("scenarios/spline_contour.toml")).unwrap()).unwrap();
     assert_eq!(from_file.plan.duration, inline.plan.duration);
+}
+
+/// The move of `scenarios/pick_and_place.toml`.
+fn pick_and_place() -> TubeMap {
+    let line = BlendedPolyline::new(
+        &[[0.15, 0.30], [0.15, 0.45], [-0.15, 0.45], [-0.15, 0.30]],
+        0.03,
+        false,
+    )
+    .unwrap();
+    TubeMap::new(Arc::new(line), 1.0)
+}
+
+/// A path that hides its curvature breaks from the planner (and the replay).
+#[derive(Debug)]
+struct HiddenBreaks(TubeMap);
+
+impl PathMap for HiddenBreaks {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn s_range(&self) -> (f64, f64) {
+        self.0.s_range()
+    }
+    fn x_d(&self) -> &[f64] {
+        self.0.x_d()
+    }
+    fn point(&self, p: &[f64], q: &mut [f64]) {
+        self.0.point(p, q)
+    }
+    fn jacobian(&self, p: &[f64], j1: &mut DMatrix<f64>) {
+        self.0.jacobian(p, j1)
+    }
+    fn bias(&self, p: &[f64], pd: &[f64], out: &mut [f64]) {
+        self.0.bias(p, pd, out)
+    }
+    fn coords(&self, q: &[f64], s_hint: f64, p: &mut [f64]) -> Result<(), PathError> {
+        self.0.coords(q, s_hint, p)
+    }
+    fn length(&self) -> f64 {
+        self.0.length()
+    }
+    fn arc_length(&self, s: f64) -> f64 {
+        s
+    }
+    fn describe(&self) -> String {
+        "hidden breaks".into()
+    }
+}
+
+fn plan_at(path: &dyn PathMap, resolution: usize) -> pathtrack::plan::Plan {
+    let o = PlanOptions {
+        resolution,
+        torque_margin: 0.9,
+        verify_factor: 0,
+    };
+    plan(&scara(), path, &SEED, &o).unwrap()
+}
+
+#[test]
+fn the_blended_polyline_plan_is_exact_at_its_curvature_breaks() {
+    let line = pick_and_place();
+    let chain = scara();
+    // With the breaks as nodes: the replay's excess falls with the square of the interval,
+    // and the duration converges.
+    let mut with = Vec::new();
+    for r in [500, 1000, 2000] {
+        let p = plan_at(&line, r);
+        let v = pathtrack::plan::verify::replay(&p, &chain, &line, 10).unwrap();
+        println!(
+            "pick-and-place at {r}: {:.7} s, replay excess {:.4} % at s = {:.4}",
+            p.duration,
+            100.0 * v.max_excess,
+            v.at_s
+        );
+        with.push((p.duration, v.max_excess));
+    }
+    let change = (with[0].0 - with[2].0).abs() / with[2].0;
+    assert!(
+        change < 5e-4,
+        "500 vs 2000 intervals: {change:.2e} (measured 3.8e-5)"
+    );
+    assert!(
+        with[2].1 <= 5e-4,
+        "replay excess at 2000: {:.4} % (measured 0.0327 %)",
+        100.0 * with[2].1
+    );
+    assert!(
+        with[1].1 < with[0].1 / 3.0 && with[2].1 < with[1].1 / 3.0,
+        "second order: {with:?} (measured 0.42 / 0.12 / 0.033 %)"
+    );
+    // Without them (the same curve, its breaks hidden) the profile straddles the jumps: the
+    // torque the replay needs leaves the limits by percents at every resolution.
+    let hidden = HiddenBreaks(line.clone());
+    for r in [1000, 2000] {
+        let p = plan_at(&hidden, r);
+        let v = pathtrack::plan::verify::replay(&p, &chain, &line, 10).unwrap();
+        println!(
+            "hidden breaks at {r}: replay excess {:.3} %",
+            100.0 * v.max_excess
+        );
+        assert!(
+            v.max_excess > 1e-2,
+            "hidden breaks at {r}: {:.3} % (measured 1.1 / 2.3 %)",
+            100.0 * v.max_excess
+        );
+    }
+    let reference = topp::duration(&chain, &line, &SEED, &[1.8, 0.9], 20_000);
+    let rel = (with[2].0 - reference).abs() / reference;
+    println!(
+        "pick-and-place: planner {:.7} s, reachability {reference:.7} s ({rel:.1e})",
+        with[2].0
+    );
+    assert!(
+        rel < 1e-4,
+        "planner {} vs reachability {reference}: {rel:.2e} (measured 6.5e-5)",
+        with[2].0
+    );
+}
+
+#[test]
+fn bad_polyline_input_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: Vec<Case> = vec![
+        (
+            "blend_too_large",
+            Box::new(|s: String| s.replace("blend_radius = 0.03", "blend_radius = 0.2")),
+            vec![
+                "path.blend_radius",
+                "point 1 (0.15, 0.45)",
+                "too short",
+                "at most",
+            ],
+        ),
+        (
+            "blend_missing",
+            Box::new(|s: String| s.replace("blend_radius = 0.03", "")),
+            vec!["path.blend_radius", "required"],
+        ),
+        (
+            "blend_negative",
+            Box::new(|s: String| s.replace("blend_radius = 0.03", "blend_radius = -0.01")),
+            vec!["path.blend_radius", "-0.01"],
+        ),
+        (
+            "one_point",
+            Box::new(|s: String| {
+                s.replace(
+                    "points = [[0.15, 0.30], [0.15, 0.45], [-0.15, 0.45], [-0.15, 0.30]]",
+                    "points = [[0.15, 0.30]]",
+                )
+            }),
+            vec!["path.points", "at least 2 points"],
+        ),
+        (
+            "doubles_back",
+            Box::new(|s: String| s.replace("[-0.15, 0.45], [-0.15, 0.30]", "[0.15, 0.35]")),
+            vec!["path.points", "doubles back", "point 1"],
+        ),
+        (
+            "repeated",
+            Box::new(|s: String| s.replace("[-0.15, 0.45],", "[0.15, 0.45],")),
+            vec!["path.points", "point 2 repeats point 1"],
+        ),
+        (
+            "csv_bad_line",
+            Box::new(|s: String| {
+                s.replace(
+                    "points = [[0.15, 0.30], [0.15, 0.45], [-0.15, 0.45], [-0.15, 0.30]]",
+                    "points_file = \"bad.csv\"",
+                )
+            }),
+            vec!["path.points_file", "line 2", "not x,y"],
+        ),
+        (
+            "out_of_reach",
+            Box::new(|s: String| s.replace("[-0.15, 0.45]", "[-0.15, 0.75]")),
+            vec!["path", "workspace", "s = "],
+        ),
+        (
+            "spline_key",
+            Box::new(|s: String| s.replace("type = \"polyline\"", "type = \"spline\"")),
+            vec!["path.blend_radius", "not a field of a spline path"],
+        ),
+    ];
+    std::fs::write(
+        dir.path().join("bad.csv"),
+        "0.15,0.30
+0.15;0.45
+",
+    )
+    .unwrap();
+    for (name, edit, words) in cases {
+        let f = scenario_variant(dir.path(), "pick_and_place", name, edit);
+        let (code, stdout, stderr) = pathtrack(&["run", &f, "--no-record"]);
+        assert_eq!(code, Some(2), "{name}: {stdout}{stderr}");
+        assert_eq!(
+            stderr.trim().lines().count(),
+            1,
+            "{name}: one line: {stderr}"
+        );
+        for w in words {
+            assert!(stderr.contains(w), "{name}: '{w}' not in {stderr}");
+        }
+    }
 }
 
 /// A case: its name, the edit to the scenario text, the words the error must contain.

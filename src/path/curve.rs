@@ -37,6 +37,12 @@ pub trait Curve: Send + Sync + std::fmt::Debug {
     /// A short description for tables.
     fn describe(&self) -> String;
 
+    /// The arc lengths in `[0, length)` where the curvature jumps (the curve is only C¹
+    /// there); a closed curve lists 0 if its seam is such a point. Empty for C² curves.
+    fn breaks(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
     /// The frame at any s: a closed curve wraps; an open one continues along its end
     /// tangents as straight lines (so the tube map is defined past the ends).
     fn frame(&self, s: f64) -> CurveFrame {
@@ -312,7 +318,7 @@ impl ParamCurve for Ellipse {
     }
 }
 
-/// Why spline points do not make a curve.
+/// Why points do not make a curve.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CurveError {
     #[error("needs at least {need} points ({got} given)")]
@@ -323,6 +329,20 @@ pub enum CurveError {
     Repeated { index: usize, x: f64, y: f64 },
     #[error("the closed curve crosses itself near ({x:.4}, {y:.4})")]
     SelfIntersecting { x: f64, y: f64 },
+    #[error("blend radius {radius} must be a positive number of metres")]
+    BadRadius { radius: f64 },
+    #[error("the path doubles back on itself at point {index} ({x}, {y}): no arc can blend it")]
+    Reverses { index: usize, x: f64, y: f64 },
+    #[error(
+        "point {index} ({x}, {y}): its segments are too short for blend radius {radius} m (at most {fits:.6} m fits there)"
+    )]
+    BlendTooLarge {
+        index: usize,
+        x: f64,
+        y: f64,
+        radius: f64,
+        fits: f64,
+    },
 }
 
 /// The cubic spline through points, parametrised by chord length: periodic when closed,
@@ -340,36 +360,7 @@ pub struct CubicSpline {
 
 impl CubicSpline {
     pub fn new(points: &[[f64; 2]], closed: bool) -> Result<Self, CurveError> {
-        let mut pts = points.to_vec();
-        for (index, p) in pts.iter().enumerate() {
-            if !(p[0].is_finite() && p[1].is_finite()) {
-                return Err(CurveError::NotFinite {
-                    index,
-                    x: p[0],
-                    y: p[1],
-                });
-            }
-        }
-        if closed && pts.len() > 1 && pts.first() == pts.last() {
-            pts.pop();
-        }
-        let need = if closed { 3 } else { 2 };
-        if pts.len() < need {
-            return Err(CurveError::TooFew {
-                need,
-                got: pts.len(),
-            });
-        }
-        for index in 1..pts.len() {
-            let (a, b) = (pts[index - 1], pts[index]);
-            if (a[0] - b[0]).hypot(a[1] - b[1]) <= 1e-9 {
-                return Err(CurveError::Repeated {
-                    index,
-                    x: b[0],
-                    y: b[1],
-                });
-            }
-        }
+        let mut pts = checked_points(points, closed)?;
         if closed {
             pts.push(pts[0]);
         }
@@ -402,8 +393,7 @@ impl CubicSpline {
         Ok(spline)
     }
 
-    /// A closed curve must not cross itself: the segments of a fine sampling are tested pair
-    /// by pair (neighbours excepted).
+    /// A closed curve must not cross itself (a fine sampling, [`crosses_itself`]).
     fn check_simple(&self) -> Result<(), CurveError> {
         let per = 16;
         let total = *self.knots.last().unwrap();
@@ -411,27 +401,76 @@ impl CubicSpline {
         let pts: Vec<[f64; 2]> = (0..count)
             .map(|k| self.derivatives(total * k as f64 / count as f64)[0])
             .collect();
-        let seg = |i: usize| (pts[i], pts[(i + 1) % count]);
-        let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
-            (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-        };
-        for i in 0..count {
-            for j in i + 2..count {
-                if i == 0 && j == count - 1 {
-                    continue;
-                }
-                let ((p1, p2), (q1, q2)) = (seg(i), seg(j));
-                let d1 = cross(q1, q2, p1);
-                let d2 = cross(q1, q2, p2);
-                let d3 = cross(p1, p2, q1);
-                let d4 = cross(p1, p2, q2);
-                if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
-                    return Err(CurveError::SelfIntersecting { x: p1[0], y: p1[1] });
-                }
+        match crosses_itself(&pts) {
+            Some([x, y]) => Err(CurveError::SelfIntersecting { x, y }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Points for a curve through them: finite, at least 2 (open) or 3 (closed), no point
+/// repeating the one before. A closed curve's last point may repeat its first (dropped).
+pub(crate) fn checked_points(
+    points: &[[f64; 2]],
+    closed: bool,
+) -> Result<Vec<[f64; 2]>, CurveError> {
+    let mut pts = points.to_vec();
+    for (index, p) in pts.iter().enumerate() {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return Err(CurveError::NotFinite {
+                index,
+                x: p[0],
+                y: p[1],
+            });
+        }
+    }
+    if closed && pts.len() > 1 && pts.first() == pts.last() {
+        pts.pop();
+    }
+    let need = if closed { 3 } else { 2 };
+    if pts.len() < need {
+        return Err(CurveError::TooFew {
+            need,
+            got: pts.len(),
+        });
+    }
+    for index in 1..pts.len() {
+        let (a, b) = (pts[index - 1], pts[index]);
+        if (a[0] - b[0]).hypot(a[1] - b[1]) <= 1e-9 {
+            return Err(CurveError::Repeated {
+                index,
+                x: b[0],
+                y: b[1],
+            });
+        }
+    }
+    Ok(pts)
+}
+
+/// Where the closed polygon through `pts` crosses itself (its segments tested pair by pair,
+/// neighbours excepted), if it does.
+pub(crate) fn crosses_itself(pts: &[[f64; 2]]) -> Option<[f64; 2]> {
+    let count = pts.len();
+    let seg = |i: usize| (pts[i], pts[(i + 1) % count]);
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    for i in 0..count {
+        for j in i + 2..count {
+            if i == 0 && j == count - 1 {
+                continue;
+            }
+            let ((p1, p2), (q1, q2)) = (seg(i), seg(j));
+            let d1 = cross(q1, q2, p1);
+            let d2 = cross(q1, q2, p2);
+            let d3 = cross(p1, p2, q1);
+            let d4 = cross(p1, p2, q2);
+            if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+                return Some(p1);
             }
         }
-        Ok(())
     }
+    None
 }
 
 /// Natural end conditions: `M_0 = M_last = 0`, the tridiagonal system of the interior knots.

@@ -9,6 +9,7 @@ pub mod curve;
 mod cylinder;
 pub mod dynamics;
 mod error;
+mod polyline;
 mod segment;
 mod tube;
 
@@ -16,6 +17,7 @@ pub use circle::Circle;
 pub use cylinder::Cylinder;
 pub use dynamics::{DynamicsError, PathDynamics};
 pub use error::PathError;
+pub use polyline::BlendedPolyline;
 pub use segment::Segment;
 pub use tube::TubeMap;
 
@@ -45,6 +47,14 @@ pub trait PathMap: Send + Sync + std::fmt::Debug {
     fn arc_length(&self, s: f64) -> f64;
     /// A short description for tables.
     fn describe(&self) -> String;
+
+    /// The values of s in `(s0, sf)` where the path's curvature jumps (a blended polyline's
+    /// arc meeting a line), ascending: the map is only C¹ there, so `bias` differs on the two
+    /// sides. The planner makes each a pair of nodes, one on each side (the left side taken at
+    /// the float just below). Empty for C² paths.
+    fn breaks(&self) -> Vec<f64> {
+        Vec::new()
+    }
 
     /// A point of the desired path (x = x_d) at `s`.
     fn desired_point(&self, s: f64, q: &mut [f64]) {

@@ -110,6 +110,28 @@ impl PathMap for TubeMap {
     fn arc_length(&self, s: f64) -> f64 {
         s
     }
+    fn breaks(&self) -> Vec<f64> {
+        let per_lap = self.curve.breaks();
+        if per_lap.is_empty() {
+            return per_lap;
+        }
+        let l = self.curve.length();
+        let laps = if self.curve.closed() {
+            self.laps.ceil() as usize
+        } else {
+            1
+        };
+        let mut out = Vec::with_capacity(per_lap.len() * laps);
+        for lap in 0..laps {
+            for b in &per_lap {
+                let s = lap as f64 * l + b;
+                if s > 0.0 && s < self.s_end {
+                    out.push(s);
+                }
+            }
+        }
+        out
+    }
     fn describe(&self) -> String {
         if self.curve.closed() {
             format!("{}, {} lap(s)", self.curve.describe(), self.laps)
@@ -156,7 +178,30 @@ impl TubeMap {
 #[cfg(test)]
 mod tests {
     use super::super::curve::{ArcCircle, ArcLength, CubicSpline, Ellipse};
+    use super::super::BlendedPolyline;
     use super::*;
+
+    #[test]
+    fn a_closed_polylines_breaks_repeat_every_lap_inside_the_path() {
+        let maps = maps();
+        let m = &maps[4];
+        let per_lap = m.curve().breaks();
+        let l = m.curve().length();
+        let all = m.breaks();
+        // 5 corners, two breaks each; the seam at s = 0 is the path's start, not a break of
+        // the path; the seam at one lap is.
+        assert_eq!(per_lap.len(), 10);
+        assert_eq!(per_lap[0], 0.0);
+        let want: Vec<f64> = per_lap
+            .iter()
+            .chain(per_lap.iter())
+            .enumerate()
+            .map(|(k, b)| if k < 10 { *b } else { b + l })
+            .filter(|s| *s > 0.0 && *s < 1.5 * l)
+            .collect();
+        assert_eq!(all, want);
+        assert!(maps[0].breaks().is_empty() && maps[1].breaks().is_empty());
+    }
 
     fn maps() -> Vec<TubeMap> {
         let spline = CubicSpline::new(
@@ -197,6 +242,34 @@ mod tests {
                     0.2,
                     false,
                 ))),
+                1.0,
+            ),
+            TubeMap::new(
+                Arc::new(
+                    BlendedPolyline::new(
+                        &[
+                            [0.1, 0.3],
+                            [0.1, 0.5],
+                            [-0.1, 0.5],
+                            [-0.05, 0.4],
+                            [-0.1, 0.3],
+                        ],
+                        0.02,
+                        true,
+                    )
+                    .unwrap(),
+                ),
+                1.5,
+            ),
+            TubeMap::new(
+                Arc::new(
+                    BlendedPolyline::new(
+                        &[[0.15, 0.3], [0.15, 0.45], [-0.15, 0.45], [-0.15, 0.3]],
+                        0.03,
+                        false,
+                    )
+                    .unwrap(),
+                ),
                 1.0,
             ),
         ]

@@ -251,6 +251,8 @@ pub fn plan(
         seed = Sampler::predict(&sample, (sf - s0) / count as f64);
         nodes.push(sample);
     }
+    let h_min = 1e-9 * (sf - s0);
+    insert_breaks(&mut sampler, &mut nodes, &path.breaks(), h_min)?;
     let mut mvc = Vec::with_capacity(nodes.len());
     for nd in &nodes {
         mvc.push(speed_limit(nd, &limits, chain)?);
@@ -258,8 +260,13 @@ pub fn plan(
 
     // Zero-inertia points: sign changes of a_i, refined on the exact dynamics.
     let mut inserts: Vec<(Sample, Option<usize>)> = Vec::new();
-    for k in 0..count {
+    let grid = nodes.len() - 1;
+    for k in 0..grid {
         for i in 0..n {
+            if nodes[k + 1].s - nodes[k].s < h_min {
+                // The two sides of a curvature break.
+                continue;
+            }
             let (a0, a1) = (nodes[k].coef.a[i], nodes[k + 1].coef.a[i]);
             if a0 != 0.0 && a0.signum() != a1.signum() && a1 != 0.0 {
                 let root = find_root(&mut sampler, &nodes[k], &nodes[k + 1], i)?;
@@ -268,7 +275,11 @@ pub fn plan(
         }
     }
     // Local minima of the velocity curve, refined by golden-section search.
-    for k in 1..count {
+    for k in 1..grid {
+        if nodes[k + 1].s - nodes[k].s < h_min || nodes[k].s - nodes[k - 1].s < h_min {
+            // A jump of the velocity curve at a curvature break, already a node.
+            continue;
+        }
         let (l, m, r) = (mvc[k - 1], mvc[k], mvc[k + 1]);
         if m.is_finite() && m < l && m <= r {
             let min = find_mvc_minimum(&mut sampler, &nodes[k - 1], &nodes[k + 1], &limits, chain)?;
@@ -284,7 +295,6 @@ pub fn plan(
             sample.slope = singular_slope(&mut sampler, &sample, i, x, ds)?;
         }
         let pos = nodes.partition_point(|nd| nd.s < sample.s);
-        let h_min = 1e-9 * (sf - s0);
         let near = |k: usize| {
             nodes
                 .get(k)
@@ -507,6 +517,41 @@ pub fn plan(
         }
     }
     Ok(plan)
+}
+
+/// How far either side of a curvature break its two nodes sit: a few units in the last place
+/// of s, so that each falls on its own side of the break however s was rounded.
+pub(crate) fn break_offset(s: f64) -> f64 {
+    16.0 * f64::EPSILON * s.abs().max(1.0)
+}
+
+/// Makes each curvature break `b` of the path ([`PathMap::breaks`]) a pair of nodes at
+/// `b ∓ break_offset(b)`, one on each side, replacing grid nodes within `h_min` of it: the
+/// coefficients `b(s)` and the velocity curve jump there, and every interval then lies on
+/// one smooth piece. Breaks within `h_min` of the ends are left out.
+fn insert_breaks(
+    sampler: &mut Sampler,
+    nodes: &mut Vec<Sample>,
+    breaks: &[f64],
+    h_min: f64,
+) -> Result<(), PlanError> {
+    let (s0, sf) = (nodes[0].s, nodes[nodes.len() - 1].s);
+    for &b in breaks {
+        if !(b > s0 + h_min && b < sf - h_min) {
+            continue;
+        }
+        let e = break_offset(b);
+        let pos = nodes.partition_point(|nd| nd.s < b - h_min);
+        let mut end = pos;
+        while end < nodes.len() && nodes[end].s <= b + h_min {
+            end += 1;
+        }
+        let before = &nodes[pos - 1];
+        let left = sampler.sample(b - e, &Sampler::predict(before, b - e - before.s))?;
+        let right = sampler.sample(b + e, &Sampler::predict(&left, 2.0 * e))?;
+        nodes.splice(pos..end, [left, right]);
+    }
+    Ok(())
 }
 
 fn check_options(o: &PlanOptions) -> Result<(), PlanError> {

@@ -28,7 +28,7 @@ pub struct Replay {
 
 /// Replays `plan` with `factor` sub-samples per interval. At each point the arm is placed on
 /// the path by inverse kinematics, `θ̇ = θ' ṡ`, `θ̈ = θ' s̈ + θ'' ṡ²` (θ'' by central differences
-/// of θ(s)), and `τ = M θ̈ + b` from Newton–Euler inverse dynamics — independent of the
+/// of θ(s); one-sided, on the point's own side, within three steps of a curvature break), and `τ = M θ̈ + b` from Newton–Euler inverse dynamics — independent of the
 /// `a, b, c` coefficients the planner used.
 pub fn replay(
     plan: &Plan,
@@ -45,25 +45,51 @@ pub fn replay(
         min_peak_ratio: f64::INFINITY,
     };
     let mut seed = plan.theta[0];
+    let breaks = path.breaks();
     let mut qd = [0.0; MAX_DOF];
     let mut qdd = [0.0; MAX_DOF];
     for k in 0..plan.s.len() - 1 {
         let h = plan.s[k + 1] - plan.s[k];
+        if h < 1e-9 * (plan.s[plan.s.len() - 1] - plan.s[0]) {
+            // The two nodes either side of a curvature break: s̈ jumps there, no time passes.
+            continue;
+        }
         for j in 0..factor {
             let s = plan.s[k] + h * (j as f64 + 0.5) / factor as f64;
             // Central differences of θ(s): truncation O(d²), rounding O(ε_IK / d²).
             let d = 2e-4 * (plan.s[plan.s.len() - 1] - plan.s[0]);
             let mid = sampler.sample(s, &seed)?;
-            let plus = sampler.sample(s + d, &Sampler::predict(&mid, d))?;
-            let minus = sampler.sample(s - d, &Sampler::predict(&mid, -d))?;
             seed = Sampler::predict(&mid, h / factor as f64);
             let (x, u) = plan.state(s);
             let sd = x.sqrt();
-            for i in 0..n {
-                let d1 = (plus.theta[i] - minus.theta[i]) / (2.0 * d);
-                let d2 = (plus.theta[i] - 2.0 * mid.theta[i] + minus.theta[i]) / (d * d);
-                qd[i] = d1 * sd;
-                qdd[i] = d1 * u + d2 * x;
+            // Within d of a curvature break θ'' jumps: differences on s's own side only.
+            let near = breaks.iter().find(|b| (s - **b).abs() < 3.0 * d);
+            if let Some(&b) = near {
+                let side = if s < b { -d } else { d };
+                let mut th = [mid.theta; 4];
+                for j in 1..4 {
+                    let step = side * j as f64;
+                    th[j] = sampler
+                        .sample(s + step, &Sampler::predict(&mid, step))?
+                        .theta;
+                }
+                for i in 0..n {
+                    // Second-order one-sided differences (step `side`, signed).
+                    let d1 = (-3.0 * th[0][i] + 4.0 * th[1][i] - th[2][i]) / (2.0 * side);
+                    let d2 =
+                        (2.0 * th[0][i] - 5.0 * th[1][i] + 4.0 * th[2][i] - th[3][i]) / (d * d);
+                    qd[i] = d1 * sd;
+                    qdd[i] = d1 * u + d2 * x;
+                }
+            } else {
+                let plus = sampler.sample(s + d, &Sampler::predict(&mid, d))?;
+                let minus = sampler.sample(s - d, &Sampler::predict(&mid, -d))?;
+                for i in 0..n {
+                    let d1 = (plus.theta[i] - minus.theta[i]) / (2.0 * d);
+                    let d2 = (plus.theta[i] - 2.0 * mid.theta[i] + minus.theta[i]) / (d * d);
+                    qd[i] = d1 * sd;
+                    qdd[i] = d1 * u + d2 * x;
+                }
             }
             kinematics::forward_kinematics(chain, &mut data, &mid.theta[..n]);
             rnea::inverse_dynamics(chain, &mut data, &qd[..n], &qdd[..n], true);

@@ -52,6 +52,8 @@ pub struct RawPath {
     pub points: Option<Vec<Vec<f64>>>,
     pub points_file: Option<String>,
     pub closed: Option<bool>,
+    /// Polyline corner blend radius, m.
+    pub blend_radius: Option<f64>,
     /// Ellipse semi-axes `[a, b]` (m) and rotation (rad).
     pub semi_axes: Option<Vec<f64>>,
     pub rotation: Option<f64>,

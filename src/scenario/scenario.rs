@@ -7,6 +7,7 @@ use super::raw::{OneOrMany, RawScenario};
 use super::ScenarioError;
 pub use crate::control::ControllerSpec;
 use crate::path::curve::{ArcLength, CubicSpline, Ellipse};
+use crate::path::BlendedPolyline;
 use crate::path::{Circle, Cylinder, PathMap, Segment, TubeMap};
 use crate::plan::PlanOptions;
 use crate::plant::{Friction, PlantOptions};
@@ -96,6 +97,14 @@ pub enum PathSpec {
         closed: bool,
         laps: f64,
     },
+    /// Straight segments through `points` with each corner rounded by an arc of
+    /// `blend_radius`, in tube coordinates.
+    Polyline {
+        points: Vec<[f64; 2]>,
+        blend_radius: f64,
+        closed: bool,
+        laps: f64,
+    },
     Ellipse {
         center: [f64; 2],
         semi_axes: [f64; 2],
@@ -142,6 +151,16 @@ impl PathSpec {
                 let spline = CubicSpline::new(points, closed)
                     .expect("spline points are validated when the scenario is loaded");
                 Arc::new(TubeMap::new(Arc::new(ArcLength::new(spline)), laps))
+            }
+            PathSpec::Polyline {
+                ref points,
+                blend_radius,
+                closed,
+                laps,
+            } => {
+                let line = BlendedPolyline::new(points, blend_radius, closed)
+                    .expect("polyline points are validated when the scenario is loaded");
+                Arc::new(TubeMap::new(Arc::new(line), laps))
             }
             PathSpec::Ellipse {
                 center,
@@ -372,6 +391,7 @@ impl Scenario {
             "circle" => &["center", "radius", "start_angle", "direction", "laps"],
             "segment" => &["start", "end"],
             "spline" => &["points", "points_file", "closed", "laps"],
+            "polyline" => &["points", "points_file", "closed", "laps", "blend_radius"],
             "ellipse" => &[
                 "center",
                 "semi_axes",
@@ -392,7 +412,7 @@ impl Scenario {
                 return Err(c.err(
                     "path.type",
                     format!(
-                        "'{other}' is not a path type (circle, segment, cylinder, spline, ellipse)"
+                        "'{other}' is not a path type (circle, segment, cylinder, spline, polyline, ellipse)"
                     ),
                 ))
             }
@@ -409,6 +429,7 @@ impl Scenario {
             ("points", p.points.is_some()),
             ("points_file", p.points_file.is_some()),
             ("closed", p.closed.is_some()),
+            ("blend_radius", p.blend_radius.is_some()),
             ("semi_axes", p.semi_axes.is_some()),
             ("rotation", p.rotation.is_some()),
         ];
@@ -449,7 +470,45 @@ impl Scenario {
                 }
                 PathSpec::Segment { start, end }
             }
-            "spline" => spline_spec(&c, p, base)?,
+            "spline" => {
+                let CurvePoints {
+                    field,
+                    points,
+                    closed,
+                    laps,
+                } = points_spec(&c, p, base)?;
+                CubicSpline::new(&points, closed).map_err(|e| c.err(field, e.to_string()))?;
+                PathSpec::Spline {
+                    points,
+                    closed,
+                    laps,
+                }
+            }
+            "polyline" => {
+                let CurvePoints {
+                    field,
+                    points,
+                    closed,
+                    laps,
+                } = points_spec(&c, p, base)?;
+                let r = p
+                    .blend_radius
+                    .ok_or_else(|| c.err("path.blend_radius", "is required"))?;
+                let blend_radius = c.positive("path.blend_radius", r)?;
+                BlendedPolyline::new(&points, blend_radius, closed).map_err(|e| {
+                    let field = match e {
+                        crate::path::curve::CurveError::BlendTooLarge { .. } => "path.blend_radius",
+                        _ => field,
+                    };
+                    c.err(field, e.to_string())
+                })?;
+                PathSpec::Polyline {
+                    points,
+                    blend_radius,
+                    closed,
+                    laps,
+                }
+            }
             "ellipse" => {
                 let (center, start_angle, ccw, laps) = round_path(&c, p)?;
                 let semi_axes = c.pair(
@@ -887,9 +946,21 @@ fn round_path(
 /// Largest points file, bytes.
 const MAX_POINTS_FILE: u64 = 16 << 20;
 
-/// `[path] type = "spline"`: `points` or `points_file` (one `x,y` per line; blank lines and
-/// `#` comments skipped), `closed`, `laps` (closed only).
-fn spline_spec(c: &Check, p: &super::raw::RawPath, base: &Path) -> Result<PathSpec, ScenarioError> {
+/// The points of a spline or polyline and the field they came from.
+struct CurvePoints {
+    field: &'static str,
+    points: Vec<[f64; 2]>,
+    closed: bool,
+    laps: f64,
+}
+
+/// The keys a spline and a polyline share: `points` or `points_file` (one `x,y` per line;
+/// blank lines and `#` comments skipped), `closed`, `laps` (closed only).
+fn points_spec(
+    c: &Check,
+    p: &super::raw::RawPath,
+    base: &Path,
+) -> Result<CurvePoints, ScenarioError> {
     let closed = p.closed.unwrap_or(false);
     let (field, raw): (&str, Vec<Vec<f64>>) = match (&p.points, &p.points_file) {
         (Some(_), Some(_)) => {
@@ -955,7 +1026,7 @@ fn spline_spec(c: &Check, p: &super::raw::RawPath, base: &Path) -> Result<PathSp
     }
     let laps = match p.laps {
         Some(_) if !closed => {
-            return Err(c.err("path.laps", "only a closed spline has laps"));
+            return Err(c.err("path.laps", "only a closed curve has laps"));
         }
         Some(l) => {
             let l = c.positive("path.laps", l)?;
@@ -966,8 +1037,8 @@ fn spline_spec(c: &Check, p: &super::raw::RawPath, base: &Path) -> Result<PathSp
         }
         None => 1.0,
     };
-    CubicSpline::new(&points, closed).map_err(|e| c.err(field, e.to_string()))?;
-    Ok(PathSpec::Spline {
+    Ok(CurvePoints {
+        field,
         points,
         closed,
         laps,

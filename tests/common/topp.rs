@@ -27,13 +27,26 @@ fn coefficients(
     };
     path.desired_point(s, &mut point[..n]);
     let q0 = theta(&mut sampler, s);
-    let qp = theta(&mut sampler, s + ds);
-    let qm = theta(&mut sampler, s - ds);
     let mut d1 = vec![0.0; n];
     let mut d2 = vec![0.0; n];
-    for i in 0..n {
-        d1[i] = (qp[i] - qm[i]) / (2.0 * ds);
-        d2[i] = (qp[i] - 2.0 * q0[i] + qm[i]) / (ds * ds);
+    // Within three steps of a curvature break, one-sided differences on s's side (the
+    // interval to the right of s is the one whose stage uses these rows).
+    if let Some(b) = path.breaks().into_iter().find(|b| (s - b).abs() < 3.0 * ds) {
+        let h = if s < b { -ds } else { ds };
+        let q1 = theta(&mut sampler, s + h);
+        let q2 = theta(&mut sampler, s + 2.0 * h);
+        let q3 = theta(&mut sampler, s + 3.0 * h);
+        for i in 0..n {
+            d1[i] = (-3.0 * q0[i] + 4.0 * q1[i] - q2[i]) / (2.0 * h);
+            d2[i] = (2.0 * q0[i] - 5.0 * q1[i] + 4.0 * q2[i] - q3[i]) / (ds * ds);
+        }
+    } else {
+        let qp = theta(&mut sampler, s + ds);
+        let qm = theta(&mut sampler, s - ds);
+        for i in 0..n {
+            d1[i] = (qp[i] - qm[i]) / (2.0 * ds);
+            d2[i] = (qp[i] - 2.0 * q0[i] + qm[i]) / (ds * ds);
+        }
     }
     let mut data = ModelData::new(chain);
     kinematics::forward_kinematics(chain, &mut data, &q0[..n]);
