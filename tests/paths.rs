@@ -279,6 +279,50 @@ fn the_blended_polyline_plan_is_exact_at_its_curvature_breaks() {
 }
 
 #[test]
+fn the_3d_spline_plan_converges_and_is_optimal() {
+    let s = Scenario::load(repo("scenarios/rrp_spline3d.toml")).unwrap();
+    let path = s.path.build();
+    assert_eq!(path.dim(), 3);
+    let chain = Chain::from_file(repo("models/scara_rrp.urdf"), None).unwrap();
+    let seed = [0.0, 1.5, 0.0];
+    let at = |r: usize, verify: bool| {
+        let o = PlanOptions {
+            resolution: r,
+            torque_margin: 0.9,
+            verify_factor: if verify { 10 } else { 0 },
+        };
+        plan(&chain, path.as_ref(), &seed, &o).unwrap()
+    };
+    let (t500, p1000, t2000) = (
+        at(500, false).duration,
+        at(1000, true),
+        at(2000, false).duration,
+    );
+    let change = (t500 - t2000).abs() / t2000;
+    println!(
+        "3-D ring: {t500:.7} / {:.7} / {t2000:.7} s at 500 / 1000 / 2000 ({change:.1e}), replay {:.4} % at 1000",
+        p1000.duration,
+        100.0 * p1000.max_torque_excess
+    );
+    assert!(
+        change < 5e-4,
+        "500 vs 2000 intervals: {change:.2e} (measured 6.8e-5)"
+    );
+    let limits: Vec<f64> = chain.joints.iter().map(|j| 0.9 * j.effort).collect();
+    let reference = topp::duration(&chain, path.as_ref(), &seed, &limits, 20_000);
+    let rel = (p1000.duration - reference).abs() / reference;
+    println!(
+        "3-D ring: planner {:.7} s, reachability {reference:.7} s ({rel:.1e})",
+        p1000.duration
+    );
+    assert!(
+        rel < 1e-4,
+        "planner {} vs reachability {reference}: {rel:.2e} (measured 5.1e-5)",
+        p1000.duration
+    );
+}
+
+#[test]
 fn bad_polyline_input_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let cases: Vec<Case> = vec![
@@ -336,6 +380,21 @@ fn bad_polyline_input_is_named() {
             "out_of_reach",
             Box::new(|s: String| s.replace("[-0.15, 0.45]", "[-0.15, 0.75]")),
             vec!["path", "workspace", "s = "],
+        ),
+        (
+            "three_d",
+            Box::new(|s: String| {
+                s.replace(
+                    "points = [[0.15, 0.30], [0.15, 0.45], [-0.15, 0.45], [-0.15, 0.30]]",
+                    "points = [[0.15, 0.30, 0.0], [0.15, 0.45, 0.0], [-0.15, 0.45, 0.0]]",
+                )
+            }),
+            vec!["path.points", "planar"],
+        ),
+        (
+            "mixed_dims",
+            Box::new(|s: String| s.replace("[0.15, 0.45], [-0.15", "[0.15, 0.45, 0.01], [-0.15")),
+            vec!["path.points", "point 1", "is not [x, y] like point 0"],
         ),
         (
             "spline_key",

@@ -104,44 +104,53 @@ const GL_W: [f64; 8] = [
 /// Sub-intervals of the arc-length table per smooth piece.
 const SUBDIVISIONS: usize = 8;
 
-/// A [`ParamCurve`] by arc length.
-#[derive(Debug)]
-pub struct ArcLength<P: ParamCurve> {
-    curve: P,
+/// The table of arc length `s(σ)` of a curve given by its speed `|c′(σ)|`: nodes at
+/// [`SUBDIVISIONS`] sub-intervals of each smooth piece, the arc length by Gauss–Legendre
+/// quadrature, inverted by Newton's method from a cubic Hermite guess.
+#[derive(Debug, Clone)]
+pub(crate) struct ArcTable {
     /// σ at the table's nodes, the arc length there, and dσ/ds = 1/|c′(σ)| there.
-    sigma: Vec<f64>,
-    arc: Vec<f64>,
-    dsigma: Vec<f64>,
+    pub(crate) sigma: Vec<f64>,
+    pub(crate) arc: Vec<f64>,
+    pub(crate) dsigma: Vec<f64>,
 }
 
-impl<P: ParamCurve> ArcLength<P> {
-    pub fn new(curve: P) -> Self {
-        let b = curve.breaks().to_vec();
-        let mut sigma = vec![b[0]];
+impl ArcTable {
+    pub(crate) fn new(breaks: &[f64], speed: impl Fn(f64) -> f64) -> Self {
+        let mut sigma = vec![breaks[0]];
         let mut arc = vec![0.0];
-        for w in b.windows(2) {
+        for w in breaks.windows(2) {
             for k in 1..=SUBDIVISIONS {
                 let s1 = w[0] + (w[1] - w[0]) * k as f64 / SUBDIVISIONS as f64;
                 let s0 = *sigma.last().unwrap();
-                let l = *arc.last().unwrap() + integrate(&curve, s0, s1);
+                let l = *arc.last().unwrap() + integrate(&speed, s0, s1);
                 sigma.push(s1);
                 arc.push(l);
             }
         }
         let dsigma = sigma
             .iter()
-            .map(|x| 1.0 / speed(&curve, *x).max(f64::MIN_POSITIVE))
+            .map(|x| 1.0 / speed(*x).max(f64::MIN_POSITIVE))
             .collect();
-        ArcLength {
-            curve,
-            sigma,
-            arc,
-            dsigma,
+        ArcTable { sigma, arc, dsigma }
+    }
+
+    pub(crate) fn length(&self) -> f64 {
+        *self.arc.last().unwrap()
+    }
+
+    /// The table interval holding arc length s (clamped to the ends).
+    pub(crate) fn interval(&self, s: f64) -> usize {
+        let last = self.arc.len() - 2;
+        match self.arc.binary_search_by(|a| a.total_cmp(&s)) {
+            Ok(j) => j.min(last),
+            Err(0) => 0,
+            Err(j) => (j - 1).min(last),
         }
     }
 
     /// The parameter σ at arc length s ∈ [0, length].
-    fn sigma_at(&self, s: f64) -> f64 {
+    pub(crate) fn sigma_at(&self, s: f64, speed: impl Fn(f64) -> f64) -> f64 {
         let j = match self.arc.binary_search_by(|a| a.total_cmp(&s)) {
             Ok(j) => return self.sigma[j],
             Err(0) => return self.sigma[0],
@@ -161,8 +170,8 @@ impl<P: ParamCurve> ArcLength<P> {
             + (t3 - t2) * h * self.dsigma[j + 1];
         x = x.clamp(s0, s1);
         for _ in 0..8 {
-            let f = a0 + integrate(&self.curve, s0, x) - s;
-            let d = speed(&self.curve, x);
+            let f = a0 + integrate(&speed, s0, x) - s;
+            let d = speed(x);
             let step = f / d.max(f64::MIN_POSITIVE);
             x = (x - step).clamp(s0, s1);
             if step.abs() <= 1e-15 * (1.0 + x.abs()) {
@@ -170,6 +179,35 @@ impl<P: ParamCurve> ArcLength<P> {
             }
         }
         x
+    }
+}
+
+/// `∫ f` over [a, b] by 8-point Gauss–Legendre.
+pub(crate) fn integrate(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
+    let mut acc = 0.0;
+    for k in 0..8 {
+        acc += GL_W[k] * f(m + h * GL_X[k]);
+    }
+    acc * h
+}
+
+/// A [`ParamCurve`] by arc length.
+#[derive(Debug)]
+pub struct ArcLength<P: ParamCurve> {
+    curve: P,
+    table: ArcTable,
+}
+
+impl<P: ParamCurve> ArcLength<P> {
+    pub fn new(curve: P) -> Self {
+        let table = ArcTable::new(curve.breaks(), |x| speed(&curve, x));
+        ArcLength { curve, table }
+    }
+
+    /// The parameter σ at arc length s ∈ [0, length].
+    fn sigma_at(&self, s: f64) -> f64 {
+        self.table.sigma_at(s, |x| speed(&self.curve, x))
     }
 
     pub fn inner(&self) -> &P {
@@ -182,18 +220,9 @@ fn speed<P: ParamCurve>(c: &P, sigma: f64) -> f64 {
     d[0].hypot(d[1])
 }
 
-fn integrate<P: ParamCurve>(c: &P, a: f64, b: f64) -> f64 {
-    let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
-    let mut acc = 0.0;
-    for k in 0..8 {
-        acc += GL_W[k] * speed(c, m + h * GL_X[k]);
-    }
-    acc * h
-}
-
 impl<P: ParamCurve> Curve for ArcLength<P> {
     fn length(&self) -> f64 {
-        *self.arc.last().unwrap()
+        self.table.length()
     }
     fn closed(&self) -> bool {
         self.curve.closed()
@@ -329,6 +358,8 @@ pub enum CurveError {
     Repeated { index: usize, x: f64, y: f64 },
     #[error("the closed curve crosses itself near ({x:.4}, {y:.4})")]
     SelfIntersecting { x: f64, y: f64 },
+    #[error("the curve's tangent runs along every coordinate axis somewhere: no reference for its normal frame")]
+    NoNormalFrame,
     #[error("blend radius {radius} must be a positive number of metres")]
     BadRadius { radius: f64 },
     #[error("the path doubles back on itself at point {index} ({x}, {y}): no arc can blend it")]
@@ -474,7 +505,7 @@ pub(crate) fn crosses_itself(pts: &[[f64; 2]]) -> Option<[f64; 2]> {
 }
 
 /// Natural end conditions: `M_0 = M_last = 0`, the tridiagonal system of the interior knots.
-fn natural_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
+pub(crate) fn natural_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
     let n = y.len();
     let mut m = vec![0.0; n];
     if n < 3 {
@@ -496,7 +527,7 @@ fn natural_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
 
 /// Periodic conditions (`y` closes: `y[last] = y[0]`): the cyclic tridiagonal system of the
 /// knots 0..last−1 by Sherman–Morrison; `M_last = M_0`.
-fn periodic_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
+pub(crate) fn periodic_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
     let n = y.len() - 1; // unknowns M_0..M_{n−1}
     let h = |i: usize| t[i + 1] - t[i]; // segment i, i in 0..n
     let (mut a, mut b, mut c, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);

@@ -12,6 +12,7 @@ mod error;
 mod polyline;
 mod segment;
 mod tube;
+mod tube3;
 
 pub use circle::Circle;
 pub use cylinder::Cylinder;
@@ -20,6 +21,7 @@ pub use error::PathError;
 pub use polyline::BlendedPolyline;
 pub use segment::Segment;
 pub use tube::TubeMap;
+pub use tube3::{CubicSpline3, Frame3, SpaceCurve, TubeMap3};
 
 use nalgebra::DMatrix;
 

@@ -7,7 +7,7 @@ use super::raw::{OneOrMany, RawScenario};
 use super::ScenarioError;
 pub use crate::control::ControllerSpec;
 use crate::path::curve::{ArcLength, CubicSpline, Ellipse};
-use crate::path::BlendedPolyline;
+use crate::path::{BlendedPolyline, CubicSpline3, SpaceCurve, TubeMap3};
 use crate::path::{Circle, Cylinder, PathMap, Segment, TubeMap};
 use crate::plan::PlanOptions;
 use crate::plant::{Friction, PlantOptions};
@@ -97,6 +97,13 @@ pub enum PathSpec {
         closed: bool,
         laps: f64,
     },
+    /// The cubic spline through 3-D points (n = 3), in tube coordinates about its
+    /// rotation-minimising frame.
+    Spline3 {
+        points: Vec<[f64; 3]>,
+        closed: bool,
+        laps: f64,
+    },
     /// Straight segments through `points` with each corner rounded by an arc of
     /// `blend_radius`, in tube coordinates.
     Polyline {
@@ -152,6 +159,16 @@ impl PathSpec {
                     .expect("spline points are validated when the scenario is loaded");
                 Arc::new(TubeMap::new(Arc::new(ArcLength::new(spline)), laps))
             }
+            PathSpec::Spline3 {
+                ref points,
+                closed,
+                laps,
+            } => {
+                let curve = CubicSpline3::new(points, closed)
+                    .and_then(SpaceCurve::new)
+                    .expect("spline points are validated when the scenario is loaded");
+                Arc::new(TubeMap3::new(Arc::new(curve), laps))
+            }
             PathSpec::Polyline {
                 ref points,
                 blend_radius,
@@ -184,7 +201,7 @@ impl PathSpec {
     /// Number of path coordinates.
     pub fn dim(&self) -> usize {
         match self {
-            PathSpec::Cylinder { .. } => 3,
+            PathSpec::Cylinder { .. } | PathSpec::Spline3 { .. } => 3,
             _ => 2,
         }
     }
@@ -474,23 +491,44 @@ impl Scenario {
                 let CurvePoints {
                     field,
                     points,
+                    dim,
                     closed,
                     laps,
                 } = points_spec(&c, p, base)?;
-                CubicSpline::new(&points, closed).map_err(|e| c.err(field, e.to_string()))?;
-                PathSpec::Spline {
-                    points,
-                    closed,
-                    laps,
+                if dim == 3 {
+                    let spline = CubicSpline3::new(&points, closed)
+                        .map_err(|e| c.err(field, e.to_string()))?;
+                    SpaceCurve::new(spline).map_err(|e| c.err(field, e.to_string()))?;
+                    PathSpec::Spline3 {
+                        points,
+                        closed,
+                        laps,
+                    }
+                } else {
+                    let points: Vec<[f64; 2]> = points.iter().map(|p| [p[0], p[1]]).collect();
+                    CubicSpline::new(&points, closed).map_err(|e| c.err(field, e.to_string()))?;
+                    PathSpec::Spline {
+                        points,
+                        closed,
+                        laps,
+                    }
                 }
             }
             "polyline" => {
                 let CurvePoints {
                     field,
                     points,
+                    dim,
                     closed,
                     laps,
                 } = points_spec(&c, p, base)?;
+                if dim == 3 {
+                    return Err(c.err(
+                        field,
+                        "a polyline is planar (n = 2): give its points as [x, y]",
+                    ));
+                }
+                let points: Vec<[f64; 2]> = points.iter().map(|p| [p[0], p[1]]).collect();
                 let r = p
                     .blend_radius
                     .ok_or_else(|| c.err("path.blend_radius", "is required"))?;
@@ -949,7 +987,10 @@ const MAX_POINTS_FILE: u64 = 16 << 20;
 /// The points of a spline or polyline and the field they came from.
 struct CurvePoints {
     field: &'static str,
-    points: Vec<[f64; 2]>,
+    /// `[x, y, 0]` for planar points.
+    points: Vec<[f64; 3]>,
+    /// 2 or 3.
+    dim: usize,
     closed: bool,
     laps: f64,
 }
@@ -998,7 +1039,7 @@ fn points_spec(
                         return Err(c.err(
                             "path.points_file",
                             format!(
-                                "{} line {}: '{line}' is not x,y (two numbers)",
+                                "{} line {}: '{line}' is not x,y or x,y,z",
                                 csv.display(),
                                 k + 1
                             ),
@@ -1009,19 +1050,26 @@ fn points_spec(
             ("path.points_file", pts)
         }
     };
+    // Every point [x, y] (a planar curve, n = 2) or every point [x, y, z] (n = 3).
+    let dim = raw.first().map_or(2, |v| v.len());
     let mut points = Vec::with_capacity(raw.len());
     for (k, v) in raw.iter().enumerate() {
         match v.as_slice() {
-            [x, y] => points.push([*x, *y]),
-            [_, _, _] => {
+            [x, y] if dim == 2 => points.push([*x, *y, 0.0]),
+            [x, y, z] if dim == 3 => points.push([*x, *y, *z]),
+            _ => {
                 return Err(c.err(
                     field,
                     format!(
-                        "point {k} {v:?}: 3-D splines (n = 3) are not supported yet; give [x, y] points"
+                        "point {k} {v:?} is not {}",
+                        if dim == 3 {
+                            "[x, y, z] like point 0"
+                        } else {
+                            "[x, y] like point 0 (or give every point as [x, y, z])"
+                        }
                     ),
                 ))
             }
-            _ => return Err(c.err(field, format!("point {k} {v:?} is not [x, y]"))),
         }
     }
     let laps = match p.laps {
@@ -1040,6 +1088,7 @@ fn points_spec(
     Ok(CurvePoints {
         field,
         points,
+        dim,
         closed,
         laps,
     })
