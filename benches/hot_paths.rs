@@ -194,6 +194,35 @@ fn tube_paths(c: &mut Criterion) {
     c.bench_function("tube: build the 8-point closed spline's map", |b| {
         b.iter(|| black_box(contour().length()))
     });
+    // Issue 13's figure: building the map of a 10-point closed spline and planning it at the
+    // default resolution, together.
+    let ten = [
+        [0.12, 0.40],
+        [0.10, 0.46],
+        [0.05, 0.49],
+        [0.00, 0.47],
+        [-0.06, 0.50],
+        [-0.12, 0.44],
+        [-0.11, 0.35],
+        [-0.04, 0.31],
+        [0.03, 0.33],
+        [0.09, 0.32],
+    ];
+    let default = PlanOptions {
+        torque_margin: 0.9,
+        verify_factor: 0,
+        ..Default::default()
+    };
+    c.bench_function(
+        "tube: build and plan a 10-point closed spline at 500",
+        |b| {
+            b.iter(|| {
+                let spline = CubicSpline::new(black_box(&ten), true).unwrap();
+                let map = TubeMap::new(Arc::new(ArcLength::new(spline)), 1.0);
+                black_box(plan(&chain, &map, &[0.0, 1.5], &default).unwrap().duration)
+            })
+        },
+    );
     let path = contour();
     for resolution in [500, 1000] {
         let o = PlanOptions {

@@ -142,10 +142,6 @@ impl CubicSpline3 {
         }
         out
     }
-
-    fn speed(&self, sigma: f64) -> f64 {
-        norm(self.derivatives(sigma)[1])
-    }
 }
 
 /// A point of a space curve by arc length with its normal frame and curvature.
@@ -204,12 +200,16 @@ pub struct SpaceCurve {
 
 impl SpaceCurve {
     pub fn new(spline: CubicSpline3) -> Result<Self, CurveError> {
-        let table = ArcTable::new(&spline.knots, |x| spline.speed(x));
+        let table = ArcTable::new(&spline.knots, |x| {
+            let d = spline.derivatives(x);
+            let w = norm(d[1]);
+            (w, dot(d[1], d[2]) / w)
+        });
         // The coordinate axis least aligned with the tangent anywhere.
         let samples: Vec<V3> = (0..=400)
             .map(|k| {
                 let s = table.length() * k as f64 / 400.0;
-                geometry(&spline.derivatives(table.sigma_at(s, |x| spline.speed(x)))).0
+                geometry(&spline.derivatives(table.sigma_at(s))).0
             })
             .collect();
         let axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
@@ -257,7 +257,7 @@ impl SpaceCurve {
 
     /// The frame at arc length s in [0, length].
     pub fn frame_at(&self, s: f64) -> Frame3 {
-        let sigma = self.table.sigma_at(s, |x| self.spline.speed(x));
+        let sigma = self.table.sigma_at(s);
         let d = self.spline.derivatives(sigma);
         let (t, kappa, dkappa, _) = geometry(&d);
         let r = axpy(-dot(self.axis, t), t, self.axis);
