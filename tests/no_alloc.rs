@@ -51,10 +51,23 @@ fn allocations_in(f: impl FnOnce()) -> usize {
 }
 
 fn controllers_allocate_nothing(urdf_file: &str, path: Arc<dyn PathMap>, seed: &[f64]) {
+    controllers_allocate_nothing_at(urdf_file, path, seed, 500)
+}
+
+fn controllers_allocate_nothing_at(
+    urdf_file: &str,
+    path: Arc<dyn PathMap>,
+    seed: &[f64],
+    resolution: usize,
+) {
     let urdf = UrdfSource::load(repo(urdf_file)).unwrap();
     let chain = Chain::from_urdf(&urdf, None).unwrap();
     let n = chain.dof();
-    let p = Arc::new(plan(&chain, path.as_ref(), seed, &PlanOptions::default()).unwrap());
+    let o = PlanOptions {
+        resolution,
+        ..Default::default()
+    };
+    let p = Arc::new(plan(&chain, path.as_ref(), seed, &o).unwrap());
     let ctx = ControllerContext {
         model: &chain,
         path: path.clone(),
@@ -115,6 +128,27 @@ fn hot_paths_do_not_allocate() {
         Arc::new(Cylinder::new([0.0, 0.4], 0.1, 0.02, 0.0, true, 1.0)),
         &[0.0, 1.5, 0.0],
     );
+    // Through the tube maps: a user's spline, a blended polyline, a 3-D spline.
+    for (file, urdf, seed) in [
+        (
+            "scenarios/spline_contour.toml",
+            "models/scara.urdf",
+            &[0.0, 1.5][..],
+        ),
+        (
+            "scenarios/pick_and_place.toml",
+            "models/scara.urdf",
+            &[0.0, 1.5][..],
+        ),
+        (
+            "scenarios/rrp_spline3d.toml",
+            "models/scara_rrp.urdf",
+            &[0.0, 1.5, 0.0][..],
+        ),
+    ] {
+        let s = pathtrack::scenario::Scenario::load(repo(file)).unwrap();
+        controllers_allocate_nothing_at(urdf, s.path.build(), seed, 2000);
+    }
 }
 
 #[test]

@@ -497,3 +497,50 @@ fn bad_spline_input_is_named() {
         }
     }
 }
+
+#[test]
+fn a_sweep_varies_the_blend_radius_and_names_one_that_does_not_fit() {
+    let (code, stdout, stderr) = pathtrack(&[
+        "sweep",
+        "scenarios/pick_and_place.toml",
+        "--set",
+        "path.blend_radius=0.02,0.05",
+        "--json",
+        "-",
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let study: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let text = study.to_string();
+    assert!(text.contains("path.blend_radius"), "{text}");
+    // A larger blend shortens the path: the arm completes sooner (measured 1.163 s at 20 mm,
+    // 1.036 s at 50 mm).
+    let (_, table, _) = pathtrack(&[
+        "sweep",
+        "scenarios/pick_and_place.toml",
+        "--set",
+        "path.blend_radius=0.02,0.05",
+    ]);
+    let completion = |radius: &str| -> f64 {
+        let row = table
+            .lines()
+            .find(|l| l.starts_with(radius) && l.contains("arai-tachi"))
+            .unwrap_or_else(|| panic!("no row for {radius}: {table}"));
+        row.split_whitespace().nth(5).unwrap().parse().unwrap()
+    };
+    let (small, large) = (completion("0.02"), completion("0.05"));
+    assert!(
+        large < small - 0.05,
+        "{small} s at 20 mm vs {large} s at 50 mm"
+    );
+    let (code, _, stderr) = pathtrack(&[
+        "sweep",
+        "scenarios/pick_and_place.toml",
+        "--set",
+        "path.blend_radius=0.03,0.2",
+    ]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(
+        stderr.contains("path.blend_radius") && stderr.contains("point 1"),
+        "{stderr}"
+    );
+}
