@@ -7,8 +7,10 @@ use parry3d::shape::{Polyline, Segment};
 
 use crate::path::PathMap;
 
-/// Segments per unit of the path's length (m⁻¹); the chord error of a circle of radius r is
-/// about `L²/(8 r N²)`: 0.006 µm for the reference circle.
+/// Segments per unit of the path's length (m⁻¹): 50 µm chords, whose error on a curve of
+/// curvature κ is at most `h² κ / 8` = 0.31 nm × κ (0.003 µm on the reference circle, 0.01 µm on
+/// the 30 mm blends of `pick_and_place.toml`; below 1 µm wherever the radius of curvature is
+/// above 0.3 mm), beside the f32 vertices' own rounding of about 0.03 µm at 0.5 m.
 const SEGMENTS_PER_METRE: f64 = 20_000.0;
 
 /// The desired path in the world: a fine polyline of its points (planar paths at height `z`).
