@@ -29,8 +29,8 @@ use crate::model::Chain;
 use crate::path::{DynamicsError, PathMap};
 use crate::plan::Plan;
 
-/// Most path coordinates a controller handles (n ≤ 3).
-pub const MAX_N: usize = 3;
+/// Most path coordinates a controller handles: [`crate::model::MAX_DOF`].
+pub use crate::model::MAX_DOF as MAX_N;
 
 /// What a controller is given to build itself: its own analytic model of the arm (the
 /// controller-side [`Chain`], built once from the URDF), the path and the offline plan.

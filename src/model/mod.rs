@@ -14,3 +14,7 @@ pub use chain::{Body, Chain, Joint, JointKind, Tip, GRAVITY};
 pub use data::ModelData;
 pub use error::ModelError;
 pub use urdf::UrdfSource;
+
+/// Most joints a controlled and planned chain may have: the path maps have n ≤ 3, and the
+/// planner's samples and the controllers' stack buffers are sized by it.
+pub const MAX_DOF: usize = 3;

@@ -28,7 +28,7 @@ pub enum DynamicsError {
 pub const SINGULAR_DET: f64 = 1e-9;
 
 /// `det(A) / ‖A‖_F^n`: a scale-free measure of how close a square matrix is to singular.
-fn relative_det(a: &DMatrix<f64>) -> f64 {
+pub fn relative_det(a: &DMatrix<f64>) -> f64 {
     let n = a.nrows() as i32;
     let norm = a.norm();
     if norm == 0.0 {

@@ -5,8 +5,7 @@
 //! where `a_i = 0` (a zero-inertia point) it bounds only `x`. The maximum velocity curve is the
 //! largest `x` at which the intersection is not empty.
 
-/// Most joints a planned chain may have (path maps have n ≤ 3).
-pub const MAX_DOF: usize = 3;
+pub use crate::model::MAX_DOF;
 
 /// Path-dynamics coefficients at one s.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -240,181 +240,15 @@ pub fn plan(
         .collect();
     let (s0, sf) = path.s_range();
 
-    // 1. The grid.
     let count = options.resolution;
-    let mut nodes: Vec<Sample> = Vec::with_capacity(count + 16);
-    let mut seed = [0.0; MAX_DOF];
-    seed[..n].copy_from_slice(ik_seed);
-    for k in 0..=count {
-        let s = s0 + (sf - s0) * k as f64 / count as f64;
-        let sample = sampler.sample(s, &seed)?;
-        seed = Sampler::predict(&sample, (sf - s0) / count as f64);
-        nodes.push(sample);
-    }
-    let h_min = 1e-9 * (sf - s0);
-    insert_breaks(&mut sampler, &mut nodes, &path.breaks(), h_min)?;
-    let mut mvc = Vec::with_capacity(nodes.len());
-    for nd in &nodes {
-        mvc.push(speed_limit(nd, &limits, chain)?);
-    }
-
-    // Zero-inertia points: sign changes of a_i, refined on the exact dynamics.
-    let mut inserts: Vec<(Sample, Option<usize>)> = Vec::new();
-    let grid = nodes.len() - 1;
-    for k in 0..grid {
-        for i in 0..n {
-            if nodes[k + 1].s - nodes[k].s < h_min {
-                // The two sides of a curvature break.
-                continue;
-            }
-            let (a0, a1) = (nodes[k].coef.a[i], nodes[k + 1].coef.a[i]);
-            if a0 != 0.0 && a0.signum() != a1.signum() && a1 != 0.0 {
-                let root = find_root(&mut sampler, &nodes[k], &nodes[k + 1], i)?;
-                inserts.push((root, Some(i)));
-            }
-        }
-    }
-    // Local minima of the velocity curve, refined by golden-section search.
-    for k in 1..grid {
-        if nodes[k + 1].s - nodes[k].s < h_min || nodes[k].s - nodes[k - 1].s < h_min {
-            // A jump of the velocity curve at a curvature break, already a node.
-            continue;
-        }
-        let (l, m, r) = (mvc[k - 1], mvc[k], mvc[k + 1]);
-        if m.is_finite() && m < l && m <= r {
-            let min = find_mvc_minimum(&mut sampler, &nodes[k - 1], &nodes[k + 1], &limits, chain)?;
-            inserts.push((min, None));
-        }
-    }
-    let mut singular_s: Vec<(f64, usize)> = Vec::new();
-    for (mut sample, joint) in inserts {
-        if let Some(i) = joint {
-            singular_s.push((sample.s, i));
-            let x = speed_limit(&sample, &limits, chain)?;
-            let ds = 1e-4 * (sf - s0) / count as f64 * 10.0;
-            sample.slope = singular_slope(&mut sampler, &sample, i, x, ds)?;
-        }
-        let pos = nodes.partition_point(|nd| nd.s < sample.s);
-        let near = |k: usize| {
-            nodes
-                .get(k)
-                .is_some_and(|nd| (nd.s - sample.s).abs() < h_min)
-        };
-        if near(pos) || (pos > 0 && near(pos - 1)) {
-            continue;
-        }
-        let x = speed_limit(&sample, &limits, chain)?;
-        nodes.insert(pos, sample);
-        mvc.insert(pos, x);
-    }
-    let m = nodes.len();
-    let mvc: Vec<f64> = mvc.into_iter().map(|x| x.min(X_CAP)).collect();
-
-    // 2. Backward: maximum deceleration from (sf, 0), clipped to the velocity curve.
-    let mut b = vec![0.0; m];
-    let mut b_start = vec![0.0; m - 1];
-    let mut b_end = vec![0.0; m - 1];
-    for k in (0..m - 1).rev() {
-        let h = nodes[k + 1].s - nodes[k].s;
-        let x1 = b[k + 1];
-        let d1 = decel(&nodes[k + 1], &limits, x1, mvc[k + 1]);
-        let pred = clamp_or_point(x1 - 2.0 * h * d1, 0.0, mvc[k]);
-        let d0 = decel(&nodes[k], &limits, pred, mvc[k]);
-        let x0 = x1 - h * (d0 + d1);
-        if x0 > mvc[k] {
-            b[k] = mvc[k];
-            b_end[k] = d1;
-            b_start[k] = (x1 - mvc[k]) / h - d1;
-        } else if x0 < 0.0 {
-            b[k] = 0.0;
-            b_end[k] = d1;
-            b_start[k] = x1 / h - d1;
-        } else {
-            b[k] = x0;
-            b_start[k] = d0;
-            b_end[k] = d1;
-        }
-    }
-
-    // 3. Forward: maximum acceleration from (s0, 0), clipped to B. Where the acceleration
-    //    arc meets B inside an interval, the crossing becomes a node of its own, so that the
-    //    path acceleration can jump from s̈_max to s̈_min there.
-    let mut out = Profile::with_capacity(m + 8);
-    out.push_node(&nodes[0], 0.0, mvc[0]);
-    let mut switching_points = Vec::new();
-    let mut prev_arc = Arc::Accel;
-    for k in 0..m - 1 {
-        let h = nodes[k + 1].s - nodes[k].s;
-        let x0 = *out.x.last().unwrap_or(&0.0);
-        let (a0, a1, x1) = heun_accel(&nodes[k], &nodes[k + 1], &limits, x0, h, mvc[k], mvc[k + 1]);
-        let arc;
-        let mut crossed = false;
-        if x1 <= b[k + 1] {
-            out.push_interval(a0, a1);
-            out.push_node(&nodes[k + 1], x1, mvc[k + 1]);
-            arc = Arc::Accel;
-        } else if x0 >= b[k] * (1.0 - 1e-12) {
-            out.push_interval(b_start[k], b_end[k]);
-            out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
-            arc = Arc::Decel;
-        } else {
-            // The accel arc crosses B inside (s_k, s_k+1): find the crossing.
-            let cross = find_crossing(
-                &mut sampler,
-                (&nodes[k], x0, mvc[k]),
-                (&nodes[k + 1], b[k + 1], mvc[k + 1]),
-                &limits,
-                chain,
-            )?;
-            match cross {
-                Some(c) => {
-                    out.push_interval(c.a0, c.a1);
-                    out.push_node(&c.sample, c.x, c.mvc);
-                    out.push_interval(c.d0, c.d1);
-                    out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
-                    switching_points.push(SwitchPoint {
-                        s: c.sample.s,
-                        kind: SwitchKind::AccelToDecel,
-                    });
-                    crossed = true;
-                }
-                None => {
-                    // The crossing is within rounding of a node: join B directly.
-                    let u1 = b_end[k];
-                    out.push_interval((b[k + 1] - x0) / h - u1, u1);
-                    out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
-                    let at_start = b[k] - x0 < x1 - b[k + 1];
-                    switching_points.push(SwitchPoint {
-                        s: if at_start { nodes[k].s } else { nodes[k + 1].s },
-                        kind: SwitchKind::AccelToDecel,
-                    });
-                    crossed = true;
-                }
-            }
-            arc = Arc::Decel;
-        }
-        if arc != prev_arc && !crossed {
-            // The arcs meet at a node.
-            switching_points.push(SwitchPoint {
-                s: nodes[k].s,
-                kind: if arc == Arc::Accel {
-                    SwitchKind::DecelToAccel
-                } else {
-                    SwitchKind::AccelToDecel
-                },
-            });
-        }
-        prev_arc = arc;
-        if k + 1 < m - 1 && *out.x.last().unwrap_or(&0.0) <= 0.0 {
-            return Err(
-                near_singularity(&nodes, k + 1).unwrap_or(PlanError::Infeasible {
-                    s: nodes[k + 1].s,
-                    reason: "the arm cannot keep moving along the path within the torque limits"
-                        .into(),
-                }),
-            );
-        }
-    }
+    let Grid {
+        nodes,
+        mvc,
+        singular_s,
+    } = build_grid(&mut sampler, chain, path, ik_seed, count, &limits)?;
+    let back = integrate_backward(&nodes, &mvc, &limits);
+    let (out, mut switching_points) =
+        integrate_forward(&mut sampler, chain, &nodes, &mvc, &back, &limits)?;
     let Profile {
         s: out_s,
         x,
@@ -444,19 +278,7 @@ pub fn plan(
     }
     switching_points.sort_by(|a, b| a.s.total_cmp(&b.s));
 
-    // Times: t_{k+1} − t_k = 2h / (ṡ_k + ṡ_{k+1}).
-    let mut t = vec![0.0; m];
-    for k in 0..m - 1 {
-        let h = out_s[k + 1] - out_s[k];
-        let v = x[k].sqrt() + x[k + 1].sqrt();
-        if v <= 0.0 {
-            return Err(PlanError::Infeasible {
-                s: out_s[k],
-                reason: "zero speed on an interval".into(),
-            });
-        }
-        t[k + 1] = t[k] + 2.0 * h / v;
-    }
+    let t = time_stamp(&out_s, &x)?;
     let duration = t[m - 1];
     if !duration.is_finite() {
         return Err(PlanError::NonFinite {
@@ -775,6 +597,247 @@ fn find_mvc_minimum(
         }
     }
     Ok(if fc < fd { sc } else { sd })
+}
+
+/// The planner's grid: the nodes, the velocity curve there, and the zero-inertia points found.
+struct Grid {
+    nodes: Vec<Sample>,
+    mvc: Vec<f64>,
+    /// `(s, joint)` of each zero-inertia point.
+    singular_s: Vec<(f64, usize)>,
+}
+
+/// Step 1: `count` uniform intervals, the curvature breaks as node pairs, and exact nodes at
+/// the zero-inertia points and the velocity curve's local minima.
+fn build_grid(
+    sampler: &mut Sampler,
+    chain: &Chain,
+    path: &dyn PathMap,
+    ik_seed: &[f64],
+    count: usize,
+    limits: &[f64],
+) -> Result<Grid, PlanError> {
+    let n = chain.dof();
+    let (s0, sf) = path.s_range();
+    let mut nodes: Vec<Sample> = Vec::with_capacity(count + 16);
+    let mut seed = [0.0; MAX_DOF];
+    seed[..n].copy_from_slice(ik_seed);
+    for k in 0..=count {
+        let s = s0 + (sf - s0) * k as f64 / count as f64;
+        let sample = sampler.sample(s, &seed)?;
+        seed = Sampler::predict(&sample, (sf - s0) / count as f64);
+        nodes.push(sample);
+    }
+    let h_min = 1e-9 * (sf - s0);
+    insert_breaks(sampler, &mut nodes, &path.breaks(), h_min)?;
+    let mut mvc = Vec::with_capacity(nodes.len());
+    for nd in &nodes {
+        mvc.push(speed_limit(nd, limits, chain)?);
+    }
+
+    // Zero-inertia points: sign changes of a_i, refined on the exact dynamics.
+    let mut inserts: Vec<(Sample, Option<usize>)> = Vec::new();
+    let grid = nodes.len() - 1;
+    for k in 0..grid {
+        for i in 0..n {
+            if nodes[k + 1].s - nodes[k].s < h_min {
+                // The two sides of a curvature break.
+                continue;
+            }
+            let (a0, a1) = (nodes[k].coef.a[i], nodes[k + 1].coef.a[i]);
+            if a0 != 0.0 && a0.signum() != a1.signum() && a1 != 0.0 {
+                let root = find_root(sampler, &nodes[k], &nodes[k + 1], i)?;
+                inserts.push((root, Some(i)));
+            }
+        }
+    }
+    // Local minima of the velocity curve, refined by golden-section search.
+    for k in 1..grid {
+        if nodes[k + 1].s - nodes[k].s < h_min || nodes[k].s - nodes[k - 1].s < h_min {
+            // A jump of the velocity curve at a curvature break, already a node.
+            continue;
+        }
+        let (l, m, r) = (mvc[k - 1], mvc[k], mvc[k + 1]);
+        if m.is_finite() && m < l && m <= r {
+            let min = find_mvc_minimum(sampler, &nodes[k - 1], &nodes[k + 1], limits, chain)?;
+            inserts.push((min, None));
+        }
+    }
+    let mut singular_s: Vec<(f64, usize)> = Vec::new();
+    for (mut sample, joint) in inserts {
+        if let Some(i) = joint {
+            singular_s.push((sample.s, i));
+            let x = speed_limit(&sample, limits, chain)?;
+            let ds = 1e-4 * (sf - s0) / count as f64 * 10.0;
+            sample.slope = singular_slope(sampler, &sample, i, x, ds)?;
+        }
+        let pos = nodes.partition_point(|nd| nd.s < sample.s);
+        let near = |k: usize| {
+            nodes
+                .get(k)
+                .is_some_and(|nd| (nd.s - sample.s).abs() < h_min)
+        };
+        if near(pos) || (pos > 0 && near(pos - 1)) {
+            continue;
+        }
+        let x = speed_limit(&sample, limits, chain)?;
+        nodes.insert(pos, sample);
+        mvc.insert(pos, x);
+    }
+    let mvc: Vec<f64> = mvc.into_iter().map(|x| x.min(X_CAP)).collect();
+    Ok(Grid {
+        nodes,
+        mvc,
+        singular_s,
+    })
+}
+
+/// The maximum-deceleration bound `B` at the nodes, with its path accelerations at the start
+/// and end of each interval.
+struct Backward {
+    b: Vec<f64>,
+    b_start: Vec<f64>,
+    b_end: Vec<f64>,
+}
+
+/// Step 2: backward from `(sf, 0)`, the maximum-deceleration curve clipped to the velocity curve.
+fn integrate_backward(nodes: &[Sample], mvc: &[f64], limits: &[f64]) -> Backward {
+    let m = nodes.len();
+    let mut b = vec![0.0; m];
+    let mut b_start = vec![0.0; m - 1];
+    let mut b_end = vec![0.0; m - 1];
+    for k in (0..m - 1).rev() {
+        let h = nodes[k + 1].s - nodes[k].s;
+        let x1 = b[k + 1];
+        let d1 = decel(&nodes[k + 1], limits, x1, mvc[k + 1]);
+        let pred = clamp_or_point(x1 - 2.0 * h * d1, 0.0, mvc[k]);
+        let d0 = decel(&nodes[k], limits, pred, mvc[k]);
+        let x0 = x1 - h * (d0 + d1);
+        if x0 > mvc[k] {
+            b[k] = mvc[k];
+            b_end[k] = d1;
+            b_start[k] = (x1 - mvc[k]) / h - d1;
+        } else if x0 < 0.0 {
+            b[k] = 0.0;
+            b_end[k] = d1;
+            b_start[k] = x1 / h - d1;
+        } else {
+            b[k] = x0;
+            b_start[k] = d0;
+            b_end[k] = d1;
+        }
+    }
+    Backward { b, b_start, b_end }
+}
+
+/// Step 3: forward from `(s0, 0)`, the maximum-acceleration curve clipped to `B`; where it
+/// meets `B` inside an interval, the crossing becomes a node of its own, so that the path
+/// acceleration can jump from s̈_max to s̈_min there. The profile and its switching points.
+fn integrate_forward(
+    sampler: &mut Sampler,
+    chain: &Chain,
+    nodes: &[Sample],
+    mvc: &[f64],
+    back: &Backward,
+    limits: &[f64],
+) -> Result<(Profile, Vec<SwitchPoint>), PlanError> {
+    let m = nodes.len();
+    let Backward { b, b_start, b_end } = back;
+    let mut out = Profile::with_capacity(m + 8);
+    out.push_node(&nodes[0], 0.0, mvc[0]);
+    let mut switching_points = Vec::new();
+    let mut prev_arc = Arc::Accel;
+    for k in 0..m - 1 {
+        let h = nodes[k + 1].s - nodes[k].s;
+        let x0 = *out.x.last().unwrap_or(&0.0);
+        let (a0, a1, x1) = heun_accel(&nodes[k], &nodes[k + 1], limits, x0, h, mvc[k], mvc[k + 1]);
+        let arc;
+        let mut crossed = false;
+        if x1 <= b[k + 1] {
+            out.push_interval(a0, a1);
+            out.push_node(&nodes[k + 1], x1, mvc[k + 1]);
+            arc = Arc::Accel;
+        } else if x0 >= b[k] * (1.0 - 1e-12) {
+            out.push_interval(b_start[k], b_end[k]);
+            out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
+            arc = Arc::Decel;
+        } else {
+            // The accel arc crosses B inside (s_k, s_k+1): find the crossing.
+            let cross = find_crossing(
+                sampler,
+                (&nodes[k], x0, mvc[k]),
+                (&nodes[k + 1], b[k + 1], mvc[k + 1]),
+                limits,
+                chain,
+            )?;
+            match cross {
+                Some(c) => {
+                    out.push_interval(c.a0, c.a1);
+                    out.push_node(&c.sample, c.x, c.mvc);
+                    out.push_interval(c.d0, c.d1);
+                    out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
+                    switching_points.push(SwitchPoint {
+                        s: c.sample.s,
+                        kind: SwitchKind::AccelToDecel,
+                    });
+                    crossed = true;
+                }
+                None => {
+                    // The crossing is within rounding of a node: join B directly.
+                    let u1 = b_end[k];
+                    out.push_interval((b[k + 1] - x0) / h - u1, u1);
+                    out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
+                    let at_start = b[k] - x0 < x1 - b[k + 1];
+                    switching_points.push(SwitchPoint {
+                        s: if at_start { nodes[k].s } else { nodes[k + 1].s },
+                        kind: SwitchKind::AccelToDecel,
+                    });
+                    crossed = true;
+                }
+            }
+            arc = Arc::Decel;
+        }
+        if arc != prev_arc && !crossed {
+            // The arcs meet at a node.
+            switching_points.push(SwitchPoint {
+                s: nodes[k].s,
+                kind: if arc == Arc::Accel {
+                    SwitchKind::DecelToAccel
+                } else {
+                    SwitchKind::AccelToDecel
+                },
+            });
+        }
+        prev_arc = arc;
+        if k + 1 < m - 1 && *out.x.last().unwrap_or(&0.0) <= 0.0 {
+            return Err(
+                near_singularity(nodes, k + 1).unwrap_or(PlanError::Infeasible {
+                    s: nodes[k + 1].s,
+                    reason: "the arm cannot keep moving along the path within the torque limits"
+                        .into(),
+                }),
+            );
+        }
+    }
+    Ok((out, switching_points))
+}
+
+/// Node times: `t_{k+1} − t_k = 2h / (ṡ_k + ṡ_{k+1})`.
+fn time_stamp(s: &[f64], x: &[f64]) -> Result<Vec<f64>, PlanError> {
+    let m = s.len();
+    let mut t = vec![0.0; m];
+    for k in 0..m - 1 {
+        let h = s[k + 1] - s[k];
+        let v = x[k].sqrt() + x[k + 1].sqrt();
+        if v <= 0.0 {
+            return Err(PlanError::Infeasible {
+                s: s[k],
+                reason: "zero speed on an interval".into(),
+            });
+        }
+        t[k + 1] = t[k] + 2.0 * h / v;
+    }
+    Ok(t)
 }
 
 #[cfg(test)]

@@ -172,7 +172,7 @@ impl<'a> Sampler<'a> {
         let mut out = Sample {
             s,
             theta: *theta,
-            conditioning: j2.determinant() / j2.norm().powi(n as i32),
+            conditioning: crate::path::dynamics::relative_det(&j2),
             ..Default::default()
         };
         out.coef.n = n;
