@@ -203,12 +203,14 @@ impl Controller for AraiTachi {
 
         // 4.2 Along the path: squared-velocity feedback on the plan, or the terminal regulator.
         let (x_n, sdd_n) = self.plan.state(s.clamp(s0, sf));
-        // Terminal phase: near the end of the plan, or where the arm has all but stopped in
-        // the second half of the path while the plan still moves (friction stalls it short).
+        // Terminal phase (method §4.4 and §6, "finishing"): near the end of the plan, or where
+        // the arm has all but stopped in the second half of the path while the plan still
+        // moves (friction stalls it short).
         if s >= self.s_terminal.min(sf) || super::stalling(self.path.as_ref(), s, sd, x_n) {
             self.phase = Phase::Terminal;
         }
         let sdd_c = match self.phase {
+            // Eq. 16's ṡ² feedback on the signed square ṡ|ṡ| (method §6, "sign of ṡ").
             Phase::Tracking => sdd_n + g.ks * (x_n - sd * sd.abs()),
             Phase::Terminal => {
                 let w = g.terminal_omega;
@@ -257,7 +259,7 @@ impl Controller for AraiTachi {
                 u_prime = [iv.0, iv.1];
             }
         }
-        // Never run backwards past s0.
+        // Never run backwards past s0 (method §6, "sign of ṡ").
         let mut sdd_a = sdd_c.clamp(smin, smax);
         if s <= s0 && sd <= 0.0 && smax > 0.0 {
             sdd_a = sdd_a.max(0.0_f64.min(smax));

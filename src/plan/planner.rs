@@ -34,7 +34,9 @@ use crate::path::PathMap;
 pub struct PlanOptions {
     /// Uniform intervals over `[s0, sf]` (default 500).
     pub resolution: usize,
-    /// Fraction of each torque limit the plan may use, in (0, 1] (default 1.0).
+    /// Fraction of each torque limit the plan may use, in (0, 1] (default 1.0): the feedback's
+    /// headroom at the singular points, where the plan touches the velocity curve (method §6,
+    /// "singular points"); the controllers use the full limits.
     pub torque_margin: f64,
     /// Sub-samples per interval of the verification replay (default 10).
     pub verify_factor: usize,

@@ -17,7 +17,8 @@ pub struct Sample {
     /// `θ'(s) = ∂θ/∂s`.
     pub dtheta: [f64; MAX_DOF],
     pub coef: Coefficients,
-    /// At a zero-inertia point of joint i on the velocity curve, the only path acceleration
+    /// Beyond the method (its §3 leaves the singular points to the reader): at a zero-inertia
+    /// point of joint i on the velocity curve, the only path acceleration
     /// that keeps joint i within its limit on both sides:
     /// `u* = −(b_i' x* + c_i') / (a_i' + 2 b_i)` (from d/ds of `a_i u + b_i x + c_i = τ_lim`
     /// at `a_i = 0`).

@@ -34,7 +34,8 @@ use rapier3d_urdf::{urdf_rs, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot}
 use super::{clamp_torques, DriveOptions, EventKind, Plant, PlantError, PlantEvents};
 use crate::model::{ModelError, UrdfSource};
 
-/// Which joint friction the plant applies.
+/// Which joint friction the plant applies: the paper's disturbance 1 (method §5), joint
+/// friction neither the plan nor the controllers know.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Friction {
     /// None at all.
