@@ -12,6 +12,6 @@ pub mod verify;
 
 pub use controllable::ControllableSets;
 pub use error::PlanError;
-pub use planner::{plan, PlanOptions};
+pub use planner::{plan, PlanOptions, RESOLUTIONS};
 pub use profile::{Plan, SingularPoint, SwitchKind, SwitchPoint};
 pub use summary::PlanSummary;

@@ -378,12 +378,20 @@ fn insert_breaks(
     Ok(())
 }
 
+/// The resolutions the planner takes (intervals over the path): the one owner of the rule,
+/// which the scenario's `plan.resolution` checks against.
+pub const RESOLUTIONS: std::ops::RangeInclusive<usize> = 10..=1_000_000;
+
 fn check_options(o: &PlanOptions) -> Result<(), PlanError> {
-    if o.resolution < 10 || o.resolution > 10_000_000 {
+    if !RESOLUTIONS.contains(&o.resolution) {
         return Err(PlanError::Option {
             field: "resolution",
             value: o.resolution.to_string(),
-            reason: "must be between 10 and 10000000".into(),
+            reason: format!(
+                "must be between {} and {}",
+                RESOLUTIONS.start(),
+                RESOLUTIONS.end()
+            ),
         });
     }
     if !(o.torque_margin > 0.0 && o.torque_margin <= 1.0) {

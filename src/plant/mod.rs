@@ -23,7 +23,7 @@ pub use drive::{DriveOptions, DrivenPlant, DRIVE_KEYS};
 pub use encoder::Encoder;
 pub use error::PlantError;
 pub use events::{EventKind, PlantEvent, PlantEvents, MAX_EVENTS};
-pub use rapier_plant::{Friction, PlantOptions, RapierPlant};
+pub use rapier_plant::{Friction, PlantOptions, RapierPlant, MAX_CONTROL_PERIOD, SUBSTEPS};
 
 /// A simulated arm: joint torques in, joint state and tip position out.
 pub trait Plant {

@@ -44,6 +44,12 @@ pub enum Friction {
     Urdf { scale: f64 },
 }
 
+/// The longest control period the plant steps (s): the one owner of the rule, which the
+/// scenario's `sim.control_period` checks against.
+pub const MAX_CONTROL_PERIOD: f64 = 0.1;
+/// The Rapier substeps per step the plant takes (`plant.substeps`).
+pub const SUBSTEPS: std::ops::RangeInclusive<usize> = 1..=1000;
+
 /// Options of the Rapier plant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantOptions {
@@ -103,8 +109,12 @@ impl PlantOptions {
                 reason: reason.into(),
             })
         };
-        if !(self.control_period > 0.0 && self.control_period <= 1.0) {
-            return bad("control_period", self.control_period, "must be in (0, 1] s");
+        if !(self.control_period > 0.0 && self.control_period <= MAX_CONTROL_PERIOD) {
+            return bad(
+                "control_period",
+                self.control_period,
+                &format!("must be in (0, {MAX_CONTROL_PERIOD}] s"),
+            );
         }
         if !(self.physics_dt > 0.0 && self.physics_dt <= self.control_period) {
             return bad(
@@ -121,11 +131,15 @@ impl PlantOptions {
                 "must divide the control period into a whole number of steps",
             );
         }
-        if self.substeps == 0 || self.substeps > 1000 {
+        if !SUBSTEPS.contains(&self.substeps) {
             return bad(
                 "substeps",
                 self.substeps as f64,
-                "must be between 1 and 1000",
+                &format!(
+                    "must be between {} and {}",
+                    SUBSTEPS.start(),
+                    SUBSTEPS.end()
+                ),
             );
         }
         if let Friction::Urdf { scale } = self.friction {

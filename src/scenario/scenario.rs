@@ -9,8 +9,8 @@ pub use crate::control::ControllerSpec;
 use crate::path::curve::{ArcLength, CubicSpline, Ellipse};
 use crate::path::{BlendedPolyline, CubicSpline3, SpaceCurve, TubeMap3};
 use crate::path::{Circle, Cylinder, PathMap, Segment, TubeMap};
-use crate::plan::PlanOptions;
-use crate::plant::{Friction, PlantOptions};
+use crate::plan::{PlanOptions, RESOLUTIONS};
+use crate::plant::{Friction, PlantOptions, MAX_CONTROL_PERIOD, SUBSTEPS};
 use crate::sim::{Disturbances, SimConfig, Status};
 use serde::Deserialize;
 
@@ -230,6 +230,9 @@ pub struct Scenario {
     pub expect: Vec<Expectation>,
     pub montecarlo: Option<MonteCarloSpec>,
 }
+
+/// Most runs of a Monte Carlo study (`montecarlo.runs`): the one owner of the rule.
+pub const MAX_MONTECARLO_RUNS: usize = 1_000_000;
 
 /// Most control periods one run may take (`sim.max_time / sim.control_period`): 2 million,
 /// e.g. 600 s at 0.3 ms. Bounds the work and the recording of a run.
@@ -603,10 +606,11 @@ impl Scenario {
             plan.torque_margin = m;
         }
         if let Some(r) = raw.plan.resolution {
-            if !(10..=1_000_000).contains(&r) {
+            let (lo, hi) = (*RESOLUTIONS.start(), *RESOLUTIONS.end());
+            if !(lo as i64..=hi as i64).contains(&r) {
                 return Err(c.err(
                     "plan.resolution",
-                    format!("{r} must be between 10 and 1000000"),
+                    format!("{r} must be between {lo} and {hi}"),
                 ));
             }
             plan.resolution = r as usize;
@@ -616,8 +620,11 @@ impl Scenario {
         let mut sim = SimConfig::default();
         if let Some(t) = raw.sim.control_period {
             c.positive("sim.control_period", t)?;
-            if t > 0.1 {
-                return Err(c.err("sim.control_period", format!("{t} s must be ≤ 0.1 s")));
+            if t > MAX_CONTROL_PERIOD {
+                return Err(c.err(
+                    "sim.control_period",
+                    format!("{t} s must be ≤ {MAX_CONTROL_PERIOD} s"),
+                ));
             }
             sim.control_period = t;
         }
@@ -698,8 +705,12 @@ impl Scenario {
             plant.physics_dt = dt;
         }
         if let Some(n) = raw.plant.substeps {
-            if !(1..=1000).contains(&n) {
-                return Err(c.err("plant.substeps", format!("{n} must be between 1 and 1000")));
+            let (lo, hi) = (*SUBSTEPS.start(), *SUBSTEPS.end());
+            if !(lo as i64..=hi as i64).contains(&n) {
+                return Err(c.err(
+                    "plant.substeps",
+                    format!("{n} must be between {lo} and {hi}"),
+                ));
             }
             plant.substeps = n as usize;
         }
@@ -830,11 +841,11 @@ impl Scenario {
             Some(mc) => Some(MonteCarloSpec {
                 runs: match mc.runs {
                     None => 100,
-                    Some(r) if (1..=1_000_000).contains(&r) => r as usize,
+                    Some(r) if (1..=MAX_MONTECARLO_RUNS as i64).contains(&r) => r as usize,
                     Some(r) => {
                         return Err(c.err(
                             "montecarlo.runs",
-                            format!("{r} must be between 1 and 1000000"),
+                            format!("{r} must be between 1 and {MAX_MONTECARLO_RUNS}"),
                         ))
                     }
                 },

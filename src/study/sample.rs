@@ -7,7 +7,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::plant::{DriveOptions, Friction, PlantOptions, DRIVE_KEYS};
-use crate::scenario::{MonteCarloSpec, PathSpec, Range, Scenario, ScenarioError};
+use crate::scenario::{
+    MonteCarloSpec, PathSpec, Range, Scenario, ScenarioError, MAX_MONTECARLO_RUNS,
+};
 use crate::sim::Disturbances;
 
 /// The `[montecarlo]` table of a scenario (with `runs` and `seed` possibly overridden on the
@@ -19,10 +21,10 @@ impl Distributions {
     /// scenario value, so no run fails for an input the file allowed.
     pub fn check(&self, s: &Scenario) -> Result<(), ScenarioError> {
         let err = |field: &str, m: String| ScenarioError::new(&s.file, field, m);
-        if !(1..=1_000_000).contains(&self.runs) {
+        if !(1..=MAX_MONTECARLO_RUNS).contains(&self.runs) {
             return Err(err(
                 "montecarlo.runs",
-                format!("{} must be between 1 and 1000000", self.runs),
+                format!("{} must be between 1 and {MAX_MONTECARLO_RUNS}", self.runs),
             ));
         }
         for (key, _) in DRIVE_KEYS {
