@@ -274,14 +274,6 @@ pub fn percentile_table(study: &StudyFile) -> Table {
     }
 }
 
-fn csv_cell(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
 fn csv_number(v: Option<f64>) -> String {
     v.filter(|x| x.is_finite())
         .map_or(String::new(), |x| x.to_string())
@@ -320,12 +312,16 @@ pub fn csv(study: &StudyFile) -> String {
     header.extend(["controller", "kind", "status"].map(String::from));
     header.extend(Metrics::KEYS.iter().map(|k| k.to_string()));
     header.extend(["periods", "reason"].map(String::from));
-    let mut out = header
-        .iter()
-        .map(|h| csv_cell(h))
-        .collect::<Vec<_>>()
-        .join(",")
-        + "\n";
+    // Quoting by the csv crate (fields holding a comma, a quote or a line break); `\n` ends
+    // each record. Writing into memory cannot fail.
+    let mut out = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    let mut put = |record: &[String]| {
+        out.write_record(record)
+            .expect("a CSV record into memory is always written");
+    };
+    put(&header);
     for p in &study.points {
         let mut head = vec![p.index.to_string()];
         match &p.sample {
@@ -352,15 +348,17 @@ pub fn csv(study: &StudyFile) -> String {
         }
         for m in &p.runs {
             let mut row = head.clone();
-            row.push(csv_cell(&m.controller));
-            row.push(csv_cell(&m.kind));
+            row.push(m.controller.clone());
+            row.push(m.kind.to_string());
             row.push(m.status.as_str().into());
             row.extend(Metrics::KEYS.iter().map(|k| csv_number(m.get(k))));
             row.push(m.periods.to_string());
-            row.push(csv_cell(&m.reason));
-            out.push_str(&row.join(","));
-            out.push('\n');
+            row.push(m.reason.clone());
+            put(&row);
         }
     }
-    out
+    let bytes = out
+        .into_inner()
+        .expect("a CSV writer into memory flushes without error");
+    String::from_utf8(bytes).expect("CSV of UTF-8 strings is UTF-8")
 }
