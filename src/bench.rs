@@ -55,6 +55,20 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         UrdfInput::Builtin { name, text } => UrdfSource::from_str(text, name),
     }
     .map_err(|e| ScenarioError::new(file, "robot.urdf", e.to_string()))?;
+    // Locked joints become fixed ones, in the URDF both the models and the plant are built
+    // from.
+    let urdf = if scenario.locked_joints.is_empty() {
+        urdf
+    } else {
+        urdf.with_locked_joints(&scenario.locked_joints)
+            .map_err(|e| {
+                ScenarioError::new(
+                    file,
+                    format!("robot.locked_joints.{}", e.joint),
+                    e.message,
+                )
+            })?
+    };
     let chain = Chain::from_urdf(&urdf, scenario.tip.as_deref()).map_err(|e| {
         let field = if scenario.tip.is_some() {
             "robot.tip"
@@ -65,6 +79,25 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
     })?;
     let n = chain.dof();
     if scenario.path.dim() != n {
+        if !scenario.locked_joints.is_empty() {
+            let locked: Vec<String> = scenario
+                .locked_joints
+                .iter()
+                .map(|(j, v)| format!("{j} = {v}"))
+                .collect();
+            let free: Vec<&str> = chain.joints.iter().map(|j| j.name.as_str()).collect();
+            return Err(ScenarioError::new(
+                file,
+                "robot.locked_joints",
+                format!(
+                    "{{ {} }} leaves {n} free joint(s) ({}), but a {} path needs {}",
+                    locked.join(", "),
+                    free.join(", "),
+                    scenario.path.dim(),
+                    scenario.path.dim()
+                ),
+            ));
+        }
         return Err(ScenarioError::new(
             file,
             "path.type",
@@ -307,6 +340,7 @@ impl Prepared {
             name: &s.name,
             text: &s.text,
             urdf: &self.urdf,
+            package_paths: &s.package_paths,
             chain: &self.chain,
             path: self.path.as_ref(),
             geometry: &self.geometry,

@@ -16,6 +16,10 @@ pub struct CheckArgs {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+    /// Where `package://NAME/...` mesh files of the URDF are (repeatable); meshes that cannot
+    /// be found are reported as warnings.
+    #[arg(long = "package-path", value_name = "NAME=DIR")]
+    pub package_path: Vec<String>,
 }
 
 fn default_files() -> Result<Vec<PathBuf>, CliError> {
@@ -43,13 +47,20 @@ pub fn run(a: CheckArgs) -> Result<u8, CliError> {
     } else {
         a.scenarios
     };
-    let scenarios: Vec<Scenario> = files
+    let mut scenarios: Vec<Scenario> = files
         .iter()
         .map(|f| Scenario::load(f).map_err(CliError::bad_input))
         .collect::<Result<_, _>>()?;
+    super::apply_package_paths(&a.package_path, &mut scenarios)?;
     let mut outcomes = Vec::new();
     for s in &scenarios {
         let prep = prepare(s).map_err(CliError::bad_input)?;
+        // Mesh visuals that a recording could not draw (it would draw link lines instead).
+        let visuals =
+            crate::record::visuals::LinkVisuals::load(&prep.urdf, Some(&s.package_paths));
+        for w in &visuals.warnings {
+            eprintln!("warning: {}: {w}", s.name);
+        }
         let start = std::time::Instant::now();
         outcomes.extend(check_prepared(&prep, None)?);
         if let (Some(mc), true) = (&s.montecarlo, over_montecarlo(s)) {

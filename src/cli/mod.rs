@@ -138,6 +138,45 @@ pub(crate) fn load_scenarios(
         .collect()
 }
 
+/// Parses `--package-path NAME=DIR` values (where `package://NAME/...` mesh files are) and puts
+/// them before each scenario's own `robot.package_paths`, so that the command line wins.
+pub(crate) fn apply_package_paths(
+    values: &[String],
+    scenarios: &mut [crate::scenario::Scenario],
+) -> Result<(), CliError> {
+    let mut parsed = Vec::new();
+    for v in values {
+        let Some((name, dir)) = v.split_once('=') else {
+            return Err(CliError::bad_input(format!(
+                "--package-path '{}': expected NAME=DIR (e.g. --package-path my_robot=./my_robot_description)",
+                v.escape_debug()
+            )));
+        };
+        if !crate::scenario::valid_package_name(name) {
+            return Err(CliError::bad_input(format!(
+                "--package-path '{}': '{}' is not a package name (not empty, no '/', '\\', '=' or spaces)",
+                v.escape_debug(),
+                name.escape_debug()
+            )));
+        }
+        if dir.is_empty() {
+            return Err(CliError::bad_input(format!(
+                "--package-path '{}': the directory is empty",
+                v.escape_debug()
+            )));
+        }
+        parsed.push((name.to_string(), PathBuf::from(dir)));
+    }
+    if !parsed.is_empty() {
+        for s in scenarios {
+            let mut paths = parsed.clone();
+            paths.append(&mut s.package_paths);
+            s.package_paths = paths;
+        }
+    }
+    Ok(())
+}
+
 /// Parses a comma-separated list of finite numbers.
 pub(crate) fn parse_list(s: &str) -> Result<Vec<f64>, String> {
     crate::study::parse_values(s)

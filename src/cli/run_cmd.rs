@@ -25,10 +25,15 @@ pub struct RunArgs {
     /// Open a Rerun viewer (`rerun` on PATH) on the recording.
     #[arg(long)]
     pub spawn: bool,
+    /// Where `package://NAME/...` mesh files of the URDF are, for drawing the arm
+    /// (repeatable; before the scenario's `robot.package_paths`).
+    #[arg(long = "package-path", value_name = "NAME=DIR")]
+    pub package_path: Vec<String>,
 }
 
 pub fn run(a: RunArgs) -> Result<u8, CliError> {
-    let scenarios = load_scenarios(&a.scenarios)?;
+    let mut scenarios = load_scenarios(&a.scenarios)?;
+    super::apply_package_paths(&a.package_path, &mut scenarios)?;
     let out = if a.out.as_os_str().is_empty() {
         PathBuf::from("out")
     } else {

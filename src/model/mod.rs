@@ -13,4 +13,4 @@ mod urdf;
 pub use chain::{Body, Chain, Joint, JointKind, Tip, GRAVITY};
 pub use data::ModelData;
 pub use error::ModelError;
-pub use urdf::UrdfSource;
+pub use urdf::{LockError, UrdfSource};

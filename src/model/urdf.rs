@@ -393,3 +393,91 @@ fn validate_numbers(robot: &urdf_rs::Robot, file: &Path) -> Result<(), ModelErro
     }
     Ok(())
 }
+
+/// Why a `locked_joints` entry cannot be applied: the joint it names and what is wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("joint '{joint}': {message}")]
+pub struct LockError {
+    pub joint: String,
+    pub message: String,
+}
+
+impl UrdfSource {
+    /// The same robot with each named joint held at its value: the joint becomes `fixed`, its
+    /// `<origin>` composed with the joint's own motion at the value (a rotation about the axis
+    /// for a revolute or continuous joint, a translation along it for a prismatic one). The
+    /// controllers' model merges the child's inertia into the parent body like any fixed
+    /// sub-link, and the plant gets a fixed multibody joint at that configuration, so both sides
+    /// see exactly the same arm. A value of exactly 0 leaves the origin as written.
+    ///
+    /// Errors name the joint: unknown, not movable, a value that is not finite or outside the
+    /// URDF's `<limit lower upper>`.
+    pub fn with_locked_joints(&self, locks: &[(String, f64)]) -> Result<Self, LockError> {
+        use urdf_rs::JointType as T;
+        let mut out = self.clone();
+        for (name, value) in locks {
+            let err = |message: String| LockError {
+                joint: name.clone(),
+                message,
+            };
+            let Some(j) = out.robot.joints.iter_mut().find(|j| &j.name == name) else {
+                let movable: Vec<&str> = self
+                    .robot
+                    .joints
+                    .iter()
+                    .filter(|j| j.joint_type != T::Fixed)
+                    .map(|j| j.name.as_str())
+                    .collect();
+                return Err(err(format!(
+                    "{} has no joint of this name (its movable joints: {})",
+                    self.file.display(),
+                    movable.join(", ")
+                )));
+            };
+            let v = *value;
+            if !v.is_finite() {
+                return Err(err(format!("{v} is not a finite number")));
+            }
+            let kind = j.joint_type.clone();
+            match kind {
+                T::Fixed => {
+                    return Err(err(format!(
+                        "is a fixed joint in {}: only a revolute, continuous or prismatic joint can be locked",
+                        self.file.display()
+                    )))
+                }
+                T::Revolute | T::Prismatic => {
+                    let (lo, hi) = (j.limit.lower, j.limit.upper);
+                    if !(lo..=hi).contains(&v) {
+                        let unit = if kind == T::Prismatic { "m" } else { "rad" };
+                        return Err(err(format!(
+                            "{v} {unit} is outside its URDF limits [{lo}, {hi}] {unit}"
+                        )));
+                    }
+                }
+                T::Continuous => {}
+                _ => unreachable!("joint types are validated in UrdfSource"),
+            }
+            if v != 0.0 {
+                let axis = nalgebra::Unit::new_normalize(nalgebra::Vector3::from(j.axis.xyz.0));
+                let motion = if kind == T::Prismatic {
+                    nalgebra::Isometry3::translation(axis.x * v, axis.y * v, axis.z * v)
+                } else {
+                    nalgebra::Isometry3::from_parts(
+                        nalgebra::Translation3::identity(),
+                        nalgebra::UnitQuaternion::from_axis_angle(&axis, v),
+                    )
+                };
+                let pose = super::chain::urdf_pose(&j.origin) * motion;
+                let t = pose.translation.vector;
+                let (roll, pitch, yaw) = pose.rotation.euler_angles();
+                j.origin.xyz = urdf_rs::Vec3([t.x, t.y, t.z]);
+                if kind != T::Prismatic {
+                    j.origin.rpy = urdf_rs::Vec3([roll, pitch, yaw]);
+                }
+            }
+            j.joint_type = T::Fixed;
+        }
+        Ok(out)
+    }
+}

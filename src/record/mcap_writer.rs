@@ -319,6 +319,37 @@ impl McapRecorder {
 
     /// The arm's visuals as scene entities fixed to the link frames of `run`.
     fn write_arm(&mut self, run: &Run) {
+        // The link lines (when the URDF has nothing else to draw, or has meshes, which this
+        // scene does not carry): per link, a segment to each of its joints' origins.
+        let visuals = &self.scenario.visuals;
+        let link_points: Vec<Vec<Vector3>> = (0..run.frames.len())
+            .map(|link| {
+                if !visuals.draw_lines {
+                    return Vec::new();
+                }
+                visuals
+                    .lines
+                    .iter()
+                    .filter(|l| l.parent == link)
+                    .flat_map(|l| [Vector3::from([0.0; 3]), Vector3::from(l.end)])
+                    .collect()
+            })
+            .collect();
+        let link_lines: Vec<[LinePrimitive; 1]> = link_points
+            .iter()
+            .map(|points| {
+                [LinePrimitive {
+                    kind: fj::LINE_LIST,
+                    pose: Pose::IDENTITY,
+                    thickness: 0.006,
+                    scale_invariant: false,
+                    points,
+                    color: Color::from([0.35, 0.35, 0.4, 1.0]),
+                    colors: fj::NONE,
+                    indices: fj::NONE,
+                }]
+            })
+            .collect();
         let mut entities_data = Vec::new();
         for (link, frame) in run.frames.iter().enumerate() {
             let mut cubes = Vec::new();
@@ -360,19 +391,25 @@ impl McapRecorder {
                     }
                 }
             }
-            if cubes.is_empty() && spheres.is_empty() && cylinders.is_empty() {
+            let lines: &[LinePrimitive] = if link_points[link].is_empty() {
+                &[]
+            } else {
+                &link_lines[link]
+            };
+            if cubes.is_empty() && spheres.is_empty() && cylinders.is_empty() && lines.is_empty() {
                 continue;
             }
-            entities_data.push((frame.as_str(), cubes, spheres, cylinders));
+            entities_data.push((frame.as_str(), cubes, spheres, cylinders, lines));
         }
         let t0 = Time::from_nanos(0);
         let entities: Vec<SceneEntity> = entities_data
             .iter()
-            .map(|(frame, cubes, spheres, cylinders)| SceneEntity {
+            .map(|(frame, cubes, spheres, cylinders, lines)| SceneEntity {
                 frame_locked: true,
                 cubes,
                 spheres,
                 cylinders,
+                lines,
                 ..SceneEntity::empty(t0, frame, frame)
             })
             .collect();

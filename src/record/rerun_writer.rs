@@ -7,7 +7,13 @@
 //! - `top/desired_path`, `top/<c>/arm`, `top/<c>/arm/discs`, `top/<c>/tip`, `top/<c>/path`:
 //!   the top view (world x right, world y up: the 2-D view draws `(x, −y)` because its y axis
 //!   points down). The arm is drawn from the URDF visuals every 10 ms of simulated time; the
-//!   tip path of each run in its controller's colour (the paper's Fig. 7 and 9).
+//!   tip path of each run in its controller's colour (the paper's Fig. 7 and 9). Mesh visuals
+//!   are drawn as their outlines seen from above (`top/<c>/arm/meshes`); an arm with nothing
+//!   else to draw, or a mesh that could not be loaded, as link lines between the joint origins
+//!   (`top/<c>/arm/links`, `top/<c>/arm/joints`). The view is framed on what is drawn.
+//! - `arm3d/desired_path`, `arm3d/<c>/<link>/mesh<k>`, `arm3d/<c>/links`, `arm3d/<c>/tip`:
+//!   when the URDF has mesh visuals that could be loaded, a 3-D view of the arm with the meshes
+//!   as `Asset3D` (the file's contents) under a `Transform3D` per link every 10 ms.
 //! - `torque/<c>/{applied,commanded,limits}`, `torque/<c>/saturated/<joint>`: joint torques
 //!   at every control period, ± limit lines, and a marker on every saturated period (Fig. 8
 //!   (b)(c)).
@@ -33,7 +39,8 @@ use rerun::components::MarkerShape;
 use rerun::components::Range1D;
 use rerun::external::re_sdk_types::blueprint::archetypes::ScalarAxis;
 use rerun::{
-    Arrows2D, Color, EntityPath, EntityPathPart, LineStrips2D, Points2D, RecordingStream,
+    Arrows2D, Asset3D, Color, EntityPath, EntityPathPart, LineStrips2D, LineStrips3D, Points2D,
+    Points3D, RecordingStream, Transform3D,
     RecordingStreamBuilder, Scalars, SeriesLines, SeriesPoints, TextDocument, TextLog, TimeCell,
     TimeColumn,
 };
@@ -214,6 +221,8 @@ struct Buffers {
     tip: Vec<[f32; 2]>,
     trace: Vec<[f32; 2]>,
     shapes: Vec<(TopShape, [f32; 4])>,
+    lines: Vec<[[f64; 3]; 2]>,
+    outlines: Vec<(Vec<[f64; 2]>, [f32; 4])>,
 }
 
 impl Buffers {
@@ -266,6 +275,20 @@ pub struct RerunRecorder {
     buf: Buffers,
     /// Torque limits, N·m, per joint.
     limits: Vec<f64>,
+    /// What the top view draws, in view units: [x min, x max, y min, y max].
+    top_bounds: [f64; 4],
+}
+
+const NO_BOUNDS: [f64; 4] = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+
+/// Grows `b` to hold the view point `(x, y)` with a margin `r` around it.
+fn grow(b: &mut [f64; 4], x: f64, y: f64, r: f64) {
+    if x.is_finite() && y.is_finite() {
+        b[0] = b[0].min(x - r);
+        b[1] = b[1].max(x + r);
+        b[2] = b[2].min(y - r);
+        b[3] = b[3].max(y + r);
+    }
 }
 
 impl RerunRecorder {
@@ -333,6 +356,7 @@ impl RerunRecorder {
             run: None,
             buf: Buffers::default(),
             limits: Vec::new(),
+            top_bounds: NO_BOUNDS,
         })
     }
 
@@ -647,6 +671,12 @@ impl RerunRecorder {
                 .map(|(i, r)| (status(r), controller_colour(i))),
         );
         // Under the base, two to a row (labels are drawn centred under their dots).
+        let (at, step) = (sc.top_legend, sc.top_legend_step);
+        let rows = entries.len().div_ceil(2) as f32;
+        let legend_box = [
+            (at[0] - 2.0 * step, at[1] - step),
+            (at[0] + 12.0 * step, at[1] + 2.0 * step * rows),
+        ];
         let top = legend(
             sc.top_legend,
             2,
@@ -667,6 +697,9 @@ impl RerunRecorder {
         // Under the s axis, three to a row.
         let w = sc.phase.w as f32;
         let phase = legend([0.15, 0.2], 3, w / 3.0, 0.14, &entries);
+        for (x, y) in legend_box {
+            grow(&mut self.top_bounds, x as f64, y as f64, 0.0);
+        }
         self.log_static(path(&["top", "legend"]), &top);
         self.log_static(path(&["phase", "legend"]), &phase);
     }
@@ -714,11 +747,31 @@ impl RerunRecorder {
     /// The layout: top view and phase plane | torques per controller and the normal error |
     /// acceleration space, normal accelerations, and the run summary.
     fn layout(&self) -> Node {
-        let top = Node::view(
+        let mut top = Node::view(
             "2D",
             "Top view: arm, desired path, tip paths",
             path(&["top"]),
         );
+        let b = self.top_bounds;
+        if b[0] < b[1] && b[2] < b[3] {
+            // Framed on what is drawn, with a margin.
+            let m = 0.06 * (b[1] - b[0]).max(b[3] - b[2]);
+            top = top.with(
+                "VisualBounds2D",
+                &rerun::external::re_sdk_types::blueprint::archetypes::VisualBounds2D::new(rerun::datatypes::Range2D {
+                    x_range: rerun::datatypes::Range1D([b[0] - m, b[1] + m]),
+                    y_range: rerun::datatypes::Range1D([b[2] - m, b[3] + m]),
+                }),
+            );
+        }
+        let top = if self.scenario.as_ref().is_some_and(|sc| !sc.visuals.meshes.is_empty()) {
+            Node::tabs(vec![
+                top,
+                Node::view("3D", "Arm in 3-D: URDF meshes", path(&["arm3d"])),
+            ])
+        } else {
+            top
+        };
         let phase = Node::view("2D", "Phase plane ṡ(s): MVC, plan, runs", path(&["phase"]));
         let unit = match &self.scenario {
             Some(sc) if sc.prismatic => "N·m; N for prismatic joints",
@@ -894,6 +947,13 @@ impl Recorder for RerunRecorder {
             }
         }
         let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-3);
+        self.top_bounds = NO_BOUNDS;
+        for p in &desired {
+            grow(&mut self.top_bounds, p[0] as f64, p[1] as f64, 0.0);
+        }
+        // The base.
+        grow(&mut self.top_bounds, 0.0, 0.0, 0.0);
+        let visuals = LinkVisuals::load(info.urdf, Some(info.package_paths));
         self.scenario = Some(ScenarioData {
             prismatic: info
                 .chain
@@ -904,7 +964,7 @@ impl Recorder for RerunRecorder {
             top_legend_step: 0.06 * span,
             n,
             joint_names: info.chain.joints.iter().map(|j| j.name.clone()).collect(),
-            visuals: LinkVisuals::from_urdf(info.urdf),
+            visuals,
             phase,
             sdd_scale: if sdd_plan > 0.0 { 1.5 * sdd_plan } else { 1.0 },
         });
@@ -922,6 +982,34 @@ impl Recorder for RerunRecorder {
                 info.text
             )),
         );
+        // Meshes that could not be loaded: a warning here and on stderr (the arm is drawn with
+        // link lines instead).
+        let warnings = self
+            .scenario
+            .as_ref()
+            .map(|sc| sc.visuals.warnings.clone())
+            .unwrap_or_default();
+        for w in &warnings {
+            eprintln!("warning: {w}");
+            self.log_static(
+                path(&["log", "visuals"]),
+                &TextLog::new(w.clone()).with_level(rerun::TextLogLevel::WARN),
+            );
+        }
+        if self.scenario.as_ref().is_some_and(|sc| !sc.visuals.meshes.is_empty()) {
+            let desired3: Vec<[f32; 3]> = info
+                .path
+                .polyline(720, z)
+                .iter()
+                .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
+                .collect();
+            self.log_static(
+                path(&["arm3d", "desired_path"]),
+                &LineStrips3D::new([desired3])
+                    .with_colors([colour([0.55, 0.55, 0.55, 1.0])])
+                    .with_radii([rerun::Radius::new_ui_points(2.0)]),
+            );
+        }
         // The desired path in the top view.
         self.log_static(
             path(&["top", "desired_path"]),
@@ -983,6 +1071,41 @@ impl Recorder for RerunRecorder {
             metrics: None,
         });
         self.buf.clear(n);
+        // The run's copy of each loaded mesh, fixed to its link's entity.
+        let meshes: Vec<(EntityPath, Transform3D, Asset3D)> = sc
+            .visuals
+            .meshes
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let link = &sc.visuals.link_names[m.link];
+                let t = m.origin.translation.vector;
+                let q = m.origin.rotation;
+                let origin = Transform3D::from_translation_rotation_scale(
+                    [t.x as f32, t.y as f32, t.z as f32],
+                    rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32]),
+                    [m.scale[0] as f32, m.scale[1] as f32, m.scale[2] as f32],
+                );
+                let asset = Asset3D::from_file_contents(
+                    m.contents.as_ref().clone(),
+                    Some(if m.media_type == "model/obj" {
+                        rerun::components::MediaType::obj()
+                    } else {
+                        rerun::components::MediaType::stl()
+                    }),
+                )
+                .with_albedo_factor(colour(m.rgba).0);
+                (
+                    path(&["arm3d", controller, link, &format!("mesh{k}")]),
+                    origin,
+                    asset,
+                )
+            })
+            .collect();
+        for (p, origin, asset) in meshes {
+            self.log_static(p.clone(), &origin);
+            self.log_static(p, &asset);
+        }
         self.run = Some(Run {
             index,
             name: controller.to_string(),
@@ -1105,6 +1228,75 @@ impl RerunRecorder {
             }
         }
         self.buf.shapes = shapes;
+        // Link lines and mesh outlines.
+        let mut lines = std::mem::take(&mut self.buf.lines);
+        sc.visuals.link_lines(r.link_poses, &mut lines);
+        let mut outlines = std::mem::take(&mut self.buf.outlines);
+        sc.visuals.mesh_outlines(r.link_poses, &mut outlines);
+        let view = |p: [f64; 3]| [p[0] as f32, -p[1] as f32];
+        let link_strips: Vec<Vec<[f32; 2]>> = lines
+            .iter()
+            .filter(|[a, b]| (a[0] - b[0]).hypot(a[1] - b[1]) > 1e-9)
+            .map(|[a, b]| vec![view(*a), view(*b)])
+            .collect();
+        let joint_points: Vec<[f32; 2]> = lines.iter().map(|[_, b]| view(*b)).collect();
+        let lines3: Vec<Vec<[f32; 3]>> = lines
+            .iter()
+            .map(|[a, b]| {
+                vec![
+                    [a[0] as f32, a[1] as f32, a[2] as f32],
+                    [b[0] as f32, b[1] as f32, b[2] as f32],
+                ]
+            })
+            .collect();
+        let outline_strips: Vec<Vec<[f32; 2]>> = outlines
+            .iter()
+            .map(|(pts, _)| pts.iter().map(|p| [p[0] as f32, -p[1] as f32]).collect())
+            .collect();
+        let outline_colours: Vec<Color> = outlines.iter().map(|(_, c)| colour(*c)).collect();
+        // What is drawn frames the view.
+        let tb = &mut self.top_bounds;
+        for (s, r) in bars.iter().zip(&bar_radii) {
+            for p in s {
+                grow(tb, p[0] as f64, p[1] as f64, *r as f64);
+            }
+        }
+        for (p, r) in discs.iter().zip(&disc_radii) {
+            grow(tb, p[0] as f64, p[1] as f64, *r as f64);
+        }
+        for p in joint_points.iter().chain(link_strips.iter().flatten()) {
+            grow(tb, p[0] as f64, p[1] as f64, 0.0);
+        }
+        for p in outline_strips.iter().flatten() {
+            grow(tb, p[0] as f64, p[1] as f64, 0.0);
+        }
+        grow(tb, r.tip[0], -r.tip[1], 0.0);
+        // The 3-D view's link transforms (links that carry a mesh).
+        let arm3d = !sc.visuals.meshes.is_empty();
+        let mut transforms: Vec<(EntityPath, Transform3D)> = Vec::new();
+        if arm3d {
+            let mut done = vec![false; sc.visuals.link_names.len()];
+            for m in &sc.visuals.meshes {
+                let (Some(&(p, q)), false) = (r.link_poses.get(m.link), done[m.link]) else {
+                    continue;
+                };
+                done[m.link] = true;
+                transforms.push((
+                    path(&["arm3d", &c, &sc.visuals.link_names[m.link]]),
+                    Transform3D::from_translation_rotation(
+                        [p[0] as f32, p[1] as f32, p[2] as f32],
+                        rerun::Quaternion::from_xyzw([
+                            q[0] as f32,
+                            q[1] as f32,
+                            q[2] as f32,
+                            q[3] as f32,
+                        ]),
+                    ),
+                ));
+            }
+        }
+        self.buf.lines = lines;
+        self.buf.outlines = outlines;
         // The acceleration picture, for controllers that report Ũ'.
         let i = *r.internals;
         let accel = if i.u_prime[0].is_finite() && i.u_prime[1].is_finite() {
@@ -1142,6 +1334,55 @@ impl RerunRecorder {
                     .with_radii(bar_radii)
                     .with_colors(bar_colours)
                     .with_draw_order(3.0),
+            );
+        }
+        if !link_strips.is_empty() {
+            self.log_at(
+                t,
+                path(&["top", &c, "arm", "links"]),
+                &LineStrips2D::new(link_strips)
+                    .with_radii([rerun::Radius::new_ui_points(4.0)])
+                    .with_colors([colour([0.35, 0.35, 0.4, 1.0])])
+                    .with_draw_order(3.0),
+            );
+            self.log_at(
+                t,
+                path(&["top", &c, "arm", "joints"]),
+                &Points2D::new(joint_points)
+                    .with_radii([rerun::Radius::new_ui_points(5.0)])
+                    .with_colors([colour([0.2, 0.2, 0.25, 1.0])])
+                    .with_draw_order(3.5),
+            );
+        }
+        if !outline_strips.is_empty() {
+            self.log_at(
+                t,
+                path(&["top", &c, "arm", "meshes"]),
+                &LineStrips2D::new(outline_strips)
+                    .with_radii([rerun::Radius::new_ui_points(1.5)])
+                    .with_colors(outline_colours)
+                    .with_draw_order(2.5),
+            );
+        }
+        for (p, tf) in transforms {
+            self.log_at(t, p, &tf);
+        }
+        if arm3d {
+            if !lines3.is_empty() {
+                self.log_at(
+                    t,
+                    path(&["arm3d", &c, "links"]),
+                    &LineStrips3D::new(lines3)
+                        .with_radii([rerun::Radius::new_ui_points(3.0)])
+                        .with_colors([colour([0.35, 0.35, 0.4, 1.0])]),
+                );
+            }
+            self.log_at(
+                t,
+                path(&["arm3d", &c, "tip"]),
+                &Points3D::new([[r.tip[0] as f32, r.tip[1] as f32, r.tip[2] as f32]])
+                    .with_radii([rerun::Radius::new_ui_points(5.0)])
+                    .with_colors([col]),
             );
         }
         if !discs.is_empty() {

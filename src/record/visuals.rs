@@ -1,11 +1,19 @@
 //! The arm's URDF visual geometry, for drawing: boxes, cylinders, capsules and spheres with
-//! their origins (in the link frame) and colours. Meshes are not drawn.
+//! their origins (in the link frame) and colours; STL and OBJ meshes where the file can be
+//! found and read (`package://NAME/...` resolved by the package paths, other names relative to
+//! the URDF's directory); and the *link lines*, one segment per URDF joint from the parent
+//! link's origin to the joint origin, drawn when the URDF has nothing else to draw or a mesh
+//! could not be loaded.
 //!
 //! [`LinkVisuals::top_view`] projects the shapes onto the world xy plane for a view looking
 //! down −z: a shape whose footprint is long becomes a thick segment (a capsule outline), a
-//! round one a disc.
+//! round one a disc; [`LinkVisuals::mesh_outlines`] gives the convex outline of each mesh seen
+//! from above, and [`LinkVisuals::link_lines`] the link lines in the world.
 
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_urdf::urdf_rs;
 
 use crate::model::chain::urdf_pose;
@@ -60,18 +68,69 @@ pub enum TopShape {
 /// Default colour of a visual without a material.
 const GREY: [f32; 4] = [0.6, 0.6, 0.65, 1.0];
 
+/// A mesh `<visual>` whose file was found and read.
+#[derive(Debug, Clone)]
+pub struct MeshVisual {
+    /// Index into `robot.links`.
+    pub link: usize,
+    /// Pose of the mesh in the link frame.
+    pub origin: Isometry3<f64>,
+    /// The URDF `<mesh scale>` (1 1 1 when absent).
+    pub scale: [f64; 3],
+    /// The file it was read from.
+    pub file: PathBuf,
+    /// The file's contents (logged as they are: Rerun's `Asset3D` decodes them).
+    pub contents: Arc<Vec<u8>>,
+    /// `model/stl` or `model/obj`.
+    pub media_type: &'static str,
+    /// Its distinct vertices, in the mesh's frame, scaled (for the outline seen from above).
+    pub vertices: Arc<Vec<[f64; 3]>>,
+    pub rgba: [f32; 4],
+}
+
+/// One URDF joint as a link line: from the origin of link `parent` to `end`, the joint's
+/// origin in that link's frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkLine {
+    pub parent: usize,
+    pub end: [f64; 3],
+}
+
+/// Largest mesh file read for drawing, bytes.
+pub const MAX_MESH_BYTES: u64 = 64 << 20;
+
 /// Every drawable visual of a robot, in link order.
 #[derive(Debug, Clone, Default)]
 pub struct LinkVisuals {
     pub visuals: Vec<Visual>,
     /// Link names, in `robot.links` order.
     pub link_names: Vec<String>,
+    /// The mesh visuals that could be loaded.
+    pub meshes: Vec<MeshVisual>,
+    /// One line per URDF joint (see [`LinkLine`]).
+    pub lines: Vec<LinkLine>,
+    /// Whether the link lines are drawn: the URDF has no drawable visual, or one of its meshes
+    /// could not be loaded.
+    pub draw_lines: bool,
+    /// The meshes that could not be loaded, one line each (file and why).
+    pub warnings: Vec<String>,
 }
 
 impl LinkVisuals {
+    /// The primitive shapes only: meshes are not loaded (they count as not drawable).
     pub fn from_urdf(urdf: &UrdfSource) -> Self {
+        Self::load(urdf, None)
+    }
+
+    /// The shapes, and with `packages` (package name → directory) the mesh visuals that can be
+    /// read; without, meshes are not looked for.
+    pub fn load(urdf: &UrdfSource, packages: Option<&[(String, PathBuf)]>) -> Self {
         let robot = &urdf.robot;
         let mut visuals = Vec::new();
+        let mut meshes = Vec::new();
+        let mut warnings = Vec::new();
+        let mut unloaded = 0usize;
+        let dir = urdf.file.parent().unwrap_or(Path::new("."));
         for (i, link) in robot.links.iter().enumerate() {
             for v in &link.visual {
                 let shape = match &v.geometry {
@@ -85,7 +144,33 @@ impl LinkVisuals {
                         length: *length,
                     },
                     urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
-                    urdf_rs::Geometry::Mesh { .. } => continue,
+                    urdf_rs::Geometry::Mesh { filename, scale } => {
+                        let Some(packages) = packages else {
+                            unloaded += 1;
+                            continue;
+                        };
+                        let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
+                        match load_mesh(filename, scale, dir, packages) {
+                            Ok((file, contents, media_type, vertices)) => meshes.push(MeshVisual {
+                                link: i,
+                                origin: urdf_pose(&v.origin),
+                                scale,
+                                file,
+                                contents: Arc::new(contents),
+                                media_type,
+                                vertices: Arc::new(vertices),
+                                rgba: colour(robot, v.material.as_ref()),
+                            }),
+                            Err(why) => {
+                                unloaded += 1;
+                                warnings.push(format!(
+                                    "link '{}': mesh '{filename}' is drawn as link lines: {why}",
+                                    link.name
+                                ));
+                            }
+                        }
+                        continue;
+                    }
                 };
                 visuals.push(Visual {
                     link: i,
@@ -95,9 +180,72 @@ impl LinkVisuals {
                 });
             }
         }
+        let lines = robot
+            .joints
+            .iter()
+            .filter_map(|j| {
+                let parent = urdf.link_index(&j.parent.link)?;
+                Some(LinkLine {
+                    parent,
+                    end: j.origin.xyz.0,
+                })
+            })
+            .collect();
+        let draw_lines = unloaded > 0 || (visuals.is_empty() && meshes.is_empty());
         LinkVisuals {
             visuals,
             link_names: robot.links.iter().map(|l| l.name.clone()).collect(),
+            meshes,
+            lines,
+            draw_lines,
+            warnings,
+        }
+    }
+
+    /// The link lines in the world with the links at `poses` (see [`Self::top_view`]), as
+    /// segment end points; `out` is cleared first. Empty unless [`Self::draw_lines`].
+    pub fn link_lines(&self, poses: &[([f64; 3], [f64; 4])], out: &mut Vec<[[f64; 3]; 2]>) {
+        out.clear();
+        if !self.draw_lines {
+            return;
+        }
+        for l in &self.lines {
+            let Some(&(p, q)) = poses.get(l.parent) else {
+                continue;
+            };
+            let pose = link_pose(p, q);
+            let a = pose.translation.vector;
+            let b = pose * Point3::from(l.end);
+            out.push([[a.x, a.y, a.z], [b.x, b.y, b.z]]);
+        }
+    }
+
+    /// The outline of each loaded mesh seen from above (the convex hull of its vertices
+    /// projected on world xy, closed) with its colour; `out` is cleared first.
+    pub fn mesh_outlines(
+        &self,
+        poses: &[([f64; 3], [f64; 4])],
+        out: &mut Vec<(Vec<[f64; 2]>, [f32; 4])>,
+    ) {
+        out.clear();
+        for m in &self.meshes {
+            let Some(&(p, q)) = poses.get(m.link) else {
+                continue;
+            };
+            let pose = link_pose(p, q) * m.origin;
+            let pts: Vec<[f64; 2]> = m
+                .vertices
+                .iter()
+                .map(|v| {
+                    let w = pose * Point3::from(*v);
+                    [w.x, w.y]
+                })
+                .collect();
+            let mut hull = convex_hull_2d(pts);
+            if let Some(first) = hull.first().copied() {
+                hull.push(first);
+            }
+            out.push((hull, m.rgba));
         }
     }
 
@@ -110,14 +258,198 @@ impl LinkVisuals {
             let Some(&(p, q)) = poses.get(v.link) else {
                 continue;
             };
-            let link = Isometry3::from_parts(
-                Translation3::new(p[0], p[1], p[2]),
-                UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2])),
-            );
-            let pose = link * v.origin;
+            let pose = link_pose(p, q) * v.origin;
             out.push((top_shape(&pose, v.shape), v.rgba));
         }
     }
+}
+
+/// A link pose from a position and a quaternion xyzw.
+pub fn link_pose(p: [f64; 3], q: [f64; 4]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(p[0], p[1], p[2]),
+        UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2])),
+    )
+}
+
+/// Where a URDF mesh file is: `package://NAME/rest` under the directory of package NAME,
+/// `file://path` as written, anything else relative to the URDF's directory.
+pub fn resolve_mesh(
+    filename: &str,
+    urdf_dir: &Path,
+    packages: &[(String, PathBuf)],
+) -> Result<PathBuf, String> {
+    if let Some(rest) = filename.strip_prefix("package://") {
+        let (name, tail) = rest.split_once('/').unwrap_or((rest, ""));
+        let Some((_, dir)) = packages.iter().find(|(n, _)| n == name) else {
+            return Err(format!(
+                "package '{name}' has no directory (give --package-path {name}=DIR or robot.package_paths = {{ {name} = \"DIR\" }})"
+            ));
+        };
+        Ok(dir.join(tail))
+    } else if let Some(path) = filename.strip_prefix("file://") {
+        Ok(PathBuf::from(path))
+    } else {
+        Ok(urdf_dir.join(filename))
+    }
+}
+
+type LoadedMesh = (PathBuf, Vec<u8>, &'static str, Vec<[f64; 3]>);
+
+fn load_mesh(
+    filename: &str,
+    scale: [f64; 3],
+    urdf_dir: &Path,
+    packages: &[(String, PathBuf)],
+) -> Result<LoadedMesh, String> {
+    let file = resolve_mesh(filename, urdf_dir, packages)?;
+    let ext = file
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    let media_type = match ext.as_str() {
+        "stl" => "model/stl",
+        "obj" => "model/obj",
+        other => {
+            return Err(format!(
+                "'.{other}' meshes are not drawn (STL and OBJ are)"
+            ))
+        }
+    };
+    let size = std::fs::metadata(&file)
+        .map_err(|e| format!("{}: {e}", file.display()))?
+        .len();
+    if size > MAX_MESH_BYTES {
+        return Err(format!(
+            "{}: {size} bytes is larger than the limit of {MAX_MESH_BYTES}",
+            file.display()
+        ));
+    }
+    let contents = std::fs::read(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let raw = if media_type == "model/stl" {
+        stl_vertices(&contents)
+    } else {
+        obj_vertices(&contents)
+    }
+    .map_err(|e| format!("{}: {e}", file.display()))?;
+    if raw.is_empty() {
+        return Err(format!("{}: no vertices", file.display()));
+    }
+    // Distinct vertices, scaled.
+    let mut keyed: Vec<[u32; 3]> = raw.iter().map(|v| v.map(f32::to_bits)).collect();
+    keyed.sort_unstable();
+    keyed.dedup();
+    let vertices = keyed
+        .iter()
+        .map(|k| {
+            [
+                f32::from_bits(k[0]) as f64 * scale[0],
+                f32::from_bits(k[1]) as f64 * scale[1],
+                f32::from_bits(k[2]) as f64 * scale[2],
+            ]
+        })
+        .collect();
+    Ok((file, contents, media_type, vertices))
+}
+
+/// The vertices of an STL file, binary or ASCII.
+pub fn stl_vertices(bytes: &[u8]) -> Result<Vec<[f32; 3]>, String> {
+    if bytes.len() >= 84 {
+        let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
+        if 84 + 50 * n == bytes.len() as u64 {
+            let mut out = Vec::with_capacity(3 * n as usize);
+            for t in 0..n as usize {
+                let base = 84 + 50 * t + 12;
+                for k in 0..3 {
+                    let mut v = [0f32; 3];
+                    for (c, x) in v.iter_mut().enumerate() {
+                        let o = base + 12 * k + 4 * c;
+                        *x = f32::from_le_bytes([
+                            bytes[o],
+                            bytes[o + 1],
+                            bytes[o + 2],
+                            bytes[o + 3],
+                        ]);
+                    }
+                    if v.iter().any(|x| !x.is_finite()) {
+                        return Err(format!("triangle {t} has a vertex that is not finite"));
+                    }
+                    out.push(v);
+                }
+            }
+            return Ok(out);
+        }
+    }
+    let text = std::str::from_utf8(bytes)
+        .map_err(|_| "neither a binary STL (wrong size for its triangle count) nor ASCII")?;
+    if !text.trim_start().starts_with("solid") {
+        return Err("neither a binary STL (wrong size for its triangle count) nor ASCII STL".into());
+    }
+    let mut out = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if words.next() == Some("vertex") {
+            out.push(three_numbers(words, k + 1)?);
+        }
+    }
+    Ok(out)
+}
+
+/// The vertices (`v x y z` lines) of an OBJ file.
+pub fn obj_vertices(bytes: &[u8]) -> Result<Vec<[f32; 3]>, String> {
+    let text = std::str::from_utf8(bytes).map_err(|_| "an OBJ file must be text")?;
+    let mut out = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if words.next() == Some("v") {
+            out.push(three_numbers(words, k + 1)?);
+        }
+    }
+    Ok(out)
+}
+
+fn three_numbers<'a>(
+    mut words: impl Iterator<Item = &'a str>,
+    line: usize,
+) -> Result<[f32; 3], String> {
+    let mut v = [0f32; 3];
+    for x in &mut v {
+        *x = words
+            .next()
+            .and_then(|w| w.parse::<f32>().ok())
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("line {line}: a vertex needs three finite numbers"))?;
+    }
+    Ok(v)
+}
+
+/// The convex hull of points in the plane, counter-clockwise (Andrew's monotone chain).
+pub fn convex_hull_2d(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * pts.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
+        for &p in iter {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
 }
 
 /// The footprint of `shape` at `pose`, projected on world xy.

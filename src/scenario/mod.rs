@@ -11,5 +11,5 @@ pub use drive_keys::DriveRanges;
 pub use error::ScenarioError;
 pub use scenario::{
     percentile_of, set_dotted, Bound, ControllerSpec, Expectation, MonteCarloSpec, PathSpec, Range,
-    Scenario, UrdfInput, MAX_CONTROL_PERIODS, MAX_PHYSICS_SUBSTEPS,
+    Scenario, UrdfInput, valid_package_name, MAX_CONTROL_PERIODS, MAX_PHYSICS_SUBSTEPS,
 };

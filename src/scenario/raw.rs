@@ -33,6 +33,10 @@ pub struct RawRobot {
     pub urdf: String,
     pub tip: Option<String>,
     pub ik_seed: Option<Vec<f64>>,
+    /// Joints held at a value (`{ joint4 = 0.0 }`): fixed in the model and the plant.
+    pub locked_joints: Option<IndexMap<String, f64>>,
+    /// Where `package://NAME/...` mesh files are (`{ NAME = "dir" }`, relative to the scenario).
+    pub package_paths: Option<IndexMap<String, String>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

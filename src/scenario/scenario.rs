@@ -183,6 +183,12 @@ pub struct Scenario {
     pub urdf: UrdfInput,
     pub tip: Option<String>,
     pub ik_seed: Option<Vec<f64>>,
+    /// `robot.locked_joints`: joints held at a value (rad or m), in file order; checked
+    /// against the URDF when the scenario is prepared.
+    pub locked_joints: Vec<(String, f64)>,
+    /// `robot.package_paths` (resolved against the scenario's directory) and, first, any
+    /// `--package-path NAME=DIR` of the command line: where `package://NAME/...` meshes are.
+    pub package_paths: Vec<(String, PathBuf)>,
     pub path: PathSpec,
     pub plan: PlanOptions,
     pub plant: PlantOptions,
@@ -364,6 +370,20 @@ impl Scenario {
             for (i, v) in seed.iter().enumerate() {
                 c.finite(&format!("robot.ik_seed[{i}]"), *v)?;
             }
+        }
+        let mut locked_joints = Vec::new();
+        for (joint, v) in raw.robot.locked_joints.iter().flatten() {
+            let field = format!("robot.locked_joints.{joint}");
+            locked_joints.push((joint.clone(), c.finite(&field, *v)?));
+        }
+        let mut package_paths = Vec::new();
+        for (pkg, dir) in raw.robot.package_paths.iter().flatten() {
+            let field = format!("robot.package_paths.{pkg}");
+            check_package_name(&c, &field, pkg)?;
+            if dir.is_empty() {
+                return Err(c.err(&field, "is empty: give the package's directory"));
+            }
+            package_paths.push((pkg.clone(), base.join(dir)));
         }
 
         // [path]
@@ -776,6 +796,8 @@ impl Scenario {
             urdf: UrdfInput::File(urdf_path),
             tip: raw.robot.tip,
             ik_seed: raw.robot.ik_seed,
+            locked_joints,
+            package_paths,
             path,
             plan,
             plant,
@@ -786,6 +808,25 @@ impl Scenario {
             expect,
             montecarlo,
         })
+    }
+}
+
+/// A ROS package name as `package://NAME/...` uses it: not empty, no `/`, `=` or whitespace.
+pub fn valid_package_name(name: &str) -> bool {
+    !name.is_empty() && !name.contains(['/', '\\', '=']) && !name.chars().any(char::is_whitespace)
+}
+
+fn check_package_name(c: &Check, field: &str, name: &str) -> Result<(), ScenarioError> {
+    if valid_package_name(name) {
+        Ok(())
+    } else {
+        Err(c.err(
+            field,
+            format!(
+                "'{}' is not a package name (no '/', '\\', '=' or spaces)",
+                name.escape_debug()
+            ),
+        ))
     }
 }
 

@@ -24,6 +24,8 @@ pub struct ScenarioInfo<'a> {
     /// The scenario's TOML text.
     pub text: &'a str,
     pub urdf: &'a UrdfSource,
+    /// Where `package://NAME/...` mesh files are: (NAME, directory), for drawing the arm.
+    pub package_paths: &'a [(String, std::path::PathBuf)],
     pub chain: &'a Chain,
     pub path: &'a dyn PathMap,
     pub geometry: &'a PathGeometry,

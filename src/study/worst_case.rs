@@ -51,6 +51,16 @@ pub fn worst_case(study: &StudyFile, controller: &str) -> Option<Result<String, 
             )
             .map_err(bad)?;
         }
+        if !base.package_paths.is_empty() {
+            // Resolved here, so the replay finds the meshes wherever it is written.
+            let mut table = toml::Table::new();
+            for (name, dir) in base.package_paths.iter().rev() {
+                let abs = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.clone());
+                table.insert(name.clone(), toml::Value::String(abs.display().to_string()));
+            }
+            set_dotted(&mut doc, "robot.package_paths", toml::Value::Table(table))
+                .map_err(bad)?;
+        }
         for (k, v) in sample.overrides(&base.normal_offset) {
             set_dotted(&mut doc, &k, v).map_err(bad)?;
         }
