@@ -62,11 +62,7 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
     } else {
         urdf.with_locked_joints(&scenario.locked_joints)
             .map_err(|e| {
-                ScenarioError::new(
-                    file,
-                    format!("robot.locked_joints.{}", e.joint),
-                    e.message,
-                )
+                ScenarioError::new(file, format!("robot.locked_joints.{}", e.joint), e.message)
             })?
     };
     let chain = Chain::from_urdf(&urdf, scenario.tip.as_deref()).map_err(|e| {

@@ -28,7 +28,10 @@ fn hand_fixed() -> UrdfSource {
     <origin xyz="0.2 0 0" rpy="0 0 0"/>"#;
     let j4 = r#"  <joint name="joint4" type="revolute">
     <origin xyz="0 0 -0.15" rpy="0 0 0"/>"#;
-    assert!(text.contains(j3) && text.contains(j4), "the URDF layout changed");
+    assert!(
+        text.contains(j3) && text.contains(j4),
+        "the URDF layout changed"
+    );
     let text = text
         .replace(
             j3,
@@ -48,12 +51,19 @@ fn hand_fixed() -> UrdfSource {
 
 #[test]
 fn the_locked_model_is_the_arm_with_those_joints_fixed() {
-    let locked = Chain::from_urdf(&scara4().with_locked_joints(&locks()).unwrap(), Some("tool0"))
-        .unwrap();
+    let locked = Chain::from_urdf(
+        &scara4().with_locked_joints(&locks()).unwrap(),
+        Some("tool0"),
+    )
+    .unwrap();
     let fixed = Chain::from_urdf(&hand_fixed(), Some("tool0")).unwrap();
     assert_eq!(locked.dof(), 2);
     assert_eq!(
-        locked.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>(),
+        locked
+            .joints
+            .iter()
+            .map(|j| j.name.as_str())
+            .collect::<Vec<_>>(),
         ["joint1", "joint2"]
     );
     // The quill, the wrist and the gripper ride on link 2's body.
@@ -69,7 +79,12 @@ fn the_locked_model_is_the_arm_with_those_joints_fixed() {
         let qd = rng.vec(2, -5.0, 5.0);
         a.update(&locked, &q, &qd);
         b.update(&fixed, &q, &qd);
-        assert!((&a.mass - &b.mass).abs().max() < 1e-12, "{} {}", a.mass, b.mass);
+        assert!(
+            (&a.mass - &b.mass).abs().max() < 1e-12,
+            "{} {}",
+            a.mass,
+            b.mass
+        );
         assert!((&a.bias - &b.bias).abs().max() < 1e-12);
         assert!((a.tip - b.tip).abs().max() < 1e-12);
         assert!((&a.jacobian - &b.jacobian).abs().max() < 1e-12);
@@ -98,8 +113,18 @@ fn locking_leaves_the_other_joints_as_written() {
     let locked = src.with_locked_joints(&[("joint4".into(), 0.0)]).unwrap();
     let chain = Chain::from_urdf(&locked, Some("tool0")).unwrap();
     assert_eq!(chain.dof(), 3);
-    let j4 = locked.robot.joints.iter().find(|j| j.name == "joint4").unwrap();
-    let orig = src.robot.joints.iter().find(|j| j.name == "joint4").unwrap();
+    let j4 = locked
+        .robot
+        .joints
+        .iter()
+        .find(|j| j.name == "joint4")
+        .unwrap();
+    let orig = src
+        .robot
+        .joints
+        .iter()
+        .find(|j| j.name == "joint4")
+        .unwrap();
     // A zero lock keeps the origin bit for bit.
     assert_eq!(j4.origin.xyz.0, orig.origin.xyz.0);
     assert_eq!(j4.origin.rpy.0, orig.origin.rpy.0);
@@ -154,7 +179,8 @@ fn the_plant_holds_the_locked_joints_and_the_tip_follows_the_model() {
 fn bad_locks_are_one_line_naming_the_field_exit_2() {
     let dir = tempfile::tempdir().unwrap();
     let base = std::fs::read_to_string(repo("scenarios/scara4_locked.toml")).unwrap();
-    let cases: Vec<(&str, &str, Vec<&str>)> = vec![
+    let cases: Vec<(&str, &str, Vec<&str>)> =
+        vec![
         (
             "unknown",
             "locked_joints = { joint3 = 0.05, joint9 = 0.0 }",
@@ -203,15 +229,15 @@ fn bad_locks_are_one_line_naming_the_field_exit_2() {
     ];
     for (name, line, words) in cases {
         let text = base
-            .replace(
-                "locked_joints = { joint3 = 0.05, joint4 = 0.5 }",
-                line,
-            )
+            .replace("locked_joints = { joint3 = 0.05, joint4 = 0.5 }", line)
             .replace(
                 "\"../models/scara4.urdf\"",
                 &format!("\"{}\"", repo("models/scara4.urdf").display()),
             )
-            .replace("package_paths = { scara4_description = \"../models/scara4_description\" }\n", "");
+            .replace(
+                "package_paths = { scara4_description = \"../models/scara4_description\" }\n",
+                "",
+            );
         let file = dir.path().join(format!("{name}.toml"));
         std::fs::write(&file, text).unwrap();
         let (code, _, err) = pathtrack(&["check", file.to_str().unwrap()]);
@@ -227,7 +253,12 @@ fn bad_locks_are_one_line_naming_the_field_exit_2() {
 
 #[test]
 fn a_malformed_package_path_flag_is_a_cli_error_naming_the_value() {
-    for bad in ["scara4_description", "=models", "a/b=models", "scara4_description="] {
+    for bad in [
+        "scara4_description",
+        "=models",
+        "a/b=models",
+        "scara4_description=",
+    ] {
         let (code, _, err) = pathtrack(&[
             "run",
             "--no-record",
@@ -236,7 +267,10 @@ fn a_malformed_package_path_flag_is_a_cli_error_naming_the_value() {
             "scenarios/scara4_locked.toml",
         ]);
         assert_eq!(code, Some(2), "{bad}: {err}");
-        assert!(err.contains(&format!("--package-path '{bad}'")), "{bad}: {err}");
+        assert!(
+            err.contains(&format!("--package-path '{bad}'")),
+            "{bad}: {err}"
+        );
         assert_eq!(err.trim().lines().count(), 1, "{bad}: {err}");
     }
 }

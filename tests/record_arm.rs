@@ -33,7 +33,10 @@ fn an_arm_without_visuals_is_drawn_as_link_lines() {
     let s = scenario(
         "paper_nominal",
         &[
-            ("robot.urdf", toml::Value::String(urdf.display().to_string())),
+            (
+                "robot.urdf",
+                toml::Value::String(urdf.display().to_string()),
+            ),
             ("sim.max_time", toml::Value::Float(0.3)),
         ],
     );
@@ -42,7 +45,11 @@ fn an_arm_without_visuals_is_drawn_as_link_lines() {
     for run in &r.result.runs {
         let c = &run.controller;
         let links = format!("top/{c}/arm/links");
-        assert!(d.entities.contains_key(&links), "{links}: {:?}", d.entities.keys());
+        assert!(
+            d.entities.contains_key(&links),
+            "{links}: {:?}",
+            d.entities.keys()
+        );
         assert!(d.entities.contains_key(&format!("top/{c}/arm/joints")));
         assert!(
             d.components[&links].contains("LineStrips2D:strips"),
@@ -56,7 +63,9 @@ fn an_arm_without_visuals_is_drawn_as_link_lines() {
     }
     // The top view is framed: its bounds are in the blueprint.
     assert!(
-        d.blueprint_entities.iter().any(|e| e.ends_with("VisualBounds2D")),
+        d.blueprint_entities
+            .iter()
+            .any(|e| e.ends_with("VisualBounds2D")),
         "{:?}",
         d.blueprint_entities
     );
@@ -79,7 +88,10 @@ fn an_arm_without_visuals_is_drawn_as_link_lines() {
 
 #[test]
 fn mesh_visuals_are_logged_as_3d_assets_with_their_package_path() {
-    let s = scenario("scara4_locked", &[("sim.max_time", toml::Value::Float(0.2))]);
+    let s = scenario(
+        "scara4_locked",
+        &[("sim.max_time", toml::Value::Float(0.2))],
+    );
     let r = record(&s, |_| {});
     let d = read_rrd(&r.rrd);
     let c = &r.result.runs[0].controller;
@@ -111,7 +123,10 @@ fn a_mesh_that_cannot_be_found_is_a_warning_and_link_lines() {
         "scara4_locked",
         &[
             ("sim.max_time", toml::Value::Float(0.2)),
-            ("robot.package_paths", toml::Value::Table(toml::Table::new())),
+            (
+                "robot.package_paths",
+                toml::Value::Table(toml::Table::new()),
+            ),
         ],
     );
     let r = record(&s, |_| {});
@@ -119,7 +134,10 @@ fn a_mesh_that_cannot_be_found_is_a_warning_and_link_lines() {
     let d = read_rrd(&r.rrd);
     let warnings = &d.texts["log/visuals"];
     assert_eq!(warnings.len(), 9, "{warnings:?}");
-    assert!(warnings[0].contains("package 'scara4_description'"), "{warnings:?}");
+    assert!(
+        warnings[0].contains("package 'scara4_description'"),
+        "{warnings:?}"
+    );
     assert!(warnings[0].contains("--package-path"), "{warnings:?}");
     let c = &r.result.runs[0].controller;
     assert!(d.entities.contains_key(&format!("top/{c}/arm/links")));

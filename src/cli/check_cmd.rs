@@ -56,8 +56,7 @@ pub fn run(a: CheckArgs) -> Result<u8, CliError> {
     for s in &scenarios {
         let prep = prepare(s).map_err(CliError::bad_input)?;
         // Mesh visuals that a recording could not draw (it would draw link lines instead).
-        let visuals =
-            crate::record::visuals::LinkVisuals::load(&prep.urdf, Some(&s.package_paths));
+        let visuals = crate::record::visuals::LinkVisuals::load(&prep.urdf, Some(&s.package_paths));
         for w in &visuals.warnings {
             eprintln!("warning: {}: {w}", s.name);
         }

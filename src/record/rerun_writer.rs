@@ -40,9 +40,8 @@ use rerun::components::Range1D;
 use rerun::external::re_sdk_types::blueprint::archetypes::ScalarAxis;
 use rerun::{
     Arrows2D, Asset3D, Color, EntityPath, EntityPathPart, LineStrips2D, LineStrips3D, Points2D,
-    Points3D, RecordingStream, Transform3D,
-    RecordingStreamBuilder, Scalars, SeriesLines, SeriesPoints, TextDocument, TextLog, TimeCell,
-    TimeColumn,
+    Points3D, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, SeriesPoints,
+    TextDocument, TextLog, TimeCell, TimeColumn, Transform3D,
 };
 
 use super::blueprint::{self, Node};
@@ -279,7 +278,12 @@ pub struct RerunRecorder {
     top_bounds: [f64; 4],
 }
 
-const NO_BOUNDS: [f64; 4] = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+const NO_BOUNDS: [f64; 4] = [
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+];
 
 /// Grows `b` to hold the view point `(x, y)` with a margin `r` around it.
 fn grow(b: &mut [f64; 4], x: f64, y: f64, r: f64) {
@@ -758,13 +762,19 @@ impl RerunRecorder {
             let m = 0.06 * (b[1] - b[0]).max(b[3] - b[2]);
             top = top.with(
                 "VisualBounds2D",
-                &rerun::external::re_sdk_types::blueprint::archetypes::VisualBounds2D::new(rerun::datatypes::Range2D {
-                    x_range: rerun::datatypes::Range1D([b[0] - m, b[1] + m]),
-                    y_range: rerun::datatypes::Range1D([b[2] - m, b[3] + m]),
-                }),
+                &rerun::external::re_sdk_types::blueprint::archetypes::VisualBounds2D::new(
+                    rerun::datatypes::Range2D {
+                        x_range: rerun::datatypes::Range1D([b[0] - m, b[1] + m]),
+                        y_range: rerun::datatypes::Range1D([b[2] - m, b[3] + m]),
+                    },
+                ),
             );
         }
-        let top = if self.scenario.as_ref().is_some_and(|sc| !sc.visuals.meshes.is_empty()) {
+        let top = if self
+            .scenario
+            .as_ref()
+            .is_some_and(|sc| !sc.visuals.meshes.is_empty())
+        {
             Node::tabs(vec![
                 top,
                 Node::view("3D", "Arm in 3-D: URDF meshes", path(&["arm3d"])),
@@ -996,7 +1006,11 @@ impl Recorder for RerunRecorder {
                 &TextLog::new(w.clone()).with_level(rerun::TextLogLevel::WARN),
             );
         }
-        if self.scenario.as_ref().is_some_and(|sc| !sc.visuals.meshes.is_empty()) {
+        if self
+            .scenario
+            .as_ref()
+            .is_some_and(|sc| !sc.visuals.meshes.is_empty())
+        {
             let desired3: Vec<[f32; 3]> = info
                 .path
                 .polyline(720, z)

@@ -310,11 +310,7 @@ fn load_mesh(
     let media_type = match ext.as_str() {
         "stl" => "model/stl",
         "obj" => "model/obj",
-        other => {
-            return Err(format!(
-                "'.{other}' meshes are not drawn (STL and OBJ are)"
-            ))
-        }
+        other => return Err(format!("'.{other}' meshes are not drawn (STL and OBJ are)")),
     };
     let size = std::fs::metadata(&file)
         .map_err(|e| format!("{}: {e}", file.display()))?
@@ -383,7 +379,9 @@ pub fn stl_vertices(bytes: &[u8]) -> Result<Vec<[f32; 3]>, String> {
     let text = std::str::from_utf8(bytes)
         .map_err(|_| "neither a binary STL (wrong size for its triangle count) nor ASCII")?;
     if !text.trim_start().starts_with("solid") {
-        return Err("neither a binary STL (wrong size for its triangle count) nor ASCII STL".into());
+        return Err(
+            "neither a binary STL (wrong size for its triangle count) nor ASCII STL".into(),
+        );
     }
     let mut out = Vec::new();
     for (k, line) in text.lines().enumerate() {
@@ -442,7 +440,9 @@ pub fn convex_hull_2d(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
             Box::new(pts.iter().rev())
         };
         for &p in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+            {
                 hull.pop();
             }
             hull.push(p);

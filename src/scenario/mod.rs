@@ -10,6 +10,7 @@ mod scenario;
 pub use drive_keys::DriveRanges;
 pub use error::ScenarioError;
 pub use scenario::{
-    percentile_of, set_dotted, Bound, ControllerSpec, Expectation, MonteCarloSpec, PathSpec, Range,
-    Scenario, UrdfInput, valid_package_name, MAX_CONTROL_PERIODS, MAX_PHYSICS_SUBSTEPS,
+    percentile_of, set_dotted, valid_package_name, Bound, ControllerSpec, Expectation,
+    MonteCarloSpec, PathSpec, Range, Scenario, UrdfInput, MAX_CONTROL_PERIODS,
+    MAX_PHYSICS_SUBSTEPS,
 };

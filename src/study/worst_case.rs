@@ -58,8 +58,7 @@ pub fn worst_case(study: &StudyFile, controller: &str) -> Option<Result<String, 
                 let abs = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.clone());
                 table.insert(name.clone(), toml::Value::String(abs.display().to_string()));
             }
-            set_dotted(&mut doc, "robot.package_paths", toml::Value::Table(table))
-                .map_err(bad)?;
+            set_dotted(&mut doc, "robot.package_paths", toml::Value::Table(table)).map_err(bad)?;
         }
         for (k, v) in sample.overrides(&base.normal_offset) {
             set_dotted(&mut doc, &k, v).map_err(bad)?;
