@@ -574,6 +574,7 @@ mod tests {
                 rgba: GREY,
             }],
             link_names: vec!["l".into()],
+            ..Default::default()
         };
         let mut out = Vec::new();
         visuals.top_view(&poses, &mut out);
@@ -582,5 +583,40 @@ mod tests {
         };
         assert!(a[0].abs() < 1e-12 && b[0].abs() < 1e-12);
         assert!((a[1] - 0.02).abs() < 1e-12 && (b[1] - 0.28).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_hull_of_a_square_with_inner_points_is_its_corners() {
+        let pts = vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [0.5, 0.5],
+            [1.0, 1.0],
+            [0.0, 1.0],
+            [0.2, 0.7],
+            [1.0, 0.5],
+        ];
+        let hull = convex_hull_2d(pts);
+        assert_eq!(hull, vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+    }
+
+    #[test]
+    fn stl_binary_and_ascii_give_their_vertices() {
+        let mut bin = vec![0u8; 80];
+        bin.extend_from_slice(&1u32.to_le_bytes());
+        for v in [
+            0.0f32, 0.0, 1.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0,
+        ] {
+            bin.extend_from_slice(&v.to_le_bytes());
+        }
+        bin.extend_from_slice(&[0, 0]);
+        let v = stl_vertices(&bin).unwrap();
+        assert_eq!(v, vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]);
+        let ascii = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+        assert_eq!(stl_vertices(ascii.as_bytes()).unwrap().len(), 3);
+        assert!(stl_vertices(b"not a mesh").is_err());
+        let obj = "# cube\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        assert_eq!(obj_vertices(obj.as_bytes()).unwrap().len(), 3);
+        assert!(obj_vertices(b"v 1 x 2").is_err());
     }
 }
