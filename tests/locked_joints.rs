@@ -167,10 +167,12 @@ fn the_plant_holds_the_locked_joints_and_the_tip_follows_the_model() {
             worst_tip = worst_tip.max((tip[i] - data.tip[i]).abs());
         }
     }
-    // The plant is f32: the locks hold to its precision, not a drift.
-    assert!(worst_d3 < 2e-6, "d3 moved by {worst_d3} m");
-    assert!(worst_th4 < 2e-5, "θ4 moved by {worst_th4} rad");
-    assert!(worst_tip < 2e-5, "tip off the model's FK by {worst_tip} m");
+    eprintln!("over 1.5 s: d3 within {worst_d3:e} m, θ4 within {worst_th4:e} rad, tip within {worst_tip:e} m of the model");
+    // The plant is f32: the locks hold to its precision, not a drift (measured: d3 within
+    // 2e-8 m, θ4 within 1.1e-7 rad, the tip within 1.6e-7 m of the model).
+    assert!(worst_d3 < 5e-7, "d3 moved by {worst_d3} m");
+    assert!(worst_th4 < 2e-6, "θ4 moved by {worst_th4} rad");
+    assert!(worst_tip < 2e-6, "tip off the model's FK by {worst_tip} m");
     // And the arm did move.
     assert!(plant.q()[0].abs() > 0.05 || plant.q()[1].abs() > 0.05);
 }
