@@ -4,8 +4,8 @@
 
 use super::registry::{BuildError, ConfigError, ControllerKind, ControllerTable};
 use super::{
-    AraiTachi, AraiTachiGains, ComputedTorque, ComputedTorqueGains, Controller, ControllerContext,
-    TimeScaling, TimeScalingGains,
+    AraiTachi, AraiTachiGains, AraiTachiRobust, ComputedTorque, ComputedTorqueGains, Controller,
+    ControllerContext, RobustOptions, TimeScaling, TimeScalingGains,
 };
 
 /// `kind = "controllable-set"`: the peer baseline of Pham & Pham (ICRA 2018), robust
@@ -204,5 +204,95 @@ impl ControllerKind for TimeScalingKind {
         ctx: &ControllerContext,
     ) -> Result<Box<dyn Controller>, BuildError> {
         Ok(Box::new(TimeScaling::new(name, ctx, *g)?))
+    }
+}
+
+/// `kind = "arai-tachi-robust"`: the bench's own controller beyond the paper (issue 15,
+/// [`AraiTachiRobust`]). Keys: the gains of `arai-tachi` (`omega` or `kp`/`kv`/`ki`, `ks`,
+/// `terminal_omega`, `terminal_time`), and its parts, each switchable:
+/// `feasibility` (bool, default true), `reserve_accel` (m/s², ≥ 0, default 0.5), `mvc_margin`
+/// (in [0, 1), default 0.01), `set_margin` (in [0, 1), default 0), `observer` (bool, default
+/// true), `observer_gain` (1/s, > 0, at most 1/control_period, default 150), `friction_model`
+/// (bool, default true), `friction_gain` (1/s, > 0, default 20).
+pub struct AraiTachiRobustKind;
+
+fn boolean(t: &mut ControllerTable, key: &str) -> Result<Option<bool>, ConfigError> {
+    match t.value(key) {
+        None => Ok(None),
+        Some(toml::Value::Boolean(b)) => Ok(Some(*b)),
+        Some(other) => Err(ConfigError::new(
+            key,
+            format!("{other} is not a boolean (true or false)"),
+        )),
+    }
+}
+
+fn fraction(t: &mut ControllerTable, key: &str) -> Result<Option<f64>, ConfigError> {
+    match t.number(key)? {
+        Some(m) if !(0.0..1.0).contains(&m) => {
+            Err(ConfigError::new(key, format!("{m} must be in [0, 1)")))
+        }
+        v => Ok(v),
+    }
+}
+
+impl ControllerKind for AraiTachiRobustKind {
+    type Config = RobustOptions;
+    fn kind(&self) -> &'static str {
+        "arai-tachi-robust"
+    }
+    fn parse(&self, t: &mut ControllerTable) -> Result<RobustOptions, ConfigError> {
+        let feasibility = boolean(t, "feasibility")?;
+        let reserve = match t.number("reserve_accel")? {
+            Some(v) if v < 0.0 => {
+                return Err(ConfigError::new("reserve_accel", format!("{v} must be ≥ 0")))
+            }
+            v => v,
+        };
+        let mvc_margin = fraction(t, "mvc_margin")?;
+        let set_margin = fraction(t, "set_margin")?;
+        let observer = boolean(t, "observer")?;
+        let observer_gain = t.positive("observer_gain")?;
+        let friction_model = boolean(t, "friction_model")?;
+        let friction_gain = t.positive("friction_gain")?;
+        let w = Written::read(t)?;
+        let mut o = RobustOptions::from_omega(w.base(self.kind())?);
+        let g = &mut o.gains;
+        set(&mut g.ks, w.ks);
+        set(&mut g.kp, w.kp);
+        set(&mut g.kv, w.kv);
+        g.ki = w.ki.unwrap_or(if w.omega.is_some() { g.ki } else { 0.0 });
+        let kp = g.kp;
+        w.terminal(kp, &mut g.terminal_omega, &mut g.terminal_time);
+        o.feasibility = feasibility.unwrap_or(o.feasibility);
+        set(&mut o.reserve_accel, reserve);
+        set(&mut o.mvc_margin, mvc_margin);
+        set(&mut o.set_margin, set_margin);
+        o.observer = observer.unwrap_or(o.observer);
+        set(&mut o.observer_gain, observer_gain);
+        o.friction_model = friction_model.unwrap_or(o.friction_model);
+        set(&mut o.friction_gain, friction_gain);
+        Ok(o)
+    }
+    fn build(
+        &self,
+        name: &str,
+        o: &RobustOptions,
+        ctx: &ControllerContext,
+    ) -> Result<Box<dyn Controller>, BuildError> {
+        // The discrete observer is a first-order filter r ← r + K_O T (d − r): stable and
+        // without overshoot for K_O T ≤ 1.
+        if o.observer && o.observer_gain * ctx.control_period > 1.0 {
+            return Err(ConfigError::new(
+                "observer_gain",
+                format!(
+                    "{} exceeds 1 / control_period = {} (the discrete observer would overshoot)",
+                    o.observer_gain,
+                    1.0 / ctx.control_period
+                ),
+            )
+            .into());
+        }
+        Ok(Box::new(AraiTachiRobust::new(name, ctx, *o)?))
     }
 }

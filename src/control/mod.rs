@@ -2,10 +2,12 @@
 //! sees only the measured joint state: never the plant.
 //!
 //! The kinds a scenario can name live in a [`registry`]: the built-in ones
-//! ([`builtin_kinds`]: `arai-tachi`, `computed-torque`, `time-scaling`; [`process`]: a
+//! ([`builtin_kinds`]: `arai-tachi`, `arai-tachi-robust`, `controllable-set`, `computed-torque`,
+//! `time-scaling`; [`process`]: a
 //! controller in another process) and any a user registers ([`ControllerKind`]).
 
 mod arai_tachi;
+mod arai_tachi_robust;
 pub mod builtin_kinds;
 mod computed_torque;
 pub mod process;
@@ -14,6 +16,7 @@ pub mod registry;
 mod time_scaling;
 
 pub use arai_tachi::{AraiTachi, AraiTachiGains, Sabotage};
+pub use arai_tachi_robust::{AraiTachiRobust, RobustOptions};
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains};
 pub use process::{ProcessConfig, ProcessController, ProcessKind};
 pub use registry::{

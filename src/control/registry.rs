@@ -325,6 +325,7 @@ fn global() -> &'static RwLock<Vec<Arc<dyn ErasedKind>>> {
         insert(&lock, Arc::new(super::builtin_kinds::ComputedTorqueKind));
         insert(&lock, Arc::new(super::builtin_kinds::TimeScalingKind));
         insert(&lock, Arc::new(super::builtin_kinds::ControllableSetKind));
+        insert(&lock, Arc::new(super::builtin_kinds::AraiTachiRobustKind));
         insert(&lock, Arc::new(super::process::ProcessKind));
         lock
     })

@@ -14,6 +14,13 @@ use super::PlanError;
 use crate::model::Chain;
 use crate::path::PathMap;
 
+/// Torque offsets a node of [`ControllableSets::compute_reserved`] must absorb (up to 4).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Reserve {
+    pub count: usize,
+    pub offsets: [[f64; MAX_DOF]; 4],
+}
+
 /// The controllable sets on a grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllableSets {
@@ -71,6 +78,83 @@ impl ControllableSets {
             upper,
             coef,
         })
+    }
+
+    /// As [`compute`](Self::compute), with two margins placed where the state needs them
+    /// (the robust controller, issue 15):
+    ///
+    /// - `reserve[k]`: torque offsets (up to 4 vectors, `count` of them) that joint torques at
+    ///   node k must be able to absorb, each on its own, with some `u` (the offset is the torque
+    ///   of a normal correction `M̃_x ẍ` for the corners of a box of `ẍ`). The set is the
+    ///   intersection over the offsets: `K_k = ∩_o { x : ∃ u, lo ≤ a u + b x + c + o ≤ hi,
+    ///   x + 2Δu ∈ K_{k+1} }` (∀ offset ∃ u: where `u` has lever on every joint the offset
+    ///   costs little; where a joint's `a_i → 0` it lowers `K⁺` there and on the braking arc
+    ///   behind it). Empty: no reserve.
+    /// - `mvc_margin` ε: `K⁺_k ≤ (1 − ε) MVC_k`, a velocity margin under the maximum velocity
+    ///   curve, which binds only where the profile comes near the curve (its touches).
+    pub fn compute_reserved(
+        chain: &Chain,
+        path: &dyn PathMap,
+        grid: &[f64],
+        seed: &[f64],
+        limits: &[f64],
+        margin: f64,
+        reserve: &[Reserve],
+        mvc_margin: f64,
+    ) -> Result<Self, PlanError> {
+        if !(0.0..1.0).contains(&mvc_margin) {
+            return Err(PlanError::Option {
+                field: "mvc_margin",
+                value: mvc_margin.to_string(),
+                reason: "must be in [0, 1)".into(),
+            });
+        }
+        let mut sets = Self::compute(chain, path, grid, seed, limits, margin)?;
+        if reserve.is_empty() && mvc_margin == 0.0 {
+            return Ok(sets);
+        }
+        if !reserve.is_empty() && reserve.len() != grid.len() {
+            return Err(PlanError::Option {
+                field: "reserve",
+                value: reserve.len().to_string(),
+                reason: format!("needs one entry per grid node ({})", grid.len()),
+            });
+        }
+        let lim: Vec<f64> = limits.iter().map(|l| l * (1.0 - margin)).collect();
+        let n = grid.len();
+        sets.lower[n - 1] = 0.0;
+        sets.upper[n - 1] = 0.0;
+        for i in (0..n - 1).rev() {
+            let delta = grid[i + 1] - grid[i];
+            let c = &sets.coef[i];
+            let (next_lo, next_hi) = (sets.lower[i + 1], sets.upper[i + 1]);
+            // Without the offsets (consistent with the reserved next set): the fallback where
+            // no u absorbs every offset.
+            let base = stage(c, &lim, delta, next_lo, next_hi);
+            let (mut lo, mut hi) = base;
+            if let Some(r) = reserve.get(i) {
+                for o in &r.offsets[..r.count] {
+                    let mut shifted = *c;
+                    for (j, v) in shifted.c[..c.n].iter_mut().enumerate() {
+                        *v += o[j];
+                    }
+                    let (l, h) = stage(&shifted, &lim, delta, next_lo, next_hi);
+                    lo = lo.max(l);
+                    hi = hi.min(h);
+                }
+                if lo > hi {
+                    (lo, hi) = base;
+                }
+            }
+            if mvc_margin > 0.0 {
+                // The curve itself: the stage without the next set (a wide band instead).
+                let (_, mvc) = stage(c, &lim, delta, -1e9, 1e9);
+                hi = hi.min((1.0 - mvc_margin) * mvc).max(lo);
+            }
+            sets.lower[i] = lo;
+            sets.upper[i] = hi;
+        }
+        Ok(sets)
     }
 
     /// `K⁺` at any s, linear between nodes (0 outside the grid's end).

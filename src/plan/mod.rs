@@ -10,7 +10,7 @@ pub mod sampler;
 mod summary;
 pub mod verify;
 
-pub use controllable::ControllableSets;
+pub use controllable::{ControllableSets, Reserve};
 pub use error::PlanError;
 pub use planner::{plan, PlanOptions};
 pub use profile::{Plan, SingularPoint, SwitchKind, SwitchPoint};

@@ -1,0 +1,448 @@
+//! `arai-tachi-robust` (issue 15): the Arai–Tachi structure (normal direction first, projection
+//! onto Ũ', eq. 17) with two additions that a controller may build from what it sees (time,
+//! measured q, q̇, its own model, the path, the plan, its own past commands):
+//!
+//! 1. **Feasibility kept online.** Instead of the ṡ² law on the plan (which rides the maximum
+//!    velocity curve at the zero-inertia points when planned at the full limits), s̈ aims ṡ² at
+//!    the upper edge of the next *reserved* controllable set (method §8), floored at its lower
+//!    edge, then is clipped to the feasible interval at the full limits. The reserved sets
+//!    ([`ControllableSets::compute_reserved`]) demand that every node can absorb a normal
+//!    correction `ẍ = ±δ` (each normal direction) with some s̈, and keep `ṡ²` at most
+//!    `(1 − ε)` of the MVC: the margin falls where s̈ has no lever on a joint (near the MVC
+//!    touches and zero-inertia points, and the braking arcs behind them) and nowhere else.
+//! 2. **Joint-torque disturbance observed online.** The generalised-momentum observer
+//!    (De Luca & Mattone 2005; method §8), `r = K_O (M q̇ − p0 − ∫(τ + ĉ + Cᵀq̇ − g + r) dt)`,
+//!    with `Cᵀq̇ = Ṁq̇ − (Cq̇)`, `Ṁ` by differencing M between steps and `Cq̇ + g` the model's
+//!    RNEA bias, and `τ` the controller's own clamped command of the previous period. Its
+//!    estimate `d̂ = ĉ + r` enters `b̃` (`b̃ − d̂`), so the feasible s̈ interval, the projection
+//!    onto Ũ' and eq. 17 use the torque the joints actually have. `ĉ = −F̂ sgn q̇ − D̂ q̇` is an
+//!    adapted Coulomb-and-viscous channel (gradient on the residual): it switches with the
+//!    joint's direction at once where the observer alone would lag by `1/K_O`.
+
+use std::sync::Arc;
+
+use super::projection::Projector;
+use super::{
+    sdd_interval, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, Phase,
+    MAX_N,
+};
+use crate::model::{Chain, ModelData, ModelError};
+use crate::path::{PathDynamics, PathMap};
+use crate::plan::{ControllableSets, Plan, Reserve};
+
+/// The parts of `arai-tachi-robust` and their sizes (scenario keys in parentheses).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobustOptions {
+    /// The PID, ṡ² and terminal gains, as `arai-tachi`.
+    pub gains: AraiTachiGains,
+    /// Aim at the reserved controllable sets (`feasibility`, default true); false: the ṡ² law
+    /// on the plan, as the paper.
+    pub feasibility: bool,
+    /// Normal-acceleration reserve δ of the sets, m/s² per normal direction
+    /// (`reserve_accel`, default 0.5).
+    pub reserve_accel: f64,
+    /// Velocity margin ε under the MVC, fraction of ṡ² (`mvc_margin`, default 0.01).
+    pub mvc_margin: f64,
+    /// Uniform shrink of every limit for the sets (`set_margin`, default 0).
+    pub set_margin: f64,
+    /// The momentum observer (`observer`, default true) and its gain K_O, 1/s
+    /// (`observer_gain`, default 150).
+    pub observer: bool,
+    pub observer_gain: f64,
+    /// The adapted Coulomb-and-viscous channel (`friction_model`, default true) and its
+    /// adaptation gain, 1/s (`friction_gain`, default 20).
+    pub friction_model: bool,
+    pub friction_gain: f64,
+}
+
+impl RobustOptions {
+    /// The defaults with the PID placed at a triple pole −ω.
+    pub fn from_omega(omega: f64) -> Self {
+        RobustOptions {
+            gains: AraiTachiGains::from_omega(omega, 20.0),
+            feasibility: true,
+            reserve_accel: 0.5,
+            mvc_margin: 0.01,
+            set_margin: 0.0,
+            observer: true,
+            observer_gain: 150.0,
+            friction_model: true,
+            friction_gain: 20.0,
+        }
+    }
+}
+
+/// Velocity below which the sign of a joint's motion is taken as uncertain (rad/s or m/s):
+/// the Coulomb channel is linear in q̇ there.
+const SIGN_BAND: f64 = 0.02;
+
+fn smooth_sign(v: f64) -> f64 {
+    (v / SIGN_BAND).clamp(-1.0, 1.0)
+}
+
+/// The generalised-momentum observer with the adapted friction channel; fixed-size state.
+#[derive(Debug, Clone, Copy, Default)]
+struct Observer {
+    started: bool,
+    p0: [f64; MAX_N],
+    integral: [f64; MAX_N],
+    r: [f64; MAX_N],
+    /// The previous period: M, q̇, bias, applied torque and the friction channel.
+    mass: [[f64; MAX_N]; MAX_N],
+    qd: [f64; MAX_N],
+    bias: [f64; MAX_N],
+    tau: [f64; MAX_N],
+    chan: [f64; MAX_N],
+    /// Adapted Coulomb level F̂ and viscous coefficient D̂ per joint.
+    coulomb: [f64; MAX_N],
+    viscous: [f64; MAX_N],
+}
+
+impl Observer {
+    /// One period with the model at the measured state in `data`; `dt` the period.
+    fn update(&mut self, n: usize, data: &ModelData, qd: &[f64], dt: f64, o: &RobustOptions) {
+        let mut p = [0.0; MAX_N];
+        for (i, pi) in p.iter_mut().enumerate().take(n) {
+            for (k, v) in qd.iter().enumerate().take(n) {
+                *pi += data.mass[(i, k)] * v;
+            }
+        }
+        if !self.started {
+            self.started = true;
+            self.p0 = p;
+        } else {
+            for i in 0..n {
+                // ∫ Ṁ q̇ dt ≈ (M_k − M_{k−1}) (q̇_k + q̇_{k−1}) / 2.
+                let mut mdot_qd = 0.0;
+                for k in 0..n {
+                    mdot_qd += (data.mass[(i, k)] - self.mass[i][k]) * 0.5 * (qd[k] + self.qd[k]);
+                }
+                self.integral[i] += dt
+                    * (self.tau[i] + self.chan[i] + self.r[i]
+                        - 0.5 * (data.bias[i] + self.bias[i]))
+                    + mdot_qd;
+            }
+            for i in 0..n {
+                self.r[i] = o.observer_gain * (p[i] - self.p0[i] - self.integral[i]);
+            }
+        }
+        for i in 0..n {
+            for k in 0..n {
+                self.mass[i][k] = data.mass[(i, k)];
+            }
+            self.qd[i] = qd[i];
+            self.bias[i] = data.bias[i];
+        }
+        // The friction channel: gradient adaptation on the residual, then the channel for the
+        // coming period at the measured velocity.
+        for i in 0..n {
+            let sg = smooth_sign(qd[i]);
+            if o.friction_model {
+                // r ≈ τ_d − ĉ ≈ −(F − F̂) sgn q̇ − (D − D̂) q̇.
+                self.coulomb[i] = (self.coulomb[i] - o.friction_gain * dt * self.r[i] * sg).max(0.0);
+                self.viscous[i] =
+                    (self.viscous[i] - o.friction_gain * dt * self.r[i] * qd[i]).max(0.0);
+                self.chan[i] = -self.coulomb[i] * sg - self.viscous[i] * qd[i];
+            } else {
+                self.chan[i] = 0.0;
+            }
+        }
+    }
+
+    /// The disturbance estimate `d̂ = ĉ + r` (torque acting on the joints beyond the model).
+    fn estimate(&self, i: usize) -> f64 {
+        self.chan[i] + self.r[i]
+    }
+}
+
+/// The robust Arai–Tachi controller (see the module documentation).
+pub struct AraiTachiRobust {
+    name: String,
+    chain: Chain,
+    data: ModelData,
+    path: Arc<dyn PathMap>,
+    plan: Arc<Plan>,
+    dynm: PathDynamics,
+    proj: Projector,
+    opts: RobustOptions,
+    sets: Option<ControllableSets>,
+    limits: Vec<f64>,
+    period: f64,
+    n: usize,
+    s_terminal: f64,
+    brake: f64,
+    // State.
+    s_prev: f64,
+    integral: [f64; 2],
+    s_integral: f64,
+    phase: Phase,
+    obs: Observer,
+    estimate: [f64; MAX_N],
+}
+
+impl AraiTachiRobust {
+    pub fn new(name: &str, ctx: &ControllerContext, opts: RobustOptions) -> Result<Self, ModelError> {
+        let chain = ctx.chain();
+        let n = chain.dof();
+        let limits = chain.effort_limits();
+        let (s0, _) = ctx.path.s_range();
+        let plan = &ctx.plan;
+        let (t_end_s, _, _) = plan.at_time(plan.duration - opts.gains.terminal_time);
+        let mut data = ModelData::new(&chain);
+        let mut dynm = PathDynamics::new(n);
+        let sets = if opts.feasibility {
+            // The reserve: the torque of ẍ = ±δ per normal direction at each node.
+            let mut reserve = Vec::new();
+            if opts.reserve_accel > 0.0 {
+                let zeros = [0.0; MAX_N];
+                let mut p = [0.0; MAX_N];
+                p[..n - 1].copy_from_slice(&ctx.path.x_d()[..n - 1]);
+                for (k, &s) in plan.s.iter().enumerate() {
+                    data.update(&chain, &plan.theta[k][..n], &zeros[..n]);
+                    p[n - 1] = s;
+                    dynm.update_at(ctx.path.as_ref(), &p[..n], &data, &zeros[..n], &limits)
+                        .map_err(|e| {
+                            ModelError::invalid(&chain.file, "reserve of the path", e.to_string())
+                        })?;
+                    let mut r = Reserve::default();
+                    let corners = 1usize << (n - 1);
+                    for c in 0..corners {
+                        for i in 0..n {
+                            let mut t = 0.0;
+                            for dir in 0..n - 1 {
+                                let sign = if c >> dir & 1 == 1 { 1.0 } else { -1.0 };
+                                t += dynm.m_tilde[(i, dir)] * sign * opts.reserve_accel;
+                            }
+                            r.offsets[c][i] = t;
+                        }
+                    }
+                    r.count = corners;
+                    reserve.push(r);
+                }
+            }
+            Some(
+                ControllableSets::compute_reserved(
+                    &chain,
+                    ctx.path.as_ref(),
+                    &plan.s,
+                    &plan.theta[0][..n],
+                    &limits,
+                    opts.set_margin,
+                    &reserve,
+                    opts.mvc_margin,
+                )
+                .map_err(|e| {
+                    ModelError::invalid(&chain.file, "controllable sets of the path", e.to_string())
+                })?,
+            )
+        } else {
+            None
+        };
+        Ok(AraiTachiRobust {
+            name: name.to_string(),
+            data,
+            limits,
+            chain,
+            path: ctx.path.clone(),
+            plan: ctx.plan.clone(),
+            dynm,
+            proj: Projector::new(n),
+            opts,
+            sets,
+            period: ctx.control_period,
+            n,
+            s_terminal: t_end_s,
+            brake: 0.9 * plan.u_end.last().map_or(1.0, |u| u.abs()).max(1e-6),
+            s_prev: s0,
+            integral: [0.0; 2],
+            s_integral: 0.0,
+            phase: Phase::Tracking,
+            obs: Observer::default(),
+            estimate: [0.0; MAX_N],
+        })
+    }
+
+    /// The observer's estimate of the torque acting on each joint beyond the model (friction
+    /// included; N·m or N), as used in the last step (0 with the observer off).
+    pub fn disturbance_estimate(&self) -> &[f64] {
+        &self.estimate[..self.n]
+    }
+
+    /// The reserved controllable sets it aims at (None with `feasibility = false`).
+    pub fn sets(&self) -> Option<&ControllableSets> {
+        self.sets.as_ref()
+    }
+}
+
+impl Controller for AraiTachiRobust {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn kind(&self) -> &'static str {
+        "arai-tachi-robust"
+    }
+    fn reset(&mut self) {
+        self.s_prev = self.path.s_range().0;
+        self.integral = [0.0; 2];
+        self.s_integral = 0.0;
+        self.phase = Phase::Tracking;
+        self.obs = Observer::default();
+        self.estimate = [0.0; MAX_N];
+    }
+
+    fn step(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        qd: &[f64],
+        tau: &mut [f64],
+        out: &mut Internals,
+    ) -> Result<(), ControlError> {
+        let n = self.n;
+        let g = self.opts.gains;
+        let (s0, sf) = self.path.s_range();
+        self.data.update(&self.chain, q, qd);
+        self.dynm.update(
+            self.path.as_ref(),
+            &self.data,
+            qd,
+            self.s_prev,
+            &self.limits,
+        )?;
+        // The observed disturbance enters b̃ (and so T̃, the s̈ interval, Ũ' and eq. 17).
+        if self.opts.observer {
+            self.obs.update(n, &self.data, qd, self.period, &self.opts);
+            for i in 0..n {
+                self.estimate[i] = self.obs.estimate(i);
+                self.dynm.b_tilde[i] -= self.estimate[i];
+                self.dynm.lo[i] = -self.limits[i] - self.dynm.b_tilde[i];
+                self.dynm.hi[i] = self.limits[i] - self.dynm.b_tilde[i];
+            }
+        }
+        let d = &self.dynm;
+        let s = d.p[n - 1];
+        let sd = d.pd[n - 1];
+        self.s_prev = s;
+
+        // Normal direction first: PID.
+        let mut e = [0.0; 2];
+        let mut xdd_c = [0.0; MAX_N];
+        for k in 0..n - 1 {
+            e[k] = d.p[k] - self.path.x_d()[k];
+            xdd_c[k] = -g.kv * d.pd[k] - g.kp * e[k] - g.ki * self.integral[k];
+        }
+
+        // Along the path.
+        let (x_n, sdd_n) = self.plan.state(s.clamp(s0, sf));
+        if s >= self.s_terminal.min(sf) || super::stalling(self.path.as_ref(), s, sd, x_n) {
+            self.phase = Phase::Terminal;
+        }
+        let x = sd * sd.abs();
+        let sdd_c = match (self.phase, &self.sets) {
+            (Phase::Tracking, Some(k)) => {
+                // Aim ṡ² at the upper edge of the next reserved set, floored at its lower edge.
+                let j = k.s.partition_point(|v| *v <= s).clamp(1, k.s.len() - 1);
+                let delta = (k.s[j] - k.s[j - 1])
+                    .max(sd.abs() * self.period)
+                    .max(1e-12);
+                let ahead = (s + delta).min(sf);
+                let aim = (k.upper_at(ahead) - x) / (2.0 * delta);
+                let floor = (k.lower_at(ahead) - x) / (2.0 * delta);
+                aim.max(floor)
+            }
+            (Phase::Tracking, None) => sdd_n + g.ks * (x_n - x),
+            (Phase::Terminal, _) => {
+                let w = g.terminal_omega;
+                let e = s - sf;
+                let (v_t, slope) = if w * e.abs() <= (2.0 * self.brake * e.abs()).sqrt() {
+                    (-w * e, -w)
+                } else {
+                    let v = -e.signum() * (2.0 * self.brake * e.abs()).sqrt();
+                    (v, -self.brake / v.abs().max(1e-12))
+                };
+                slope * sd + 2.0 * w * (v_t - sd) - w * w * w * self.s_integral
+            }
+        };
+
+        // Feasibility of ẍ_c, projection onto Ũ' otherwise.
+        let (mut smin, mut smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1]);
+        let mut xdd_a = xdd_c;
+        let mut projected = false;
+        let mut u_prime = [f64::NAN; 2];
+        if smin > smax {
+            projected = true;
+            let mut a = [0.0; MAX_N];
+            let Some(iv) =
+                self.proj
+                    .project(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1], &mut a[..n - 1])
+            else {
+                return Err(ControlError::NonFinite);
+            };
+            u_prime = [iv.0, iv.1];
+            xdd_a[..n - 1].copy_from_slice(&a[..n - 1]);
+            (smin, smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_a[..n - 1]);
+            if smin > smax {
+                let mid = 0.5 * (smin + smax);
+                smin = mid;
+                smax = mid;
+            }
+        } else if n == 2 {
+            if let Some(iv) = self.proj.interval(&d.m_tilde, &d.lo, &d.hi) {
+                u_prime = [iv.0, iv.1];
+            }
+        }
+        let mut sdd_a = sdd_c.clamp(smin, smax);
+        if s <= s0 && sd <= 0.0 && smax > 0.0 {
+            sdd_a = sdd_a.max(0.0_f64.min(smax));
+        }
+
+        // Eq. 17 with the observed b̃.
+        let mut excess: f64 = 0.0;
+        for i in 0..n {
+            let mut t = d.b_tilde[i] + d.m_tilde[(i, n - 1)] * sdd_a;
+            for k in 0..n - 1 {
+                t += d.m_tilde[(i, k)] * xdd_a[k];
+            }
+            if !t.is_finite() {
+                return Err(ControlError::NonFinite);
+            }
+            excess = excess.max((t.abs() - self.limits[i]).max(0.0) / self.limits[i]);
+            tau[i] = t.clamp(-self.limits[i], self.limits[i]);
+            // The observer integrates the torque actually commanded over the next period.
+            self.obs.tau[i] = tau[i];
+        }
+
+        if !projected {
+            for k in 0..n - 1 {
+                self.integral[k] += e[k] * self.period;
+            }
+        }
+        let lagging = sd.abs() <= 0.25 * g.terminal_omega * (s - sf).abs();
+        if self.phase == Phase::Terminal
+            && lagging
+            && (sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs())
+        {
+            self.s_integral += (s - sf) * self.period;
+        }
+
+        *out = Internals {
+            s,
+            sdot: sd,
+            sdot_n: x_n.sqrt(),
+            lambda: self.path.progress(s),
+            normal: e,
+            xdd_c: [xdd_c[0], xdd_c[1]],
+            xdd_a: [xdd_a[0], xdd_a[1]],
+            sdd_min: smin,
+            sdd_max: smax,
+            sdd_c,
+            sdd_a,
+            projected,
+            u_prime,
+            phase: self.phase,
+            s_ref: f64::NAN,
+            eq17_excess: excess,
+        };
+        Ok(())
+    }
+}
