@@ -9,8 +9,8 @@ use std::sync::Arc;
 use criterion::{criterion_group, criterion_main, Criterion};
 use pathtrack::bench::prepare;
 use pathtrack::control::{
-    AraiTachi, AraiTachiGains, ComputedTorque, ComputedTorqueGains, Controller, ControllerContext,
-    Internals, TimeScaling, TimeScalingGains,
+    AraiTachi, AraiTachiGains, AraiTachiRobust, ComputedTorque, ComputedTorqueGains, Controller,
+    ControllerContext, Internals, RobustOptions, TimeScaling, TimeScalingGains,
 };
 use pathtrack::model::{Chain, ModelData, UrdfSource};
 use pathtrack::path::curve::{ArcLength, CubicSpline};
@@ -85,6 +85,14 @@ fn control(c: &mut Criterion) {
                 "time-scaling",
                 &ctx,
                 TimeScalingGains::from_omega(60.0, 20.0),
+            )
+            .unwrap(),
+        ),
+        Box::new(
+            AraiTachiRobust::new(
+                "arai-tachi-robust",
+                &ctx,
+                RobustOptions::from_omega(60.0),
             )
             .unwrap(),
         ),

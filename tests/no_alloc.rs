@@ -9,8 +9,8 @@ use std::sync::Arc;
 
 use common::repo;
 use pathtrack::control::{
-    AraiTachi, AraiTachiGains, ComputedTorque, ComputedTorqueGains, Controller, ControllerContext,
-    Internals, TimeScaling, TimeScalingGains,
+    AraiTachi, AraiTachiGains, AraiTachiRobust, ComputedTorque, ComputedTorqueGains, Controller,
+    ControllerContext, Internals, RobustOptions, TimeScaling, TimeScalingGains,
 };
 use pathtrack::model::{Chain, ModelData, UrdfSource};
 use pathtrack::path::{Circle, Cylinder, PathDynamics, PathMap};
@@ -65,6 +65,7 @@ fn controllers_allocate_nothing(urdf_file: &str, path: Arc<dyn PathMap>, seed: &
         Box::new(AraiTachi::new("a", &ctx, AraiTachiGains::from_omega(60.0, 20.0)).unwrap()),
         Box::new(ComputedTorque::new("c", &ctx, ComputedTorqueGains::from_omega(60.0)).unwrap()),
         Box::new(TimeScaling::new("t", &ctx, TimeScalingGains::from_omega(60.0, 20.0)).unwrap()),
+        Box::new(AraiTachiRobust::new("r", &ctx, RobustOptions::from_omega(60.0)).unwrap()),
     ];
     let mut tau = vec![0.0; n];
     let mut internals = Internals::default();

@@ -28,7 +28,7 @@ use super::{
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
-use crate::plan::{ControllableSets, Plan, Reserve};
+use crate::plan::{ControllableSets, Plan, Reserve, Shift};
 
 /// The parts of `arai-tachi-robust` and their sizes (scenario keys in parentheses).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,6 +53,11 @@ pub struct RobustOptions {
     /// adaptation gain, 1/s (`friction_gain`, default 20).
     pub friction_model: bool,
     pub friction_gain: f64,
+    /// Recompute the reserved sets online with the adapted friction (`online_sets`, default
+    /// true; needs `feasibility` and `friction_model`), `refresh_nodes` nodes per period
+    /// (default 8), one backward sweep after the other.
+    pub online_sets: bool,
+    pub refresh_nodes: usize,
 }
 
 impl RobustOptions {
@@ -68,6 +73,8 @@ impl RobustOptions {
             observer_gain: 150.0,
             friction_model: true,
             friction_gain: 20.0,
+            online_sets: true,
+            refresh_nodes: 8,
         }
     }
 }
@@ -75,6 +82,9 @@ impl RobustOptions {
 /// Velocity below which the sign of a joint's motion is taken as uncertain (rad/s or m/s):
 /// the Coulomb channel is linear in q̇ there.
 const SIGN_BAND: f64 = 0.02;
+
+/// The terminal regulator takes over this fraction of the path before its end.
+const END_BAND: f64 = 1e-5;
 
 fn smooth_sign(v: f64) -> f64 {
     (v / SIGN_BAND).clamp(-1.0, 1.0)
@@ -178,6 +188,17 @@ pub struct AraiTachiRobust {
     phase: Phase,
     obs: Observer,
     estimate: [f64; MAX_N],
+    /// The online refresh: reserve and θ' per node, limits of the sets, the sweep's buffers,
+    /// the next node to compute and the friction it uses.
+    reserve: Vec<Reserve>,
+    dtheta: Vec<[f64; MAX_N]>,
+    set_limits: [f64; MAX_N],
+    work_lower: Vec<f64>,
+    work_upper: Vec<f64>,
+    refresh_k: usize,
+    sweep_friction: ([f64; MAX_N], [f64; MAX_N]),
+    /// The offline sets, restored by `reset`.
+    initial: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl AraiTachiRobust {
@@ -190,10 +211,11 @@ impl AraiTachiRobust {
         let (t_end_s, _, _) = plan.at_time(plan.duration - opts.gains.terminal_time);
         let mut data = ModelData::new(&chain);
         let mut dynm = PathDynamics::new(n);
+        let mut reserve = Vec::new();
+        let mut dtheta = Vec::new();
         let sets = if opts.feasibility {
-            // The reserve: the torque of ẍ = ±δ per normal direction at each node.
-            let mut reserve = Vec::new();
-            if opts.reserve_accel > 0.0 {
+            // The reserve: the torque of ẍ = ±δ per normal direction at each node; θ' too.
+            {
                 let zeros = [0.0; MAX_N];
                 let mut p = [0.0; MAX_N];
                 p[..n - 1].copy_from_slice(&ctx.path.x_d()[..n - 1]);
@@ -204,6 +226,12 @@ impl AraiTachiRobust {
                         .map_err(|e| {
                             ModelError::invalid(&chain.file, "reserve of the path", e.to_string())
                         })?;
+                    let mut dth = [0.0; MAX_N];
+                    dynm.h_s(&mut dth[..n]);
+                    dtheta.push(dth);
+                    if opts.reserve_accel <= 0.0 {
+                        continue;
+                    }
                     let mut r = Reserve::default();
                     let corners = 1usize << (n - 1);
                     for c in 0..corners {
@@ -238,6 +266,12 @@ impl AraiTachiRobust {
         } else {
             None
         };
+        let mut set_limits = [0.0; MAX_N];
+        for i in 0..n {
+            set_limits[i] = limits[i] * (1.0 - opts.set_margin);
+        }
+        let len = plan.s.len();
+        let initial = sets.as_ref().map(|k| (k.lower.clone(), k.upper.clone()));
         Ok(AraiTachiRobust {
             name: name.to_string(),
             data,
@@ -259,7 +293,65 @@ impl AraiTachiRobust {
             phase: Phase::Tracking,
             obs: Observer::default(),
             estimate: [0.0; MAX_N],
+            reserve,
+            dtheta,
+            set_limits,
+            work_lower: vec![0.0; len],
+            work_upper: vec![0.0; len],
+            refresh_k: len - 1,
+            sweep_friction: ([0.0; MAX_N], [0.0; MAX_N]),
+            initial,
         })
+    }
+
+    /// Up to `refresh_nodes` nodes of the backward sweep that recomputes the reserved sets with
+    /// the adapted friction `F̂ sgn θ' + D̂ θ' ṡ` (ṡ linearised at the current K⁺); at node 0
+    /// the new sets replace the old. No allocation.
+    fn refresh_sets(&mut self) {
+        let n = self.n;
+        let Some(sets) = self.sets.as_mut() else {
+            return;
+        };
+        let len = sets.len();
+        if self.refresh_k == len - 1 {
+            // A new sweep: rest at the end, with the friction as adapted now.
+            self.work_lower[len - 1] = 0.0;
+            self.work_upper[len - 1] = 0.0;
+            self.sweep_friction = (self.obs.coulomb, self.obs.viscous);
+        }
+        let (fc, fv) = self.sweep_friction;
+        for _ in 0..self.opts.refresh_nodes {
+            if self.refresh_k == 0 {
+                break;
+            }
+            let k = self.refresh_k - 1;
+            let x_ref = sets.upper[k].max(1e-6);
+            let v_ref = x_ref.sqrt();
+            let mut shift = Shift::default();
+            for i in 0..n {
+                let dth = self.dtheta[k][i];
+                shift.c[i] = fc[i] * smooth_sign(dth * v_ref) + 0.5 * fv[i] * dth * v_ref;
+                shift.b[i] = 0.5 * fv[i] * dth / v_ref;
+            }
+            let next = (self.work_lower[k + 1], self.work_upper[k + 1]);
+            let (lo, hi) = sets.node_interval(
+                k,
+                &self.set_limits[..n],
+                &shift,
+                self.reserve.get(k),
+                self.opts.mvc_margin,
+                next,
+                sets.lower[k],
+            );
+            self.work_lower[k] = lo;
+            self.work_upper[k] = hi;
+            self.refresh_k = k;
+        }
+        if self.refresh_k == 0 {
+            std::mem::swap(&mut sets.lower, &mut self.work_lower);
+            std::mem::swap(&mut sets.upper, &mut self.work_upper);
+            self.refresh_k = len - 1;
+        }
     }
 
     /// The observer's estimate of the torque acting on each joint beyond the model (friction
@@ -288,6 +380,11 @@ impl Controller for AraiTachiRobust {
         self.phase = Phase::Tracking;
         self.obs = Observer::default();
         self.estimate = [0.0; MAX_N];
+        if let (Some(k), Some((lo, hi))) = (self.sets.as_mut(), self.initial.as_ref()) {
+            k.lower.copy_from_slice(lo);
+            k.upper.copy_from_slice(hi);
+        }
+        self.refresh_k = self.work_lower.len() - 1;
     }
 
     fn step(
@@ -319,6 +416,9 @@ impl Controller for AraiTachiRobust {
                 self.dynm.hi[i] = self.limits[i] - self.dynm.b_tilde[i];
             }
         }
+        if self.opts.online_sets && self.opts.observer && self.opts.friction_model {
+            self.refresh_sets();
+        }
         let d = &self.dynm;
         let s = d.p[n - 1];
         let sd = d.pd[n - 1];
@@ -334,7 +434,9 @@ impl Controller for AraiTachiRobust {
 
         // Along the path.
         let (x_n, sdd_n) = self.plan.state(s.clamp(s0, sf));
-        if s >= self.s_terminal.min(sf) || super::stalling(self.path.as_ref(), s, sd, x_n) {
+        if s >= self.s_terminal.min(sf - END_BAND * (sf - s0))
+            || super::stalling(self.path.as_ref(), s, sd, x_n)
+        {
             self.phase = Phase::Terminal;
         }
         let x = sd * sd.abs();
@@ -345,9 +447,12 @@ impl Controller for AraiTachiRobust {
                 let delta = (k.s[j] - k.s[j - 1])
                     .max(sd.abs() * self.period)
                     .max(1e-12);
+                // Over the last step to the end, aim at rest at sf itself (the distance left,
+                // not a whole step: a full step there would overshoot the end).
                 let ahead = (s + delta).min(sf);
-                let aim = (k.upper_at(ahead) - x) / (2.0 * delta);
-                let floor = (k.lower_at(ahead) - x) / (2.0 * delta);
+                let dist = (ahead - s).max(1e-9);
+                let aim = (k.upper_at(ahead) - x) / (2.0 * dist);
+                let floor = (k.lower_at(ahead) - x) / (2.0 * dist);
                 aim.max(floor)
             }
             (Phase::Tracking, None) => sdd_n + g.ks * (x_n - x),

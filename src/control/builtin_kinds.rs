@@ -213,7 +213,8 @@ impl ControllerKind for TimeScalingKind {
 /// `feasibility` (bool, default true), `reserve_accel` (m/s², ≥ 0, default 0.5), `mvc_margin`
 /// (in [0, 1), default 0.01), `set_margin` (in [0, 1), default 0), `observer` (bool, default
 /// true), `observer_gain` (1/s, > 0, at most 1/control_period, default 150), `friction_model`
-/// (bool, default true), `friction_gain` (1/s, > 0, default 20).
+/// (bool, default true), `friction_gain` (1/s, > 0, default 20), `online_sets` (bool, default
+/// true), `refresh_nodes` (whole number ≥ 1, default 8).
 pub struct AraiTachiRobustKind;
 
 fn boolean(t: &mut ControllerTable, key: &str) -> Result<Option<bool>, ConfigError> {
@@ -255,6 +256,16 @@ impl ControllerKind for AraiTachiRobustKind {
         let observer_gain = t.positive("observer_gain")?;
         let friction_model = boolean(t, "friction_model")?;
         let friction_gain = t.positive("friction_gain")?;
+        let online_sets = boolean(t, "online_sets")?;
+        let refresh_nodes = match t.number("refresh_nodes")? {
+            Some(v) if v < 1.0 || v.fract() != 0.0 || v > 1e6 => {
+                return Err(ConfigError::new(
+                    "refresh_nodes",
+                    format!("{v} must be a whole number ≥ 1"),
+                ))
+            }
+            v => v.map(|v| v as usize),
+        };
         let w = Written::read(t)?;
         let mut o = RobustOptions::from_omega(w.base(self.kind())?);
         let g = &mut o.gains;
@@ -272,6 +283,10 @@ impl ControllerKind for AraiTachiRobustKind {
         set(&mut o.observer_gain, observer_gain);
         o.friction_model = friction_model.unwrap_or(o.friction_model);
         set(&mut o.friction_gain, friction_gain);
+        o.online_sets = online_sets.unwrap_or(o.online_sets);
+        if let Some(r) = refresh_nodes {
+            o.refresh_nodes = r;
+        }
         Ok(o)
     }
     fn build(

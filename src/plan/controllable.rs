@@ -21,6 +21,13 @@ pub struct Reserve {
     pub offsets: [[f64; MAX_DOF]; 4],
 }
 
+/// A change of a node's coefficients `b` (per unit of x) and `c` (torque), per joint.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Shift {
+    pub b: [f64; MAX_DOF],
+    pub c: [f64; MAX_DOF],
+}
+
 /// The controllable sets on a grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllableSets {
@@ -124,37 +131,77 @@ impl ControllableSets {
         let n = grid.len();
         sets.lower[n - 1] = 0.0;
         sets.upper[n - 1] = 0.0;
+        let none = Shift::default();
         for i in (0..n - 1).rev() {
-            let delta = grid[i + 1] - grid[i];
-            let c = &sets.coef[i];
-            let (next_lo, next_hi) = (sets.lower[i + 1], sets.upper[i + 1]);
-            // Without the offsets (consistent with the reserved next set): the fallback where
-            // no u absorbs every offset.
-            let base = stage(c, &lim, delta, next_lo, next_hi);
-            let (mut lo, mut hi) = base;
-            if let Some(r) = reserve.get(i) {
-                for o in &r.offsets[..r.count] {
-                    let mut shifted = *c;
-                    for (j, v) in shifted.c[..c.n].iter_mut().enumerate() {
-                        *v += o[j];
-                    }
-                    let (l, h) = stage(&shifted, &lim, delta, next_lo, next_hi);
-                    lo = lo.max(l);
-                    hi = hi.min(h);
-                }
-                if lo > hi {
-                    (lo, hi) = base;
-                }
-            }
-            if mvc_margin > 0.0 {
-                // The curve itself: the stage without the next set (a wide band instead).
-                let (_, mvc) = stage(c, &lim, delta, -1e9, 1e9);
-                hi = hi.min((1.0 - mvc_margin) * mvc).max(lo);
-            }
+            let next = (sets.lower[i + 1], sets.upper[i + 1]);
+            let (lo, hi) =
+                sets.node_interval(i, &lim, &none, reserve.get(i), mvc_margin, next, sets.lower[i]);
             sets.lower[i] = lo;
             sets.upper[i] = hi;
         }
         Ok(sets)
+    }
+
+    /// Grid nodes.
+    pub fn len(&self) -> usize {
+        self.s.len()
+    }
+
+    /// Whether the grid is empty (never, for computed sets).
+    pub fn is_empty(&self) -> bool {
+        self.s.is_empty()
+    }
+
+    /// `[K_k⁻, K_k⁺]` of node `k < len − 1` given the next node's interval `next`, under
+    /// `lim`, with the node's coefficients shifted by `shift` (a torque the model does not
+    /// have, e.g. an estimated friction, linear in x), the `reserve` (see
+    /// [`compute_reserved`](Self::compute_reserved)) and the MVC margin. Where no `u` absorbs
+    /// every offset, the interval without the reserve; where even that is empty,
+    /// `[fallback, fallback]`. Allocates nothing (the online refresh of a controller).
+    #[allow(clippy::too_many_arguments)]
+    pub fn node_interval(
+        &self,
+        k: usize,
+        lim: &[f64],
+        shift: &Shift,
+        reserve: Option<&Reserve>,
+        mvc_margin: f64,
+        next: (f64, f64),
+        fallback: f64,
+    ) -> (f64, f64) {
+        let delta = self.s[k + 1] - self.s[k];
+        let mut c = self.coef[k];
+        for j in 0..c.n {
+            c.b[j] += shift.b[j];
+            c.c[j] += shift.c[j];
+        }
+        let (next_lo, next_hi) = next;
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut robust = false;
+        if let Some(r) = reserve {
+            for o in &r.offsets[..r.count] {
+                let mut shifted = c;
+                for (j, v) in shifted.c[..c.n].iter_mut().enumerate() {
+                    *v += o[j];
+                }
+                let (l, h) = stage(&shifted, lim, delta, next_lo, next_hi);
+                lo = lo.max(l);
+                hi = hi.min(h);
+                robust = true;
+            }
+        }
+        if !robust || lo > hi {
+            (lo, hi) = stage(&c, lim, delta, next_lo, next_hi);
+        }
+        if mvc_margin > 0.0 {
+            // The curve itself: the stage without the next set (a wide band instead).
+            let (_, mvc) = stage(&c, lim, delta, -1e9, 1e9);
+            hi = hi.min((1.0 - mvc_margin) * mvc).max(lo);
+        }
+        if lo > hi {
+            return (fallback, fallback);
+        }
+        (lo, hi)
     }
 
     /// `K⁺` at any s, linear between nodes (0 outside the grid's end).

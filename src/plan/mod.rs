@@ -10,7 +10,7 @@ pub mod sampler;
 mod summary;
 pub mod verify;
 
-pub use controllable::{ControllableSets, Reserve};
+pub use controllable::{ControllableSets, Reserve, Shift};
 pub use error::PlanError;
 pub use planner::{plan, PlanOptions};
 pub use profile::{Plan, SingularPoint, SwitchKind, SwitchPoint};
