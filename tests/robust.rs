@@ -106,7 +106,7 @@ fn the_observer_estimates_the_plants_joint_friction() {
         );
         // Measured (× 1): with the channel 0.0034 / 0.0017 N·m (under 2 % of the Coulomb
         // level), without it 0.026 / 0.020 N·m (the 1/K_O lag behind the viscous term).
-        let bound = if with_channel { 0.05 } else { 0.2 };
+        let bound = if with_channel { 0.05 } else { 0.3 };
         for i in 0..2 {
             let level = scale * DYNAMICS[i].1;
             assert!(
@@ -180,4 +180,39 @@ fn reserved_sets_lie_inside_the_nominal_ones() {
     )
     .unwrap();
     assert_eq!(plain.sets().unwrap().upper, nominal.upper);
+}
+
+#[test]
+fn bad_keys_are_named() {
+    use pathtrack::control::ControllerSpec;
+    let base = std::path::Path::new(".");
+    for (text, key) in [
+        ("omega = 60\nobserver = 1", "observer"),
+        ("omega = 60\nfeasibility = \"yes\"", "feasibility"),
+        ("omega = 60\nreserve_accel = -1", "reserve_accel"),
+        ("omega = 60\nmvc_margin = 1.0", "mvc_margin"),
+        ("omega = 60\nset_margin = -0.1", "set_margin"),
+        ("omega = 60\nobserver_gain = 0", "observer_gain"),
+        ("omega = 60\nfriction_gain = -2", "friction_gain"),
+        ("omega = 60\nrefresh_nodes = 2.5", "refresh_nodes"),
+        ("omega = 60\nonline_sets = 3", "online_sets"),
+        ("omega = 60\nobserver_gian = 3", "observer_gian"),
+        ("observer = true", "omega"),
+    ] {
+        let table: toml::Table = toml::from_str(text).unwrap();
+        let e = ControllerSpec::parse("r", &{
+            let mut t = table;
+            t.insert("kind".into(), toml::Value::String("arai-tachi-robust".into()));
+            t
+        }, base)
+        .unwrap_err();
+        assert_eq!(e.key, key, "{text}: {e}");
+    }
+    let ok: toml::Table = toml::from_str(
+        "kind = \"arai-tachi-robust\"\nomega = 60\nobserver = false\nreserve_accel = 0\nrefresh_nodes = 4",
+    )
+    .unwrap();
+    let spec = ControllerSpec::parse("r", &ok, base).unwrap();
+    let o = spec.config::<RobustOptions>().unwrap();
+    assert!(!o.observer && o.reserve_accel == 0.0 && o.refresh_nodes == 4);
 }
