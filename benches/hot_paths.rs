@@ -97,10 +97,27 @@ fn control(c: &mut Criterion) {
             .unwrap(),
         ),
     ];
+    // The robust controller without its online refresh of the sets (`online_sets = false`):
+    // the per-period cost of the rest.
+    controllers.push(Box::new(
+        AraiTachiRobust::new(
+            "arai-tachi-robust-static-sets",
+            &ctx,
+            RobustOptions {
+                online_sets: false,
+                ..RobustOptions::from_omega(60.0)
+            },
+        )
+        .unwrap(),
+    ));
     let mut tau = [0.0; 2];
     let mut internals = Internals::default();
     for ctrl in controllers.iter_mut() {
-        let name = format!("control step: {}", ctrl.kind());
+        let name = if ctrl.name().ends_with("static-sets") {
+            format!("control step: {}", ctrl.name())
+        } else {
+            format!("control step: {}", ctrl.kind())
+        };
         c.bench_function(&name, |b| {
             b.iter(|| {
                 ctrl.step(
