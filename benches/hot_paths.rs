@@ -89,12 +89,8 @@ fn control(c: &mut Criterion) {
             .unwrap(),
         ),
         Box::new(
-            AraiTachiRobust::new(
-                "arai-tachi-robust",
-                &ctx,
-                RobustOptions::from_omega(60.0),
-            )
-            .unwrap(),
+            AraiTachiRobust::new("arai-tachi-robust", &ctx, RobustOptions::from_omega(60.0))
+                .unwrap(),
         ),
     ];
     // The robust controller without its online refresh of the sets (`online_sets = false`):

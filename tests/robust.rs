@@ -7,7 +7,9 @@ mod common;
 use std::sync::Arc;
 
 use common::repo;
-use pathtrack::control::{AraiTachiRobust, Controller, ControllerContext, Internals, RobustOptions};
+use pathtrack::control::{
+    AraiTachiRobust, Controller, ControllerContext, Internals, RobustOptions,
+};
 use pathtrack::model::{Chain, UrdfSource};
 use pathtrack::path::{Circle, PathMap};
 use pathtrack::plan::{plan, ControllableSets, PlanOptions};
@@ -158,16 +160,28 @@ fn reserved_sets_lie_inside_the_nominal_ones() {
         };
         let c = AraiTachiRobust::new("x", &ctx, o).unwrap();
         let d = c.sets().unwrap().greedy_duration(&limits);
-        println!("greedy pass δ = {delta}, ε = {eps}: {d:.4} s ({:+.2} %)", 100.0 * (d / t_star - 1.0));
+        println!(
+            "greedy pass δ = {delta}, ε = {eps}: {d:.4} s ({:+.2} %)",
+            100.0 * (d / t_star - 1.0)
+        );
     }
     for (k, (r, n)) in reserved.upper.iter().zip(&nominal.upper).enumerate() {
-        assert!(*r <= n + 1e-9, "node {k}: reserved K⁺ {r} above nominal {n}");
-        assert!(reserved.lower[k] <= reserved.upper[k] + 1e-12, "empty at {k}");
+        assert!(
+            *r <= n + 1e-9,
+            "node {k}: reserved K⁺ {r} above nominal {n}"
+        );
+        assert!(
+            reserved.lower[k] <= reserved.upper[k] + 1e-12,
+            "empty at {k}"
+        );
     }
     // The reserve costs far less than a uniform one: +2.36 % at δ = 0.5 (a uniform reserve
     // of δ = 0.3 costs +2.5 %, issue 15); the MVC margin alone costs nothing measurable.
     let greedy = reserved.greedy_duration(&limits);
-    assert!(greedy > t_star && greedy < 1.03 * t_star, "{greedy} vs {t_star}");
+    assert!(
+        greedy > t_star && greedy < 1.03 * t_star,
+        "{greedy} vs {t_star}"
+    );
     // No margin: the same sets.
     let plain = AraiTachiRobust::new(
         "p",
@@ -200,11 +214,18 @@ fn bad_keys_are_named() {
         ("observer = true", "omega"),
     ] {
         let table: toml::Table = toml::from_str(text).unwrap();
-        let e = ControllerSpec::parse("r", &{
-            let mut t = table;
-            t.insert("kind".into(), toml::Value::String("arai-tachi-robust".into()));
-            t
-        }, base)
+        let e = ControllerSpec::parse(
+            "r",
+            &{
+                let mut t = table;
+                t.insert(
+                    "kind".into(),
+                    toml::Value::String("arai-tachi-robust".into()),
+                );
+                t
+            },
+            base,
+        )
         .unwrap_err();
         assert_eq!(e.key, key, "{text}: {e}");
     }

@@ -149,7 +149,8 @@ impl Observer {
             let sg = smooth_sign(qd[i]);
             if o.friction_model {
                 // r ≈ τ_d − ĉ ≈ −(F − F̂) sgn q̇ − (D − D̂) q̇.
-                self.coulomb[i] = (self.coulomb[i] - o.friction_gain * dt * self.r[i] * sg).max(0.0);
+                self.coulomb[i] =
+                    (self.coulomb[i] - o.friction_gain * dt * self.r[i] * sg).max(0.0);
                 self.viscous[i] =
                     (self.viscous[i] - o.friction_gain * dt * self.r[i] * qd[i]).max(0.0);
                 self.chan[i] = -self.coulomb[i] * sg - self.viscous[i] * qd[i];
@@ -202,7 +203,11 @@ pub struct AraiTachiRobust {
 }
 
 impl AraiTachiRobust {
-    pub fn new(name: &str, ctx: &ControllerContext, opts: RobustOptions) -> Result<Self, ModelError> {
+    pub fn new(
+        name: &str,
+        ctx: &ControllerContext,
+        opts: RobustOptions,
+    ) -> Result<Self, ModelError> {
         let chain = ctx.chain();
         let n = chain.dof();
         let limits = chain.effort_limits();
@@ -444,9 +449,7 @@ impl Controller for AraiTachiRobust {
             (Phase::Tracking, Some(k)) => {
                 // Aim ṡ² at the upper edge of the next reserved set, floored at its lower edge.
                 let j = k.s.partition_point(|v| *v <= s).clamp(1, k.s.len() - 1);
-                let delta = (k.s[j] - k.s[j - 1])
-                    .max(sd.abs() * self.period)
-                    .max(1e-12);
+                let delta = (k.s[j] - k.s[j - 1]).max(sd.abs() * self.period).max(1e-12);
                 // Over the last step to the end, aim at rest at sf itself (the distance left,
                 // not a whole step: a full step there would overshoot the end).
                 let ahead = (s + delta).min(sf);

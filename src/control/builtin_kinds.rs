@@ -246,7 +246,10 @@ impl ControllerKind for AraiTachiRobustKind {
         let feasibility = boolean(t, "feasibility")?;
         let reserve = match t.number("reserve_accel")? {
             Some(v) if v < 0.0 => {
-                return Err(ConfigError::new("reserve_accel", format!("{v} must be ≥ 0")))
+                return Err(ConfigError::new(
+                    "reserve_accel",
+                    format!("{v} must be ≥ 0"),
+                ))
             }
             v => v,
         };

@@ -99,6 +99,7 @@ impl ControllableSets {
     ///   behind it). Empty: no reserve.
     /// - `mvc_margin` ε: `K⁺_k ≤ (1 − ε) MVC_k`, a velocity margin under the maximum velocity
     ///   curve, which binds only where the profile comes near the curve (its touches).
+    #[allow(clippy::too_many_arguments)]
     pub fn compute_reserved(
         chain: &Chain,
         path: &dyn PathMap,
@@ -134,8 +135,15 @@ impl ControllableSets {
         let none = Shift::default();
         for i in (0..n - 1).rev() {
             let next = (sets.lower[i + 1], sets.upper[i + 1]);
-            let (lo, hi) =
-                sets.node_interval(i, &lim, &none, reserve.get(i), mvc_margin, next, sets.lower[i]);
+            let (lo, hi) = sets.node_interval(
+                i,
+                &lim,
+                &none,
+                reserve.get(i),
+                mvc_margin,
+                next,
+                sets.lower[i],
+            );
             sets.lower[i] = lo;
             sets.upper[i] = hi;
         }
