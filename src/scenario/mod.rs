@@ -11,6 +11,6 @@ pub use drive_keys::DriveRanges;
 pub use error::ScenarioError;
 pub use scenario::{
     percentile_of, set_dotted, valid_package_name, Bound, ControllerSpec, Expectation,
-    MonteCarloSpec, PathSpec, Range, Scenario, UrdfInput, MAX_CONTROL_PERIODS,
-    MAX_MONTECARLO_RUNS, MAX_PHYSICS_SUBSTEPS,
+    MonteCarloSpec, PathSpec, Range, Scenario, UrdfInput, MAX_CONTROL_PERIODS, MAX_MONTECARLO_RUNS,
+    MAX_PHYSICS_SUBSTEPS,
 };
