@@ -401,32 +401,39 @@ pub enum CurveError {
     },
 }
 
-/// The cubic spline through points, parametrised by chord length: periodic when closed,
-/// with natural ends (zero second derivative) when open — the curve of
-/// `scipy.interpolate.CubicSpline(chord, points, bc_type="periodic" | "natural")`.
+/// A cubic spline through points in D dimensions, by chord length σ: the knots σ_k, the points
+/// there (closed: the first point repeated last) and the second derivatives there, periodic
+/// when closed and natural (zero) at the ends when open, coordinate by coordinate.
 #[derive(Debug, Clone)]
-pub struct CubicSpline {
-    /// Knots σ_k (chord length) and the points there (closed: the first point repeated last).
-    knots: Vec<f64>,
-    points: Vec<[f64; 2]>,
-    /// Second derivatives at the knots.
-    m: Vec<[f64; 2]>,
-    closed: bool,
+pub(crate) struct SplineCoefficients<const D: usize> {
+    pub(crate) knots: Vec<f64>,
+    pub(crate) points: Vec<[f64; D]>,
+    pub(crate) m: Vec<[f64; D]>,
+    pub(crate) closed: bool,
 }
 
-impl CubicSpline {
-    pub fn new(points: &[[f64; 2]], closed: bool) -> Result<Self, CurveError> {
+/// Distance between two points (`hypot` in the plane).
+fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
+    if D == 2 {
+        (b[0] - a[0]).hypot(b[1] - a[1])
+    } else {
+        (0..D).map(|d| (b[d] - a[d]).powi(2)).sum::<f64>().sqrt()
+    }
+}
+
+impl<const D: usize> SplineCoefficients<D> {
+    /// The spline through `points`, checked by [`checked_points`].
+    pub(crate) fn new(points: &[[f64; D]], closed: bool) -> Result<Self, CurveError> {
         let mut pts = checked_points(points, closed)?;
         if closed {
             pts.push(pts[0]);
         }
         let mut knots = vec![0.0];
         for w in pts.windows(2) {
-            let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
-            knots.push(knots.last().unwrap() + l);
+            knots.push(knots.last().unwrap() + distance(&w[0], &w[1]));
         }
-        let mut m = vec![[0.0; 2]; pts.len()];
-        for d in 0..2 {
+        let mut m = vec![[0.0; D]; pts.len()];
+        for d in 0..D {
             let y: Vec<f64> = pts.iter().map(|p| p[d]).collect();
             let sol = if closed {
                 periodic_second_derivatives(&knots, &y)
@@ -437,12 +444,52 @@ impl CubicSpline {
                 m[k][d] = v;
             }
         }
-        let spline = CubicSpline {
+        Ok(SplineCoefficients {
             knots,
             points: pts,
             m,
             closed,
+        })
+    }
+
+    /// `[c, c′, c″, c‴]` at σ.
+    pub(crate) fn derivatives(&self, sigma: f64) -> [[f64; D]; 4] {
+        let last = self.knots.len() - 2;
+        let k = match self.knots.binary_search_by(|v| v.total_cmp(&sigma)) {
+            Ok(k) => k.min(last),
+            Err(k) => k.saturating_sub(1).min(last),
         };
+        let (t0, t1) = (self.knots[k], self.knots[k + 1]);
+        let h = t1 - t0;
+        let (u, w) = (t1 - sigma, sigma - t0);
+        let mut out = [[0.0; D]; 4];
+        for d in 0..D {
+            let (m0, m1) = (self.m[k][d], self.m[k + 1][d]);
+            let (y0, y1) = (self.points[k][d], self.points[k + 1][d]);
+            let (c0, c1) = (y0 / h - m0 * h / 6.0, y1 / h - m1 * h / 6.0);
+            out[0][d] = m0 * u * u * u / (6.0 * h) + m1 * w * w * w / (6.0 * h) + c0 * u + c1 * w;
+            out[1][d] = -m0 * u * u / (2.0 * h) + m1 * w * w / (2.0 * h) - c0 + c1;
+            out[2][d] = m0 * u / h + m1 * w / h;
+            out[3][d] = (m1 - m0) / h;
+        }
+        out
+    }
+
+    /// The number of distinct points.
+    pub(crate) fn count(&self) -> usize {
+        self.points.len() - self.closed as usize
+    }
+}
+
+/// The cubic spline through points, parametrised by chord length: periodic when closed,
+/// with natural ends (zero second derivative) when open — the curve of
+/// `scipy.interpolate.CubicSpline(chord, points, bc_type="periodic" | "natural")`.
+#[derive(Debug, Clone)]
+pub struct CubicSpline(SplineCoefficients<2>);
+
+impl CubicSpline {
+    pub fn new(points: &[[f64; 2]], closed: bool) -> Result<Self, CurveError> {
+        let spline = CubicSpline(SplineCoefficients::new(points, closed)?);
         if closed {
             spline.check_simple()?;
         }
@@ -452,8 +499,8 @@ impl CubicSpline {
     /// A closed curve must not cross itself (a fine sampling, [`crosses_itself`]).
     fn check_simple(&self) -> Result<(), CurveError> {
         let per = 16;
-        let total = *self.knots.last().unwrap();
-        let count = per * (self.knots.len() - 1);
+        let total = *self.0.knots.last().unwrap();
+        let count = per * (self.0.knots.len() - 1);
         let pts: Vec<[f64; 2]> = (0..count)
             .map(|k| self.derivatives(total * k as f64 / count as f64)[0])
             .collect();
@@ -466,13 +513,13 @@ impl CubicSpline {
 
 /// Points for a curve through them: finite, at least 2 (open) or 3 (closed), no point
 /// repeating the one before. A closed curve's last point may repeat its first (dropped).
-pub(crate) fn checked_points(
-    points: &[[f64; 2]],
+pub(crate) fn checked_points<const D: usize>(
+    points: &[[f64; D]],
     closed: bool,
-) -> Result<Vec<[f64; 2]>, CurveError> {
+) -> Result<Vec<[f64; D]>, CurveError> {
     let mut pts = points.to_vec();
     for (index, p) in pts.iter().enumerate() {
-        if !(p[0].is_finite() && p[1].is_finite()) {
+        if !p.iter().all(|v| v.is_finite()) {
             return Err(CurveError::NotFinite {
                 index,
                 x: p[0],
@@ -492,7 +539,7 @@ pub(crate) fn checked_points(
     }
     for index in 1..pts.len() {
         let (a, b) = (pts[index - 1], pts[index]);
-        if (a[0] - b[0]).hypot(a[1] - b[1]) <= 1e-9 {
+        if distance(&a, &b) <= 1e-9 {
             return Err(CurveError::Repeated {
                 index,
                 x: b[0],
@@ -530,7 +577,7 @@ pub(crate) fn crosses_itself(pts: &[[f64; 2]]) -> Option<[f64; 2]> {
 }
 
 /// Natural end conditions: `M_0 = M_last = 0`, the tridiagonal system of the interior knots.
-pub(crate) fn natural_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
+fn natural_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
     let n = y.len();
     let mut m = vec![0.0; n];
     if n < 3 {
@@ -552,7 +599,7 @@ pub(crate) fn natural_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
 
 /// Periodic conditions (`y` closes: `y[last] = y[0]`): the cyclic tridiagonal system of the
 /// knots 0..last−1 by Sherman–Morrison; `M_last = M_0`.
-pub(crate) fn periodic_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
+fn periodic_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
     let n = y.len() - 1; // unknowns M_0..M_{n−1}
     let h = |i: usize| t[i + 1] - t[i]; // segment i, i in 0..n
     let (mut a, mut b, mut c, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -619,37 +666,19 @@ fn thomas(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> Vec<f64> {
 
 impl ParamCurve for CubicSpline {
     fn breaks(&self) -> &[f64] {
-        &self.knots
+        &self.0.knots
     }
     fn derivatives(&self, sigma: f64) -> [[f64; 2]; 4] {
-        let last = self.knots.len() - 2;
-        let k = match self.knots.binary_search_by(|v| v.total_cmp(&sigma)) {
-            Ok(k) => k.min(last),
-            Err(k) => k.saturating_sub(1).min(last),
-        };
-        let (t0, t1) = (self.knots[k], self.knots[k + 1]);
-        let h = t1 - t0;
-        let (u, w) = (t1 - sigma, sigma - t0);
-        let mut out = [[0.0; 2]; 4];
-        for d in 0..2 {
-            let (m0, m1) = (self.m[k][d], self.m[k + 1][d]);
-            let (y0, y1) = (self.points[k][d], self.points[k + 1][d]);
-            let (c0, c1) = (y0 / h - m0 * h / 6.0, y1 / h - m1 * h / 6.0);
-            out[0][d] = m0 * u * u * u / (6.0 * h) + m1 * w * w * w / (6.0 * h) + c0 * u + c1 * w;
-            out[1][d] = -m0 * u * u / (2.0 * h) + m1 * w * w / (2.0 * h) - c0 + c1;
-            out[2][d] = m0 * u / h + m1 * w / h;
-            out[3][d] = (m1 - m0) / h;
-        }
-        out
+        self.0.derivatives(sigma)
     }
     fn closed(&self) -> bool {
-        self.closed
+        self.0.closed
     }
     fn describe(&self) -> String {
         format!(
             "{} spline through {} points",
-            if self.closed { "closed" } else { "open" },
-            self.points.len() - self.closed as usize
+            if self.0.closed { "closed" } else { "open" },
+            self.0.count()
         )
     }
 }
@@ -665,11 +694,15 @@ mod tests {
         let s = CubicSpline::new(&[[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], false).unwrap();
         let h = 2f64.sqrt();
         let m1y = 6.0 * ((-1.0 / h) - (1.0 / h)) / (2.0 * (2.0 * h));
-        assert!((s.m[1][1] - m1y).abs() < 1e-12, "{} vs {m1y}", s.m[1][1]);
-        assert_eq!(s.m[0], [0.0, 0.0]);
+        assert!(
+            (s.0.m[1][1] - m1y).abs() < 1e-12,
+            "{} vs {m1y}",
+            s.0.m[1][1]
+        );
+        assert_eq!(s.0.m[0], [0.0, 0.0]);
         // Interpolates its points.
         for (k, p) in [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]].iter().enumerate() {
-            let c = s.derivatives(s.knots[k])[0];
+            let c = s.derivatives(s.0.knots[k])[0];
             assert!((c[0] - p[0]).abs() < 1e-12 && (c[1] - p[1]).abs() < 1e-12);
         }
     }
@@ -685,7 +718,7 @@ mod tests {
             [0.07, -0.07],
         ];
         let s = CubicSpline::new(&pts, true).unwrap();
-        let end = *s.knots.last().unwrap();
+        let end = *s.0.knots.last().unwrap();
         let (a, b) = (s.derivatives(0.0), s.derivatives(end));
         for k in 0..3 {
             for d in 0..2 {

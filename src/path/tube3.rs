@@ -19,9 +19,7 @@ use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
-use super::curve::{
-    integrate, natural_second_derivatives, periodic_second_derivatives, ArcTable, CurveError,
-};
+use super::curve::{integrate, ArcTable, CurveError, SplineCoefficients};
 use super::{PathError, PathMap};
 
 type V3 = [f64; 3];
@@ -49,98 +47,16 @@ fn norm(a: V3) -> f64 {
 /// The cubic spline through 3-D points by chord length: periodic when closed, natural ends
 /// when open (per coordinate, as `scipy.interpolate.CubicSpline(chord, points, bc_type=…)`).
 #[derive(Debug, Clone)]
-pub struct CubicSpline3 {
-    knots: Vec<f64>,
-    points: Vec<V3>,
-    m: Vec<V3>,
-    closed: bool,
-}
+pub struct CubicSpline3(SplineCoefficients<3>);
 
 impl CubicSpline3 {
     pub fn new(points: &[V3], closed: bool) -> Result<Self, CurveError> {
-        let mut pts = points.to_vec();
-        for (index, p) in pts.iter().enumerate() {
-            if !p.iter().all(|v| v.is_finite()) {
-                return Err(CurveError::NotFinite {
-                    index,
-                    x: p[0],
-                    y: p[1],
-                });
-            }
-        }
-        if closed && pts.len() > 1 && pts.first() == pts.last() {
-            pts.pop();
-        }
-        let need = if closed { 3 } else { 2 };
-        if pts.len() < need {
-            return Err(CurveError::TooFew {
-                need,
-                got: pts.len(),
-            });
-        }
-        for index in 1..pts.len() {
-            let d = [
-                pts[index][0] - pts[index - 1][0],
-                pts[index][1] - pts[index - 1][1],
-                pts[index][2] - pts[index - 1][2],
-            ];
-            if norm(d) <= 1e-9 {
-                return Err(CurveError::Repeated {
-                    index,
-                    x: pts[index][0],
-                    y: pts[index][1],
-                });
-            }
-        }
-        if closed {
-            pts.push(pts[0]);
-        }
-        let mut knots = vec![0.0];
-        for w in pts.windows(2) {
-            let d = [w[1][0] - w[0][0], w[1][1] - w[0][1], w[1][2] - w[0][2]];
-            knots.push(knots.last().unwrap() + norm(d));
-        }
-        let mut m = vec![[0.0; 3]; pts.len()];
-        for d in 0..3 {
-            let y: Vec<f64> = pts.iter().map(|p| p[d]).collect();
-            let sol = if closed {
-                periodic_second_derivatives(&knots, &y)
-            } else {
-                natural_second_derivatives(&knots, &y)
-            };
-            for (k, v) in sol.into_iter().enumerate() {
-                m[k][d] = v;
-            }
-        }
-        Ok(CubicSpline3 {
-            knots,
-            points: pts,
-            m,
-            closed,
-        })
+        Ok(CubicSpline3(SplineCoefficients::new(points, closed)?))
     }
 
     /// `[c, c′, c″, c‴]` at σ.
     fn derivatives(&self, sigma: f64) -> [V3; 4] {
-        let last = self.knots.len() - 2;
-        let k = match self.knots.binary_search_by(|v| v.total_cmp(&sigma)) {
-            Ok(k) => k.min(last),
-            Err(k) => k.saturating_sub(1).min(last),
-        };
-        let (t0, t1) = (self.knots[k], self.knots[k + 1]);
-        let h = t1 - t0;
-        let (u, w) = (t1 - sigma, sigma - t0);
-        let mut out = [[0.0; 3]; 4];
-        for d in 0..3 {
-            let (m0, m1) = (self.m[k][d], self.m[k + 1][d]);
-            let (y0, y1) = (self.points[k][d], self.points[k + 1][d]);
-            let (c0, c1) = (y0 / h - m0 * h / 6.0, y1 / h - m1 * h / 6.0);
-            out[0][d] = m0 * u * u * u / (6.0 * h) + m1 * w * w * w / (6.0 * h) + c0 * u + c1 * w;
-            out[1][d] = -m0 * u * u / (2.0 * h) + m1 * w * w / (2.0 * h) - c0 + c1;
-            out[2][d] = m0 * u / h + m1 * w / h;
-            out[3][d] = (m1 - m0) / h;
-        }
-        out
+        self.0.derivatives(sigma)
     }
 }
 
@@ -200,7 +116,7 @@ pub struct SpaceCurve {
 
 impl SpaceCurve {
     pub fn new(spline: CubicSpline3) -> Result<Self, CurveError> {
-        let table = ArcTable::new(&spline.knots, |x| {
+        let table = ArcTable::new(&spline.0.knots, |x| {
             let d = spline.derivatives(x);
             let w = norm(d[1]);
             (w, dot(d[1], d[2]) / w)
@@ -231,7 +147,7 @@ impl SpaceCurve {
             let (a, b) = (table.sigma[k - 1], table.sigma[k]);
             phi.push(phi[k - 1] + integrate(|x| twist_rate(&spline, axis, x), a, b));
         }
-        let omega = if spline.closed {
+        let omega = if spline.0.closed {
             // Turn back the holonomy to the nearest whole turn.
             let total = *phi.last().unwrap();
             let tau = std::f64::consts::TAU;
@@ -252,7 +168,7 @@ impl SpaceCurve {
         self.table.length()
     }
     pub fn closed(&self) -> bool {
-        self.spline.closed
+        self.spline.0.closed
     }
 
     /// The frame at arc length s in [0, length].
@@ -317,7 +233,7 @@ impl SpaceCurve {
         format!(
             "{} 3-D spline through {} points",
             if self.closed() { "closed" } else { "open" },
-            self.spline.points.len() - self.closed() as usize
+            self.spline.0.count()
         )
     }
 }
