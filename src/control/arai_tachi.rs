@@ -4,7 +4,9 @@
 use std::sync::Arc;
 
 use super::projection::Projector;
-use super::{sdd_interval, ControlError, Controller, ControllerContext, Internals, Phase, MAX_N};
+use super::{
+    realise, ControlError, Controller, ControllerContext, Internals, Phase, Realised, MAX_N,
+};
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
 use crate::plan::Plan;
@@ -225,60 +227,27 @@ impl Controller for AraiTachi {
             }
         };
 
-        // Feasibility of ẍ_c (eq. 17 row by row), projection onto Ũ' otherwise.
-        let (mut smin, mut smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1]);
-        let mut xdd_a = xdd_c;
-        let mut projected = false;
-        // Ũ' (n = 2: an interval, reported for the recordings).
-        let mut u_prime = [f64::NAN; 2];
-        if smin > smax && self.sabotage == Sabotage::ClipInsteadOfProject {
-            // Broken on purpose: keep ẍ_c and the wanted s̈, and let the clip decide.
-            projected = true;
-            smin = sdd_c;
-            smax = sdd_c;
-        } else if smin > smax {
-            projected = true;
-            let mut a = [0.0; MAX_N];
-            let Some(iv) =
-                self.proj
-                    .project(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1], &mut a[..n - 1])
-            else {
-                return Err(ControlError::NonFinite);
-            };
-            u_prime = [iv.0, iv.1];
-            xdd_a[..n - 1].copy_from_slice(&a[..n - 1]);
-            (smin, smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_a[..n - 1]);
-            if smin > smax {
-                // On the boundary of Ũ' the interval is one point, up to rounding.
-                let mid = 0.5 * (smin + smax);
-                smin = mid;
-                smax = mid;
-            }
-        } else if n == 2 {
-            if let Some(iv) = self.proj.interval(&d.m_tilde, &d.lo, &d.hi) {
-                u_prime = [iv.0, iv.1];
-            }
-        }
-        // Never run backwards past s0 (method §6, "sign of ṡ").
-        let mut sdd_a = sdd_c.clamp(smin, smax);
-        if s <= s0 && sd <= 0.0 && smax > 0.0 {
-            sdd_a = sdd_a.max(0.0_f64.min(smax));
-        }
-
-        // 4.3 Torque by eq. 17, within the limits by construction (clamped for rounding; how
+        // 4.2–4.3: feasibility of ẍ_c (eq. 17 row by row), projection onto Ũ' otherwise, and
+        // the torque by eq. 17, within the limits by construction (clamped for rounding; how
         // far it was beyond them before the clamp is reported as `eq17_excess`).
-        let mut excess: f64 = 0.0;
-        for i in 0..n {
-            let mut t = d.b_tilde[i] + d.m_tilde[(i, n - 1)] * sdd_a;
-            for k in 0..n - 1 {
-                t += d.m_tilde[(i, k)] * xdd_a[k];
-            }
-            if !t.is_finite() {
-                return Err(ControlError::NonFinite);
-            }
-            excess = excess.max((t.abs() - self.limits[i]).max(0.0) / self.limits[i]);
-            tau[i] = t.clamp(-self.limits[i], self.limits[i]);
-        }
+        let Realised {
+            xdd_a,
+            sdd_min: smin,
+            sdd_max: smax,
+            sdd_a,
+            projected,
+            u_prime,
+            eq17_excess: excess,
+        } = realise(
+            &mut self.proj,
+            d,
+            &self.limits,
+            &xdd_c,
+            sdd_c,
+            (s, sd, s0),
+            self.sabotage == Sabotage::ClipInsteadOfProject,
+            tau,
+        )?;
 
         // Integrators, frozen while the command is not realised (anti-windup, method §6).
         if !projected || self.sabotage == Sabotage::WindUp {

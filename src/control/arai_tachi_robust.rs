@@ -23,8 +23,8 @@ use std::sync::Arc;
 
 use super::projection::Projector;
 use super::{
-    sdd_interval, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, Phase,
-    MAX_N,
+    realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, Phase,
+    Realised, MAX_N,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -472,53 +472,27 @@ impl Controller for AraiTachiRobust {
             }
         };
 
-        // Feasibility of ẍ_c, projection onto Ũ' otherwise.
-        let (mut smin, mut smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1]);
-        let mut xdd_a = xdd_c;
-        let mut projected = false;
-        let mut u_prime = [f64::NAN; 2];
-        if smin > smax {
-            projected = true;
-            let mut a = [0.0; MAX_N];
-            let Some(iv) =
-                self.proj
-                    .project(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1], &mut a[..n - 1])
-            else {
-                return Err(ControlError::NonFinite);
-            };
-            u_prime = [iv.0, iv.1];
-            xdd_a[..n - 1].copy_from_slice(&a[..n - 1]);
-            (smin, smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_a[..n - 1]);
-            if smin > smax {
-                let mid = 0.5 * (smin + smax);
-                smin = mid;
-                smax = mid;
-            }
-        } else if n == 2 {
-            if let Some(iv) = self.proj.interval(&d.m_tilde, &d.lo, &d.hi) {
-                u_prime = [iv.0, iv.1];
-            }
-        }
-        let mut sdd_a = sdd_c.clamp(smin, smax);
-        if s <= s0 && sd <= 0.0 && smax > 0.0 {
-            sdd_a = sdd_a.max(0.0_f64.min(smax));
-        }
-
-        // Eq. 17 with the observed b̃.
-        let mut excess: f64 = 0.0;
-        for i in 0..n {
-            let mut t = d.b_tilde[i] + d.m_tilde[(i, n - 1)] * sdd_a;
-            for k in 0..n - 1 {
-                t += d.m_tilde[(i, k)] * xdd_a[k];
-            }
-            if !t.is_finite() {
-                return Err(ControlError::NonFinite);
-            }
-            excess = excess.max((t.abs() - self.limits[i]).max(0.0) / self.limits[i]);
-            tau[i] = t.clamp(-self.limits[i], self.limits[i]);
-            // The observer integrates the torque actually commanded over the next period.
-            self.obs.tau[i] = tau[i];
-        }
+        // Feasibility of ẍ_c, projection onto Ũ' otherwise, and eq. 17 with the observed b̃.
+        let Realised {
+            xdd_a,
+            sdd_min: smin,
+            sdd_max: smax,
+            sdd_a,
+            projected,
+            u_prime,
+            eq17_excess: excess,
+        } = realise(
+            &mut self.proj,
+            d,
+            &self.limits,
+            &xdd_c,
+            sdd_c,
+            (s, sd, s0),
+            false,
+            tau,
+        )?;
+        // The observer integrates the torque actually commanded over the next period.
+        self.obs.tau[..n].copy_from_slice(&tau[..n]);
 
         if !projected {
             for k in 0..n - 1 {

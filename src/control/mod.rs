@@ -31,6 +31,7 @@ use serde::Serialize;
 use crate::model::Chain;
 use crate::path::{DynamicsError, PathMap};
 use crate::plan::Plan;
+use projection::Projector;
 
 /// Most path coordinates a controller handles: [`crate::model::MAX_DOF`].
 pub use crate::model::MAX_DOF as MAX_N;
@@ -226,6 +227,92 @@ pub fn torque_excess(tau: &[f64], limits: &[f64]) -> f64 {
         worst = worst.max((t.abs() - l).max(0.0) / l);
     }
     worst
+}
+
+/// What the proposed method realises of its command `(ẍ_c, s̈_c)` (method §4.2–4.3).
+pub(crate) struct Realised {
+    pub xdd_a: [f64; MAX_N],
+    pub sdd_min: f64,
+    pub sdd_max: f64,
+    pub sdd_a: f64,
+    pub projected: bool,
+    /// Ũ' for n = 2 (NaN otherwise, or where it was not computed).
+    pub u_prime: [f64; 2],
+    /// How far eq. 17's torque was beyond a limit before the clamp, relative to it.
+    pub eq17_excess: f64,
+}
+
+/// Method §4.2–4.3, shared by the controllers of the proposed method: the feasible s̈ interval
+/// of `ẍ_c` (eq. 17 row by row); where it is empty, the projection onto Ũ' (or, with
+/// `clip_instead`, a broken variant that keeps `ẍ_c` and `s̈_c` for the clip to decide); s̈
+/// clipped to the interval and never backwards past s0 (method §6, "sign of ṡ"); and the
+/// torque by eq. 17 into `tau`, within `limits` by construction (clamped for rounding).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn realise(
+    proj: &mut Projector,
+    d: &crate::path::PathDynamics,
+    limits: &[f64],
+    xdd_c: &[f64; MAX_N],
+    sdd_c: f64,
+    (s, sd, s0): (f64, f64, f64),
+    clip_instead: bool,
+    tau: &mut [f64],
+) -> Result<Realised, ControlError> {
+    let n = limits.len();
+    let (mut smin, mut smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1]);
+    let mut xdd_a = *xdd_c;
+    let mut projected = false;
+    let mut u_prime = [f64::NAN; 2];
+    if smin > smax && clip_instead {
+        projected = true;
+        smin = sdd_c;
+        smax = sdd_c;
+    } else if smin > smax {
+        projected = true;
+        let mut a = [0.0; MAX_N];
+        let Some(iv) = proj.project(&d.m_tilde, &d.lo, &d.hi, &xdd_c[..n - 1], &mut a[..n - 1])
+        else {
+            return Err(ControlError::NonFinite);
+        };
+        u_prime = [iv.0, iv.1];
+        xdd_a[..n - 1].copy_from_slice(&a[..n - 1]);
+        (smin, smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_a[..n - 1]);
+        if smin > smax {
+            // On the boundary of Ũ' the interval is one point, up to rounding.
+            let mid = 0.5 * (smin + smax);
+            smin = mid;
+            smax = mid;
+        }
+    } else if n == 2 {
+        if let Some(iv) = proj.interval(&d.m_tilde, &d.lo, &d.hi) {
+            u_prime = [iv.0, iv.1];
+        }
+    }
+    let mut sdd_a = sdd_c.clamp(smin, smax);
+    if s <= s0 && sd <= 0.0 && smax > 0.0 {
+        sdd_a = sdd_a.max(0.0_f64.min(smax));
+    }
+    let mut excess: f64 = 0.0;
+    for i in 0..n {
+        let mut t = d.b_tilde[i] + d.m_tilde[(i, n - 1)] * sdd_a;
+        for k in 0..n - 1 {
+            t += d.m_tilde[(i, k)] * xdd_a[k];
+        }
+        if !t.is_finite() {
+            return Err(ControlError::NonFinite);
+        }
+        excess = excess.max((t.abs() - limits[i]).max(0.0) / limits[i]);
+        tau[i] = t.clamp(-limits[i], limits[i]);
+    }
+    Ok(Realised {
+        xdd_a,
+        sdd_min: smin,
+        sdd_max: smax,
+        sdd_a,
+        projected,
+        u_prime,
+        eq17_excess: excess,
+    })
 }
 
 /// `[s̈_min, s̈_max]` from the n joint rows of eq. 17 at a given `ẍ`:
