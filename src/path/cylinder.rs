@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrix;
 
-use super::{nearest_copy, PathError, PathMap};
+use super::{Circle, PathError, PathMap};
 
 /// `g(x1, x2, s) = [x1 cos α + cx, x1 sin α + cy, x2]`, `α = α0 + σ s`, `s ∈ [0, 2π·laps]`,
 /// `x = [r, z]`, `x_d = [r0, z0]`.
@@ -16,6 +16,8 @@ pub struct Cylinder {
     pub direction: f64,
     pub laps: f64,
     x_d: [f64; 2],
+    /// The polar maths of the horizontal circle.
+    polar: Circle,
 }
 
 impl Cylinder {
@@ -35,10 +37,8 @@ impl Cylinder {
             direction: if ccw { 1.0 } else { -1.0 },
             laps,
             x_d: [radius, height],
+            polar: Circle::new(center, radius, start_angle, ccw, laps),
         }
-    }
-    fn angle(&self, s: f64) -> f64 {
-        self.start_angle + self.direction * s
     }
 }
 
@@ -53,46 +53,32 @@ impl PathMap for Cylinder {
         &self.x_d
     }
     fn point(&self, p: &[f64], q: &mut [f64]) {
-        let (sin, cos) = self.angle(p[2]).sin_cos();
-        q[0] = self.center[0] + p[0] * cos;
-        q[1] = self.center[1] + p[0] * sin;
+        q[..2].copy_from_slice(&self.polar.polar_point(p[0], p[2]));
         q[2] = p[1];
     }
     /// `J1 = [e_r, e_z, σ r e_α]`.
     fn jacobian(&self, p: &[f64], j1: &mut DMatrix<f64>) {
-        let (sin, cos) = self.angle(p[2]).sin_cos();
-        let r = p[0];
+        let [er, ea] = self.polar.polar_jacobian(p[0], p[2]);
         j1.fill(0.0);
-        j1[(0, 0)] = cos;
-        j1[(1, 0)] = sin;
+        j1[(0, 0)] = er[0];
+        j1[(1, 0)] = er[1];
         j1[(2, 1)] = 1.0;
-        j1[(0, 2)] = -self.direction * r * sin;
-        j1[(1, 2)] = self.direction * r * cos;
+        j1[(0, 2)] = ea[0];
+        j1[(1, 2)] = ea[1];
     }
     /// `J̇1 ṗ = −r ṡ² e_r + 2σ ṙ ṡ e_α`.
     fn bias(&self, p: &[f64], pd: &[f64], out: &mut [f64]) {
-        let (sin, cos) = self.angle(p[2]).sin_cos();
-        let (r, rd, sd) = (p[0], pd[0], pd[2]);
-        let er = -r * sd * sd;
-        let ea = 2.0 * self.direction * rd * sd;
-        out[0] = er * cos - ea * sin;
-        out[1] = er * sin + ea * cos;
+        out[..2].copy_from_slice(&self.polar.polar_bias(p[0], pd[0], p[2], pd[2]));
         out[2] = 0.0;
     }
     fn coords(&self, q: &[f64], s_hint: f64, p: &mut [f64]) -> Result<(), PathError> {
-        let dx = q[0] - self.center[0];
-        let dy = q[1] - self.center[1];
-        if !(dx.is_finite() && dy.is_finite() && q[2].is_finite()) {
+        if !q[2].is_finite() {
             return Err(PathError::NotFinite);
         }
-        let r = dx.hypot(dy);
-        if r < 1e-9 * self.radius.max(1e-3) {
-            return Err(PathError::AtCentre { x: q[0], y: q[1] });
-        }
-        let s = self.direction * (dy.atan2(dx) - self.start_angle);
+        let (r, s) = self.polar.polar_coords(q[0], q[1], s_hint)?;
         p[0] = r;
         p[1] = q[2];
-        p[2] = nearest_copy(s, s_hint, std::f64::consts::TAU);
+        p[2] = s;
         Ok(())
     }
     fn length(&self) -> f64 {
