@@ -325,30 +325,17 @@ pub(crate) fn sdd_interval(
 ) -> (f64, f64) {
     let n = lo.len();
     let scale = m_tilde.amax().max(f64::MIN_POSITIVE);
-    let mut smin = f64::NEG_INFINITY;
-    let mut smax = f64::INFINITY;
-    for i in 0..n {
-        let mut mx = 0.0;
-        for k in 0..n - 1 {
-            mx += m_tilde[(i, k)] * xdd[k];
-        }
-        let (rlo, rhi) = (lo[i] - mx, hi[i] - mx);
-        let ms = m_tilde[(i, n - 1)];
-        if ms.abs() <= 1e-12 * scale {
-            // A zero-inertia row: only ẍ is constrained.
-            let tol = 1e-9 * (hi[i] - lo[i]).abs();
-            if rlo > tol || rhi < -tol {
-                return (f64::INFINITY, f64::NEG_INFINITY);
+    crate::plan::constraints::sdd_from_rows(
+        n,
+        |i| {
+            let mut mx = 0.0;
+            for k in 0..n - 1 {
+                mx += m_tilde[(i, k)] * xdd[k];
             }
-            continue;
-        }
-        let (a, b) = if ms > 0.0 {
-            (rlo / ms, rhi / ms)
-        } else {
-            (rhi / ms, rlo / ms)
-        };
-        smin = smin.max(a);
-        smax = smax.min(b);
-    }
-    (smin, smax)
+            (m_tilde[(i, n - 1)], lo[i] - mx, hi[i] - mx)
+        },
+        // A zero-inertia row: only ẍ is constrained.
+        |i| m_tilde[(i, n - 1)].abs() <= 1e-12 * scale,
+        |i| 1e-9 * (hi[i] - lo[i]).abs(),
+    )
 }

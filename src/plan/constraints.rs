@@ -7,6 +7,40 @@
 
 pub use crate::model::MAX_DOF;
 
+/// The feasible path acceleration of the joint rows `rlo_i ≤ a_i s̈ ≤ rhi_i` (eq. 17 with
+/// everything else moved to the bounds): the one home of this intersection, for the planner
+/// ([`Coefficients::accel_bounds`]) and the controllers (`control::sdd_interval`). A row for
+/// which `zero(i)` holds (a zero-inertia point: `a_i` too small to divide by) constrains only
+/// the rest, within `tol(i)`. `(lo, hi)` with `lo > hi` if the rows are infeasible (a zero row
+/// violated: `(+∞, −∞)`); the callers decide how to treat a near-empty interval.
+pub(crate) fn sdd_from_rows(
+    n: usize,
+    row: impl Fn(usize) -> (f64, f64, f64),
+    zero: impl Fn(usize) -> bool,
+    tol: impl Fn(usize) -> f64,
+) -> (f64, f64) {
+    let mut lo = f64::NEG_INFINITY;
+    let mut hi = f64::INFINITY;
+    for i in 0..n {
+        let (a, rlo, rhi) = row(i);
+        if zero(i) {
+            let t = tol(i);
+            if rlo > t || rhi < -t {
+                return (f64::INFINITY, f64::NEG_INFINITY);
+            }
+            continue;
+        }
+        let (l, h) = if a > 0.0 {
+            (rlo / a, rhi / a)
+        } else {
+            (rhi / a, rlo / a)
+        };
+        lo = lo.max(l);
+        hi = hi.min(h);
+    }
+    (lo, hi)
+}
+
 /// Path-dynamics coefficients at one s.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Coefficients {
@@ -36,26 +70,18 @@ impl Coefficients {
     /// `[D, A]` = `[s̈_min, s̈_max]` at `x = ṡ²` under `|τ_i| ≤ limit_i`; `None` if empty
     /// (x above the velocity curve). Within rounding of the curve both ends meet.
     pub fn accel_bounds(&self, limit: &[f64], x: f64) -> Option<(f64, f64)> {
-        let mut lo = f64::NEG_INFINITY;
-        let mut hi = f64::INFINITY;
-        for i in 0..self.n {
-            let base = self.b[i] * x + self.c[i];
-            let rlo = -limit[i] - base;
-            let rhi = limit[i] - base;
-            if self.is_zero_inertia(i) {
-                let tol = 1e-12 * limit[i];
-                if rlo > tol || rhi < -tol {
-                    return None;
-                }
-                continue;
-            }
-            let (l, h) = if self.a[i] > 0.0 {
-                (rlo / self.a[i], rhi / self.a[i])
-            } else {
-                (rhi / self.a[i], rlo / self.a[i])
-            };
-            lo = lo.max(l);
-            hi = hi.min(h);
+        let (lo, hi) = sdd_from_rows(
+            self.n,
+            |i| {
+                let base = self.b[i] * x + self.c[i];
+                (self.a[i], -limit[i] - base, limit[i] - base)
+            },
+            |i| self.is_zero_inertia(i),
+            |i| 1e-12 * limit[i],
+        );
+        if lo == f64::INFINITY && hi == f64::NEG_INFINITY {
+            // A zero-inertia row out of its limits.
+            return None;
         }
         if lo <= hi {
             Some((lo, hi))
