@@ -134,6 +134,43 @@ struct Crossing {
     d1: f64,
 }
 
+/// The Illinois variant of regula falsi, shared by the planner's two root searches: the
+/// function's values at the bracket's ends, and which end moved last (an end kept twice in a
+/// row has its value halved, so that the bracket closes from both sides).
+struct Illinois {
+    flo: f64,
+    fhi: f64,
+    side: i8,
+}
+
+impl Illinois {
+    fn new(flo: f64, fhi: f64) -> Self {
+        Illinois { flo, fhi, side: 0 }
+    }
+
+    /// Where the secant through the ends crosses zero, as a fraction of the bracket.
+    fn fraction(&self) -> f64 {
+        self.flo / (self.flo - self.fhi)
+    }
+
+    /// The new point, of value `f`, replaces the low end (`to_lo`) or the high end.
+    fn update(&mut self, f: f64, to_lo: bool) {
+        if to_lo {
+            self.flo = f;
+            if self.side == -1 {
+                self.fhi *= 0.5;
+            }
+            self.side = -1;
+        } else {
+            self.fhi = f;
+            if self.side == 1 {
+                self.flo *= 0.5;
+            }
+            self.side = 1;
+        }
+    }
+}
+
 /// Finds the s in an interval where the Heun acceleration arc from `(s_k, x_k)` equals the
 /// Heun deceleration arc ending at `(s_k+1, B_k+1)` (Illinois regula falsi on the fraction of
 /// the interval). `None` if the crossing is within rounding of an end.
@@ -172,17 +209,21 @@ fn find_crossing(
         Ok((xf - xb, c))
     };
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    let (mut flo, _) = eval(sampler, 1e-9)?;
-    let (mut fhi, _) = eval(sampler, 1.0 - 1e-9)?;
+    let (flo, _) = eval(sampler, 1e-9)?;
+    let (fhi, _) = eval(sampler, 1.0 - 1e-9)?;
     if flo >= 0.0 || fhi <= 0.0 {
         return Ok(None);
     }
-    let mut side = 0;
+    let mut rf = Illinois::new(flo, fhi);
     let mut best: Option<(f64, Crossing)> = None;
     for _ in 0..40 {
         // Regula falsi kept 1e-12 inside the bracket; a bracket narrower than that is a
         // point (its midpoint), never an inverted interval.
-        let w = clamp_or_point(lo + (hi - lo) * flo / (flo - fhi), lo + 1e-12, hi - 1e-12);
+        let w = clamp_or_point(
+            lo + (hi - lo) * rf.flo / (rf.flo - rf.fhi),
+            lo + 1e-12,
+            hi - 1e-12,
+        );
         let (f, c) = eval(sampler, w)?;
         let done = f.abs() <= 1e-13 * c.x.max(1e-9) || hi - lo < 1e-12;
         if best.as_ref().is_none_or(|(bf, _)| f.abs() < bf.abs()) {
@@ -193,19 +234,10 @@ fn find_crossing(
         }
         if f < 0.0 {
             lo = w;
-            flo = f;
-            if side == -1 {
-                fhi *= 0.5;
-            }
-            side = -1;
         } else {
             hi = w;
-            fhi = f;
-            if side == 1 {
-                flo *= 0.5;
-            }
-            side = 1;
         }
+        rf.update(f, f < 0.0);
     }
     Ok(best.map(|(_, c)| c))
 }
@@ -532,11 +564,10 @@ fn find_root(
     i: usize,
 ) -> Result<Sample, PlanError> {
     let (mut lo, mut hi) = (*left, *right);
-    let (mut flo, mut fhi) = (lo.coef.a[i], hi.coef.a[i]);
-    let mut side = 0;
-    let mut best = if flo.abs() < fhi.abs() { lo } else { hi };
+    let mut rf = Illinois::new(lo.coef.a[i], hi.coef.a[i]);
+    let mut best = if rf.flo.abs() < rf.fhi.abs() { lo } else { hi };
     for _ in 0..60 {
-        let w = flo / (flo - fhi);
+        let w = rf.fraction();
         let s = lo.s + w * (hi.s - lo.s);
         let seed = Sampler::predict(&lo, s - lo.s);
         let mid = sampler.sample(s, &seed)?;
@@ -547,21 +578,13 @@ fn find_root(
         if f == 0.0 || (hi.s - lo.s) < 1e-13 * (1.0 + s.abs()) {
             break;
         }
-        if f.signum() == flo.signum() {
+        let to_lo = f.signum() == rf.flo.signum();
+        if to_lo {
             lo = mid;
-            flo = f;
-            if side == -1 {
-                fhi *= 0.5;
-            }
-            side = -1;
         } else {
             hi = mid;
-            fhi = f;
-            if side == 1 {
-                flo *= 0.5;
-            }
-            side = 1;
         }
+        rf.update(f, to_lo);
         if f.abs() <= 1e-15 * (left.coef.a[i].abs() + right.coef.a[i].abs()) {
             break;
         }
