@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use super::projection::Projector;
 use super::{
-    realise, ControlError, Controller, ControllerContext, Internals, Phase, Realised, MAX_N,
+    realise, ControlError, Controller, ControllerContext, Internals, PathState, Phase, MAX_N,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -230,15 +230,7 @@ impl Controller for AraiTachi {
         // 4.2–4.3: feasibility of ẍ_c (eq. 17 row by row), projection onto Ũ' otherwise, and
         // the torque by eq. 17, within the limits by construction (clamped for rounding; how
         // far it was beyond them before the clamp is reported as `eq17_excess`).
-        let Realised {
-            xdd_a,
-            sdd_min: smin,
-            sdd_max: smax,
-            sdd_a,
-            projected,
-            u_prime,
-            eq17_excess: excess,
-        } = realise(
+        let r = realise(
             &mut self.proj,
             d,
             &self.limits,
@@ -250,7 +242,7 @@ impl Controller for AraiTachi {
         )?;
 
         // Integrators, frozen while the command is not realised (anti-windup, method §6).
-        if !projected || self.sabotage == Sabotage::WindUp {
+        if !r.projected || self.sabotage == Sabotage::WindUp {
             for k in 0..n - 1 {
                 self.integral[k] += e[k] * self.period;
             }
@@ -260,29 +252,20 @@ impl Controller for AraiTachi {
         let lagging = sd.abs() <= 0.25 * g.terminal_omega * (s - sf).abs();
         if self.phase == Phase::Terminal
             && lagging
-            && (sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs())
+            && (r.sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs())
         {
             self.s_integral += (s - sf) * self.period;
         }
 
-        *out = Internals {
+        let at = PathState {
             s,
             sdot: sd,
-            sdot_n: x_n.sqrt(),
+            x_n,
             lambda: self.path.progress(s),
             normal: e,
-            xdd_c: [xdd_c[0], xdd_c[1]],
-            xdd_a: [xdd_a[0], xdd_a[1]],
-            sdd_min: smin,
-            sdd_max: smax,
-            sdd_c,
-            sdd_a,
-            projected,
-            u_prime,
             phase: self.phase,
-            s_ref: f64::NAN,
-            eq17_excess: excess,
         };
+        *out = r.internals(&at, &xdd_c, sdd_c);
         Ok(())
     }
 }

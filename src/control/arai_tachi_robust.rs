@@ -23,8 +23,8 @@ use std::sync::Arc;
 
 use super::projection::Projector;
 use super::{
-    realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, Phase,
-    Realised, MAX_N,
+    realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, PathState,
+    Phase, MAX_N,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -473,15 +473,7 @@ impl Controller for AraiTachiRobust {
         };
 
         // Feasibility of ẍ_c, projection onto Ũ' otherwise, and eq. 17 with the observed b̃.
-        let Realised {
-            xdd_a,
-            sdd_min: smin,
-            sdd_max: smax,
-            sdd_a,
-            projected,
-            u_prime,
-            eq17_excess: excess,
-        } = realise(
+        let r = realise(
             &mut self.proj,
             d,
             &self.limits,
@@ -494,7 +486,7 @@ impl Controller for AraiTachiRobust {
         // The observer integrates the torque actually commanded over the next period.
         self.obs.tau[..n].copy_from_slice(&tau[..n]);
 
-        if !projected {
+        if !r.projected {
             for k in 0..n - 1 {
                 self.integral[k] += e[k] * self.period;
             }
@@ -502,29 +494,20 @@ impl Controller for AraiTachiRobust {
         let lagging = sd.abs() <= 0.25 * g.terminal_omega * (s - sf).abs();
         if self.phase == Phase::Terminal
             && lagging
-            && (sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs())
+            && (r.sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs())
         {
             self.s_integral += (s - sf) * self.period;
         }
 
-        *out = Internals {
+        let at = PathState {
             s,
             sdot: sd,
-            sdot_n: x_n.sqrt(),
+            x_n,
             lambda: self.path.progress(s),
             normal: e,
-            xdd_c: [xdd_c[0], xdd_c[1]],
-            xdd_a: [xdd_a[0], xdd_a[1]],
-            sdd_min: smin,
-            sdd_max: smax,
-            sdd_c,
-            sdd_a,
-            projected,
-            u_prime,
             phase: self.phase,
-            s_ref: f64::NAN,
-            eq17_excess: excess,
         };
+        *out = r.internals(&at, &xdd_c, sdd_c);
         Ok(())
     }
 }

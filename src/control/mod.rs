@@ -242,6 +242,41 @@ pub(crate) struct Realised {
     pub eq17_excess: f64,
 }
 
+/// Where the proposed method's step is along the path, for [`Realised::internals`].
+pub(crate) struct PathState {
+    pub s: f64,
+    pub sdot: f64,
+    /// `ṡ_n²` of the plan at s.
+    pub x_n: f64,
+    pub lambda: f64,
+    pub normal: [f64; 2],
+    pub phase: Phase,
+}
+
+impl Realised {
+    /// The step's internals, for the recordings.
+    pub(crate) fn internals(&self, at: &PathState, xdd_c: &[f64; MAX_N], sdd_c: f64) -> Internals {
+        Internals {
+            s: at.s,
+            sdot: at.sdot,
+            sdot_n: at.x_n.sqrt(),
+            lambda: at.lambda,
+            normal: at.normal,
+            xdd_c: [xdd_c[0], xdd_c[1]],
+            xdd_a: [self.xdd_a[0], self.xdd_a[1]],
+            sdd_min: self.sdd_min,
+            sdd_max: self.sdd_max,
+            sdd_c,
+            sdd_a: self.sdd_a,
+            projected: self.projected,
+            u_prime: self.u_prime,
+            phase: at.phase,
+            s_ref: f64::NAN,
+            eq17_excess: self.eq17_excess,
+        }
+    }
+}
+
 /// Method §4.2–4.3, shared by the controllers of the proposed method: the feasible s̈ interval
 /// of `ẍ_c` (eq. 17 row by row); where it is empty, the projection onto Ũ' (or, with
 /// `clip_instead`, a broken variant that keeps `ẍ_c` and `s̈_c` for the clip to decide); s̈
