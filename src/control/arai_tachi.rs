@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use super::advance_integrals;
 use super::projection::Projector;
 use super::{
     realise, ControlError, Controller, ControllerContext, Internals, PathState, Phase, MAX_N,
@@ -241,22 +242,6 @@ impl Controller for AraiTachi {
             tau,
         )?;
 
-        // Integrators, frozen while the command is not realised (anti-windup, method §6).
-        if !r.projected || self.sabotage == Sabotage::WindUp {
-            for k in 0..n - 1 {
-                self.integral[k] += e[k] * self.period;
-            }
-        }
-        // The terminal integral acts only where the arm lags well behind the approach law
-        // (stuck on Coulomb friction), so that a normal approach does not wind it up.
-        let lagging = sd.abs() <= 0.25 * g.terminal_omega * (s - sf).abs();
-        if self.phase == Phase::Terminal
-            && lagging
-            && (r.sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs())
-        {
-            self.s_integral += (s - sf) * self.period;
-        }
-
         let at = PathState {
             s,
             sdot: sd,
@@ -265,6 +250,17 @@ impl Controller for AraiTachi {
             normal: e,
             phase: self.phase,
         };
+        // Integrators, frozen while the command is not realised (anti-windup, method §6).
+        advance_integrals(
+            (&mut self.integral, &mut self.s_integral),
+            &r,
+            self.sabotage == Sabotage::WindUp,
+            &e,
+            &at,
+            (sf, sdd_c),
+            g.terminal_omega,
+            self.period,
+        );
         *out = r.internals(&at, &xdd_c, sdd_c);
         Ok(())
     }

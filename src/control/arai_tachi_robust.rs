@@ -21,6 +21,7 @@
 
 use std::sync::Arc;
 
+use super::advance_integrals;
 use super::projection::Projector;
 use super::{
     realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, PathState,
@@ -486,19 +487,6 @@ impl Controller for AraiTachiRobust {
         // The observer integrates the torque actually commanded over the next period.
         self.obs.tau[..n].copy_from_slice(&tau[..n]);
 
-        if !r.projected {
-            for k in 0..n - 1 {
-                self.integral[k] += e[k] * self.period;
-            }
-        }
-        let lagging = sd.abs() <= 0.25 * g.terminal_omega * (s - sf).abs();
-        if self.phase == Phase::Terminal
-            && lagging
-            && (r.sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs())
-        {
-            self.s_integral += (s - sf) * self.period;
-        }
-
         let at = PathState {
             s,
             sdot: sd,
@@ -507,6 +495,17 @@ impl Controller for AraiTachiRobust {
             normal: e,
             phase: self.phase,
         };
+        // Integrators, frozen while the command is not realised (anti-windup, method §6).
+        advance_integrals(
+            (&mut self.integral, &mut self.s_integral),
+            &r,
+            false,
+            &e,
+            &at,
+            (sf, sdd_c),
+            g.terminal_omega,
+            self.period,
+        );
         *out = r.internals(&at, &xdd_c, sdd_c);
         Ok(())
     }

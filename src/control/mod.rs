@@ -231,6 +231,8 @@ pub fn torque_excess(tau: &[f64], limits: &[f64]) -> f64 {
 
 /// What the proposed method realises of its command `(ẍ_c, s̈_c)` (method §4.2–4.3).
 pub(crate) struct Realised {
+    /// The number of path coordinates.
+    pub n: usize,
     pub xdd_a: [f64; MAX_N],
     pub sdd_min: f64,
     pub sdd_max: f64,
@@ -274,6 +276,37 @@ impl Realised {
             s_ref: f64::NAN,
             eq17_excess: self.eq17_excess,
         }
+    }
+}
+
+/// The proposed method's integrators after a step (method §6), for both its controllers: the
+/// normal error's (`integral`, its n − 1 first entries) moves only while the command is
+/// realised (anti-windup), unless `wind_up` (a broken variant); the terminal one (`s_integral`,
+/// of `s − sf`) only where the arm lags well behind the approach law (stuck on Coulomb
+/// friction), so that a normal approach does not wind it up.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn advance_integrals(
+    (integral, s_integral): (&mut [f64; 2], &mut f64),
+    r: &Realised,
+    wind_up: bool,
+    e: &[f64; 2],
+    at: &PathState,
+    (sf, sdd_c): (f64, f64),
+    terminal_omega: f64,
+    period: f64,
+) {
+    if !r.projected || wind_up {
+        for k in 0..r.n - 1 {
+            integral[k] += e[k] * period;
+        }
+    }
+    let (s, sd) = (at.s, at.sdot);
+    let lagging = sd.abs() <= 0.25 * terminal_omega * (s - sf).abs();
+    if at.phase == Phase::Terminal
+        && lagging
+        && (r.sdd_a - sdd_c).abs() <= 1e-9 * (1.0 + sdd_c.abs())
+    {
+        *s_integral += (s - sf) * period;
     }
 }
 
@@ -340,6 +373,7 @@ pub(crate) fn realise(
         tau[i] = t.clamp(-limits[i], limits[i]);
     }
     Ok(Realised {
+        n,
         xdd_a,
         sdd_min: smin,
         sdd_max: smax,
