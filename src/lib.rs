@@ -5,7 +5,9 @@
 //!
 //! `model` (URDF → analytic chain) → `path` (path-coordinate maps) → `plan` (time-optimal
 //! profile) → `control` (controllers) → `plant` (Rapier multibody) → `sim` (closed loop and
-//! metrics) → `record` (MCAP and Rerun), with `scenario` (TOML input) and `cli` at the edges.
+//! metrics) → `record` (MCAP and Rerun), with `scenario` (TOML input), `bench` (a scenario
+//! prepared and run, and its `[expect]` bounds), `study` (sweeps and Monte Carlo on the bench)
+//! and `cli` at the edges.
 //!
 //! Equations cited as "method §N" refer to `shared/spec/method.md`.
 //!
@@ -14,9 +16,10 @@
 //! Load a scenario, prepare it once ([`bench::prepare`]: URDF, path, plan), run any
 //! [`control::Controller`] through the same closed loop, plant, metrics and recorders as the
 //! built-in ones ([`bench::Prepared::run_controller`]), check the scenario's `[expect]` bounds
-//! ([`check::evaluate`], [`check::check_prepared`]), all as values. A controller sees the time,
-//! the measured joint state, its own analytic model, the path and the plan — nothing of the
-//! plant (see the [`control::Controller`] docs).
+//! ([`bench::check::evaluate`]; [`study::check_prepared`] is `pathtrack check`, a Monte Carlo
+//! study included), all as values. A controller sees the time, the measured joint state, its
+//! own analytic model, the path and the plan — nothing of the plant (see the
+//! [`control::Controller`] docs).
 //!
 //! ```
 //! use pathtrack::bench::prepare;
@@ -30,7 +33,7 @@
 //! let m = prep.run_controller(Box::new(mine), &mut NullRecorder)?; // any Box<dyn Controller>
 //! assert!(m.max_normal_error_m < 1e-3);
 //! // The scenario's own controllers and bounds: `pathtrack check` as a call.
-//! let outcomes = pathtrack::check::check_prepared(&prep, None)?;
+//! let outcomes = pathtrack::study::check_prepared(&prep, None)?;
 //! assert!(outcomes.iter().all(|o| o.pass));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -43,7 +46,6 @@
 //! `docs/custom-controllers.md`.
 
 pub mod bench;
-pub mod check;
 pub mod cli;
 pub mod control;
 pub mod input;

@@ -12,9 +12,9 @@ mod common;
 use std::sync::Arc;
 
 use pathtrack::bench::{prepare, ControllerHook, Prepared};
-use pathtrack::check::check_prepared;
 use pathtrack::control::{AraiTachi, AraiTachiGains, Controller, ControllerContext, Sabotage};
 use pathtrack::scenario::{ControllerSpec, Scenario};
+use pathtrack::study::check_prepared;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Variant {

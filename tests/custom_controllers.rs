@@ -14,9 +14,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use pathtrack::bench::prepare;
-use pathtrack::check::check_prepared;
 use pathtrack::scenario::Scenario;
 use pathtrack::sim::Status;
+use pathtrack::study::check_prepared;
 use record_support::{read_mcap, read_rrd, record};
 
 fn repo(rel: &str) -> PathBuf {

@@ -6,8 +6,8 @@ use clap::Args;
 
 use super::{CliError, EXIT_VIOLATION};
 use crate::bench::prepare;
-use crate::check::{check_prepared, over_montecarlo};
 use crate::scenario::Scenario;
+use crate::study::{check_prepared, over_montecarlo};
 
 #[derive(Args, Debug)]
 pub struct CheckArgs {

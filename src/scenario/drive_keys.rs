@@ -6,6 +6,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::plant::MAX_PAYLOAD_KG;
 use super::raw::{RawMonteCarlo, RawPlant};
 use super::{Range, ScenarioError};
 use crate::plant::{DriveOptions, EventKind, PlantEvent, PlantEvents, PlantOptions, MAX_EVENTS};
@@ -108,11 +109,11 @@ pub(super) fn read_plant(
                 }
             }
             (None, None, Some(kg)) => {
-                if !(kg.is_finite() && (0.0..=100.0).contains(&kg)) {
+                if !(kg.is_finite() && (0.0..=MAX_PAYLOAD_KG).contains(&kg)) {
                     return Err(err(
                         file,
                         &field("payload_kg"),
-                        format!("{kg} kg must be between 0 and 100"),
+                        format!("{kg} kg must be between 0 and {MAX_PAYLOAD_KG}"),
                     ));
                 }
                 EventKind::Payload { kg }

@@ -1,16 +1,36 @@
-//! TOML scenarios: raw serde structs that mirror the file, converted into validated types.
-//! Unknown keys and bad values are errors naming the file and the field.
+//! TOML scenarios: raw serde structs that mirror the file (`raw.rs`), converted into validated
+//! types one section at a time, each section's module the one owner of its rules: `robot`,
+//! `path`, `plan`, `plant` (with `drive_keys`: the drive, sensor, trip and event keys), `sim`,
+//! `initial`, `disturbance`, `controllers`, `expect`, `montecarlo`; `overrides` applies dotted
+//! keys to the document first, and `scenario` puts the sections together. Unknown keys and bad
+//! values are errors naming the file and the field.
 
+mod check;
+mod controllers;
+mod disturbance;
 mod drive_keys;
 mod error;
+mod expect;
+mod initial;
+mod montecarlo;
+mod overrides;
+mod path;
+mod plan;
+mod plant;
 mod raw;
+mod robot;
 #[allow(clippy::module_inception)]
 mod scenario;
+mod sim;
 
+pub use controllers::ControllerSpec;
 pub use drive_keys::DriveRanges;
 pub use error::ScenarioError;
-pub use scenario::{
-    percentile_of, set_dotted, valid_package_name, Bound, ControllerSpec, Expectation,
-    MonteCarloSpec, PathSpec, Range, Scenario, UrdfInput, MAX_CONTROL_PERIODS, MAX_MONTECARLO_RUNS,
-    MAX_PHYSICS_SUBSTEPS,
-};
+pub use expect::{percentile_of, Bound, Expectation};
+pub use montecarlo::{MonteCarloSpec, Range, MAX_MONTECARLO_RUNS};
+pub use overrides::set_dotted;
+pub use path::{PathSpec, MIN_SEGMENT_M};
+pub use plant::MAX_PAYLOAD_KG;
+pub use robot::valid_package_name;
+pub use scenario::{Scenario, UrdfInput};
+pub use sim::{MAX_CONTROL_PERIODS, MAX_PHYSICS_SUBSTEPS};

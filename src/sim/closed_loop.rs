@@ -62,19 +62,35 @@ pub struct Disturbances {
     pub seed: u64,
 }
 
-/// One run of `controller` on `plant` from joint state `(q0, qd0)`.
-#[allow(clippy::too_many_arguments)]
-pub fn simulate(
-    plant: &mut dyn Plant,
-    controller: &mut dyn Controller,
-    geometry: &PathGeometry,
-    plan_duration: f64,
-    q0: &[f64],
-    qd0: &[f64],
-    config: &SimConfig,
-    disturbances: &Disturbances,
-    recorder: &mut dyn Recorder,
-) -> Metrics {
+/// What one run is made of: the plant and the controller it drives, the path geometry the
+/// metrics measure against, the plan's duration (for the time ratio), the start state, the
+/// loop settings and the disturbances. The loop's output goes to a [`Recorder`], apart.
+pub struct SimInput<'a> {
+    pub plant: &'a mut dyn Plant,
+    pub controller: &'a mut dyn Controller,
+    pub geometry: &'a PathGeometry,
+    /// The plan's duration, s.
+    pub plan_duration: f64,
+    /// Joint positions and velocities at the start.
+    pub q0: &'a [f64],
+    pub qd0: &'a [f64],
+    pub config: &'a SimConfig,
+    pub disturbances: &'a Disturbances,
+}
+
+/// One run of `input.controller` on `input.plant` from joint state `(q0, qd0)`, each period
+/// sent to `recorder`.
+pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
+    let SimInput {
+        plant,
+        controller,
+        geometry,
+        plan_duration,
+        q0,
+        qd0,
+        config,
+        disturbances,
+    } = input;
     let n = plant.dof();
     let mut m = Metrics::start(controller.name(), controller.kind(), plan_duration);
     recorder.begin_run(controller.name(), controller.kind());

@@ -1,4 +1,5 @@
-//! Run status and the metrics of one controller run, measured on the plant side.
+//! Run status and the metrics of one controller run, measured on the plant side, and the
+//! percentile of a metric over many runs.
 
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -233,4 +234,18 @@ impl Metrics {
         "max_torque_excess",
         "is a plant sanity figure (always 0: the plant clamps every command); bound max_eq17_excess (the controller's torque before any clamp) or max_command_excess instead",
     )];
+}
+
+/// Percentile `p` (0–100) of `values` by linear interpolation between order statistics;
+/// NaN sorts last. The one definition behind the `pNN_<metric>` bounds
+/// ([`crate::bench::check`]) and the percentiles of a study summary ([`crate::study::Summary`]).
+pub fn percentile(values: &[f64], p: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(|a, b| a.total_cmp(b));
+    let rank = p / 100.0 * (v.len() - 1) as f64;
+    let (lo, hi) = (rank.floor() as usize, rank.ceil() as usize);
+    v[lo] + (v[hi] - v[lo]) * (rank - lo as f64)
 }

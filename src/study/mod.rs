@@ -12,6 +12,7 @@
 //! index, so a study gives the same bytes in any thread count and from any set of shards.
 
 mod axis;
+mod check;
 mod error;
 mod plot;
 mod report;
@@ -24,11 +25,12 @@ pub mod table;
 mod worst_case;
 
 pub use axis::{parse_values, toml_number, Axis, SweepGrid, PLAN_SECTIONS};
+pub use check::{check_prepared, over_montecarlo};
 pub use error::StudyError;
 pub use report::write_report;
 pub use runner::{run_count, run_montecarlo, run_sweep, sweep_scenarios, Progress};
 pub use sample::{Distributions, DriveSample, Sample};
 pub use shard::{shard_indices, Shard};
 pub use study_file::{scenario_hash, Design, Point, StudyFile, BENCH_VERSION, FORMAT};
-pub use summary::{percentile, ControllerSummary, MetricStats, StatusCounts, Summary, Worst};
+pub use summary::{ControllerSummary, MetricStats, StatusCounts, Summary, Worst};
 pub use worst_case::worst_case;

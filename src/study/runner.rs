@@ -11,7 +11,8 @@ use super::{
     shard_indices, Design, Distributions, Point, Sample, Shard, StudyError, StudyFile, Summary,
     SweepGrid, FORMAT,
 };
-use crate::bench::{prepare, PlanSummary, Prepared};
+use crate::bench::{prepare, Prepared};
+use crate::plan::PlanSummary;
 use crate::plant::PlantOptions;
 use crate::record::NullRecorder;
 use crate::scenario::{ControllerSpec, Scenario};

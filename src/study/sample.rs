@@ -6,64 +6,15 @@ use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::plant::{DriveOptions, Friction, PlantOptions, DRIVE_KEYS};
-use crate::scenario::{
-    MonteCarloSpec, PathSpec, Range, Scenario, ScenarioError, MAX_MONTECARLO_RUNS,
-};
+use crate::plant::{Friction, PlantOptions, DRIVE_KEYS};
+use crate::scenario::{MonteCarloSpec, Range, ScenarioError};
 use crate::sim::Disturbances;
 
 /// The `[montecarlo]` table of a scenario (with `runs` and `seed` possibly overridden on the
 /// command line): uniform `[min, max]` ranges; an absent range keeps the scenario's value.
+/// Its rules, also against the scenario it varies, are the scenario's
+/// ([`MonteCarloSpec::check`]).
 pub type Distributions = MonteCarloSpec;
-
-impl Distributions {
-    /// Checks the ranges against the scenario they vary: the whole range must be a valid
-    /// scenario value, so no run fails for an input the file allowed.
-    pub fn check(&self, s: &Scenario) -> Result<(), ScenarioError> {
-        let err = |field: &str, m: String| ScenarioError::new(&s.file, field, m);
-        if !(1..=MAX_MONTECARLO_RUNS).contains(&self.runs) {
-            return Err(err(
-                "montecarlo.runs",
-                format!("{} must be between 1 and {MAX_MONTECARLO_RUNS}", self.runs),
-            ));
-        }
-        for (key, _) in DRIVE_KEYS {
-            if let Some(r) = self.drive.get(key) {
-                for v in r {
-                    DriveOptions::check(key, v)
-                        .map_err(|m| err(&format!("montecarlo.{key}"), m))?;
-                }
-            }
-        }
-        if self.friction_scale.is_some() && s.plant.friction == Friction::None {
-            return Err(err(
-                "montecarlo.friction_scale",
-                "varies nothing with plant.friction = \"none\"".into(),
-            ));
-        }
-        if let Some([_, hi]) = self.payload_kg {
-            if hi > 100.0 {
-                return Err(err(
-                    "montecarlo.payload_kg",
-                    format!("{hi} kg must be ≤ 100"),
-                ));
-            }
-        }
-        if let (
-            Some([lo, _]),
-            PathSpec::Circle { radius, .. } | PathSpec::Cylinder { radius, .. },
-        ) = (self.normal_offset_m, &s.path)
-        {
-            if radius + lo <= 0.0 {
-                return Err(err(
-                    "montecarlo.normal_offset_m",
-                    format!("{lo} puts the start at or past the centre of the circle"),
-                ));
-            }
-        }
-        Ok(())
-    }
-}
 
 impl Distributions {
     /// Checks that every start point the `normal_offset_m` range can draw is reachable, as a

@@ -8,8 +8,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::{Distributions, Sample, Shard, StudyError, Summary, SweepGrid};
-use crate::bench::{PlanSummary, ScenarioResult};
-use crate::sim::Metrics;
+use crate::plan::PlanSummary;
+use crate::sim::{Metrics, ScenarioResult};
 
 /// The format tag of study files (2: with `bench_version` and `scenario_hash`).
 pub const FORMAT: &str = "pathtrack-study/2";

@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::Point;
-use crate::sim::{Metrics, Status};
+use crate::sim::{percentile, Metrics, Status};
 
 /// Runs per status.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -48,7 +48,7 @@ pub struct MetricStats {
 
 impl MetricStats {
     /// Over `values` (non-finite ones are left out); percentiles interpolate between order
-    /// statistics ([`percentile`]).
+    /// statistics ([`crate::sim::percentile`]).
     pub fn of(metric: &str, values: &[f64]) -> Self {
         let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
         let some = |x: f64| (!v.is_empty()).then_some(x);
@@ -63,19 +63,6 @@ impl MetricStats {
             max: some(v.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
         }
     }
-}
-
-/// Percentile `p` (0–100) of `values` by linear interpolation between order statistics;
-/// NaN sorts last.
-pub fn percentile(values: &[f64], p: f64) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    let mut v = values.to_vec();
-    v.sort_by(|a, b| a.total_cmp(b));
-    let rank = p / 100.0 * (v.len() - 1) as f64;
-    let (lo, hi) = (rank.floor() as usize, rank.ceil() as usize);
-    v[lo] + (v[hi] - v[lo]) * (rank - lo as f64)
 }
 
 /// The run with the largest maximum normal error (a run without a finite error, i.e. a fault

@@ -8,15 +8,13 @@ use std::sync::Arc;
 use crate::control::{BuildError, Controller, ControllerContext};
 use crate::model::{kinematics, Chain, ModelData, UrdfSource};
 use crate::path::PathMap;
-use crate::plan::{plan, sampler::Sampler, Plan, PlanError};
+use crate::plan::{plan, sampler::Sampler, Plan, PlanError, PlanSummary};
 use crate::plant::{DrivenPlant, PlantOptions, RapierPlant};
 use crate::scenario::{ControllerSpec, Scenario, ScenarioError, UrdfInput};
 use crate::sim::{
     simulate, Disturbances, Metrics, NullRecorder, PathGeometry, Recorder, ScenarioInfo,
+    ScenarioResult, SimInput,
 };
-
-pub use crate::plan::PlanSummary;
-pub use crate::sim::ScenarioResult;
 
 /// Builds a controller in place of the scenario's own, from its name, its spec and the
 /// context every controller gets, or returns `None` to build the scenario's. The bench's own
@@ -301,14 +299,16 @@ impl Prepared {
             .map_err(plant_err)?;
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             simulate(
-                &mut plant,
-                controller.as_mut(),
-                &self.geometry,
-                self.plan.duration,
-                &q0,
-                &qd0,
-                &self.scenario.sim,
-                disturbances,
+                SimInput {
+                    plant: &mut plant,
+                    controller: controller.as_mut(),
+                    geometry: &self.geometry,
+                    plan_duration: self.plan.duration,
+                    q0: &q0,
+                    qd0: &qd0,
+                    config: &self.scenario.sim,
+                    disturbances,
+                },
                 recorder,
             )
         }));

@@ -1,12 +1,12 @@
-//! `[expect]` bounds against run metrics: the CI check of tracking-error bounds.
+//! `[expect]` bounds against run metrics: the CI check of tracking-error bounds. A scenario's
+//! own runs are checked by [`check_run`]; bounds over Monte Carlo runs by
+//! [`crate::study::check_prepared`], which runs the study first.
 
 use serde::Serialize;
 
-use crate::bench::{PlanSummary, Prepared, ScenarioResult};
-use crate::record::NullRecorder;
-use crate::scenario::{percentile_of, Bound, Expectation, Scenario};
-use crate::sim::Metrics;
-use crate::study::{percentile, run_montecarlo, StudyError};
+use super::Prepared;
+use crate::scenario::{percentile_of, Bound, Expectation, ScenarioError};
+use crate::sim::{percentile, Metrics, NullRecorder, ScenarioResult, Status};
 
 /// The outcome of one bound.
 #[derive(Debug, Clone, Serialize)]
@@ -105,7 +105,7 @@ pub fn evaluate(
             (b, "completed_fraction") => {
                 let f = runs
                     .iter()
-                    .filter(|m| m.status == crate::sim::Status::Completed)
+                    .filter(|m| m.status == Status::Completed)
                     .count() as f64
                     / runs.len() as f64;
                 push(format!("{f:.4}"), within(f, b));
@@ -154,30 +154,9 @@ pub fn evaluate(
     out
 }
 
-/// Whether a scenario's bounds hold over its Monte Carlo runs: it has a `[montecarlo]` table
-/// and a percentile or completed-fraction bound.
-pub fn over_montecarlo(scenario: &Scenario) -> bool {
-    scenario.montecarlo.is_some()
-        && scenario
-            .expect
-            .iter()
-            .any(|e| percentile_of(&e.metric).is_some() || e.metric == "completed_fraction")
-}
-
-/// `pathtrack check` on one prepared scenario: runs it (its Monte Carlo, when its bounds
-/// hold over runs; `runs` overrides the study's run count) and checks its `[expect]` bounds.
-pub fn check_prepared(prep: &Prepared, runs: Option<usize>) -> Result<Vec<Outcome>, StudyError> {
+/// Runs the scenario's controllers once each and checks its `[expect]` bounds against them.
+pub fn check_run(prep: &Prepared) -> Result<Vec<Outcome>, ScenarioError> {
     let s = &prep.scenario;
-    if let (Some(mc), true) = (&s.montecarlo, over_montecarlo(s)) {
-        let mut dist = mc.clone();
-        if let Some(r) = runs {
-            dist.runs = r;
-        }
-        let study = run_montecarlo(prep, &dist, None, &|| ())?;
-        let results = study.results(&PlanSummary::of(&prep.plan));
-        let refs: Vec<&ScenarioResult> = results.iter().collect();
-        return Ok(evaluate(&s.name, &s.expect, &refs));
-    }
     let result = prep.run_all(&mut NullRecorder)?;
     Ok(evaluate(&s.name, &s.expect, &[&result]))
 }

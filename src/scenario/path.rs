@@ -1,0 +1,500 @@
+//! `[path]`: the path type and its keys, each type with its own, into a [`PathSpec`] whose
+//! points and curves were built once at load (so building the path map later cannot fail).
+//!
+//! Why not a serde enum tagged by `type` (`#[serde(tag = "type")]`)? It would move the errors
+//! away from the field: serde buffers a tagged table before choosing the variant, so a missing
+//! key, a key of another type or a wrong value type is reported at the `[path]` header
+//! ("missing field `radius`") instead of naming `path.radius` and its line, and an unknown type
+//! does not name `path.type`. So the table is read flat, as written (`RawPath`, whose serde
+//! errors keep their lines), the type is deserialised on its own (`PathType`) and each type
+//! takes its keys by hand below.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use serde::de::IntoDeserializer;
+use serde::Deserialize;
+
+use super::check::Check;
+use super::raw::RawPath;
+use super::ScenarioError;
+use crate::path::curve::{ArcLength, CubicSpline, CurveError, Ellipse};
+use crate::path::{BlendedPolyline, CubicSpline3, SpaceCurve, TubeMap3};
+use crate::path::{Circle, Cylinder, PathMap, Segment, TubeMap};
+
+/// The path of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PathSpec {
+    Circle {
+        center: [f64; 2],
+        radius: f64,
+        start_angle: f64,
+        ccw: bool,
+        laps: f64,
+    },
+    Segment {
+        start: [f64; 2],
+        end: [f64; 2],
+    },
+    Cylinder {
+        center: [f64; 2],
+        radius: f64,
+        height: f64,
+        start_angle: f64,
+        ccw: bool,
+        laps: f64,
+    },
+    /// The cubic spline through `points` by chord length (periodic when closed), in tube
+    /// coordinates (method §8).
+    Spline {
+        points: Vec<[f64; 2]>,
+        closed: bool,
+        laps: f64,
+    },
+    /// The cubic spline through 3-D points (n = 3), in tube coordinates about its
+    /// rotation-minimising frame.
+    Spline3 {
+        points: Vec<[f64; 3]>,
+        closed: bool,
+        laps: f64,
+    },
+    /// Straight segments through `points` with each corner rounded by an arc of
+    /// `blend_radius`, in tube coordinates.
+    Polyline {
+        points: Vec<[f64; 2]>,
+        blend_radius: f64,
+        closed: bool,
+        laps: f64,
+    },
+    Ellipse {
+        center: [f64; 2],
+        semi_axes: [f64; 2],
+        rotation: f64,
+        start_angle: f64,
+        ccw: bool,
+        laps: f64,
+    },
+}
+
+impl PathSpec {
+    /// The path-coordinate map.
+    pub fn build(&self) -> Arc<dyn PathMap> {
+        match *self {
+            PathSpec::Circle {
+                center,
+                radius,
+                start_angle,
+                ccw,
+                laps,
+            } => Arc::new(Circle::new(center, radius, start_angle, ccw, laps)),
+            PathSpec::Segment { start, end } => Arc::new(Segment::new(start, end)),
+            PathSpec::Cylinder {
+                center,
+                radius,
+                height,
+                start_angle,
+                ccw,
+                laps,
+            } => Arc::new(Cylinder::new(
+                center,
+                radius,
+                height,
+                start_angle,
+                ccw,
+                laps,
+            )),
+            PathSpec::Spline {
+                ref points,
+                closed,
+                laps,
+            } => {
+                // The points were checked by the same constructor at load.
+                let spline = CubicSpline::new(points, closed)
+                    .expect("spline points are validated when the scenario is loaded");
+                Arc::new(TubeMap::new(Arc::new(ArcLength::new(spline)), laps))
+            }
+            PathSpec::Spline3 {
+                ref points,
+                closed,
+                laps,
+            } => {
+                let curve = CubicSpline3::new(points, closed)
+                    .and_then(SpaceCurve::new)
+                    .expect("spline points are validated when the scenario is loaded");
+                Arc::new(TubeMap3::new(Arc::new(curve), laps))
+            }
+            PathSpec::Polyline {
+                ref points,
+                blend_radius,
+                closed,
+                laps,
+            } => {
+                let line = BlendedPolyline::new(points, blend_radius, closed)
+                    .expect("polyline points are validated when the scenario is loaded");
+                Arc::new(TubeMap::new(Arc::new(line), laps))
+            }
+            PathSpec::Ellipse {
+                center,
+                semi_axes,
+                rotation,
+                start_angle,
+                ccw,
+                laps,
+            } => Arc::new(TubeMap::new(
+                Arc::new(ArcLength::new(Ellipse::new(
+                    center,
+                    semi_axes,
+                    rotation,
+                    start_angle,
+                    ccw,
+                ))),
+                laps,
+            )),
+        }
+    }
+    /// Number of path coordinates.
+    pub fn dim(&self) -> usize {
+        match self {
+            PathSpec::Cylinder { .. } | PathSpec::Spline3 { .. } => 3,
+            _ => 2,
+        }
+    }
+}
+
+/// The shortest segment path, m (twice the end tolerance of a run).
+pub const MIN_SEGMENT_M: f64 = 1e-3;
+
+/// Most laps of a circle, cylinder, ellipse or closed curve.
+const MAX_LAPS: f64 = 100.0;
+
+/// `path.type`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum PathType {
+    Circle,
+    Segment,
+    Cylinder,
+    Spline,
+    Polyline,
+    Ellipse,
+}
+
+impl PathType {
+    /// From `path.type`; an unknown type names the field, the value and the types.
+    fn parse(c: &Check, kind: &str) -> Result<Self, ScenarioError> {
+        PathType::deserialize(kind.into_deserializer()).map_err(|_: serde::de::value::Error| {
+            c.err(
+                "path.type",
+                format!(
+                    "'{kind}' is not a path type (circle, segment, cylinder, spline, polyline, ellipse)"
+                ),
+            )
+        })
+    }
+
+    /// The keys of `[path]` this type takes (besides `type`).
+    fn keys(self) -> &'static [&'static str] {
+        match self {
+            PathType::Circle => &["center", "radius", "start_angle", "direction", "laps"],
+            PathType::Segment => &["start", "end"],
+            PathType::Spline => &["points", "points_file", "closed", "laps"],
+            PathType::Polyline => &["points", "points_file", "closed", "laps", "blend_radius"],
+            PathType::Ellipse => &[
+                "center",
+                "semi_axes",
+                "rotation",
+                "start_angle",
+                "direction",
+                "laps",
+            ],
+            PathType::Cylinder => &[
+                "center",
+                "radius",
+                "height",
+                "start_angle",
+                "direction",
+                "laps",
+            ],
+        }
+    }
+}
+
+/// Reads `[path]` (a points file resolves against `base`).
+pub(super) fn read(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, ScenarioError> {
+    let kind = PathType::parse(c, &p.kind)?;
+    let present = [
+        ("center", p.center.is_some()),
+        ("radius", p.radius.is_some()),
+        ("height", p.height.is_some()),
+        ("start_angle", p.start_angle.is_some()),
+        ("direction", p.direction.is_some()),
+        ("laps", p.laps.is_some()),
+        ("start", p.start.is_some()),
+        ("end", p.end.is_some()),
+        ("points", p.points.is_some()),
+        ("points_file", p.points_file.is_some()),
+        ("closed", p.closed.is_some()),
+        ("blend_radius", p.blend_radius.is_some()),
+        ("semi_axes", p.semi_axes.is_some()),
+        ("rotation", p.rotation.is_some()),
+    ];
+    for (key, is) in present {
+        if is && !kind.keys().contains(&key) {
+            return Err(c.err(
+                &format!("path.{key}"),
+                format!("is not a field of a {} path", p.kind),
+            ));
+        }
+    }
+    let need =
+        |key: &str, v: Option<f64>| v.ok_or_else(|| c.err(&format!("path.{key}"), "is required"));
+    Ok(match kind {
+        PathType::Segment => {
+            let start = c.need_pair("path.start", &p.start)?;
+            let end = c.need_pair("path.end", &p.end)?;
+            // Shorter than the end tolerance (0.5 mm), any run would "complete" at once.
+            let length = (start[0] - end[0]).hypot(start[1] - end[1]);
+            if length < MIN_SEGMENT_M {
+                return Err(c.err(
+                    "path.end",
+                    format!(
+                        "{end:?} is {length:e} m from path.start: a segment must be at least {MIN_SEGMENT_M} m long"
+                    ),
+                ));
+            }
+            PathSpec::Segment { start, end }
+        }
+        PathType::Spline => {
+            let curve = points_spec(c, p, base)?;
+            let (field, closed, laps) = (curve.field, curve.closed, curve.laps);
+            if curve.dim == 3 {
+                let spline = CubicSpline3::new(&curve.points, closed)
+                    .map_err(|e| c.err(field, e.to_string()))?;
+                SpaceCurve::new(spline).map_err(|e| c.err(field, e.to_string()))?;
+                PathSpec::Spline3 {
+                    points: curve.points,
+                    closed,
+                    laps,
+                }
+            } else {
+                let points = curve.planar();
+                CubicSpline::new(&points, closed).map_err(|e| c.err(field, e.to_string()))?;
+                PathSpec::Spline {
+                    points,
+                    closed,
+                    laps,
+                }
+            }
+        }
+        PathType::Polyline => {
+            let curve = points_spec(c, p, base)?;
+            let (field, closed, laps) = (curve.field, curve.closed, curve.laps);
+            if curve.dim == 3 {
+                return Err(c.err(
+                    field,
+                    "a polyline is planar (n = 2): give its points as [x, y]",
+                ));
+            }
+            let points = curve.planar();
+            let r = need("blend_radius", p.blend_radius)?;
+            let blend_radius = c.positive("path.blend_radius", r)?;
+            BlendedPolyline::new(&points, blend_radius, closed).map_err(|e| {
+                let field = match e {
+                    CurveError::BlendTooLarge { .. } => "path.blend_radius",
+                    _ => field,
+                };
+                c.err(field, e.to_string())
+            })?;
+            PathSpec::Polyline {
+                points,
+                blend_radius,
+                closed,
+                laps,
+            }
+        }
+        PathType::Ellipse => {
+            let (center, start_angle, ccw, laps) = round_path(c, p)?;
+            let semi_axes = c.need_pair("path.semi_axes", &p.semi_axes)?;
+            for (k, v) in semi_axes.iter().enumerate() {
+                c.positive(&format!("path.semi_axes[{k}]"), *v)?;
+            }
+            let rotation = c.finite("path.rotation", p.rotation.unwrap_or(0.0))?;
+            PathSpec::Ellipse {
+                center,
+                semi_axes,
+                rotation: rotation.rem_euclid(std::f64::consts::TAU),
+                start_angle,
+                ccw,
+                laps,
+            }
+        }
+        PathType::Circle | PathType::Cylinder => {
+            let (center, start_angle, ccw, laps) = round_path(c, p)?;
+            let radius = c.positive("path.radius", need("radius", p.radius)?)?;
+            if kind == PathType::Circle {
+                PathSpec::Circle {
+                    center,
+                    radius,
+                    start_angle,
+                    ccw,
+                    laps,
+                }
+            } else {
+                let height = c.finite("path.height", need("height", p.height)?)?;
+                PathSpec::Cylinder {
+                    center,
+                    radius,
+                    height,
+                    start_angle,
+                    ccw,
+                    laps,
+                }
+            }
+        }
+    })
+}
+
+/// `path.laps`: > 0 and at most [`MAX_LAPS`].
+fn laps(c: &Check, v: f64) -> Result<f64, ScenarioError> {
+    let laps = c.positive("path.laps", v)?;
+    if laps > MAX_LAPS {
+        return Err(c.err("path.laps", format!("{laps} must be ≤ {MAX_LAPS}")));
+    }
+    Ok(laps)
+}
+
+/// `path.direction`: `"ccw"` (the default) or `"cw"`. (By hand, not a serde enum: serde's
+/// error would name the line, not `path.direction`.)
+fn direction(c: &Check, v: &Option<String>) -> Result<bool, ScenarioError> {
+    match v.as_deref() {
+        None | Some("ccw") => Ok(true),
+        Some("cw") => Ok(false),
+        Some(other) => Err(c.err(
+            "path.direction",
+            format!("'{other}' must be \"ccw\" or \"cw\""),
+        )),
+    }
+}
+
+/// The keys a circle, a cylinder and an ellipse share: `center`, `start_angle` (reduced
+/// modulo 2π: a huge angle is the same point, and the path maps need an angle whose sine and
+/// cosine still carry precision), `direction` and `laps` (at most 100).
+fn round_path(c: &Check, p: &RawPath) -> Result<([f64; 2], f64, bool, f64), ScenarioError> {
+    let center = c.need_pair("path.center", &p.center)?;
+    let start_angle = c
+        .finite("path.start_angle", p.start_angle.unwrap_or(0.0))?
+        .rem_euclid(std::f64::consts::TAU);
+    let ccw = direction(c, &p.direction)?;
+    let laps = laps(c, p.laps.unwrap_or(1.0))?;
+    Ok((center, start_angle, ccw, laps))
+}
+
+/// Largest points file, bytes.
+const MAX_POINTS_FILE: u64 = 16 << 20;
+
+/// The points of a spline or polyline and the field they came from.
+struct CurvePoints {
+    field: &'static str,
+    /// `[x, y, 0]` for planar points.
+    points: Vec<[f64; 3]>,
+    /// 2 or 3.
+    dim: usize,
+    closed: bool,
+    laps: f64,
+}
+
+impl CurvePoints {
+    /// The points as `[x, y]` (of a planar curve).
+    fn planar(&self) -> Vec<[f64; 2]> {
+        self.points.iter().map(|p| [p[0], p[1]]).collect()
+    }
+}
+
+/// The keys a spline and a polyline share: `points` or `points_file` (one `x,y` per line;
+/// blank lines and `#` comments skipped), `closed`, `laps` (closed only).
+fn points_spec(c: &Check, p: &RawPath, base: &Path) -> Result<CurvePoints, ScenarioError> {
+    let closed = p.closed.unwrap_or(false);
+    let (field, raw): (&str, Vec<Vec<f64>>) = match (&p.points, &p.points_file) {
+        (Some(_), Some(_)) => {
+            return Err(c.err("path.points_file", "give points or points_file, not both"))
+        }
+        (None, None) => return Err(c.err("path.points", "is required (or points_file)")),
+        (Some(pts), None) => ("path.points", pts.clone()),
+        (None, Some(name)) => {
+            let csv = base.join(name);
+            let size = std::fs::metadata(&csv)
+                .map_err(|e| c.err("path.points_file", format!("{}: {e}", csv.display())))?
+                .len();
+            if size > MAX_POINTS_FILE {
+                return Err(c.err(
+                    "path.points_file",
+                    format!(
+                        "{}: {size} bytes is larger than the limit of {MAX_POINTS_FILE}",
+                        csv.display()
+                    ),
+                ));
+            }
+            let text = std::fs::read_to_string(&csv)
+                .map_err(|e| c.err("path.points_file", format!("{}: {e}", csv.display())))?;
+            let mut pts = Vec::new();
+            for (k, line) in text.lines().enumerate() {
+                let line = line.trim();
+                if line.is_empty() || line.starts_with('#') {
+                    continue;
+                }
+                let row: Result<Vec<f64>, _> =
+                    line.split(',').map(|v| v.trim().parse::<f64>()).collect();
+                match row {
+                    Ok(r) if r.len() == 2 || r.len() == 3 => pts.push(r),
+                    _ => {
+                        return Err(c.err(
+                            "path.points_file",
+                            format!(
+                                "{} line {}: '{line}' is not x,y or x,y,z",
+                                csv.display(),
+                                k + 1
+                            ),
+                        ))
+                    }
+                }
+            }
+            ("path.points_file", pts)
+        }
+    };
+    // Every point [x, y] (a planar curve, n = 2) or every point [x, y, z] (n = 3).
+    let dim = raw.first().map_or(2, |v| v.len());
+    let mut points = Vec::with_capacity(raw.len());
+    for (k, v) in raw.iter().enumerate() {
+        match v.as_slice() {
+            [x, y] if dim == 2 => points.push([*x, *y, 0.0]),
+            [x, y, z] if dim == 3 => points.push([*x, *y, *z]),
+            _ => {
+                return Err(c.err(
+                    field,
+                    format!(
+                        "point {k} {v:?} is not {}",
+                        if dim == 3 {
+                            "[x, y, z] like point 0"
+                        } else {
+                            "[x, y] like point 0 (or give every point as [x, y, z])"
+                        }
+                    ),
+                ))
+            }
+        }
+    }
+    let laps = match p.laps {
+        Some(_) if !closed => {
+            return Err(c.err("path.laps", "only a closed curve has laps"));
+        }
+        Some(l) => laps(c, l)?,
+        None => 1.0,
+    };
+    Ok(CurvePoints {
+        field,
+        points,
+        dim,
+        closed,
+        laps,
+    })
+}
