@@ -67,11 +67,13 @@ fn recovery(trace: &Trace) -> Recovery {
 fn each_controller_recovers_from_a_push_half_way_round() {
     let s = Scenario::load(common::repo("scenarios/push_nominal.toml")).unwrap();
     let prep = prepare(&s).unwrap();
-    // (controller, peak error m, recovery time s) as measured when the scenario was written.
+    // (controller, peak error m, recovery time s) as measured. Since the engine folds the tip
+    // frame into link 2's body, the push acts on that body (the same generalized force, other
+    // f32 rounding): the peaks were 1.4214 / 34.0234 / 1.4892 mm with the tip its own body.
     let measured: [(&str, f64, f64); 3] = [
-        ("arai-tachi", 1.4214e-3, 0.135),
-        ("computed-torque", 34.0234e-3, 0.730),
-        ("time-scaling", 1.4892e-3, 0.107),
+        ("arai-tachi", 1.4232e-3, 0.135),
+        ("computed-torque", 34.0361e-3, 0.730),
+        ("time-scaling", 1.4913e-3, 0.107),
     ];
     for (name, spec) in &s.controllers {
         let mut trace = Trace::default();

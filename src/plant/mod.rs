@@ -15,6 +15,8 @@ mod drive;
 mod encoder;
 mod error;
 mod events;
+mod fold;
+mod options;
 mod rapier_plant;
 
 pub use actuator::Actuator;
@@ -23,7 +25,8 @@ pub use drive::{DriveOptions, DrivenPlant, DRIVE_KEYS};
 pub use encoder::Encoder;
 pub use error::PlantError;
 pub use events::{EventKind, PlantEvent, PlantEvents, MAX_EVENTS};
-pub use rapier_plant::{Friction, PlantOptions, RapierPlant, MAX_CONTROL_PERIOD, SUBSTEPS};
+pub use options::{Friction, PlantOptions, MAX_CONTROL_PERIOD, SUBSTEPS};
+pub use rapier_plant::RapierPlant;
 
 /// A simulated arm: joint torques in, joint state and tip position out.
 pub trait Plant {

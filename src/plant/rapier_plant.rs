@@ -1,5 +1,6 @@
 //! The physics plant: the URDF in a Rapier multibody (reduced coordinates, fixed root,
-//! self-contacts off).
+//! self-contacts off), with every fixed link folded into the body it is attached to
+//! ([`super::fold`]): one engine body per movable joint, as in the analytic model.
 //!
 //! Where rapier3d-urdf drops part of the URDF, this plant restores it:
 //! - `<dynamics damping friction>` becomes the multibody's own per-DoF damping (implicit,
@@ -31,149 +32,9 @@ use rapier3d::math::{Matrix, Vector};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{urdf_rs, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
-use super::{clamp_torques, DriveOptions, EventKind, Plant, PlantError, PlantEvents};
+use super::fold::{Folded, Site};
+use super::{clamp_torques, EventKind, Friction, Plant, PlantError, PlantEvents, PlantOptions};
 use crate::model::{ModelError, UrdfSource};
-
-/// Which joint friction the plant applies: the paper's disturbance 1 (method §5), joint
-/// friction neither the plan nor the controllers know.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Friction {
-    /// None at all.
-    None,
-    /// The URDF's `<dynamics damping friction>`, multiplied by `scale` (1.0: as written).
-    Urdf { scale: f64 },
-}
-
-/// The longest control period the plant steps (s): the one owner of the rule, which the
-/// scenario's `sim.control_period` checks against.
-pub const MAX_CONTROL_PERIOD: f64 = 0.1;
-/// The Rapier substeps per step the plant takes (`plant.substeps`).
-pub const SUBSTEPS: std::ops::RangeInclusive<usize> = 1..=1000;
-
-/// Options of the Rapier plant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlantOptions {
-    /// Control period: how long each commanded torque is held, s (default 0.001).
-    pub control_period: f64,
-    /// Rapier step `IntegrationParameters::dt`, s; must divide the control period
-    /// (default 0.001, one step per period).
-    pub physics_dt: f64,
-    /// Rapier substeps per step (`num_solver_iterations`; each substep is a symplectic Euler
-    /// step of `dt / substeps`) (default 8).
-    pub substeps: usize,
-    /// Joint friction (default: the URDF's).
-    pub friction: Friction,
-    /// An extra point mass at the tip frame the controllers do not know, kg (default 0).
-    pub payload_kg: f64,
-    /// Drive and sensor effects, applied by [`super::DrivenPlant`] around this plant
-    /// (default: all off).
-    pub drive: DriveOptions,
-    /// Timed pushes at the tip and payload changes (default: none).
-    pub events: PlantEvents,
-    /// A joint at (within 1e-5 rad or m of, or past) its URDF position limit, the engine's
-    /// hard stop, trips the plant:
-    /// the run ends `fault` naming the joint, the stop and the time (default false: the stop
-    /// holds the joint and the run goes on).
-    pub hard_stop_fault: bool,
-    /// A joint faster than its URDF `<limit velocity>` trips the plant (default false).
-    pub overspeed_fault: bool,
-}
-
-impl Default for PlantOptions {
-    fn default() -> Self {
-        PlantOptions {
-            control_period: 0.001,
-            physics_dt: 0.001,
-            substeps: 8,
-            friction: Friction::Urdf { scale: 1.0 },
-            payload_kg: 0.0,
-            drive: DriveOptions::default(),
-            events: PlantEvents::default(),
-            hard_stop_fault: false,
-            overspeed_fault: false,
-        }
-    }
-}
-
-impl PlantOptions {
-    /// Physics steps per control period.
-    pub fn steps_per_period(&self) -> usize {
-        (self.control_period / self.physics_dt).round() as usize
-    }
-
-    fn validate(&self) -> Result<(), PlantError> {
-        let bad = |field, value: f64, reason: &str| {
-            Err(PlantError::Option {
-                field,
-                value: value.to_string(),
-                reason: reason.into(),
-            })
-        };
-        if !(self.control_period > 0.0 && self.control_period <= MAX_CONTROL_PERIOD) {
-            return bad(
-                "control_period",
-                self.control_period,
-                &format!("must be in (0, {MAX_CONTROL_PERIOD}] s"),
-            );
-        }
-        if !(self.physics_dt > 0.0 && self.physics_dt <= self.control_period) {
-            return bad(
-                "physics_dt",
-                self.physics_dt,
-                "must be in (0, control_period]",
-            );
-        }
-        let k = self.control_period / self.physics_dt;
-        if (k - k.round()).abs() > 1e-6 * k {
-            return bad(
-                "physics_dt",
-                self.physics_dt,
-                "must divide the control period into a whole number of steps",
-            );
-        }
-        if !SUBSTEPS.contains(&self.substeps) {
-            return bad(
-                "substeps",
-                self.substeps as f64,
-                &format!(
-                    "must be between {} and {}",
-                    SUBSTEPS.start(),
-                    SUBSTEPS.end()
-                ),
-            );
-        }
-        if let Friction::Urdf { scale } = self.friction {
-            if !(scale >= 0.0 && scale.is_finite()) {
-                return bad("friction_scale", scale, "must be a finite number ≥ 0");
-            }
-        }
-        if !(self.payload_kg >= 0.0 && self.payload_kg.is_finite()) {
-            return bad("payload_kg", self.payload_kg, "must be a finite number ≥ 0");
-        }
-        self.drive.validate()?;
-        for e in self.events.iter() {
-            if !(e.time >= 0.0 && e.time.is_finite()) {
-                return bad("events.time", e.time, "must be a finite number ≥ 0");
-            }
-            match e.kind {
-                EventKind::Push { force, duration } => {
-                    if !(duration > 0.0 && duration.is_finite()) {
-                        return bad("events.duration", duration, "must be a finite number > 0");
-                    }
-                    if let Some(f) = force.iter().find(|f| !f.is_finite()) {
-                        return bad("events.force", *f, "must be finite");
-                    }
-                }
-                EventKind::Payload { kg } => {
-                    if !(0.0..=100.0).contains(&kg) {
-                        return bad("events.payload_kg", kg, "must be between 0 and 100 kg");
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-}
 
 /// A joint this close to a position limit is at its stop, rad or m. The engine holds the
 /// limit in f32 and corrects a penetration within the step, so a joint that struck its stop
@@ -198,7 +59,7 @@ struct DrivenJoint {
     axis: [f64; 3],
     child: RigidBodyHandle,
     parent: RigidBodyHandle,
-    /// Indices of the child and parent links in `robot.links`.
+    /// Indices of the engine bodies of the child and parent links (in `link_bodies`).
     child_link: usize,
     parent_link: usize,
     link_id: usize,
@@ -221,10 +82,18 @@ pub struct RapierPlant {
     world: PhysicsWorld,
     joints: Vec<DrivenJoint>,
     multibody: Option<MultibodyIndex>,
+    /// Where each URDF link is in the engine ([`Folded`]: fixed links are part of a body).
+    sites: Vec<Site>,
+    /// The engine bodies, one per link of the folded robot.
     link_bodies: Vec<RigidBodyHandle>,
-    /// Centre of mass of each link body in its own frame (as set from the URDF and payload).
+    /// Mass properties of each body as the URDF gives them (its folded links included, the
+    /// payload not), and its centre of mass in its own frame (the payload included).
+    body_mprops: Vec<MassProperties>,
     local_com: Vec<Vector>,
+    /// The body carrying the tip link, and the tip frame's pose in it.
     tip: RigidBodyHandle,
+    tip_body: usize,
+    tip_offset: Pose,
     t: f64,
     q: Vec<f64>,
     qd: Vec<f64>,
@@ -277,9 +146,13 @@ impl RapierPlant {
             world: PhysicsWorld::new(),
             joints: Vec::new(),
             multibody: None,
+            sites: Vec::new(),
             link_bodies: Vec::new(),
+            body_mprops: Vec::new(),
             local_com: Vec::new(),
             tip: RigidBodyHandle::invalid(),
+            tip_body: 0,
+            tip_offset: Pose::IDENTITY,
             t: 0.0,
             q: vec![0.0; n],
             qd: vec![0.0; n],
@@ -299,7 +172,8 @@ impl RapierPlant {
 
     /// (Re)creates the Rapier world with every joint at zero.
     fn build(&mut self) -> Result<(), PlantError> {
-        let robot = &self.src.robot;
+        let folded = Folded::new(&self.src.robot);
+        let robot = &folded.robot;
         let loader = UrdfLoaderOptions {
             create_colliders_from_collision_shapes: false,
             create_colliders_from_visual_shapes: false,
@@ -338,16 +212,34 @@ impl RapierPlant {
                 ),
             });
         }
-        // Mass properties from the URDF, with the inertial frame's rotation.
-        let tip_index = self.layout.tip;
+        // Mass properties from the URDF, with the inertial frame's rotation; a folded link's
+        // are moved into its body's frame and added (a massless one adds nothing).
+        let mut body_mprops: Vec<MassProperties> = robot
+            .links
+            .iter()
+            .map(|l| mass_properties(&l.inertial))
+            .collect();
+        for (link, site) in self.src.robot.links.iter().zip(&folded.sites) {
+            // (A massless link is skipped: parry's sum would still move the centre of mass
+            // through its rounding, and the body must stay bit for bit the URDF's.)
+            if !site.own && link.inertial.mass.value > 0.0 {
+                body_mprops[site.body] +=
+                    mass_properties(&link.inertial).transform_by(&pose_f32(&site.offset));
+            }
+        }
+        let tip_site = &folded.sites[self.layout.tip];
+        let tip_offset = if tip_site.own {
+            Pose::IDENTITY
+        } else {
+            pose_f32(&tip_site.offset)
+        };
         let mut local_com = Vec::with_capacity(robot.links.len());
-        for (i, link) in robot.links.iter().enumerate() {
-            let payload = if i == tip_index {
-                self.options.payload_kg
+        for (i, m) in body_mprops.iter().enumerate() {
+            let mprops = if i == tip_site.body {
+                with_payload(*m, &tip_offset, self.options.payload_kg)
             } else {
-                0.0
+                *m
             };
-            let mprops = link_mass_properties(&link.inertial, payload);
             local_com.push(mprops.local_com);
             if let Some(rb) = world.bodies.get_mut(link_bodies[i]) {
                 rb.set_additional_mass_properties(mprops, false);
@@ -357,9 +249,14 @@ impl RapierPlant {
         let mut joints = Vec::new();
         let mut multibody = None;
         for &ji in &self.layout.joints {
-            let uj = &robot.joints[ji];
-            let child_link = self.src.link_index(&uj.child.link).unwrap_or(0);
-            let parent_link = self.src.link_index(&uj.parent.link).unwrap_or(0);
+            let uj = &self.src.robot.joints[ji];
+            let body_of = |name: &str| {
+                self.src
+                    .link_index(name)
+                    .map_or(0, |i| folded.sites[i].body)
+            };
+            let child_link = body_of(&uj.child.link);
+            let parent_link = body_of(&uj.parent.link);
             let child = link_bodies[child_link];
             let parent = link_bodies[parent_link];
             let link = world
@@ -418,12 +315,16 @@ impl RapierPlant {
             }
             mb.update_rigid_bodies(&mut world.bodies, true);
         }
-        self.tip = link_bodies[tip_index];
+        self.tip = link_bodies[tip_site.body];
+        self.tip_body = tip_site.body;
+        self.tip_offset = tip_offset;
         self.world = world;
         self.joints = joints;
         self.multibody = Some(multibody);
         self.link_bodies = link_bodies;
+        self.body_mprops = body_mprops;
         self.local_com = local_com;
+        self.sites = folded.sites;
         Ok(())
     }
 
@@ -510,8 +411,8 @@ impl RapierPlant {
             }
         }
         if let Some(kg) = payload {
-            let tip = self.layout.tip;
-            let mprops = link_mass_properties(&self.src.robot.links[tip].inertial, kg);
+            let tip = self.tip_body;
+            let mprops = with_payload(self.body_mprops[tip], &self.tip_offset, kg);
             self.local_com[tip] = mprops.local_com;
             if let Some(rb) = self.world.bodies.get_mut(self.tip) {
                 rb.set_additional_mass_properties(mprops, false);
@@ -537,9 +438,10 @@ impl RapierPlant {
         if force != [0.0; 3] {
             // At the tip frame's origin: the force at the centre of mass plus its moment.
             let f = v3(force);
-            let com = self.world_com(self.layout.tip);
+            let com = self.world_com(self.tip_body);
+            let offset = self.tip_offset.translation;
             if let Some(rb) = self.world.bodies.get_mut(self.tip) {
-                let origin = rb.translation();
+                let origin = rb.position().transform_point(offset);
                 rb.add_force(f, false);
                 rb.add_torque((origin - com).cross(f), false);
             }
@@ -615,16 +517,25 @@ impl RapierPlant {
     }
 }
 
-/// The mass properties of a link with a point payload of `payload_kg` at its frame's origin
-/// (carried by a sphere of radius [`PAYLOAD_RADIUS`]).
-fn link_mass_properties(inertial: &urdf_rs::Inertial, payload_kg: f64) -> MassProperties {
-    let mut mprops = mass_properties(inertial);
+/// A body's mass properties with a point payload of `payload_kg` at the tip frame (`tip`, in
+/// the body's frame), carried by a sphere of radius [`PAYLOAD_RADIUS`].
+fn with_payload(mut mprops: MassProperties, tip: &Pose, payload_kg: f64) -> MassProperties {
     if payload_kg > 0.0 {
         let m = payload_kg;
         let inertia = 0.4 * m * PAYLOAD_RADIUS * PAYLOAD_RADIUS;
-        mprops += MassProperties::new(Vector::ZERO, m as f32, Vector::splat(inertia as f32));
+        mprops += MassProperties::new(tip.translation, m as f32, Vector::splat(inertia as f32));
     }
     mprops
+}
+
+/// An f64 pose in the engine's f32.
+fn pose_f32(p: &nalgebra::Isometry3<f64>) -> Pose {
+    let t = p.translation.vector;
+    let q = p.rotation.quaternion();
+    Pose::from_parts(
+        Vector::new(t.x as f32, t.y as f32, t.z as f32),
+        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize(),
+    )
 }
 
 /// Rapier mass properties of a URDF `<inertial>`: the tensor, given in the `<inertial>` frame,
@@ -832,7 +743,7 @@ impl Plant for RapierPlant {
             .bodies
             .get(self.tip)
             .map(|rb| {
-                let p = rb.translation();
+                let p = rb.position().transform_point(self.tip_offset.translation);
                 [p.x as f64, p.y as f64, p.z as f64]
             })
             .unwrap_or([f64::NAN; 3])
@@ -842,10 +753,14 @@ impl Plant for RapierPlant {
     }
     fn link_poses(&self, out: &mut Vec<([f64; 3], [f64; 4])>) {
         out.clear();
-        for h in &self.link_bodies {
-            if let Some(rb) = self.world.bodies.get(*h) {
-                let p = rb.translation();
-                let r = rb.rotation();
+        for site in &self.sites {
+            if let Some(rb) = self.world.bodies.get(self.link_bodies[site.body]) {
+                let pose = if site.own {
+                    *rb.position()
+                } else {
+                    rb.position() * pose_f32(&site.offset)
+                };
+                let (p, r) = (pose.translation, pose.rotation);
                 out.push((
                     [p.x as f64, p.y as f64, p.z as f64],
                     [r.x as f64, r.y as f64, r.z as f64, r.w as f64],
