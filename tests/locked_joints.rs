@@ -150,7 +150,15 @@ fn the_plant_holds_the_locked_joints_and_the_tip_follows_the_model() {
         let t = k as f64 * 1e-3;
         plant.step(&[6.0 * (7.0 * t).sin(), 3.0 * (11.0 * t).cos()]);
         plant.link_poses(&mut poses);
-        let pose = |i: usize| pathtrack::record::visuals::link_pose(poses[i].0, poses[i].1);
+        let pose = |i: usize| {
+            let (p, q) = (poses[i].0, poses[i].1);
+            nalgebra::Isometry3::from_parts(
+                nalgebra::Translation3::new(p[0], p[1], p[2]),
+                nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                    q[3], q[0], q[1], q[2],
+                )),
+            )
+        };
         // d3: the quill's origin in link 2's frame, along −z from the joint origin.
         let rel = pose(l2).inverse() * pose(quill);
         let d3 = -(rel.translation.vector.z - 0.0);

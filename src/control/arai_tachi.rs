@@ -41,6 +41,53 @@ impl AraiTachiGains {
             terminal_time: 0.0,
         }
     }
+
+    /// Method §4.1, the normal direction first: the PID `ẍ_c = −K_v ẋ − K_p e − K_i ∫e` on
+    /// `e = x − x_d` for the n − 1 normal coordinates of `d` (with `integral` = `∫e`). Returns
+    /// `(e, ẍ_c)`.
+    pub(crate) fn normal_pid(
+        &self,
+        d: &PathDynamics,
+        x_d: &[f64],
+        integral: &[f64; 2],
+    ) -> ([f64; 2], [f64; MAX_N]) {
+        let n = d.dim();
+        let mut e = [0.0; 2];
+        let mut xdd_c = [0.0; MAX_N];
+        for k in 0..n - 1 {
+            e[k] = d.p[k] - x_d[k];
+            xdd_c[k] = -self.kv * d.pd[k] - self.kp * e[k] - self.ki * integral[k];
+        }
+        (e, xdd_c)
+    }
+
+    /// The terminal regulator of s to `sf` (method §4.4 and §6, "finishing"): `s̈_c` that
+    /// tracks the approach speed `v_t` (linear `−ω (s − sf)` near the end, the square-root
+    /// braking law `∓√(2 brake |s − sf|)` farther out) with its feed-forward slope, plus the
+    /// integral `s_integral` of `s − sf` that pushes through Coulomb friction.
+    pub(crate) fn terminal_sdd(
+        &self,
+        brake: f64,
+        (s, sd): (f64, f64),
+        sf: f64,
+        s_integral: f64,
+    ) -> f64 {
+        let w = self.terminal_omega;
+        let e = s - sf;
+        let (v_t, slope) = if w * e.abs() <= (2.0 * brake * e.abs()).sqrt() {
+            (-w * e, -w)
+        } else {
+            let v = -e.signum() * (2.0 * brake * e.abs()).sqrt();
+            (v, -brake / v.abs().max(1e-12))
+        };
+        slope * sd + 2.0 * w * (v_t - sd) - w * w * w * s_integral
+    }
+}
+
+/// The deceleration the terminal regulator's braking law assumes: 90 % of the plan's last
+/// path acceleration (its final braking), at least 10⁻⁶.
+pub(crate) fn terminal_brake(plan: &Plan) -> f64 {
+    0.9 * plan.u_end.last().map_or(1.0, |u| u.abs()).max(1e-6)
 }
 
 /// Deliberate faults of the proposed method, for proving that the bench's bounds catch a
@@ -119,7 +166,7 @@ impl AraiTachi {
             period: ctx.control_period,
             n,
             s_terminal: t_end_s,
-            brake: 0.9 * ctx.plan.u_end.last().map_or(1.0, |u| u.abs()).max(1e-6),
+            brake: terminal_brake(&ctx.plan),
             s_prev: s0,
             integral: [0.0; 2],
             s_integral: 0.0,
@@ -197,12 +244,7 @@ impl Controller for AraiTachi {
         }
 
         // 4.1 Normal direction first: PID.
-        let mut e = [0.0; 2];
-        let mut xdd_c = [0.0; MAX_N];
-        for k in 0..n - 1 {
-            e[k] = d.p[k] - x_d[k];
-            xdd_c[k] = -g.kv * d.pd[k] - g.kp * e[k] - g.ki * self.integral[k];
-        }
+        let (e, xdd_c) = g.normal_pid(d, &x_d, &self.integral);
 
         // 4.2 Along the path: squared-velocity feedback on the plan, or the terminal regulator.
         let (x_n, sdd_n) = self.plan.state(s.clamp(s0, sf));
@@ -215,17 +257,7 @@ impl Controller for AraiTachi {
         let sdd_c = match self.phase {
             // Eq. 16's ṡ² feedback on the signed square ṡ|ṡ| (method §6, "sign of ṡ").
             Phase::Tracking => sdd_n + g.ks * (x_n - sd * sd.abs()),
-            Phase::Terminal => {
-                let w = g.terminal_omega;
-                let e = s - sf;
-                let (v_t, slope) = if w * e.abs() <= (2.0 * self.brake * e.abs()).sqrt() {
-                    (-w * e, -w)
-                } else {
-                    let v = -e.signum() * (2.0 * self.brake * e.abs()).sqrt();
-                    (v, -self.brake / v.abs().max(1e-12))
-                };
-                slope * sd + 2.0 * w * (v_t - sd) - w * w * w * self.s_integral
-            }
+            Phase::Terminal => g.terminal_sdd(self.brake, (s, sd), sf, self.s_integral),
         };
 
         // 4.2–4.3: feasibility of ẍ_c (eq. 17 row by row), projection onto Ũ' otherwise, and

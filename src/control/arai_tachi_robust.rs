@@ -22,6 +22,7 @@
 use std::sync::Arc;
 
 use super::advance_integrals;
+use super::arai_tachi::terminal_brake;
 use super::projection::Projector;
 use super::{
     realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, PathState,
@@ -222,18 +223,20 @@ impl AraiTachiRobust {
         let sets = if opts.feasibility {
             // The reserve: the torque of ẍ = ±δ per normal direction at each node; θ' too.
             {
-                let zeros = [0.0; MAX_N];
-                let mut p = [0.0; MAX_N];
-                p[..n - 1].copy_from_slice(&ctx.path.x_d()[..n - 1]);
                 for (k, &s) in plan.s.iter().enumerate() {
-                    data.update(&chain, &plan.theta[k][..n], &zeros[..n]);
-                    p[n - 1] = s;
-                    dynm.update_at(ctx.path.as_ref(), &p[..n], &data, &zeros[..n], &limits)
-                        .map_err(|e| {
-                            ModelError::invalid(&chain.file, "reserve of the path", e.to_string())
-                        })?;
                     let mut dth = [0.0; MAX_N];
-                    dynm.h_s(&mut dth[..n]);
+                    dynm.on_path_at_rest(
+                        ctx.path.as_ref(),
+                        &chain,
+                        &mut data,
+                        &plan.theta[k][..n],
+                        s,
+                        &limits,
+                        &mut dth[..n],
+                    )
+                    .map_err(|e| {
+                        ModelError::invalid(&chain.file, "reserve of the path", e.to_string())
+                    })?;
                     dtheta.push(dth);
                     if opts.reserve_accel <= 0.0 {
                         continue;
@@ -292,7 +295,7 @@ impl AraiTachiRobust {
             period: ctx.control_period,
             n,
             s_terminal: t_end_s,
-            brake: 0.9 * plan.u_end.last().map_or(1.0, |u| u.abs()).max(1e-6),
+            brake: terminal_brake(plan),
             s_prev: s0,
             integral: [0.0; 2],
             s_integral: 0.0,
@@ -431,12 +434,7 @@ impl Controller for AraiTachiRobust {
         self.s_prev = s;
 
         // Normal direction first: PID.
-        let mut e = [0.0; 2];
-        let mut xdd_c = [0.0; MAX_N];
-        for k in 0..n - 1 {
-            e[k] = d.p[k] - self.path.x_d()[k];
-            xdd_c[k] = -g.kv * d.pd[k] - g.kp * e[k] - g.ki * self.integral[k];
-        }
+        let (e, xdd_c) = g.normal_pid(d, self.path.x_d(), &self.integral);
 
         // Along the path.
         let (x_n, sdd_n) = self.plan.state(s.clamp(s0, sf));
@@ -449,28 +447,14 @@ impl Controller for AraiTachiRobust {
         let sdd_c = match (self.phase, &self.sets) {
             (Phase::Tracking, Some(k)) => {
                 // Aim ṡ² at the upper edge of the next reserved set, floored at its lower edge.
-                let j = k.s.partition_point(|v| *v <= s).clamp(1, k.s.len() - 1);
-                let delta = (k.s[j] - k.s[j - 1]).max(sd.abs() * self.period).max(1e-12);
+                let delta = k.grid_step(s).max(sd.abs() * self.period).max(1e-12);
                 // Over the last step to the end, aim at rest at sf itself (the distance left,
                 // not a whole step: a full step there would overshoot the end).
                 let ahead = (s + delta).min(sf);
-                let dist = (ahead - s).max(1e-9);
-                let aim = (k.upper_at(ahead) - x) / (2.0 * dist);
-                let floor = (k.lower_at(ahead) - x) / (2.0 * dist);
-                aim.max(floor)
+                k.aim(ahead, x, (ahead - s).max(1e-9))
             }
             (Phase::Tracking, None) => sdd_n + g.ks * (x_n - x),
-            (Phase::Terminal, _) => {
-                let w = g.terminal_omega;
-                let e = s - sf;
-                let (v_t, slope) = if w * e.abs() <= (2.0 * self.brake * e.abs()).sqrt() {
-                    (-w * e, -w)
-                } else {
-                    let v = -e.signum() * (2.0 * self.brake * e.abs()).sqrt();
-                    (v, -self.brake / v.abs().max(1e-12))
-                };
-                slope * sd + 2.0 * w * (v_t - sd) - w * w * w * self.s_integral
-            }
+            (Phase::Terminal, _) => g.terminal_sdd(self.brake, (s, sd), sf, self.s_integral),
         };
 
         // Feasibility of ẍ_c, projection onto Ũ' otherwise, and eq. 17 with the observed b̃.

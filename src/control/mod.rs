@@ -11,7 +11,7 @@ mod arai_tachi_robust;
 pub mod builtin_kinds;
 mod computed_torque;
 pub mod process;
-pub mod projection;
+pub(crate) mod projection;
 pub mod registry;
 mod time_scaling;
 

@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use super::{ControlError, Controller, ControllerContext, Internals, Phase, MAX_N};
-use crate::model::{kinematics, Chain, ModelData, ModelError};
+use crate::model::{ik, Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
 use crate::plan::{ControllableSets, Plan};
 
@@ -136,33 +136,19 @@ impl TimeScaling {
         Ok(c)
     }
 
-    /// θ(s) on the desired path by Newton iterations from the previous reference.
+    /// θ(s) on the desired path by Newton iterations from the previous reference
+    /// ([`crate::model::ik::newton`]).
     fn track_reference(&mut self, s: f64) -> Result<(), ControlError> {
         let n = self.n;
         let mut target = [0.0; MAX_N];
         self.path.desired_point(s, &mut target[..n]);
-        for _ in 0..20 {
-            kinematics::tip_and_jacobian(&self.chain, &mut self.ref_data, &self.theta_r[..n]);
-            let mut e = nalgebra::Vector3::zeros();
-            let mut j = nalgebra::Matrix3::identity();
-            for r in 0..n {
-                e[r] = target[r] - self.ref_data.tip[r];
-                for c in 0..n {
-                    j[(r, c)] = self.ref_data.jacobian[(r, c)];
-                }
-            }
-            if e.norm() < 1e-12 {
-                return Ok(());
-            }
-            let Some(inv) = j.try_inverse() else {
-                return Err(ControlError::Ik { s });
-            };
-            let d = inv * e;
-            for k in 0..n {
-                self.theta_r[k] += d[k];
-            }
-        }
-        Err(ControlError::Ik { s })
+        ik::newton(
+            &self.chain,
+            &mut self.ref_data,
+            &target[..n],
+            &mut self.theta_r[..n],
+        )
+        .map_err(|_| ControlError::Ik { s })
     }
 }
 
@@ -194,36 +180,25 @@ impl Controller for TimeScaling {
         let (s0, sf) = self.path.s_range();
         // The reference configuration and its path derivatives θ', θ'' at s_r.
         self.track_reference(self.s_r)?;
-        let zeros = [0.0; MAX_N];
-        self.ref_data
-            .update(&self.chain, &self.theta_r[..n], &zeros[..n]);
-        let mut p = [0.0; MAX_N];
-        p[..n - 1].copy_from_slice(self.path.x_d());
-        p[n - 1] = self.s_r;
-        self.dynm.update_at(
-            self.path.as_ref(),
-            &p[..n],
-            &self.ref_data,
-            &zeros[..n],
-            &self.limits,
-        )?;
         let mut dth = [0.0; MAX_N];
-        self.dynm.h_s(&mut dth[..n]);
-        crate::model::rnea::bias(&self.chain, &mut self.ref_data, &dth[..n]);
-        self.dynm.update_at(
+        let mut ddth = [0.0; MAX_N];
+        self.dynm.on_path_at_rest(
             self.path.as_ref(),
-            &p[..n],
-            &self.ref_data,
+            &self.chain,
+            &mut self.ref_data,
+            &self.theta_r[..n],
+            self.s_r,
+            &self.limits,
+            &mut dth[..n],
+        )?;
+        self.dynm.on_path_at_unit_speed(
+            self.path.as_ref(),
+            &self.chain,
+            &mut self.ref_data,
             &dth[..n],
             &self.limits,
+            Some(&mut ddth[..n]),
         )?;
-        // θ'' = −H J̇θ̇ at θ̇ = θ' (ẍ = ẋ = 0, ṡ = 1, s̈ = 0).
-        let mut ddth = [0.0; MAX_N];
-        for i in 0..n {
-            for k in 0..n {
-                ddth[i] -= self.dynm.h[(i, k)] * self.dynm.jdot_qdot[k];
-            }
-        }
         // The arm's model at the measured state.
         self.data.update(&self.chain, q, qd);
         let mut alpha = [0.0; MAX_N];
@@ -253,18 +228,12 @@ impl Controller for TimeScaling {
             -2.0 * w * sd_r - w * w * (self.s_r - sf)
         } else if let Some(k) = &self.sets {
             // Aim ṡ² at the upper edge of the next controllable set, floored at its lower edge.
-            let j = k.s.partition_point(|v| *v <= self.s_r).min(k.s.len() - 1);
-            let step = if j > 0 {
-                k.s[j] - k.s[j - 1]
-            } else {
-                k.s[1] - k.s[0]
-            };
-            let delta = step.max(sd_r.abs() * self.period).max(1e-12);
+            let delta = k
+                .grid_step(self.s_r)
+                .max(sd_r.abs() * self.period)
+                .max(1e-12);
             let ahead = (self.s_r + delta).min(sf);
-            let x = sd_r * sd_r.abs();
-            let aim = (k.upper_at(ahead) - x) / (2.0 * delta);
-            let floor = (k.lower_at(ahead) - x) / (2.0 * delta);
-            aim.max(floor)
+            k.aim(ahead, sd_r * sd_r.abs(), delta)
         } else {
             sdd_n + g.ks * (x_n - sd_r * sd_r.abs())
         };

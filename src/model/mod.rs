@@ -1,11 +1,12 @@
 //! The controller's analytic model: URDF → validated serial chain, and the algorithms on it
-//! (forward kinematics, tip Jacobian `J2` and bias `J̇2θ̇`, mass matrix by CRBA, bias force and
-//! inverse dynamics by RNEA). f64, nalgebra; no allocation per evaluation.
+//! (forward kinematics, tip Jacobian `J2` and bias `J̇2θ̇`, inverse kinematics, mass matrix by
+//! CRBA, bias force and inverse dynamics by RNEA). f64, nalgebra; no allocation per evaluation.
 
 pub mod chain;
 pub mod crba;
 mod data;
 mod error;
+pub mod ik;
 pub mod kinematics;
 pub mod rnea;
 mod urdf;

@@ -46,28 +46,46 @@ pub trait Curve: Send + Sync + std::fmt::Debug {
     /// The frame at any s: a closed curve wraps; an open one continues along its end
     /// tangents as straight lines (so the tube map is defined past the ends).
     fn frame(&self, s: f64) -> CurveFrame {
-        let l = self.length();
-        if self.closed() {
-            return self.frame_at(s.rem_euclid(l));
-        }
-        let (end, past) = if s < 0.0 {
-            (0.0, s)
-        } else if s > l {
-            (l, s - l)
-        } else {
-            return self.frame_at(s);
-        };
-        let f = self.frame_at(end);
-        CurveFrame {
-            point: [
-                f.point[0] + past * f.tangent[0],
-                f.point[1] + past * f.tangent[1],
-            ],
-            tangent: f.tangent,
-            kappa: 0.0,
-            dkappa: 0.0,
-        }
+        beyond_ends(
+            s,
+            self.length(),
+            self.closed(),
+            |s| self.frame_at(s),
+            |f, past| CurveFrame {
+                point: [
+                    f.point[0] + past * f.tangent[0],
+                    f.point[1] + past * f.tangent[1],
+                ],
+                tangent: f.tangent,
+                kappa: 0.0,
+                dkappa: 0.0,
+            },
+        )
     }
+}
+
+/// The frame of a curve of length `length` at any s, for the 2-D and the 3-D curves: a closed
+/// curve wraps (`frame_at(s mod length)`); an open one continues along its end tangents,
+/// `straight(frame at the end, distance past it)` (negative before the start).
+pub(crate) fn beyond_ends<F>(
+    s: f64,
+    length: f64,
+    closed: bool,
+    frame_at: impl Fn(f64) -> F,
+    straight: impl FnOnce(F, f64) -> F,
+) -> F {
+    let l = length;
+    if closed {
+        return frame_at(s.rem_euclid(l));
+    }
+    let (end, past) = if s < 0.0 {
+        (0.0, s)
+    } else if s > l {
+        (l, s - l)
+    } else {
+        return frame_at(s);
+    };
+    straight(frame_at(end), past)
 }
 
 /// A curve in a parameter σ (from the first to the last break), smooth on each piece:

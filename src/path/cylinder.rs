@@ -47,7 +47,7 @@ impl PathMap for Cylinder {
         3
     }
     fn s_range(&self) -> (f64, f64) {
-        (0.0, std::f64::consts::TAU * self.laps)
+        self.polar.s_range()
     }
     fn x_d(&self) -> &[f64] {
         &self.x_d
@@ -82,10 +82,10 @@ impl PathMap for Cylinder {
         Ok(())
     }
     fn length(&self) -> f64 {
-        std::f64::consts::TAU * self.laps * self.radius
+        self.polar.length()
     }
     fn arc_length(&self, s: f64) -> f64 {
-        s * self.radius
+        self.polar.arc_length(s)
     }
     fn describe(&self) -> String {
         format!(

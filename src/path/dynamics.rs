@@ -11,7 +11,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{PathError, PathMap};
-use crate::model::ModelData;
+use crate::model::{rnea, Chain, ModelData, MAX_DOF};
 
 /// Why the path-coordinate dynamics could not be evaluated at a state.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -53,6 +53,9 @@ pub struct PathDynamics {
     pub m_tilde: DMatrix<f64>,
     /// `b̃ = b − M̃ J̇θ̇`.
     pub b_tilde: DVector<f64>,
+    /// `det J2 / ‖J2‖_F^n` ([`relative_det`] of the task Jacobian) at the last evaluation: near
+    /// 0 at a kinematic singularity.
+    pub j2_det: f64,
     /// Shifted torque limits `τ_min − b̃`, `τ_max − b̃`.
     pub lo: DVector<f64>,
     pub hi: DVector<f64>,
@@ -77,6 +80,7 @@ impl PathDynamics {
             jdot_qdot: v.clone(),
             m_tilde: m.clone(),
             b_tilde: v.clone(),
+            j2_det: f64::NAN,
             lo: v.clone(),
             hi: v.clone(),
             j1: m.clone(),
@@ -139,6 +143,7 @@ impl PathDynamics {
             }
         }
         let det2 = relative_det(&self.j2_inv);
+        self.j2_det = det2;
         if det2.abs() < SINGULAR_DET {
             return Err(DynamicsError::KinematicSingularity { det: det2 });
         }
@@ -179,6 +184,63 @@ impl PathDynamics {
         for i in 0..n {
             self.lo[i] = -limits[i] - self.b_tilde[i];
             self.hi[i] = limits[i] - self.b_tilde[i];
+        }
+        Ok(())
+    }
+
+    /// The arm at rest on the path at s (method §3's `θ(s)`): `data` set to `(θ, θ̇ = 0)` for
+    /// the on-path configuration `theta` at s, everything evaluated at `p = (x_d, s)` (so `M̃`
+    /// and `b̃`, the gravity term, are those at rest), and the path's joint velocity per unit
+    /// path speed `θ' = ∂θ/∂s = h_s` written to `dtheta`. The one home of `θ'` for the planner
+    /// and the controllers; [`on_path_at_unit_speed`](Self::on_path_at_unit_speed) goes on to
+    /// `θ''`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn on_path_at_rest(
+        &mut self,
+        path: &dyn PathMap,
+        chain: &Chain,
+        data: &mut ModelData,
+        theta: &[f64],
+        s: f64,
+        limits: &[f64],
+        dtheta: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        let n = self.n;
+        let zeros = [0.0; MAX_DOF];
+        data.update(chain, theta, &zeros[..n]);
+        let mut p = [0.0; MAX_DOF];
+        p[..n - 1].copy_from_slice(&path.x_d()[..n - 1]);
+        p[n - 1] = s;
+        self.update_at(path, &p[..n], data, &zeros[..n], limits)?;
+        self.h_s(dtheta);
+        Ok(())
+    }
+
+    /// After [`on_path_at_rest`](Self::on_path_at_rest), the arm moving along the path at unit
+    /// path speed (`θ̇ = θ'`, `ẋ = 0`, `ṡ = 1`): `data`'s bias terms at that velocity, everything
+    /// evaluated again at the same `p` (`b̃` is then gravity plus the velocity terms of `ṡ = 1`),
+    /// and, where `ddtheta` is given, `θ'' = ∂²θ/∂s² = −H J̇θ̇` (the joint acceleration at
+    /// `ṡ = 1`, `s̈ = 0`, `ẍ = 0`) written to it.
+    pub fn on_path_at_unit_speed(
+        &mut self,
+        path: &dyn PathMap,
+        chain: &Chain,
+        data: &mut ModelData,
+        dtheta: &[f64],
+        limits: &[f64],
+        ddtheta: Option<&mut [f64]>,
+    ) -> Result<(), DynamicsError> {
+        let n = self.n;
+        rnea::bias(chain, data, &dtheta[..n]);
+        self.evaluate(path, data, &dtheta[..n], limits)?;
+        let Some(ddtheta) = ddtheta else {
+            return Ok(());
+        };
+        for (i, dd) in ddtheta.iter_mut().enumerate().take(n) {
+            *dd = 0.0;
+            for k in 0..n {
+                *dd -= self.h[(i, k)] * self.jdot_qdot[k];
+            }
         }
         Ok(())
     }

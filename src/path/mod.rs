@@ -92,9 +92,134 @@ pub trait PathMap: Send + Sync + std::fmt::Debug {
     }
 }
 
+/// The foot of the normal through a point for the tube maps: Newton from `s_start` on
+/// `(q − c(s)) · t(s) = 0`, whose derivative is `−h`, `newton_step(s)` giving `(q − c(s)) · t(s) / h`
+/// at s (or refusing the point: outside the tube); each step within a tenth of `scale` (the
+/// curve's length) so that a far start cannot jump copies. The foot's s, or
+/// [`PathError::NoFoot`] after 50 steps.
+pub(crate) fn newton_foot(
+    s_start: f64,
+    scale: f64,
+    mut newton_step: impl FnMut(f64) -> Result<f64, PathError>,
+) -> Result<f64, PathError> {
+    let mut s = s_start;
+    for _ in 0..50 {
+        let step = newton_step(s)?.clamp(-0.1 * scale, 0.1 * scale);
+        s += step;
+        if step.abs() <= 1e-14 * (1.0 + s.abs()) {
+            return Ok(s);
+        }
+    }
+    Err(PathError::NoFoot { s: s_start })
+}
+
+/// The tube maps' second start where Newton from the hint failed (with `first`): the nearest,
+/// by `distance(s)` from the point, of 256 samples of the curve of length `length` (the lap
+/// centred on the hint for a closed curve, the whole curve otherwise) starts `foot` again.
+/// `first` stands where that sample is the hint itself or the second start fails too.
+pub(crate) fn foot_from_samples(
+    (length, closed): (f64, bool),
+    s_hint: f64,
+    first: PathError,
+    distance: impl Fn(f64) -> f64,
+    foot: impl FnOnce(f64) -> Result<(), PathError>,
+) -> Result<(), PathError> {
+    let l = length;
+    let (lo, hi) = if closed {
+        (s_hint - 0.5 * l, s_hint + 0.5 * l)
+    } else {
+        (0.0, l)
+    };
+    let mut best = (f64::INFINITY, s_hint);
+    for k in 0..=256 {
+        let s = lo + (hi - lo) * k as f64 / 256.0;
+        let d = distance(s);
+        if d < best.0 {
+            best = (d, s);
+        }
+    }
+    if (best.1 - s_hint).abs() <= 1e-12 * (1.0 + l) {
+        return Err(first);
+    }
+    foot(best.1).map_err(|_| first)
+}
+
 /// Unwraps an angle-like coordinate of period `period` to the copy nearest `hint`.
 pub(crate) fn nearest_copy(s: f64, hint: f64, period: f64) -> f64 {
     s + period * ((hint - s) / period).round()
+}
+
+/// What the path maps' tests share.
+#[cfg(test)]
+pub(crate) mod testing {
+    use nalgebra::{DMatrix, DVector};
+
+    use super::PathMap;
+
+    /// Uniform numbers in [0, 1) from a fixed xorshift sequence (the same every run).
+    pub(crate) fn uniform() -> impl FnMut() -> f64 {
+        let mut rng = 0x2545_f491_4f6c_dd1du64;
+        move || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// Asserts that `m`'s `J1` at `p` and `J̇1 ṗ` at `(p, ṗ)` match central differences (step
+    /// 10⁻⁶) of `g` and of `J1 ṗ`: within `j_tol`, and `bias_tol(|difference|)`.
+    pub(crate) fn assert_derivatives(
+        m: &dyn PathMap,
+        p: &[f64],
+        pd: &[f64],
+        j_tol: f64,
+        bias_tol: impl Fn(f64) -> f64,
+    ) {
+        let n = m.dim();
+        let point = |p: &[f64]| {
+            let mut q = vec![0.0; n];
+            m.point(p, &mut q);
+            q
+        };
+        let mut j1 = DMatrix::zeros(n, n);
+        m.jacobian(p, &mut j1);
+        let h = 1e-6;
+        for c in 0..n {
+            let (mut a, mut b) = (p.to_vec(), p.to_vec());
+            a[c] += h;
+            b[c] -= h;
+            let (qa, qb) = (point(&a), point(&b));
+            for r in 0..n {
+                let fd = (qa[r] - qb[r]) / (2.0 * h);
+                assert!(
+                    (fd - j1[(r, c)]).abs() < j_tol,
+                    "{}: J1[{r},{c}] {fd} vs {} at {p:?}",
+                    m.describe(),
+                    j1[(r, c)]
+                );
+            }
+        }
+        // J̇1 ṗ = d/dt (J1(p + ṗ t) ṗ).
+        let vel = |t: f64| {
+            let pt: Vec<f64> = p.iter().zip(pd).map(|(a, b)| a + b * t).collect();
+            let mut j = DMatrix::zeros(n, n);
+            m.jacobian(&pt, &mut j);
+            &j * DVector::from_column_slice(pd)
+        };
+        let fd = (vel(h) - vel(-h)) / (2.0 * h);
+        let mut bias = vec![0.0; n];
+        m.bias(p, pd, &mut bias);
+        for r in 0..n {
+            assert!(
+                (fd[r] - bias[r]).abs() < bias_tol(fd[r].abs()),
+                "{}: J̇1ṗ[{r}] {} vs {} at {p:?}",
+                m.describe(),
+                fd[r],
+                bias[r]
+            );
+        }
+    }
 }
 
 #[cfg(test)]
@@ -124,37 +249,7 @@ mod tests {
             p.iter_mut().for_each(|v| *v += 0.013);
             p.push(0.7);
             let pd: Vec<f64> = (0..n).map(|i| 0.3 - 0.2 * i as f64).collect();
-            let mut j1 = DMatrix::zeros(n, n);
-            m.jacobian(&p, &mut j1);
-            let h = 1e-6;
-            for c in 0..n {
-                let mut a = p.clone();
-                let mut b = p.clone();
-                a[c] += h;
-                b[c] -= h;
-                let (qa, qb) = (point(m.as_ref(), &a), point(m.as_ref(), &b));
-                for r in 0..n {
-                    let fd = (qa[r] - qb[r]) / (2.0 * h);
-                    assert!(
-                        (fd - j1[(r, c)]).abs() < 1e-8,
-                        "{}: J1[{r},{c}]",
-                        m.describe()
-                    );
-                }
-            }
-            // J̇1 ṗ = d/dt (J1(p + ṗ t) ṗ).
-            let vel = |t: f64| {
-                let pt: Vec<f64> = p.iter().zip(&pd).map(|(a, b)| a + b * t).collect();
-                let mut j = DMatrix::zeros(n, n);
-                m.jacobian(&pt, &mut j);
-                &j * nalgebra::DVector::from_column_slice(&pd)
-            };
-            let fd = (vel(h) - vel(-h)) / (2.0 * h);
-            let mut bias = vec![0.0; n];
-            m.bias(&p, &pd, &mut bias);
-            for r in 0..n {
-                assert!((fd[r] - bias[r]).abs() < 1e-7, "{}: J̇1ṗ[{r}]", m.describe());
-            }
+            testing::assert_derivatives(m.as_ref(), &p, &pd, 1e-8, |_| 1e-7);
         }
     }
 

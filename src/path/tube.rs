@@ -7,7 +7,7 @@ use std::sync::Arc;
 use nalgebra::DMatrix;
 
 use super::curve::Curve;
-use super::{PathError, PathMap};
+use super::{foot_from_samples, newton_foot, PathError, PathMap};
 
 /// The tube map of a [`Curve`] (closed curves for `laps` laps, open ones end to end).
 #[derive(Debug, Clone)]
@@ -81,27 +81,16 @@ impl PathMap for TubeMap {
         }
         match self.foot(q, s_hint, p) {
             Ok(()) => Ok(()),
-            Err(first) => {
-                let l = self.curve.length();
-                let (lo, hi) = if self.curve.closed() {
-                    (s_hint - 0.5 * l, s_hint + 0.5 * l)
-                } else {
-                    (0.0, l)
-                };
-                let mut best = (f64::INFINITY, s_hint);
-                for k in 0..=256 {
-                    let s = lo + (hi - lo) * k as f64 / 256.0;
+            Err(first) => foot_from_samples(
+                (self.curve.length(), self.curve.closed()),
+                s_hint,
+                first,
+                |s| {
                     let f = self.curve.frame(s);
-                    let d = (q[0] - f.point[0]).hypot(q[1] - f.point[1]);
-                    if d < best.0 {
-                        best = (d, s);
-                    }
-                }
-                if (best.1 - s_hint).abs() <= 1e-12 * (1.0 + l) {
-                    return Err(first);
-                }
-                self.foot(q, best.1, p).map_err(|_| first)
-            }
+                    (q[0] - f.point[0]).hypot(q[1] - f.point[1])
+                },
+                |s| self.foot(q, s, p),
+            ),
         }
     }
     fn length(&self) -> f64 {
@@ -142,11 +131,9 @@ impl PathMap for TubeMap {
 }
 
 impl TubeMap {
-    /// Newton for the foot of the normal from `s_start`.
+    /// Newton for the foot of the normal from `s_start` ([`newton_foot`]).
     fn foot(&self, q: &[f64], s_start: f64, p: &mut [f64]) -> Result<(), PathError> {
-        let mut s = s_start;
-        let scale = self.curve.length().max(1e-9);
-        for _ in 0..50 {
+        let s = newton_foot(s_start, self.curve.length().max(1e-9), |s| {
             let f = self.curve.frame(s);
             let d = [q[0] - f.point[0], q[1] - f.point[1]];
             let along = d[0] * f.tangent[0] + d[1] * f.tangent[1];
@@ -160,18 +147,13 @@ impl TubeMap {
                     radius: 1.0 / f.kappa.abs(),
                 });
             }
-            // Keep each step within a tenth of the curve so a far hint cannot jump copies.
-            let step = (along / h).clamp(-0.1 * scale, 0.1 * scale);
-            s += step;
-            if step.abs() <= 1e-14 * (1.0 + s.abs()) {
-                let f = self.curve.frame(s);
-                let n = f.normal();
-                p[0] = (q[0] - f.point[0]) * n[0] + (q[1] - f.point[1]) * n[1];
-                p[1] = s;
-                return Ok(());
-            }
-        }
-        Err(PathError::NoFoot { s: s_start })
+            Ok(along / h)
+        })?;
+        let f = self.curve.frame(s);
+        let n = f.normal();
+        p[0] = (q[0] - f.point[0]) * n[0] + (q[1] - f.point[1]) * n[1];
+        p[1] = s;
+        Ok(())
     }
 }
 
@@ -180,6 +162,7 @@ mod tests {
     use super::super::curve::{ArcCircle, ArcLength, CubicSpline, Ellipse};
     use super::super::BlendedPolyline;
     use super::*;
+    use crate::path::testing::{assert_derivatives, uniform};
 
     #[test]
     fn a_closed_polylines_breaks_repeat_every_lap_inside_the_path() {
@@ -283,55 +266,13 @@ mod tests {
 
     #[test]
     fn jacobian_and_bias_match_finite_differences_of_g() {
-        let mut rng = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform();
         for m in maps() {
             let (_, sf) = m.s_range();
             for _ in 0..200 {
                 let p = [(next() - 0.5) * 0.01, next() * sf];
                 let pd = [(next() - 0.5) * 0.2, (next() - 0.5) * 2.0];
-                let mut j1 = DMatrix::zeros(2, 2);
-                m.jacobian(&p, &mut j1);
-                let h = 1e-6;
-                for c in 0..2 {
-                    let (mut a, mut b) = (p, p);
-                    a[c] += h;
-                    b[c] -= h;
-                    let (qa, qb) = (point(&m, &a), point(&m, &b));
-                    for r in 0..2 {
-                        let fd = (qa[r] - qb[r]) / (2.0 * h);
-                        assert!(
-                            (fd - j1[(r, c)]).abs() < 1e-6,
-                            "{}: J1[{r},{c}] {fd} vs {} at {p:?}",
-                            m.describe(),
-                            j1[(r, c)]
-                        );
-                    }
-                }
-                // J̇1 ṗ = d/dt (J1(p + ṗ t) ṗ).
-                let vel = |t: f64| {
-                    let pt = [p[0] + pd[0] * t, p[1] + pd[1] * t];
-                    let mut j = DMatrix::zeros(2, 2);
-                    m.jacobian(&pt, &mut j);
-                    &j * nalgebra::DVector::from_column_slice(&pd)
-                };
-                let fd = (vel(h) - vel(-h)) / (2.0 * h);
-                let mut bias = [0.0; 2];
-                m.bias(&p, &pd, &mut bias);
-                for r in 0..2 {
-                    assert!(
-                        (fd[r] - bias[r]).abs() < 1e-5 * (1.0 + fd[r].abs()),
-                        "{}: J̇1ṗ[{r}] {} vs {} at {p:?}",
-                        m.describe(),
-                        fd[r],
-                        bias[r]
-                    );
-                }
+                assert_derivatives(&m, &p, &pd, 1e-6, |fd| 1e-5 * (1.0 + fd));
             }
         }
     }

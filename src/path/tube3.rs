@@ -19,8 +19,8 @@ use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
-use super::curve::{integrate, ArcTable, CurveError, SplineCoefficients};
-use super::{PathError, PathMap};
+use super::curve::{beyond_ends, integrate, ArcTable, CurveError, SplineCoefficients};
+use super::{foot_from_samples, newton_foot, PathError, PathMap};
 
 type V3 = [f64; 3];
 
@@ -207,26 +207,20 @@ impl SpaceCurve {
 
     /// The frame at any s: a closed curve wraps; an open one continues along its end tangents.
     pub fn frame(&self, s: f64) -> Frame3 {
-        let l = self.length();
-        if self.closed() {
-            return self.frame_at(s.rem_euclid(l));
-        }
-        let (end, past) = if s < 0.0 {
-            (0.0, s)
-        } else if s > l {
-            (l, s - l)
-        } else {
-            return self.frame_at(s);
-        };
-        let f = self.frame_at(end);
-        Frame3 {
-            point: axpy(past, f.tangent, f.point),
-            k1: 0.0,
-            k2: 0.0,
-            dk1: 0.0,
-            dk2: 0.0,
-            ..f
-        }
+        beyond_ends(
+            s,
+            self.length(),
+            self.closed(),
+            |s| self.frame_at(s),
+            |f, past| Frame3 {
+                point: axpy(past, f.tangent, f.point),
+                k1: 0.0,
+                k2: 0.0,
+                dk1: 0.0,
+                dk2: 0.0,
+                ..f
+            },
+        )
     }
 
     pub fn describe(&self) -> String {
@@ -261,10 +255,9 @@ impl TubeMap3 {
         self.curve.omega
     }
 
+    /// Newton for the foot of the normal plane from `s_start` ([`newton_foot`]).
     fn foot(&self, q: &[f64], s_start: f64, p: &mut [f64]) -> Result<(), PathError> {
-        let mut s = s_start;
-        let scale = self.curve.length().max(1e-9);
-        for _ in 0..50 {
+        let s = newton_foot(s_start, self.curve.length().max(1e-9), |s| {
             let f = self.curve.frame(s);
             let d = [q[0] - f.point[0], q[1] - f.point[1], q[2] - f.point[2]];
             let along = dot(d, f.tangent);
@@ -277,19 +270,14 @@ impl TubeMap3 {
                     radius: 1.0 / f.k1.hypot(f.k2),
                 });
             }
-            // d/ds (q − c)·t = −h; each step within a tenth of the curve.
-            let step = (along / h).clamp(-0.1 * scale, 0.1 * scale);
-            s += step;
-            if step.abs() <= 1e-14 * (1.0 + s.abs()) {
-                let f = self.curve.frame(s);
-                let d = [q[0] - f.point[0], q[1] - f.point[1], q[2] - f.point[2]];
-                p[0] = dot(d, f.n1);
-                p[1] = dot(d, f.n2);
-                p[2] = s;
-                return Ok(());
-            }
-        }
-        Err(PathError::NoFoot { s: s_start })
+            Ok(along / h)
+        })?;
+        let f = self.curve.frame(s);
+        let d = [q[0] - f.point[0], q[1] - f.point[1], q[2] - f.point[2]];
+        p[0] = dot(d, f.n1);
+        p[1] = dot(d, f.n2);
+        p[2] = s;
+        Ok(())
     }
 }
 
@@ -354,27 +342,16 @@ impl PathMap for TubeMap3 {
         }
         match self.foot(q, s_hint, p) {
             Ok(()) => Ok(()),
-            Err(first) => {
-                let l = self.curve.length();
-                let (lo, hi) = if self.curve.closed() {
-                    (s_hint - 0.5 * l, s_hint + 0.5 * l)
-                } else {
-                    (0.0, l)
-                };
-                let mut best = (f64::INFINITY, s_hint);
-                for k in 0..=256 {
-                    let s = lo + (hi - lo) * k as f64 / 256.0;
+            Err(first) => foot_from_samples(
+                (self.curve.length(), self.curve.closed()),
+                s_hint,
+                first,
+                |s| {
                     let f = self.curve.frame(s);
-                    let d = norm([q[0] - f.point[0], q[1] - f.point[1], q[2] - f.point[2]]);
-                    if d < best.0 {
-                        best = (d, s);
-                    }
-                }
-                if (best.1 - s_hint).abs() <= 1e-12 * (1.0 + l) {
-                    return Err(first);
-                }
-                self.foot(q, best.1, p).map_err(|_| first)
-            }
+                    norm([q[0] - f.point[0], q[1] - f.point[1], q[2] - f.point[2]])
+                },
+                |s| self.foot(q, s, p),
+            ),
         }
     }
     fn length(&self) -> f64 {
@@ -395,6 +372,7 @@ impl PathMap for TubeMap3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::path::testing::{assert_derivatives, uniform};
 
     fn maps() -> Vec<TubeMap3> {
         let ring = CubicSpline3::new(
@@ -477,13 +455,7 @@ mod tests {
 
     #[test]
     fn jacobian_and_bias_match_finite_differences_of_g() {
-        let mut rng = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform();
         for m in maps() {
             let (_, sf) = m.s_range();
             for _ in 0..200 {
@@ -493,42 +465,7 @@ mod tests {
                     (next() - 0.5) * 0.2,
                     (next() - 0.5) * 2.0,
                 ];
-                let mut j1 = DMatrix::zeros(3, 3);
-                m.jacobian(&p, &mut j1);
-                let h = 1e-6;
-                for c in 0..3 {
-                    let (mut a, mut b) = (p, p);
-                    a[c] += h;
-                    b[c] -= h;
-                    let (qa, qb) = (point(&m, &a), point(&m, &b));
-                    for r in 0..3 {
-                        let fd = (qa[r] - qb[r]) / (2.0 * h);
-                        assert!(
-                            (fd - j1[(r, c)]).abs() < 1e-6,
-                            "{}: J1[{r},{c}] {fd} vs {} at {p:?}",
-                            m.describe(),
-                            j1[(r, c)]
-                        );
-                    }
-                }
-                let vel = |t: f64| {
-                    let pt: Vec<f64> = (0..3).map(|i| p[i] + pd[i] * t).collect();
-                    let mut j = DMatrix::zeros(3, 3);
-                    m.jacobian(&pt, &mut j);
-                    &j * nalgebra::DVector::from_column_slice(&pd)
-                };
-                let fd = (vel(h) - vel(-h)) / (2.0 * h);
-                let mut bias = [0.0; 3];
-                m.bias(&p, &pd, &mut bias);
-                for r in 0..3 {
-                    assert!(
-                        (fd[r] - bias[r]).abs() < 1e-5 * (1.0 + fd[r].abs()),
-                        "{}: J̇1ṗ[{r}] {} vs {} at {p:?}",
-                        m.describe(),
-                        fd[r],
-                        bias[r]
-                    );
-                }
+                assert_derivatives(&m, &p, &pd, 1e-6, |fd| 1e-5 * (1.0 + fd));
             }
         }
     }

@@ -14,6 +14,18 @@ use super::PlanError;
 use crate::model::Chain;
 use crate::path::PathMap;
 
+/// A margin must be a fraction in [0, 1).
+fn fraction(field: &'static str, value: f64) -> Result<(), PlanError> {
+    if !(0.0..1.0).contains(&value) {
+        return Err(PlanError::Option {
+            field,
+            value: value.to_string(),
+            reason: "must be in [0, 1)".into(),
+        });
+    }
+    Ok(())
+}
+
 /// Torque offsets a node of [`ControllableSets::compute_reserved`] must absorb (up to 4).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Reserve {
@@ -51,13 +63,7 @@ impl ControllableSets {
         limits: &[f64],
         margin: f64,
     ) -> Result<Self, PlanError> {
-        if !(0.0..1.0).contains(&margin) {
-            return Err(PlanError::Option {
-                field: "margin",
-                value: margin.to_string(),
-                reason: "must be in [0, 1)".into(),
-            });
-        }
+        fraction("margin", margin)?;
         let mut sampler = Sampler::new(chain, path)?;
         let lim: Vec<f64> = limits.iter().map(|l| l * (1.0 - margin)).collect();
         let mut coef = Vec::with_capacity(grid.len());
@@ -110,13 +116,7 @@ impl ControllableSets {
         reserve: &[Reserve],
         mvc_margin: f64,
     ) -> Result<Self, PlanError> {
-        if !(0.0..1.0).contains(&mvc_margin) {
-            return Err(PlanError::Option {
-                field: "mvc_margin",
-                value: mvc_margin.to_string(),
-                reason: "must be in [0, 1)".into(),
-            });
-        }
+        fraction("mvc_margin", mvc_margin)?;
         let mut sets = Self::compute(chain, path, grid, seed, limits, margin)?;
         if reserve.is_empty() && mvc_margin == 0.0 {
             return Ok(sets);
@@ -220,6 +220,24 @@ impl ControllableSets {
     /// `K⁻` at any s, linear between nodes.
     pub fn lower_at(&self, s: f64) -> f64 {
         interpolate(&self.s, &self.lower, s)
+    }
+
+    /// The grid step of the interval that holds s (the first one before the grid).
+    pub fn grid_step(&self, s: f64) -> f64 {
+        let j = self
+            .s
+            .partition_point(|v| *v <= s)
+            .clamp(1, self.s.len() - 1);
+        self.s[j] - self.s[j - 1]
+    }
+
+    /// The path acceleration that takes `x = ṡ²` to the upper edge `K⁺` of the set at `ahead`,
+    /// `dist` farther on (`x + 2 dist u = K⁺`), floored at the one that reaches its lower edge
+    /// `K⁻`: the controllable-set trackers' aim.
+    pub fn aim(&self, ahead: f64, x: f64, dist: f64) -> f64 {
+        let aim = (self.upper_at(ahead) - x) / (2.0 * dist);
+        let floor = (self.lower_at(ahead) - x) / (2.0 * dist);
+        aim.max(floor)
     }
 
     /// The duration of the greedy forward pass inside the sets (maximum u under `|τ_i| ≤

@@ -2,10 +2,13 @@
 //! the joint torque limits, and its verification.
 
 pub mod constraints;
-pub mod controllable;
+mod controllable;
 mod error;
 mod planner;
 mod profile;
+// Public for `tests/plan.rs` only, which evaluates the planner's own coefficients between the
+// plan's nodes (no other API gives them); not part of the documented surface.
+#[doc(hidden)]
 pub mod sampler;
 mod summary;
 pub mod verify;

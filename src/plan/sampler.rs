@@ -1,11 +1,9 @@
 //! The arm along the path: inverse kinematics by continuation and the coefficients
 //! `a(s), b(s), c(s)` of method §3, from the shared path-coordinate dynamics.
 
-use nalgebra::{Matrix3, Vector3};
-
 use super::constraints::{Coefficients, MAX_DOF};
 use super::PlanError;
-use crate::model::{kinematics, rnea, Chain, ModelData};
+use crate::model::{ik, Chain, ModelData};
 use crate::path::{DynamicsError, PathDynamics, PathMap};
 
 /// The arm on the path at one s.
@@ -33,7 +31,6 @@ pub struct Sampler<'a> {
     pub path: &'a dyn PathMap,
     data: ModelData,
     dynm: PathDynamics,
-    zeros: [f64; MAX_DOF],
     unit_limits: [f64; MAX_DOF],
     n: usize,
 }
@@ -52,14 +49,13 @@ impl<'a> Sampler<'a> {
             path,
             data: ModelData::new(chain),
             dynm: PathDynamics::new(n),
-            zeros: [0.0; MAX_DOF],
             unit_limits: [1.0; MAX_DOF],
             n,
         })
     }
 
     /// Joint positions putting the tip at task point `target` (first n tip coordinates),
-    /// by damped Newton iterations from `seed`.
+    /// by damped least squares from `seed` ([`crate::model::ik::damped_least_squares`]).
     pub fn inverse_kinematics(
         &mut self,
         target: &[f64],
@@ -69,58 +65,14 @@ impl<'a> Sampler<'a> {
         let n = self.n;
         let mut q = [0.0; MAX_DOF];
         q[..n].copy_from_slice(&seed[..n]);
-        let mut best = f64::INFINITY;
-        for _ in 0..200 {
-            kinematics::tip_and_jacobian(self.chain, &mut self.data, &q[..n]);
-            let mut e = Vector3::zeros();
-            for r in 0..n {
-                e[r] = target[r] - self.data.tip[r];
-            }
-            let err = e.norm();
-            if !err.is_finite() {
-                break;
-            }
-            best = best.min(err);
-            if err < 1e-13 {
-                return Ok(q);
-            }
-            // Damped least squares on the n task rows: Δ = Jᵀ (J Jᵀ + μ² I)⁻¹ e.
-            let mut jj = Matrix3::identity();
-            let mut jt = Matrix3::zeros();
-            for r in 0..n {
-                for c in 0..n {
-                    jt[(c, r)] = self.data.jacobian[(r, c)];
-                }
-            }
-            let j = jt.transpose();
-            let mu2 = (1e-6 * err).powi(2).max(1e-30);
-            let jjt = j * jt;
-            for r in 0..n {
-                for c in 0..n {
-                    jj[(r, c)] = jjt[(r, c)] + if r == c { mu2 } else { 0.0 };
-                }
-            }
-            let Some(inv) = jj.try_inverse() else { break };
-            let mut d = jt * (inv * e);
-            for k in n..3 {
-                d[k] = 0.0;
-            }
-            let norm = d.norm();
-            if norm > 0.3 {
-                d *= 0.3 / norm;
-            }
-            for k in 0..n {
-                q[k] += d[k];
-            }
+        match ik::damped_least_squares(self.chain, &mut self.data, &target[..n], &mut q[..n]) {
+            Ok(()) => Ok(q),
+            Err(m) => Err(PlanError::Workspace {
+                s,
+                point: target[..n].to_vec(),
+                miss: m.miss,
+            }),
         }
-        if best < 1e-10 {
-            return Ok(q);
-        }
-        Err(PlanError::Workspace {
-            s,
-            point: target[..n].to_vec(),
-            miss: best,
-        })
     }
 
     /// The arm at s on the desired path, solving θ from `seed` (the neighbour's θ).
@@ -146,34 +98,28 @@ impl<'a> Sampler<'a> {
     /// Coefficients at a known on-path configuration θ(s).
     pub fn sample_at(&mut self, s: f64, theta: &[f64; MAX_DOF]) -> Result<Sample, PlanError> {
         let n = self.n;
-        let mut p = [0.0; MAX_DOF];
-        p[..n - 1].copy_from_slice(self.path.x_d());
-        p[n - 1] = s;
         let map = |e: DynamicsError| match e {
             DynamicsError::KinematicSingularity { det } => PlanError::Singularity { s, det },
             _ => PlanError::PathSingular { s },
         };
-        // At ṡ = 0: M̃ and the gravity term c = b̃.
-        self.data.update(self.chain, &theta[..n], &self.zeros[..n]);
+        // At ṡ = 0: M̃, the gravity term c = b̃, and θ'.
+        let mut dtheta = [0.0; MAX_DOF];
         self.dynm
-            .update_at(
+            .on_path_at_rest(
                 self.path,
-                &p[..n],
-                &self.data,
-                &self.zeros[..n],
+                self.chain,
+                &mut self.data,
+                &theta[..n],
+                s,
                 &self.unit_limits[..n],
+                &mut dtheta[..n],
             )
             .map_err(map)?;
-        let mut j2 = nalgebra::DMatrix::<f64>::zeros(n, n);
-        for r in 0..n {
-            for c in 0..n {
-                j2[(r, c)] = self.data.jacobian[(r, c)];
-            }
-        }
         let mut out = Sample {
             s,
             theta: *theta,
-            conditioning: crate::path::dynamics::relative_det(&j2),
+            dtheta,
+            conditioning: self.dynm.j2_det,
             ..Default::default()
         };
         out.coef.n = n;
@@ -181,16 +127,15 @@ impl<'a> Sampler<'a> {
             out.coef.a[i] = self.dynm.m_tilde[(i, n - 1)];
             out.coef.c[i] = self.dynm.b_tilde[i];
         }
-        self.dynm.h_s(&mut out.dtheta[..n]);
         // At ṡ = 1 (θ̇ = θ'): b = b̃(1) − c. Kinematics and M are unchanged.
-        rnea::bias(self.chain, &mut self.data, &out.dtheta[..n]);
         self.dynm
-            .update_at(
+            .on_path_at_unit_speed(
                 self.path,
-                &p[..n],
-                &self.data,
-                &out.dtheta[..n],
+                self.chain,
+                &mut self.data,
+                &dtheta[..n],
                 &self.unit_limits[..n],
+                None,
             )
             .map_err(map)?;
         for i in 0..n {

@@ -141,8 +141,6 @@ pub struct PoseInFrame<'a> {
 
 /// `foxglove.LinePrimitive` type `LINE_STRIP`.
 pub const LINE_STRIP: i32 = 0;
-/// `foxglove.LinePrimitive` type `LINE_LOOP`.
-pub const LINE_LOOP: i32 = 1;
 /// `foxglove.LinePrimitive` type `LINE_LIST`: point pairs, one segment each.
 pub const LINE_LIST: i32 = 2;
 

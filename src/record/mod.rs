@@ -7,22 +7,20 @@
 //! channels and entities.
 
 mod atomic_file;
-mod blueprint;
 mod error;
 mod file_recorder;
-pub mod foxglove_json;
-pub mod foxglove_schema;
+pub(crate) mod foxglove_json;
+pub(crate) mod foxglove_schema;
 mod mcap_writer;
-pub mod messages;
-mod rerun_writer;
-mod rrd_sink;
-pub mod visuals;
+pub(crate) mod messages;
+mod rerun;
+pub(crate) mod visuals;
 
+pub use self::rerun::{RerunRecorder, RERUN_VERSION, TIMELINE};
 pub use atomic_file::AtomicFile;
 pub use error::RecordError;
 pub use file_recorder::{FileRecorder, RecordOptions};
 pub use mcap_writer::McapRecorder;
-pub use rerun_writer::{RerunRecorder, RERUN_VERSION, TIMELINE};
 
 pub use crate::sim::{NullRecorder, Recorder, ScenarioInfo, StepRecord};
 

@@ -77,8 +77,6 @@ pub struct MeshVisual {
     pub origin: Isometry3<f64>,
     /// The URDF `<mesh scale>` (1 1 1 when absent).
     pub scale: [f64; 3],
-    /// The file it was read from.
-    pub file: PathBuf,
     /// The file's contents (logged as they are: Rerun's `Asset3D` decodes them).
     pub contents: Arc<Vec<u8>>,
     /// `model/stl` or `model/obj`.
@@ -151,11 +149,10 @@ impl LinkVisuals {
                         };
                         let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
                         match load_mesh(filename, scale, dir, packages) {
-                            Ok((file, contents, media_type, vertices)) => meshes.push(MeshVisual {
+                            Ok((_, contents, media_type, vertices)) => meshes.push(MeshVisual {
                                 link: i,
                                 origin: urdf_pose(&v.origin),
                                 scale,
-                                file,
                                 contents: Arc::new(contents),
                                 media_type,
                                 vertices: Arc::new(vertices),

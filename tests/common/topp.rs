@@ -5,9 +5,8 @@
 //! planner's own coefficients.
 #![allow(dead_code)]
 
-use pathtrack::model::{kinematics, rnea, Chain, ModelData};
+use pathtrack::model::{ik, kinematics, rnea, Chain, ModelData};
 use pathtrack::path::PathMap;
-use pathtrack::plan::sampler::Sampler;
 
 /// Torque coefficients `τ = a s̈ + b ṡ² + c` at grid point s, by inverse dynamics.
 fn coefficients(
@@ -18,31 +17,34 @@ fn coefficients(
     ds: f64,
 ) -> (Vec<[f64; 3]>, [f64; 3]) {
     let n = chain.dof();
-    let mut sampler = Sampler::new(chain, path).unwrap();
+    let mut ik_data = ModelData::new(chain);
     let mut point = [0.0; 3];
-    let theta = |sampler: &mut Sampler, s: f64| {
+    let theta = |ik_data: &mut ModelData, s: f64| {
+        let mut target = [0.0; 3];
+        path.desired_point(s, &mut target[..n]);
         let mut q = [0.0; 3];
-        path.desired_point(s, &mut q[..n]);
-        sampler.inverse_kinematics(&q, seed, s).unwrap()
+        q[..n].copy_from_slice(&seed[..n]);
+        ik::damped_least_squares(chain, ik_data, &target[..n], &mut q[..n]).unwrap();
+        q
     };
     path.desired_point(s, &mut point[..n]);
-    let q0 = theta(&mut sampler, s);
+    let q0 = theta(&mut ik_data, s);
     let mut d1 = vec![0.0; n];
     let mut d2 = vec![0.0; n];
     // Within three steps of a curvature break, one-sided differences on s's side (the
     // interval to the right of s is the one whose stage uses these rows).
     if let Some(b) = path.breaks().into_iter().find(|b| (s - b).abs() < 3.0 * ds) {
         let h = if s < b { -ds } else { ds };
-        let q1 = theta(&mut sampler, s + h);
-        let q2 = theta(&mut sampler, s + 2.0 * h);
-        let q3 = theta(&mut sampler, s + 3.0 * h);
+        let q1 = theta(&mut ik_data, s + h);
+        let q2 = theta(&mut ik_data, s + 2.0 * h);
+        let q3 = theta(&mut ik_data, s + 3.0 * h);
         for i in 0..n {
             d1[i] = (-3.0 * q0[i] + 4.0 * q1[i] - q2[i]) / (2.0 * h);
             d2[i] = (2.0 * q0[i] - 5.0 * q1[i] + 4.0 * q2[i] - q3[i]) / (ds * ds);
         }
     } else {
-        let qp = theta(&mut sampler, s + ds);
-        let qm = theta(&mut sampler, s - ds);
+        let qp = theta(&mut ik_data, s + ds);
+        let qm = theta(&mut ik_data, s - ds);
         for i in 0..n {
             d1[i] = (qp[i] - qm[i]) / (2.0 * ds);
             d2[i] = (qp[i] - 2.0 * q0[i] + qm[i]) / (ds * ds);

@@ -14,6 +14,8 @@ use rerun::external::re_sdk_types::blueprint::archetypes::{
     ContainerBlueprint, PanelBlueprint, PlotLegend, TimePanelBlueprint, ViewBlueprint,
     ViewContents, ViewportBlueprint,
 };
+use uuid::Uuid;
+
 use rerun::{
     AsComponents, EntityPath, RecordingStream, RecordingStreamBuilder, RecordingStreamResult,
     SerializedComponentBatch,
@@ -92,34 +94,22 @@ impl Node {
     }
 }
 
-/// Deterministic UUIDs (version-4 layout) for the blueprint's views and containers.
+/// Deterministic UUIDs (version-4 layout) for the blueprint's views and containers: the seed
+/// and a counter as the "random" bytes, so the same layout of the same recording gets the same
+/// ids every time.
 struct Ids {
     seed: u64,
     next: u64,
 }
 
 impl Ids {
-    fn next(&mut self) -> [u8; 16] {
+    fn next(&mut self) -> Uuid {
         self.next += 1;
         let mut b = [0u8; 16];
         b[..8].copy_from_slice(&self.seed.to_be_bytes());
         b[8..].copy_from_slice(&self.next.to_be_bytes());
-        b[6] = (b[6] & 0x0f) | 0x40;
-        b[8] = (b[8] & 0x3f) | 0x80;
-        b
+        uuid::Builder::from_random_bytes(b).into_uuid()
     }
-}
-
-fn uuid_text(b: &[u8; 16]) -> String {
-    let h: String = b.iter().map(|x| format!("{x:02x}")).collect();
-    format!(
-        "{}-{}-{}-{}-{}",
-        &h[0..8],
-        &h[8..12],
-        &h[12..16],
-        &h[16..20],
-        &h[20..32]
-    )
 }
 
 /// Logs `node` and its children; returns its blueprint path and id.
@@ -127,7 +117,7 @@ fn log_node(
     bp: &RecordingStream,
     ids: &mut Ids,
     node: &Node,
-) -> RecordingStreamResult<(String, [u8; 16])> {
+) -> RecordingStreamResult<(String, Uuid)> {
     let id = ids.next();
     match node {
         Node::View {
@@ -136,7 +126,7 @@ fn log_node(
             origin,
             properties,
         } => {
-            let path = format!("view/{}", uuid_text(&id));
+            let path = format!("view/{id}");
             bp.log(
                 format!("{path}/ViewContents"),
                 &ViewContents::new([QueryExpression("$origin/**".into())]),
@@ -182,7 +172,7 @@ fn log_node(
                     _ => arch.with_row_shares(shares.iter().map(|s| RowShare((*s).into()))),
                 };
             }
-            let path = format!("container/{}", uuid_text(&id));
+            let path = format!("container/{id}");
             bp.log(path.as_str(), &arch)?;
             Ok((path, id))
         }
@@ -209,7 +199,7 @@ pub fn send(
     bp.log(
         "viewport",
         &ViewportBlueprint::new()
-            .with_root_container(RootContainer(root_id.into()))
+            .with_root_container(RootContainer(root_id.into_bytes().into()))
             .with_auto_layout(false)
             .with_auto_views(false),
     )?;
@@ -250,12 +240,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn ids_are_valid_version_4_uuids() {
+    fn ids_are_valid_version_4_uuids_and_deterministic() {
         let mut ids = Ids { seed: 7, next: 0 };
-        let t = uuid_text(&ids.next());
-        assert_eq!(t.len(), 36);
-        assert_eq!(&t[14..15], "4");
-        assert!("89ab".contains(&t[19..20]));
-        assert_ne!(t, uuid_text(&ids.next()));
+        let first = ids.next();
+        assert_eq!(first.get_version(), Some(uuid::Version::Random));
+        assert_eq!(first.get_variant(), uuid::Variant::RFC4122);
+        // The bytes as they were laid out by hand before the crate: seed, counter, version and
+        // variant bits.
+        assert_eq!(first.to_string(), "00000000-0000-4007-8000-000000000001");
+        assert_ne!(first, ids.next());
+        let mut again = Ids { seed: 7, next: 0 };
+        assert_eq!(again.next(), first);
     }
 }

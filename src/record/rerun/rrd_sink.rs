@@ -19,8 +19,7 @@ use rerun::external::re_log_encoding::{Encoder, EncodingOptions};
 use rerun::log::LogMsg;
 use rerun::sink::{GrpcSink, LogSink, SinkFlushError};
 
-use super::atomic_file::AtomicFile;
-use super::RecordError;
+use crate::record::{AtomicFile, RecordError};
 
 /// The encoder and the first error.
 struct State {

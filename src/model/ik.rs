@@ -1,0 +1,178 @@
+//! Inverse kinematics of the tip: joint positions `θ` that put the first n tip coordinates at a
+//! task point (n = the chain's joints, at most [`super::MAX_DOF`] = 3), by iterations on the
+//! residual `e = x_target − x(θ)` with the task Jacobian `J2` (its n × n block).
+//!
+//! Both users share the residual, the Jacobian and the loop; each keeps its own step, so that
+//! its figures stay what they are:
+//!
+//! - [`damped_least_squares`], the planner's ([`crate::plan::sampler::Sampler`]): from a
+//!   neighbour's `θ`, robust where the seed is far or the arm near a singularity;
+//! - [`newton`], the time-scaling baselines' (`time-scaling`, `controllable-set`): a few plain
+//!   Newton steps from the previous reference.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::{kinematics, Chain, ModelData};
+
+/// The iterations did not reach the target: the smallest residual `|e|` they saw, m (∞ where
+/// none was finite).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkMiss {
+    pub miss: f64,
+}
+
+/// The residual at one `θ`.
+struct Residual {
+    /// `x_target − x(θ)` on the n task rows (0 below).
+    e: Vector3<f64>,
+    /// `|e|`.
+    norm: f64,
+    /// The n × n block of `J2`, the identity outside it.
+    j: Matrix3<f64>,
+}
+
+/// Evaluates the tip and `J2` at `q` (n entries) into `data` and the residual from `target`.
+fn residual(chain: &Chain, data: &mut ModelData, q: &[f64], target: &[f64]) -> Residual {
+    let n = q.len();
+    kinematics::tip_and_jacobian(chain, data, q);
+    let mut e = Vector3::zeros();
+    let mut j = Matrix3::identity();
+    for r in 0..n {
+        e[r] = target[r] - data.tip[r];
+        for c in 0..n {
+            j[(r, c)] = data.jacobian[(r, c)];
+        }
+    }
+    Residual {
+        norm: e.norm(),
+        e,
+        j,
+    }
+}
+
+/// The loop both methods share: at most `iterations` times, the residual at `q` (n entries,
+/// updated); done when `|e| < tol`; stopped by a non-finite residual or a step that cannot be
+/// taken (`step` gives `None`); else `q += step` (its n first entries). `Err` carries the
+/// smallest `|e|` seen.
+fn iterate(
+    chain: &Chain,
+    data: &mut ModelData,
+    target: &[f64],
+    q: &mut [f64],
+    (iterations, tol): (usize, f64),
+    mut step: impl FnMut(&Residual) -> Option<Vector3<f64>>,
+) -> Result<(), f64> {
+    let n = q.len();
+    let mut best = f64::INFINITY;
+    for _ in 0..iterations {
+        let r = residual(chain, data, q, target);
+        if !r.norm.is_finite() {
+            break;
+        }
+        best = best.min(r.norm);
+        if r.norm < tol {
+            return Ok(());
+        }
+        let Some(d) = step(&r) else { break };
+        for k in 0..n {
+            q[k] += d[k];
+        }
+    }
+    Err(best)
+}
+
+/// Damped least squares from `q` (n entries, updated to the solution): up to 200 steps
+/// `Δ = Jᵀ (J Jᵀ + μ² I)⁻¹ e` with `μ = 10⁻⁶ |e|`, each at most 0.3 (rad or m) long, until
+/// `|e| < 10⁻¹³`; a run that ends otherwise is accepted where it came within `10⁻¹⁰` m.
+pub fn damped_least_squares(
+    chain: &Chain,
+    data: &mut ModelData,
+    target: &[f64],
+    q: &mut [f64],
+) -> Result<(), IkMiss> {
+    let n = q.len();
+    let solved = iterate(chain, data, target, q, (200, 1e-13), |r| {
+        let mut jj = Matrix3::identity();
+        let mut jt = Matrix3::zeros();
+        for row in 0..n {
+            for c in 0..n {
+                jt[(c, row)] = r.j[(row, c)];
+            }
+        }
+        let j = jt.transpose();
+        let mu2 = (1e-6 * r.norm).powi(2).max(1e-30);
+        let jjt = j * jt;
+        for row in 0..n {
+            for c in 0..n {
+                jj[(row, c)] = jjt[(row, c)] + if row == c { mu2 } else { 0.0 };
+            }
+        }
+        let inv = jj.try_inverse()?;
+        let mut d = jt * (inv * r.e);
+        for k in n..3 {
+            d[k] = 0.0;
+        }
+        let norm = d.norm();
+        if norm > 0.3 {
+            d *= 0.3 / norm;
+        }
+        Some(d)
+    });
+    match solved {
+        Ok(()) => Ok(()),
+        Err(best) if best < 1e-10 => Ok(()),
+        Err(best) => Err(IkMiss { miss: best }),
+    }
+}
+
+/// Newton from `q` (n entries, updated to the solution): up to 20 steps `Δ = J⁻¹ e` until
+/// `|e| < 10⁻¹²`; a singular `J` or a non-finite residual fails.
+pub fn newton(
+    chain: &Chain,
+    data: &mut ModelData,
+    target: &[f64],
+    q: &mut [f64],
+) -> Result<(), IkMiss> {
+    iterate(chain, data, target, q, (20, 1e-12), |r| {
+        r.j.try_inverse().map(|inv| inv * r.e)
+    })
+    .map_err(|best| IkMiss { miss: best })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn arm() -> Chain {
+        Chain::from_file("models/scara.urdf", None).expect("the SCARA model")
+    }
+
+    #[test]
+    fn both_methods_put_the_tip_on_the_target() {
+        let chain = arm();
+        let n = chain.dof();
+        let mut data = ModelData::new(&chain);
+        let goal = [0.4, 0.9][..n].to_vec();
+        kinematics::tip_and_jacobian(&chain, &mut data, &goal);
+        let target: Vec<f64> = (0..n).map(|r| data.tip[r]).collect();
+        for method in [damped_least_squares, newton] {
+            let mut q = vec![0.3, 1.0][..n].to_vec();
+            method(&chain, &mut data, &target, &mut q).unwrap();
+            kinematics::tip_and_jacobian(&chain, &mut data, &q);
+            for r in 0..n {
+                assert!((data.tip[r] - target[r]).abs() < 1e-10, "{q:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn an_unreachable_target_is_a_miss_with_its_distance() {
+        let chain = arm();
+        let n = chain.dof();
+        let mut data = ModelData::new(&chain);
+        let target = vec![10.0; n];
+        let mut q = vec![0.3; n];
+        let miss = damped_least_squares(&chain, &mut data, &target, &mut q).unwrap_err();
+        assert!(miss.miss > 1.0 && miss.miss.is_finite(), "{miss:?}");
+    }
+}
