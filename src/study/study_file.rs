@@ -20,10 +20,10 @@ pub const BENCH_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// The hash a study file carries of its scenario text: FNV-1a, 64 bits, as
 /// `fnv1a64:<16 hex digits>` (an identity check, not a cryptographic one).
 pub fn scenario_hash(text: &str) -> String {
-    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-        (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
-    });
-    format!("fnv1a64:{h:016x}")
+    use std::hash::Hasher;
+    let mut h = fnv::FnvHasher::default();
+    h.write(text.as_bytes());
+    format!("fnv1a64:{:016x}", h.finish())
 }
 
 /// The first key of `given` (a parsed file) that `known` (the same file as the bench writes
@@ -272,5 +272,17 @@ impl StudyFile {
         head.points = points.into_values().map(|(_, p)| p).collect();
         head.summary = Summary::of(&head.controllers, &head.points);
         Ok(head)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The digest is FNV-1a 64 (the published test vectors), as study files written before the
+    /// `fnv` crate carried it.
+    #[test]
+    fn the_scenario_hash_is_fnv1a_64() {
+        assert_eq!(super::scenario_hash(""), "fnv1a64:cbf29ce484222325");
+        assert_eq!(super::scenario_hash("a"), "fnv1a64:af63dc4c8601ec8c");
+        assert_eq!(super::scenario_hash("foobar"), "fnv1a64:85944171f73967e8");
     }
 }
