@@ -140,7 +140,7 @@ fn plant(c: &mut Criterion) {
             black_box(plant.q()[0])
         })
     });
-    // The CAD-style arm of `scenarios/scara4_locked.toml`: 11 links, of which the engine makes
+    // The CAD-style arm of `scenarios/scara4_locked.toml`: 10 links, of which the engine makes
     // 3 bodies (its covers, gripper and tool frame, and the locked quill and wrist, folded).
     let arm4 = UrdfSource::load(repo("models/scara4.urdf"))
         .unwrap()
@@ -149,7 +149,7 @@ fn plant(c: &mut Criterion) {
     let mut plant4 = RapierPlant::new(&arm4, Some("tool0"), PlantOptions::default()).unwrap();
     plant4.reset(&[0.3, 1.2], &[0.0, 0.0]).unwrap();
     c.bench_function(
-        "plant: one 1 ms control period of scara4 with two joints locked (11 links)",
+        "plant: one 1 ms control period of scara4 with two joints locked (10 links)",
         |b| {
             b.iter(|| {
                 plant4.step(black_box(&[0.05, -0.02]));

@@ -161,6 +161,21 @@ mod tests {
         assert_eq!([t.x, t.y, t.z], [0.3, 0.0, 0.0]);
     }
 
+    /// `scenarios/scara4_locked.toml`'s arm: 10 links, 2 movable joints left, 3 engine bodies.
+    #[test]
+    fn the_locked_cad_arm_is_three_bodies() {
+        let (src, _) = folded("models/scara4.urdf");
+        let locked = src
+            .with_locked_joints(&[("joint3".into(), 0.05), ("joint4".into(), 0.5)])
+            .unwrap();
+        let f = Folded::new(&locked.robot);
+        assert_eq!(locked.robot.links.len(), 10);
+        let names: Vec<&str> = f.robot.links.iter().map(|l| l.name.as_str()).collect();
+        assert_eq!(names.len(), 3, "{names:?}");
+        let tool0 = locked.link_index("tool0").unwrap();
+        assert_eq!(f.sites[tool0].body, 2);
+    }
+
     /// Every link's pose at zero, through its body and offset, is the URDF's (chains of fixed
     /// joints with rotations, movable joints re-hung from folded links).
     #[test]
