@@ -84,6 +84,8 @@ pub struct RapierPlant {
     multibody: Option<MultibodyIndex>,
     /// Where each URDF link is in the engine ([`Folded`]: fixed links are part of a body).
     sites: Vec<Site>,
+    /// Each site's offset in the engine's f32 (converted once per build, for the drawn arm).
+    site_poses: Vec<Pose>,
     /// The engine bodies, one per link of the folded robot.
     link_bodies: Vec<RigidBodyHandle>,
     /// Mass properties of each body as the URDF gives them (its folded links included, the
@@ -147,6 +149,7 @@ impl RapierPlant {
             joints: Vec::new(),
             multibody: None,
             sites: Vec::new(),
+            site_poses: Vec::new(),
             link_bodies: Vec::new(),
             body_mprops: Vec::new(),
             local_com: Vec::new(),
@@ -324,6 +327,7 @@ impl RapierPlant {
         self.link_bodies = link_bodies;
         self.body_mprops = body_mprops;
         self.local_com = local_com;
+        self.site_poses = folded.sites.iter().map(|s| pose_f32(&s.offset)).collect();
         self.sites = folded.sites;
         Ok(())
     }
@@ -753,12 +757,12 @@ impl Plant for RapierPlant {
     }
     fn link_poses(&self, out: &mut Vec<([f64; 3], [f64; 4])>) {
         out.clear();
-        for site in &self.sites {
+        for (site, offset) in self.sites.iter().zip(&self.site_poses) {
             if let Some(rb) = self.world.bodies.get(self.link_bodies[site.body]) {
                 let pose = if site.own {
                     *rb.position()
                 } else {
-                    rb.position() * pose_f32(&site.offset)
+                    rb.position() * offset
                 };
                 let (p, r) = (pose.translation, pose.rotation);
                 out.push((
