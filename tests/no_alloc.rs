@@ -182,3 +182,59 @@ fn the_drive_and_its_sensors_do_not_allocate() {
         "{n} allocations in 100 periods of the drive and its sensors"
     );
 }
+
+/// One control period of the physics plant (Rapier, 8 substeps) allocates nothing once its
+/// buffers exist: the engine's per-substep LU factorisations, solver buffers, modification lists
+/// and energy-guard vectors are reused (vendor/rapier3d/PATCHES.md). Before those patches it made
+/// 36 allocations per period on the reference arm. Checked on the three shipped arms, with and
+/// without joint friction (which adds the friction constraints), with a payload, and with a
+/// wrist fast enough (over 8 rad/s) for the engine's implicit-Coriolis energy guard to run.
+#[test]
+fn the_physics_plant_does_not_allocate() {
+    use pathtrack::plant::{Friction, Plant, PlantOptions, RapierPlant};
+    // (file, tip, joints, friction, payload, torque amplitude, a joint speed it must pass)
+    type Case<'a> = (&'a str, Option<&'a str>, usize, Friction, f64, f64, f64);
+    let cases: [Case; 5] = [
+        ("models/scara.urdf", None, 2, Friction::None, 0.0, 0.5, 0.0),
+        ("models/scara.urdf", None, 2, Friction::Urdf { scale: 1.0 }, 0.5, 0.5, 0.0),
+        ("models/scara_rrp.urdf", None, 3, Friction::Urdf { scale: 1.0 }, 0.0, 0.5, 0.0),
+        ("models/scara4.urdf", Some("tool0"), 4, Friction::Urdf { scale: 1.0 }, 0.0, 0.5, 0.0),
+        ("models/scara4.urdf", Some("tool0"), 4, Friction::None, 0.0, 2.0, 8.0),
+    ];
+    for (file, tip, n, friction, payload_kg, amplitude, must_pass) in cases {
+        let urdf = UrdfSource::load(repo(file)).unwrap();
+        let options = PlantOptions {
+            friction,
+            payload_kg,
+            ..PlantOptions::default()
+        };
+        let mut plant = RapierPlant::new(&urdf, tip, options).unwrap();
+        let q0: Vec<f64> = (0..n).map(|i| 0.2 + 0.1 * i as f64).collect();
+        plant.reset(&q0, &vec![0.0; n]).unwrap();
+        let mut tau = vec![0.0; n];
+        // Warm-up: the first steps size the engine's buffers.
+        for k in 0..10 {
+            tau[0] = 0.3 * (k as f64 * 0.1).sin();
+            plant.step(&tau);
+        }
+        let mut fastest = 0.0f64;
+        let allocations = allocations_in(|| {
+            for k in 0..400 {
+                let s = (k as f64 * 0.02).sin();
+                for (i, t) in tau.iter_mut().enumerate() {
+                    *t = s * amplitude / (i + 1) as f64;
+                }
+                plant.step(&tau);
+                fastest = plant.qd().iter().fold(fastest, |m, v| m.max(v.abs()));
+            }
+        });
+        assert_eq!(
+            allocations, 0,
+            "{file}: {allocations} allocations in 400 plant periods (friction {friction:?})"
+        );
+        assert!(
+            fastest > must_pass,
+            "{file}: the fastest joint reached {fastest:.2} rad/s, not past {must_pass} rad/s"
+        );
+    }
+}
