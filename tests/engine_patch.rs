@@ -1,10 +1,15 @@
 //! The patched physics engine (vendor/rapier3d, see its PATCHES.md) computes what the released
 //! rapier3d 0.36.1 computes, bit for bit. Its in-place LU factorisation is checked here against
-//! nalgebra's `LU` on random, pivoting, rank-deficient and multi-column cases; the whole engine's
-//! bit-identity is checked by the scenarios' figures (`run --json` of every shipped scenario is
-//! byte-identical to the unpatched engine's) and by `tests/plant.rs`'s pinned deviations.
+//! nalgebra's `LU` on random, pivoting, rank-deficient and multi-column cases, and the plant's
+//! state after 3 s of torques on five arms and settings against the released engine's bits.
+//! (`run --json` of every shipped scenario is byte-identical to the released engine's too.)
 
+mod common;
+
+use common::repo;
 use nalgebra::{DMatrix, LU};
+use pathtrack::model::UrdfSource;
+use pathtrack::plant::{Friction, Plant, PlantOptions, RapierPlant};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rapier3d::dynamics::ExactLu;
@@ -76,4 +81,124 @@ fn the_in_place_lu_is_nalgebras_lu_bit_for_bit() {
     assert_eq!(lu.lu_internal().shape(), (0, 0));
     assert!(lu.solve_mut(&mut DMatrix::<f32>::zeros(0, 1)));
     assert_eq!(cases, 400);
+}
+
+/// The plant's joint positions and velocities after 3000 periods (3 s) of sinusoidal torques,
+/// bit for bit as the released rapier3d 0.36.1 computes them. The expected bits were printed
+/// by this same loop built against the released crate (the `[patch.crates-io]` entry of
+/// `Cargo.toml` removed); re-derive them that way if the plant itself is meant to change.
+/// The cases cover 2, 3 and 4 joints, joint friction, the hard stops, and fast joints (up to
+/// 105 rad/s) that run the engine's implicit-Coriolis energy guard.
+#[test]
+fn the_patched_engine_steps_as_the_released_one() {
+    type Case<'a> = (&'a str, Option<&'a str>, f64, bool, &'a [u64]);
+    let cases: [Case; 5] = [
+        (
+            "models/scara.urdf",
+            None,
+            0.5,
+            false,
+            &[
+                0x3fc1e5ee80000000,
+                0x400085d780000000,
+                0x3fc84f39a0000000,
+                0x401bd32580000000,
+            ],
+        ),
+        (
+            "models/scara.urdf",
+            None,
+            0.5,
+            true,
+            &[
+                0x3fdc228340000000,
+                0x3fe0816be0000000,
+                0x3fd659b560000000,
+                0x3fd0129f60000000,
+            ],
+        ),
+        (
+            "models/scara_rrp.urdf",
+            None,
+            1.0,
+            true,
+            &[
+                0x3fe5b13380000000,
+                0x3fe388aca0000000,
+                0xbfb99999e0000000,
+                0x3fe2dbaf40000000,
+                0x3fdf4820c0000000,
+                0x3dea000000000000,
+            ],
+        ),
+        (
+            "models/scara4.urdf",
+            Some("tool0"),
+            0.5,
+            true,
+            &[
+                0x3fd44c48e0000000,
+                0x3fd630e0c0000000,
+                0x3fc33333a0000000,
+                0x4008cccd00000000,
+                0x3f9ac888e0000000,
+                0x3ed19c0f40000000,
+                0xbe01b86120000000,
+                0xbe35799c00000000,
+            ],
+        ),
+        (
+            "models/scara4.urdf",
+            Some("tool0"),
+            2.0,
+            false,
+            &[
+                0xbfe6698240000000,
+                0x4004ccccc0000000,
+                0x3fc33334a0000000,
+                0x4008ccccc0000000,
+                0x4000d94960000000,
+                0x3f56291ec0000000,
+                0x3f54cc88e0000000,
+                0x3e9d000000000000,
+            ],
+        ),
+    ];
+    for (file, tip, amplitude, friction, expected) in cases {
+        let urdf = UrdfSource::load(repo(file)).unwrap();
+        let options = PlantOptions {
+            friction: if friction {
+                Friction::Urdf { scale: 1.0 }
+            } else {
+                Friction::None
+            },
+            ..PlantOptions::default()
+        };
+        let mut plant = RapierPlant::new(&urdf, tip, options).unwrap();
+        let n = plant.q().len();
+        let q0: Vec<f64> = (0..n).map(|i| 0.3 + 0.02 * i as f64).collect();
+        plant.reset(&q0, &vec![0.0; n]).unwrap();
+        let mut tau = vec![0.0; n];
+        for k in 0..3000 {
+            let s = (k as f64 * 0.003).sin();
+            for (i, t) in tau.iter_mut().enumerate() {
+                *t = amplitude * s / (i + 1) as f64;
+            }
+            plant.step(&tau);
+        }
+        let got: Vec<u64> = plant
+            .q()
+            .iter()
+            .chain(plant.qd())
+            .map(|x| x.to_bits())
+            .collect();
+        let as_f64 = |b: &[u64]| b.iter().map(|&x| f64::from_bits(x)).collect::<Vec<_>>();
+        assert_eq!(
+            got,
+            expected,
+            "{file} (friction {friction}): q, q̇ = {:?}, the released engine's {:?}",
+            as_f64(&got),
+            as_f64(expected)
+        );
+    }
 }

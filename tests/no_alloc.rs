@@ -194,21 +194,30 @@ fn the_physics_plant_does_not_allocate() {
     use pathtrack::plant::{Friction, Plant, PlantOptions, RapierPlant};
     // (file, tip, joints, friction, payload, torque amplitude, a joint speed it must pass)
     type Case<'a> = (&'a str, Option<&'a str>, usize, Friction, f64, f64, f64);
+    let urdf = Friction::Urdf { scale: 1.0 };
     let cases: [Case; 5] = [
         ("models/scara.urdf", None, 2, Friction::None, 0.0, 0.5, 0.0),
-        ("models/scara.urdf", None, 2, Friction::Urdf { scale: 1.0 }, 0.5, 0.5, 0.0),
-        ("models/scara_rrp.urdf", None, 3, Friction::Urdf { scale: 1.0 }, 0.0, 0.5, 0.0),
-        ("models/scara4.urdf", Some("tool0"), 4, Friction::Urdf { scale: 1.0 }, 0.0, 0.5, 0.0),
-        ("models/scara4.urdf", Some("tool0"), 4, Friction::None, 0.0, 2.0, 8.0),
+        ("models/scara.urdf", None, 2, urdf, 0.5, 0.5, 0.0),
+        ("models/scara_rrp.urdf", None, 3, urdf, 0.0, 0.5, 0.0),
+        ("models/scara4.urdf", Some("tool0"), 4, urdf, 0.0, 0.5, 0.0),
+        (
+            "models/scara4.urdf",
+            Some("tool0"),
+            4,
+            Friction::None,
+            0.0,
+            2.0,
+            8.0,
+        ),
     ];
     for (file, tip, n, friction, payload_kg, amplitude, must_pass) in cases {
-        let urdf = UrdfSource::load(repo(file)).unwrap();
+        let source = UrdfSource::load(repo(file)).unwrap();
         let options = PlantOptions {
             friction,
             payload_kg,
             ..PlantOptions::default()
         };
-        let mut plant = RapierPlant::new(&urdf, tip, options).unwrap();
+        let mut plant = RapierPlant::new(&source, tip, options).unwrap();
         let q0: Vec<f64> = (0..n).map(|i| 0.2 + 0.1 * i as f64).collect();
         plant.reset(&q0, &vec![0.0; n]).unwrap();
         let mut tau = vec![0.0; n];
