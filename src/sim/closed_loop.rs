@@ -138,14 +138,14 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
         let tip = plant.tip_position();
         let speed = dist(tip, prev_tip) / config.control_period;
         prev_tip = tip;
-        err = geometry.distance(tip);
+        let progress = geometry.progress(tip, &mut segment);
+        err = geometry.distance_near(tip, segment);
         if err > config.settle_threshold_m || !err.is_finite() {
             last_above = Some(t);
             max_since_above = 0.0;
         } else {
             max_since_above = max_since_above.max(err);
         }
-        let progress = geometry.progress(tip, &mut segment);
         m.final_lambda = progress / length;
         m.end_error_m = dist(tip, end);
         let finite = tip

@@ -2,7 +2,7 @@
 //! arc length along it. Independent of every controller's own path-coordinate estimate.
 
 use parry3d::math::Vector;
-use parry3d::query::PointQuery;
+use parry3d::query::{PointQuery, PointQueryWithLocation};
 use parry3d::shape::{Polyline, Segment};
 
 use crate::path::PathMap;
@@ -73,6 +73,32 @@ impl PathGeometry {
         let q = Vector::new(p[0] as f32, p[1] as f32, p[2] as f32);
         // f32 round-off can make a point on the polyline come out a hair below zero.
         (self.polyline.distance_to_local_point(q, false) as f64).max(0.0)
+    }
+
+    /// [`Self::distance`], the same value to the bit, found faster from a segment `near` the
+    /// nearest one (the one [`Self::progress`] last returned): that segment's distance bounds the
+    /// polyline's BVH search, which then visits only the nodes that could hold a nearer one.
+    pub fn distance_near(&self, p: [f64; 3], near: usize) -> f64 {
+        let q = Vector::new(p[0] as f32, p[1] as f32, p[2] as f32);
+        // The bound: parry's own cost of the hint segment, the one its search computes for that
+        // leaf, so the global minimum is at most it and strictly below the next float up.
+        let seed = self
+            .polyline
+            .segment(near as u32)
+            .project_local_point(q, false);
+        let bound = (seed.point - q).length().next_up();
+        let proj = match self
+            .polyline
+            .project_local_point_and_get_location_with_max_dist(q, false, bound)
+        {
+            Some((proj, _)) => proj,
+            // Only when nothing is finite (a diverged arm): the unbounded search's answer.
+            None => self.polyline.project_local_point(q, false),
+        };
+        // As parry's `distance_to_local_point`, then the same clamp as `distance`.
+        let dist = (q - proj.point).length();
+        let signed = if !proj.is_inside { dist } else { -dist };
+        (signed as f64).max(0.0)
     }
 
     /// Arc length (m) of the point of the path nearest `p` among the segments near
