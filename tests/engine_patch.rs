@@ -1,18 +1,19 @@
 //! The patched physics engine (vendor/rapier3d, see its PATCHES.md) computes what the released
 //! rapier3d 0.36.1 computes, bit for bit. Its in-place LU factorisation is checked here against
-//! nalgebra's `LU` on random, pivoting, rank-deficient and multi-column cases, and the plant's
-//! state after 3 s of torques on five arms and settings against the released engine's bits.
+//! nalgebra's `LU` on random, pivoting, rank-deficient and multi-column cases, its structured
+//! rigid-body mass product against nalgebra's `gemv`, and the plant's state after 3 s of torques
+//! on five arms and settings against the released engine's bits.
 //! (`run --json` of every shipped scenario is byte-identical to the released engine's too.)
 
 mod common;
 
 use common::repo;
-use nalgebra::{DMatrix, LU};
+use nalgebra::{DMatrix, Matrix6, Vector6, LU};
 use pathtrack::model::UrdfSource;
 use pathtrack::plant::{Friction, Plant, PlantOptions, RapierPlant};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rapier3d::dynamics::ExactLu;
+use rapier3d::dynamics::{block_mass_times, ExactLu};
 
 fn bits(m: &DMatrix<f32>) -> Vec<u32> {
     m.iter().map(|x| x.to_bits()).collect()
@@ -89,6 +90,64 @@ fn the_in_place_lu_is_nalgebras_lu_bit_for_bit() {
 /// `Cargo.toml` removed); re-derive them that way if the plant itself is meant to change.
 /// The cases cover 2, 3 and 4 joints, joint friction, the hard stops, and fast joints (up to
 /// 105 rad/s) that run the engine's implicit-Coriolis energy guard.
+/// The mass-matrix product the engine computes from the block structure (patch 6 of
+/// PATCHES.md) has nalgebra's `gemv` bits: on random bodies and Jacobian columns, and on the
+/// cases where the structure matters, exact zeros of either sign (a locked axis, a zero column
+/// entry, products that cancel) and non-finite entries (`0 · ∞` is NaN in the full product).
+#[test]
+fn the_block_mass_product_is_nalgebras_gemv_bit_for_bit() {
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let special = [0.0f32, -0.0, 1.0, -1.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 1e-30];
+    let mut checked = 0;
+    let mut fell_back = 0;
+    for case in 0..4000 {
+        let mut mid = Matrix6::<f32>::zeros();
+        for r in 0..3 {
+            mid[(r, r)] = if case % 7 == r { 0.0 } else { rng.random_range(0.1..5.0) };
+        }
+        for a in 0..3 {
+            for b in 0..3 {
+                let v: f32 = rng.random_range(-0.2..0.2);
+                mid[(3 + a, 3 + b)] = if case % 11 == 3 * a + b { 0.0 } else { v };
+            }
+        }
+        let mut x = Vector6::<f32>::zeros();
+        for k in 0..6 {
+            x[k] = match rng.random_range(0..10) {
+                0 => special[rng.random_range(0..special.len())],
+                1 => 0.0,
+                2 => -0.0,
+                _ => rng.random_range(-2.0..2.0),
+            };
+        }
+        // Products that cancel exactly in the angular rows.
+        if case % 13 == 0 {
+            mid[(3, 3)] = 0.5;
+            mid[(3, 4)] = -0.5;
+            x[3] = 0.25;
+            x[4] = 0.25;
+        }
+        let mut reference = Vector6::<f32>::zeros();
+        reference.gemv(1.0, &mid, &x, 0.0);
+        let got = block_mass_times(&mid, &x);
+        let bits = |v: &Vector6<f32>| v.iter().map(|e| e.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            bits(&got),
+            bits(&reference),
+            "case {case}: mid · x = {got:?}, nalgebra's gemv {reference:?} (x = {x:?})"
+        );
+        checked += 1;
+        if reference.iter().any(|e| *e == 0.0) || x.iter().any(|e| !e.is_finite()) {
+            fell_back += 1;
+        }
+    }
+    // The special cases are a real share of the cases, so the fallback is exercised.
+    assert!(
+        fell_back > 1000 && fell_back < checked,
+        "{fell_back} of {checked} cases took the full product"
+    );
+}
+
 #[test]
 fn the_patched_engine_steps_as_the_released_one() {
     type Case<'a> = (&'a str, Option<&'a str>, f64, bool, &'a [u64]);
