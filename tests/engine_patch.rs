@@ -97,13 +97,26 @@ fn the_in_place_lu_is_nalgebras_lu_bit_for_bit() {
 #[test]
 fn the_block_mass_product_is_nalgebras_gemv_bit_for_bit() {
     let mut rng = ChaCha8Rng::seed_from_u64(6);
-    let special = [0.0f32, -0.0, 1.0, -1.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 1e-30];
+    let special = [
+        0.0f32,
+        -0.0,
+        1.0,
+        -1.0,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        1e-30,
+    ];
     let mut checked = 0;
     let mut fell_back = 0;
     for case in 0..4000 {
         let mut mid = Matrix6::<f32>::zeros();
         for r in 0..3 {
-            mid[(r, r)] = if case % 7 == r { 0.0 } else { rng.random_range(0.1..5.0) };
+            mid[(r, r)] = if case % 7 == r {
+                0.0
+            } else {
+                rng.random_range(0.1..5.0)
+            };
         }
         for a in 0..3 {
             for b in 0..3 {
