@@ -2,7 +2,7 @@
 //! rapier3d 0.36.1 computes, bit for bit. Its in-place LU factorisation is checked here against
 //! nalgebra's `LU` on random, pivoting, rank-deficient and multi-column cases, its structured
 //! rigid-body mass product against nalgebra's `gemv`, and the plant's state after 3 s of torques
-//! on five arms and settings against the released engine's bits.
+//! on six arms and settings against the released engine's bits.
 //! (`run --json` of every shipped scenario is byte-identical to the released engine's too.)
 
 mod common;
@@ -164,7 +164,7 @@ fn the_block_mass_product_is_nalgebras_gemv_bit_for_bit() {
 #[test]
 fn the_patched_engine_steps_as_the_released_one() {
     type Case<'a> = (&'a str, Option<&'a str>, f64, bool, &'a [u64]);
-    let cases: [Case; 5] = [
+    let cases: [Case; 6] = [
         (
             "models/scara.urdf",
             None,
@@ -201,6 +201,23 @@ fn the_patched_engine_steps_as_the_released_one() {
                 0x3fe2dbaf40000000,
                 0x3fdf4820c0000000,
                 0x3dea000000000000,
+            ],
+        ),
+        // No friction: the constraint mass is factored only in the substeps that read it
+        // (the prismatic joint at its stop, the energy guard above 8 rad/s). Its bits were
+        // taken with patches 1–4 only, which the other cases show give the released bits.
+        (
+            "models/scara_rrp.urdf",
+            None,
+            1.0,
+            false,
+            &[
+                0x3ff1ec8820000000,
+                0xbfe3f25fc0000000,
+                0xbfb99999a0000000,
+                0xc0027a8be0000000,
+                0x4020b28400000000,
+                0xbe30000000000000,
             ],
         ),
         (

@@ -317,6 +317,10 @@ impl RapierPlant {
                 mb.frictions_mut()[id] = dj.friction as f32;
             }
             mb.update_rigid_bodies(&mut world.bodies, true);
+            // Nothing but the multibody's own joints constrains it (one multibody, no other
+            // body, self-contacts off), so the engine factors the constraint mass only in the
+            // substeps whose joint constraints or energy guard read it (the same results).
+            mb.set_constraint_mass_on_demand(true);
         }
         self.tip = link_bodies[tip_site.body];
         self.tip_body = tip_site.body;
@@ -496,9 +500,16 @@ impl RapierPlant {
             .collect()
     }
 
-    /// The inverse of the engine's own joint-space mass matrix (as of its last step), for
-    /// cross-checks against the analytic model.
-    pub fn engine_inverse_mass_matrix(&self) -> Vec<Vec<f64>> {
+    /// The inverse of the engine's own joint-space mass matrix (its constraint mass, as the
+    /// last substep that needed it factored it, or factored now from the current state where
+    /// the engine skipped it), for cross-checks against the analytic model.
+    pub fn engine_inverse_mass_matrix(&mut self) -> Vec<Vec<f64>> {
+        if let Some(mb) = self
+            .multibody
+            .and_then(|i| self.world.multibody_joints.get_multibody_mut(i))
+        {
+            mb.refresh_inv_augmented_mass(&self.world.bodies);
+        }
         let mb = self.mb();
         let n = self.joints.len();
         let mut out = vec![vec![0.0; n]; n];
