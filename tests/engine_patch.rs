@@ -2,7 +2,7 @@
 //! rapier3d 0.36.1 computes, bit for bit. Its in-place LU factorisation is checked here against
 //! nalgebra's `LU` on random, pivoting, rank-deficient and multi-column cases, its structured
 //! rigid-body mass product against nalgebra's `gemv`, and the plant's state after 3 s of torques
-//! on six arms and settings against the released engine's bits.
+//! on three arms in six settings against the released engine's bits.
 //! (`run --json` of every shipped scenario is byte-identical to the released engine's too.)
 
 mod common;
