@@ -2,7 +2,9 @@
 //! rapier3d 0.36.1 computes, bit for bit. Its in-place LU factorisation is checked here against
 //! nalgebra's `LU` on random, pivoting, rank-deficient and multi-column cases, its structured
 //! rigid-body mass product against nalgebra's `gemv`, and the plant's state after 3 s of torques
-//! on three arms in six settings against the released engine's bits.
+//! on three arms in six settings against the released engine's bits. The mass matrix assembled
+//! on each link's leading columns (patch 8) is checked step by step against the released
+//! all-column assembly on sixteen random trees, through a NaN and an infinite velocity.
 //! (`run --json` of every shipped scenario is byte-identical to the released engine's too.)
 
 mod common;
@@ -13,7 +15,8 @@ use pathtrack::model::UrdfSource;
 use pathtrack::plant::{Friction, Plant, PlantOptions, RapierPlant};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rapier3d::dynamics::{block_mass_times, ExactLu};
+use rapier3d::dynamics::{block_mass_times, ExactLu, MultibodyIndex};
+use rapier3d::pipeline::PhysicsWorld;
 
 fn bits(m: &DMatrix<f32>) -> Vec<u32> {
     m.iter().map(|x| x.to_bits()).collect()
@@ -290,4 +293,148 @@ fn the_patched_engine_steps_as_the_released_one() {
             as_f64(expected)
         );
     }
+}
+
+/// One multibody tree for `the_leading_column_mass_matrix_has_the_released_bits`: a root
+/// (fixed, or free with its six degrees of freedom), then five links with revolute and
+/// prismatic joints on random axes, one of them on a branch (its siblings' degrees of
+/// freedom lie between its parent's and its own), joint damping and friction, and a limit.
+fn tree_world(seed: u64, free_root: bool, all_columns: bool) -> (PhysicsWorld, MultibodyIndex) {
+    use rapier3d::prelude::*;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(0.0, 0.0, -9.81);
+    world.integration_parameters.dt = 1e-3;
+    world.integration_parameters.num_solver_iterations = 8;
+    let unit = |rng: &mut ChaCha8Rng| {
+        let v = Vector::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        v / v.length().max(1e-3)
+    };
+    let body = |rng: &mut ChaCha8Rng, dynamic: bool| {
+        let com = Vector::new(
+            rng.random_range(-0.1..0.1),
+            rng.random_range(-0.1..0.1),
+            rng.random_range(-0.1..0.1),
+        );
+        let inertia = Vector::new(
+            rng.random_range(0.01..0.1),
+            rng.random_range(0.01..0.1),
+            rng.random_range(0.01..0.1),
+        );
+        let builder = if dynamic {
+            RigidBodyBuilder::dynamic()
+        } else {
+            RigidBodyBuilder::fixed()
+        };
+        builder
+            .can_sleep(false)
+            .additional_mass_properties(MassProperties::new(
+                com,
+                rng.random_range(0.5..3.0),
+                inertia,
+            ))
+            .build()
+    };
+    let root = world.bodies.insert(body(&mut rng, free_root));
+    let parents = [None, Some(0), Some(1), Some(1), Some(3)];
+    let mut links = vec![];
+    for (k, parent) in parents.iter().enumerate() {
+        let child = world.bodies.insert(body(&mut rng, true));
+        let parent = parent.map_or(root, |p| links[p]);
+        let anchor = Vector::new(rng.random_range(0.1..0.4), rng.random_range(-0.1..0.1), 0.0);
+        let axis = unit(&mut rng);
+        let joint: GenericJoint = if k % 2 == 0 {
+            RevoluteJointBuilder::new(axis)
+                .local_anchor1(anchor)
+                .local_anchor2(Vector::ZERO)
+                .into()
+        } else {
+            let mut b = PrismaticJointBuilder::new(axis)
+                .local_anchor1(anchor)
+                .local_anchor2(Vector::ZERO);
+            if k == 3 {
+                b = b.limits([-0.02, 0.02]);
+            }
+            b.into()
+        };
+        world
+            .multibody_joints
+            .insert(parent, child, joint, true)
+            .expect("a tree joint");
+        links.push(child);
+    }
+    let index = world
+        .multibody_joints
+        .rigid_body_link(links[0])
+        .unwrap()
+        .multibody;
+    let mb = world.multibody_joints.get_multibody_mut(index).unwrap();
+    mb.forward_kinematics(&world.bodies, true);
+    let n = mb.ndofs();
+    for i in 0..n {
+        mb.generalized_velocity_mut()[i] = rng.random_range(-3.0..3.0);
+        mb.damping_mut()[i] = if i % 3 == 0 { 0.05 } else { 0.0 };
+        mb.frictions_mut()[i] = if seed.is_multiple_of(2) && i % 2 == 1 {
+            0.02
+        } else {
+            0.0
+        };
+    }
+    mb.update_rigid_bodies(&mut world.bodies, true);
+    mb.set_all_columns(all_columns);
+    (world, index)
+}
+
+/// Patch 8 of PATCHES.md: the mass matrix and its Coriolis terms on each link's leading
+/// columns give the bits of the released computation on all of them (`set_all_columns`):
+/// two copies of each tree are stepped side by side and compared after every step, in
+/// finite states and after a velocity is made NaN or infinite (where the engine takes the
+/// released computation again).
+#[test]
+fn the_leading_column_mass_matrix_has_the_released_bits() {
+    let state = |world: &PhysicsWorld, index: MultibodyIndex| -> Vec<u32> {
+        let mb = world.multibody_joints.get_multibody(index).unwrap();
+        let mut bits: Vec<u32> = mb
+            .generalized_velocity()
+            .iter()
+            .map(|x| x.to_bits())
+            .collect();
+        for (_, rb) in world.bodies.iter() {
+            let p = rb.position();
+            let (t, r) = (p.translation, p.rotation);
+            bits.extend([t.x, t.y, t.z, r.x, r.y, r.z, r.w].map(f32::to_bits));
+        }
+        bits
+    };
+    let mut compared = 0;
+    for seed in 0..8 {
+        for free_root in [false, true] {
+            let (mut a, ia) = tree_world(seed, free_root, false);
+            let (mut b, ib) = tree_world(seed, free_root, true);
+            for step in 0..400 {
+                // A NaN, then an infinite velocity on one tree's last link late in the run.
+                if step == 300 || step == 350 {
+                    let v = if step == 300 { f32::NAN } else { f32::INFINITY };
+                    for (w, i) in [(&mut a, ia), (&mut b, ib)] {
+                        let mb = w.multibody_joints.get_multibody_mut(i).unwrap();
+                        let last = mb.ndofs() - 1;
+                        mb.generalized_velocity_mut()[last] = v;
+                    }
+                }
+                a.step();
+                b.step();
+                assert_eq!(
+                    state(&a, ia),
+                    state(&b, ib),
+                    "seed {seed}, free root {free_root}: the states differ after step {step}"
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert_eq!(compared, 8 * 2 * 400);
 }
