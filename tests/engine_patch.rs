@@ -299,7 +299,7 @@ fn the_patched_engine_steps_as_the_released_one() {
 /// (fixed, or free with its six degrees of freedom), then five links with revolute and
 /// prismatic joints on random axes, one of them on a branch (its siblings' degrees of
 /// freedom lie between its parent's and its own), joint damping and friction, and a limit.
-fn tree_world(seed: u64, free_root: bool, all_columns: bool) -> (PhysicsWorld, MultibodyIndex) {
+fn tree_world(seed: u64, free_root: bool, released: bool) -> (PhysicsWorld, MultibodyIndex) {
     use rapier3d::prelude::*;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut world = PhysicsWorld::new();
@@ -385,13 +385,16 @@ fn tree_world(seed: u64, free_root: bool, all_columns: bool) -> (PhysicsWorld, M
         };
     }
     mb.update_rigid_bodies(&mut world.bodies, true);
-    mb.set_all_columns(all_columns);
+    mb.set_all_columns(released);
+    mb.set_root_every_substep(released);
     (world, index)
 }
 
-/// Patch 8 of PATCHES.md: the mass matrix and its Coriolis terms on each link's leading
-/// columns give the bits of the released computation on all of them (`set_all_columns`):
-/// two copies of each tree are stepped side by side and compared after every step, in
+/// Patches 8 and 12 of PATCHES.md: the mass matrix and its Coriolis terms on each link's
+/// leading columns give the bits of the released computation on all of them
+/// (`set_all_columns`), and a fixed root's pose and mass properties kept through the substeps
+/// those of computing them again (`set_root_every_substep`): two copies of each tree, one with
+/// the released computations, are stepped side by side and compared after every step, in
 /// finite states and after a velocity is made NaN or infinite (where the engine takes the
 /// released computation again).
 #[test]
