@@ -392,8 +392,8 @@ fn tree_world(seed: u64, free_root: bool, released: bool) -> (PhysicsWorld, Mult
 
 /// Patches 8 and 12 of PATCHES.md: the mass matrix and its Coriolis terms on each link's
 /// leading columns give the bits of the released computation on all of them
-/// (`set_all_columns`), and a fixed root's pose and mass properties kept through the substeps
-/// those of computing them again (`set_root_every_substep`): two copies of each tree, one with
+/// (`set_all_columns`), and a fixed root's pose, Jacobian and mass properties kept through the
+/// substeps those of computing them again (`set_root_every_substep`): two copies of each tree, one with
 /// the released computations, are stepped side by side and compared after every step, in
 /// finite states and after a velocity is made NaN or infinite (where the engine takes the
 /// released computation again).
