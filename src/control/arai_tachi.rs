@@ -91,7 +91,7 @@ pub(crate) fn terminal_brake(plan: &Plan) -> f64 {
 }
 
 /// Deliberate faults of the proposed method, for proving that the bench's bounds catch a
-/// broken controller (`tests/broken_controllers.rs`). Not reachable from scenario files.
+/// broken controller (`tests/suite/broken_controllers.rs`). Not reachable from scenario files.
 #[doc(hidden)]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Sabotage {
@@ -297,3 +297,6 @@ impl Controller for AraiTachi {
         Ok(())
     }
 }
+// touch
+// touch
+// touch

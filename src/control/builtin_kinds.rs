@@ -2,7 +2,7 @@
 //! `arai-tachi`, `computed-torque` and `time-scaling`, with their gain keys `omega`, `kp`,
 //! `kv`, `ki`, `ks`, `terminal_omega`, `terminal_time`.
 
-use super::registry::{BuildError, ConfigError, ControllerKind, ControllerTable};
+use super::kind::{BuildError, ConfigError, ControllerKind, ControllerTable};
 use super::{
     AraiTachi, AraiTachiGains, AraiTachiRobust, ComputedTorque, ComputedTorqueGains, Controller,
     ControllerContext, RobustOptions, TimeScaling, TimeScalingGains,

@@ -10,6 +10,7 @@ mod arai_tachi;
 mod arai_tachi_robust;
 pub mod builtin_kinds;
 mod computed_torque;
+mod kind;
 pub mod process;
 pub(crate) mod projection;
 pub mod registry;
@@ -18,10 +19,9 @@ mod time_scaling;
 pub use arai_tachi::{AraiTachi, AraiTachiGains, Sabotage};
 pub use arai_tachi_robust::{AraiTachiRobust, RobustOptions};
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains};
+pub use kind::{BuildError, ConfigError, ControllerKind, ControllerTable};
 pub use process::{ProcessConfig, ProcessController, ProcessKind};
-pub use registry::{
-    register, BuildError, ConfigError, ControllerKind, ControllerSpec, ControllerTable,
-};
+pub use registry::{register, ControllerSpec};
 pub use time_scaling::{TimeScaling, TimeScalingGains};
 
 use std::sync::Arc;

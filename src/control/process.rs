@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
-use super::registry::{BuildError, ConfigError, ControllerKind, ControllerTable};
+use super::kind::{BuildError, ConfigError, ControllerKind, ControllerTable};
 use super::{ControlError, Controller, ControllerContext, Internals};
 use crate::model::{Chain, ModelData};
 use crate::path::{PathDynamics, PathMap};

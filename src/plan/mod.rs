@@ -6,7 +6,7 @@ mod controllable;
 mod error;
 mod planner;
 mod profile;
-// Public for `tests/plan.rs` only, which evaluates the planner's own coefficients between the
+// Public for `tests/suite/plan.rs` only, which evaluates the planner's own coefficients between the
 // plan's nodes (no other API gives them); not part of the documented surface.
 #[doc(hidden)]
 pub mod sampler;

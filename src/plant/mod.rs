@@ -25,7 +25,7 @@ pub use drive::{DriveOptions, DrivenPlant, DRIVE_KEYS};
 pub use encoder::Encoder;
 pub use error::PlantError;
 pub use events::{EventKind, PlantEvent, PlantEvents, MAX_EVENTS};
-pub use options::{Friction, PlantOptions, MAX_CONTROL_PERIOD, SUBSTEPS};
+pub use options::{Friction, PlantOptions, MAX_CONTROL_PERIOD, MAX_PAYLOAD_KG, SUBSTEPS};
 pub use rapier_plant::RapierPlant;
 
 /// A simulated arm: joint torques in, joint state and tip position out.

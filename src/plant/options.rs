@@ -18,6 +18,10 @@ pub const MAX_CONTROL_PERIOD: f64 = 0.1;
 /// The Rapier substeps per step the plant takes (`plant.substeps`).
 pub const SUBSTEPS: std::ops::RangeInclusive<usize> = 1..=1000;
 
+/// The heaviest payload at the tip, kg: `plant.payload_kg`, a payload event and a
+/// `montecarlo.payload_kg` range alike.
+pub const MAX_PAYLOAD_KG: f64 = 100.0;
+
 /// Options of the Rapier plant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantOptions {

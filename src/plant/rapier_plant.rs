@@ -319,7 +319,9 @@ impl RapierPlant {
             mb.update_rigid_bodies(&mut world.bodies, true);
             // Nothing but the multibody's own joints constrains it (one multibody, no other
             // body, self-contacts off), so the engine factors the constraint mass only in the
-            // substeps whose joint constraints or energy guard read it (the same results).
+            // substeps whose joint constraints or energy guard read it (the same results; a
+            // patch of the engine's: the released one factors it in every substep).
+            #[cfg(feature = "engine-patches")]
             mb.set_constraint_mass_on_demand(true);
         }
         self.tip = link_bodies[tip_site.body];
@@ -504,6 +506,8 @@ impl RapierPlant {
     /// last substep that needed it factored it, or factored now from the current state where
     /// the engine skipped it), for cross-checks against the analytic model.
     pub fn engine_inverse_mass_matrix(&mut self) -> Vec<Vec<f64>> {
+        // The released engine factors the constraint mass in every substep: it is current.
+        #[cfg(feature = "engine-patches")]
         if let Some(mb) = self
             .multibody
             .and_then(|i| self.world.multibody_joints.get_multibody_mut(i))

@@ -6,10 +6,11 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::plant::MAX_PAYLOAD_KG;
 use super::raw::{RawMonteCarlo, RawPlant};
 use super::{Range, ScenarioError};
-use crate::plant::{DriveOptions, EventKind, PlantEvent, PlantEvents, PlantOptions, MAX_EVENTS};
+use crate::plant::{
+    DriveOptions, EventKind, PlantEvent, PlantEvents, PlantOptions, MAX_EVENTS, MAX_PAYLOAD_KG,
+};
 
 /// `[montecarlo]` uniform ranges of the drive options (absent: the scenario's value). Integer
 /// keys draw whole numbers, each of `min..=max` equally likely.

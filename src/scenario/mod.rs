@@ -23,6 +23,7 @@ mod robot;
 mod scenario;
 mod sim;
 
+pub use crate::plant::MAX_PAYLOAD_KG;
 pub use controllers::ControllerSpec;
 pub use drive_keys::DriveRanges;
 pub use error::ScenarioError;
@@ -30,7 +31,6 @@ pub use expect::{percentile_of, Bound, Expectation};
 pub use montecarlo::{MonteCarloSpec, Range, MAX_MONTECARLO_RUNS};
 pub use overrides::set_dotted;
 pub use path::{PathSpec, MIN_SEGMENT_M};
-pub use plant::MAX_PAYLOAD_KG;
 pub use robot::valid_package_name;
 pub use scenario::{Scenario, UrdfInput};
 pub use sim::{MAX_CONTROL_PERIODS, MAX_PHYSICS_SUBSTEPS};

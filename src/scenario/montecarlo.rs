@@ -8,10 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use super::check::Check;
 use super::drive_keys::DriveRanges;
-use super::plant::MAX_PAYLOAD_KG;
 use super::raw::RawMonteCarlo;
 use super::{Scenario, ScenarioError};
-use crate::plant::{DriveOptions, Friction, DRIVE_KEYS};
+use crate::plant::{DriveOptions, Friction, DRIVE_KEYS, MAX_PAYLOAD_KG};
 
 /// Most runs of a Monte Carlo study (`montecarlo.runs`): the one owner of the rule.
 pub const MAX_MONTECARLO_RUNS: usize = 1_000_000;

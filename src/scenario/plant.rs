@@ -5,12 +5,8 @@
 use super::check::Check;
 use super::raw::RawPlant;
 use super::ScenarioError;
-use crate::plant::{Friction, PlantOptions, SUBSTEPS};
+use crate::plant::{Friction, PlantOptions, MAX_PAYLOAD_KG, SUBSTEPS};
 use crate::sim::SimConfig;
-
-/// The heaviest payload at the tip, kg: `plant.payload_kg`, a payload event and a
-/// `montecarlo.payload_kg` range alike.
-pub const MAX_PAYLOAD_KG: f64 = 100.0;
 
 /// Reads `[plant]` for the loop settings `sim` (the engine step divides its control period).
 pub(super) fn read(

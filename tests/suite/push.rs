@@ -3,7 +3,7 @@
 //! recovery time, from the push's start until the error stays below 0.1 mm, against the
 //! figures measured when the scenario was written.
 
-mod common;
+use crate::common;
 
 use pathtrack::bench::prepare;
 use pathtrack::record::{Recorder, StepRecord};

@@ -1,17 +1,16 @@
 //! Controllable sets (method §8, Pham & Pham 2018) of the paper's lap against the independent
-//! reachability reference of `tests/common/topp.rs` (Newton–Euler coefficients by finite
+//! reachability reference of `tests/suite/common/topp.rs` (Newton–Euler coefficients by finite
 //! differences of inverse kinematics, not the planner's), and the time-optimal profile as the
 //! greedy pass inside them.
 
-mod common;
+use crate::common;
 
-use common::repo;
+use crate::common::repo;
 use pathtrack::model::Chain;
 use pathtrack::path::{Circle, PathMap};
 use pathtrack::plan::{plan, ControllableSets, PlanOptions};
 
-#[path = "common/topp.rs"]
-mod topp;
+use crate::common::topp;
 
 const SEED: [f64; 2] = [0.0, 1.5];
 const LIMITS: [f64; 2] = [2.0, 1.0];

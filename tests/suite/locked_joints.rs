@@ -3,9 +3,7 @@
 //! URDF written with those joints fixed at that configuration; the Rapier plant holds them; and
 //! bad locks are one line naming the field.
 
-mod common;
-
-use common::{pathtrack, repo, Rng};
+use crate::common::{pathtrack, repo, Rng};
 use pathtrack::model::{Chain, ModelData, UrdfSource};
 use pathtrack::plant::{Plant, PlantOptions, RapierPlant};
 

@@ -1,7 +1,7 @@
 //! The CI gate: `pathtrack check` over every shipped scenario holds all their `[expect]`
 //! bounds (exit code 0).
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

@@ -1,13 +1,11 @@
 //! The hot paths allocate nothing: the model evaluation, the path-coordinate dynamics and one
 //! control step of each controller, counted with a global allocator.
 
-mod common;
-
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::Arc;
 
-use common::repo;
+use crate::common::repo;
 use pathtrack::control::{
     AraiTachi, AraiTachiGains, AraiTachiRobust, ComputedTorque, ComputedTorqueGains, Controller,
     ControllerContext, Internals, RobustOptions, TimeScaling, TimeScalingGains,

@@ -3,11 +3,9 @@
 //! and on a blended polyline (whose curvature breaks it takes as nodes), and bad spline and
 //! polyline input is named.
 
-mod common;
-
 use std::sync::Arc;
 
-use common::{pathtrack, repo, scenario_variant};
+use crate::common::{pathtrack, repo, scenario_variant};
 use nalgebra::DMatrix;
 use pathtrack::bench::prepare;
 use pathtrack::model::Chain;
@@ -17,8 +15,7 @@ use pathtrack::plan::{plan, PlanOptions};
 use pathtrack::record::NullRecorder;
 use pathtrack::scenario::Scenario;
 
-#[path = "common/topp.rs"]
-mod topp;
+use crate::common::topp;
 
 const SEED: [f64; 2] = [0.0, 1.5];
 

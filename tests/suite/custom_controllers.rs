@@ -4,10 +4,10 @@
 //! faulty processes end their run `fault` with a reason naming the reply line while the other
 //! controllers of the scenario still run; the example binary is `pathtrack` plus a kind.
 
-mod record_support;
+use crate::record_support;
 
 #[allow(dead_code)]
-#[path = "../examples/custom_controller.rs"]
+#[path = "../../examples/custom_controller.rs"]
 mod example;
 
 use std::path::{Path, PathBuf};

@@ -2,7 +2,7 @@
 //! JSON schema and every message validates against it, messages are in time order, there is
 //! one message per control period, values round-trip, and the metadata holds the scenario.
 
-mod record_support;
+use crate::record_support;
 
 use std::collections::BTreeMap;
 use std::sync::OnceLock;

@@ -2,7 +2,7 @@
 //! every view are there, on the simulated-time timeline, with one row per control period for
 //! the series, the values that were logged, and a blueprint that is activated.
 
-mod record_support;
+use crate::record_support;
 
 use std::sync::OnceLock;
 

@@ -7,7 +7,7 @@
 //! their bounds are untouched by the substitution); the Monte Carlo scenario runs its full
 //! study, as `pathtrack check` does.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

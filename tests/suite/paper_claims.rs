@@ -1,9 +1,7 @@
 //! The paper's claims (method.md §5), measured on the Rapier plant by running the shipped
 //! scenarios: nominal tracking, unmodelled friction, an initial error, and the gain study.
 
-mod common;
-
-use common::repo;
+use crate::common::repo;
 use pathtrack::bench::{prepare, ScenarioResult};
 use pathtrack::record::{NullRecorder, Recorder, StepRecord};
 use pathtrack::scenario::Scenario;

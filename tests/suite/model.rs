@@ -2,9 +2,7 @@
 //! Newton–Euler inverse dynamics, finite differences of the kinematics, and the Lagrangian
 //! (kinetic and potential energy summed body by body).
 
-mod common;
-
-use common::{repo, Rng};
+use crate::common::{repo, Rng};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use pathtrack::model::rnea;
 use pathtrack::model::{kinematics, Chain, ModelData, GRAVITY};

@@ -2,9 +2,7 @@
 //! with the difference shrinking at the first order of the engine's symplectic-Euler substeps;
 //! joint friction, saturation and resets as the URDF says.
 
-mod common;
-
-use common::repo;
+use crate::common::repo;
 use pathtrack::model::{kinematics, rnea, Chain, ModelData, UrdfSource};
 use pathtrack::plant::{AnalyticPlant, Friction, Plant, PlantOptions, RapierPlant};
 

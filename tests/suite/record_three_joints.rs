@@ -2,7 +2,7 @@
 //! interval) records like the planar case: both files readable, three joints everywhere, two
 //! normal coordinates in the internals, and no acceleration-space picture (it needs n = 2).
 
-mod record_support;
+use crate::record_support;
 
 use record_support::{read_mcap, read_rrd, record, scenario};
 

@@ -2,7 +2,7 @@
 //! recorder dropped by an unwinding panic all leave two readable files that say what
 //! happened. The CLI reports a recording it cannot write with exit code 3 after the runs.
 
-mod record_support;
+use crate::record_support;
 
 use std::process::Command;
 

@@ -1,7 +1,7 @@
 //! Bad robot descriptions: each is one clear error naming what is wrong, never a panic, both
 //! from the library (model and plant) and from the binary (one line, non-zero exit).
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

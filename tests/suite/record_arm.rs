@@ -3,7 +3,7 @@
 //! their package path is given, else link lines and a warning; the top view framed on what is
 //! drawn.
 
-mod record_support;
+use crate::record_support;
 
 use record_support::{read_mcap, read_rrd, record, scenario};
 

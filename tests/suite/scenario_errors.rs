@@ -1,11 +1,9 @@
 //! Bad scenarios: unknown keys and bad values are one clear line naming the file and the
 //! field, exit code 2, never a panic. And the CLI's documented outputs.
 
-mod common;
-
 use std::path::Path;
 
-use common::{pathtrack, scenario_variant};
+use crate::common::{pathtrack, scenario_variant};
 
 /// A copy of paper_nominal with `edit` applied (the URDF path made absolute).
 fn variant(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> String {

@@ -3,11 +3,9 @@
 //! differenced and filtered velocities converge to the true speed, the actuator lag follows its
 //! step response, a joint driven into its stop stays there, a push delivers its impulse.
 
-mod common;
-
 use std::process::Command;
 
-use common::repo;
+use crate::common::repo;
 use pathtrack::model::{kinematics, Chain, ModelData, UrdfSource};
 use pathtrack::plant::{
     DriveOptions, DrivenPlant, EventKind, Friction, Plant, PlantError, PlantEvent, PlantEvents,
@@ -553,7 +551,7 @@ fn bad_drive_keys_get_one_line_naming_the_field_and_exit_2() {
 }
 
 mod study {
-    use super::common::repo;
+    use crate::common::repo;
     use pathtrack::bench::{prepare, run_scenario};
     use pathtrack::scenario::{DriveRanges, Scenario};
     use pathtrack::sim::Status;

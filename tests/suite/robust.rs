@@ -2,11 +2,9 @@
 //! plant really applies (the test reads the plant and the URDF's `<dynamics>`; the controller
 //! sees only q, q̇, its model and its own commands), and its reserved controllable sets.
 
-mod common;
-
 use std::sync::Arc;
 
-use common::repo;
+use crate::common::repo;
 use pathtrack::control::{
     AraiTachiRobust, Controller, ControllerContext, Internals, RobustOptions,
 };

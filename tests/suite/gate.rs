@@ -2,11 +2,9 @@
 //! them, and plans that fail their own verification refused (issue 9; repro cases 07 and 18
 //! of `shared/repro/bad-input`).
 
-mod common;
-
 use std::path::Path;
 
-use common::{pathtrack, scenario_variant};
+use crate::common::{pathtrack, scenario_variant};
 
 fn variant(dir: &Path, base: &str, name: &str, edit: impl Fn(String) -> String) -> String {
     scenario_variant(dir, base, name, edit)

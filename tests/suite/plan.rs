@@ -2,16 +2,13 @@
 //! reachability analysis, the paper's Fig. 4 (one joint at its limit everywhere, never above
 //! the velocity curve), the exact bang-bang time of a double integrator, and bad paths.
 
-mod common;
-
-use common::repo;
+use crate::common::repo;
 use pathtrack::model::{Chain, UrdfSource};
 use pathtrack::path::{Circle, PathMap, Segment};
 use pathtrack::plan::sampler::Sampler;
 use pathtrack::plan::{plan, Plan, PlanError, PlanOptions};
 
-#[path = "common/topp.rs"]
-mod topp;
+use crate::common::topp;
 
 fn scara() -> Chain {
     Chain::from_file(repo("models/scara.urdf"), None).unwrap()

@@ -1,6 +1,8 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
+pub mod topp;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

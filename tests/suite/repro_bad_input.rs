@@ -5,7 +5,7 @@
 //! clear error naming the file, field and value (exit 2), or a complete result; never a panic,
 //! a hang, or a recording that lies.
 
-mod record_support;
+use crate::record_support;
 
 use std::io::Read;
 use std::os::unix::process::CommandExt;
