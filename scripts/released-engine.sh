@@ -34,7 +34,7 @@ p = sys.argv[1]
 s = open(p).read()
 t = re.sub(r'\n# [^\n]*\n\[patch\.crates-io\]\n(?:[^\[\n][^\n]*\n?)*', '\n', s)
 t = re.sub(r'\n\[patch\.crates-io\]\n(?:[^\[\n][^\n]*\n?)*', '\n', t)
-if '[patch.crates-io]' in t or t == s:
+if re.search(r'^\[patch\.crates-io\]', t, re.M) or t == s:
     sys.exit("scripts/released-engine.sh: could not remove [patch.crates-io] from Cargo.toml")
 open(p, 'w').write(t)
 EOF
