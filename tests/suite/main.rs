@@ -15,6 +15,7 @@ mod engine_golden;
 mod engine_patch;
 mod gate;
 mod geometry;
+mod identify;
 mod layering;
 mod locked_joints;
 mod model;

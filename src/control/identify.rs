@@ -1,0 +1,615 @@
+//! Identifying what the arm carries, online (method §9): the inertial parameters of the body
+//! that carries the tip (a payload changes exactly those) and each joint's Coulomb and viscous
+//! friction, from what a controller may see — its own model at the measured state and the
+//! torque it commanded.
+//!
+//! The dynamics are linear in a body's ten inertial parameters
+//! `π = [m, h_x, h_y, h_z, I_xx, I_xy, I_xz, I_yy, I_yz, I_zz]` (mass, first moment `h = m c`
+//! and the inertia about the body's origin, body-frame axes). With the body's origin velocity
+//! `v`, angular velocity `ω` and the world-frame `h_w = R h`, `I_w = R I Rᵀ`, the kinetic energy
+//! is `T = ½ m v·v + v·(ω × h_w) + ½ ωᵀ I_w ω`; with `J_v,i`, `J_ω,i` the joint-i columns of the
+//! body origin's Jacobian, column `j` of
+//!
+//! ```text
+//! ΔM_j (n × n):  m: J_v,i·J_v,k    h: J_v,i·(J_ω,k × R e) + J_v,k·(J_ω,i × R e)
+//!                I: J_ω,iᵀ (R E Rᵀ) J_ω,k
+//! Δb_j (n):      τ_i = J_v,i·F + J_ω,i·N at q̈ = 0 with gravity, F = m a₀ + α₀ × h_w + ω × (ω × h_w),
+//!                N = I_w α₀ + ω × (I_w ω) + h_w × a₀   (a₀, α₀: the origin's accelerations at q̈ = 0)
+//! ```
+//!
+//! is the change of `M` and of the bias `b = C θ̇ + g` per unit of parameter `j`. Through the
+//! generalised-momentum observer (method §8) of the model, a parameter error `Δπ` and the
+//! friction `φ` show as `r ≈ Σ_j r_j Δπ_j + Σ_i f_i φ_i`, where each column is filtered as the
+//! observer filters a torque, without `θ̈` (a "regressor observer"):
+//!
+//! ```text
+//! r_j = −K_O [ Y_p,j(t) − Y_p,j(0) − ∫ (ΔṀ_j θ̇ − Δb_j − r_j) dt ],   Y_p,j = ΔM_j θ̇
+//! f:    ḟ = K_O (c − f),   c = −sgn θ̇ e_i (Coulomb level), −θ̇_i e_i (viscous coefficient)
+//! ```
+//!
+//! discretised exactly as the observer is (`∫ Ṁ θ̇ dt` by differencing `M` along the motion).
+//! Recursive least squares without forgetting, from a prior of no change (its variances are
+//! the prior's scales), gives the estimate; the directions the motion does not excite (on a
+//! planar arm with vertical axes: `h_z` and the inertia about horizontal axes) stay at the
+//! prior. After each update the estimate is kept physical: the body's mass stays in
+//! `[0, m + max_payload]`, its inertia about the centre of mass positive semi-definite, each
+//! friction parameter non-negative (an update that would break one is clipped there). Nothing
+//! allocates after [`PayloadEstimator::new`].
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+use super::MAX_N;
+use crate::model::{Body, Chain, ModelData, GRAVITY};
+
+/// Inertial parameters of one body.
+pub const BODY_PARAMS: usize = 10;
+/// The most parameters the estimator carries: one body's ten and two per joint.
+pub const MAX_PARAMS: usize = BODY_PARAMS + 2 * MAX_N;
+
+type Info = SMatrix<f64, MAX_PARAMS, MAX_PARAMS>;
+type Vector<const D: usize> = SVector<f64, D>;
+
+/// Options of the [`PayloadEstimator`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IdentifyOptions {
+    /// The observer gain K_O, 1/s.
+    pub observer_gain: f64,
+    /// Prior standard deviations: of the mass (kg), the first moment (kg·m), the inertia about
+    /// the origin (kg·m²), the Coulomb level (N·m or N) and the viscous coefficient.
+    pub prior_mass: f64,
+    pub prior_moment: f64,
+    pub prior_inertia: f64,
+    pub prior_coulomb: f64,
+    pub prior_viscous: f64,
+    /// The standard deviation of the observer residual's noise, N·m or N.
+    pub residual_noise: f64,
+    /// Identify the friction too (otherwise only the body's parameters).
+    pub friction: bool,
+    /// The largest mass the body may gain, kg (the estimate's physical bound).
+    pub max_payload_kg: f64,
+    /// Velocity scale of the Coulomb column's sign, rad/s or m/s (`tanh(θ̇ / ε)`).
+    pub sign_epsilon: f64,
+}
+
+impl Default for IdentifyOptions {
+    fn default() -> Self {
+        IdentifyOptions {
+            observer_gain: 150.0,
+            prior_mass: 1.0,
+            prior_moment: 0.1,
+            prior_inertia: 0.01,
+            prior_coulomb: 1.0,
+            prior_viscous: 1.0,
+            residual_noise: 0.01,
+            friction: true,
+            max_payload_kg: 5.0,
+            sign_epsilon: 0.01,
+        }
+    }
+}
+
+/// What the estimator believes has changed from the model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PayloadEstimate {
+    /// Added mass, kg.
+    pub mass: f64,
+    /// Added first moment `m c`, body frame, kg·m.
+    pub first_moment: Vector3<f64>,
+    /// Added inertia about the body's origin, body-frame axes, kg·m².
+    pub inertia_origin: Matrix3<f64>,
+    /// Coulomb level and viscous coefficient per joint (zero when friction is off).
+    pub coulomb: [f64; MAX_N],
+    pub viscous: [f64; MAX_N],
+    /// The posterior standard deviation of the added mass, kg.
+    pub mass_sd: f64,
+}
+
+/// The symmetric unit matrix of inertia parameter `k` (0..6: xx, xy, xz, yy, yz, zz).
+fn unit_inertia(k: usize) -> Matrix3<f64> {
+    let (r, c) = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)][k];
+    let mut e = Matrix3::zeros();
+    e[(r, c)] = 1.0;
+    e[(c, r)] = 1.0;
+    e
+}
+
+fn skew_square(h: &Vector3<f64>) -> Matrix3<f64> {
+    // [h]×[h]× = h hᵀ − |h|² 1
+    h * h.transpose() - Matrix3::identity() * h.norm_squared()
+}
+
+/// Online estimate of the tip body's inertial parameters and the joints' friction.
+#[derive(Debug, Clone)]
+pub struct PayloadEstimator {
+    opts: IdentifyOptions,
+    n: usize,
+    /// The body carrying the tip.
+    body: usize,
+    /// Its nominal parameters (the model's), in π order.
+    nominal: [f64; BODY_PARAMS],
+    params: usize,
+    started: bool,
+    // The model's own observer.
+    p0: [f64; MAX_N],
+    integral: [f64; MAX_N],
+    r: [f64; MAX_N],
+    prev_mass: [[f64; MAX_N]; MAX_N],
+    prev_bias: [f64; MAX_N],
+    prev_qd: [f64; MAX_N],
+    // The regressor observer, per parameter column.
+    yp0: [[f64; MAX_N]; BODY_PARAMS],
+    q_int: [[f64; MAX_N]; BODY_PARAMS],
+    rj: [[f64; MAX_N]; BODY_PARAMS],
+    prev_dm: [[[f64; MAX_N]; MAX_N]; BODY_PARAMS],
+    prev_db: [[f64; MAX_N]; BODY_PARAMS],
+    /// Filtered friction columns (Coulomb, viscous) per joint.
+    fc: [f64; MAX_N],
+    fv: [f64; MAX_N],
+    // Least squares in information form (`A θ = c`, `A = P₀⁻¹ + Σ φ φᵀ / σ²`): stable where
+    // the covariance form loses definiteness between excited and unexcited directions.
+    info: Info,
+    rhs: Vector<MAX_PARAMS>,
+    theta: [f64; MAX_PARAMS],
+    updates: u64,
+}
+
+impl PayloadEstimator {
+    /// An estimator for `chain` (its tip body's parameters); `None` when the tip sits on the
+    /// fixed base or the chain has more than `MAX_N` joints.
+    pub fn new(chain: &Chain, opts: IdentifyOptions) -> Option<Self> {
+        let n = chain.dof();
+        let body = chain.tip.body?;
+        if n > MAX_N {
+            return None;
+        }
+        let b = &chain.bodies[body];
+        let io = b.inertia - b.mass * skew_square(&b.com);
+        let h = b.com * b.mass;
+        let nominal = [
+            b.mass,
+            h.x,
+            h.y,
+            h.z,
+            io[(0, 0)],
+            io[(0, 1)],
+            io[(0, 2)],
+            io[(1, 1)],
+            io[(1, 2)],
+            io[(2, 2)],
+        ];
+        let params = if opts.friction {
+            BODY_PARAMS + 2 * n
+        } else {
+            BODY_PARAMS
+        };
+        let mut est = PayloadEstimator {
+            opts,
+            n,
+            body,
+            nominal,
+            params,
+            started: false,
+            p0: [0.0; MAX_N],
+            integral: [0.0; MAX_N],
+            r: [0.0; MAX_N],
+            prev_mass: [[0.0; MAX_N]; MAX_N],
+            prev_bias: [0.0; MAX_N],
+            prev_qd: [0.0; MAX_N],
+            yp0: [[0.0; MAX_N]; BODY_PARAMS],
+            q_int: [[0.0; MAX_N]; BODY_PARAMS],
+            rj: [[0.0; MAX_N]; BODY_PARAMS],
+            prev_dm: [[[0.0; MAX_N]; MAX_N]; BODY_PARAMS],
+            prev_db: [[0.0; MAX_N]; BODY_PARAMS],
+            fc: [0.0; MAX_N],
+            fv: [0.0; MAX_N],
+            info: Info::zeros(),
+            rhs: Vector::zeros(),
+            theta: [0.0; MAX_PARAMS],
+            updates: 0,
+        };
+        est.reset();
+        Some(est)
+    }
+
+    /// Back to the prior (no change from the model), the observers restarted.
+    pub fn reset(&mut self) {
+        let o = self.opts;
+        self.started = false;
+        self.integral = [0.0; MAX_N];
+        self.r = [0.0; MAX_N];
+        self.q_int = [[0.0; MAX_N]; BODY_PARAMS];
+        self.rj = [[0.0; MAX_N]; BODY_PARAMS];
+        self.fc = [0.0; MAX_N];
+        self.fv = [0.0; MAX_N];
+        self.theta = [0.0; MAX_PARAMS];
+        self.info = Info::identity();
+        self.rhs = Vector::zeros();
+        self.updates = 0;
+        for k in 0..self.params {
+            let sd = match k {
+                0 => o.prior_mass,
+                1..=3 => o.prior_moment,
+                4..=9 => o.prior_inertia,
+                _ if (k - BODY_PARAMS) % 2 == 0 => o.prior_coulomb,
+                _ => o.prior_viscous,
+            };
+            self.info[(k, k)] = 1.0 / (sd * sd);
+        }
+    }
+
+    /// The columns `ΔM_j` and `Δb_j` of the tip body's parameters at the state in `data`
+    /// (after `ModelData::update` at the measured θ, θ̇).
+    fn columns(
+        &self,
+        data: &ModelData,
+        dm: &mut [[[f64; MAX_N]; MAX_N]; BODY_PARAMS],
+        db: &mut [[f64; MAX_N]; BODY_PARAMS],
+        chain: &Chain,
+    ) {
+        let n = self.n;
+        let b = self.body;
+        let o = data.origin[b];
+        let rot = *data.pose[b].rotation.to_rotation_matrix().matrix();
+        let mut jv = [Vector3::zeros(); MAX_N];
+        let mut jw = [Vector3::zeros(); MAX_N];
+        for i in 0..=b {
+            if chain.joints[i].kind.is_rotary() {
+                jv[i] = data.axis[i].cross(&(o - data.origin[i]));
+                jw[i] = data.axis[i];
+            } else {
+                jv[i] = data.axis[i];
+            }
+        }
+        let w = data.omega[b];
+        let a0 = data.acc[b] - GRAVITY;
+        let al = data.alpha[b];
+        for j in 0..BODY_PARAMS {
+            let (f, nm) = match j {
+                0 => (a0, Vector3::zeros()),
+                1..=3 => {
+                    let h = rot.column(j - 1).into_owned();
+                    (al.cross(&h) + w.cross(&w.cross(&h)), h.cross(&a0))
+                }
+                _ => {
+                    let iw = rot * unit_inertia(j - 4) * rot.transpose();
+                    (Vector3::zeros(), iw * al + w.cross(&(iw * w)))
+                }
+            };
+            for i in 0..n {
+                db[j][i] = if i <= b {
+                    jv[i].dot(&f) + jw[i].dot(&nm)
+                } else {
+                    0.0
+                };
+                for k in 0..n {
+                    dm[j][i][k] = if i > b || k > b {
+                        0.0
+                    } else {
+                        match j {
+                            0 => jv[i].dot(&jv[k]),
+                            1..=3 => {
+                                let h = rot.column(j - 1).into_owned();
+                                jv[i].dot(&jw[k].cross(&h)) + jv[k].dot(&jw[i].cross(&h))
+                            }
+                            _ => {
+                                let iw = rot * unit_inertia(j - 4) * rot.transpose();
+                                jw[i].dot(&(iw * jw[k]))
+                            }
+                        }
+                    };
+                }
+            }
+        }
+    }
+
+    /// One control period: `data` holds the model at the measured state (`ModelData::update`
+    /// at q, q̇), `qd` the measured velocity, `tau` the torque applied over the period that
+    /// just ended, `dt` the period.
+    pub fn update(&mut self, chain: &Chain, data: &ModelData, qd: &[f64], tau: &[f64], dt: f64) {
+        let n = self.n;
+        let k_o = self.opts.observer_gain;
+        let mut dm = [[[0.0; MAX_N]; MAX_N]; BODY_PARAMS];
+        let mut db = [[0.0; MAX_N]; BODY_PARAMS];
+        self.columns(data, &mut dm, &mut db, chain);
+        let mut p = [0.0; MAX_N];
+        let mut yp = [[0.0; MAX_N]; BODY_PARAMS];
+        for i in 0..n {
+            for k in 0..n {
+                p[i] += data.mass[(i, k)] * qd[k];
+                for j in 0..BODY_PARAMS {
+                    yp[j][i] += dm[j][i][k] * qd[k];
+                }
+            }
+        }
+        if !self.started {
+            self.started = true;
+            self.p0 = p;
+            self.yp0 = yp;
+        } else {
+            for i in 0..n {
+                let mut mdot_qd = 0.0;
+                for k in 0..n {
+                    mdot_qd += (data.mass[(i, k)] - self.prev_mass[i][k])
+                        * 0.5
+                        * (qd[k] + self.prev_qd[k]);
+                }
+                self.integral[i] +=
+                    dt * (tau[i] + self.r[i] - 0.5 * (data.bias[i] + self.prev_bias[i])) + mdot_qd;
+                for j in 0..BODY_PARAMS {
+                    let mut dmdot_qd = 0.0;
+                    for k in 0..n {
+                        dmdot_qd +=
+                            (dm[j][i][k] - self.prev_dm[j][i][k]) * 0.5 * (qd[k] + self.prev_qd[k]);
+                    }
+                    self.q_int[j][i] +=
+                        dmdot_qd - dt * (0.5 * (db[j][i] + self.prev_db[j][i]) + self.rj[j][i]);
+                }
+                // The friction columns at the previous period's velocity (held over it).
+                let eps = self.opts.sign_epsilon;
+                let c = -(self.prev_qd[i] / eps).tanh();
+                let v = -self.prev_qd[i];
+                self.fc[i] += dt * k_o * (c - self.fc[i]);
+                self.fv[i] += dt * k_o * (v - self.fv[i]);
+            }
+            for i in 0..n {
+                self.r[i] = k_o * (p[i] - self.p0[i] - self.integral[i]);
+                for j in 0..BODY_PARAMS {
+                    self.rj[j][i] = -k_o * (yp[j][i] - self.yp0[j][i] - self.q_int[j][i]);
+                }
+            }
+            self.least_squares();
+        }
+        for i in 0..n {
+            for k in 0..n {
+                self.prev_mass[i][k] = data.mass[(i, k)];
+            }
+            self.prev_bias[i] = data.bias[i];
+            self.prev_qd[i] = qd[i];
+        }
+        self.prev_dm = dm;
+        self.prev_db = db;
+    }
+
+    /// The normal equations gain each joint row's measurement; the estimate is solved again
+    /// (Cholesky, fixed size), then kept physical.
+    fn least_squares(&mut self) {
+        let np = self.params;
+        let w = 1.0 / (self.opts.residual_noise * self.opts.residual_noise);
+        let before = self.theta;
+        for i in 0..self.n {
+            let mut phi = Vector::<MAX_PARAMS>::zeros();
+            for (j, col) in self.rj.iter().enumerate() {
+                phi[j] = col[i];
+            }
+            if self.opts.friction {
+                phi[BODY_PARAMS + 2 * i] = self.fc[i];
+                phi[BODY_PARAMS + 2 * i + 1] = self.fv[i];
+            }
+            for a in 0..np {
+                for b in 0..np {
+                    self.info[(a, b)] += w * phi[a] * phi[b];
+                }
+                self.rhs[a] += w * phi[a] * self.r[i];
+            }
+        }
+        if let Some(ch) = self.info.cholesky() {
+            let sol = ch.solve(&self.rhs);
+            self.theta[..np].copy_from_slice(&sol.as_slice()[..np]);
+        }
+        self.updates += 1;
+        self.project(&before);
+    }
+
+    /// Keeps the estimate physical: the body's mass in `[0, m + max_payload]` (else the body's
+    /// part stays as it was), its inertia about the centre of mass positive semi-definite (its
+    /// negative eigenvalues raised to zero: on a planar arm that is the inertia about the
+    /// horizontal axes, which the motion cannot show), each friction parameter non-negative.
+    fn project(&mut self, before: &[f64; MAX_PARAMS]) {
+        let m0 = self.nominal[0];
+        if !(self.theta[0] > -m0 && self.theta[0] <= self.opts.max_payload_kg) {
+            self.theta[..BODY_PARAMS].copy_from_slice(&before[..BODY_PARAMS]);
+        }
+        let e = self.estimate();
+        let m = m0 + e.mass;
+        if m > 0.0 {
+            let h =
+                Vector3::new(self.nominal[1], self.nominal[2], self.nominal[3]) + e.first_moment;
+            let io = self.nominal_inertia_origin() + e.inertia_origin;
+            let ic = io + skew_square(&h) / m;
+            let eig = ic.symmetric_eigen();
+            if eig.eigenvalues.min() < 0.0 {
+                let clipped = eig.eigenvalues.map(|v| v.max(0.0));
+                let ic = eig.eigenvectors
+                    * Matrix3::from_diagonal(&clipped)
+                    * eig.eigenvectors.transpose();
+                let d = ic - skew_square(&h) / m - self.nominal_inertia_origin();
+                self.theta[4] = d[(0, 0)];
+                self.theta[5] = 0.5 * (d[(0, 1)] + d[(1, 0)]);
+                self.theta[6] = 0.5 * (d[(0, 2)] + d[(2, 0)]);
+                self.theta[7] = d[(1, 1)];
+                self.theta[8] = 0.5 * (d[(1, 2)] + d[(2, 1)]);
+                self.theta[9] = d[(2, 2)];
+            }
+        }
+        if self.opts.friction {
+            for k in BODY_PARAMS..self.params {
+                self.theta[k] = self.theta[k].max(0.0);
+            }
+        }
+    }
+
+    fn nominal_inertia_origin(&self) -> Matrix3<f64> {
+        let v = &self.nominal;
+        Matrix3::new(v[4], v[5], v[6], v[5], v[7], v[8], v[6], v[8], v[9])
+    }
+
+    /// The current estimate.
+    pub fn estimate(&self) -> PayloadEstimate {
+        let t = &self.theta;
+        let mut coulomb = [0.0; MAX_N];
+        let mut viscous = [0.0; MAX_N];
+        if self.opts.friction {
+            for i in 0..self.n {
+                coulomb[i] = t[BODY_PARAMS + 2 * i];
+                viscous[i] = t[BODY_PARAMS + 2 * i + 1];
+            }
+        }
+        PayloadEstimate {
+            mass: t[0],
+            first_moment: Vector3::new(t[1], t[2], t[3]),
+            inertia_origin: Matrix3::new(t[4], t[5], t[6], t[5], t[7], t[8], t[6], t[8], t[9]),
+            coulomb,
+            viscous,
+            mass_sd: self.mass_sd(),
+        }
+    }
+
+    /// The posterior standard deviation of the added mass: `√(A⁻¹)₀₀`.
+    fn mass_sd(&self) -> f64 {
+        let mut e0 = Vector::<MAX_PARAMS>::zeros();
+        e0[0] = 1.0;
+        self.info
+            .cholesky()
+            .map_or(f64::NAN, |ch| ch.solve(&e0)[0].max(0.0).sqrt())
+    }
+
+    /// The residual that a change `e` from the model would make the observer see now (the
+    /// regressor observer's columns times `e`), per joint: with the true change, the observer's
+    /// [`residual`](Self::residual) up to discretisation.
+    pub fn predicted_residual(&self, e: &PayloadEstimate) -> [f64; MAX_N] {
+        let io = e.inertia_origin;
+        let pi = [
+            e.mass,
+            e.first_moment.x,
+            e.first_moment.y,
+            e.first_moment.z,
+            io[(0, 0)],
+            io[(0, 1)],
+            io[(0, 2)],
+            io[(1, 1)],
+            io[(1, 2)],
+            io[(2, 2)],
+        ];
+        let mut out = [0.0; MAX_N];
+        for (i, o) in out.iter_mut().enumerate().take(self.n) {
+            for j in 0..BODY_PARAMS {
+                *o += self.rj[j][i] * pi[j];
+            }
+            if self.opts.friction {
+                *o += self.fc[i] * e.coulomb[i] + self.fv[i] * e.viscous[i];
+            }
+        }
+        out
+    }
+
+    /// The model residual the estimate explains (the observer's `r`), per joint.
+    pub fn residual(&self) -> &[f64] {
+        &self.r[..self.n]
+    }
+
+    /// The tip body with the estimated change applied (mass, centre of mass, inertia about it),
+    /// or `None` while the estimated body has no mass.
+    pub fn corrected_body(&self, nominal: &Body) -> Option<Body> {
+        let e = self.estimate();
+        let m = nominal.mass + e.mass;
+        if m <= 0.0 {
+            return None;
+        }
+        let h = nominal.com * nominal.mass + e.first_moment;
+        let io = nominal.inertia - nominal.mass * skew_square(&nominal.com) + e.inertia_origin;
+        let com = h / m;
+        Some(Body {
+            mass: m,
+            com,
+            inertia: io + m * skew_square(&com),
+            links: nominal.links.clone(),
+        })
+    }
+
+    /// Periods since the start (or the last reset) that updated the estimate.
+    pub fn updates(&self) -> u64 {
+        self.updates
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn arm() -> Chain {
+        Chain::from_file("models/scara_rrp.urdf", None).unwrap()
+    }
+
+    /// The body's parameters in π order, and back.
+    fn to_pi(b: &Body) -> [f64; BODY_PARAMS] {
+        let io = b.inertia - b.mass * skew_square(&b.com);
+        let h = b.com * b.mass;
+        [
+            b.mass,
+            h.x,
+            h.y,
+            h.z,
+            io[(0, 0)],
+            io[(0, 1)],
+            io[(0, 2)],
+            io[(1, 1)],
+            io[(1, 2)],
+            io[(2, 2)],
+        ]
+    }
+
+    fn from_pi(v: &[f64; BODY_PARAMS], links: &[String]) -> Body {
+        let m = v[0];
+        let com = Vector3::new(v[1], v[2], v[3]) / m;
+        let io = Matrix3::new(v[4], v[5], v[6], v[5], v[7], v[8], v[6], v[8], v[9]);
+        Body {
+            mass: m,
+            com,
+            inertia: io + m * skew_square(&com),
+            links: links.to_vec(),
+        }
+    }
+
+    /// `ΔM_j` and `Δb_j` against the model's own CRBA and Newton–Euler with parameter `j`
+    /// moved by ±δ (both are linear in π: the central difference is exact up to rounding).
+    #[test]
+    fn the_columns_are_the_model_s_derivatives_in_each_parameter() {
+        let chain = arm();
+        let est = PayloadEstimator::new(&chain, IdentifyOptions::default()).unwrap();
+        let n = chain.dof();
+        let q = [0.3, -1.1, 0.05][..n].to_vec();
+        let qd = [0.9, -1.7, 0.2][..n].to_vec();
+        let mut data = ModelData::new(&chain);
+        data.update(&chain, &q, &qd);
+        let mut dm = [[[0.0; MAX_N]; MAX_N]; BODY_PARAMS];
+        let mut db = [[0.0; MAX_N]; BODY_PARAMS];
+        est.columns(&data, &mut dm, &mut db, &chain);
+        let b = est.body;
+        let pi = to_pi(&chain.bodies[b]);
+        let mut worst = 0.0f64;
+        for j in 0..BODY_PARAMS {
+            let delta = 1e-3 * pi[j].abs().max(1e-3);
+            let eval = |sign: f64| {
+                let mut c = chain.clone();
+                let mut v = pi;
+                v[j] += sign * delta;
+                c.bodies[b] = from_pi(&v, &chain.bodies[b].links);
+                let mut d = ModelData::new(&c);
+                d.update(&c, &q, &qd);
+                (d.mass.clone(), d.bias.clone())
+            };
+            let (mp, bp) = eval(1.0);
+            let (mm, bm) = eval(-1.0);
+            for i in 0..n {
+                let fd = (bp[i] - bm[i]) / (2.0 * delta);
+                worst = worst.max((fd - db[j][i]).abs() / (1.0 + fd.abs()));
+                for k in 0..n {
+                    let fd = (mp[(i, k)] - mm[(i, k)]) / (2.0 * delta);
+                    worst = worst.max((fd - dm[j][i][k]).abs() / (1.0 + fd.abs()));
+                }
+            }
+        }
+        eprintln!("largest relative difference {worst:e}");
+        assert!(worst < 1e-8, "largest relative difference {worst:e}");
+    }
+}
