@@ -2,6 +2,7 @@
 //! controller, each on a fresh Rapier plant behind its drive and sensors, with the metrics of
 //! each.
 
+use std::borrow::Cow;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -9,7 +10,9 @@ use crate::control::{BuildError, Controller, ControllerContext};
 use crate::model::{kinematics, Chain, ModelData, UrdfSource};
 use crate::path::PathMap;
 use crate::plan::{plan, sampler::Sampler, Plan, PlanError, PlanSummary};
-use crate::plant::{DrivenPlant, PlantOptions, RapierPlant};
+use crate::plant::{
+    DrivenPlant, JointErrors, Mismatch, MismatchError, MismatchRanges, PlantOptions, RapierPlant,
+};
 use crate::scenario::{ControllerSpec, Scenario, ScenarioError, UrdfInput};
 use crate::sim::{
     simulate, Disturbances, Metrics, NullRecorder, PathGeometry, Recorder, ScenarioInfo,
@@ -34,6 +37,9 @@ pub type ControllerHook = Arc<
 pub struct Prepared {
     pub scenario: Scenario,
     pub urdf: UrdfSource,
+    /// The plant's own description as read (`plant.urdf`, or `robot.urdf`), before the locked
+    /// joints and `[plant.mismatch]`, which each run applies ([`Prepared::plant_description`]).
+    pub plant_urdf: UrdfSource,
     pub chain: Chain,
     pub path: Arc<dyn PathMap>,
     pub plan: Arc<Plan>,
@@ -48,29 +54,7 @@ pub struct Prepared {
 /// scenario field.
 pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
     let file = scenario.file.as_path();
-    let urdf = match &scenario.urdf {
-        UrdfInput::File(p) => UrdfSource::load(p),
-        UrdfInput::Builtin { name, text } => UrdfSource::from_str(text, name),
-    }
-    .map_err(|e| ScenarioError::new(file, "robot.urdf", e.to_string()))?;
-    // Locked joints become fixed ones, in the URDF both the models and the plant are built
-    // from.
-    let urdf = if scenario.locked_joints.is_empty() {
-        urdf
-    } else {
-        urdf.with_locked_joints(&scenario.locked_joints)
-            .map_err(|e| {
-                ScenarioError::new(file, format!("robot.locked_joints.{}", e.joint), e.message)
-            })?
-    };
-    let chain = Chain::from_urdf(&urdf, scenario.tip.as_deref()).map_err(|e| {
-        let field = if scenario.tip.is_some() {
-            "robot.tip"
-        } else {
-            "robot.urdf"
-        };
-        ScenarioError::new(file, field, e.to_string())
-    })?;
+    let (raw_urdf, urdf, chain) = load_model(scenario)?;
     let n = chain.dof();
     if scenario.path.dim() != n {
         if !scenario.locked_joints.is_empty() {
@@ -103,6 +87,9 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
             ),
         ));
     }
+    let plant_urdf = plant_source(scenario, raw_urdf, &chain)?;
+    // The scenario's own plant must build (its perturbations name what the plant has).
+    plant_chain(scenario, &urdf, &plant_urdf, &chain, &scenario.mismatch)?;
     let seed = match &scenario.ik_seed {
         Some(s) if s.len() != n => {
             return Err(ScenarioError::new(
@@ -139,6 +126,7 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
     Ok(Prepared {
         scenario: scenario.clone(),
         urdf,
+        plant_urdf,
         chain,
         path,
         plan: Arc::new(plan),
@@ -146,6 +134,36 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         z,
         substitute: None,
     })
+}
+
+/// The controllers' description as read, with the locked joints, and their chain.
+fn load_model(scenario: &Scenario) -> Result<(UrdfSource, UrdfSource, Chain), ScenarioError> {
+    let file = scenario.file.as_path();
+    let urdf = match &scenario.urdf {
+        UrdfInput::File(p) => UrdfSource::load(p),
+        UrdfInput::Builtin { name, text } => UrdfSource::from_str(text, name),
+    }
+    .map_err(|e| ScenarioError::new(file, "robot.urdf", e.to_string()))?;
+    // Locked joints become fixed ones, in the URDF both the models and the plant are built
+    // from.
+    let raw = urdf.clone();
+    let urdf = if scenario.locked_joints.is_empty() {
+        urdf
+    } else {
+        urdf.with_locked_joints(&scenario.locked_joints)
+            .map_err(|e| {
+                ScenarioError::new(file, format!("robot.locked_joints.{}", e.joint), e.message)
+            })?
+    };
+    let chain = Chain::from_urdf(&urdf, scenario.tip.as_deref()).map_err(|e| {
+        let field = if scenario.tip.is_some() {
+            "robot.tip"
+        } else {
+            "robot.urdf"
+        };
+        ScenarioError::new(file, field, e.to_string())
+    })?;
+    Ok((raw, urdf, chain))
 }
 
 /// For a planar path (2 coordinates in the horizontal plane): the first joint that does not
@@ -184,7 +202,239 @@ fn plan_error(file: &Path, e: PlanError) -> ScenarioError {
     ScenarioError::new(file, field, e.to_string())
 }
 
+/// The plant's own description as read: `plant.urdf`, which must be the controllers' chain
+/// (the same movable joints by name, type, order and axis, and the tip link), or `robot.urdf`
+/// (`model`, as read).
+fn plant_source(
+    scenario: &Scenario,
+    model: UrdfSource,
+    chain: &Chain,
+) -> Result<UrdfSource, ScenarioError> {
+    let Some(p) = &scenario.plant_urdf else {
+        return Ok(model);
+    };
+    let file = scenario.file.as_path();
+    let err = |m: String| ScenarioError::new(file, "plant.urdf", m);
+    let src = UrdfSource::load(p).map_err(|e| err(e.to_string()))?;
+    let locked = if scenario.locked_joints.is_empty() {
+        Cow::Borrowed(&src)
+    } else {
+        Cow::Owned(
+            src.with_locked_joints(&scenario.locked_joints)
+                .map_err(|e| err(format!("robot.locked_joints.{}: {e}", e.joint)))?,
+        )
+    };
+    let plant = Chain::from_urdf(&locked, Some(&chain.tip.link)).map_err(|e| err(e.to_string()))?;
+    same_chain(chain, &plant).map_err(|m| err(format!("{}: {m}", p.display())))?;
+    Ok(src)
+}
+
+/// The first movable joint (or the tip) in which `plant` is not the chain `model` is.
+fn same_chain(model: &Chain, plant: &Chain) -> Result<(), String> {
+    let n = model.dof().max(plant.dof());
+    for i in 0..n {
+        let (a, b) = match (model.joints.get(i), plant.joints.get(i)) {
+            (Some(a), Some(b)) => (a, b),
+            (Some(a), None) => {
+                return Err(format!(
+                    "has no movable joint {} ('{}' in the controllers' model)",
+                    i + 1,
+                    a.name
+                ))
+            }
+            (None, Some(b)) => {
+                return Err(format!(
+                    "movable joint {} '{}' is not in the controllers' model",
+                    i + 1,
+                    b.name
+                ))
+            }
+            (None, None) => unreachable!("i < the larger count"),
+        };
+        if a.name != b.name {
+            return Err(format!(
+                "movable joint {} is '{}', the controllers' model's is '{}'",
+                i + 1,
+                b.name,
+                a.name
+            ));
+        }
+        if a.kind != b.kind {
+            return Err(format!(
+                "joint '{}' is {:?}, in the controllers' model {:?}",
+                b.name, b.kind, a.kind
+            ));
+        }
+        let (u, v) = (a.axis.into_inner(), b.axis.into_inner());
+        if (u - v).norm() > 1e-12 {
+            return Err(format!(
+                "joint '{}' has the axis [{}, {}, {}], in the controllers' model [{}, {}, {}]",
+                b.name, v.x, v.y, v.z, u.x, u.y, u.z
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `plant.mismatch.<kind>.<name>` of a perturbation error.
+fn mismatch_err(file: &Path, e: MismatchError) -> ScenarioError {
+    ScenarioError::new(file, format!("plant.mismatch.{}.{}", e.kind, e.name), e.message)
+}
+
+/// The plant's description with `mismatch` applied to its own description (`plant_base`, as
+/// read) and then the locked joints, and its sensor and actuator errors; with neither a
+/// `plant.urdf` nor a perturbation, the controllers' own (`model`, locked) as it is.
+fn plant_description<'a>(
+    scenario: &Scenario,
+    model: &'a UrdfSource,
+    plant_base: &UrdfSource,
+    chain: &Chain,
+    mismatch: &Mismatch,
+) -> Result<(Cow<'a, UrdfSource>, JointErrors), ScenarioError> {
+    if scenario.plant_urdf.is_none() && mismatch.is_empty() {
+        return Ok((Cow::Borrowed(model), JointErrors::default()));
+    }
+    let file = scenario.file.as_path();
+    let perturbed = mismatch
+        .apply(plant_base)
+        .map_err(|e| mismatch_err(file, e))?;
+    let locked = if scenario.locked_joints.is_empty() {
+        perturbed
+    } else {
+        // The same locks as the plant's description took at prepare time: a perturbation
+        // changes no joint type or limit.
+        perturbed
+            .with_locked_joints(&scenario.locked_joints)
+            .map_err(|e| {
+                ScenarioError::new(file, format!("robot.locked_joints.{}", e.joint), e.message)
+            })?
+    };
+    let names: Vec<String> = chain.joints.iter().map(|j| j.name.clone()).collect();
+    let errors = mismatch
+        .joint_errors(&names)
+        .map_err(|e| mismatch_err(file, e))?;
+    Ok((Cow::Owned(locked), errors))
+}
+
+/// The plant's chain for `mismatch` (the analytic chain of its perturbed description: its
+/// kinematics and inertias), which also checks that the perturbed arm is one (its mass matrix
+/// positive definite).
+fn plant_chain(
+    scenario: &Scenario,
+    model: &UrdfSource,
+    plant_base: &UrdfSource,
+    chain: &Chain,
+    mismatch: &Mismatch,
+) -> Result<(Chain, JointErrors), ScenarioError> {
+    let (desc, errors) = plant_description(scenario, model, plant_base, chain, mismatch)?;
+    let field = if mismatch.is_empty() {
+        "plant.urdf"
+    } else {
+        "plant.mismatch"
+    };
+    let plant = Chain::from_urdf(&desc, Some(&chain.tip.link))
+        .map_err(|e| ScenarioError::new(&scenario.file, field, e.to_string()))?;
+    Ok((plant, errors))
+}
+
+/// The controllers' model and the plant's chain of a scenario, side by side (without planning):
+/// what `pathtrack mismatch` prints.
+pub struct PlantAndModel {
+    pub model: Chain,
+    pub plant: Chain,
+    /// The plant's sensor and actuator errors.
+    pub errors: JointErrors,
+    /// `<dynamics>` (damping, friction) of each movable joint in the two descriptions.
+    pub model_dynamics: Vec<(f64, f64)>,
+    pub plant_dynamics: Vec<(f64, f64)>,
+}
+
+/// Reads a scenario's two descriptions and the perturbations (errors name the field).
+pub fn plant_and_model(scenario: &Scenario) -> Result<PlantAndModel, ScenarioError> {
+    let (raw, urdf, chain) = load_model(scenario)?;
+    let base = plant_source(scenario, raw, &chain)?;
+    let (plant, errors) = plant_chain(scenario, &urdf, &base, &chain, &scenario.mismatch)?;
+    let (desc, _) = plant_description(scenario, &urdf, &base, &chain, &scenario.mismatch)?;
+    let dynamics = |src: &UrdfSource| -> Vec<(f64, f64)> {
+        chain
+            .joints
+            .iter()
+            .map(|j| {
+                src.robot
+                    .joints
+                    .iter()
+                    .find(|u| u.name == j.name)
+                    .and_then(|u| u.dynamics.as_ref())
+                    .map_or((0.0, 0.0), |d| (d.damping, d.friction))
+            })
+            .collect()
+    };
+    Ok(PlantAndModel {
+        model_dynamics: dynamics(&urdf),
+        plant_dynamics: dynamics(&desc),
+        model: chain,
+        plant,
+        errors,
+    })
+}
+
 impl Prepared {
+    /// The plant's description for `mismatch` (the scenario's own, or a Monte Carlo run's):
+    /// its own description perturbed, then the locked joints; and its sensor and actuator
+    /// errors. Errors name `plant.mismatch.<kind>.<name>`.
+    pub fn plant_description(
+        &self,
+        mismatch: &Mismatch,
+    ) -> Result<(Cow<'_, UrdfSource>, JointErrors), ScenarioError> {
+        plant_description(
+            &self.scenario,
+            &self.urdf,
+            &self.plant_urdf,
+            &self.chain,
+            mismatch,
+        )
+    }
+
+    /// The plant's analytic chain for `mismatch` (see [`Prepared::plant_description`]).
+    pub fn plant_chain(&self, mismatch: &Mismatch) -> Result<Chain, ScenarioError> {
+        plant_chain(
+            &self.scenario,
+            &self.urdf,
+            &self.plant_urdf,
+            &self.chain,
+            mismatch,
+        )
+        .map(|(c, _)| c)
+    }
+
+    /// Checks, before any run, that every value `[montecarlo.mismatch]` can draw gives a plant:
+    /// each range's two ends in place of the scenario's value (its own rule, an interval, was
+    /// checked at load). Between two valid ends every value is valid: a scale keeps a positive
+    /// definite inertia so (the property is invariant under positive scaling, and the ends
+    /// bound the range of f64 it reaches), and an offset changes no inertia; so the ends
+    /// decide. Errors name `montecarlo.mismatch.<kind>.<name>` and the value.
+    pub fn check_mismatch_ranges(&self, ranges: &MismatchRanges) -> Result<(), ScenarioError> {
+        for (kind, name, component, [lo, hi]) in ranges.ranges() {
+            for v in [lo, hi] {
+                let mut m = self.scenario.mismatch.clone();
+                let field = format!(
+                    "montecarlo.mismatch.{kind}.{}",
+                    crate::plant::key_name(name, component)
+                );
+                m.set(kind, name, component, v)
+                    .map_err(|e| ScenarioError::new(&self.scenario.file, &field, e))?;
+                self.plant_chain(&m).map_err(|e| {
+                    ScenarioError::new(
+                        &self.scenario.file,
+                        &field,
+                        format!("[{lo}, {hi}] can draw {v}, which a single run refuses: {e}"),
+                    )
+                })?;
+            }
+        }
+        Ok(())
+    }
+
     /// Joint state at the start: on the path at s0, offset normal to it by `offset`, at rest.
     pub fn initial_state(&self, offset: &[f64]) -> Result<Vec<f64>, ScenarioError> {
         let n = self.chain.dof();
@@ -234,6 +484,7 @@ impl Prepared {
         self.run_built(
             controller,
             &s.plant,
+            &s.mismatch,
             &s.normal_offset,
             &s.disturbance,
             recorder,
@@ -274,14 +525,39 @@ impl Prepared {
         disturbances: &Disturbances,
         recorder: &mut dyn Recorder,
     ) -> Result<Metrics, ScenarioError> {
+        self.run_one_mismatched(
+            name,
+            spec,
+            plant,
+            &self.scenario.mismatch,
+            offset,
+            disturbances,
+            recorder,
+        )
+    }
+
+    /// [`Prepared::run_one`] on the plant perturbed by `mismatch` (a Monte Carlo run's draw)
+    /// instead of the scenario's `[plant.mismatch]`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_one_mismatched(
+        &self,
+        name: &str,
+        spec: &ControllerSpec,
+        plant: &PlantOptions,
+        mismatch: &Mismatch,
+        offset: &[f64],
+        disturbances: &Disturbances,
+        recorder: &mut dyn Recorder,
+    ) -> Result<Metrics, ScenarioError> {
         let controller = self.controller(name, spec)?;
-        self.run_built(controller, plant, offset, disturbances, recorder)
+        self.run_built(controller, plant, mismatch, offset, disturbances, recorder)
     }
 
     fn run_built(
         &self,
         mut controller: Box<dyn Controller>,
         plant: &PlantOptions,
+        mismatch: &Mismatch,
         offset: &[f64],
         disturbances: &Disturbances,
         recorder: &mut dyn Recorder,
@@ -291,8 +567,18 @@ impl Prepared {
         let plant_err = |e: crate::plant::PlantError| {
             ScenarioError::new(&self.scenario.file, "plant", e.to_string())
         };
-        let engine = RapierPlant::new(&self.urdf, self.scenario.tip.as_deref(), *plant)
-            .map_err(plant_err)?;
+        // The plant's own description (plant.urdf, [plant.mismatch]); the same tip link.
+        let (desc, errors) = self.plant_description(mismatch)?;
+        let tip = match &desc {
+            Cow::Borrowed(_) => self.scenario.tip.as_deref(),
+            Cow::Owned(_) => Some(self.chain.tip.link.as_str()),
+        };
+        let engine = RapierPlant::new(&desc, tip, *plant).map_err(plant_err)?;
+        let engine = if errors.is_none() {
+            engine
+        } else {
+            engine.with_joint_errors(errors).map_err(plant_err)?
+        };
         // The drive and its sensors around the engine (a pass-through with them off).
         let prismatic = engine.prismatic_joints();
         let mut plant = DrivenPlant::new(engine, &plant.drive, plant.control_period, &prismatic)
@@ -332,10 +618,14 @@ impl Prepared {
     /// Every controller of the scenario, in order.
     pub fn run_all(&self, recorder: &mut dyn Recorder) -> Result<ScenarioResult, ScenarioError> {
         let s = &self.scenario;
+        // The plant's arm is drawn (its own description); the tip the controllers believe is
+        // drawn beside it when the plant is not their model.
+        let (plant_desc, _) = self.plant_description(&s.mismatch)?;
         recorder.begin_scenario(&ScenarioInfo {
             name: &s.name,
             text: &s.text,
-            urdf: &self.urdf,
+            urdf: &plant_desc,
+            plant_differs: s.plant_urdf.is_some() || !s.mismatch.is_empty(),
             package_paths: &s.package_paths,
             chain: &self.chain,
             path: self.path.as_ref(),

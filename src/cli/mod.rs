@@ -3,6 +3,7 @@
 
 mod check_cmd;
 mod merge_cmd;
+mod mismatch_cmd;
 mod model_cmd;
 mod montecarlo_cmd;
 mod plan_cmd;
@@ -60,6 +61,9 @@ pub struct Cli {
 pub enum Command {
     /// Print a URDF's chain and, at a state, the tip, M, b and J2.
     Model(model_cmd::ModelArgs),
+    /// Print a scenario's plant (its own URDF with [plant.mismatch]) beside the controllers'
+    /// model, with their differences and the two tips at a state.
+    Mismatch(mismatch_cmd::MismatchArgs),
     /// Plan the minimum-time profile of a scenario's path.
     Plan(plan_cmd::PlanArgs),
     /// Run scenarios (default: the built-in paper friction case) and print the metrics.
@@ -90,6 +94,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         None => run_cmd::run(run_cmd::RunArgs::default()),
         Some(Command::Model(a)) => model_cmd::run(a),
+        Some(Command::Mismatch(a)) => mismatch_cmd::run(a),
         Some(Command::Plan(a)) => plan_cmd::run(a),
         Some(Command::Run(a)) => run_cmd::run(a),
         Some(Command::Check(a)) => check_cmd::run(a),

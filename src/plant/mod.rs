@@ -8,6 +8,10 @@
 //! [`DrivenPlant`] puts a drive and its sensors around a plant (delay, bandwidth, slew rate,
 //! encoders; see `docs/drive.md`); timed pushes and payload changes ([`PlantEvent`]) and the
 //! hard-stop and overspeed trips are the Rapier plant's own.
+//!
+//! [`Mismatch`] (`[plant.mismatch]`) names perturbations of the plant's own description (masses,
+//! inertias, centres of mass, joint origins) applied before the engine's bodies are built, and
+//! its sensor and actuator errors ([`JointErrors`]: encoder offsets, torque-constant scales).
 
 mod actuator;
 mod analytic_plant;
@@ -16,6 +20,7 @@ mod encoder;
 mod error;
 mod events;
 mod fold;
+mod mismatch;
 mod options;
 mod rapier_plant;
 
@@ -25,6 +30,10 @@ pub use drive::{DriveOptions, DrivenPlant, DRIVE_KEYS};
 pub use encoder::Encoder;
 pub use error::PlantError;
 pub use events::{EventKind, PlantEvent, PlantEvents, MAX_EVENTS};
+pub use mismatch::{
+    check_value, is_vector_kind, key_name, JointErrors, Mismatch, MismatchError, MismatchRange,
+    MismatchRanges, MISMATCH_KINDS,
+};
 pub use options::{Friction, PlantOptions, MAX_CONTROL_PERIOD, MAX_PAYLOAD_KG, SUBSTEPS};
 pub use rapier_plant::RapierPlant;
 

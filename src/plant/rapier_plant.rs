@@ -33,7 +33,9 @@ use rapier3d::prelude::*;
 use rapier3d_urdf::{urdf_rs, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
 use super::fold::{Folded, Site};
-use super::{clamp_torques, EventKind, Friction, Plant, PlantError, PlantEvents, PlantOptions};
+use super::{
+    clamp_torques, EventKind, Friction, JointErrors, Plant, PlantError, PlantEvents, PlantOptions,
+};
 use crate::model::{ModelError, UrdfSource};
 
 /// A joint this close to a position limit is at its stop, rad or m. The engine holds the
@@ -105,6 +107,12 @@ pub struct RapierPlant {
     steps: u64,
     /// Why the plant tripped (hard stop, overspeed), once it has.
     fault: Option<String>,
+    /// `[plant.mismatch]`'s sensor offsets `δ` (the sensor reads `q + δ`) and torque-constant
+    /// scales `k` (the joint gets `k × clamp(τ)`), per driven joint; `None`: none.
+    encoder_offset: Option<Vec<f64>>,
+    effort_scale: Option<Vec<f64>>,
+    /// What the sensors read, `q + δ` (with encoder offsets only).
+    q_read: Vec<f64>,
 }
 
 fn v3(v: [f64; 3]) -> Vector {
@@ -163,9 +171,43 @@ impl RapierPlant {
             applied: vec![0.0; n],
             steps: 0,
             fault: None,
+            encoder_offset: None,
+            effort_scale: None,
+            q_read: vec![0.0; n],
         };
         plant.build()?;
         Ok(plant)
+    }
+
+    /// The plant with sensor and actuator errors (`[plant.mismatch]`'s `encoder_offset` and
+    /// `effort_scale`, per driven joint in chain order): its sensors read `q + δ`, and
+    /// [`Plant::reset`] puts the arm where they read the given `q` (at `q − δ`); each joint
+    /// gets `k × clamp(τ, ±τ_max)` (the applied torque reported is the clamped command).
+    pub fn with_joint_errors(mut self, errors: JointErrors) -> Result<Self, PlantError> {
+        let n = self.joints.len();
+        for (field, v) in [
+            ("encoder_offset", &errors.encoder_offset),
+            ("effort_scale", &errors.effort_scale),
+        ] {
+            if let Some(v) = v {
+                if v.len() != n {
+                    return Err(PlantError::StateSize { got: v.len(), dof: n });
+                }
+                if let Some(x) = v
+                    .iter()
+                    .find(|x| !x.is_finite() || (field == "effort_scale" && **x <= 0.0))
+                {
+                    return Err(PlantError::Option {
+                        field,
+                        value: x.to_string(),
+                        reason: "must be finite (and a scale > 0)".into(),
+                    });
+                }
+            }
+        }
+        self.encoder_offset = errors.encoder_offset;
+        self.effort_scale = errors.effort_scale;
+        Ok(self)
     }
 
     /// The options the plant runs with.
@@ -360,6 +402,11 @@ impl RapierPlant {
                 self.qd[i] = v[link.assembly_id()] as f64;
             }
         }
+        if let Some(offset) = &self.encoder_offset {
+            for ((r, q), d) in self.q_read.iter_mut().zip(&self.q).zip(offset) {
+                *r = q + d;
+            }
+        }
     }
 
     /// World centre of mass of a link body from its current pose. (The engine's own
@@ -383,7 +430,10 @@ impl RapierPlant {
             };
             let axis = *child.rotation() * v3(dj.axis);
             let origin = child.translation();
-            let tau = self.applied[j] as f32;
+            let tau = match &self.effort_scale {
+                Some(k) => (self.applied[j] * k[j]) as f32,
+                None => self.applied[j] as f32,
+            };
             match dj.kind {
                 Motion::Linear => {
                     // The pair acts at one point (the joint origin) on both bodies: each gets
@@ -702,7 +752,11 @@ impl Plant for RapierPlant {
             .expect("the plant has its multibody");
         let mut disp = vec![0.0f32; mb.ndofs()];
         for (i, id) in ids.iter().enumerate() {
-            disp[*id] = q[i] as f32;
+            disp[*id] = match &self.encoder_offset {
+                // Where the sensors read q.
+                Some(offset) => (q[i] - offset[i]) as f32,
+                None => q[i] as f32,
+            };
         }
         mb.apply_displacements(&disp);
         {
@@ -746,7 +800,10 @@ impl Plant for RapierPlant {
         self.t
     }
     fn q(&self) -> &[f64] {
-        &self.q
+        match self.encoder_offset {
+            Some(_) => &self.q_read,
+            None => &self.q,
+        }
     }
     fn qd(&self) -> &[f64] {
         &self.qd

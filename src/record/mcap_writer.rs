@@ -7,6 +7,7 @@
 //! | `/<c>/joint_states`          | `sensor_msgs/msg/JointState`  | every control period  |
 //! | `/<c>/torque`                | `pathtrack.Torque`            | every control period  |
 //! | `/<c>/tip`                   | `foxglove.PoseInFrame`        | every control period  |
+//! | `/<c>/believed_tip`          | `foxglove.PoseInFrame`        | every control period, when the plant is not the controllers' model: the forward kinematics of the measured joints in their model |
 //! | `/<c>/path`                  | `pathtrack.PathState`         | every control period  |
 //! | `/<c>/internals`             | `pathtrack.Internals`         | every control period  |
 //! | `/<c>/transforms`            | `foxglove.FrameTransforms`    | every 10 ms           |
@@ -222,6 +223,8 @@ struct Run {
     joint_states: u16,
     torque: u16,
     tip: u16,
+    /// `/<c>/believed_tip` (when the plant is not the controllers' model).
+    believed_tip: Option<u16>,
     path: u16,
     internals: u16,
     transforms: u16,
@@ -248,6 +251,8 @@ pub struct McapRecorder {
     runs: usize,
     /// The scene channel of the desired path.
     world_scene: u16,
+    /// When the plant is not the controllers' model: their model, for `/<c>/believed_tip`.
+    believed: Option<(crate::model::Chain, crate::model::ModelData)>,
 }
 
 impl McapRecorder {
@@ -277,6 +282,7 @@ impl McapRecorder {
             run: None,
             runs: 0,
             world_scene: 0,
+            believed: None,
         })
     }
 
@@ -471,6 +477,9 @@ impl Recorder for McapRecorder {
             joint_names: info.chain.joints.iter().map(|j| j.name.clone()).collect(),
             visuals: LinkVisuals::from_urdf(info.urdf),
         };
+        self.believed = info
+            .plant_differs
+            .then(|| (info.chain.clone(), crate::model::ModelData::new(info.chain)));
         let mut m = BTreeMap::new();
         m.insert("name".into(), info.name.to_string());
         m.insert("toml".into(), info.text.to_string());
@@ -554,6 +563,10 @@ impl Recorder for McapRecorder {
         self.finish_run_interrupted();
         let s = self.schemas;
         let topic = |leaf: &str| format!("/{controller}/{leaf}");
+        let believed_tip = self
+            .believed
+            .is_some()
+            .then(|| self.sink.channel(s.pose, &topic("believed_tip")));
         let mut ch = |schema: u16, leaf: &str| self.sink.channel(schema, &topic(leaf));
         let mut run = Run {
             name: controller.to_string(),
@@ -561,6 +574,7 @@ impl Recorder for McapRecorder {
             joint_states: ch(s.joint_state, "joint_states"),
             torque: ch(s.torque, "torque"),
             tip: ch(s.pose, "tip"),
+            believed_tip,
             path: ch(s.path, "path"),
             internals: ch(s.internals, "internals"),
             transforms: ch(s.transforms, "transforms"),
@@ -646,6 +660,23 @@ impl Recorder for McapRecorder {
                 },
             },
         );
+        if let (Some(ch), Some((chain, data))) = (run.believed_tip, self.believed.as_mut()) {
+            crate::model::kinematics::forward_kinematics(chain, data, r.q);
+            let p = data.tip;
+            self.sink.write(
+                ch,
+                seq,
+                t_ns,
+                &PoseInFrame {
+                    timestamp: stamp,
+                    frame_id: "world",
+                    pose: Pose {
+                        position: [p.x, p.y, p.z].into(),
+                        orientation: fj::Quaternion::IDENTITY,
+                    },
+                },
+            );
+        }
         let i = r.internals;
         let m = n.saturating_sub(1).min(2);
         self.sink.write(

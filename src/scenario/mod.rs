@@ -12,6 +12,7 @@ mod drive_keys;
 mod error;
 mod expect;
 mod initial;
+mod mismatch_keys;
 mod montecarlo;
 mod overrides;
 mod path;

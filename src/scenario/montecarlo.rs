@@ -42,6 +42,10 @@ pub struct MonteCarloSpec {
     /// (Boxed: it is the larger part of the spec.)
     #[serde(flatten, default)]
     pub drive: Box<DriveRanges>,
+    /// `[montecarlo.mismatch]`: ranges of the plant's named perturbations (checked against
+    /// the plant before any run: `Prepared::check_mismatch_ranges`).
+    #[serde(default, skip_serializing_if = "crate::plant::MismatchRanges::is_empty")]
+    pub mismatch: crate::plant::MismatchRanges,
 }
 
 /// `montecarlo.runs`, of the file or the command line.
@@ -70,6 +74,7 @@ pub(super) fn read(
         sensor_noise_qd_std: c
             .nonneg_range("montecarlo.sensor_noise_qd_std", &mc.sensor_noise_qd_std)?,
         drive: Box::new(super::drive_keys::read_ranges(c.file, mc)?),
+        mismatch: super::mismatch_keys::read_ranges(c, mc)?,
     }))
 }
 

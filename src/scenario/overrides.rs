@@ -41,18 +41,34 @@ pub(super) fn apply(
 }
 
 /// Sets `key` (dotted, e.g. `controller.arai-tachi.omega`) in a TOML document. The tables on
-/// the way must exist; the last key may be new.
+/// the way must exist; the last key may be new. Under `plant.mismatch` and
+/// `montecarlo.mismatch` the tables are created as needed, and a last key `name[i]` sets
+/// component `i` of a 3-vector (`plant.mismatch.com_offset_m.link2[0]`; a new vector starts at
+/// zero).
 pub fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
     let parts: Vec<&str> = key.split('.').collect();
+    let mismatch = parts.len() > 2 && matches!(parts[0], "plant" | "montecarlo") && parts[1] == "mismatch";
     let mut table = doc;
     for (i, part) in parts.iter().enumerate() {
         if i + 1 == parts.len() {
+            if let Some((name, index)) = component(part) {
+                let v = table
+                    .entry(name.to_string())
+                    .or_insert_with(|| toml::Value::Array(vec![toml::Value::Float(0.0); 3]));
+                return match v {
+                    toml::Value::Array(a) if index < a.len() => {
+                        a[index] = value;
+                        Ok(())
+                    }
+                    _ => Err(format!("'{}' has no component [{index}]", parts[..i].iter().chain([&name]).copied().collect::<Vec<_>>().join("."))),
+                };
+            }
             table.insert(part.to_string(), value);
             return Ok(());
         }
         if !table.contains_key(*part) {
             // Optional sections ([plant], [initial], ...) may be absent: create them.
-            if i == 0 && OPTIONAL_SECTIONS.contains(part) {
+            if (i == 0 && OPTIONAL_SECTIONS.contains(part)) || (mismatch && i >= 1) {
                 table.insert(part.to_string(), toml::Value::Table(toml::Table::new()));
             } else {
                 return Err(format!("the scenario has no '{}'", parts[..=i].join(".")));
@@ -64,4 +80,10 @@ pub fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Resul
         };
     }
     Err("empty key".into())
+}
+
+/// `name[i]` → `(name, i)`.
+fn component(part: &str) -> Option<(&str, usize)> {
+    let (name, rest) = part.strip_suffix(']')?.rsplit_once('[')?;
+    Some((name, rest.parse().ok()?))
 }

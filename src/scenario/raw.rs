@@ -73,6 +73,10 @@ pub struct RawPlan {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawPlant {
+    /// The plant's own URDF (relative to the scenario); the controllers keep `robot.urdf`.
+    pub urdf: Option<String>,
+    /// `[plant.mismatch]`: named perturbations of the plant's description.
+    pub mismatch: Option<crate::plant::Mismatch>,
     pub friction: Option<String>,
     pub friction_scale: Option<f64>,
     pub payload_kg: Option<f64>,
@@ -152,4 +156,6 @@ pub struct RawMonteCarlo {
     pub encoder_counts_per_rev: Option<Vec<f64>>,
     pub encoder_resolution_m: Option<Vec<f64>>,
     pub velocity_filter_hz: Option<Vec<f64>>,
+    /// `[montecarlo.mismatch]`: `[plant.mismatch]` with `[min, max]` for each value.
+    pub mismatch: Option<crate::plant::MismatchRanges>,
 }

@@ -9,7 +9,7 @@ use super::raw::RawScenario;
 use super::{controllers, disturbance, expect, initial, montecarlo, path, plan, plant, robot, sim};
 use super::{ControllerSpec, Expectation, MonteCarloSpec, PathSpec, ScenarioError};
 use crate::plan::PlanOptions;
-use crate::plant::PlantOptions;
+use crate::plant::{Mismatch, PlantOptions};
 use crate::sim::{Disturbances, SimConfig};
 
 /// Where the robot description comes from.
@@ -45,6 +45,11 @@ pub struct Scenario {
     pub path: PathSpec,
     pub plan: PlanOptions,
     pub plant: PlantOptions,
+    /// `plant.urdf`: the plant's own description (resolved relative to the scenario file);
+    /// `None`: the plant is built from `robot.urdf` like the controllers' models.
+    pub plant_urdf: Option<PathBuf>,
+    /// `[plant.mismatch]`: perturbations of the plant's description (empty: none).
+    pub mismatch: Mismatch,
     /// Normal offset of the start point from the path (length n − 1), m.
     pub normal_offset: Vec<f64>,
     pub sim: SimConfig,
@@ -109,6 +114,8 @@ impl Scenario {
         let plan = plan::read(&c, &raw.plan)?;
         let sim = sim::read(&c, &raw.sim)?;
         let plant = plant::read(&c, &raw.plant, &sim)?;
+        let (plant_urdf, mismatch) =
+            super::mismatch_keys::read_plant_model(&c, &raw.plant, base, check_files)?;
         sim::bound_work(&c, &sim, &plant)?;
         let normal_offset = initial::read(&c, &raw.initial, &path, &raw.path.kind)?;
         let disturbance = disturbance::read(&c, &raw.disturbance)?;
@@ -128,6 +135,8 @@ impl Scenario {
             path,
             plan,
             plant,
+            plant_urdf,
+            mismatch,
             normal_offset,
             sim,
             disturbance,

@@ -23,7 +23,12 @@ pub struct ScenarioInfo<'a> {
     pub name: &'a str,
     /// The scenario's TOML text.
     pub text: &'a str,
+    /// The plant's description (its arm is drawn from it).
     pub urdf: &'a UrdfSource,
+    /// Whether the plant is not the controllers' model (`plant.urdf`, `[plant.mismatch]`):
+    /// the recordings then draw, beside the true tip, the tip the controllers believe (the
+    /// forward kinematics of the measured joints in `chain`).
+    pub plant_differs: bool,
     /// Where `package://NAME/...` mesh files are: (NAME, directory), for drawing the arm.
     pub package_paths: &'a [(String, std::path::PathBuf)],
     pub chain: &'a Chain,

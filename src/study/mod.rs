@@ -14,6 +14,7 @@
 mod axis;
 mod check;
 mod error;
+mod mismatch_sample;
 mod plot;
 mod report;
 mod runner;
@@ -27,6 +28,7 @@ mod worst_case;
 pub use axis::{parse_values, toml_number, Axis, SweepGrid, PLAN_SECTIONS};
 pub use check::{check_prepared, over_montecarlo};
 pub use error::StudyError;
+pub use mismatch_sample::{draw_mismatch, split_key, with_draws};
 pub use report::write_report;
 pub use runner::{run_count, run_montecarlo, run_sweep, sweep_scenarios, Progress};
 pub use sample::{Distributions, DriveSample, Sample};

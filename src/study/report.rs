@@ -376,8 +376,54 @@ fn montecarlo_charts(
         .filter(|(_, r, _)| r(distributions).is_some())
         .map(|(k, _, g)| (k, g))
         .collect();
-    if !varied.is_empty() {
+    // The drawn `[montecarlo.mismatch]` values, by scenario key.
+    let drawn: Vec<String> = study
+        .points
+        .first()
+        .map(|p| p.mismatch.keys().cloned().collect())
+        .unwrap_or_default();
+    if !varied.is_empty() || !drawn.is_empty() {
         let _ = writeln!(md, "## Normal error against each varied parameter\n");
+    }
+    for key in &drawn {
+        let series: Vec<Series> = study
+            .controllers
+            .iter()
+            .enumerate()
+            .map(|(c, (name, _))| Series {
+                label: name.clone(),
+                points: study
+                    .points
+                    .iter()
+                    .filter_map(|p| {
+                        let x = *p.mismatch.get(key)?;
+                        Some((x, p.runs[c].max_normal_error_m * 1e3))
+                    })
+                    .collect(),
+                open: vec![],
+            })
+            .collect();
+        let short = key.trim_start_matches("plant.mismatch.");
+        let stem: String = short
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' })
+            .collect();
+        let f = dir.join(format!("error_vs_mismatch_{stem}.svg"));
+        let title = format!("max normal error against {short}");
+        chart(
+            &f,
+            &ChartStyle {
+                title: &title,
+                x_desc: short,
+                y_desc: "max normal error (mm, log)",
+                log_y: true,
+                lines: false,
+                reference: None,
+            },
+            &series,
+        )?;
+        image(md, &f, &title);
+        files.push(f);
     }
     for (key, get) in varied {
         let series: Vec<Series> = study

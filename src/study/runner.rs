@@ -7,13 +7,14 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
+use super::mismatch_sample::{draw_mismatch, with_draws};
 use super::{
     shard_indices, Design, Distributions, Point, Sample, Shard, StudyError, StudyFile, Summary,
     SweepGrid, FORMAT,
 };
 use crate::bench::{prepare, Prepared};
 use crate::plan::PlanSummary;
-use crate::plant::PlantOptions;
+use crate::plant::{Mismatch, PlantOptions};
 use crate::record::NullRecorder;
 use crate::scenario::{ControllerSpec, Scenario};
 use crate::sim::{Disturbances, Metrics};
@@ -27,6 +28,8 @@ struct Task<'a> {
     name: &'a str,
     spec: &'a ControllerSpec,
     plant: PlantOptions,
+    /// The plant's perturbations (the scenario's, with a Monte Carlo run's draws).
+    mismatch: Mismatch,
     offset: Vec<f64>,
     disturbances: Disturbances,
 }
@@ -36,10 +39,11 @@ impl Task<'_> {
     /// run, so every run of a study has a status.
     fn run(&self) -> Metrics {
         self.prep
-            .run_one(
+            .run_one_mismatched(
                 self.name,
                 self.spec,
                 &self.plant,
+                &self.mismatch,
                 &self.offset,
                 &self.disturbances,
                 &mut NullRecorder,
@@ -89,6 +93,7 @@ fn into_points(
             values,
             sample,
             runs: it.by_ref().take(per_point).collect(),
+            mismatch: Default::default(),
         })
         .collect()
 }
@@ -117,18 +122,27 @@ pub fn run_montecarlo(
     let s = &prep.scenario;
     dist.check(s)?;
     dist.check_reachable(prep)?;
+    prep.check_mismatch_ranges(&dist.mismatch)?;
     let heads: Vec<(usize, Vec<f64>, Option<Sample>)> = shard_indices(shard, dist.runs)
         .into_iter()
         .map(|i| (i, Vec::new(), Some(Sample::draw(dist, i))))
         .collect();
+    // The drawn mismatch of each run (from its own generator: see `mismatch_sample`).
+    let draws: Vec<indexmap::IndexMap<String, f64>> = heads
+        .iter()
+        .map(|(i, _, _)| draw_mismatch(&dist.mismatch, dist.seed, *i))
+        .collect();
     let tasks: Vec<Task> = heads
         .iter()
-        .flat_map(|(_, _, sample)| {
+        .zip(&draws)
+        .flat_map(|((_, _, sample), drawn)| {
             let sample = sample.expect("a Monte Carlo point has a sample");
+            let mismatch = with_draws(&s.mismatch, drawn);
             s.controllers.iter().map(move |(name, spec)| Task {
                 prep,
                 name,
                 spec,
+                mismatch: mismatch.clone(),
                 plant: sample.plant(&s.plant),
                 offset: sample.offset(&s.normal_offset),
                 disturbances: sample.disturbances(&s.disturbance),
@@ -136,7 +150,10 @@ pub fn run_montecarlo(
         })
         .collect();
     let metrics = run_tasks(&tasks, progress);
-    let points = into_points(heads, metrics, s.controllers.len());
+    let mut points = into_points(heads, metrics, s.controllers.len());
+    for (p, drawn) in points.iter_mut().zip(draws) {
+        p.mismatch = drawn;
+    }
     Ok(finish(
         s,
         Design::MonteCarlo {
@@ -225,6 +242,7 @@ pub fn run_sweep(
             Prepared {
                 scenario,
                 urdf: p.urdf.clone(),
+                plant_urdf: p.plant_urdf.clone(),
                 chain: p.chain.clone(),
                 path: p.path.clone(),
                 plan: p.plan.clone(),
@@ -238,6 +256,7 @@ pub fn run_sweep(
     // before any run, rather than faulting every run of it.
     for (prep, &i) in views.iter().zip(&indices) {
         prep.initial_state(&prep.scenario.normal_offset)
+            .and_then(|_| prep.plant_chain(&prep.scenario.mismatch).map(|_| ()))
             .map_err(|e| StudyError::Axis {
                 arg: grid
                     .axes
@@ -258,6 +277,7 @@ pub fn run_sweep(
                 name,
                 spec,
                 plant: s.plant,
+                mismatch: s.mismatch.clone(),
                 offset: s.normal_offset.clone(),
                 disturbances: s.disturbance,
             })

@@ -234,6 +234,7 @@ mod tests {
             sensor_noise_q_std: None,
             sensor_noise_qd_std: None,
             drive: Default::default(),
+            mismatch: Default::default(),
         }
     }
 

@@ -74,6 +74,10 @@ pub struct Point {
     pub sample: Option<Sample>,
     /// One per controller, in scenario order.
     pub runs: Vec<Metrics>,
+    /// Monte Carlo: the drawn `[montecarlo.mismatch]` values by scenario key
+    /// (`plant.mismatch.mass_scale.link2`), in the ranges' order.
+    #[serde(default, skip_serializing_if = "indexmap::IndexMap::is_empty")]
+    pub mismatch: indexmap::IndexMap<String, f64>,
 }
 
 /// A study's results: the header that identifies the study, its points, their summary.

@@ -63,6 +63,9 @@ pub fn worst_case(study: &StudyFile, controller: &str) -> Option<Result<String, 
         for (k, v) in sample.overrides(&base.normal_offset) {
             set_dotted(&mut doc, &k, v).map_err(bad)?;
         }
+        for (k, v) in &point.mismatch {
+            set_dotted(&mut doc, k, toml::Value::Float(*v)).map_err(bad)?;
+        }
         let body = toml::to_string(&doc).map_err(|e| bad(e.to_string()))?;
         let err = worst
             .max_normal_error_m

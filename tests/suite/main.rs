@@ -17,6 +17,7 @@ mod gate;
 mod geometry;
 mod layering;
 mod locked_joints;
+mod mismatch;
 mod model;
 mod model_errors;
 mod no_alloc;

@@ -69,6 +69,7 @@ fn every_run_has_a_status_under_wide_distributions() {
         sensor_noise_q_std: Some([0.0, 2e-3]),
         sensor_noise_qd_std: Some([0.0, 2e-2]),
         drive: Default::default(),
+        mismatch: Default::default(),
     };
     let study = run_montecarlo(&prep, &d, None, &|| ()).unwrap();
     assert_eq!(study.points.len(), 12);

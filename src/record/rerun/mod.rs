@@ -11,6 +11,9 @@
 //!   are drawn as their outlines seen from above (`top/<c>/arm/meshes`); an arm with nothing
 //!   else to draw, or a mesh that could not be loaded, as link lines between the joint origins
 //!   (`top/<c>/arm/links`, `top/<c>/arm/joints`). The view is framed on what is drawn.
+//! - `top/<c>/believed_tip`: when the plant is not the controllers' model (`plant.urdf`,
+//!   `[plant.mismatch]`), the tip the controller believes (the forward kinematics of the
+//!   measured joints in its own model) beside the plant's true tip, every 10 ms.
 //! - `arm3d/desired_path`, `arm3d/<c>/<link>/mesh<k>`, `arm3d/<c>/links`, `arm3d/<c>/tip`:
 //!   when the URDF has mesh visuals that could be loaded, a 3-D view of the arm with the meshes
 //!   as `Asset3D` (the file's contents) under a `Transform3D` per link every 10 ms.
@@ -117,6 +120,9 @@ pub struct RerunRecorder {
     limits: Vec<f64>,
     /// What the top view draws, in view units: [x min, x max, y min, y max].
     top_bounds: [f64; 4],
+    /// When the plant is not the controllers' model: their model, to draw the tip they
+    /// believe (the forward kinematics of the measured joints), `top/<c>/believed_tip`.
+    believed: Option<(crate::model::Chain, crate::model::ModelData)>,
 }
 
 impl RerunRecorder {
@@ -134,6 +140,7 @@ impl RerunRecorder {
             frame: FrameBuffers::default(),
             limits: Vec::new(),
             top_bounds: NO_BOUNDS,
+            believed: None,
         })
     }
 
@@ -248,6 +255,9 @@ impl Recorder for RerunRecorder {
         // The base.
         grow(&mut self.top_bounds, 0.0, 0.0, 0.0);
         let visuals = LinkVisuals::load(info.urdf, Some(info.package_paths));
+        self.believed = info
+            .plant_differs
+            .then(|| (info.chain.clone(), crate::model::ModelData::new(info.chain)));
         self.scenario = Some(ScenarioData {
             prismatic: info
                 .chain

@@ -416,6 +416,19 @@ impl RerunRecorder {
                 .with_colors([col])
                 .with_draw_order(5.0),
         );
+        if let Some((chain, data)) = self.believed.as_mut() {
+            crate::model::kinematics::forward_kinematics(chain, data, r.q);
+            let p = data.tip;
+            self.stream.log_at(
+                t,
+                path(&["top", &c, "believed_tip"]),
+                &Points2D::new([[p.x as f32, -p.y as f32]])
+                    .with_radii([rerun::Radius::new_ui_points(3.0)])
+                    .with_colors([colour([0.1, 0.1, 0.1, 1.0])])
+                    .with_labels(["believed"])
+                    .with_draw_order(5.5),
+            );
+        }
         if phase_ok {
             self.stream.log_at(
                 t,
