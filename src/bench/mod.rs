@@ -11,4 +11,6 @@ pub mod check;
 mod prepare;
 
 pub use crate::sim::ScenarioResult;
-pub use prepare::{plant_and_model, prepare, run_scenario, ControllerHook, PlantAndModel, Prepared};
+pub use prepare::{
+    plant_and_model, prepare, run_scenario, ControllerHook, PlantAndModel, Prepared,
+};

@@ -278,7 +278,11 @@ fn same_chain(model: &Chain, plant: &Chain) -> Result<(), String> {
 
 /// `plant.mismatch.<kind>.<name>` of a perturbation error.
 fn mismatch_err(file: &Path, e: MismatchError) -> ScenarioError {
-    ScenarioError::new(file, format!("plant.mismatch.{}.{}", e.kind, e.name), e.message)
+    ScenarioError::new(
+        file,
+        format!("plant.mismatch.{}.{}", e.kind, e.name),
+        e.message,
+    )
 }
 
 /// The plant's description with `mismatch` applied to its own description (`plant_base`, as

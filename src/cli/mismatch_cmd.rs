@@ -57,7 +57,10 @@ fn differences(pm: &PlantAndModel) -> Vec<Difference> {
             v3(&a.origin.translation.vector),
             v3(&b.origin.translation.vector),
         );
-        let (ra, rb) = (a.origin.rotation.euler_angles(), b.origin.rotation.euler_angles());
+        let (ra, rb) = (
+            a.origin.rotation.euler_angles(),
+            b.origin.rotation.euler_angles(),
+        );
         put(
             format!("{n} origin rpy (rad)"),
             vec![ra.0, ra.1, ra.2],
@@ -83,7 +86,11 @@ fn differences(pm: &PlantAndModel) -> Vec<Difference> {
         }
     }
     for (i, (a, b)) in m.bodies.iter().zip(&p.bodies).enumerate() {
-        let n = a.links.first().cloned().unwrap_or_else(|| format!("body {i}"));
+        let n = a
+            .links
+            .first()
+            .cloned()
+            .unwrap_or_else(|| format!("body {i}"));
         put(format!("{n} body mass (kg)"), vec![a.mass], vec![b.mass]);
         put(
             format!("{n} body centre of mass (m)"),
@@ -92,7 +99,11 @@ fn differences(pm: &PlantAndModel) -> Vec<Difference> {
         );
         let ia: Vec<f64> = a.inertia.iter().copied().collect();
         let ib: Vec<f64> = b.inertia.iter().copied().collect();
-        put(format!("{n} body inertia about its centre of mass (kg·m²)"), ia, ib);
+        put(
+            format!("{n} body inertia about its centre of mass (kg·m²)"),
+            ia,
+            ib,
+        );
     }
     put(
         format!("tip '{}' offset in its body (m)", m.tip.link),

@@ -121,7 +121,11 @@ impl Mismatch {
         push_scalars("mass_scale", &self.mass_scale, &mut out);
         push_scalars("inertia_scale", &self.inertia_scale, &mut out);
         push_vectors("com_offset_m", &self.com_offset_m, &mut out);
-        push_vectors("joint_origin_offset_m", &self.joint_origin_offset_m, &mut out);
+        push_vectors(
+            "joint_origin_offset_m",
+            &self.joint_origin_offset_m,
+            &mut out,
+        );
         push_scalars("encoder_offset", &self.encoder_offset, &mut out);
         push_scalars("effort_scale", &self.effort_scale, &mut out);
         out
@@ -147,7 +151,9 @@ impl Mismatch {
                 m.entry(name.to_string()).or_insert([0.0; 3])[i] = v;
                 Ok(())
             }
-            _ => Err(format!("{kind} is a vector: give a component [0], [1] or [2]")),
+            _ => Err(format!(
+                "{kind} is a vector: give a component [0], [1] or [2]"
+            )),
         };
         match kind {
             "mass_scale" => scalar(&mut self.mass_scale),
@@ -305,8 +311,9 @@ impl Mismatch {
             let m = l.inertial.mass.value;
             let i = &l.inertial.inertia;
             let iv = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
-            let mat =
-                nalgebra::Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+            let mat = nalgebra::Matrix3::new(
+                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+            );
             let physical = m.is_finite()
                 && m > 0.0
                 && iv.iter().all(|v| v.is_finite())
@@ -426,7 +433,11 @@ impl MismatchRanges {
         push_scalars("mass_scale", &self.mass_scale, &mut out);
         push_scalars("inertia_scale", &self.inertia_scale, &mut out);
         push_vectors("com_offset_m", &self.com_offset_m, &mut out);
-        push_vectors("joint_origin_offset_m", &self.joint_origin_offset_m, &mut out);
+        push_vectors(
+            "joint_origin_offset_m",
+            &self.joint_origin_offset_m,
+            &mut out,
+        );
         push_scalars("encoder_offset", &self.encoder_offset, &mut out);
         push_scalars("effort_scale", &self.effort_scale, &mut out);
         out

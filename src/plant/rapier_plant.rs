@@ -191,7 +191,10 @@ impl RapierPlant {
         ] {
             if let Some(v) = v {
                 if v.len() != n {
-                    return Err(PlantError::StateSize { got: v.len(), dof: n });
+                    return Err(PlantError::StateSize {
+                        got: v.len(),
+                        dof: n,
+                    });
                 }
                 if let Some(x) = v
                     .iter()

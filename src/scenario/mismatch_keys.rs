@@ -40,21 +40,15 @@ pub(super) fn read_plant_model(
         }
     };
     let mismatch = raw.mismatch.clone().unwrap_or_default();
-    mismatch.check_values().map_err(|e| {
-        c.err(
-            &format!("plant.mismatch.{}.{}", e.kind, e.name),
-            e.message,
-        )
-    })?;
+    mismatch
+        .check_values()
+        .map_err(|e| c.err(&format!("plant.mismatch.{}.{}", e.kind, e.name), e.message))?;
     Ok((urdf, mismatch))
 }
 
 /// Reads `[montecarlo.mismatch]`: each range's own rules (both ends valid values of the kind,
 /// min ≤ max). What the names must meet is checked against the plant before any run.
-pub(super) fn read_ranges(
-    c: &Check,
-    raw: &RawMonteCarlo,
-) -> Result<MismatchRanges, ScenarioError> {
+pub(super) fn read_ranges(c: &Check, raw: &RawMonteCarlo) -> Result<MismatchRanges, ScenarioError> {
     let ranges = raw.mismatch.clone().unwrap_or_default();
     ranges.check_values().map_err(|e| {
         c.err(

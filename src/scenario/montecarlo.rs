@@ -44,7 +44,10 @@ pub struct MonteCarloSpec {
     pub drive: Box<DriveRanges>,
     /// `[montecarlo.mismatch]`: ranges of the plant's named perturbations (checked against
     /// the plant before any run: `Prepared::check_mismatch_ranges`).
-    #[serde(default, skip_serializing_if = "crate::plant::MismatchRanges::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "crate::plant::MismatchRanges::is_empty"
+    )]
     pub mismatch: crate::plant::MismatchRanges,
 }
 

@@ -47,7 +47,8 @@ pub(super) fn apply(
 /// zero).
 pub fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
     let parts: Vec<&str> = key.split('.').collect();
-    let mismatch = parts.len() > 2 && matches!(parts[0], "plant" | "montecarlo") && parts[1] == "mismatch";
+    let mismatch =
+        parts.len() > 2 && matches!(parts[0], "plant" | "montecarlo") && parts[1] == "mismatch";
     let mut table = doc;
     for (i, part) in parts.iter().enumerate() {
         if i + 1 == parts.len() {
@@ -60,7 +61,15 @@ pub fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Resul
                         a[index] = value;
                         Ok(())
                     }
-                    _ => Err(format!("'{}' has no component [{index}]", parts[..i].iter().chain([&name]).copied().collect::<Vec<_>>().join("."))),
+                    _ => Err(format!(
+                        "'{}' has no component [{index}]",
+                        parts[..i]
+                            .iter()
+                            .chain([&name])
+                            .copied()
+                            .collect::<Vec<_>>()
+                            .join(".")
+                    )),
                 };
             }
             table.insert(part.to_string(), value);

@@ -64,8 +64,10 @@ mod tests {
     fn draws_are_within_their_ranges_and_depend_on_seed_and_index_only() {
         let mut r = MismatchRanges::default();
         r.mass_scale.insert("link2".into(), [0.8, 1.2]);
-        r.com_offset_m
-            .insert("link2".into(), [[-0.005, 0.005], [0.0, 0.0], [0.001, 0.002]]);
+        r.com_offset_m.insert(
+            "link2".into(),
+            [[-0.005, 0.005], [0.0, 0.0], [0.001, 0.002]],
+        );
         let a = draw_mismatch(&r, 3, 5);
         assert_eq!(a, draw_mismatch(&r, 3, 5));
         assert_ne!(a, draw_mismatch(&r, 3, 6));

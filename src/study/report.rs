@@ -386,6 +386,15 @@ fn montecarlo_charts(
         let _ = writeln!(md, "## Normal error against each varied parameter\n");
     }
     for key in &drawn {
+        // A component whose range is one value ([0, 0]) is not plotted.
+        let xs: Vec<f64> = study
+            .points
+            .iter()
+            .filter_map(|p| p.mismatch.get(key).copied())
+            .collect();
+        if xs.iter().all(|x| Some(x) == xs.first()) {
+            continue;
+        }
         let series: Vec<Series> = study
             .controllers
             .iter()
@@ -406,7 +415,13 @@ fn montecarlo_charts(
         let short = key.trim_start_matches("plant.mismatch.");
         let stem: String = short
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect();
         let f = dir.join(format!("error_vs_mismatch_{stem}.svg"));
         let title = format!("max normal error against {short}");

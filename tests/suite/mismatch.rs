@@ -94,8 +94,12 @@ fn run(s: &Scenario) -> (String, Vec<Step>) {
 
 /// scara.urdf with `old` replaced by `new` in the element that opens with `open`.
 fn edit(text: &str, open: &str, old: &str, new: &str) -> String {
-    let at = text.find(open).unwrap_or_else(|| panic!("{open} not in the URDF"));
-    let rel = text[at..].find(old).unwrap_or_else(|| panic!("{old} not after {open}"));
+    let at = text
+        .find(open)
+        .unwrap_or_else(|| panic!("{open} not in the URDF"));
+    let rel = text[at..]
+        .find(old)
+        .unwrap_or_else(|| panic!("{old} not after {open}"));
     let i = at + rel;
     format!("{}{}{}", &text[..i], new, &text[i + old.len()..])
 }
@@ -111,7 +115,8 @@ fn write_urdf(dir: &Path, name: &str, text: &str) -> String {
 }
 
 const LINK2: &str = "<link name=\"link2\">";
-const INERTIA: &str = r#"<inertia ixx="0.0002" ixy="0" ixz="0" iyy="0.0075" iyz="0" izz="0.0075"/>"#;
+const INERTIA: &str =
+    r#"<inertia ixx="0.0002" ixy="0" ixz="0" iyy="0.0075" iyz="0" izz="0.0075"/>"#;
 
 fn inertia(k: f64) -> String {
     format!(
@@ -132,14 +137,22 @@ fn same_as_hand_edit(name: &str, mismatch: &str, hand: String) {
     let (a, sa) = run(&by_key);
     let (b, sb) = run(&by_hand);
     let (c, _) = run(&nominal);
-    assert!(a == b, "{name}: [plant.mismatch] {a}\n hand-edited URDF {b}");
+    assert!(
+        a == b,
+        "{name}: [plant.mismatch] {a}\n hand-edited URDF {b}"
+    );
     assert!(sa == sb, "{name}: the periods differ");
     assert_ne!(a, c, "{name}: the perturbation changed nothing");
 }
 
 #[test]
 fn mass_scale_is_the_hand_edited_urdf_bit_for_bit() {
-    let hand = edit(&scara(), LINK2, r#"<mass value="1.0"/>"#, &format!("<mass value=\"{}\"/>", 1.0 * 1.2));
+    let hand = edit(
+        &scara(),
+        LINK2,
+        r#"<mass value="1.0"/>"#,
+        &format!("<mass value=\"{}\"/>", 1.0 * 1.2),
+    );
     let hand = edit(&hand, LINK2, INERTIA, &inertia(1.2));
     same_as_hand_edit("mass", "mass_scale = { link2 = 1.2 }", hand);
 }
@@ -156,9 +169,17 @@ fn com_offset_is_the_hand_edited_urdf_bit_for_bit() {
         &scara(),
         LINK2,
         r#"<origin xyz="0.15 0 0" rpy="0 0 0"/>"#,
-        &format!("<origin xyz=\"{} {} 0\" rpy=\"0 0 0\"/>", 0.15 + 0.005, 0.0 + 0.002),
+        &format!(
+            "<origin xyz=\"{} {} 0\" rpy=\"0 0 0\"/>",
+            0.15 + 0.005,
+            0.0 + 0.002
+        ),
     );
-    same_as_hand_edit("com", "com_offset_m = { link2 = [0.005, 0.002, 0.0] }", hand);
+    same_as_hand_edit(
+        "com",
+        "com_offset_m = { link2 = [0.005, 0.002, 0.0] }",
+        hand,
+    );
 }
 
 #[test]
@@ -216,7 +237,12 @@ impl Controller for Outside {
 
 /// The nominal scenario's controller behind [`Outside`] on the plant of `plant_urdf`, from the
 /// physical start `q0 − offset`: the tip and normal error of every period, and the status.
-fn outside_route(s: &Scenario, plant_urdf: &str, offset: &[f64], scale: &[f64]) -> (String, Vec<([f64; 3], f64)>) {
+fn outside_route(
+    s: &Scenario,
+    plant_urdf: &str,
+    offset: &[f64],
+    scale: &[f64],
+) -> (String, Vec<([f64; 3], f64)>) {
     let prep = prepare(s).unwrap();
     let (name, spec) = &s.controllers[0];
     let mut controller = Outside {
@@ -229,8 +255,13 @@ fn outside_route(s: &Scenario, plant_urdf: &str, offset: &[f64], scale: &[f64]) 
     let opts: PlantOptions = s.plant;
     let engine = RapierPlant::new(&src, None, opts).unwrap();
     let prismatic = engine.prismatic_joints();
-    let mut plant =
-        DrivenPlant::new(engine, &DriveOptions::default(), opts.control_period, &prismatic).unwrap();
+    let mut plant = DrivenPlant::new(
+        engine,
+        &DriveOptions::default(),
+        opts.control_period,
+        &prismatic,
+    )
+    .unwrap();
     let q0: Vec<f64> = prep
         .initial_state(&s.normal_offset)
         .unwrap()
@@ -273,11 +304,24 @@ fn key_route(s: &Scenario) -> (String, Vec<([f64; 3], f64)>) {
 #[test]
 fn encoder_offset_is_the_offset_made_outside_the_plant_bit_for_bit() {
     let dir = tmp("encoder");
-    let s = load(&dir, &text("[plant.mismatch]\nencoder_offset = { joint2 = 0.002 }", ""));
+    let s = load(
+        &dir,
+        &text("[plant.mismatch]\nencoder_offset = { joint2 = 0.002 }", ""),
+    );
     let by_key = key_route(&s);
     let nominal = load(&dir, &text("", ""));
-    let outside = outside_route(&nominal, &repo("models/scara.urdf").display().to_string(), &[0.0, 0.002], &[1.0, 1.0]);
-    assert!(by_key == outside, "encoder offset: {} vs {}", by_key.0, outside.0);
+    let outside = outside_route(
+        &nominal,
+        &repo("models/scara.urdf").display().to_string(),
+        &[0.0, 0.002],
+        &[1.0, 1.0],
+    );
+    assert!(
+        by_key == outside,
+        "encoder offset: {} vs {}",
+        by_key.0,
+        outside.0
+    );
     assert_ne!(by_key, key_route(&nominal), "the offset changed nothing");
 }
 
@@ -293,11 +337,19 @@ fn effort_scale_is_the_scaled_command_on_the_scaled_limit_bit_for_bit() {
         &format!("effort=\"{}\"", 2.0 * 0.95),
     );
     let plant = write_urdf(&dir, "plant.urdf", &hand);
-    let s = load(&dir, &text("[plant.mismatch]\neffort_scale = { joint1 = 0.95 }", ""));
+    let s = load(
+        &dir,
+        &text("[plant.mismatch]\neffort_scale = { joint1 = 0.95 }", ""),
+    );
     let by_key = key_route(&s);
     let nominal = load(&dir, &text("", ""));
     let outside = outside_route(&nominal, &plant, &[0.0, 0.0], &[0.95, 1.0]);
-    assert!(by_key == outside, "effort scale: {} vs {}", by_key.0, outside.0);
+    assert!(
+        by_key == outside,
+        "effort scale: {} vs {}",
+        by_key.0,
+        outside.0
+    );
     assert_ne!(by_key, key_route(&nominal), "the scale changed nothing");
 }
 
@@ -312,7 +364,10 @@ fn model_tip(q: &[f64]) -> [f64; 3] {
 #[test]
 fn a_1mm_origin_offset_moves_the_plant_tip_as_forward_kinematics_says() {
     let dir = tmp("closed-form");
-    let nominal = load(&dir, &text("friction = \"none\"", "").replace("friction = \"urdf\"\n", ""));
+    let nominal = load(
+        &dir,
+        &text("friction = \"none\"", "").replace("friction = \"urdf\"\n", ""),
+    );
     // The tool frame 1 mm farther along link 2: the plant's dynamics are the nominal ones (the
     // tip link is massless), so the controller sees exactly what it saw; only the plant's tip
     // moves, by R(θ1 + θ2) [1 mm, 0, 0].
@@ -334,7 +389,10 @@ fn a_1mm_origin_offset_moves_the_plant_tip_as_forward_kinematics_says() {
     let (mut max_a, mut max_b): (f64, f64) = (0.0, 0.0);
     for (pa, pb) in a.iter().zip(&b) {
         assert_eq!(pa.q, pb.q, "the measured joints differ");
-        assert_eq!(pa.internals, pb.internals, "the controller's internals differ");
+        assert_eq!(
+            pa.internals, pb.internals,
+            "the controller's internals differ"
+        );
         let th = pa.q[0] + pa.q[1];
         let want = [
             pa.tip[0] + 0.001 * th.cos(),
@@ -349,12 +407,20 @@ fn a_1mm_origin_offset_moves_the_plant_tip_as_forward_kinematics_says() {
         max_a = max_a.max(pa.err);
         max_b = max_b.max(pb.err);
     }
-    // f32 engine poses: measured 0 µm below.
-    assert!(worst_tip < 2e-7, "tip off the closed form by {worst_tip:e} m");
-    assert!(worst_err < 2e-7, "normal error off the closed form by {worst_err:e} m");
+    // The engine's f32 poses: measured 6.9e-8 m (tip) and 7.7e-8 m (error).
     assert!(
-        max_b > max_a + 0.5e-3,
-        "the plant-side error did not show the offset: {max_a:e} → {max_b:e} m"
+        worst_tip < 1e-7,
+        "tip off the closed form by {worst_tip:e} m"
+    );
+    assert!(
+        worst_err < 1e-7,
+        "normal error off the closed form by {worst_err:e} m"
+    );
+    // Measured: 0.0071 mm nominal, 1.0011 mm with the offset (where link 2 points along the
+    // circle's normal the whole millimetre shows).
+    assert!(
+        max_a < 0.01e-3 && (0.99e-3..1.01e-3).contains(&max_b),
+        "the plant-side error: {max_a:e} → {max_b:e} m (measured 7.1e-6 → 1.0011e-3)"
     );
     // Link 1 1 mm longer (joint 2's origin): the tip moves by R(θ1) [1 mm, 0, 0] at every
     // measured state (the controller's own run changes too, as the arm's inertia did).
@@ -373,7 +439,11 @@ fn a_1mm_origin_offset_moves_the_plant_tip_as_forward_kinematics_says() {
         let want = [m[0] + 0.001 * p.q[0].cos(), m[1] + 0.001 * p.q[0].sin()];
         worst = worst.max(((p.tip[0] - want[0]).powi(2) + (p.tip[1] - want[1]).powi(2)).sqrt());
     }
-    assert!(worst < 2e-7, "link-length tip off the closed form by {worst:e} m");
+    // The engine's f32 against the model's f64 kinematics: measured 1.58e-7 m.
+    assert!(
+        worst < 2e-7,
+        "link-length tip off the closed form by {worst:e} m (measured 1.58e-7)"
+    );
 }
 
 #[test]
@@ -387,20 +457,69 @@ fn bad_mismatch_entries_name_the_field_and_exit_2() {
     let wrong_axis = write_urdf(
         &dir,
         "axis.urdf",
-        &edit(&scara(), "<joint name=\"joint2\"", r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 -1"/>"#),
+        &edit(
+            &scara(),
+            "<joint name=\"joint2\"",
+            r#"<axis xyz="0 0 1"/>"#,
+            r#"<axis xyz="0 0 -1"/>"#,
+        ),
     );
     let cases: Vec<(&str, String, &str)> = vec![
-        ("unknown link", "[plant.mismatch]\nmass_scale = { link9 = 1.2 }".into(), "plant.mismatch.mass_scale.link9: "),
-        ("unknown joint", "[plant.mismatch]\njoint_origin_offset_m = { joint9 = [0.001, 0.0, 0.0] }".into(), "plant.mismatch.joint_origin_offset_m.joint9: "),
-        ("zero mass", "[plant.mismatch]\nmass_scale = { link2 = 0.0 }".into(), "plant.mismatch.mass_scale.link2: 0 must be > 0"),
-        ("negative scale", "[plant.mismatch]\neffort_scale = { joint1 = -0.5 }".into(), "plant.mismatch.effort_scale.joint1: -0.5 must be > 0"),
-        ("non-physical", "[plant.mismatch]\ninertia_scale = { link2 = 1e-320 }".into(), "plant.mismatch.inertia_scale.link2: leaves link 'link2' non-physical"),
-        ("not finite", "[plant.mismatch]\ncom_offset_m = { link2 = [nan, 0.0, 0.0] }".into(), "plant.mismatch.com_offset_m.link2[0]: NaN is not a finite number"),
-        ("fixed joint", "[plant.mismatch]\nencoder_offset = { tip_joint = 0.001 }".into(), "plant.mismatch.encoder_offset.tip_joint: joint 'tip_joint' is fixed"),
-        ("massless link", "[plant.mismatch]\ncom_offset_m = { tip = [0.001, 0.0, 0.0] }".into(), "plant.mismatch.com_offset_m.tip: link 'tip' has no mass"),
-        ("another chain", format!("urdf = \"{wrong_joint}\""), "plant.urdf: "),
-        ("another axis", format!("urdf = \"{wrong_axis}\""), "plant.urdf: "),
-        ("no such file", "urdf = \"missing.urdf\"".into(), "plant.urdf: 'missing.urdf' does not exist"),
+        (
+            "unknown link",
+            "[plant.mismatch]\nmass_scale = { link9 = 1.2 }".into(),
+            "plant.mismatch.mass_scale.link9: ",
+        ),
+        (
+            "unknown joint",
+            "[plant.mismatch]\njoint_origin_offset_m = { joint9 = [0.001, 0.0, 0.0] }".into(),
+            "plant.mismatch.joint_origin_offset_m.joint9: ",
+        ),
+        (
+            "zero mass",
+            "[plant.mismatch]\nmass_scale = { link2 = 0.0 }".into(),
+            "plant.mismatch.mass_scale.link2: 0 must be > 0",
+        ),
+        (
+            "negative scale",
+            "[plant.mismatch]\neffort_scale = { joint1 = -0.5 }".into(),
+            "plant.mismatch.effort_scale.joint1: -0.5 must be > 0",
+        ),
+        (
+            "non-physical",
+            "[plant.mismatch]\ninertia_scale = { link2 = 1e-320 }".into(),
+            "plant.mismatch.inertia_scale.link2: leaves link 'link2' non-physical",
+        ),
+        (
+            "not finite",
+            "[plant.mismatch]\ncom_offset_m = { link2 = [nan, 0.0, 0.0] }".into(),
+            "plant.mismatch.com_offset_m.link2[0]: NaN is not a finite number",
+        ),
+        (
+            "fixed joint",
+            "[plant.mismatch]\nencoder_offset = { tip_joint = 0.001 }".into(),
+            "plant.mismatch.encoder_offset.tip_joint: joint 'tip_joint' is fixed",
+        ),
+        (
+            "massless link",
+            "[plant.mismatch]\ncom_offset_m = { tip = [0.001, 0.0, 0.0] }".into(),
+            "plant.mismatch.com_offset_m.tip: link 'tip' has no mass",
+        ),
+        (
+            "another chain",
+            format!("urdf = \"{wrong_joint}\""),
+            "plant.urdf: ",
+        ),
+        (
+            "another axis",
+            format!("urdf = \"{wrong_axis}\""),
+            "plant.urdf: ",
+        ),
+        (
+            "no such file",
+            "urdf = \"missing.urdf\"".into(),
+            "plant.urdf: 'missing.urdf' does not exist",
+        ),
     ];
     let mut seen = Vec::new();
     for (what, plant, want) in cases {
@@ -412,17 +531,37 @@ fn bad_mismatch_entries_name_the_field_and_exit_2() {
         assert!(stderr.contains(want), "{what}: want '{want}' in: {stderr}");
         seen.push(stderr);
     }
-    assert!(seen[8].contains("elbow") && seen[8].contains("joint2"), "{}", seen[8]);
+    assert!(
+        seen[8].contains("elbow") && seen[8].contains("joint2"),
+        "{}",
+        seen[8]
+    );
     assert!(seen[9].contains("axis"), "{}", seen[9]);
     // Monte Carlo ranges: an end that is not a valid value, at load; a name the plant does
     // not have, before any run.
     for (range, want) in [
-        ("mass_scale = { link2 = [0.0, 1.2] }", "montecarlo.mismatch.mass_scale.link2: [0, 1.2]: 0 must be > 0"),
-        ("mass_scale = { link9 = [0.9, 1.2] }", "montecarlo.mismatch.mass_scale.link9: "),
-        ("com_offset_m = { link2 = [[0.001, -0.001], [0.0, 0.0], [0.0, 0.0]] }", "montecarlo.mismatch.com_offset_m.link2[0]: [0.001, -0.001]: min must not exceed max"),
+        (
+            "mass_scale = { link2 = [0.0, 1.2] }",
+            "montecarlo.mismatch.mass_scale.link2: [0, 1.2]: 0 must be > 0",
+        ),
+        (
+            "mass_scale = { link9 = [0.9, 1.2] }",
+            "montecarlo.mismatch.mass_scale.link9: ",
+        ),
+        (
+            "com_offset_m = { link2 = [[0.001, -0.001], [0.0, 0.0], [0.0, 0.0]] }",
+            "montecarlo.mismatch.com_offset_m.link2[0]: [0.001, -0.001]: min must not exceed max",
+        ),
     ] {
         let file = dir.join("mc.toml");
-        std::fs::write(&file, text("", &format!("[montecarlo]\nruns = 2\n[montecarlo.mismatch]\n{range}"))).unwrap();
+        std::fs::write(
+            &file,
+            text(
+                "",
+                &format!("[montecarlo]\nruns = 2\n[montecarlo.mismatch]\n{range}"),
+            ),
+        )
+        .unwrap();
         let (code, _, stderr) = pathtrack(&["montecarlo", file.to_str().unwrap()]);
         assert_eq!(code, Some(2), "{range}: exit {code:?}: {stderr}");
         assert!(stderr.contains(want), "{range}: want '{want}' in: {stderr}");
@@ -443,8 +582,11 @@ fn studies_over_mismatch_keys_are_the_same_in_1_and_2_threads() {
     let grid = SweepGrid {
         axes: vec![
             Axis::parse("plant.mismatch.mass_scale.link2=0.8,1.2", &doc).unwrap(),
-            Axis::parse("plant.mismatch.joint_origin_offset_m.joint2[0]=-0.0005,0.0005", &doc)
-                .unwrap(),
+            Axis::parse(
+                "plant.mismatch.joint_origin_offset_m.joint2[0]=-0.0005,0.0005",
+                &doc,
+            )
+            .unwrap(),
         ],
     };
     let prep = prepare(&s).unwrap();
@@ -456,8 +598,14 @@ fn studies_over_mismatch_keys_are_the_same_in_1_and_2_threads() {
             .unwrap()
             .install(|| {
                 (
-                    run_sweep(&s, &grid, None, &|| ()).unwrap().to_json().unwrap(),
-                    run_montecarlo(&prep, &d, None, &|| ()).unwrap().to_json().unwrap(),
+                    run_sweep(&s, &grid, None, &|| ())
+                        .unwrap()
+                        .to_json()
+                        .unwrap(),
+                    run_montecarlo(&prep, &d, None, &|| ())
+                        .unwrap()
+                        .to_json()
+                        .unwrap(),
                 )
             })
     };
@@ -470,14 +618,22 @@ fn studies_over_mismatch_keys_are_the_same_in_1_and_2_threads() {
     let points = study["points"].as_array().unwrap();
     let mut seen = Vec::new();
     for p in points {
-        let k = p["mismatch"]["plant.mismatch.mass_scale.link2"].as_f64().unwrap();
+        let k = p["mismatch"]["plant.mismatch.mass_scale.link2"]
+            .as_f64()
+            .unwrap();
         assert!((0.8..=1.2).contains(&k), "{k}");
-        let c = p["mismatch"]["plant.mismatch.com_offset_m.link2[1]"].as_f64().unwrap();
+        let c = p["mismatch"]["plant.mismatch.com_offset_m.link2[1]"]
+            .as_f64()
+            .unwrap();
         assert!((-0.005..=0.005).contains(&c), "{c}");
         seen.push(p["runs"][0]["max_normal_error_m"].as_f64().unwrap());
     }
     seen.dedup();
-    assert_eq!(seen.len(), points.len(), "the draws changed nothing: {seen:?}");
+    assert_eq!(
+        seen.len(),
+        points.len(),
+        "the draws changed nothing: {seen:?}"
+    );
     // The sweep's four points differ too.
     let sweep: serde_json::Value = serde_json::from_str(&sweep1).unwrap();
     let errs: Vec<f64> = sweep["points"]
@@ -501,7 +657,9 @@ fn the_worst_case_replays_its_drawn_mismatch() {
     );
     let prep = prepare(&s).unwrap();
     let study = run_montecarlo(&prep, &s.montecarlo.clone().unwrap(), None, &|| ()).unwrap();
-    let text = pathtrack::study::worst_case(&study, "arai-tachi").unwrap().unwrap();
+    let text = pathtrack::study::worst_case(&study, "arai-tachi")
+        .unwrap()
+        .unwrap();
     let worst = study.summary.controllers[0].worst.as_ref().unwrap();
     let file = dir.join("worst.toml");
     std::fs::write(&file, &text).unwrap();
@@ -537,8 +695,15 @@ fn the_mismatch_command_shows_the_differences() {
         .iter()
         .map(|d| d["what"].as_str().unwrap())
         .collect();
-    for want in ["joint2 origin xyz", "joint2 encoder offset", "link2 body mass"] {
-        assert!(whats.iter().any(|w| w.starts_with(want)), "{want} not in {whats:?}");
+    for want in [
+        "joint2 origin xyz",
+        "joint2 encoder offset",
+        "link2 body mass",
+    ] {
+        assert!(
+            whats.iter().any(|w| w.starts_with(want)),
+            "{want} not in {whats:?}"
+        );
     }
     // At q = 0 the arm lies along x: the plant's tip, where its sensors read 0, is 1 mm
     // farther out and turned by −2 mrad about joint 2 (0.3 m × sin(−0.002) in y).
@@ -546,5 +711,8 @@ fn the_mismatch_command_shows_the_differences() {
     let (dx, dy) = (d[0].as_f64().unwrap(), d[1].as_f64().unwrap());
     let want_x = 0.001 + 0.3 * ((-0.002f64).cos() - 1.0);
     let want_y = 0.3 * (-0.002f64).sin();
-    assert!((dx - want_x).abs() < 1e-12 && (dy - want_y).abs() < 1e-12, "{dx} {dy}");
+    assert!(
+        (dx - want_x).abs() < 1e-12 && (dy - want_y).abs() < 1e-12,
+        "{dx} {dy}"
+    );
 }
