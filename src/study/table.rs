@@ -309,6 +309,13 @@ pub fn csv(study: &StudyFile) -> String {
         .collect(),
     };
     header.extend(params.iter().cloned());
+    // The drawn `[montecarlo.mismatch]` values, by scenario key (none: no columns).
+    let mismatch: Vec<String> = study
+        .points
+        .first()
+        .map(|p| p.mismatch.keys().cloned().collect())
+        .unwrap_or_default();
+    header.extend(mismatch.iter().cloned());
     header.extend(["controller", "kind", "status"].map(String::from));
     header.extend(Metrics::KEYS.iter().map(|k| k.to_string()));
     header.extend(["periods", "reason"].map(String::from));
@@ -345,6 +352,9 @@ pub fn csv(study: &StudyFile) -> String {
                 }
             }
             None => head.extend(p.values.iter().map(|v| csv_number(Some(*v)))),
+        }
+        for k in &mismatch {
+            head.push(csv_number(p.mismatch.get(k).copied()));
         }
         for m in &p.runs {
             let mut row = head.clone();

@@ -716,3 +716,40 @@ fn the_mismatch_command_shows_the_differences() {
         "{dx} {dy}"
     );
 }
+
+#[test]
+fn the_recordings_draw_the_tip_the_controller_believes() {
+    use crate::record_support::{read_mcap, read_rrd, record, scenario};
+    let s = scenario("mismatch_kinematic", &[]);
+    let rec = record(&s, |_| {});
+    let m = read_mcap(&rec.mcap);
+    let believed = m.on("/arai-tachi/believed_tip");
+    let tips = m.on("/arai-tachi/tip");
+    assert_eq!(believed.len(), tips.len(), "one believed tip per period");
+    let xyz = |v: &serde_json::Value| {
+        let p = &v["pose"]["position"];
+        [p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()]
+    };
+    // At the end the controller believes its tip is at the end point (0.1, 0.4); the plant's
+    // true tip is 1.599 mm from it (the closed form of the scenario's comment).
+    let (b, t) = (
+        xyz(&believed.last().unwrap().json),
+        xyz(&tips.last().unwrap().json),
+    );
+    let to_end = ((b[0] - 0.1).powi(2) + (b[1] - 0.4).powi(2)).sqrt();
+    let apart = ((b[0] - t[0]).powi(2) + (b[1] - t[1]).powi(2)).sqrt();
+    assert!(
+        to_end < 0.1e-3,
+        "the believed tip is {to_end:e} m from the end point"
+    );
+    assert!(
+        (apart - 1.599e-3).abs() < 0.01e-3,
+        "the true tip is {apart:e} m from the believed one (closed form 1.599e-3)"
+    );
+    let rrd = read_rrd(&rec.rrd);
+    assert!(
+        rrd.entities.contains_key("top/arai-tachi/believed_tip"),
+        "{:?}",
+        rrd.entities.keys()
+    );
+}
