@@ -18,6 +18,7 @@ mod geometry;
 mod identify;
 mod layering;
 mod locked_joints;
+mod mismatch;
 mod model;
 mod model_errors;
 mod no_alloc;
