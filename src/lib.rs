@@ -55,6 +55,7 @@ pub mod path;
 pub mod plan;
 pub mod plant;
 pub mod record;
+pub mod report;
 pub mod scenario;
 pub mod sim;
 pub mod study;

@@ -6,8 +6,10 @@ use clap::Args;
 
 use super::{CliError, EXIT_VIOLATION};
 use crate::bench::prepare;
+use crate::report::Gate;
 use crate::scenario::Scenario;
-use crate::study::{check_prepared, over_montecarlo};
+use crate::sim::Recorder;
+use crate::study::check_recorded;
 
 #[derive(Args, Debug)]
 pub struct CheckArgs {
@@ -20,6 +22,13 @@ pub struct CheckArgs {
     /// be found are reported as warnings.
     #[arg(long = "package-path", value_name = "NAME=DIR")]
     pub package_path: Vec<String>,
+    /// Write the bounds as JUnit XML (one test suite per scenario, one test case per bound).
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+    /// Write a static HTML report (DIR/index.html, SVG figures) and the runs' recordings
+    /// (DIR/recordings/).
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
 }
 
 fn default_files() -> Result<Vec<PathBuf>, CliError> {
@@ -41,38 +50,99 @@ fn default_files() -> Result<Vec<PathBuf>, CliError> {
     Ok(files)
 }
 
+/// Writes the JUnit file and the report (if asked for) and ends with `result`; a file that
+/// cannot be written is exit 3 unless `result` is an error already.
+fn finish(gate: &Gate, result: Result<u8, CliError>) -> Result<u8, CliError> {
+    match gate.finish() {
+        Ok(lines) => {
+            for l in lines {
+                eprintln!("{l}");
+            }
+        }
+        Err(e) if result.is_ok() => return Err(CliError::internal(e)),
+        Err(e) => eprintln!("error: {e}"),
+    }
+    if result.is_ok() {
+        match gate.record_errors.len() {
+            0 => {}
+            1 => return Err(CliError::internal(&gate.record_errors[0])),
+            _ => {
+                return Err(CliError::internal(
+                    gate.record_errors
+                        .iter()
+                        .map(|e| e.to_string())
+                        .collect::<Vec<_>>()
+                        .join("\n"),
+                ))
+            }
+        }
+    }
+    result
+}
+
 pub fn run(a: CheckArgs) -> Result<u8, CliError> {
     let files = if a.scenarios.is_empty() {
         default_files()?
     } else {
         a.scenarios
     };
-    let mut scenarios: Vec<Scenario> = files
-        .iter()
-        .map(|f| Scenario::load(f).map_err(CliError::bad_input))
-        .collect::<Result<_, _>>()?;
+    let mut gate = Gate::new("pathtrack check", a.junit, a.report);
+    let mut scenarios = Vec::new();
+    let mut unreadable = None;
+    for f in &files {
+        match Scenario::load(f) {
+            Ok(s) => scenarios.push(s),
+            Err(e) => {
+                gate.unreadable(f, &e.to_string());
+                unreadable.get_or_insert(e);
+            }
+        }
+    }
+    if let Some(e) = unreadable {
+        return finish(&gate, Err(CliError::bad_input(e)));
+    }
     super::apply_package_paths(&a.package_path, &mut scenarios)?;
+    gate.check_names(&scenarios).map_err(CliError::bad_input)?;
     let mut outcomes = Vec::new();
     for s in &scenarios {
-        let prep = prepare(s).map_err(CliError::bad_input)?;
+        let prep = match prepare(s) {
+            Ok(p) => p,
+            Err(e) => {
+                gate.unprepared(s, &e.to_string());
+                return finish(&gate, Err(CliError::bad_input(e)));
+            }
+        };
         // Mesh visuals that a recording could not draw (it would draw link lines instead).
         let visuals = crate::record::visuals::LinkVisuals::load(&prep.urdf, Some(&s.package_paths));
         for w in &visuals.warnings {
             eprintln!("warning: {}: {w}", s.name);
         }
         let start = std::time::Instant::now();
-        outcomes.extend(check_prepared(&prep, None)?);
-        if let (Some(mc), true) = (&s.montecarlo, over_montecarlo(s)) {
+        let mut recorder = gate.recorder(s);
+        let checked = check_recorded(
+            &prep,
+            None,
+            recorder.as_mut().map(|r| r as &mut dyn Recorder),
+        );
+        let recordings = recorder.map(|r| r.finish()).unwrap_or_default();
+        let checked = match checked {
+            Ok(c) => c,
+            Err(e) => {
+                gate.unprepared(s, &e.to_string());
+                return finish(&gate, Err(e.into()));
+            }
+        };
+        if let Some((runs, seed)) = checked.montecarlo {
             // Percentile and completed-fraction bounds hold over the Monte Carlo runs; the
             // other bounds then hold in every run.
             eprintln!(
-                "{}: Monte Carlo of {} runs (seed {}) in {:.1} s",
+                "{}: Monte Carlo of {runs} runs (seed {seed}) in {:.1} s",
                 s.name,
-                mc.runs,
-                mc.seed,
                 start.elapsed().as_secs_f64()
             );
         }
+        gate.checked(s, &checked, start.elapsed(), &visuals.warnings, &recordings);
+        outcomes.extend(checked.outcomes);
     }
     let failed = outcomes.iter().filter(|o| !o.pass).count();
     if a.json {
@@ -99,5 +169,5 @@ pub fn run(a: CheckArgs) -> Result<u8, CliError> {
             outcomes.len() - failed
         );
     }
-    Ok(if failed > 0 { EXIT_VIOLATION } else { 0 })
+    finish(&gate, Ok(if failed > 0 { EXIT_VIOLATION } else { 0 }))
 }

@@ -8,8 +8,9 @@ use clap::Args;
 use super::study_out::{run_study, shard, OutputArgs, SliceArgs};
 use super::CliError;
 use crate::bench::prepare;
+use crate::report::Gate;
 use crate::scenario::Scenario;
-use crate::study::{run_count, run_montecarlo};
+use crate::study::{check_study, run_count, run_montecarlo};
 
 #[derive(Args, Debug)]
 pub struct MonteCarloArgs {
@@ -21,6 +22,10 @@ pub struct MonteCarloArgs {
     /// Seed (default: montecarlo.seed). Run i depends on (seed, i) only.
     #[arg(long, value_name = "S")]
     pub seed: Option<u64>,
+    /// Write the scenario's [expect] bounds over the study's runs as JUnit XML (the exit code
+    /// stays 0: `check` is the gate).
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
     #[command(flatten)]
     pub output: OutputArgs,
     #[command(flatten)]
@@ -29,6 +34,11 @@ pub struct MonteCarloArgs {
 
 pub fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
     let shard = shard(a.slice.shard.as_deref())?;
+    if a.junit.is_some() && shard.is_some() {
+        return Err(CliError::bad_input(
+            "--junit with --shard: the bounds hold over the whole study, not one shard (run it unsharded)",
+        ));
+    }
     if a.runs == Some(0) {
         return Err(CliError::bad_input("--runs 0: needs at least one run"));
     }
@@ -69,12 +79,28 @@ pub fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
     }
     let prep = prepare(&scenario).map_err(CliError::bad_input)?;
     let runs = run_count(&scenario, points);
-    run_study(
+    let start = std::time::Instant::now();
+    let mut checked = None;
+    let code = run_study(
         "montecarlo",
         runs,
         points,
         a.slice.threads,
         &a.output,
-        |p| run_montecarlo(&prep, &dist, shard, p),
-    )
+        |p| {
+            let study = run_montecarlo(&prep, &dist, shard, p)?;
+            if a.junit.is_some() {
+                checked = Some(check_study(&prep, &study, &dist));
+            }
+            Ok(study)
+        },
+    )?;
+    if let Some(checked) = checked {
+        let mut gate = Gate::new("pathtrack montecarlo", a.junit, None);
+        gate.checked(&scenario, &checked, start.elapsed(), &[], &[]);
+        for line in gate.finish().map_err(CliError::internal)? {
+            eprintln!("{line}");
+        }
+    }
+    Ok(code)
 }

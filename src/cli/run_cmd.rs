@@ -6,8 +6,10 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::{load_scenarios, table, CliError};
+use crate::bench::check::evaluate;
 use crate::bench::prepare;
-use crate::record::{FileRecorder, NullRecorder, RecordError, RecordOptions};
+use crate::record::{FileRecorder, NullRecorder, RecordError, RecordOptions, Recorder};
+use crate::report::{Gate, Tee};
 
 #[derive(Args, Debug, Default)]
 pub struct RunArgs {
@@ -29,6 +31,26 @@ pub struct RunArgs {
     /// (repeatable; before the scenario's `robot.package_paths`).
     #[arg(long = "package-path", value_name = "NAME=DIR")]
     pub package_path: Vec<String>,
+    /// Write a static HTML report (DIR/index.html: SVG figures, the [expect] bounds, links to
+    /// the recordings).
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+}
+
+/// Runs every controller of `prep` into `recorder`, and into the report's recorder too when
+/// a report is wanted.
+fn run_all(
+    prep: &crate::bench::Prepared,
+    recorder: &mut dyn Recorder,
+    gate: &mut Gate,
+) -> Result<crate::bench::ScenarioResult, crate::scenario::ScenarioError> {
+    match gate.collector() {
+        Some(second) => prep.run_all(&mut Tee {
+            first: recorder,
+            second,
+        }),
+        None => prep.run_all(recorder),
+    }
 }
 
 pub fn run(a: RunArgs) -> Result<u8, CliError> {
@@ -59,6 +81,7 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
     // SIGINT / SIGTERM end the run in progress and finish the recordings (exit 130 / 143).
     crate::interrupt::install();
     let options = RecordOptions { spawn: a.spawn };
+    let mut gate = Gate::new("pathtrack run", None, a.report.clone());
     let mut results = Vec::new();
     // Recording failures do not stop the runs: they are reported after them (exit code 3).
     let mut record_errors: Vec<RecordError> = Vec::new();
@@ -68,12 +91,13 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
         if crate::interrupt::requested().is_some() {
             break;
         }
+        let mut recordings = Vec::new();
         let result = if a.no_record {
-            prep.run_all(&mut NullRecorder)
+            run_all(&prep, &mut NullRecorder, &mut gate)
         } else {
             match FileRecorder::create(&out, &s.name, options) {
                 Ok(mut recorder) => {
-                    let result = prep.run_all(&mut recorder);
+                    let result = run_all(&prep, &mut recorder, &mut gate);
                     match recorder.finish() {
                         Ok(()) => {
                             let files: Vec<String> = recorder
@@ -82,6 +106,7 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
                                 .map(|f| f.display().to_string())
                                 .collect();
                             eprintln!("recorded {}", files.join(" and "));
+                            recordings = recorder.files().to_vec();
                         }
                         Err(e) => record_errors.push(e),
                     }
@@ -91,11 +116,14 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
                 Err(e @ RecordError::Spawn { .. }) => return Err(CliError::internal(e)),
                 Err(e) => {
                     record_errors.push(e);
-                    prep.run_all(&mut NullRecorder)
+                    run_all(&prep, &mut NullRecorder, &mut gate)
                 }
             }
         }
         .map_err(CliError::bad_input)?;
+        if gate.reports() {
+            gate.ran(s, &evaluate(&s.name, &s.expect, &[&result]), &recordings);
+        }
         if !a.json {
             table::print(&result, &prep.path.describe());
             println!();
@@ -113,8 +141,15 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
         };
         println!("{}", text.map_err(CliError::internal)?);
     }
+    let mut errors: Vec<String> = record_errors.iter().map(|e| e.to_string()).collect();
+    if gate.reports() {
+        match gate.finish() {
+            Ok(lines) => lines.iter().for_each(|l| eprintln!("{l}")),
+            Err(e) => errors.push(e),
+        }
+    }
     if let Some(sig) = crate::interrupt::requested() {
-        for e in &record_errors {
+        for e in &errors {
             eprintln!("error: {e}");
         }
         eprintln!(
@@ -124,15 +159,9 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
         );
         return Ok(sig.exit_code());
     }
-    match record_errors.len() {
-        0 => Ok(0),
-        1 => Err(CliError::internal(&record_errors[0])),
-        _ => Err(CliError::internal(
-            record_errors
-                .iter()
-                .map(|e| e.to_string())
-                .collect::<Vec<_>>()
-                .join("\n"),
-        )),
+    if errors.is_empty() {
+        Ok(0)
+    } else {
+        Err(CliError::internal(errors.join("\n")))
     }
 }

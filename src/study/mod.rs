@@ -25,8 +25,9 @@ pub mod table;
 mod worst_case;
 
 pub use axis::{parse_values, toml_number, Axis, SweepGrid, PLAN_SECTIONS};
-pub use check::{check_prepared, over_montecarlo};
+pub use check::{check_prepared, check_recorded, check_study, over_montecarlo, Checked};
 pub use error::StudyError;
+pub(crate) use plot::{figure_svg, palette, Figure, Layer};
 pub use report::write_report;
 pub use runner::{run_count, run_montecarlo, run_sweep, sweep_scenarios, Progress};
 pub use sample::{Distributions, DriveSample, Sample};

@@ -278,3 +278,161 @@ fn hist(
     root.present()?;
     Ok(())
 }
+
+/// One layer of a [`Figure`], drawn in order (the first underneath).
+pub(crate) enum Layer {
+    /// A polyline (no markers); with a label, an entry in the legend.
+    Line {
+        label: Option<String>,
+        points: Vec<(f64, f64)>,
+        colour: RGBAColor,
+        width: u32,
+    },
+    /// A filled polygon in data coordinates; with a label, an entry in the legend.
+    Area {
+        label: Option<String>,
+        points: Vec<(f64, f64)>,
+        colour: RGBAColor,
+    },
+    /// Vertical bands over the whole height, one per `(x0, x1)` span (shaded periods); they do
+    /// not widen the axes.
+    Bands {
+        label: Option<String>,
+        spans: Vec<(f64, f64)>,
+        colour: RGBAColor,
+    },
+}
+
+/// A chart of [`Layer`]s as SVG text: what the HTML report of `check` and `run` draws (the
+/// top view, the normal error, the torques, the phase plane), with the axes, fonts and legend
+/// of the study charts above.
+pub(crate) struct Figure<'a> {
+    pub title: &'a str,
+    pub x_desc: &'a str,
+    pub y_desc: &'a str,
+    /// Pixels.
+    pub size: (u32, u32),
+    /// The same data units per pixel on both axes (a top view).
+    pub equal_aspect: bool,
+    /// The lowest y shown (e.g. 0 for an error or a speed); default: the data's, padded.
+    pub y_floor: Option<f64>,
+    pub layers: Vec<Layer>,
+}
+
+/// The tab10 colour `i` (cycled) of the study charts.
+pub(crate) fn palette(i: usize) -> RGBAColor {
+    colour(i)
+}
+
+/// Draws `figure` as an SVG document (`<svg …>…</svg>`).
+pub(crate) fn figure_svg(figure: &Figure) -> Result<String, String> {
+    let mut buf = String::new();
+    draw_figure(&mut buf, figure).map_err(|e| format!("{}: {e}", figure.title))?;
+    Ok(buf)
+}
+
+fn draw_figure(buf: &mut String, f: &Figure) -> Result<(), Box<dyn std::error::Error>> {
+    let points = || {
+        f.layers.iter().flat_map(|l| match l {
+            Layer::Line { points, .. } | Layer::Area { points, .. } => points.iter(),
+            Layer::Bands { .. } => (&[] as &[(f64, f64)]).iter(),
+        })
+    };
+    let (x0, x1) = span(points().map(|p| p.0)).unwrap_or((0.0, 1.0));
+    let (y0, y1) = span(points().map(|p| p.1)).unwrap_or((0.0, 1.0));
+    let y0 = f.y_floor.map_or(y0, |v| v.min(y0));
+    // Head room above the data for the legend.
+    let mut xr = padded(x0, x1);
+    let mut yr = padded(y0, y1 + 0.25 * (y1 - y0));
+    if let Some(v) = f.y_floor {
+        yr.start = v;
+    }
+    if f.equal_aspect {
+        // The plotting area inside the margins, label areas and caption, pixels.
+        let (pw, ph) = (
+            (f.size.0 as f64 - 100.0).max(1.0),
+            (f.size.1 as f64 - 105.0).max(1.0),
+        );
+        let (ux, uy) = ((xr.end - xr.start) / pw, (yr.end - yr.start) / ph);
+        if ux > uy {
+            let grow = 0.5 * (ux * ph - (yr.end - yr.start));
+            yr = yr.start - grow..yr.end + grow;
+        } else {
+            let grow = 0.5 * (uy * pw - (xr.end - xr.start));
+            xr = xr.start - grow..xr.end + grow;
+        }
+    }
+    let (ya, yb) = (yr.start, yr.end);
+    let root = SVGBackend::with_string(buf, f.size).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(f.title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr, yr)?;
+    chart
+        .configure_mesh()
+        .x_desc(f.x_desc)
+        .y_desc(f.y_desc)
+        .draw()?;
+    let mut labelled = false;
+    for layer in &f.layers {
+        match layer {
+            Layer::Line {
+                label,
+                points,
+                colour,
+                width,
+            } => {
+                let style = colour.stroke_width(*width);
+                let a = chart.draw_series(LineSeries::new(points.iter().copied(), style))?;
+                if let Some(l) = label {
+                    labelled = true;
+                    a.label(l.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                }
+            }
+            Layer::Area {
+                label,
+                points,
+                colour,
+            } => {
+                let style = colour.filled();
+                let a = chart.draw_series(std::iter::once(Polygon::new(points.clone(), style)))?;
+                if let Some(l) = label {
+                    labelled = true;
+                    a.label(l.clone())
+                        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], style));
+                }
+            }
+            Layer::Bands {
+                label,
+                spans,
+                colour,
+            } => {
+                let style = colour.filled();
+                let a = chart.draw_series(
+                    spans
+                        .iter()
+                        .map(|&(a, b)| Rectangle::new([(a, ya), (b, yb)], style)),
+                )?;
+                if let Some(l) = label {
+                    labelled = true;
+                    a.label(l.clone())
+                        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], style));
+                }
+            }
+        }
+    }
+    if labelled {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}

@@ -6,6 +6,7 @@ mod record_support;
 
 mod broken_controllers;
 mod check_scenarios;
+mod ci_gate;
 mod controllable;
 mod custom_controllers;
 mod drive;
