@@ -325,3 +325,19 @@ impl Gate {
         Ok(written)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn links_are_relative_to_the_report() {
+        use std::path::Path;
+        assert_eq!(
+            super::relative(Path::new("/a/out/x.rrd"), Path::new("/a/b/report")),
+            "../../out/x.rrd"
+        );
+        assert_eq!(
+            super::relative(Path::new("r/recordings/x.mcap"), Path::new("r")),
+            "recordings/x.mcap"
+        );
+    }
+}

@@ -547,3 +547,28 @@ p.fail{color:#8a1010;font-weight:bold}p.warn{color:#8a5a00}
 figure{margin:0}figure svg{max-width:100%;height:auto;border:1px solid #ddd}
 .toc li{display:inline-block;margin:.15em .8em .15em 0}.toc span{font-size:85%;padding:0 .3em}
 ";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_envelope_keeps_the_peak_of_a_long_series() {
+        let pts: Vec<(f64, f64)> = (0..100_000)
+            .map(|i| (i as f64, if i == 54_321 { 9.0 } else { (i % 7) as f64 }))
+            .collect();
+        let e = envelope(&pts);
+        assert!(e.len() <= MAX_POINTS, "{}", e.len());
+        assert!(e.contains(&(54_321.0, 9.0)));
+        assert!(e.windows(2).all(|w| w[0].0 < w[1].0), "in time order");
+    }
+
+    #[test]
+    fn saturated_periods_merge_across_short_gaps() {
+        let t: Vec<f64> = (0..10).map(|i| i as f64).collect();
+        let f = [
+            true, true, false, true, false, false, false, true, true, false,
+        ];
+        assert_eq!(spans(&t, &f, 1.0, 1.0), [(0.0, 4.0), (7.0, 9.0)]);
+    }
+}

@@ -68,17 +68,15 @@ fn why(o: &Outcome, bound: Option<&Bound>) -> String {
     if o.value == "no run" {
         return format!("the scenario has no run of controller '{}'", o.controller);
     }
-    if let Some(rest) = value.strip_prefix("undefined: ") {
-        return format!("the metric is undefined ({rest}), which fails every bound on it");
-    }
-    if value.contains(" runs undefined: ") {
-        return "the metric is undefined in some of the runs, which fails every bound on it".into();
+    // The measured text of an undefined metric says why it is undefined.
+    if value.starts_with("undefined: ") || value.contains(" runs undefined: ") {
+        return "an undefined metric fails every bound on it".into();
     }
     match bound {
         Some(Bound::Status(want)) if value.contains(" runs not ") => {
             format!("not every run ended {}", want.as_str())
         }
-        Some(Bound::Status(want)) => format!("the run ended {value}, not {}", want.as_str()),
+        Some(Bound::Status(want)) => format!("the run did not end {}", want.as_str()),
         Some(Bound::Range { min, max }) => match value.parse::<f64>() {
             Ok(v) => {
                 if let Some(b) = max.filter(|b| v > *b) {
@@ -354,4 +352,42 @@ pub fn write(path: &Path, name: &str, suites: &[Suite]) -> std::io::Result<()> {
     f.sync_data()?;
     drop(f);
     atomic.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn characters_xml_cannot_hold_are_replaced() {
+        assert_eq!(clean("a\u{1}b\tc\nd\u{FFFF}"), "a\u{FFFD}b\tc\nd\u{FFFD}");
+    }
+
+    #[test]
+    fn times_have_three_decimals_and_are_never_negative() {
+        assert_eq!(seconds(1.23456), "1.235");
+        assert_eq!(seconds(-1.0), "0.000");
+        assert_eq!(seconds(f64::NAN), "0.000");
+    }
+
+    #[test]
+    fn an_unreadable_scenario_is_one_error_case_and_the_totals_count_it() {
+        let s = Suite::error(
+            "x",
+            Path::new("x.toml"),
+            None,
+            "load",
+            "x.toml: <bad> & \"worse\"",
+        );
+        assert_eq!((s.failures(), s.errors()), (0, 1));
+        let xml = to_xml("pathtrack check", &[s]);
+        assert!(
+            xml.contains("tests=\"1\" failures=\"0\" errors=\"1\""),
+            "{xml}"
+        );
+        assert!(
+            xml.contains("x.toml: &lt;bad&gt; &amp; &quot;worse&quot;"),
+            "{xml}"
+        );
+    }
 }

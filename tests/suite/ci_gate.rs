@@ -171,11 +171,12 @@ fn the_junit_file_of_a_failing_check_validates_and_has_one_failure_per_violated_
     );
     let undefined = message("computed-torque.time_ratio");
     assert!(
-        undefined.contains("the metric is undefined") && undefined.contains("did not complete"),
+        undefined.contains("an undefined metric fails every bound on it")
+            && undefined.contains("did not complete"),
         "{undefined}"
     );
     assert!(
-        message("computed-torque.status").contains("not completed"),
+        message("computed-torque.status").contains("the run did not end completed"),
         "{xml}"
     );
     // The suite's properties: the bench version and the scenario hash.
