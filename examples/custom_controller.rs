@@ -18,7 +18,9 @@
 //! by central differences of `θ_d(t)` over ±`fd_step_s`. Unlike the proposed method it has no
 //! notion of the path's normal direction: under saturation it falls behind the schedule and
 //! cuts the circle. Scenario keys: `omega` (a double pole at −ω: `K_p = ω²`, `K_d = 2ω`) or
-//! `kp` and `kd`; `saturate = true|false` (default true: clip at the effort limits itself);
+//! `kp` and `kd`; `saturate = true|false` (default false: the command is returned as computed
+//! and the actuator clips it at the effort limits; true: clip it here, so that the loop's
+//! `max_eq17_excess` sees only the clipped torque);
 //! `fd_step_s` (default 0.005 s).
 
 use std::sync::Arc;
@@ -59,7 +61,7 @@ impl ControllerKind for JointPdKind {
         let omega = t.positive("omega")?;
         let (kp, kd) = (t.positive("kp")?, t.positive("kd")?);
         let saturate = match t.value("saturate") {
-            None => true,
+            None => false,
             Some(toml::Value::Boolean(b)) => *b,
             Some(other) => return Err(t.error("saturate", format!("{other} is not true or false"))),
         };
@@ -171,7 +173,6 @@ impl Controller for JointPd {
             let a_d = (c[i] - 2.0 * b[i] + a[i]) / (h * h);
             acc[i] = a_d + self.gains.kd * (v_d - qd[i]) + self.gains.kp * (b[i] - q[i]);
         }
-        let mut excess: f64 = 0.0;
         for i in 0..n {
             let mut v = self.data.bias[i];
             for k in 0..n {
@@ -181,7 +182,6 @@ impl Controller for JointPd {
                 return Err(ControlError::NonFinite);
             }
             let l = self.limits[i];
-            excess = excess.max((v.abs() - l).max(0.0) / l);
             tau[i] = if self.gains.saturate {
                 v.clamp(-l, l)
             } else {
@@ -199,7 +199,6 @@ impl Controller for JointPd {
             &self.limits,
         )?;
         internals.s_ref = self.plan.at_time(t).0;
-        internals.eq17_excess = excess;
         Ok(())
     }
 }

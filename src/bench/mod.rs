@@ -9,6 +9,8 @@
 
 pub mod check;
 mod prepare;
+#[doc(hidden)]
+pub mod testing;
 
 pub use crate::sim::ScenarioResult;
-pub use prepare::{prepare, run_scenario, ControllerHook, Prepared};
+pub use prepare::{prepare, run_scenario, Prepared};

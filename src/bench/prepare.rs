@@ -18,8 +18,8 @@ use crate::sim::{
 
 /// Builds a controller in place of the scenario's own, from its name, its spec and the
 /// context every controller gets, or returns `None` to build the scenario's. The bench's own
-/// tests use it to substitute deliberately broken controllers for `arai-tachi` and check that
-/// the shipped bounds catch them.
+/// tests use it (through the hidden [`super::testing`]) to substitute deliberately broken
+/// controllers and check that the shipped bounds catch them; it is not part of the API.
 pub type ControllerHook = Arc<
     dyn Fn(
             &str,
@@ -40,8 +40,9 @@ pub struct Prepared {
     pub geometry: Arc<PathGeometry>,
     /// Height of the task plane for planar paths, m.
     pub z: f64,
-    /// Substitutes controllers for the scenario's (see [`ControllerHook`]); `None` by default.
-    pub substitute: Option<ControllerHook>,
+    /// Substitutes controllers for the scenario's (see [`ControllerHook`]; test use only,
+    /// through [`super::testing::substitute`]); `None` by default.
+    pub(crate) substitute: Option<ControllerHook>,
 }
 
 /// Loads the URDF, builds the path and plans: every input error comes back naming the

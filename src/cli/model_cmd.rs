@@ -96,7 +96,7 @@ pub fn run(a: ModelArgs) -> Result<u8, CliError> {
     println!(
         "robot '{}' from {}: {n} joints, tip link '{}'",
         chain.name,
-        chain.file.display(),
+        a.urdf.display(),
         chain.tip.link
     );
     println!(

@@ -6,7 +6,8 @@ use std::sync::Arc;
 use super::advance_integrals;
 use super::projection::Projector;
 use super::{
-    realise, ControlError, Controller, ControllerContext, Internals, PathState, Phase, MAX_N,
+    realise, ControlError, Controller, ControllerContext, Internals, PathState, Phase,
+    ProjectionFault, MAX_N,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -91,15 +92,24 @@ pub(crate) fn terminal_brake(plan: &Plan) -> f64 {
 }
 
 /// Deliberate faults of the proposed method, for proving that the bench's bounds catch a
-/// broken controller (`tests/suite/broken_controllers.rs`). Not reachable from scenario files.
-#[doc(hidden)]
+/// broken controller (`tests/suite/broken_controllers.rs`). Test-only: reachable through the
+/// hidden [`super::testing`] alone, not from scenario files or the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Sabotage {
     /// The method as specified.
     #[default]
     None,
-    /// No projection onto Ũ': an infeasible `ẍ_c` is kept and the torque clipped per joint.
+    /// No projection onto Ũ': an infeasible `ẍ_c` is kept and the torque clipped per joint
+    /// (by the actuator).
     ClipInsteadOfProject,
+    /// The projection returns a point outside Ũ' (halfway back to `ẍ_c`): eq. 17's torque
+    /// leaves the limits, while the controller believes it projected.
+    InfeasibleProjection,
+    /// The tip's `J̇θ̇` enters the path dynamics with the wrong sign.
+    FlippedJdotQdot,
+    /// A one-period delay inside the controller: each period it returns the torque it
+    /// computed the period before (0 at the first).
+    OnePeriodDelay,
     /// The PID integral keeps integrating while `ẍ_c` is projected (no anti-windup).
     WindUp,
     /// Regulates the normal error to the offset it started with instead of to the path.
@@ -141,6 +151,8 @@ pub struct AraiTachi {
     sabotage: Sabotage,
     /// The normal offset at the first step (for [`Sabotage::HoldInitialOffset`]).
     x_start: Option<[f64; 2]>,
+    /// The torque computed the period before (for [`Sabotage::OnePeriodDelay`]).
+    delayed: [f64; MAX_N],
 }
 
 impl AraiTachi {
@@ -173,12 +185,12 @@ impl AraiTachi {
             phase: Phase::Tracking,
             sabotage: Sabotage::None,
             x_start: None,
+            delayed: [0.0; MAX_N],
         })
     }
 
-    /// The controller with a deliberate fault (test use only).
-    #[doc(hidden)]
-    pub fn sabotaged(mut self, sabotage: Sabotage) -> Self {
+    /// The controller with a deliberate fault (test use only, through [`super::testing`]).
+    pub(crate) fn sabotaged(mut self, sabotage: Sabotage) -> Self {
         self.sabotage = sabotage;
         if let Sabotage::StopAt(lambda) = sabotage {
             let (s0, sf) = self.path.s_range();
@@ -210,6 +222,7 @@ impl Controller for AraiTachi {
         self.s_integral = 0.0;
         self.phase = Phase::Tracking;
         self.x_start = None;
+        self.delayed = [0.0; MAX_N];
     }
 
     fn step(
@@ -225,6 +238,9 @@ impl Controller for AraiTachi {
         let (s0, _) = self.path.s_range();
         let sf = self.s_end();
         self.data.update(&self.chain, q, qd);
+        if self.sabotage == Sabotage::FlippedJdotQdot {
+            self.data.jdot_qdot = -self.data.jdot_qdot;
+        }
         self.dynm.update(
             self.path.as_ref(),
             &self.data,
@@ -261,8 +277,13 @@ impl Controller for AraiTachi {
         };
 
         // 4.2–4.3: feasibility of ẍ_c (eq. 17 row by row), projection onto Ũ' otherwise, and
-        // the torque by eq. 17, within the limits by construction (clamped for rounding; how
-        // far it was beyond them before the clamp is reported as `eq17_excess`).
+        // the torque by eq. 17, within the limits by construction up to rounding (returned
+        // unclamped: the actuator clamps, the loop measures the excess).
+        let fault = match self.sabotage {
+            Sabotage::ClipInsteadOfProject => ProjectionFault::Clip,
+            Sabotage::InfeasibleProjection => ProjectionFault::HalfwayBack,
+            _ => ProjectionFault::None,
+        };
         let r = realise(
             &mut self.proj,
             d,
@@ -270,9 +291,14 @@ impl Controller for AraiTachi {
             &xdd_c,
             sdd_c,
             (s, sd, s0),
-            self.sabotage == Sabotage::ClipInsteadOfProject,
+            fault,
             tau,
         )?;
+        if self.sabotage == Sabotage::OnePeriodDelay {
+            for (t, late) in tau.iter_mut().zip(self.delayed.iter_mut()) {
+                std::mem::swap(t, late);
+            }
+        }
 
         let at = PathState {
             s,
@@ -297,6 +323,3 @@ impl Controller for AraiTachi {
         Ok(())
     }
 }
-// touch
-// touch
-// touch

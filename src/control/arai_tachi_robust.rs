@@ -26,7 +26,7 @@ use super::arai_tachi::terminal_brake;
 use super::projection::Projector;
 use super::{
     realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, PathState,
-    Phase, MAX_N,
+    Phase, ProjectionFault, MAX_N,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -168,6 +168,19 @@ impl Observer {
     }
 }
 
+/// Deliberate faults of `arai-tachi-robust`, for proving that the bench's bounds catch a
+/// broken controller (`tests/suite/broken_controllers.rs`). Test-only: reachable through the
+/// hidden [`super::testing`] alone. (Its other broken variants are configurations:
+/// `reserve_accel = 0`, `online_sets = false`.)
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum RobustSabotage {
+    /// As specified.
+    #[default]
+    None,
+    /// The observed disturbance enters b̃ with the wrong sign.
+    ObserverSignFlipped,
+}
+
 /// The robust Arai–Tachi controller (see the module documentation).
 pub struct AraiTachiRobust {
     name: String,
@@ -202,6 +215,7 @@ pub struct AraiTachiRobust {
     sweep_friction: ([f64; MAX_N], [f64; MAX_N]),
     /// The offline sets, restored by `reset`.
     initial: Option<(Vec<f64>, Vec<f64>)>,
+    sabotage: RobustSabotage,
 }
 
 impl AraiTachiRobust {
@@ -235,7 +249,11 @@ impl AraiTachiRobust {
                         &mut dth[..n],
                     )
                     .map_err(|e| {
-                        ModelError::invalid(&chain.file, "reserve of the path", e.to_string())
+                        ModelError::invalid(
+                            chain.source.as_ref(),
+                            "reserve of the path",
+                            e.to_string(),
+                        )
                     })?;
                     dtheta.push(dth);
                     if opts.reserve_accel <= 0.0 {
@@ -269,7 +287,11 @@ impl AraiTachiRobust {
                     opts.mvc_margin,
                 )
                 .map_err(|e| {
-                    ModelError::invalid(&chain.file, "controllable sets of the path", e.to_string())
+                    ModelError::invalid(
+                        chain.source.as_ref(),
+                        "controllable sets of the path",
+                        e.to_string(),
+                    )
                 })?,
             )
         } else {
@@ -310,7 +332,14 @@ impl AraiTachiRobust {
             refresh_k: len - 1,
             sweep_friction: ([0.0; MAX_N], [0.0; MAX_N]),
             initial,
+            sabotage: RobustSabotage::None,
         })
+    }
+
+    /// The controller with a deliberate fault (test use only, through [`super::testing`]).
+    pub(crate) fn sabotaged(mut self, sabotage: RobustSabotage) -> Self {
+        self.sabotage = sabotage;
+        self
     }
 
     /// Up to `refresh_nodes` nodes of the backward sweep that recomputes the reserved sets with
@@ -419,7 +448,10 @@ impl Controller for AraiTachiRobust {
         if self.opts.observer {
             self.obs.update(n, &self.data, qd, self.period, &self.opts);
             for i in 0..n {
-                self.estimate[i] = self.obs.estimate(i);
+                self.estimate[i] = match self.sabotage {
+                    RobustSabotage::ObserverSignFlipped => -self.obs.estimate(i),
+                    RobustSabotage::None => self.obs.estimate(i),
+                };
                 self.dynm.b_tilde[i] -= self.estimate[i];
                 self.dynm.lo[i] = -self.limits[i] - self.dynm.b_tilde[i];
                 self.dynm.hi[i] = self.limits[i] - self.dynm.b_tilde[i];
@@ -465,11 +497,14 @@ impl Controller for AraiTachiRobust {
             &xdd_c,
             sdd_c,
             (s, sd, s0),
-            false,
+            ProjectionFault::None,
             tau,
         )?;
-        // The observer integrates the torque actually commanded over the next period.
-        self.obs.tau[..n].copy_from_slice(&tau[..n]);
+        // The observer integrates the torque the actuator applies of this command (at the
+        // effort limits) over the next period.
+        for i in 0..n {
+            self.obs.tau[i] = tau[i].clamp(-self.limits[i], self.limits[i]);
+        }
 
         let at = PathState {
             s,

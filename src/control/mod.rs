@@ -14,9 +14,11 @@ mod kind;
 pub mod process;
 pub(crate) mod projection;
 pub mod registry;
+#[doc(hidden)]
+pub mod testing;
 mod time_scaling;
 
-pub use arai_tachi::{AraiTachi, AraiTachiGains, Sabotage};
+pub use arai_tachi::{AraiTachi, AraiTachiGains};
 pub use arai_tachi_robust::{AraiTachiRobust, RobustOptions};
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains};
 pub use kind::{BuildError, ConfigError, ControllerKind, ControllerTable};
@@ -39,12 +41,24 @@ pub use crate::model::MAX_DOF as MAX_N;
 /// What a controller is given to build itself: its own analytic model of the arm (the
 /// controller-side [`Chain`], built once from the URDF), the path and the offline plan.
 ///
-/// Nothing of the plant is here, by type: a [`Chain`] holds the kinematics, the inertias and
-/// the effort and position limits, and no `<dynamics>` (joint friction, damping), payload,
-/// friction scale or engine state. A controller cannot reach the parsed URDF through it:
+/// Nothing of the plant is here, by type: a [`Chain`] holds the kinematics, the inertias, the
+/// effort and position limits, the robot's name and its URDF's file name for messages
+/// ([`Chain::source`], a name without its folder, not a path to read), and no `<dynamics>`
+/// (joint friction, damping), payload, friction scale or engine state. Nothing in the context
+/// leads to the URDF's file: the door through the model's path is closed,
 ///
 /// ```compile_fail
-/// // The URDF's <dynamics> (the paper's unmodelled friction) is not reachable from here.
+/// // The URDF's <dynamics> (the paper's unmodelled friction) through the model's file: the
+/// // controller-side chain has no path to its URDF.
+/// fn friction(ctx: &pathtrack::control::ControllerContext) -> Option<f64> {
+///     let urdf = pathtrack::model::UrdfSource::load(&ctx.model.file).ok()?;
+///     urdf.robot.joints[0].dynamics.as_ref().map(|d| d.friction)
+/// }
+/// ```
+///
+/// and so is the parsed URDF itself (the context holds none):
+///
+/// ```compile_fail
 /// fn friction(ctx: &pathtrack::control::ControllerContext) -> f64 {
 ///     ctx.urdf.robot.joints[0].dynamics.as_ref().unwrap().friction
 /// }
@@ -57,6 +71,11 @@ pub use crate::model::MAX_DOF as MAX_N;
 ///     ctx.chain().effort_limits()
 /// }
 /// ```
+///
+/// This is a wall against mistakes, not against hostile code: a Rust controller runs in the
+/// bench's process and can do whatever that process can, read any file included (the URDF,
+/// at a path it knows or guesses). `docs/custom-controllers.md` says what the bench hands a
+/// controller and what it does not stop.
 #[derive(Clone)]
 pub struct ControllerContext<'a> {
     /// The controller's analytic model (see [`ControllerContext::chain`]).
@@ -115,10 +134,6 @@ pub struct Internals {
     pub phase: Phase,
     /// Reference s of the time-scaling baseline (NaN otherwise).
     pub s_ref: f64,
-    /// How far the controller's own torque exceeded a limit before it clamped it, relative
-    /// to the limit (max over joints; 0 for a controller that does not clamp: the loop then
-    /// measures its output). The bench's `max_eq17_excess`.
-    pub eq17_excess: f64,
 }
 
 /// Why a controller could not compute a torque.
@@ -144,9 +159,10 @@ pub enum ControlError {
 /// scenario's sensor noise), and what it was built from ([`ControllerContext`]): its own
 /// analytic model of the arm ([`Chain`], from the URDF without `<dynamics>`), the path and
 /// the plan. Nothing else: not the plant, its friction, payload or true state, not the tip
-/// position the metrics are measured on. The loop clamps the torque at the effort limits
-/// (the actuator) after the controller; an error ends the run with status `fault`, and so
-/// does a panic.
+/// position the metrics are measured on. A controller returns its command as computed,
+/// before any clamp: the actuator clamps it at the effort limits, and the loop measures how
+/// far the command is beyond them (`max_eq17_excess`; `max_command_excess` with the torque
+/// noise). An error ends the run with status `fault`, and so does a panic.
 ///
 /// The loop calls [`Controller::reset`] once before the first period of a run, then
 /// [`Controller::step`] every `control_period` with `t = k · control_period`.
@@ -216,7 +232,6 @@ pub fn measure_on_path(
         u_prime: [f64::NAN; 2],
         phase: Phase::Tracking,
         s_ref: f64::NAN,
-        eq17_excess: 0.0,
     })
 }
 
@@ -240,8 +255,6 @@ pub(crate) struct Realised {
     pub projected: bool,
     /// Ũ' for n = 2 (NaN otherwise, or where it was not computed).
     pub u_prime: [f64; 2],
-    /// How far eq. 17's torque was beyond a limit before the clamp, relative to it.
-    pub eq17_excess: f64,
 }
 
 /// Where the proposed method's step is along the path, for [`Realised::internals`].
@@ -274,7 +287,6 @@ impl Realised {
             u_prime: self.u_prime,
             phase: at.phase,
             s_ref: f64::NAN,
-            eq17_excess: self.eq17_excess,
         }
     }
 }
@@ -310,11 +322,24 @@ pub(crate) fn advance_integrals(
     }
 }
 
+/// A deliberate fault of the projection onto Ũ' (the broken variants of
+/// [`testing`]); `None` in every genuine controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum ProjectionFault {
+    None,
+    /// No projection: `ẍ_c` and `s̈_c` are kept, for the actuator's clip to decide.
+    Clip,
+    /// The projected point moved halfway back towards `ẍ_c`: outside Ũ', so eq. 17's torque
+    /// leaves the limits, while the controller believes it projected.
+    HalfwayBack,
+}
+
 /// Method §4.2–4.3, shared by the controllers of the proposed method: the feasible s̈ interval
-/// of `ẍ_c` (eq. 17 row by row); where it is empty, the projection onto Ũ' (or, with
-/// `clip_instead`, a broken variant that keeps `ẍ_c` and `s̈_c` for the clip to decide); s̈
-/// clipped to the interval and never backwards past s0 (method §6, "sign of ṡ"); and the
-/// torque by eq. 17 into `tau`, within `limits` by construction (clamped for rounding).
+/// of `ẍ_c` (eq. 17 row by row); where it is empty, the projection onto Ũ' (unless `fault`);
+/// s̈ clipped to the interval and never backwards past s0 (method §6, "sign of ṡ"); and the
+/// torque by eq. 17 into `tau`, within `limits` by construction up to rounding. The torque is
+/// returned as computed, unclamped: the actuator clamps it, and the loop measures how far it
+/// is beyond the limits (`max_eq17_excess`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn realise(
     proj: &mut Projector,
@@ -323,7 +348,7 @@ pub(crate) fn realise(
     xdd_c: &[f64; MAX_N],
     sdd_c: f64,
     (s, sd, s0): (f64, f64, f64),
-    clip_instead: bool,
+    fault: ProjectionFault,
     tau: &mut [f64],
 ) -> Result<Realised, ControlError> {
     let n = limits.len();
@@ -331,7 +356,7 @@ pub(crate) fn realise(
     let mut xdd_a = *xdd_c;
     let mut projected = false;
     let mut u_prime = [f64::NAN; 2];
-    if smin > smax && clip_instead {
+    if smin > smax && fault == ProjectionFault::Clip {
         projected = true;
         smin = sdd_c;
         smax = sdd_c;
@@ -344,6 +369,11 @@ pub(crate) fn realise(
         };
         u_prime = [iv.0, iv.1];
         xdd_a[..n - 1].copy_from_slice(&a[..n - 1]);
+        if fault == ProjectionFault::HalfwayBack {
+            for k in 0..n - 1 {
+                xdd_a[k] += 0.5 * (xdd_c[k] - xdd_a[k]);
+            }
+        }
         (smin, smax) = sdd_interval(&d.m_tilde, &d.lo, &d.hi, &xdd_a[..n - 1]);
         if smin > smax {
             // On the boundary of Ũ' the interval is one point, up to rounding.
@@ -360,7 +390,6 @@ pub(crate) fn realise(
     if s <= s0 && sd <= 0.0 && smax > 0.0 {
         sdd_a = sdd_a.max(0.0_f64.min(smax));
     }
-    let mut excess: f64 = 0.0;
     for i in 0..n {
         let mut t = d.b_tilde[i] + d.m_tilde[(i, n - 1)] * sdd_a;
         for k in 0..n - 1 {
@@ -369,8 +398,7 @@ pub(crate) fn realise(
         if !t.is_finite() {
             return Err(ControlError::NonFinite);
         }
-        excess = excess.max((t.abs() - limits[i]).max(0.0) / limits[i]);
-        tau[i] = t.clamp(-limits[i], limits[i]);
+        tau[i] = t;
     }
     Ok(Realised {
         n,
@@ -380,7 +408,6 @@ pub(crate) fn realise(
         sdd_a,
         projected,
         u_prime,
-        eq17_excess: excess,
     })
 }
 

@@ -36,9 +36,24 @@ impl TimeScalingGains {
     }
 }
 
+/// Deliberate faults of `time-scaling` and `controllable-set`, for proving that the bench's
+/// bounds catch a broken controller (`tests/suite/broken_controllers.rs`). Test-only:
+/// reachable through the hidden [`super::testing`] alone.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum TimeScalingSabotage {
+    /// As specified.
+    #[default]
+    None,
+    /// The reference's path acceleration is not scaled to the torque limits: `s̈_r = s̈_c`.
+    Unscaled,
+    /// `controllable-set` aims ṡ² at this multiple of the next set's upper edge K⁺.
+    AimAbove(f64),
+}
+
 /// `τ = M (θ' s̈_r + θ'' ṡ_r² + K_v(θ' ṡ_r − θ̇) + K_p(θ(s_r) − θ)) + b = α s̈_r + β`, with
 /// `s̈_r` the value nearest `s̈_n(s_r) + K_s (ṡ_n(s_r)² − ṡ_r|ṡ_r|)` that keeps every
-/// `|τ_i| ≤ limit_i` (or, where no value does, the one of least violation; then clipped).
+/// `|τ_i| ≤ limit_i` (or, where no value does, the one of least violation), returned
+/// unclamped (the actuator clamps).
 pub struct TimeScaling {
     name: String,
     chain: Chain,
@@ -62,6 +77,7 @@ pub struct TimeScaling {
     /// edge instead of following the ṡ² law (see [`TimeScaling::controllable_set`]).
     sets: Option<Arc<ControllableSets>>,
     kind: &'static str,
+    sabotage: TimeScalingSabotage,
 }
 
 impl TimeScaling {
@@ -95,7 +111,14 @@ impl TimeScaling {
             terminal: false,
             sets: None,
             kind: "time-scaling",
+            sabotage: TimeScalingSabotage::None,
         })
+    }
+
+    /// The controller with a deliberate fault (test use only, through [`super::testing`]).
+    pub(crate) fn sabotaged(mut self, sabotage: TimeScalingSabotage) -> Self {
+        self.sabotage = sabotage;
+        self
     }
 
     /// The peer baseline `controllable-set` (H. Pham and Q.-C. Pham, "Time-optimal path
@@ -126,7 +149,7 @@ impl TimeScaling {
         )
         .map_err(|e| {
             ModelError::invalid(
-                &c.chain.file,
+                c.chain.source.as_ref(),
                 "controllable sets of the path",
                 e.to_string(),
             )
@@ -233,7 +256,12 @@ impl Controller for TimeScaling {
                 .max(sd_r.abs() * self.period)
                 .max(1e-12);
             let ahead = (self.s_r + delta).min(sf);
-            k.aim(ahead, sd_r * sd_r.abs(), delta)
+            match self.sabotage {
+                TimeScalingSabotage::AimAbove(f) => {
+                    (f * k.upper_at(ahead) - sd_r * sd_r.abs()) / (2.0 * delta)
+                }
+                _ => k.aim(ahead, sd_r * sd_r.abs(), delta),
+            }
         } else {
             sdd_n + g.ks * (x_n - sd_r * sd_r.abs())
         };
@@ -247,7 +275,9 @@ impl Controller for TimeScaling {
             lo = lo.max(a.min(b));
             hi = hi.min(a.max(b));
         }
-        let mut sdd_r = if lo <= hi {
+        let mut sdd_r = if self.sabotage == TimeScalingSabotage::Unscaled {
+            sdd_c
+        } else if lo <= hi {
             sdd_c.clamp(lo, hi)
         } else {
             0.5 * (lo + hi)
@@ -255,14 +285,12 @@ impl Controller for TimeScaling {
         if !sdd_r.is_finite() {
             sdd_r = sdd_c;
         }
-        let mut excess: f64 = 0.0;
         for i in 0..n {
             let t = alpha[i] * sdd_r + beta[i];
             if !t.is_finite() {
                 return Err(ControlError::NonFinite);
             }
-            excess = excess.max((t.abs() - self.limits[i]).max(0.0) / self.limits[i]);
-            tau[i] = t.clamp(-self.limits[i], self.limits[i]);
+            tau[i] = t;
         }
         // Advance the reference (semi-implicit Euler), never past the ends.
         self.sd_r += sdd_r * self.period;
@@ -296,7 +324,6 @@ impl Controller for TimeScaling {
                 Phase::Tracking
             },
             s_ref: self.s_r,
-            eq17_excess: excess,
             ..measured
         };
         Ok(())

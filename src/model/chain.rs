@@ -8,7 +8,7 @@
 //! the controller does not know the arm's friction.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
@@ -87,8 +87,10 @@ pub struct Tip {
 pub struct Chain {
     /// The URDF robot name.
     pub name: String,
-    /// The file the chain came from.
-    pub file: PathBuf,
+    /// The name of the URDF file the chain came from (its last component, without the
+    /// folder), for messages: not a path to the file. The controller-side model carries no
+    /// path to the URDF (whose `<dynamics>` are the plant's).
+    pub source: String,
     /// The root link (fixed to the world at the origin).
     pub root_link: String,
     /// Movable joints from base to tip; `joints[i]` moves `bodies[i]`.
@@ -298,7 +300,10 @@ impl Chain {
         let (tip_body, tip_offset) = placed[&tip_link];
         let chain = Chain {
             name: robot.name.clone(),
-            file: file.to_path_buf(),
+            source: file.file_name().map_or_else(
+                || file.display().to_string(),
+                |f| f.to_string_lossy().into_owned(),
+            ),
             root_link: root,
             joints,
             bodies,
@@ -308,7 +313,7 @@ impl Chain {
                 offset: tip_offset,
             },
         };
-        chain.check_mass_matrix()?;
+        chain.check_mass_matrix(file)?;
         Ok(chain)
     }
 
@@ -324,7 +329,7 @@ impl Chain {
 
     /// The mass matrix must be positive definite at the zero pose (and so, for these chains,
     /// everywhere): a massless end body on a revolute joint through its own axis would not be.
-    fn check_mass_matrix(&self) -> Result<(), ModelError> {
+    fn check_mass_matrix(&self, file: &Path) -> Result<(), ModelError> {
         let n = self.dof();
         let mut data = super::ModelData::new(self);
         let q = vec![0.0; n];
@@ -334,7 +339,7 @@ impl Chain {
                 .min_by(|a, b| data.mass[(*a, *a)].total_cmp(&data.mass[(*b, *b)]))
                 .unwrap_or(0);
             return Err(ModelError::invalid(
-                &self.file,
+                file,
                 format!("joint '{}'", self.joints[weak].name),
                 "the mass matrix is not positive definite: the joint moves no inertia",
             ));

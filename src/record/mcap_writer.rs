@@ -679,7 +679,7 @@ impl Recorder for McapRecorder {
                 projected: i.projected,
                 phase: i.phase,
                 s_ref: i.s_ref,
-                eq17_excess: i.eq17_excess,
+                eq17_excess: r.eq17_excess,
             },
         );
         // Decimated: link transforms and the tip trail.

@@ -78,7 +78,8 @@ pub struct Internals<'a> {
     pub phase: Phase,
     /// Reference s of the time-scaling baseline.
     pub s_ref: f64,
-    /// The controller's torque before its own clamp beyond a limit, relative.
+    /// The torque the controller returned beyond a limit, relative (measured by the loop,
+    /// before any clamp).
     pub eq17_excess: f64,
 }
 
@@ -211,7 +212,7 @@ pub fn schema(name: &str) -> Option<Value> {
                 "projected": {"type": "boolean"},
                 "phase": {"type": "string", "enum": ["tracking", "terminal"]},
                 "s_ref": number("reference s (time-scaling baseline)"),
-                "eq17_excess": number("the controller's torque before its clamp beyond a limit, relative")
+                "eq17_excess": number("the torque the controller returned, before any clamp, beyond a limit, relative (measured by the loop)")
             }),
         ),
         METRICS => object(
@@ -222,11 +223,13 @@ pub fn schema(name: &str) -> Option<Value> {
                 "controller": {"type": "string"},
                 "kind": {"type": "string"},
                 "max_normal_error_m": number("m"),
+                "peak_excess_m": number("m: how far the normal error rose above its value at t = 0"),
                 "rms_normal_error_m": number("m"),
                 "final_lambda": number(""),
                 "completion_time_s": number("s; null if the run did not complete"),
                 "settle_time_s": number("s: last time the normal error exceeded sim.settle_threshold_m; null if it never settled"),
                 "settled_max_normal_error_m": number("m: the largest normal error after settling; null if it never settled"),
+                "tail_max_normal_error_m": number("m: the largest normal error over the run's last sim.tail_s"),
                 "final_normal_error_m": number("m"),
                 "plan_duration_s": number("s"),
                 "saturation_fraction": number(""),

@@ -10,7 +10,7 @@ use serde::Deserialize;
 
 use super::check::Check;
 use super::ScenarioError;
-use crate::sim::{Metrics, Status};
+use crate::sim::{Metrics, SimConfig, Status};
 
 /// A bound one metric of one controller must meet.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,6 +33,7 @@ pub(super) fn read(
     c: &Check,
     raw: &IndexMap<String, IndexMap<String, toml::Value>>,
     controllers: &IndexMap<String, toml::Table>,
+    sim: &SimConfig,
 ) -> Result<Vec<Expectation>, ScenarioError> {
     let mut expect = Vec::new();
     for (ctrl, bounds) in raw {
@@ -48,6 +49,7 @@ pub(super) fn read(
         for (metric, rb) in bounds {
             let field = format!("expect.{ctrl}.{metric}");
             let bound = bound_of(c, &field, metric, rb)?;
+            refuse_unfailing(c, &field, metric, &bound, sim)?;
             expect.push(Expectation {
                 controller: ctrl.clone(),
                 metric: metric.clone(),
@@ -154,4 +156,51 @@ pub fn percentile_of(metric: &str) -> Option<(f64, &str)> {
     let (num, name) = rest.split_once('_')?;
     let p: f64 = num.parse().ok()?;
     (0.0..=100.0).contains(&p).then_some((p, name))
+}
+
+/// A bound the metric's own definition already meets can never fail: refused. Every metric
+/// is ≥ 0 (a `min` at or below 0 is no bound); the fractions are at most 1 and
+/// `settled_max_normal_error_m` at most `sim.settle_threshold_m` (a `max` at or above that is
+/// no bound). A percentile of a metric has the same range.
+fn refuse_unfailing(
+    c: &Check,
+    field: &str,
+    metric: &str,
+    bound: &Bound,
+    sim: &SimConfig,
+) -> Result<(), ScenarioError> {
+    let Bound::Range { min, max } = bound else {
+        return Ok(());
+    };
+    let base = percentile_of(metric).map_or(metric, |(_, m)| m);
+    if let Some(a) = *min {
+        if a <= 0.0 {
+            return Err(c.err(
+                field,
+                format!("'{metric}' ≥ {a:?} can never fail: it is ≥ 0 by its definition (bound status, or a min above 0)"),
+            ));
+        }
+    }
+    let ceiling = match base {
+        "settled_max_normal_error_m" => Some((
+            sim.settle_threshold_m,
+            format!(
+                "the largest error once it stays at or below sim.settle_threshold_m = {:?} m, so at most that by its definition: bound tail_max_normal_error_m (the error over the run's last sim.tail_s), peak_excess_m or max_normal_error_m instead, or a max below the threshold",
+                sim.settle_threshold_m
+            ),
+        )),
+        "saturation_fraction" | "projection_fraction" | "completed_fraction" => {
+            Some((1.0, "a fraction, at most 1 by its definition".to_string()))
+        }
+        _ => None,
+    };
+    if let (Some(b), Some((top, why))) = (*max, ceiling) {
+        if b >= top {
+            return Err(c.err(
+                field,
+                format!("'{metric}' ≤ {b:?} can never fail: it is {why}"),
+            ));
+        }
+    }
+    Ok(())
 }

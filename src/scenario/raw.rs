@@ -121,6 +121,7 @@ pub struct RawSim {
     pub max_time: Option<f64>,
     pub end_tolerance_m: Option<f64>,
     pub settle_threshold_m: Option<f64>,
+    pub tail_s: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]

@@ -113,7 +113,7 @@ impl Scenario {
         let normal_offset = initial::read(&c, &raw.initial, &path, &raw.path.kind)?;
         let disturbance = disturbance::read(&c, &raw.disturbance)?;
         let controllers = controllers::read(&c, &raw.controller, base)?;
-        let expect = expect::read(&c, &raw.expect, &raw.controller)?;
+        let expect = expect::read(&c, &raw.expect, &raw.controller, &sim)?;
         let montecarlo = montecarlo::read(&c, raw.montecarlo.as_ref())?;
         Ok(Scenario {
             name,

@@ -57,6 +57,16 @@ pub(super) fn read(c: &Check, raw: &RawSim) -> Result<SimConfig, ScenarioError> 
         }
         sim.settle_threshold_m = t;
     }
+    if let Some(t) = raw.tail_s {
+        c.positive("sim.tail_s", t)?;
+        if t > sim.max_time {
+            return Err(c.err(
+                "sim.tail_s",
+                format!("{t} s must be ≤ sim.max_time = {} s", sim.max_time),
+            ));
+        }
+        sim.tail_s = t;
+    }
     Ok(sim)
 }
 

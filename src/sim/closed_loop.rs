@@ -24,6 +24,9 @@ pub struct SimConfig {
     /// The normal error has settled once it stays at or below this, m (default 0.1 mm;
     /// `sim.settle_threshold_m`): the `settle_time_s` and `settled_max_normal_error_m` metrics.
     pub settle_threshold_m: f64,
+    /// The tail of a run, s (default 0.2; `sim.tail_s`): `tail_max_normal_error_m` is the
+    /// largest normal error over the run's last `tail_s`.
+    pub tail_s: f64,
     /// At rest: tip speed below this, m/s (default 1 mm/s).
     pub rest_speed: f64,
     /// At rest this long without finishing (after the first 0.1 s) is a stall, s (0.5).
@@ -42,6 +45,7 @@ impl Default for SimConfig {
             max_time: 3.0,
             end_tolerance_m: 1e-4,
             settle_threshold_m: 1e-4,
+            tail_s: 0.2,
             rest_speed: 1e-3,
             stall_time: 0.5,
             settle_time: 0.05,
@@ -131,6 +135,15 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
     let mut last_above: Option<f64> = None;
     let mut max_since_above = 0.0_f64;
     let mut err: f64;
+    // The error at t = 0 (for `peak_excess_m`), and the errors of the last evaluations in a
+    // ring (for `tail_max_normal_error_m`): the tail's periods, and the settle window a
+    // completed run rewinds past.
+    let mut err0 = f64::NAN;
+    let tail_periods = ((config.tail_s / config.control_period) - 1e-9)
+        .ceil()
+        .clamp(0.0, max_periods as f64) as usize;
+    let ring_len = tail_periods + (config.settle_time / config.control_period).ceil() as usize + 3;
+    let mut ring = vec![f64::NAN; ring_len];
 
     let mut k = 0usize;
     loop {
@@ -140,6 +153,10 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
         prev_tip = tip;
         let progress = geometry.progress(tip, &mut segment);
         err = geometry.distance_near(tip, segment);
+        if k == 0 {
+            err0 = err;
+        }
+        ring[k % ring_len] = err;
         if err > config.settle_threshold_m || !err.is_finite() {
             last_above = Some(t);
             max_since_above = 0.0;
@@ -245,15 +262,18 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
             m.reason = format!("controller failed at t = {t:.3} s: {e}");
             break;
         }
-        let own = internals
-            .eq17_excess
-            .max(crate::control::torque_excess(&tau, &limits));
-        m.max_eq17_excess = m.max_eq17_excess.max(own);
+        // The torque check is the loop's: the controller's command as returned, before any
+        // clamp (the actuator's), and what is sent to the plant (with the torque noise).
+        let eq17_excess = crate::control::torque_excess(&tau, &limits);
+        m.max_eq17_excess = m.max_eq17_excess.max(eq17_excess);
         if n_tau.std_dev() > 0.0 {
             for v in tau.iter_mut() {
                 *v += n_tau.sample(&mut rng);
             }
         }
+        m.max_command_excess = m
+            .max_command_excess
+            .max(crate::control::torque_excess(&tau, &limits));
         plant.step(&tau);
         let applied = plant.applied_torque();
         let mut any = false;
@@ -263,10 +283,6 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
             m.max_torque_excess = m
                 .max_torque_excess
                 .max((applied[i].abs() - limits[i]).max(0.0) / limits[i]);
-            let commanded = plant.commanded_torque()[i].abs();
-            m.max_command_excess = m
-                .max_command_excess
-                .max((commanded - limits[i]).max(0.0) / limits[i]);
         }
         saturated_periods += any as usize;
         projected_periods += internals.projected as usize;
@@ -286,6 +302,7 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
             normal_error: err,
             lambda: m.final_lambda,
             internals: &internals,
+            eq17_excess,
             link_poses: &poses,
         });
         k += 1;
@@ -299,6 +316,23 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
         m.settled_max_normal_error_m = Some(max_since_above);
     }
     m.sim_time_s = k as f64 * config.control_period;
+    // How far the error ever rose above its start, and its largest value over the tail (the
+    // evaluations from `k − tail_periods` to `k`, the run's last); NaN if any is not finite.
+    m.peak_excess_m = if err0.is_finite() {
+        (m.max_normal_error_m - err0).max(0.0)
+    } else {
+        f64::NAN
+    };
+    let mut tail = 0.0_f64;
+    for j in k.saturating_sub(tail_periods)..=k {
+        let e = ring[j % ring_len];
+        tail = if e.is_nan() || tail.is_nan() {
+            f64::NAN
+        } else {
+            tail.max(e)
+        };
+    }
+    m.tail_max_normal_error_m = tail;
     if k > 0 {
         m.rms_normal_error_m = (sum_sq / k as f64).sqrt();
         m.saturation_fraction = saturated_periods as f64 / k as f64;

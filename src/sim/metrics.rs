@@ -38,6 +38,10 @@ pub struct Metrics {
     /// Largest distance of the tip from the desired path, m.
     #[serde(deserialize_with = "null_as_nan")]
     pub max_normal_error_m: f64,
+    /// How far that distance ever rose above its value at t = 0, m: 0 for a controller that
+    /// only brings the error down (`max_normal_error_m` minus the start's error, at least 0).
+    #[serde(deserialize_with = "null_as_nan", default = "nan")]
+    pub peak_excess_m: f64,
     /// Root mean square of that distance over the control periods, m.
     #[serde(deserialize_with = "null_as_nan")]
     pub rms_normal_error_m: f64,
@@ -56,6 +60,11 @@ pub struct Metrics {
     /// exactly the path is tracked once the error came down), m; undefined if never settled.
     #[serde(default)]
     pub settled_max_normal_error_m: Option<f64>,
+    /// The largest normal error over the run's last `sim.tail_s` (default 0.2 s; for a
+    /// completed run, the last `tail_s` before the arm came to rest at the end), m: how
+    /// exactly the path is tracked at the end of the run.
+    #[serde(deserialize_with = "null_as_nan", default = "nan")]
+    pub tail_max_normal_error_m: f64,
     /// The normal error when the run ended, m.
     #[serde(deserialize_with = "null_as_nan", default = "nan")]
     pub final_normal_error_m: f64,
@@ -108,11 +117,13 @@ impl Metrics {
             controller: controller.to_string(),
             kind: kind.to_string(),
             max_normal_error_m: 0.0,
+            peak_excess_m: 0.0,
             rms_normal_error_m: 0.0,
             final_lambda: 0.0,
             completion_time_s: None,
             settle_time_s: None,
             settled_max_normal_error_m: None,
+            tail_max_normal_error_m: f64::NAN,
             final_normal_error_m: f64::NAN,
             plan_duration_s: plan_duration,
             saturation_fraction: 0.0,
@@ -132,6 +143,7 @@ impl Metrics {
     pub fn fault(controller: &str, kind: &str, plan_duration: f64, reason: String) -> Self {
         Metrics {
             max_normal_error_m: f64::NAN,
+            peak_excess_m: f64::NAN,
             rms_normal_error_m: f64::NAN,
             final_lambda: f64::NAN,
             saturation_fraction: f64::NAN,
@@ -164,6 +176,7 @@ impl Metrics {
         };
         let v = match key {
             "max_normal_error_m" => self.max_normal_error_m,
+            "peak_excess_m" => self.peak_excess_m,
             "rms_normal_error_m" => self.rms_normal_error_m,
             "final_lambda" => self.final_lambda,
             "completion_time_s" => match self.completion_time_s {
@@ -178,6 +191,7 @@ impl Metrics {
                 Some(e) => e,
                 None => return Some(Err(not_settled())),
             },
+            "tail_max_normal_error_m" => self.tail_max_normal_error_m,
             "final_normal_error_m" => self.final_normal_error_m,
             "plan_duration_s" => self.plan_duration_s,
             "saturation_fraction" => self.saturation_fraction,
@@ -210,13 +224,15 @@ impl Metrics {
     }
 
     /// The numeric metric keys.
-    pub const KEYS: [&'static str; 16] = [
+    pub const KEYS: [&'static str; 18] = [
         "max_normal_error_m",
+        "peak_excess_m",
         "rms_normal_error_m",
         "final_lambda",
         "completion_time_s",
         "settle_time_s",
         "settled_max_normal_error_m",
+        "tail_max_normal_error_m",
         "final_normal_error_m",
         "plan_duration_s",
         "saturation_fraction",

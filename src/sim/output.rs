@@ -51,6 +51,9 @@ pub struct StepRecord<'a> {
     /// Plant-side progress.
     pub lambda: f64,
     pub internals: &'a Internals,
+    /// How far the torque the controller returned this period is beyond a limit, relative
+    /// (measured by the loop, before any clamp).
+    pub eq17_excess: f64,
     /// Link poses (position, quaternion xyzw) in URDF link order; empty unless
     /// [`Recorder::wants_steps`].
     pub link_poses: &'a [([f64; 3], [f64; 4])],
