@@ -274,6 +274,10 @@ fn a_projection_returning_an_infeasible_torque_fails_the_loops_torque_check() {
         .find(|(b, _, _)| b == "arai-tachi.max_eq17_excess")
         .unwrap_or_else(|| panic!("max_eq17_excess passed: {f:?}"));
     let value: f64 = excess.1.parse().unwrap();
-    // Measured: MEASURED beyond a limit (the bound is 1e-9).
-    assert!(value > 0.01, "max_eq17_excess {value} (measured MEASURED)");
+    // Measured: 14.70 times a limit beyond it (the bound is 1e-9), where the genuine
+    // controller is within the limits up to rounding (4.4e-16).
+    assert!(
+        (value / 14.69998 - 1.0).abs() < 1e-6,
+        "max_eq17_excess {value} (measured 14.69998)"
+    );
 }

@@ -41,8 +41,8 @@ fn controllable_sets_of_the_paper_lap_match_the_reachability_reference() {
         "K⁺ against the reference on {n} intervals: {worst:.2e} of the largest K⁺ ({scale:.3})"
     );
     assert!(
-        worst < 5e-6,
-        "K⁺ differs by {worst:.2e} of its scale (measured 9.6e-7)"
+        worst < 1.1e-6,
+        "K⁺ differs by {worst:.2e} of its scale (measured 9.55e-7)"
     );
     // Rest at the end; the start is controllable from rest.
     assert_eq!(*sets.upper.last().unwrap(), 0.0);
@@ -59,11 +59,11 @@ fn controllable_sets_of_the_paper_lap_match_the_reachability_reference() {
     let to_plan = (greedy - planned).abs() / planned;
     println!("greedy pass {greedy:.7} s, reference on the grid {same_grid:.7} s ({rel:.1e}), planner {planned:.7} s ({to_plan:.1e})");
     assert!(
-        rel < 1e-6,
+        rel < 7e-8,
         "greedy {greedy} vs reference {same_grid}: {rel:.2e} (measured 6.0e-8)"
     );
     assert!(
-        to_plan < 1e-3,
+        to_plan < 6.5e-4,
         "greedy {greedy} vs planner {planned}: {to_plan:.2e} (measured 5.7e-4)"
     );
     // A robustness margin shrinks every set.

@@ -304,7 +304,10 @@ fn a_joint_driven_into_its_stop_stops_there() {
         p.qd()[1]
     );
     // Measured: 3.3e-7 rad past it at most, q2 = 2.900000, q̇2 = 2.3e-3 rad/s at 2 s.
-    assert!(beyond < 1e-5, "joint 2 went {beyond} rad past its stop");
+    assert!(
+        beyond < 4e-7,
+        "joint 2 went {beyond} rad past its stop (measured 3.34e-7)"
+    );
     assert!((p.q()[1] - 2.9).abs() < 1e-5, "q2 = {}", p.q()[1]);
     assert!(p.qd()[1].abs() < 5e-3, "q̇2 = {}", p.qd()[1]);
     // With the trip on, the plant reports the stop, the joint and the time.
@@ -445,8 +448,12 @@ fn a_push_at_the_tip_delivers_its_impulse_through_the_jacobian() {
         want.as_slice(),
         worst * 100.0
     );
-    // Measured 0.05 %: the arm moves a little during the 5 ms.
-    assert!(worst < 0.005, "{:.2} % from the impulse", worst * 100.0);
+    // Measured 0.051 %: the arm moves a little during the 5 ms.
+    assert!(
+        worst < 0.0006,
+        "{:.4} % from the impulse (measured 0.051 %)",
+        worst * 100.0
+    );
     // And it stops: the velocity stays (no torque, no friction) after the pulse.
     let before = p.qd().to_vec();
     p.step(&[0.0, 0.0]);

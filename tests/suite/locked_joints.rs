@@ -175,10 +175,19 @@ fn the_plant_holds_the_locked_joints_and_the_tip_follows_the_model() {
     }
     eprintln!("over 1.5 s: d3 within {worst_d3:e} m, θ4 within {worst_th4:e} rad, tip within {worst_tip:e} m of the model");
     // The plant is f32: the locks hold to its precision, not a drift (measured: d3 within
-    // 2e-8 m, θ4 within 1.1e-7 rad, the tip within 1.6e-7 m of the model).
-    assert!(worst_d3 < 5e-7, "d3 moved by {worst_d3} m");
-    assert!(worst_th4 < 2e-6, "θ4 moved by {worst_th4} rad");
-    assert!(worst_tip < 2e-6, "tip off the model's FK by {worst_tip} m");
+    // 1.79e-8 m, θ4 within 1.18e-7 rad, the tip within 1.47e-7 m of the model).
+    assert!(
+        worst_d3 < 2.5e-8,
+        "d3 moved by {worst_d3} m (measured 1.79e-8)"
+    );
+    assert!(
+        worst_th4 < 1.5e-7,
+        "θ4 moved by {worst_th4} rad (measured 1.18e-7)"
+    );
+    assert!(
+        worst_tip < 1.9e-7,
+        "tip off the model's FK by {worst_tip} m (measured 1.47e-7)"
+    );
     // And the arm did move.
     assert!(plant.q()[0].abs() > 0.05 || plant.q()[1].abs() > 0.05);
 }

@@ -38,3 +38,4 @@ mod study_cli;
 mod study_montecarlo;
 mod study_shard;
 mod study_sweep;
+mod trust_checks;

@@ -69,9 +69,10 @@ fn the_tube_map_of_a_circle_plans_the_polar_circle() {
         );
         let rel = (a - b).abs() / a;
         println!("margin {margin}: polar {a:.9} s, tube {b:.9} s ({rel:.1e})");
+        // The two maps differ only in rounding (sin/cos of the polar map against the tube's).
         assert!(
-            rel < 1e-6,
-            "polar {a} vs tube {b}: {rel:.2e} (measured 1e-15)"
+            rel < 4e-15,
+            "polar {a} vs tube {b}: {rel:.2e} (measured 1.9e-15 at margin 1, 1.1e-16 at 0.9)"
         );
     }
 }
@@ -234,8 +235,8 @@ fn the_blended_polyline_plan_is_exact_at_its_curvature_breaks() {
     }
     let change = (with[0].0 - with[2].0).abs() / with[2].0;
     assert!(
-        change < 5e-4,
-        "500 vs 2000 intervals: {change:.2e} (measured 3.8e-5)"
+        change < 4.2e-5,
+        "500 vs 2000 intervals: {change:.2e} (measured 3.80e-5)"
     );
     assert!(
         with[2].1 <= 5e-4,
@@ -302,8 +303,8 @@ fn the_3d_spline_plan_converges_and_is_optimal() {
         100.0 * p1000.max_torque_excess
     );
     assert!(
-        change < 5e-4,
-        "500 vs 2000 intervals: {change:.2e} (measured 6.8e-5)"
+        change < 7.5e-5,
+        "500 vs 2000 intervals: {change:.2e} (measured 6.77e-5)"
     );
     let limits: Vec<f64> = chain.joints.iter().map(|j| 0.9 * j.effort).collect();
     let reference = topp::duration(&chain, path.as_ref(), &seed, &limits, 20_000);

@@ -74,7 +74,7 @@ fn other_paths_are_optimal_against_reachability_analysis() {
     let rel = (ours - reference).abs() / reference;
     println!("segment: planner {ours:.6} s, reachability {reference:.6} s ({rel:.2e})");
     assert!(
-        rel < 1e-4,
+        rel < 1.4e-5,
         "segment: planner {ours} vs reachability {reference}: {rel:.2e} (measured 1.25e-5)"
     );
     let circle = Circle::new([0.1, 0.35], 0.08, 1.0, false, 1.0);
@@ -83,7 +83,7 @@ fn other_paths_are_optimal_against_reachability_analysis() {
     let rel = (ours - reference).abs() / reference;
     println!("clockwise circle: planner {ours:.6} s, reachability {reference:.6} s ({rel:.2e})");
     assert!(
-        rel < 1e-4,
+        rel < 1.4e-5,
         "circle: planner {ours} vs reachability {reference}: {rel:.2e} (measured 1.24e-5)"
     );
 }
