@@ -9,8 +9,8 @@
 
 pub mod check;
 mod prepare;
+#[doc(hidden)]
+pub mod testing;
 
 pub use crate::sim::ScenarioResult;
-pub use prepare::{
-    plant_and_model, prepare, run_scenario, ControllerHook, PlantAndModel, Prepared,
-};
+pub use prepare::{plant_and_model, prepare, run_scenario, PlantAndModel, Prepared};
