@@ -10,7 +10,7 @@ use super::model_cmd::Floats;
 use super::{parse_list, CliError};
 use crate::bench::{plant_and_model, PlantAndModel};
 use crate::model::{kinematics, Chain, ModelData};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, UrdfInput};
 
 fn parse_floats(s: &str) -> Result<Floats, String> {
     parse_list(s).map(Floats)
@@ -142,11 +142,19 @@ pub fn run(a: MismatchArgs) -> Result<u8, CliError> {
     let d = [tp[0] - tm[0], tp[1] - tm[1], tp[2] - tm[2]];
     let dn = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
     let diffs = differences(&pm);
+    let model_file = match &scenario.urdf {
+        UrdfInput::File(p) => p.display().to_string(),
+        UrdfInput::Builtin { name, .. } => (*name).to_string(),
+    };
+    let plant_file = scenario
+        .plant_urdf
+        .as_ref()
+        .map_or_else(|| model_file.clone(), |p| p.display().to_string());
     if a.json {
         let out = json!({
             "scenario": scenario.name,
-            "model_urdf": pm.model.file.display().to_string(),
-            "plant_urdf": pm.plant.file.display().to_string(),
+            "model_urdf": model_file,
+            "plant_urdf": plant_file,
             "mismatch": scenario.mismatch,
             "differences": diffs.iter().map(|d| json!({
                 "what": d.what, "model": d.model, "plant": d.plant,
@@ -165,8 +173,8 @@ pub fn run(a: MismatchArgs) -> Result<u8, CliError> {
     println!(
         "scenario {}: the controllers' model from {}, the plant from {}{}",
         scenario.name,
-        pm.model.file.display(),
-        pm.plant.file.display(),
+        model_file,
+        plant_file,
         if scenario.mismatch.is_empty() {
             ""
         } else {
