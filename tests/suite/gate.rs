@@ -110,16 +110,20 @@ fn a_run_that_never_settles_fails_its_settle_bounds() {
     });
     let (code, stdout, stderr) = pathtrack(&["check", &f]);
     assert_eq!(code, Some(1), "{stdout}{stderr}");
-    for metric in ["settle_time_s", "settled_max_normal_error_m"] {
-        let line = stdout
+    let line = |metric: &str| {
+        stdout
             .lines()
-            .find(|l| l.contains("arai-tachi") && l.contains(metric))
-            .unwrap_or_else(|| panic!("no {metric} outcome:\n{stdout}"));
-        assert!(
-            line.starts_with("FAIL") && line.contains("never settled"),
-            "{line}"
-        );
-    }
+            .find(|l| l.contains("arai-tachi ") && l.contains(metric))
+            .unwrap_or_else(|| panic!("no {metric} outcome:\n{stdout}"))
+    };
+    let settle = line("settle_time_s");
+    assert!(
+        settle.starts_with("FAIL") && settle.contains("never settled"),
+        "{settle}"
+    );
+    // The error over the run's tail is defined, and millimetres: it fails too.
+    let tail = line("tail_max_normal_error_m");
+    assert!(tail.starts_with("FAIL"), "{tail}");
 }
 
 #[test]

@@ -234,10 +234,11 @@ fn higher_gains_help_the_proposed_method_and_hurt_computed_torque() {
         c("computed-torque-w15") < c("computed-torque-w30")
             && c("computed-torque-w30") < c("computed-torque-w60")
     );
-    // The proposed method never commands beyond the limits, before or after any clamp.
+    // The proposed method never commands beyond the limits, before any clamp, but by rounding
+    // (measured 2.2e-15, 9.1e-15, 6.9e-15); without torque noise the loop sends what it returned.
     for n in ["arai-tachi-w15", "arai-tachi-w30", "arai-tachi-w60"] {
-        assert_eq!(c(n), 0.0);
-        assert!(by_name(&r, n).max_eq17_excess < 1e-9, "{n}");
+        assert!(c(n) < 1e-13, "{n}: {}", c(n));
+        assert_eq!(c(n), by_name(&r, n).max_eq17_excess, "{n}");
     }
     for m in &r.runs {
         assert!(
