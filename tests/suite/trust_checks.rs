@@ -182,9 +182,12 @@ fn peak_excess_and_the_tail_error_are_measured_and_can_fail() {
 
 /// Every period's command as the loop sent it, the applied torque, the limits and the loop's
 /// excess of the controller's command.
+/// One period: the command, the applied torque, the limits, the loop's excess.
+type Period = (Vec<f64>, Vec<f64>, Vec<f64>, f64);
+
 #[derive(Default)]
 struct Torques {
-    rows: Vec<(Vec<f64>, Vec<f64>, Vec<f64>, f64)>,
+    rows: Vec<Period>,
     metrics: Vec<Metrics>,
 }
 
