@@ -43,12 +43,14 @@ pub struct MonteCarloSpec {
     #[serde(flatten, default)]
     pub drive: Box<DriveRanges>,
     /// `[montecarlo.mismatch]`: ranges of the plant's named perturbations (checked against
-    /// the plant before any run: `Prepared::check_mismatch_ranges`).
-    #[serde(
-        default,
-        skip_serializing_if = "crate::plant::MismatchRanges::is_empty"
-    )]
-    pub mismatch: crate::plant::MismatchRanges,
+    /// the plant before any run: `Prepared::check_mismatch_ranges`). (Boxed, like `drive`.)
+    #[serde(default, skip_serializing_if = "no_mismatch_ranges")]
+    pub mismatch: Box<crate::plant::MismatchRanges>,
+}
+
+/// Whether a spec has no `[montecarlo.mismatch]` range (its study file then has no key for it).
+fn no_mismatch_ranges(m: &impl AsRef<crate::plant::MismatchRanges>) -> bool {
+    m.as_ref().is_empty()
 }
 
 /// `montecarlo.runs`, of the file or the command line.
@@ -77,7 +79,7 @@ pub(super) fn read(
         sensor_noise_qd_std: c
             .nonneg_range("montecarlo.sensor_noise_qd_std", &mc.sensor_noise_qd_std)?,
         drive: Box::new(super::drive_keys::read_ranges(c.file, mc)?),
-        mismatch: super::mismatch_keys::read_ranges(c, mc)?,
+        mismatch: Box::new(super::mismatch_keys::read_ranges(c, mc)?),
     }))
 }
 
