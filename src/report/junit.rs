@@ -254,30 +254,32 @@ fn seconds(t: f64) -> String {
 /// The JUnit XML document of `suites` under `<testsuites name="…">`.
 pub fn to_xml(name: &str, suites: &[Suite]) -> String {
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    // Writing into a Vec cannot fail.
+    let written = write_document(&mut w, name, suites);
+    debug_assert!(written.is_ok());
+    String::from_utf8(w.into_inner()).unwrap_or_default()
+}
+
+fn write_document(w: &mut Writer<Vec<u8>>, name: &str, suites: &[Suite]) -> std::io::Result<()> {
     let tests: usize = suites.iter().map(|s| s.cases.len()).sum();
     let failures: usize = suites.iter().map(Suite::failures).sum();
     let errors: usize = suites.iter().map(Suite::errors).sum();
     let time: f64 = suites.iter().map(|s| s.time_s).sum();
-    let io = (|| -> std::io::Result<()> {
-        w.get_mut()
-            .write_all(b"<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n")?;
-        w.create_element("testsuites")
-            .with_attribute(("name", clean(name).as_str()))
-            .with_attribute(("tests", tests.to_string().as_str()))
-            .with_attribute(("failures", failures.to_string().as_str()))
-            .with_attribute(("errors", errors.to_string().as_str()))
-            .with_attribute(("time", seconds(time).as_str()))
-            .write_inner_content(|w| {
-                for s in suites {
-                    write_suite(w, s)?;
-                }
-                Ok(())
-            })?;
-        w.get_mut().write_all(b"\n")
-    })();
-    // Writing into a Vec cannot fail.
-    debug_assert!(io.is_ok());
-    String::from_utf8(w.into_inner()).unwrap_or_default()
+    w.get_mut()
+        .write_all(b"<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n")?;
+    w.create_element("testsuites")
+        .with_attribute(("name", clean(name).as_str()))
+        .with_attribute(("tests", tests.to_string().as_str()))
+        .with_attribute(("failures", failures.to_string().as_str()))
+        .with_attribute(("errors", errors.to_string().as_str()))
+        .with_attribute(("time", seconds(time).as_str()))
+        .write_inner_content(|w| {
+            for s in suites {
+                write_suite(w, s)?;
+            }
+            Ok(())
+        })?;
+    w.get_mut().write_all(b"\n")
 }
 
 fn write_suite(w: &mut Writer<Vec<u8>>, s: &Suite) -> std::io::Result<()> {

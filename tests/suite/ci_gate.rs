@@ -364,7 +364,7 @@ fn the_check_report_is_static_with_figures_highlighted_failures_and_working_link
     // Three figures of the scenario and one torque figure per controller.
     assert_eq!(
         html.matches("<svg").count(),
-        3 + 3,
+        6,
         "{}",
         &html[..2000.min(html.len())]
     );
@@ -413,7 +413,7 @@ fn the_run_report_links_the_recordings_of_out() {
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     let html = std::fs::read_to_string(report.join("index.html")).unwrap();
     assert_static(&html);
-    assert_eq!(html.matches("<svg").count(), 3 + 3);
+    assert_eq!(html.matches("<svg").count(), 6);
     let links: Vec<String> = hrefs(&html)
         .into_iter()
         .filter(|l| !l.starts_with('#'))
