@@ -88,7 +88,7 @@ fn thin(points: &[[f64; 2]]) -> Vec<(f64, f64)> {
     let k = points.len().div_ceil(MAX_POINTS).max(1);
     let mut out: Vec<(f64, f64)> = points.iter().step_by(k).map(|p| (p[0], p[1])).collect();
     if let Some(l) = points.last() {
-        if (points.len() - 1) % k != 0 {
+        if !(points.len() - 1).is_multiple_of(k) {
             out.push((l[0], l[1]));
         }
     }
