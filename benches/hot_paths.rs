@@ -15,7 +15,7 @@ use pathtrack::control::{
 use pathtrack::model::{Chain, ModelData, UrdfSource};
 use pathtrack::path::curve::{ArcLength, CubicSpline};
 use pathtrack::path::TubeMap;
-use pathtrack::path::{Circle, PathMap};
+use pathtrack::path::{BlendedPolyline, Circle, PathMap};
 use pathtrack::plan::{plan, PlanOptions};
 use pathtrack::plant::{DriveOptions, DrivenPlant, Plant, PlantOptions, RapierPlant};
 use pathtrack::record::NullRecorder;
@@ -42,7 +42,7 @@ fn planning(c: &mut Criterion) {
     let circle = Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0);
     for resolution in [500, 1000] {
         let o = PlanOptions {
-            resolution,
+            resolution: Some(resolution),
             verify_factor: 0,
             ..Default::default()
         };
@@ -261,10 +261,75 @@ fn tube_paths(c: &mut Criterion) {
             })
         },
     );
+    // Issue 26: the adaptive default (no resolution) with its verification replay, on the
+    // spline contour, the pick-and-place move (30 mm and 10 mm blends) and a 2.1 m zig-zag.
+    let pick = |r: f64| {
+        TubeMap::new(
+            Arc::new(
+                BlendedPolyline::new(
+                    &[[0.15, 0.30], [0.15, 0.45], [-0.15, 0.45], [-0.15, 0.30]],
+                    r,
+                    false,
+                )
+                .unwrap(),
+            ),
+            1.0,
+        )
+    };
+    let zigzag = TubeMap::new(
+        Arc::new(
+            BlendedPolyline::new(
+                &[
+                    [0.30, 0.20],
+                    [-0.30, 0.20],
+                    [-0.30, 0.45],
+                    [0.30, 0.45],
+                    [0.30, 0.25],
+                    [-0.20, 0.30],
+                ],
+                0.03,
+                false,
+            )
+            .unwrap(),
+        ),
+        1.0,
+    );
+    let defaults: [(&str, Arc<dyn PathMap>); 4] = [
+        ("the spline contour", contour()),
+        ("pick-and-place, 30 mm blends", Arc::new(pick(0.03))),
+        ("pick-and-place, 10 mm blends", Arc::new(pick(0.01))),
+        ("a 2.1 m zig-zag, 30 mm blends", Arc::new(zigzag)),
+    ];
+    for (name, path) in &defaults {
+        for verify_factor in [0, 10] {
+            let o = PlanOptions {
+                torque_margin: 0.9,
+                verify_factor,
+                ..Default::default()
+            };
+            let what = if verify_factor > 0 {
+                "with its replay"
+            } else {
+                "no replay"
+            };
+            c.bench_function(
+                &format!("plan at the default: {name} ({what})"),
+                |b| {
+                    b.iter(|| {
+                        black_box(
+                            plan(&chain, path.as_ref(), &[0.0, 1.5], &o)
+                                .unwrap()
+                                .duration,
+                        )
+                    })
+                },
+            );
+        }
+    }
     let path = contour();
     for resolution in [500, 1000] {
         let o = PlanOptions {
-            resolution,
+            resolution: Some(resolution),
             torque_margin: 0.9,
             verify_factor: 0,
         };
@@ -291,7 +356,7 @@ fn tube_paths(c: &mut Criterion) {
         })
     });
     let o = PlanOptions {
-        resolution: 1000,
+        resolution: Some(1000),
         torque_margin: 0.9,
         ..Default::default()
     };

@@ -29,6 +29,7 @@ pub fn run(a: PlanArgs) -> Result<u8, CliError> {
             "duration_s": plan.duration,
             "torque_margin": plan.torque_margin,
             "resolution": plan.resolution,
+            "resolution_auto": plan.resolution_auto,
             "nodes": plan.s.len(),
             "switching_points": plan.switching_points,
             "singular_points": plan.singular_points,
@@ -44,10 +45,15 @@ pub fn run(a: PlanArgs) -> Result<u8, CliError> {
     }
     println!("scenario {}: {}", scenario.name, prep.path.describe());
     println!(
-        "duration {:.6} s  (torque margin {}, resolution {}, {} nodes, planned in {:.3} ms)",
+        "duration {:.6} s  (torque margin {}, resolution {}{}, {} nodes, planned in {:.3} ms)",
         plan.duration,
         plan.torque_margin,
         plan.resolution,
+        if plan.resolution_auto {
+            " chosen by the planner"
+        } else {
+            ""
+        },
         plan.s.len(),
         plan.plan_time_ms
     );

@@ -15,6 +15,9 @@ pub mod verify;
 
 pub use controllable::{ControllableSets, Reserve, Shift};
 pub use error::PlanError;
-pub use planner::{plan, PlanOptions, RESOLUTIONS};
+pub use planner::{
+    plan, PlanOptions, DEFAULT_RESOLUTION, MAX_ADAPTIVE_INTERVALS, MAX_ADAPTIVE_ROUNDS,
+    RESOLUTIONS, TARGET_EXCESS,
+};
 pub use profile::{Plan, SingularPoint, SwitchKind, SwitchPoint};
 pub use summary::PlanSummary;

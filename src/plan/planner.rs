@@ -32,8 +32,11 @@ use crate::path::PathMap;
 /// Planner options.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanOptions {
-    /// Uniform intervals over `[s0, sf]` (default 500).
-    pub resolution: usize,
+    /// Uniform intervals over `[s0, sf]`; `None` (the default): chosen by the planner, which
+    /// starts from [`DEFAULT_RESOLUTION`] uniform intervals and refines the grid locally where
+    /// the plan's torque leaves the limits, until the largest excess is at most
+    /// [`TARGET_EXCESS`] ([`plan`]).
+    pub resolution: Option<usize>,
     /// Fraction of each torque limit the plan may use, in (0, 1] (default 1.0): the feedback's
     /// headroom at the singular points, where the plan touches the velocity curve (method §6,
     /// "singular points"); the controllers use the full limits.
@@ -45,10 +48,50 @@ pub struct PlanOptions {
 impl Default for PlanOptions {
     fn default() -> Self {
         PlanOptions {
-            resolution: 500,
+            resolution: None,
             torque_margin: 1.0,
             verify_factor: 10,
         }
+    }
+}
+
+/// The uniform intervals the adaptive default starts from (and today's explicit default).
+pub const DEFAULT_RESOLUTION: usize = 500;
+
+/// The replay excess the adaptive default refines to (0.05 % of a limit), a tenth of the
+/// verification bound [`verify::MAX_REPLAY_EXCESS`].
+pub const TARGET_EXCESS: f64 = 5e-4;
+
+/// The adaptive default's cap: at most this many intervals in its grid (before the inserted
+/// points) and this many refinement rounds; a plan that reaches either is kept as it is (its
+/// replay still has to pass [`verify::MAX_REPLAY_EXCESS`]).
+pub const MAX_ADAPTIVE_INTERVALS: usize = 200_000;
+/// See [`MAX_ADAPTIVE_INTERVALS`].
+pub const MAX_ADAPTIVE_ROUNDS: usize = 24;
+
+/// The grid the planner samples before its inserted points: the nodes, and the uniform step
+/// they were laid out with (the IK seeds' prediction step, kept exactly as the uniform grid had
+/// it so that an unrefined adaptive plan is bit for bit the explicit plan at the same count).
+struct Base {
+    s: Vec<f64>,
+    uniform_h: Option<f64>,
+    /// The uniform count it started from (the zero-inertia slopes' difference step).
+    count: usize,
+}
+
+impl Base {
+    fn uniform(s0: f64, sf: f64, count: usize) -> Self {
+        Base {
+            s: (0..=count)
+                .map(|k| s0 + (sf - s0) * k as f64 / count as f64)
+                .collect(),
+            uniform_h: Some((sf - s0) / count as f64),
+            count,
+        }
+    }
+
+    fn intervals(&self) -> usize {
+        self.s.len() - 1
     }
 }
 
@@ -63,6 +106,8 @@ struct Profile {
     u_end: Vec<f64>,
     theta: Vec<[f64; MAX_DOF]>,
     mvc: Vec<f64>,
+    /// The arm at each node (its coefficients, for the adaptive default's estimate).
+    samples: Vec<Sample>,
 }
 
 impl Profile {
@@ -74,6 +119,7 @@ impl Profile {
             u_end: Vec::with_capacity(m),
             theta: Vec::with_capacity(m),
             mvc: Vec::with_capacity(m),
+            samples: Vec::with_capacity(m),
         }
     }
     fn push_node(&mut self, nd: &Sample, x: f64, mvc: f64) {
@@ -81,6 +127,7 @@ impl Profile {
         self.x.push(x);
         self.theta.push(nd.theta);
         self.mvc.push(mvc);
+        self.samples.push(*nd);
     }
     fn push_interval(&mut self, u0: f64, u1: f64) {
         self.u_start.push(u0);
@@ -250,6 +297,17 @@ enum Arc {
 
 /// Plans the minimum-time rest-to-rest motion of `chain` along `path`, starting the
 /// inverse kinematics at `ik_seed` (joint positions near the wanted solution at s0).
+///
+/// With an explicit [`PlanOptions::resolution`] the grid is that many uniform intervals (plus
+/// the inserted points). Without one the planner chooses: it plans on
+/// [`DEFAULT_RESOLUTION`] uniform intervals, estimates each interval's torque excess from its
+/// own coefficients (at both ends and the middle), splits every interval whose estimate is
+/// above 40 % of [`TARGET_EXCESS`] into `⌈√(excess / that)⌉` (2–16) parts and plans again,
+/// until no estimate is above 80 % of the target; then the verification replay must find at
+/// most [`TARGET_EXCESS`], or the intervals around its worst point are split too. It stops at
+/// [`MAX_ADAPTIVE_INTERVALS`] or [`MAX_ADAPTIVE_ROUNDS`]. A plan that needs no refinement is
+/// bit for bit the plan at the explicit default resolution. [`Plan::resolution`] is the
+/// grid's interval count, [`Plan::resolution_auto`] says it was chosen.
 pub fn plan(
     chain: &Chain,
     path: &dyn PathMap,
@@ -273,16 +331,161 @@ pub fn plan(
         .map(|j| j.effort * options.torque_margin)
         .collect();
     let (s0, sf) = path.s_range();
+    let auto = options.resolution.is_none();
+    let count = options.resolution.unwrap_or(DEFAULT_RESOLUTION);
+    let mut base = Base::uniform(s0, sf, count);
+    let mut verify_ms = 0.0;
+    let mut rounds = 0;
+    loop {
+        let (mut plan, samples) =
+            plan_on(&mut sampler, chain, path, ik_seed, &base, &limits, options)?;
+        plan.resolution_auto = auto;
+        let can_refine = auto && rounds < MAX_ADAPTIVE_ROUNDS;
+        if can_refine {
+            let estimate = estimate_excess(&mut sampler, &plan, &samples, chain)?;
+            let worst = estimate.iter().fold(0.0f64, |m, v| m.max(*v));
+            if worst > ESTIMATE_DONE * TARGET_EXCESS
+                && refine(&mut base, &plan.s, &estimate, ESTIMATE_SPLIT * TARGET_EXCESS)
+            {
+                rounds += 1;
+                continue;
+            }
+        }
+        plan.plan_time_ms = started.elapsed().as_secs_f64() * 1e3 - verify_ms;
+        if options.verify_factor > 0 {
+            let t = Instant::now();
+            let v = verify::replay(&plan, chain, path, options.verify_factor)?;
+            verify_ms += t.elapsed().as_secs_f64() * 1e3;
+            if can_refine && v.max_excess > TARGET_EXCESS {
+                // The estimate missed it: split the intervals around the replay's worst point.
+                let k = plan.interval(v.at_s);
+                let mut estimate = vec![0.0; plan.s.len() - 1];
+                for e in &mut estimate[k.saturating_sub(1)..(k + 2).min(plan.s.len() - 1)] {
+                    *e = v.max_excess;
+                }
+                if refine(&mut base, &plan.s, &estimate, ESTIMATE_SPLIT * TARGET_EXCESS) {
+                    rounds += 1;
+                    continue;
+                }
+            }
+            plan.max_torque_excess = v.max_excess;
+            plan.max_excess_s = v.at_s;
+            if v.max_excess.is_nan() || v.max_excess > verify::MAX_REPLAY_EXCESS {
+                return Err(PlanError::Verification {
+                    s: v.at_s,
+                    excess: v.max_excess,
+                    bound: verify::MAX_REPLAY_EXCESS,
+                });
+            }
+        }
+        return Ok(plan);
+    }
+}
 
-    let count = options.resolution;
+/// The adaptive default stops refining when no interval's estimate is above this fraction of
+/// [`TARGET_EXCESS`] (the replay's ten points per interval find a little more than the
+/// estimate's three).
+const ESTIMATE_DONE: f64 = 0.8;
+/// ... and, when it refines, splits the intervals whose estimate is above this fraction.
+const ESTIMATE_SPLIT: f64 = 0.4;
+
+/// The torque excess of the plan's own `(x, s̈)` under the planner's coefficients, relative to
+/// each effort, per interval: the largest at its two ends (the nodes' coefficients) and at its
+/// middle (the arm placed on the path there). Zero-length intervals (the two sides of a
+/// curvature break) have none.
+fn estimate_excess(
+    sampler: &mut Sampler,
+    plan: &Plan,
+    samples: &[Sample],
+    chain: &Chain,
+) -> Result<Vec<f64>, PlanError> {
+    let n = plan.n;
+    let (s0, sf) = plan.s_range();
+    let h_min = 1e-9 * (sf - s0);
+    let excess = |c: &Coefficients, x: f64, u: f64| {
+        (0..n).fold(0.0f64, |m, i| {
+            m.max((c.torque(i, x, u).abs() - plan.limits[i]) / chain.joints[i].effort)
+        })
+    };
+    let m = plan.s.len();
+    let mut out = vec![0.0; m - 1];
+    for k in 0..m - 1 {
+        let h = plan.s[k + 1] - plan.s[k];
+        if h < h_min {
+            continue;
+        }
+        let ends = excess(&samples[k].coef, plan.x[k], plan.u_start[k])
+            .max(excess(&samples[k + 1].coef, plan.x[k + 1], plan.u_end[k]));
+        let s = plan.s[k] + 0.5 * h;
+        let mut seed = [0.0; MAX_DOF];
+        for i in 0..n {
+            seed[i] = 0.5 * (plan.theta[k][i] + plan.theta[k + 1][i]);
+        }
+        let mid = sampler.sample(s, &seed)?;
+        let (x, u) = plan.state(s);
+        out[k] = ends.max(excess(&mid.coef, x, u)).max(0.0);
+    }
+    Ok(out)
+}
+
+/// Splits every interval of the base grid that holds the middle of a plan interval whose
+/// estimate is above `threshold` into `⌈√(estimate / threshold)⌉` (2–16) equal parts (the
+/// excess falls with the square of the interval). False if nothing was split or the grid would
+/// pass [`MAX_ADAPTIVE_INTERVALS`].
+fn refine(base: &mut Base, s: &[f64], estimate: &[f64], threshold: f64) -> bool {
+    let mut split = vec![1usize; base.intervals()];
+    for (k, &e) in estimate.iter().enumerate() {
+        if !(e > threshold) {
+            continue;
+        }
+        let mid = 0.5 * (s[k] + s[k + 1]);
+        let j = base
+            .s
+            .partition_point(|v| *v <= mid)
+            .saturating_sub(1)
+            .min(base.intervals() - 1);
+        let parts = ((e / threshold).sqrt().ceil() as usize).clamp(2, 16);
+        split[j] = split[j].max(parts);
+    }
+    let total: usize = split.iter().sum();
+    if total == base.intervals() || total > MAX_ADAPTIVE_INTERVALS {
+        return false;
+    }
+    let mut out = Vec::with_capacity(total + 1);
+    for (j, &parts) in split.iter().enumerate() {
+        let (a, b) = (base.s[j], base.s[j + 1]);
+        out.push(a);
+        for i in 1..parts {
+            out.push(a + (b - a) * i as f64 / parts as f64);
+        }
+    }
+    out.push(base.s[base.s.len() - 1]);
+    base.s = out;
+    base.uniform_h = None;
+    true
+}
+
+/// One plan on the grid `base` (with the inserted points), not yet verified: the plan and the
+/// arm at each of its nodes.
+fn plan_on(
+    sampler: &mut Sampler,
+    chain: &Chain,
+    path: &dyn PathMap,
+    ik_seed: &[f64],
+    base: &Base,
+    limits: &[f64],
+    options: &PlanOptions,
+) -> Result<(Plan, Vec<Sample>), PlanError> {
+    let n = chain.dof();
+    let (s0, sf) = path.s_range();
     let Grid {
         nodes,
         mvc,
         singular_s,
-    } = build_grid(&mut sampler, chain, path, ik_seed, count, &limits)?;
-    let back = integrate_backward(&nodes, &mvc, &limits);
+    } = build_grid(sampler, chain, path, ik_seed, base, limits)?;
+    let back = integrate_backward(&nodes, &mvc, limits);
     let (out, mut switching_points) =
-        integrate_forward(&mut sampler, chain, &nodes, &mvc, &back, &limits)?;
+        integrate_forward(sampler, chain, &nodes, &mvc, &back, limits)?;
     let Profile {
         s: out_s,
         x,
@@ -290,6 +493,7 @@ pub fn plan(
         u_end,
         theta,
         mvc,
+        samples,
     } = out;
     let m = out_s.len();
     // Touches of the velocity curve.
@@ -340,7 +544,7 @@ pub fn plan(
         })
         .collect();
 
-    let mut plan = Plan {
+    let plan = Plan {
         n,
         s: out_s,
         x,
@@ -354,25 +558,13 @@ pub fn plan(
         singular_points,
         max_torque_excess: 0.0,
         max_excess_s: s0,
-        resolution: count,
+        resolution: base.intervals(),
+        resolution_auto: false,
         torque_margin: options.torque_margin,
-        limits: limits.clone(),
+        limits: limits.to_vec(),
         plan_time_ms: 0.0,
     };
-    plan.plan_time_ms = started.elapsed().as_secs_f64() * 1e3;
-    if options.verify_factor > 0 {
-        let v = verify::replay(&plan, chain, path, options.verify_factor)?;
-        plan.max_torque_excess = v.max_excess;
-        plan.max_excess_s = v.at_s;
-        if v.max_excess.is_nan() || v.max_excess > verify::MAX_REPLAY_EXCESS {
-            return Err(PlanError::Verification {
-                s: v.at_s,
-                excess: v.max_excess,
-                bound: verify::MAX_REPLAY_EXCESS,
-            });
-        }
-    }
-    Ok(plan)
+    Ok((plan, samples))
 }
 
 /// How far either side of a curvature break its two nodes sit: a few units in the last place
@@ -415,10 +607,10 @@ fn insert_breaks(
 pub const RESOLUTIONS: std::ops::RangeInclusive<usize> = 10..=1_000_000;
 
 fn check_options(o: &PlanOptions) -> Result<(), PlanError> {
-    if !RESOLUTIONS.contains(&o.resolution) {
+    if let Some(r) = o.resolution.filter(|r| !RESOLUTIONS.contains(r)) {
         return Err(PlanError::Option {
             field: "resolution",
-            value: o.resolution.to_string(),
+            value: r.to_string(),
             reason: format!(
                 "must be between {} and {}",
                 RESOLUTIONS.start(),
@@ -640,25 +832,30 @@ struct Grid {
     singular_s: Vec<(f64, usize)>,
 }
 
-/// Step 1: `count` uniform intervals, the curvature breaks as node pairs, and exact nodes at
-/// the zero-inertia points and the velocity curve's local minima.
+/// Step 1: the base grid's intervals (`count` uniform ones, or the adaptive default's refined
+/// grid), the curvature breaks as node pairs, and exact nodes at the zero-inertia points and
+/// the velocity curve's local minima.
 fn build_grid(
     sampler: &mut Sampler,
     chain: &Chain,
     path: &dyn PathMap,
     ik_seed: &[f64],
-    count: usize,
+    base: &Base,
     limits: &[f64],
 ) -> Result<Grid, PlanError> {
     let n = chain.dof();
     let (s0, sf) = path.s_range();
-    let mut nodes: Vec<Sample> = Vec::with_capacity(count + 16);
+    let count = base.count;
+    let mut nodes: Vec<Sample> = Vec::with_capacity(base.s.len() + 16);
     let mut seed = [0.0; MAX_DOF];
     seed[..n].copy_from_slice(ik_seed);
-    for k in 0..=count {
-        let s = s0 + (sf - s0) * k as f64 / count as f64;
+    for (k, &s) in base.s.iter().enumerate() {
         let sample = sampler.sample(s, &seed)?;
-        seed = Sampler::predict(&sample, (sf - s0) / count as f64);
+        let step = match base.uniform_h {
+            Some(h) => h,
+            None => base.s.get(k + 1).map_or(0.0, |next| next - s),
+        };
+        seed = Sampler::predict(&sample, step);
         nodes.push(sample);
     }
     let h_min = 1e-9 * (sf - s0);

@@ -85,8 +85,12 @@ pub struct Plan {
     pub max_torque_excess: f64,
     /// Where it occurs.
     pub max_excess_s: f64,
-    /// Uniform intervals requested; the node count also has the inserted points.
+    /// Intervals of the planner's grid: the uniform intervals requested, or those the
+    /// adaptive default chose (refined locally from 500); the node count also has the inserted
+    /// points.
     pub resolution: usize,
+    /// Whether the planner chose the grid (no explicit resolution: the adaptive default).
+    pub resolution_auto: bool,
     /// Fraction of each torque limit the plan used.
     pub torque_margin: f64,
     /// The planning limits (margin × effort).

@@ -17,7 +17,7 @@ pub(super) fn read(c: &Check, raw: &RawPlan) -> Result<PlanOptions, ScenarioErro
         plan.torque_margin = m;
     }
     if let Some(r) = raw.resolution {
-        plan.resolution = c.count("plan.resolution", r.into(), &RESOLUTIONS)?;
+        plan.resolution = Some(c.count("plan.resolution", r.into(), &RESOLUTIONS)?);
     }
     Ok(plan)
 }

@@ -23,6 +23,7 @@ mod no_alloc;
 mod paper_claims;
 mod paths;
 mod plan;
+mod plan_default;
 mod plant;
 mod properties;
 mod push;

@@ -62,7 +62,7 @@ fn controllers_allocate_nothing_at(
     let chain = Chain::from_urdf(&urdf, None).unwrap();
     let n = chain.dof();
     let o = PlanOptions {
-        resolution,
+        resolution: Some(resolution),
         ..Default::default()
     };
     let p = Arc::new(plan(&chain, path.as_ref(), seed, &o).unwrap());

@@ -25,7 +25,7 @@ fn scara() -> Chain {
 
 fn duration(path: &dyn PathMap, resolution: usize, margin: f64, verify: bool) -> f64 {
     let o = PlanOptions {
-        resolution,
+        resolution: Some(resolution),
         torque_margin: margin,
         verify_factor: if verify { 10 } else { 0 },
     };
@@ -207,7 +207,7 @@ impl PathMap for HiddenBreaks {
 
 fn plan_at(path: &dyn PathMap, resolution: usize) -> pathtrack::plan::Plan {
     let o = PlanOptions {
-        resolution,
+        resolution: Some(resolution),
         torque_margin: 0.9,
         verify_factor: 0,
     };
@@ -284,7 +284,7 @@ fn the_3d_spline_plan_converges_and_is_optimal() {
     let seed = [0.0, 1.5, 0.0];
     let at = |r: usize, verify: bool| {
         let o = PlanOptions {
-            resolution: r,
+            resolution: Some(r),
             torque_margin: 0.9,
             verify_factor: if verify { 10 } else { 0 },
         };

@@ -22,7 +22,7 @@ const SEED: [f64; 2] = [0.0, 1.5];
 
 fn plan_with(chain: &Chain, path: &dyn PathMap, seed: &[f64], resolution: usize) -> Plan {
     let o = PlanOptions {
-        resolution,
+        resolution: Some(resolution),
         ..Default::default()
     };
     plan(chain, path, seed, &o).unwrap()
@@ -31,7 +31,7 @@ fn plan_with(chain: &Chain, path: &dyn PathMap, seed: &[f64], resolution: usize)
 #[test]
 fn paper_lap_duration_is_resolution_independent() {
     let chain = scara();
-    let default = PlanOptions::default().resolution;
+    let default = pathtrack::plan::DEFAULT_RESOLUTION;
     let t = plan_with(&chain, &paper_circle(), &SEED, default).duration;
     for res in [default / 2, default * 2] {
         let other = plan_with(&chain, &paper_circle(), &SEED, res).duration;
@@ -219,7 +219,7 @@ fn planning_margin_scales_the_limits() {
     let full = plan_with(&chain, &paper_circle(), &SEED, 500);
     let o = PlanOptions {
         torque_margin: 0.9,
-        resolution: 500,
+        resolution: Some(500),
         ..Default::default()
     };
     let reduced = plan(&chain, &paper_circle(), &SEED, &o).unwrap();

@@ -466,7 +466,7 @@ proptest! {
         let angle = start_angle.rem_euclid(std::f64::consts::TAU);
         let path = Circle::new([0.0, 0.4], radius, angle, ccw, laps);
         let options = PlanOptions {
-            resolution,
+            resolution: Some(resolution),
             torque_margin: margin,
             ..PlanOptions::default()
         };
