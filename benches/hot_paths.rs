@@ -312,18 +312,15 @@ fn tube_paths(c: &mut Criterion) {
             } else {
                 "no replay"
             };
-            c.bench_function(
-                &format!("plan at the default: {name} ({what})"),
-                |b| {
-                    b.iter(|| {
-                        black_box(
-                            plan(&chain, path.as_ref(), &[0.0, 1.5], &o)
-                                .unwrap()
-                                .duration,
-                        )
-                    })
-                },
-            );
+            c.bench_function(&format!("plan at the default: {name} ({what})"), |b| {
+                b.iter(|| {
+                    black_box(
+                        plan(&chain, path.as_ref(), &[0.0, 1.5], &o)
+                            .unwrap()
+                            .duration,
+                    )
+                })
+            });
         }
     }
     let path = contour();

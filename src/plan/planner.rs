@@ -345,7 +345,12 @@ pub fn plan(
             let estimate = estimate_excess(&mut sampler, &plan, &samples, chain)?;
             let worst = estimate.iter().fold(0.0f64, |m, v| m.max(*v));
             if worst > ESTIMATE_DONE * TARGET_EXCESS
-                && refine(&mut base, &plan.s, &estimate, ESTIMATE_SPLIT * TARGET_EXCESS)
+                && refine(
+                    &mut base,
+                    &plan.s,
+                    &estimate,
+                    ESTIMATE_SPLIT * TARGET_EXCESS,
+                )
             {
                 rounds += 1;
                 continue;
@@ -363,7 +368,12 @@ pub fn plan(
                 for e in &mut estimate[k.saturating_sub(1)..(k + 2).min(plan.s.len() - 1)] {
                     *e = v.max_excess;
                 }
-                if refine(&mut base, &plan.s, &estimate, ESTIMATE_SPLIT * TARGET_EXCESS) {
+                if refine(
+                    &mut base,
+                    &plan.s,
+                    &estimate,
+                    ESTIMATE_SPLIT * TARGET_EXCESS,
+                ) {
                     rounds += 1;
                     continue;
                 }
@@ -414,8 +424,11 @@ fn estimate_excess(
         if h < h_min {
             continue;
         }
-        let ends = excess(&samples[k].coef, plan.x[k], plan.u_start[k])
-            .max(excess(&samples[k + 1].coef, plan.x[k + 1], plan.u_end[k]));
+        let ends = excess(&samples[k].coef, plan.x[k], plan.u_start[k]).max(excess(
+            &samples[k + 1].coef,
+            plan.x[k + 1],
+            plan.u_end[k],
+        ));
         let s = plan.s[k] + 0.5 * h;
         let mut seed = [0.0; MAX_DOF];
         for i in 0..n {
@@ -435,7 +448,7 @@ fn estimate_excess(
 fn refine(base: &mut Base, s: &[f64], estimate: &[f64], threshold: f64) -> bool {
     let mut split = vec![1usize; base.intervals()];
     for (k, &e) in estimate.iter().enumerate() {
-        if !(e > threshold) {
+        if e.is_nan() || e <= threshold {
             continue;
         }
         let mid = 0.5 * (s[k] + s[k + 1]);
