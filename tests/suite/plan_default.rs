@@ -385,17 +385,20 @@ fn workspace_points(count: usize) -> impl Strategy<Value = Vec<[f64; 2]>> {
     })
 }
 
-/// The default's figures on a random path, when the fine uniform plan exists (a random path
-/// may leave the workspace or cross a singularity: those are not the default's business).
+/// The default's figures on a random path whose fine uniform plan passes its own replay (a
+/// random path may leave the workspace or cross a singularity, and some paths are refused at
+/// every resolution — e.g. the polyline through [[0.2348, 0.0857], [0.2369, 0.2666],
+/// [-0.0532, 0.2861], [-0.2312, 0.2984]] with 10 mm blends: 34.5 % at 2000, 34.8 % at 8000,
+/// 35.1 % at the default, at s = 0.4678 — not the default's business).
 fn check_default(path: &dyn PathMap) -> Result<(), TestCaseError> {
     let chain = scara();
     let o = PlanOptions {
         resolution: Some(8000),
         torque_margin: MARGIN,
-        verify_factor: 0,
+        verify_factor: 10,
     };
     let Ok(fine) = plan(&chain, path, &[0.0, 1.5], &o) else {
-        return Err(TestCaseError::reject("no fine plan"));
+        return Err(TestCaseError::reject("no fine plan that passes its replay"));
     };
     let p = at_default(&chain, path, &[0.0, 1.5]);
     let rel = (p.duration - fine.duration).abs() / fine.duration;
@@ -436,10 +439,10 @@ proptest! {
         check_default(&tube(line.unwrap()))?;
     }
 
-    // Falls short (issue 26's report, docs/planner.md): on splines through random points the
-    // default was refused (0.69-49.8 % replay excess) or stopped above the target (0.075 and
-    // 0.106 %, durations 9.1e-4 and 1.1e-4 from 8000 intervals) in several cases, where the
-    // planner's own coefficients and the replay's differences part. Kept, and run with
+    // Falls short (issue 26's report, docs/planner.md): on random open splines whose uniform
+    // plan at 8000 intervals passes its replay, the default stopped above the target in several
+    // cases (0.100-0.321 % replay excess, durations 1.3e-4 to 5.6e-4 from the fine plan): its
+    // estimate does not see what the replay finds. Run it with
     // `cargo test --release --test suite -- --ignored random_splines`.
     #[test]
     #[ignore]
