@@ -1,15 +1,29 @@
-//! SIGINT / SIGTERM as a request to stop: the closed loop ends the run in progress at the next
-//! control period (status `fault`, reason "interrupted by SIGINT ..."), no further run starts,
-//! the recordings are finished with the runs so far and an `interrupted` record, and the
-//! process exits with 130 (SIGINT) or 143 (SIGTERM). A second signal kills the process at once
-//! (the handler is reset after the first), and the files being written then never replace an
-//! earlier recording (they are renamed into place only when finished).
+//! SIGINT / SIGTERM as a request to stop.
 //!
-//! The handler only stores the signal number in an atomic: async-signal-safe.
+//! - While a `run` is running its controllers with a recording open ([`Graceful`]), the first
+//!   signal is a request: the closed loop ends the run in progress at the next control period
+//!   (status `fault`, reason "interrupted by SIGINT ..."; a process controller waiting for a
+//!   reply stops waiting within 20 ms), no further run starts, the recordings are finished
+//!   with the runs so far and an `interrupted` record and written beside any complete one
+//!   (`NAME.interrupted.mcap` / `.rrd`, never over `NAME.mcap`), and the process exits with
+//!   130 (SIGINT) or 143 (SIGTERM).
+//! - Anywhere else (loading, planning, `check`, `sweep`, `montecarlo`, `merge`), and at a second
+//!   signal, the process ends at once with that exit code, after killing the process group of
+//!   every controller process still running: nothing half-written replaces a file (recordings
+//!   and study files are renamed into place only when finished) and no controller process
+//!   outlives the bench.
+//!
+//! The handler only does async-signal-safe work: atomic loads and stores, `kill`, `write` and
+//! `_exit`.
 
-use std::sync::atomic::{AtomicI32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 static SIGNAL: AtomicI32 = AtomicI32::new(0);
+static GRACEFUL: AtomicBool = AtomicBool::new(false);
+
+/// Process groups of the running controller processes (0: a free slot).
+static GROUPS: [AtomicI32; MAX_GROUPS] = [const { AtomicI32::new(0) }; MAX_GROUPS];
+const MAX_GROUPS: usize = 1024;
 
 /// The signal that asked the process to stop, if any.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,20 +59,90 @@ pub fn requested() -> Option<Interrupt> {
     }
 }
 
-extern "C" fn on_signal(sig: libc::c_int) {
-    SIGNAL.store(sig, Ordering::Relaxed);
+/// While alive, the first signal is a request to finish (see the module docs); dropped, a
+/// signal ends the process at once again.
+pub struct Graceful(());
+
+impl Graceful {
+    pub fn begin() -> Self {
+        GRACEFUL.store(true, Ordering::SeqCst);
+        Graceful(())
+    }
 }
 
-/// Installs the SIGINT and SIGTERM handlers (one-shot: a second signal has the default
-/// effect).
+impl Drop for Graceful {
+    fn drop(&mut self) {
+        GRACEFUL.store(false, Ordering::SeqCst);
+    }
+}
+
+/// A controller process's group, killed with the bench at a signal while registered.
+pub struct GroupGuard(Option<usize>);
+
+impl GroupGuard {
+    /// Registers process group `pgid` (the bench kills its own children when they end; this
+    /// covers the bench ending at a signal).
+    pub fn register(pgid: i32) -> Self {
+        for (i, slot) in GROUPS.iter().enumerate() {
+            if slot
+                .compare_exchange(0, pgid, Ordering::SeqCst, Ordering::SeqCst)
+                .is_ok()
+            {
+                return GroupGuard(Some(i));
+            }
+        }
+        GroupGuard(None)
+    }
+}
+
+impl Drop for GroupGuard {
+    fn drop(&mut self) {
+        if let Some(i) = self.0 {
+            GROUPS[i].store(0, Ordering::SeqCst);
+        }
+    }
+}
+
+fn kill_groups() {
+    for slot in &GROUPS {
+        let g = slot.load(Ordering::SeqCst);
+        if g > 0 {
+            // SAFETY: kill is async-signal-safe; a negative pid names the process group.
+            unsafe {
+                libc::kill(-g, libc::SIGKILL);
+            }
+        }
+    }
+}
+
+extern "C" fn on_signal(sig: libc::c_int) {
+    let first = SIGNAL
+        .compare_exchange(0, sig, Ordering::SeqCst, Ordering::SeqCst)
+        .is_ok();
+    if first && GRACEFUL.load(Ordering::SeqCst) {
+        return;
+    }
+    kill_groups();
+    let msg: &[u8] = if sig == libc::SIGTERM {
+        b"interrupted by SIGTERM: stopped; exit code 143\n"
+    } else {
+        b"interrupted by SIGINT: stopped; exit code 130\n"
+    };
+    // SAFETY: write and _exit are async-signal-safe.
+    unsafe {
+        libc::write(2, msg.as_ptr().cast(), msg.len());
+        libc::_exit(128 + sig);
+    }
+}
+
+/// Installs the SIGINT and SIGTERM handlers (see the module docs).
 pub fn install() {
-    // SAFETY: sigaction with a handler that only does an atomic store; SA_RESETHAND restores
-    // the default disposition after the first delivery.
+    // SAFETY: sigaction with a handler that only does async-signal-safe work.
     unsafe {
         for sig in [libc::SIGINT, libc::SIGTERM] {
             let mut sa: libc::sigaction = std::mem::zeroed();
             sa.sa_sigaction = on_signal as extern "C" fn(libc::c_int) as usize;
-            sa.sa_flags = libc::SA_RESETHAND | libc::SA_RESTART;
+            sa.sa_flags = libc::SA_RESTART;
             libc::sigemptyset(&mut sa.sa_mask);
             libc::sigaction(sig, &sa, std::ptr::null_mut());
         }

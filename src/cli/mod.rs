@@ -79,12 +79,17 @@ pub fn main() -> ExitCode {
     quiet_broken_pipe();
     // `ulimit -f`: a write beyond the limit fails (exit 3 naming the file) instead of killing.
     crate::interrupt::ignore_file_size_signal();
+    // SIGINT / SIGTERM: exit 130 / 143, with no controller process left (see the module).
+    crate::interrupt::install();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
+        Err(e) if e.use_stderr() => {
+            eprintln!("error: {}", one_line_usage_error(&e.render().to_string()));
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
         Err(e) => {
-            let code = if e.use_stderr() { EXIT_BAD_INPUT } else { 0 };
             let _ = e.print();
-            return ExitCode::from(code);
+            return ExitCode::from(0);
         }
     };
     let result = match cli.command {
@@ -100,10 +105,75 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("error: {}", e.message);
+            // One line per error (several recording errors are one each).
+            for line in e.message.lines().filter(|l| !l.trim().is_empty()) {
+                eprintln!("error: {}", tidy_message(line));
+            }
             ExitCode::from(e.code)
         }
     }
+}
+
+/// A command-line error of clap (the error, a tip, the usage) as one line: the error, then the
+/// usage and the pointer to `--help` in brackets.
+fn one_line_usage_error(rendered: &str) -> String {
+    let mut lines = rendered.lines().map(str::trim).filter(|l| !l.is_empty());
+    let first = lines
+        .next()
+        .unwrap_or("bad command line")
+        .trim_start_matches("error:")
+        .trim();
+    let rest: Vec<&str> = lines
+        .filter(|l| l.starts_with("Usage:") || l.starts_with("tip:"))
+        .collect();
+    let mut out = tidy_message(first);
+    if !rest.is_empty() {
+        out.push_str(&format!(" ({}; see --help)", tidy_message(&rest.join("; "))));
+    }
+    out
+}
+
+/// Longest line of an error message shown, characters (a hostile input's 16 MB line is cut).
+pub const MAX_MESSAGE_CHARS: usize = 2000;
+
+/// An error message made fit for a terminal and a log: control characters (a raw CR, an escape
+/// sequence) shown escaped, every number of more than 20 digits (an f64 printed in full, such
+/// as 1e300) in scientific notation, and the line cut at [`MAX_MESSAGE_CHARS`].
+pub fn tidy_message(message: &str) -> String {
+    let chars: Vec<char> = message.chars().collect();
+    let mut out = String::with_capacity(message.len().min(4 * MAX_MESSAGE_CHARS));
+    let mut i = 0;
+    let mut shown = 0usize;
+    while i < chars.len() {
+        if shown >= MAX_MESSAGE_CHARS {
+            out.push_str(&format!("… ({} more characters)", chars.len() - i));
+            break;
+        }
+        let c = chars[i];
+        if c.is_ascii_digit() && (i == 0 || !chars[i - 1].is_alphanumeric()) {
+            let end = (i..chars.len())
+                .find(|&k| !(chars[k].is_ascii_digit() || chars[k] == '.'))
+                .unwrap_or(chars.len());
+            let token: String = chars[i..end].iter().collect();
+            let token = token.trim_end_matches('.');
+            let digits = token.chars().filter(char::is_ascii_digit).count();
+            match token.parse::<f64>() {
+                Ok(v) if digits > 20 => out.push_str(&format!("{v:e}")),
+                _ => out.push_str(token),
+            }
+            shown += token.chars().count();
+            i += token.chars().count();
+            continue;
+        }
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+        shown += 1;
+        i += 1;
+    }
+    out
 }
 
 /// A closed stdout (`pathtrack model .. | head -1`) ends the process quietly with exit 0

@@ -56,18 +56,17 @@ pub fn run(a: RunArgs) -> Result<u8, CliError> {
             seen.push((mcap, &s.file));
         }
     }
-    // SIGINT / SIGTERM end the run in progress and finish the recordings (exit 130 / 143).
-    crate::interrupt::install();
     let options = RecordOptions { spawn: a.spawn };
     let mut results = Vec::new();
     // Recording failures do not stop the runs: they are reported after them (exit code 3).
     let mut record_errors: Vec<RecordError> = Vec::new();
     for s in &scenarios {
+        // A signal while loading or planning ends the process at once (no run started, no
+        // recording open: nothing to finish).
         let prep = prepare(s).map_err(CliError::bad_input)?;
-        // Interrupted while planning: no run started, so nothing replaces a recording.
-        if crate::interrupt::requested().is_some() {
-            break;
-        }
+        // While the runs go, SIGINT / SIGTERM end the run in progress and finish the
+        // recordings with the runs so far, beside any complete one (exit 130 / 143).
+        let _graceful = crate::interrupt::Graceful::begin();
         let result = if a.no_record {
             prep.run_all(&mut NullRecorder)
         } else {

@@ -5,17 +5,22 @@
 //! line ([`Setup`]: joint names, effort limits, control period, the path as points, the plan
 //! as samples, the arm without `<dynamics>`, the table's other keys as `config`), then per
 //! period `{"t": .., "q": [..], "qd": [..]}` and reads `{"tau": [..]}` back. A reader thread
-//! feeds a channel, so a reply that does not come within `timeout_s` (default 1 s; the first
-//! within `startup_timeout_s`, default 10 s) ends the run `fault`, as does a process that
-//! exits, a reply that is not JSON, of the wrong length or not finite. The child is killed and
-//! reaped when the controller is dropped.
+//! feeds a bounded channel, so a reply that does not come within `timeout_s` (default 1 s; the
+//! first within `startup_timeout_s`, default 10 s) ends the run `fault`, as does a process that
+//! exits, a reply that is not JSON, of the wrong length or not finite, a reply line longer than
+//! [`MAX_LINE_BYTES`], a reply that was not asked for (a process that floods its output), or a
+//! process that stops reading its input ([`MAX_QUEUED_LINES`] lines unread). The process runs
+//! in a process group of its own; the whole group (a wrapper script's children, a daemonised
+//! grandchild) is killed and the child reaped when the run ends, and at a signal that ends the
+//! bench ([`crate::interrupt`]). A wait for a reply ends within 20 ms of SIGINT or SIGTERM.
 //!
 //! Unlike the built-in controllers this one allocates every period (a line out, a line in).
 
 use std::io::{BufRead, BufReader, Read, Write};
-use std::path::PathBuf;
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, SyncSender, TryRecvError, TrySendError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -35,14 +40,24 @@ pub const DEFAULT_STARTUP_TIMEOUT_S: f64 = 10.0;
 pub const PATH_POINTS: usize = 1000;
 /// The protocol's name and version, the set-up line's `protocol`.
 pub const PROTOCOL: &str = "pathtrack-controller/1";
+/// Longest reply line, bytes (1 MiB): a longer one (an endless line) ends the run `fault`.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+/// Most lines queued for a process that does not read its input, before the run ends `fault`.
+pub const MAX_QUEUED_LINES: usize = 64;
+/// Shortest `timeout_s` / `startup_timeout_s`, s.
+pub const MIN_TIMEOUT_S: f64 = 1e-3;
+/// How often a wait for a reply looks for SIGINT / SIGTERM.
+const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
-/// A process controller's table: `command`, `timeout_s`, `startup_timeout_s`; every other key
-/// goes to the process as `config` (its own gains: the process validates them).
+/// A process controller's table: `command`, `working_dir`, `timeout_s`, `startup_timeout_s`;
+/// every other key goes to the process as `config` (its own gains: the process validates
+/// them).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProcessConfig {
     /// Program and arguments.
     pub command: Vec<String>,
-    /// Working directory: the scenario file's folder.
+    /// Working directory: `working_dir` (relative to the scenario file's folder), by default
+    /// that folder.
     pub cwd: PathBuf,
     pub timeout: Duration,
     pub startup_timeout: Duration,
@@ -71,21 +86,44 @@ impl ControllerKind for ProcessKind {
         };
         let secs = |t: &mut ControllerTable, key: &str, default: f64| {
             let v = t.positive(key)?.unwrap_or(default);
-            if v > 3600.0 {
-                return Err(t.error(key, format!("{v} s must be ≤ 3600")));
+            if !(MIN_TIMEOUT_S..=3600.0).contains(&v) {
+                return Err(t.error(
+                    key,
+                    format!("{v:e} s must be between {MIN_TIMEOUT_S} and 3600"),
+                ));
             }
             Ok::<_, ConfigError>(Duration::from_secs_f64(v))
         };
         let timeout = secs(t, "timeout_s", DEFAULT_TIMEOUT_S)?;
         let startup_timeout = secs(t, "startup_timeout_s", DEFAULT_STARTUP_TIMEOUT_S)?;
+        let base = match t.base_dir() {
+            b if b.as_os_str().is_empty() => PathBuf::from("."),
+            b => b.to_path_buf(),
+        };
+        let cwd = match t.string("working_dir")? {
+            None => base,
+            Some(d) if d.is_empty() => return Err(t.error("working_dir", "is empty")),
+            Some(d) => base.join(d),
+        };
+        if !cwd.is_dir() {
+            return Err(t.error(
+                "working_dir",
+                format!("{} is not a directory", cwd.display()),
+            ));
+        }
+        // A program that cannot start is an input error before any run (of `run`, `check`,
+        // `sweep` or `montecarlo`), not a fault of every run.
+        startable(&command[0], &cwd).map_err(|why| {
+            t.error(
+                "command",
+                format!("{command:?} does not start in {}: {why}", cwd.display()),
+            )
+        })?;
         let config = serde_json::to_value(t.unread())
             .map_err(|e| t.error("config", format!("cannot be sent as JSON: {e}")))?;
         Ok(ProcessConfig {
             command,
-            cwd: match t.base_dir() {
-                b if b.as_os_str().is_empty() => PathBuf::from("."),
-                b => b.to_path_buf(),
-            },
+            cwd,
             timeout,
             startup_timeout,
             config,
@@ -98,6 +136,31 @@ impl ControllerKind for ProcessKind {
         ctx: &ControllerContext,
     ) -> Result<Box<dyn Controller>, BuildError> {
         Ok(Box::new(ProcessController::new(name, ctx, config.clone())?))
+    }
+}
+
+/// Whether `program` names an executable file: a path with a `/` relative to `cwd` (the
+/// child's working directory), else a file on `PATH` (as `execvp` looks for it).
+fn startable(program: &str, cwd: &Path) -> Result<(), String> {
+    use std::os::unix::fs::PermissionsExt;
+    let executable = |p: &Path| {
+        std::fs::metadata(p).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+    };
+    if program.contains('/') {
+        let p = cwd.join(program);
+        return if executable(&p) {
+            Ok(())
+        } else if p.exists() {
+            Err(format!("{} is not an executable file", p.display()))
+        } else {
+            Err(format!("{} does not exist", p.display()))
+        };
+    }
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    if std::env::split_paths(&path).any(|d| executable(&cwd.join(d).join(program))) {
+        Ok(())
+    } else {
+        Err(format!("'{program}' is not an executable file on PATH"))
     }
 }
 
@@ -275,11 +338,29 @@ type Line = Result<String, String>;
 /// A started child: its stdin, a channel of its stdout lines, the tail of its stderr.
 struct Running {
     child: Child,
+    /// The child's process group (its pid), killed whole when the run ends.
+    group: i32,
+    /// Registers the group with the signal handler while the child runs.
+    _registered: crate::interrupt::GroupGuard,
     /// Lines to write, by a writer thread: a child that does not read its stdin can fill the
-    /// pipe, and the bench must not block on it.
-    stdin: Option<Sender<String>>,
+    /// pipe, and the bench must not block on it (at most [`MAX_QUEUED_LINES`] wait).
+    stdin: Option<SyncSender<String>>,
     lines: Receiver<Line>,
     stderr: Arc<Mutex<String>>,
+}
+
+/// One line of at most `max` bytes (its newline dropped); `Err` at the end of the output, for a
+/// longer line, or for one that is not UTF-8.
+fn read_bounded_line(r: &mut impl BufRead, max: usize) -> Line {
+    let mut buf = Vec::new();
+    match r.by_ref().take(max as u64 + 1).read_until(b'\n', &mut buf) {
+        Ok(0) => Err("end of output".to_string()),
+        Ok(_) if buf.last() != Some(&b'\n') && buf.len() > max => Err(format!(
+            "a reply line longer than {max} bytes (no newline within them)"
+        )),
+        Ok(_) => String::from_utf8(buf).map_err(|_| "a reply line that is not UTF-8".to_string()),
+        Err(e) => Err(format!("unreadable output: {e}")),
+    }
 }
 
 impl Running {
@@ -287,22 +368,22 @@ impl Running {
         let mut child = Command::new(&config.command[0])
             .args(&config.command[1..])
             .current_dir(&config.cwd)
+            .process_group(0)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()?;
+        let group = child.id() as i32;
+        let registered = crate::interrupt::GroupGuard::register(group);
         let stdout = child.stdout.take().expect("piped stdout");
         let mut stderr_pipe = child.stderr.take().expect("piped stderr");
-        let (tx, lines) = mpsc::channel();
+        // Bounded: a process that floods its output blocks on its pipe instead of filling the
+        // bench's memory.
+        let (tx, lines) = mpsc::sync_channel(4);
         std::thread::spawn(move || {
             let mut r = BufReader::new(stdout);
             loop {
-                let mut s = String::new();
-                let msg = match r.read_line(&mut s) {
-                    Ok(0) => Err("end of output".to_string()),
-                    Ok(_) => Ok(s),
-                    Err(e) => Err(format!("unreadable output: {e}")),
-                };
+                let msg = read_bounded_line(&mut r, MAX_LINE_BYTES);
                 let end = msg.is_err();
                 if tx.send(msg).is_err() || end {
                     break;
@@ -327,10 +408,12 @@ impl Running {
             }
         });
         let pipe = child.stdin.take().expect("piped stdin");
-        let (stdin, to_write) = mpsc::channel::<String>();
+        let (stdin, to_write) = mpsc::sync_channel::<String>(MAX_QUEUED_LINES);
         std::thread::spawn(move || write_lines(pipe, to_write));
         Ok(Running {
             child,
+            group,
+            _registered: registered,
             stdin: Some(stdin),
             lines,
             stderr,
@@ -338,13 +421,27 @@ impl Running {
     }
 
     /// Queues a line for the child's stdin (a newline is added). Fails once the writer has
-    /// stopped (the child closed its stdin).
+    /// stopped (the child closed its stdin), or when [`MAX_QUEUED_LINES`] lines wait unread.
     fn write_line(&mut self, line: &str) -> std::io::Result<()> {
         self.stdin
             .as_ref()
             .ok_or_else(|| std::io::Error::other("stdin closed"))?
-            .send(line.to_string())
-            .map_err(|_| std::io::Error::other("its stdin is closed"))
+            .try_send(line.to_string())
+            .map_err(|e| match e {
+                TrySendError::Full(_) => std::io::Error::other(format!(
+                    "it does not read its input ({MAX_QUEUED_LINES} lines unread)"
+                )),
+                TrySendError::Disconnected(_) => std::io::Error::other("its stdin is closed"),
+            })
+    }
+
+    /// Kills the child's whole process group (its own children too).
+    fn kill_group(&mut self) {
+        // SAFETY: kill(2) on the group the child leads (created at spawn, process_group(0)).
+        unsafe {
+            libc::kill(-self.group, libc::SIGKILL);
+        }
+        let _ = self.child.kill();
     }
 
     /// How the child ended (waiting up to 0.5 s for it, then killing it), and its last stderr
@@ -358,7 +455,7 @@ impl Running {
                     std::thread::sleep(Duration::from_millis(5))
                 }
                 _ => {
-                    let _ = self.child.kill();
+                    self.kill_group();
                     break match self.child.wait() {
                         Ok(s) => format!("killed after closing its output ({s})"),
                         Err(e) => format!("unknown status ({e})"),
@@ -370,10 +467,45 @@ impl Running {
         std::thread::sleep(Duration::from_millis(20));
         let tail = self.stderr.lock().unwrap_or_else(|e| e.into_inner());
         match tail.lines().rev().find(|l| !l.trim().is_empty()) {
-            Some(l) => format!("{status}; stderr: {}", l.trim()),
+            Some(l) => {
+                let l = l.trim();
+                let mut shown: String = l.chars().take(200).flat_map(char::escape_debug).collect();
+                if l.chars().count() > 200 {
+                    shown.push('…');
+                }
+                format!("{status}; stderr: {shown}")
+            }
             None => status,
         }
     }
+
+    /// The next reply line within `timeout`, waking every [`SIGNAL_POLL`] to look for SIGINT /
+    /// SIGTERM (the wait then ends at once, as the closed loop's does).
+    fn recv(&self, timeout: Duration) -> Result<Line, Waited> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let now = Instant::now();
+            if now >= deadline {
+                return Err(Waited::Timeout);
+            }
+            match self.lines.recv_timeout((deadline - now).min(SIGNAL_POLL)) {
+                Ok(line) => return Ok(line),
+                Err(RecvTimeoutError::Disconnected) => return Err(Waited::Closed),
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Some(sig) = crate::interrupt::requested() {
+                        return Err(Waited::Interrupted(sig.name()));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Why no reply line came.
+enum Waited {
+    Timeout,
+    Closed,
+    Interrupted(&'static str),
 }
 
 /// The writer thread: each queued line to the child's stdin, until the queue closes (then
@@ -393,7 +525,7 @@ fn write_lines(mut pipe: ChildStdin, lines: Receiver<String>) {
 impl Drop for Running {
     fn drop(&mut self) {
         self.stdin = None;
-        let _ = self.child.kill();
+        self.kill_group();
         let _ = self.child.wait();
     }
 }
@@ -585,22 +717,42 @@ impl Controller for ProcessController {
         let Some(r) = self.running.as_mut() else {
             return Err(self.fail("is not running".into()));
         };
+        // One reply per state line: a line already waiting was not asked for (a process that
+        // floods its output would otherwise run on stale replies).
+        match r.lines.try_recv() {
+            Err(TryRecvError::Empty) => {}
+            Ok(Err(end)) => {
+                let why = format!("{end} before reply line {line}: {}", r.ended());
+                return Err(self.fail(why));
+            }
+            Ok(Ok(_)) => {
+                let why = format!(
+                    "wrote a line before state line {line} was sent (one reply per state line); killed"
+                );
+                return Err(self.fail(why));
+            }
+            Err(TryRecvError::Disconnected) => {}
+        }
         if let Err(e) = r.write_line(&self.out) {
             let why = format!("cannot take line {line} ({e}): {}", r.ended());
             return Err(self.fail(why));
         }
-        let text = match r.lines.recv_timeout(timeout) {
+        let text = match r.recv(timeout) {
             Ok(Ok(text)) => text,
             Ok(Err(end)) => {
                 let why = format!("{end} before reply line {line}: {}", r.ended());
                 return Err(self.fail(why));
             }
-            Err(RecvTimeoutError::Disconnected) => {
+            Err(Waited::Closed) => {
                 let end = "end of output";
                 let why = format!("{end} before reply line {line}: {}", r.ended());
                 return Err(self.fail(why));
             }
-            Err(RecvTimeoutError::Timeout) => {
+            Err(Waited::Interrupted(sig)) => {
+                let why = format!("interrupted by {sig} while waiting for reply line {line}");
+                return Err(self.fail(why));
+            }
+            Err(Waited::Timeout) => {
                 let why = format!(
                     "no reply line {line} within {} s ({}); killed",
                     timeout.as_secs_f64(),

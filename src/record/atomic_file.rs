@@ -44,6 +44,12 @@ impl AtomicFile {
         ))
     }
 
+    /// Changes the name the file is renamed to when committed (an interrupted recording goes
+    /// beside the complete one of its name, not over it).
+    pub fn retarget(&mut self, target: &Path) {
+        self.target = target.to_path_buf();
+    }
+
     /// Renames the finished temporary file to the target (replacing any previous file).
     pub fn commit(&mut self) -> std::io::Result<()> {
         if self.done {

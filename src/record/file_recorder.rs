@@ -75,7 +75,14 @@ impl FileRecorder {
         })
     }
 
-    /// The files written.
+    /// The name an interrupted recording of `file` takes, beside it: `NAME.interrupted.EXT`.
+    pub fn interrupted_path(file: &Path) -> PathBuf {
+        let stem = file.file_stem().unwrap_or_default().to_string_lossy();
+        let ext = file.extension().unwrap_or_default().to_string_lossy();
+        file.with_file_name(format!("{stem}.interrupted.{ext}"))
+    }
+
+    /// The files written (after an interrupt, the `.interrupted.` ones).
     pub fn files(&self) -> &[PathBuf] {
         &self.files
     }
@@ -128,8 +135,22 @@ impl Recorder for FileRecorder {
     fn end_run(&mut self, metrics: &Metrics) {
         self.each(|r| r.end_run(metrics));
     }
+    /// Records the interrupt, and sends both files beside the complete recordings of the
+    /// name (`NAME.interrupted.mcap` / `.rrd`) so that a partial recording never replaces one.
     fn interrupted(&mut self, signal: &str) {
         self.each(|r| r.interrupted(signal));
+        if self.finished {
+            return;
+        }
+        for f in &mut self.files {
+            *f = Self::interrupted_path(f);
+        }
+        if let Some(m) = self.mcap.as_mut() {
+            m.retarget(&self.files[0]);
+        }
+        if let Some(r) = self.rerun.as_mut() {
+            r.retarget(&self.files[1]);
+        }
     }
 }
 

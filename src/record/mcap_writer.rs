@@ -285,6 +285,14 @@ impl McapRecorder {
         &self.sink.file
     }
 
+    /// Writes the finished file to `file` instead (see [`AtomicFile::retarget`]).
+    pub fn retarget(&mut self, file: &Path) {
+        self.sink.file = file.to_path_buf();
+        if let Some(a) = self.sink.atomic.as_mut() {
+            a.retarget(file);
+        }
+    }
+
     /// Ends the open run (if a run was interrupted), writes the summary and closes the file.
     pub fn finish(&mut self) -> Result<(), RecordError> {
         self.finish_run_interrupted();

@@ -372,16 +372,22 @@ fn interrupt(signal: libc::c_int, expect_code: i32, name: &str) {
     let (code, err) = wait_or_kill(child, Duration::from_secs(120), name);
     assert_eq!(code, Some(expect_code), "{err}");
     assert!(err.contains(&format!("interrupted by {name}")), "{err}");
+    // Issue 27 (14): the interrupted recording goes beside the complete one, never over it.
     assert_eq!(
         files_in(&out),
-        ["paper_friction.mcap", "paper_friction.rrd"],
+        [
+            "paper_friction.interrupted.mcap",
+            "paper_friction.interrupted.rrd",
+            "paper_friction.mcap",
+            "paper_friction.rrd"
+        ],
         "no temporary file left"
     );
+    assert_eq!(std::fs::read(&mcap_file).unwrap(), good_mcap);
+    assert_eq!(std::fs::read(&rrd_file).unwrap(), good_rrd);
+    let mcap_file = out.join("paper_friction.interrupted.mcap");
+    let rrd_file = out.join("paper_friction.interrupted.rrd");
     let bytes = std::fs::read(&mcap_file).unwrap();
-    assert_ne!(
-        bytes, good_mcap,
-        "the interrupted run's recording replaced the old one"
-    );
 
     // The MCAP through its index (summary, chunk indexes, metadata indexes).
     let summary = mcap::Summary::read(&bytes)
@@ -424,7 +430,6 @@ fn interrupt(signal: libc::c_int, expect_code: i32, name: &str) {
     assert!(rrd.blueprint_activated);
     assert!(rrd.texts["interrupted"][0].contains(name));
     assert!(rrd.texts["log/arai-tachi"][0].contains("interrupted"));
-    assert_ne!(std::fs::read(&rrd_file).unwrap(), good_rrd);
 }
 
 #[test]

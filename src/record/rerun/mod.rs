@@ -189,6 +189,11 @@ impl RerunRecorder {
 
     /// Sends the buffered data and the blueprint, flushes and closes the file. Called once;
     /// later calls return `Ok`.
+    /// Writes the finished file to `file` instead (an interrupted recording).
+    pub fn retarget(&mut self, file: &Path) {
+        self.stream.retarget(file);
+    }
+
     pub fn finish(&mut self) -> Result<(), RecordError> {
         if self.run.is_some() {
             self.flush_run(None);

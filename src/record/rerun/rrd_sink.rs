@@ -122,6 +122,14 @@ impl RrdFile {
         ))
     }
 
+    /// Writes the finished file to `file` instead (see [`AtomicFile::retarget`]).
+    pub fn retarget(&mut self, file: &Path) {
+        self.file = file.to_path_buf();
+        if let Some(a) = self.atomic.as_mut() {
+            a.retarget(file);
+        }
+    }
+
     /// Writes the footer, syncs and renames the file into place (call after the recording
     /// stream is flushed and dropped). On any error the temporary file is removed and the
     /// previous recording of the name stays.

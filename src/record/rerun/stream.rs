@@ -30,6 +30,12 @@ pub(super) struct Stream {
 }
 
 impl Stream {
+    /// Writes the finished file to `file` instead.
+    pub(super) fn retarget(&mut self, file: &std::path::Path) {
+        self.file = file.to_path_buf();
+        self.rrd.retarget(file);
+    }
+
     /// Creates the recording `name` writing `file`; with `spawn`, also starts a `rerun` viewer
     /// found on PATH and streams to it.
     pub(super) fn create(file: PathBuf, name: &str, spawn: bool) -> Result<Self, RecordError> {
