@@ -1,12 +1,14 @@
 //! Reading input files with a size limit, so that no file (`/dev/zero`, a huge or growing file)
-//! can exhaust memory: every file the bench reads (scenario, URDF, study and shard files) goes
-//! through [`read_text`].
+//! can exhaust memory and none (a FIFO) can block: every file the bench reads (scenario, URDF,
+//! points file, study and shard files) goes through [`read_text`], mesh files through
+//! [`regular_file`].
 //!
 //! | input | limit |
 //! |---|---|
 //! | scenario file | [`MAX_SCENARIO_BYTES`] (1 MiB) |
 //! | URDF file | [`MAX_URDF_BYTES`] (16 MiB) |
-//! | study / shard file (`merge`) | [`MAX_STUDY_BYTES`] (1 GiB) |
+//! | study / shard file (`merge`) | [`MAX_STUDY_BYTES`] (128 MiB) |
+//! | points file | 16 MiB and 20 000 points |
 
 use std::io::Read;
 use std::path::Path;
@@ -15,8 +17,31 @@ use std::path::Path;
 pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 /// Largest URDF file, bytes (16 MiB).
 pub const MAX_URDF_BYTES: u64 = 16 << 20;
-/// Largest study or shard file, bytes (1 GiB).
-pub const MAX_STUDY_BYTES: u64 = 1 << 30;
+/// Largest study or shard file, bytes (128 MiB): `merge` holds a file parsed, about 8 times
+/// its size (a 445 MB file took 3.5 GB): at most about 1 GB. A study of more points per file
+/// runs as more shards (`--shard K/N`); a Monte Carlo point of three controllers takes about
+/// 3 KB, some 40 000 points per file.
+pub const MAX_STUDY_BYTES: u64 = 128 << 20;
+
+/// Whether `path` (symbolic links followed) is a regular file of at most `limit` bytes, so
+/// that reading it neither blocks (a FIFO) nor runs without end (`/dev/zero`); the error is a
+/// sentence as [`read_text`]'s.
+pub fn regular_file(path: &Path, limit: u64) -> Result<u64, String> {
+    let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => "cannot read: the file does not exist".to_string(),
+        _ => format!("cannot read: {e}"),
+    })?;
+    if !meta.is_file() {
+        return Err("cannot read: it is not a regular file (a directory, device or FIFO)".into());
+    }
+    if meta.len() > limit {
+        return Err(format!(
+            "is {} bytes, larger than the limit of {limit} bytes",
+            meta.len()
+        ));
+    }
+    Ok(meta.len())
+}
 
 /// Reads the UTF-8 text of `path`, refusing directories, devices and anything longer than
 /// `limit` bytes (without reading more than `limit + 1` bytes). The error is one sentence
@@ -36,6 +61,10 @@ pub fn read_text(path: &Path, limit: u64) -> Result<String, String> {
         let t = meta.file_type();
         if t.is_char_device() || t.is_block_device() || t.is_socket() {
             return Err("cannot read: it is a device or socket, not a file".into());
+        }
+        // Opening a FIFO blocks until a writer comes, maybe never.
+        if t.is_fifo() {
+            return Err("cannot read: it is a FIFO (named pipe), not a file".into());
         }
     }
     if meta.is_file() && meta.len() > limit {
@@ -72,6 +101,7 @@ mod tests {
         assert!(read_text(Path::new("/"), 100)
             .unwrap_err()
             .contains("directory"));
+        assert!(regular_file(Path::new("/dev/urandom"), 100).is_err());
         assert!(read_text(Path::new("/no/such/file"), 100)
             .unwrap_err()
             .contains("does not exist"));

@@ -67,16 +67,45 @@ struct Written {
     t_time: Option<f64>,
 }
 
+/// Largest `omega` and `terminal_omega`, rad/s: far beyond what a control period of 1 µs could
+/// use, and every gain placed from it (K_p = 3ω², K_i = ω³) keeps the torque finite.
+pub const MAX_OMEGA: f64 = 1e4;
+
+/// The accepted range of each gain key (> 0 and at most this): the gains `omega` places at
+/// [`MAX_OMEGA`] (K_p ≤ 3ω², K_v ≤ 3ω, K_i ≤ ω³), K_s ≤ 10⁶, `terminal_time` ≤ 10⁴ s.
+fn gain_limit(key: &str) -> f64 {
+    match key {
+        "omega" | "terminal_omega" => MAX_OMEGA,
+        "kp" => 3.0 * MAX_OMEGA * MAX_OMEGA,
+        "kv" => 3.0 * MAX_OMEGA,
+        "ki" => MAX_OMEGA * MAX_OMEGA * MAX_OMEGA,
+        "ks" => 1e6,
+        _ => 1e4,
+    }
+}
+
+/// A gain key: > 0 and within [`gain_limit`] (an extreme gain, ω = 1e300, would end every run
+/// `fault` with a non-finite torque).
+fn gain(t: &mut ControllerTable, key: &str) -> Result<Option<f64>, ConfigError> {
+    match t.positive(key)? {
+        Some(v) if v > gain_limit(key) => Err(ConfigError::new(
+            key,
+            format!("{v:e} is outside the accepted range (0, {:e}]", gain_limit(key)),
+        )),
+        v => Ok(v),
+    }
+}
+
 impl Written {
     fn read(t: &mut ControllerTable) -> Result<Self, ConfigError> {
         let w = Written {
-            omega: t.positive("omega")?,
-            kp: t.positive("kp")?,
-            kv: t.positive("kv")?,
-            ki: t.positive("ki")?,
-            ks: t.positive("ks")?,
-            t_omega: t.positive("terminal_omega")?,
-            t_time: t.positive("terminal_time")?,
+            omega: gain(t, "omega")?,
+            kp: gain(t, "kp")?,
+            kv: gain(t, "kv")?,
+            ki: gain(t, "ki")?,
+            ks: gain(t, "ks")?,
+            t_omega: gain(t, "terminal_omega")?,
+            t_time: gain(t, "terminal_time")?,
         };
         t.finish()?;
         Ok(w)
@@ -286,6 +315,22 @@ impl ControllerKind for AraiTachiRobustKind {
         set(&mut o.observer_gain, observer_gain);
         o.friction_model = friction_model.unwrap_or(o.friction_model);
         set(&mut o.friction_gain, friction_gain);
+        // Online sets need the sets, the observer and the friction channel: asked for without
+        // one of them they would be off without a word.
+        if online_sets == Some(true) {
+            for (key, on) in [
+                ("feasibility", o.feasibility),
+                ("observer", o.observer),
+                ("friction_model", o.friction_model),
+            ] {
+                if !on {
+                    return Err(ConfigError::new(
+                        "online_sets",
+                        format!("true needs {key} = true (it is false)"),
+                    ));
+                }
+            }
+        }
         o.online_sets = online_sets.unwrap_or(o.online_sets);
         if let Some(r) = refresh_nodes {
             o.refresh_nodes = r;

@@ -368,7 +368,9 @@ fn validate_numbers(robot: &urdf_rs::Robot, file: &Path) -> Result<(), ModelErro
                 ),
             ));
         }
-        if !lim.velocity.is_nan() && lim.velocity < 0.0 {
+        // NaN would switch the overspeed trip off without a word.
+        check_finite(file, &el("<limit velocity>"), &[lim.velocity])?;
+        if lim.velocity < 0.0 {
             return Err(ModelError::invalid(
                 file,
                 el("<limit velocity>"),

@@ -395,8 +395,8 @@ impl ParamCurve for Ellipse {
 pub enum CurveError {
     #[error("needs at least {need} points ({got} given)")]
     TooFew { need: usize, got: usize },
-    #[error("point {index} ({x}, {y}) is not finite")]
-    NotFinite { index: usize, x: f64, y: f64 },
+    #[error("point {index} {} is not finite", show_point(.point))]
+    NotFinite { index: usize, point: Vec<f64> },
     #[error("point {index} repeats point {} ({x}, {y})", .index - 1)]
     Repeated { index: usize, x: f64, y: f64 },
     #[error("the closed curve crosses itself near ({x:.4}, {y:.4})")]
@@ -417,6 +417,12 @@ pub enum CurveError {
         radius: f64,
         fits: f64,
     },
+}
+
+/// A point as `(x, y)` or `(x, y, z)`, every coordinate shown.
+fn show_point(p: &[f64]) -> String {
+    let v: Vec<String> = p.iter().map(|x| x.to_string()).collect();
+    format!("({})", v.join(", "))
 }
 
 /// A cubic spline through points in D dimensions, by chord length σ: the knots σ_k, the points
@@ -540,8 +546,7 @@ pub(crate) fn checked_points<const D: usize>(
         if !p.iter().all(|v| v.is_finite()) {
             return Err(CurveError::NotFinite {
                 index,
-                x: p[0],
-                y: p[1],
+                point: p.to_vec(),
             });
         }
     }
@@ -568,30 +573,110 @@ pub(crate) fn checked_points<const D: usize>(
     Ok(pts)
 }
 
-/// Where the closed polygon through `pts` crosses itself (its segments tested pair by pair,
-/// neighbours excepted), if it does.
+/// Where the closed polygon through `pts` crosses itself (segment `i` from `pts[i]` to
+/// `pts[i + 1]`, the last back to the first; neighbours are not tested), if it does: `pts[i]`
+/// of the lowest `i` whose segment crosses a later one — the answer of testing every pair in
+/// order. About linear in the number of segments for a sampled curve: the segments are binned
+/// on a uniform grid of cells about the mean segment's size (each in every cell its bounding
+/// box touches), and only segments that share a cell are tested (two segments that cross share
+/// the cell of their crossing point).
 pub(crate) fn crosses_itself(pts: &[[f64; 2]]) -> Option<[f64; 2]> {
     let count = pts.len();
+    if count < 4 {
+        return None;
+    }
     let seg = |i: usize| (pts[i], pts[(i + 1) % count]);
     let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
         (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
     };
+    let crossing = |i: usize, j: usize| {
+        let ((p1, p2), (q1, q2)) = (seg(i), seg(j));
+        let d1 = cross(q1, q2, p1);
+        let d2 = cross(q1, q2, p2);
+        let d3 = cross(p1, p2, q1);
+        let d4 = cross(p1, p2, q2);
+        d1 * d2 < 0.0 && d3 * d4 < 0.0
+    };
+    let neighbours = |i: usize, j: usize| {
+        let (i, j) = (i.min(j), i.max(j));
+        j == i || j == i + 1 || (i == 0 && j == count - 1)
+    };
+    // The grid: square cells over the bounding box, about one per segment.
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in pts {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let span = [(hi[0] - lo[0]).max(1e-300), (hi[1] - lo[1]).max(1e-300)];
+    // Cells about as large as the mean segment, doubled while the segments' bounding boxes
+    // would fill more than 16 cells per segment (a few long segments among short ones).
+    let mean = (0..count)
+        .map(|i| {
+            let (a, b) = seg(i);
+            (b[0] - a[0]).abs().max((b[1] - a[1]).abs())
+        })
+        .sum::<f64>()
+        / count as f64;
+    let mut cell = mean.max(span[0].max(span[1]) / count as f64);
+    let cells_of = |cell: f64| -> [usize; 2] {
+        [
+            ((span[0] / cell).ceil() as usize).clamp(1, count),
+            ((span[1] / cell).ceil() as usize).clamp(1, count),
+        ]
+    };
+    let touched = |dims: [usize; 2]| -> usize {
+        let at = |v: f64, d: usize| (((v - lo[d]) / span[d] * dims[d] as f64) as usize).min(dims[d] - 1);
+        (0..count)
+            .map(|i| {
+                let (a, b) = seg(i);
+                let nx = at(a[0].max(b[0]), 0) - at(a[0].min(b[0]), 0) + 1;
+                let ny = at(a[1].max(b[1]), 1) - at(a[1].min(b[1]), 1) + 1;
+                nx.saturating_mul(ny)
+            })
+            .fold(0usize, usize::saturating_add)
+    };
+    let mut dims = cells_of(cell);
+    while dims != [1, 1] && touched(dims) > 16 * count {
+        cell *= 2.0;
+        dims = cells_of(cell);
+    }
+    let index =
+        |v: f64, d: usize| (((v - lo[d]) / span[d] * dims[d] as f64) as usize).min(dims[d] - 1);
+    // Each segment in every cell its bounding box touches (a long segment in several).
+    let mut entries: Vec<(usize, usize)> = Vec::with_capacity(2 * count);
     for i in 0..count {
-        for j in i + 2..count {
-            if i == 0 && j == count - 1 {
-                continue;
-            }
-            let ((p1, p2), (q1, q2)) = (seg(i), seg(j));
-            let d1 = cross(q1, q2, p1);
-            let d2 = cross(q1, q2, p2);
-            let d3 = cross(p1, p2, q1);
-            let d4 = cross(p1, p2, q2);
-            if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
-                return Some(p1);
+        let (a, b) = seg(i);
+        let (x0, x1) = (index(a[0].min(b[0]), 0), index(a[0].max(b[0]), 0));
+        let (y0, y1) = (index(a[1].min(b[1]), 1), index(a[1].max(b[1]), 1));
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                entries.push((y * dims[0] + x, i));
             }
         }
     }
-    None
+    entries.sort_unstable();
+    let mut first: Option<usize> = None;
+    let mut start = 0;
+    while start < entries.len() {
+        let c = entries[start].0;
+        let end = start + entries[start..].iter().take_while(|e| e.0 == c).count();
+        let cell = &entries[start..end];
+        for (a, &(_, i)) in cell.iter().enumerate() {
+            if first.is_some_and(|f| i >= f) {
+                break;
+            }
+            for &(_, j) in &cell[a + 1..] {
+                if !neighbours(i, j) && crossing(i, j) {
+                    first = Some(first.map_or(i, |f| f.min(i)));
+                    break;
+                }
+            }
+        }
+        start = end;
+    }
+    first.map(|i| pts[i])
 }
 
 /// Natural end conditions: `M_0 = M_last = 0`, the tridiagonal system of the interior knots.

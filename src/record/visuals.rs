@@ -96,6 +96,16 @@ pub struct LinkLine {
 
 /// Largest mesh file read for drawing, bytes.
 pub const MAX_MESH_BYTES: u64 = 64 << 20;
+/// Most triangles of a mesh drawn as a mesh; a larger one is drawn as its bounding box (a
+/// warning says so), so that its outline per frame stays cheap.
+pub const MAX_MESH_TRIANGLES: usize = 100_000;
+
+/// A mesh file as read once (every `<visual>` naming it shares it).
+struct MeshFile {
+    contents: Arc<Vec<u8>>,
+    media_type: &'static str,
+    raw: Vec<[f32; 3]>,
+}
 
 /// Every drawable visual of a robot, in link order.
 #[derive(Debug, Clone, Default)]
@@ -129,6 +139,9 @@ impl LinkVisuals {
         let mut warnings = Vec::new();
         let mut unloaded = 0usize;
         let dir = urdf.file.parent().unwrap_or(Path::new("."));
+        // Each file read once, whatever number of visuals name it.
+        let mut files: std::collections::HashMap<PathBuf, Result<Arc<MeshFile>, String>> =
+            Default::default();
         for (i, link) in robot.links.iter().enumerate() {
             for v in &link.visual {
                 let shape = match &v.geometry {
@@ -148,21 +161,57 @@ impl LinkVisuals {
                             continue;
                         };
                         let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
-                        match load_mesh(filename, scale, dir, packages) {
-                            Ok((_, contents, media_type, vertices)) => meshes.push(MeshVisual {
+                        let loaded = resolve_mesh(filename, dir, packages).and_then(|file| {
+                            files
+                                .entry(file.clone())
+                                .or_insert_with(|| read_mesh(&file).map(Arc::new))
+                                .clone()
+                        });
+                        match loaded {
+                            Ok(m) if m.raw.len() / 3 > MAX_MESH_TRIANGLES => {
+                                // Its bounding box, scaled, about the box's centre.
+                                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+                                for p in &m.raw {
+                                    for d in 0..3 {
+                                        lo[d] = lo[d].min(p[d] as f64 * scale[d]);
+                                        hi[d] = hi[d].max(p[d] as f64 * scale[d]);
+                                    }
+                                }
+                                let centre = Translation3::new(
+                                    0.5 * (lo[0] + hi[0]),
+                                    0.5 * (lo[1] + hi[1]),
+                                    0.5 * (lo[2] + hi[2]),
+                                );
+                                warnings.push(format!(
+                                    "link '{}': mesh '{}' has {} triangles, more than {MAX_MESH_TRIANGLES}: drawn as its bounding box",
+                                    link.name,
+                                    filename.escape_debug(),
+                                    m.raw.len() / 3
+                                ));
+                                visuals.push(Visual {
+                                    link: i,
+                                    origin: urdf_pose(&v.origin) * centre,
+                                    shape: Shape::Box {
+                                        size: [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]],
+                                    },
+                                    rgba: colour(robot, v.material.as_ref()),
+                                });
+                            }
+                            Ok(m) => meshes.push(MeshVisual {
                                 link: i,
                                 origin: urdf_pose(&v.origin),
                                 scale,
-                                contents: Arc::new(contents),
-                                media_type,
-                                vertices: Arc::new(vertices),
+                                contents: m.contents.clone(),
+                                media_type: m.media_type,
+                                vertices: Arc::new(distinct_scaled(&m.raw, scale)),
                                 rgba: colour(robot, v.material.as_ref()),
                             }),
                             Err(why) => {
                                 unloaded += 1;
                                 warnings.push(format!(
-                                    "link '{}': mesh '{filename}' is drawn as link lines: {why}",
-                                    link.name
+                                    "link '{}': mesh '{}' is drawn as link lines: {why}",
+                                    link.name,
+                                    filename.escape_debug()
                                 ));
                             }
                         }
@@ -291,15 +340,9 @@ pub fn resolve_mesh(
     }
 }
 
-type LoadedMesh = (PathBuf, Vec<u8>, &'static str, Vec<[f64; 3]>);
-
-fn load_mesh(
-    filename: &str,
-    scale: [f64; 3],
-    urdf_dir: &Path,
-    packages: &[(String, PathBuf)],
-) -> Result<LoadedMesh, String> {
-    let file = resolve_mesh(filename, urdf_dir, packages)?;
+/// Reads a mesh file (a regular file of at most [`MAX_MESH_BYTES`]: a FIFO or a device, also
+/// through a link, is refused before reading) and its vertices.
+fn read_mesh(file: &Path) -> Result<MeshFile, String> {
     let ext = file
         .extension()
         .map(|e| e.to_string_lossy().to_lowercase())
@@ -309,16 +352,9 @@ fn load_mesh(
         "obj" => "model/obj",
         other => return Err(format!("'.{other}' meshes are not drawn (STL and OBJ are)")),
     };
-    let size = std::fs::metadata(&file)
-        .map_err(|e| format!("{}: {e}", file.display()))?
-        .len();
-    if size > MAX_MESH_BYTES {
-        return Err(format!(
-            "{}: {size} bytes is larger than the limit of {MAX_MESH_BYTES}",
-            file.display()
-        ));
-    }
-    let contents = std::fs::read(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+    crate::input::regular_file(file, MAX_MESH_BYTES)
+        .map_err(|e| format!("{}: {e}", file.display()))?;
+    let contents = std::fs::read(file).map_err(|e| format!("{}: {e}", file.display()))?;
     let raw = if media_type == "model/stl" {
         stl_vertices(&contents)
     } else {
@@ -328,11 +364,19 @@ fn load_mesh(
     if raw.is_empty() {
         return Err(format!("{}: no vertices", file.display()));
     }
-    // Distinct vertices, scaled.
+    Ok(MeshFile {
+        contents: Arc::new(contents),
+        media_type,
+        raw,
+    })
+}
+
+/// The distinct vertices of a mesh, scaled.
+fn distinct_scaled(raw: &[[f32; 3]], scale: [f64; 3]) -> Vec<[f64; 3]> {
     let mut keyed: Vec<[u32; 3]> = raw.iter().map(|v| v.map(f32::to_bits)).collect();
     keyed.sort_unstable();
     keyed.dedup();
-    let vertices = keyed
+    keyed
         .iter()
         .map(|k| {
             [
@@ -341,8 +385,7 @@ fn load_mesh(
                 f32::from_bits(k[2]) as f64 * scale[2],
             ]
         })
-        .collect();
-    Ok((file, contents, media_type, vertices))
+        .collect()
 }
 
 /// The vertices of an STL file, binary or ASCII.

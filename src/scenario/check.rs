@@ -6,6 +6,46 @@ use std::path::Path;
 
 use super::{Range, ScenarioError};
 
+/// Whole numbers of an integer range checked one by one from each end (a larger range: its
+/// middle is taken as valid where both these runs are, the rules of integer keys being
+/// intervals with exceptions near their ends only, as `encoder_counts_per_rev`'s 1–3).
+pub const DRAWS_CHECKED_PER_END: u64 = 100_000;
+
+/// That every value a uniform `[min, max]` range of a Monte Carlo study can draw passes
+/// `valid` (the rule of a single value of the key), so that no run gets a value the scenario
+/// refuses: a real range at its ends (the rules of real keys are intervals), an integer range
+/// (which draws each whole number of `[min, max]`) at each whole number, up to
+/// [`DRAWS_CHECKED_PER_END`] from each end. The error names a value the range can draw and
+/// why it is refused. Reusable for any key: give its single-value rule.
+pub fn every_draw_valid(
+    range: Range,
+    integer: bool,
+    valid: impl Fn(f64) -> Result<(), String>,
+) -> Result<(), String> {
+    let [lo, hi] = range;
+    let refused = |v: f64| {
+        valid(v).map_err(|why| {
+            format!("[{lo}, {hi}] can draw {v}, which a single run refuses: {why}")
+        })
+    };
+    refused(lo)?;
+    refused(hi)?;
+    if integer && hi > lo {
+        let (a, b) = (lo.ceil(), hi.floor());
+        let count = (b - a) as u64;
+        let steps = count.min(2 * DRAWS_CHECKED_PER_END);
+        for k in 0..=steps {
+            let v = if k <= steps / 2 || count <= 2 * DRAWS_CHECKED_PER_END {
+                a + k as f64
+            } else {
+                b - (steps - k) as f64
+            };
+            refused(v)?;
+        }
+    }
+    Ok(())
+}
+
 /// The file a section is read from, for its errors.
 pub(super) struct Check<'a> {
     pub file: &'a Path,

@@ -31,25 +31,59 @@ pub(super) fn read(
             ))
         }
     };
-    if inside_out(path, normal_offset[0]) {
+    if inside_out(path, &normal_offset) {
         return Err(c.err(
             "initial.normal_offset_m",
             format!(
-                "{} puts the start at or past the centre of the circle",
-                normal_offset[0]
+                "{} {}",
+                if n_normal == 1 {
+                    normal_offset[0].to_string()
+                } else {
+                    format!("{normal_offset:?}")
+                },
+                inside_out_message(path)
             ),
         ));
     }
     Ok(normal_offset)
 }
 
-/// Whether a (radial) offset puts the start at or past the centre of a circle or cylinder:
-/// the rule for `initial.normal_offset_m` and the low end of `montecarlo.normal_offset_m`.
-pub(super) fn inside_out(path: &PathSpec, offset: f64) -> bool {
+/// Why [`inside_out`] refuses an offset.
+pub(super) fn inside_out_message(path: &PathSpec) -> &'static str {
+    match path {
+        PathSpec::Circle { .. } | PathSpec::Cylinder { .. } => {
+            "puts the start at or past the centre of the circle"
+        }
+        _ => "puts the start at or past the centre of curvature of the path's start (inward beyond its radius of curvature): its path coordinates are not defined there",
+    }
+}
+
+/// Whether a (radial) offset puts the start at or past the centre of a circle or cylinder, or
+/// of the centre of curvature of a curve's start (an inward offset beyond its radius of
+/// curvature, where the tube coordinates fold: the Jacobian of the path map changes sign): the
+/// rule for `initial.normal_offset_m` and the low end of `montecarlo.normal_offset_m`.
+pub(super) fn inside_out(path: &PathSpec, offset: &[f64]) -> bool {
     match *path {
         PathSpec::Circle { radius, .. } | PathSpec::Cylinder { radius, .. } => {
-            radius + offset <= 0.0
+            radius + offset.first().copied().unwrap_or(0.0) <= 0.0
         }
-        _ => false,
+        PathSpec::Segment { .. } => false,
+        _ if offset.iter().all(|v| *v == 0.0) => false,
+        _ => {
+            let map = path.build();
+            let n = map.dim();
+            let s0 = map.s_range().0;
+            let det = |off: &[f64]| {
+                let mut p = vec![0.0; n];
+                for (k, v) in p.iter_mut().take(n - 1).enumerate() {
+                    *v = map.x_d()[k] + off.get(k).copied().unwrap_or(0.0);
+                }
+                p[n - 1] = s0;
+                let mut j = nalgebra::DMatrix::zeros(n, n);
+                map.jacobian(&p, &mut j);
+                j.determinant()
+            };
+            det(offset) * det(&[]) <= 0.0
+        }
     }
 }

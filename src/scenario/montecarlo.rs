@@ -80,12 +80,10 @@ impl MonteCarloSpec {
     pub fn check(&self, s: &Scenario) -> Result<(), ScenarioError> {
         let c = Check { file: &s.file };
         c.count("montecarlo.runs", self.runs as i128, &RUNS)?;
-        for (key, _) in DRIVE_KEYS {
+        for (key, integer) in DRIVE_KEYS {
             if let Some(r) = self.drive.get(key) {
-                for v in r {
-                    DriveOptions::check(key, v)
-                        .map_err(|m| c.err(&format!("montecarlo.{key}"), m))?;
-                }
+                super::check::every_draw_valid(r, integer, |v| DriveOptions::check(key, v))
+                    .map_err(|m| c.err(&format!("montecarlo.{key}"), m))?;
             }
         }
         if self.friction_scale.is_some() && s.plant.friction == Friction::None {
@@ -102,12 +100,22 @@ impl MonteCarloSpec {
                 ));
             }
         }
-        if let Some([lo, _]) = self.normal_offset_m {
-            if super::initial::inside_out(&s.path, lo) {
-                return Err(c.err(
-                    "montecarlo.normal_offset_m",
-                    format!("{lo} puts the start at or past the centre of the circle"),
-                ));
+        if let Some([lo, hi]) = self.normal_offset_m {
+            // A circle's low end; a curve's inward side may be either end.
+            for v in [lo, hi] {
+                let mut start = s.normal_offset.clone();
+                if let Some(first) = start.first_mut() {
+                    *first = v;
+                }
+                if super::initial::inside_out(&s.path, &start) {
+                    return Err(c.err(
+                        "montecarlo.normal_offset_m",
+                        format!(
+                            "[{lo}, {hi}] can draw {v}, which {}",
+                            super::initial::inside_out_message(&s.path)
+                        ),
+                    ));
+                }
             }
         }
         Ok(())

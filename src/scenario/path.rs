@@ -219,8 +219,49 @@ impl PathType {
     }
 }
 
-/// Reads `[path]` (a points file resolves against `base`).
+/// Reads `[path]` (a points file resolves against `base`): a path of any type at least
+/// [`MIN_SEGMENT_M`] long (a shorter one "completes" at once, within the end tolerance).
 pub(super) fn read(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, ScenarioError> {
+    let spec = read_spec(c, p, base)?;
+    // A spline through points is at least as long as its chords: only a short one is built
+    // again to measure it (a polyline's blends cut corners: it is measured).
+    let chords = |pts: &mut dyn Iterator<Item = [f64; 3]>| {
+        let v: Vec<[f64; 3]> = pts.collect();
+        v.windows(2)
+            .map(|w| (0..3).map(|d| (w[1][d] - w[0][d]).powi(2)).sum::<f64>().sqrt())
+            .sum::<f64>()
+    };
+    let long_enough = match &spec {
+        PathSpec::Segment { .. } => true,
+        PathSpec::Spline { points, .. } => {
+            chords(&mut points.iter().map(|p| [p[0], p[1], 0.0])) >= 4.0 * MIN_SEGMENT_M
+        }
+        PathSpec::Spline3 { points, .. } => {
+            chords(&mut points.iter().copied()) >= 4.0 * MIN_SEGMENT_M
+        }
+        _ => false,
+    };
+    if !long_enough {
+        let length = spec.build().length();
+        if !(length >= MIN_SEGMENT_M) {
+            let field = match spec {
+                PathSpec::Circle { .. } | PathSpec::Cylinder { .. } => "path.radius",
+                PathSpec::Ellipse { .. } => "path.semi_axes",
+                _ if p.points_file.is_some() => "path.points_file",
+                _ => "path.points",
+            };
+            return Err(c.err(
+                field,
+                format!(
+                    "gives a path {length:e} m long: a path must be at least {MIN_SEGMENT_M} m long"
+                ),
+            ));
+        }
+    }
+    Ok(spec)
+}
+
+fn read_spec(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, ScenarioError> {
     let kind = PathType::parse(c, &p.kind)?;
     let present = [
         ("center", p.center.is_some()),
@@ -392,6 +433,20 @@ fn round_path(c: &Check, p: &RawPath) -> Result<([f64; 2], f64, bool, f64), Scen
 /// Largest points file, bytes.
 const MAX_POINTS_FILE: u64 = 16 << 20;
 
+/// Most points of a spline or polyline (`path.points` or `path.points_file`): bounds the time
+/// of building and checking the curve (a closed one for crossing itself) and of planning it.
+pub const MAX_CURVE_POINTS: usize = 20_000;
+
+/// A line of an input file as shown in a message: its first 80 characters, control
+/// characters escaped.
+fn shown_line(line: &str) -> String {
+    let mut s: String = line.chars().take(80).flat_map(char::escape_debug).collect();
+    if line.chars().count() > 80 {
+        s.push('…');
+    }
+    s
+}
+
 /// The points of a spline or polyline and the field they came from.
 struct CurvePoints {
     field: &'static str,
@@ -422,25 +477,25 @@ fn points_spec(c: &Check, p: &RawPath, base: &Path) -> Result<CurvePoints, Scena
         (Some(pts), None) => ("path.points", pts.clone()),
         (None, Some(name)) => {
             let csv = base.join(name);
-            let size = std::fs::metadata(&csv)
-                .map_err(|e| c.err("path.points_file", format!("{}: {e}", csv.display())))?
-                .len();
-            if size > MAX_POINTS_FILE {
-                return Err(c.err(
-                    "path.points_file",
-                    format!(
-                        "{}: {size} bytes is larger than the limit of {MAX_POINTS_FILE}",
-                        csv.display()
-                    ),
-                ));
-            }
-            let text = std::fs::read_to_string(&csv)
+            // Refuses a FIFO, a device (also through a link) and a file over the limit before
+            // reading it.
+            let text = crate::input::read_text(&csv, MAX_POINTS_FILE)
                 .map_err(|e| c.err("path.points_file", format!("{}: {e}", csv.display())))?;
             let mut pts = Vec::new();
             for (k, line) in text.lines().enumerate() {
                 let line = line.trim();
                 if line.is_empty() || line.starts_with('#') {
                     continue;
+                }
+                if pts.len() == MAX_CURVE_POINTS {
+                    return Err(c.err(
+                        "path.points_file",
+                        format!(
+                            "{} line {}: more than {MAX_CURVE_POINTS} points (the limit of a spline or polyline)",
+                            csv.display(),
+                            k + 1
+                        ),
+                    ));
                 }
                 let row: Result<Vec<f64>, _> =
                     line.split(',').map(|v| v.trim().parse::<f64>()).collect();
@@ -450,9 +505,10 @@ fn points_spec(c: &Check, p: &RawPath, base: &Path) -> Result<CurvePoints, Scena
                         return Err(c.err(
                             "path.points_file",
                             format!(
-                                "{} line {}: '{line}' is not x,y or x,y,z",
+                                "{} line {}: '{}' is not x,y or x,y,z",
                                 csv.display(),
-                                k + 1
+                                k + 1,
+                                shown_line(line)
                             ),
                         ))
                     }
@@ -461,6 +517,15 @@ fn points_spec(c: &Check, p: &RawPath, base: &Path) -> Result<CurvePoints, Scena
             ("path.points_file", pts)
         }
     };
+    if raw.len() > MAX_CURVE_POINTS {
+        return Err(c.err(
+            field,
+            format!(
+                "{} points, more than the limit of {MAX_CURVE_POINTS} of a spline or polyline",
+                raw.len()
+            ),
+        ));
+    }
     // Every point [x, y] (a planar curve, n = 2) or every point [x, y, z] (n = 3).
     let dim = raw.first().map_or(2, |v| v.len());
     let mut points = Vec::with_capacity(raw.len());

@@ -18,6 +18,23 @@ fn slug(key: &str) -> String {
         .collect()
 }
 
+/// A distinct file-name part for each controller (`a-b` and `a_b` would both be `a_b`): the
+/// slug, with `_2`, `_3`, ... after it for a later controller whose slug is taken.
+fn controller_slugs(study: &StudyFile) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for (name, _) in &study.controllers {
+        let base = slug(name);
+        let mut s = base.clone();
+        let mut k = 2;
+        while out.contains(&s) {
+            s = format!("{base}_{k}");
+            k += 1;
+        }
+        out.push(s);
+    }
+    out
+}
+
 /// Writes `DIR/summary.md`, the charts and (Monte Carlo) `DIR/worst_<controller>.toml`;
 /// returns the files written.
 pub fn write_report(study: &StudyFile, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
@@ -97,11 +114,12 @@ pub fn write_report(study: &StudyFile, dir: &Path) -> Result<Vec<PathBuf>, Study
             );
             files.extend(montecarlo_charts(study, dir, &mut md)?);
             let mut worst = String::new();
-            for (name, _) in &study.controllers {
+            let slugs = controller_slugs(study);
+            for ((name, _), slug) in study.controllers.iter().zip(&slugs) {
                 match worst_case(study, name) {
                     None => {}
                     Some(Ok(text)) => {
-                        let f = dir.join(format!("worst_{}.toml", slug(name)));
+                        let f = dir.join(format!("worst_{slug}.toml"));
                         std::fs::write(&f, text).map_err(|e| StudyError::write(&f, e))?;
                         let _ = writeln!(
                             worst,
@@ -326,13 +344,14 @@ fn montecarlo_charts(
     };
     let mut files = Vec::new();
     let _ = writeln!(md, "## Distribution of the max normal error\n");
+    let slugs = controller_slugs(study);
     for (c, (name, _)) in study.controllers.iter().enumerate() {
         let v: Vec<f64> = study
             .points
             .iter()
             .map(|p| p.runs[c].max_normal_error_m * 1e3)
             .collect();
-        let f = dir.join(format!("hist_max_normal_error_{}.svg", slug(name)));
+        let f = dir.join(format!("hist_max_normal_error_{}.svg", slugs[c]));
         let title = format!("{name}: max normal error over {} runs", v.len());
         histogram(
             &f,

@@ -139,8 +139,19 @@ impl StudyFile {
                 field("bench_version")
             ));
         }
-        let file: StudyFile = serde_json::from_value(value.clone())
+        // From the parsed value itself, not a copy of it (a large file's value is most of the
+        // memory a merge takes).
+        let file = StudyFile::deserialize(&value)
             .map_err(|e| format!("not a pathtrack study file: {e}"))?;
+        if let Some(s) = file.shard {
+            // (A shard deserialised from JSON bypasses `--shard`'s parser.)
+            if s.n == 0 || s.n > 1_000_000 || s.k == 0 || s.k > s.n {
+                return Err(format!(
+                    "shard: {{\"k\": {}, \"n\": {}}} is not a shard (1 ≤ k ≤ n ≤ 1000000)",
+                    s.k, s.n
+                ));
+            }
+        }
         let known = serde_json::to_value(&file).map_err(|e| e.to_string())?;
         if let Some(key) = unknown_key(&value, &known, "") {
             return Err(format!("{key}: unknown key"));

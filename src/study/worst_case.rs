@@ -51,6 +51,42 @@ pub fn worst_case(study: &StudyFile, controller: &str) -> Option<Result<String, 
             )
             .map_err(bad)?;
         }
+        // The points file and the process controllers' working directories resolved too, so
+        // the replay finds them from the report folder (a relative `command` runs there).
+        let dir = match file.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let absolute = |p: PathBuf| std::fs::canonicalize(&p).unwrap_or(p);
+        let points_file = doc
+            .get("path")
+            .and_then(|p| p.get("points_file"))
+            .and_then(|v| v.as_str())
+            .map(|f| absolute(dir.join(f)));
+        if let Some(f) = points_file {
+            set_dotted(
+                &mut doc,
+                "path.points_file",
+                toml::Value::String(f.display().to_string()),
+            )
+            .map_err(bad)?;
+        }
+        if let Some(toml::Value::Table(controllers)) = doc.get_mut("controller") {
+            for (_, c) in controllers.iter_mut() {
+                let toml::Value::Table(t) = c else { continue };
+                if t.get("kind").and_then(|k| k.as_str()) != Some("process") {
+                    continue;
+                }
+                let wd = match t.get("working_dir").and_then(|d| d.as_str()) {
+                    Some(d) => dir.join(d),
+                    None => dir.clone(),
+                };
+                t.insert(
+                    "working_dir".into(),
+                    toml::Value::String(absolute(wd).display().to_string()),
+                );
+            }
+        }
         if !base.package_paths.is_empty() {
             // Resolved here, so the replay finds the meshes wherever it is written.
             let mut table = toml::Table::new();
