@@ -128,7 +128,10 @@ fn one_line_usage_error(rendered: &str) -> String {
         .collect();
     let mut out = tidy_message(first);
     if !rest.is_empty() {
-        out.push_str(&format!(" ({}; see --help)", tidy_message(&rest.join("; "))));
+        out.push_str(&format!(
+            " ({}; see --help)",
+            tidy_message(&rest.join("; "))
+        ));
     }
     out
 }

@@ -90,7 +90,10 @@ fn gain(t: &mut ControllerTable, key: &str) -> Result<Option<f64>, ConfigError> 
     match t.positive(key)? {
         Some(v) if v > gain_limit(key) => Err(ConfigError::new(
             key,
-            format!("{v:e} is outside the accepted range (0, {:e}]", gain_limit(key)),
+            format!(
+                "{v:e} is outside the accepted range (0, {:e}]",
+                gain_limit(key)
+            ),
         )),
         v => Ok(v),
     }

@@ -627,7 +627,8 @@ pub(crate) fn crosses_itself(pts: &[[f64; 2]]) -> Option<[f64; 2]> {
         ]
     };
     let touched = |dims: [usize; 2]| -> usize {
-        let at = |v: f64, d: usize| (((v - lo[d]) / span[d] * dims[d] as f64) as usize).min(dims[d] - 1);
+        let at =
+            |v: f64, d: usize| (((v - lo[d]) / span[d] * dims[d] as f64) as usize).min(dims[d] - 1);
         (0..count)
             .map(|i| {
                 let (a, b) = seg(i);

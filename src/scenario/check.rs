@@ -24,9 +24,8 @@ pub fn every_draw_valid(
 ) -> Result<(), String> {
     let [lo, hi] = range;
     let refused = |v: f64| {
-        valid(v).map_err(|why| {
-            format!("[{lo}, {hi}] can draw {v}, which a single run refuses: {why}")
-        })
+        valid(v)
+            .map_err(|why| format!("[{lo}, {hi}] can draw {v}, which a single run refuses: {why}"))
     };
     refused(lo)?;
     refused(hi)?;

@@ -228,7 +228,12 @@ pub(super) fn read(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, Scen
     let chords = |pts: &mut dyn Iterator<Item = [f64; 3]>| {
         let v: Vec<[f64; 3]> = pts.collect();
         v.windows(2)
-            .map(|w| (0..3).map(|d| (w[1][d] - w[0][d]).powi(2)).sum::<f64>().sqrt())
+            .map(|w| {
+                (0..3)
+                    .map(|d| (w[1][d] - w[0][d]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
             .sum::<f64>()
     };
     let long_enough = match &spec {

@@ -24,6 +24,7 @@ mod paper_claims;
 mod paths;
 mod plan;
 mod plant;
+mod probe_faults;
 mod properties;
 mod push;
 mod record_arm;
