@@ -640,6 +640,80 @@ mod tests {
         assert_eq!(hull, vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
     }
 
+    /// A binary STL of `triangles` small triangles.
+    fn stl(triangles: usize) -> Vec<u8> {
+        let mut b = vec![0u8; 80];
+        b.extend_from_slice(&(triangles as u32).to_le_bytes());
+        for k in 0..triangles {
+            b.extend_from_slice(&[0u8; 12]);
+            let x = k as f32 * 1e-6;
+            for v in [[x, 0.0, 0.0], [x, 0.01, 0.0], [x, 0.0, 0.01f32]] {
+                for c in v {
+                    b.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+            b.extend_from_slice(&[0u8; 2]);
+        }
+        b
+    }
+
+    /// A URDF whose one link has a visual per mesh file name.
+    fn urdf_with_meshes(dir: &Path, files: &[&str]) -> UrdfSource {
+        let visuals: String = files
+            .iter()
+            .map(|f| format!("<visual><geometry><mesh filename=\"{f}\"/></geometry></visual>"))
+            .collect();
+        let text = format!("<robot name=\"r\"><link name=\"base\">{visuals}</link></robot>");
+        UrdfSource::from_str(&text, dir.join("r.urdf")).unwrap()
+    }
+
+    #[test]
+    fn each_mesh_is_read_once_large_ones_are_boxes_and_fifos_are_refused() {
+        // Issue 27, fault 12: 40 visuals naming one 60 MB STL read it 40 times (2.4 GB); a
+        // 1 M-triangle STL made a 4 s run take 36 s. Fault 3: a FIFO as a mesh hung.
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("small.stl"), stl(10)).unwrap();
+        std::fs::write(d.path().join("big.stl"), stl(MAX_MESH_TRIANGLES + 1)).unwrap();
+        let fifo = d.path().join("pipe.stl");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let mut names = vec!["small.stl"; 40];
+        names.extend(["big.stl", "big.stl", "pipe.stl"]);
+        let urdf = urdf_with_meshes(d.path(), &names);
+        let v = LinkVisuals::load(&urdf, Some(&[]));
+        assert_eq!(v.meshes.len(), 40);
+        // One read: every visual shares the file's bytes.
+        assert!(v
+            .meshes
+            .iter()
+            .all(|m| Arc::ptr_eq(&m.contents, &v.meshes[0].contents)));
+        // The large mesh as its bounding box, with a warning each.
+        assert_eq!(v.visuals.len(), 2);
+        let Shape::Box { size } = v.visuals[0].shape else {
+            panic!("{:?}", v.visuals[0].shape)
+        };
+        assert!(
+            (size[1] - 0.01).abs() < 1e-6 && (size[2] - 0.01).abs() < 1e-6,
+            "{size:?}"
+        );
+        assert_eq!(
+            v.warnings
+                .iter()
+                .filter(|w| w.contains("bounding box"))
+                .count(),
+            2,
+            "{:?}",
+            v.warnings
+        );
+        assert!(
+            v.warnings
+                .iter()
+                .any(|w| w.contains("pipe.stl") && w.contains("not a regular file")),
+            "{:?}",
+            v.warnings
+        );
+    }
+
     #[test]
     fn stl_binary_and_ascii_give_their_vertices() {
         let mut bin = vec![0u8; 80];
