@@ -248,7 +248,7 @@ pub(super) fn read(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, Scen
     };
     if !long_enough {
         let length = spec.build().length();
-        if !(length >= MIN_SEGMENT_M) {
+        if length.is_nan() || length < MIN_SEGMENT_M {
             let field = match spec {
                 PathSpec::Circle { .. } | PathSpec::Cylinder { .. } => "path.radius",
                 PathSpec::Ellipse { .. } => "path.semi_axes",
