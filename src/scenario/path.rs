@@ -249,7 +249,17 @@ pub(super) fn read(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, Scen
     if !long_enough {
         let length = spec.build().length();
         if length.is_nan() || length < MIN_SEGMENT_M {
+            let laps = match spec {
+                PathSpec::Circle { laps, .. }
+                | PathSpec::Cylinder { laps, .. }
+                | PathSpec::Ellipse { laps, .. }
+                | PathSpec::Spline { laps, .. }
+                | PathSpec::Spline3 { laps, .. }
+                | PathSpec::Polyline { laps, .. } => laps,
+                PathSpec::Segment { .. } => 1.0,
+            };
             let field = match spec {
+                _ if laps < 1.0 => "path.laps",
                 PathSpec::Circle { .. } | PathSpec::Cylinder { .. } => "path.radius",
                 PathSpec::Ellipse { .. } => "path.semi_axes",
                 _ if p.points_file.is_some() => "path.points_file",

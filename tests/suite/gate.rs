@@ -175,6 +175,7 @@ fn finishing_means_the_end_of_the_path_within_a_tenth_of_a_millimetre() {
 #[test]
 fn repro_18_laps_1e_9_excess() {
     // `laps = 1e-9`: the replay found 60139 % torque excess, and the runs still "completed".
+    // Since issue 27 (fault 9) such a path (6e-10 m) is refused at load as shorter than 1 mm.
     let dir = tempfile::tempdir().unwrap();
     let f = variant(dir.path(), "paper_friction", "tiny", |s| {
         s.replace("laps = 1\n", "laps = 1e-9\n")
@@ -185,8 +186,8 @@ fn repro_18_laps_1e_9_excess() {
         assert_eq!(code, Some(2), "{cmd}: {stdout}{stderr}");
         assert!(
             stderr.contains("tiny.toml")
-                && stderr.contains("path, plan.resolution")
-                && stderr.contains("verification"),
+                && stderr.contains("path.laps")
+                && stderr.contains("at least 0.001 m long"),
             "{cmd}: {stderr}"
         );
     }
