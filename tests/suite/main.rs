@@ -28,6 +28,7 @@ mod paths;
 mod plan;
 mod plan_default;
 mod plant;
+mod probe_faults;
 mod properties;
 mod push;
 mod record_arm;
