@@ -52,6 +52,8 @@ fi
 
 echo "== building the default (patched) engine's bench"
 (cd "$repo" && cargo build --release --bin pathtrack)
+# This binary, now: the tree may move on while the released engine builds.
+cp "$repo/target/release/pathtrack" "$work/pathtrack-patched"
 echo "== building against the released rapier3d (--no-default-features)"
 (cd "$work" && CARGO_TARGET_DIR="$target" cargo build --release --no-default-features --bin pathtrack)
 grep -A3 '^name = "rapier3d"$' "$work/Cargo.lock" | grep -E '^(version|source)' | sed 's/^/   released engine: /'
@@ -66,7 +68,7 @@ if [ $tests -eq 1 ]; then
 fi
 
 echo "== every shipped scenario's run --json, patched against released"
-"$repo/scripts/scenario-json.sh" "$repo/target/release/pathtrack" "$work/out-patched" >/dev/null
+(cd "$work" && scripts/scenario-json.sh "$work/pathtrack-patched" "$work/out-patched") >/dev/null
 (cd "$work" && scripts/scenario-json.sh "$target/release/pathtrack" "$work/out-released") >/dev/null
 same=0
 differ=0

@@ -187,6 +187,9 @@ fn the_drive_and_its_sensors_do_not_allocate() {
 /// 36 allocations per period on the reference arm. Checked on the three shipped arms, with and
 /// without joint friction (which adds the friction constraints), with a payload, and with a
 /// wrist fast enough (over 8 rad/s) for the engine's implicit-Coriolis energy guard to run.
+/// A property of the patched engine: with the released one (`--no-default-features`,
+/// scripts/released-engine.sh) the step allocates, and this test is not built.
+#[cfg(feature = "engine-patches")]
 #[test]
 fn the_physics_plant_does_not_allocate() {
     use pathtrack::plant::{Friction, Plant, PlantOptions, RapierPlant};
