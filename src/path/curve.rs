@@ -399,6 +399,8 @@ pub enum CurveError {
     NotFinite { index: usize, point: Vec<f64> },
     #[error("point {index} repeats point {} ({x}, {y})", .index - 1)]
     Repeated { index: usize, x: f64, y: f64 },
+    #[error("the spline doubles back on itself near ({x:.4}, {y:.4}{}): a cusp, where the path has no normal direction; move the point, or use a polyline with blends", .z.map_or(String::new(), |z| format!(", {z:.4}")))]
+    Cusp { x: f64, y: f64, z: Option<f64> },
     #[error("the closed curve crosses itself near ({x:.4}, {y:.4})")]
     SelfIntersecting { x: f64, y: f64 },
     #[error("the curve's tangent runs along every coordinate axis somewhere: no reference for its normal frame")]
@@ -468,12 +470,41 @@ impl<const D: usize> SplineCoefficients<D> {
                 m[k][d] = v;
             }
         }
-        Ok(SplineCoefficients {
+        let spline = SplineCoefficients {
             knots,
             points: pts,
             m,
             closed,
-        })
+        };
+        spline.check_no_cusp()?;
+        Ok(spline)
+    }
+
+    /// A spline whose points double back (`A, B, A`) has a cusp: its tangent vanishes or
+    /// turns round within a tiny arc, where no normal direction (and no tube about the curve)
+    /// exists. Refused where, on a sampling of 64 per segment, the tangent turns by more than
+    /// 90° from one sample to the next or its speed falls below 1e-6 of the chord's.
+    fn check_no_cusp(&self) -> Result<(), CurveError> {
+        let per = 64;
+        let segments = self.knots.len() - 1;
+        let total = *self.knots.last().unwrap();
+        let mut prev: Option<[f64; D]> = None;
+        for k in 0..=per * segments {
+            let sigma = total * k as f64 / (per * segments) as f64;
+            let [c, v, _, _] = self.derivatives(sigma);
+            let speed = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let turned =
+                prev.is_some_and(|p| p.iter().zip(&v).map(|(a, b)| a * b).sum::<f64>() < 0.0);
+            if speed < 1e-6 || turned {
+                return Err(CurveError::Cusp {
+                    x: c[0],
+                    y: c[1],
+                    z: if D > 2 { Some(c[2]) } else { None },
+                });
+            }
+            prev = Some(v);
+        }
+        Ok(())
     }
 
     /// `[c, c′, c″, c‴]` at σ.

@@ -723,3 +723,39 @@ fn fault_17_extreme_gains_are_refused_with_the_accepted_range() {
         );
     }
 }
+
+/// Fault 15's spline cusp: points that double back (A, B, A) gave "the tip cannot reach
+/// [5.88e46, 0.5]" from the planner; the spline is now refused at load, naming where it
+/// doubles back.
+#[test]
+fn fault_15_a_spline_that_doubles_back_is_refused_at_load_naming_the_cusp() {
+    let dir = tempfile::tempdir().unwrap();
+    for (points, near) in [
+        ("[[0.1, 0.4], [0.2, 0.4], [0.1, 0.4]]", "(0.2000, 0.4000)"),
+        (
+            "[[0.1, 0.4], [0.2, 0.4], [0.1, 0.4000001]]",
+            "(0.2000, 0.4000)",
+        ),
+    ] {
+        let file = dir.path().join("cusp.toml");
+        std::fs::write(
+            &file,
+            format!(
+                "name = \"cusp\"\n[robot]\nurdf = \"{}/models/scara.urdf\"\n[path]\ntype = \"spline\"\npoints = {points}\n[controller.arai-tachi]\nomega = 60.0\n",
+                env!("CARGO_MANIFEST_DIR")
+            ),
+        )
+        .unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathtrack"))
+            .arg("plan")
+            .arg(&file)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{points}: {err}");
+        assert!(
+            err.contains("doubles back") && err.contains(near) && err.lines().count() == 1,
+            "{points}: {err}"
+        );
+    }
+}
