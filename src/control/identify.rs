@@ -230,7 +230,7 @@ impl PayloadEstimator {
                 0 => o.prior_mass,
                 1..=3 => o.prior_moment,
                 4..=9 => o.prior_inertia,
-                _ if (k - BODY_PARAMS) % 2 == 0 => o.prior_coulomb,
+                _ if (k - BODY_PARAMS).is_multiple_of(2) => o.prior_coulomb,
                 _ => o.prior_viscous,
             };
             self.info[(k, k)] = 1.0 / (sd * sd);
