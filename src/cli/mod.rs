@@ -68,11 +68,11 @@ pub enum Command {
     Plan(plan_cmd::PlanArgs),
     /// Run scenarios (default: the built-in paper friction case) and print the metrics.
     Run(run_cmd::RunArgs),
-    /// Run scenarios (default: every file in scenarios/) and check their [expect] bounds.
+    /// Run scenarios (default: every file in scenarios/) and check their `[expect]` bounds.
     Check(check_cmd::CheckArgs),
     /// Sweep numeric scenario keys (cartesian product), every combination in parallel.
     Sweep(sweep_cmd::SweepArgs),
-    /// Seeded Monte Carlo over a scenario's [montecarlo] distributions, in parallel.
+    /// Seeded Monte Carlo over a scenario's `[montecarlo]` distributions, in parallel.
     Montecarlo(montecarlo_cmd::MonteCarloArgs),
     /// Merge the shard files of a sweep or Monte Carlo study into the whole study.
     Merge(merge_cmd::MergeArgs),
