@@ -264,16 +264,21 @@ impl PayloadEstimator {
         let a0 = data.acc[b] - GRAVITY;
         let al = data.alpha[b];
         for j in 0..BODY_PARAMS {
+            // The parameter's world-frame first moment `h_w` or inertia `I_w`, once per column.
+            let h = if (1..=3).contains(&j) {
+                rot.column(j - 1).into_owned()
+            } else {
+                Vector3::zeros()
+            };
+            let iw = if j >= 4 {
+                rot * unit_inertia(j - 4) * rot.transpose()
+            } else {
+                Matrix3::zeros()
+            };
             let (f, nm) = match j {
                 0 => (a0, Vector3::zeros()),
-                1..=3 => {
-                    let h = rot.column(j - 1).into_owned();
-                    (al.cross(&h) + w.cross(&w.cross(&h)), h.cross(&a0))
-                }
-                _ => {
-                    let iw = rot * unit_inertia(j - 4) * rot.transpose();
-                    (Vector3::zeros(), iw * al + w.cross(&(iw * w)))
-                }
+                1..=3 => (al.cross(&h) + w.cross(&w.cross(&h)), h.cross(&a0)),
+                _ => (Vector3::zeros(), iw * al + w.cross(&(iw * w))),
             };
             for i in 0..n {
                 db[j][i] = if i <= b {
@@ -287,14 +292,8 @@ impl PayloadEstimator {
                     } else {
                         match j {
                             0 => jv[i].dot(&jv[k]),
-                            1..=3 => {
-                                let h = rot.column(j - 1).into_owned();
-                                jv[i].dot(&jw[k].cross(&h)) + jv[k].dot(&jw[i].cross(&h))
-                            }
-                            _ => {
-                                let iw = rot * unit_inertia(j - 4) * rot.transpose();
-                                jw[i].dot(&(iw * jw[k]))
-                            }
+                            1..=3 => jv[i].dot(&jw[k].cross(&h)) + jv[k].dot(&jw[i].cross(&h)),
+                            _ => jw[i].dot(&(iw * jw[k])),
                         }
                     };
                 }
@@ -409,7 +408,7 @@ impl PayloadEstimator {
         if !(self.theta[0] > -m0 && self.theta[0] <= self.opts.max_payload_kg) {
             self.theta[..BODY_PARAMS].copy_from_slice(&before[..BODY_PARAMS]);
         }
-        let e = self.estimate();
+        let e = self.body_estimate();
         let m = m0 + e.mass;
         if m > 0.0 {
             let h =
@@ -445,6 +444,14 @@ impl PayloadEstimator {
 
     /// The current estimate.
     pub fn estimate(&self) -> PayloadEstimate {
+        PayloadEstimate {
+            mass_sd: self.mass_sd(),
+            ..self.body_estimate()
+        }
+    }
+
+    /// The estimate without its posterior deviation (no factorisation: for the projection).
+    fn body_estimate(&self) -> PayloadEstimate {
         let t = &self.theta;
         let mut coulomb = [0.0; MAX_N];
         let mut viscous = [0.0; MAX_N];
@@ -460,7 +467,7 @@ impl PayloadEstimator {
             inertia_origin: Matrix3::new(t[4], t[5], t[6], t[5], t[7], t[8], t[6], t[8], t[9]),
             coulomb,
             viscous,
-            mass_sd: self.mass_sd(),
+            mass_sd: f64::NAN,
         }
     }
 
@@ -510,7 +517,7 @@ impl PayloadEstimator {
     /// The tip body with the estimated change applied (mass, centre of mass, inertia about it),
     /// or `None` while the estimated body has no mass.
     pub fn corrected_body(&self, nominal: &Body) -> Option<Body> {
-        let e = self.estimate();
+        let e = self.body_estimate();
         let m = nominal.mass + e.mass;
         if m <= 0.0 {
             return None;
