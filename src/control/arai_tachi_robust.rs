@@ -23,6 +23,7 @@ use std::sync::Arc;
 
 use super::advance_integrals;
 use super::arai_tachi::terminal_brake;
+use super::identify::{IdentifyOptions, PayloadEstimator, BODY_PARAMS};
 use super::projection::Projector;
 use super::{
     realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, PathState,
@@ -30,7 +31,13 @@ use super::{
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
+use crate::plan::constraints::Coefficients;
 use crate::plan::{ControllableSets, Plan, Reserve, Shift};
+
+/// The change of each parameter by which the sets' coefficient columns are differenced (the
+/// estimator's prior scales: kg, kg·m, kg·m²); the coefficients are linear in the parameters,
+/// so any size gives the same columns up to rounding.
+const COLUMN_STEP: [f64; BODY_PARAMS] = [1.0, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01];
 
 /// The parts of `arai-tachi-robust` and their sizes (scenario keys in parentheses).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,6 +67,19 @@ pub struct RobustOptions {
     /// (default 8), one backward sweep after the other.
     pub online_sets: bool,
     pub refresh_nodes: usize,
+    /// Identify what the arm carries (`identify`, default true): the tip body's inertial
+    /// parameters and, with `friction_model`, each joint's Coulomb and viscous friction, online
+    /// by least squares on the momentum observer's regressor ([`PayloadEstimator`]). The
+    /// estimate corrects the model that `M̃`, `b̃` and, with `online_sets`, the reserved sets
+    /// use; it replaces the adapted friction channel.
+    pub identify: bool,
+    /// Stiction-aware terminal regulation (`rest_band_m`, m, default 2e-5; 0: off). In the
+    /// terminal phase, while the tip is at rest (slower than 1 mm/s), the disturbance estimate
+    /// is held at its last value: at rest, dry friction holds the arm with whatever torque it
+    /// is given, which the observer would read as a disturbance and compensate until the joint
+    /// breaks away (a stick-slip limit cycle). Within `rest_band_m` of the end point, along
+    /// the path and normal to it, the integrators are frozen.
+    pub rest_band_m: f64,
 }
 
 impl RobustOptions {
@@ -77,6 +97,8 @@ impl RobustOptions {
             friction_gain: 20.0,
             online_sets: true,
             refresh_nodes: 8,
+            identify: true,
+            rest_band_m: 2e-5,
         }
     }
 }
@@ -84,6 +106,9 @@ impl RobustOptions {
 /// Velocity below which the sign of a joint's motion is taken as uncertain (rad/s or m/s):
 /// the Coulomb channel is linear in q̇ there.
 const SIGN_BAND: f64 = 0.02;
+
+/// Below this tip speed (m/s) the arm counts as at rest for the terminal regulation.
+const REST_SPEED: f64 = 1e-3;
 
 /// The terminal regulator takes over this fraction of the path before its end.
 const END_BAND: f64 = 1e-5;
@@ -213,9 +238,16 @@ pub struct AraiTachiRobust {
     work_upper: Vec<f64>,
     refresh_k: usize,
     sweep_friction: ([f64; MAX_N], [f64; MAX_N]),
+    /// The online identification, the sets' coefficient change per unit of each of its body
+    /// parameters at each node, and the body change the running sweep uses.
+    est: Option<PayloadEstimator>,
+    columns: Vec<[Coefficients; BODY_PARAMS]>,
+    sweep_body: [f64; BODY_PARAMS],
     /// The offline sets, restored by `reset`.
     initial: Option<(Vec<f64>, Vec<f64>)>,
     sabotage: RobustSabotage,
+    /// The arm has come to rest in the terminal phase: the disturbance channel is off.
+    rested: bool,
 }
 
 impl AraiTachiRobust {
@@ -297,6 +329,68 @@ impl AraiTachiRobust {
         } else {
             None
         };
+        let est = if opts.identify {
+            PayloadEstimator::new(
+                &chain,
+                IdentifyOptions {
+                    observer_gain: opts.observer_gain,
+                    friction: opts.friction_model,
+                    // The changes a bench expects (a payload up to about 0.5 kg at the tip, a
+                    // link 30 % off its model) cheap, others dear (0.05 kg, 5 mm of centre of
+                    // mass); no update about a joint's reversal.
+                    prior_payload_kg: 0.5,
+                    prior_scale: 0.3,
+                    prior_mass: 0.05,
+                    prior_moment: 0.005,
+                    prior_inertia: 0.0005,
+                    sign_band: 0.02,
+                    ..IdentifyOptions::default()
+                },
+            )
+        } else {
+            None
+        };
+        // The sets' coefficients move with the estimate: their columns, by difference of the
+        // sets' own sampling with each parameter moved (the same θ(s), the kinematics being
+        // the same).
+        let mut columns = Vec::new();
+        if let (Some(e), Some(k), true) = (est.as_ref(), sets.as_ref(), opts.online_sets) {
+            columns = vec![[Coefficients::default(); BODY_PARAMS]; k.len()];
+            let b = e.body();
+            for (j, step) in COLUMN_STEP.iter().enumerate() {
+                let mut moved = chain.clone();
+                moved.bodies[b] = PayloadEstimator::body_with_change(&chain.bodies[b], j, *step);
+                let other = ControllableSets::compute(
+                    &moved,
+                    ctx.path.as_ref(),
+                    &plan.s,
+                    &plan.theta[0][..n],
+                    &limits,
+                    0.0,
+                )
+                .map_err(|e| {
+                    ModelError::invalid(
+                        chain.source.as_ref(),
+                        "controllable sets of the path",
+                        e.to_string(),
+                    )
+                })?;
+                for (node, (c1, c0)) in other
+                    .coefficients()
+                    .iter()
+                    .zip(k.coefficients())
+                    .enumerate()
+                {
+                    let col = &mut columns[node][j];
+                    col.n = n;
+                    for i in 0..n {
+                        col.a[i] = (c1.a[i] - c0.a[i]) / step;
+                        col.b[i] = (c1.b[i] - c0.b[i]) / step;
+                        col.c[i] = (c1.c[i] - c0.c[i]) / step;
+                    }
+                }
+            }
+        }
         let mut set_limits = [0.0; MAX_N];
         for i in 0..n {
             set_limits[i] = limits[i] * (1.0 - opts.set_margin);
@@ -331,8 +425,12 @@ impl AraiTachiRobust {
             work_upper: vec![0.0; len],
             refresh_k: len - 1,
             sweep_friction: ([0.0; MAX_N], [0.0; MAX_N]),
+            est,
+            columns,
+            sweep_body: [0.0; BODY_PARAMS],
             initial,
             sabotage: RobustSabotage::None,
+            rested: false,
         })
     }
 
@@ -355,7 +453,16 @@ impl AraiTachiRobust {
             // A new sweep: rest at the end, with the friction as adapted now.
             self.work_lower[len - 1] = 0.0;
             self.work_upper[len - 1] = 0.0;
-            self.sweep_friction = (self.obs.coulomb, self.obs.viscous);
+            self.sweep_friction = match self.est.as_ref() {
+                Some(e) => {
+                    let p = e.estimate();
+                    (p.coulomb, p.viscous)
+                }
+                None => (self.obs.coulomb, self.obs.viscous),
+            };
+            if let Some(e) = self.est.as_ref() {
+                self.sweep_body = e.body_change();
+            }
         }
         let (fc, fv) = self.sweep_friction;
         for _ in 0..self.opts.refresh_nodes {
@@ -370,6 +477,15 @@ impl AraiTachiRobust {
                 let dth = self.dtheta[k][i];
                 shift.c[i] = fc[i] * smooth_sign(dth * v_ref) + 0.5 * fv[i] * dth * v_ref;
                 shift.b[i] = 0.5 * fv[i] * dth / v_ref;
+            }
+            if let Some(cols) = self.columns.get(k) {
+                for (col, p) in cols.iter().zip(self.sweep_body.iter()) {
+                    for i in 0..n {
+                        shift.a[i] += p * col.a[i];
+                        shift.b[i] += p * col.b[i];
+                        shift.c[i] += p * col.c[i];
+                    }
+                }
             }
             let next = (self.work_lower[k + 1], self.work_upper[k + 1]);
             let (lo, hi) = sets.node_interval(
@@ -398,6 +514,12 @@ impl AraiTachiRobust {
         &self.estimate[..self.n]
     }
 
+    /// What the online identification believes the arm carries (None with `identify` off,
+    /// or where the tip sits on the fixed base).
+    pub fn payload_estimate(&self) -> Option<crate::control::PayloadEstimate> {
+        self.est.as_ref().map(|e| e.estimate())
+    }
+
     /// The reserved controllable sets it aims at (None with `feasibility = false`).
     pub fn sets(&self) -> Option<&ControllableSets> {
         self.sets.as_ref()
@@ -418,6 +540,11 @@ impl Controller for AraiTachiRobust {
         self.phase = Phase::Tracking;
         self.obs = Observer::default();
         self.estimate = [0.0; MAX_N];
+        if let Some(e) = self.est.as_mut() {
+            e.reset();
+        }
+        self.sweep_body = [0.0; BODY_PARAMS];
+        self.rested = false;
         if let (Some(k), Some((lo, hi))) = (self.sets.as_mut(), self.initial.as_ref()) {
             k.lower.copy_from_slice(lo);
             k.upper.copy_from_slice(hi);
@@ -437,6 +564,20 @@ impl Controller for AraiTachiRobust {
         let g = self.opts.gains;
         let (s0, sf) = self.path.s_range();
         self.data.update(&self.chain, q, qd);
+        // The identified body corrects the model (M and b at the measured state) before the
+        // path-coordinate dynamics are formed from it.
+        // With the identification, its own momentum observer and friction replace the adapted
+        // channel's.
+        match self.est.as_mut() {
+            Some(e) => {
+                e.update(&self.chain, &self.data, qd, &self.obs.tau[..n], self.period);
+                e.correct(&mut self.data);
+            }
+            None if self.opts.observer => {
+                self.obs.update(n, &self.data, qd, self.period, &self.opts);
+            }
+            None => {}
+        }
         self.dynm.update(
             self.path.as_ref(),
             &self.data,
@@ -444,20 +585,41 @@ impl Controller for AraiTachiRobust {
             self.s_prev,
             &self.limits,
         )?;
-        // The observed disturbance enters b̃ (and so T̃, the s̈ interval, Ũ' and eq. 17).
-        if self.opts.observer {
-            self.obs.update(n, &self.data, qd, self.period, &self.opts);
+        // At rest in the terminal phase the estimate is held (see `rest_band_m`).
+        let metres_per_s = self.path.length() / (sf - s0);
+        if self.opts.rest_band_m > 0.0
+            && self.phase == Phase::Terminal
+            && self.dynm.pd[n - 1].abs() * metres_per_s < REST_SPEED
+        {
+            self.rested = true;
+        }
+        let resting = self.rested;
+        // The observed disturbance enters b̃ (and so T̃, the s̈ interval, Ũ' and eq. 17). The
+        // observers run on while it is held.
+        if self.est.is_some() || self.opts.observer {
+            let mut fresh = [0.0; MAX_N];
+            match self.est.as_ref() {
+                Some(e) => e.disturbance(qd, self.opts.observer, &mut fresh[..n]),
+                None => {
+                    for (i, f) in fresh.iter_mut().enumerate().take(n) {
+                        *f = self.obs.estimate(i);
+                    }
+                }
+            }
             for i in 0..n {
-                self.estimate[i] = match self.sabotage {
-                    RobustSabotage::ObserverSignFlipped => -self.obs.estimate(i),
-                    RobustSabotage::None => self.obs.estimate(i),
+                self.estimate[i] = match (resting, self.sabotage) {
+                    (true, _) => 0.0,
+                    (false, RobustSabotage::ObserverSignFlipped) => -fresh[i],
+                    (false, RobustSabotage::None) => fresh[i],
                 };
                 self.dynm.b_tilde[i] -= self.estimate[i];
                 self.dynm.lo[i] = -self.limits[i] - self.dynm.b_tilde[i];
                 self.dynm.hi[i] = self.limits[i] - self.dynm.b_tilde[i];
             }
         }
-        if self.opts.online_sets && self.opts.observer && self.opts.friction_model {
+        if self.opts.online_sets
+            && (self.est.is_some() || (self.opts.observer && self.opts.friction_model))
+        {
             self.refresh_sets();
         }
         let d = &self.dynm;
@@ -514,17 +676,25 @@ impl Controller for AraiTachiRobust {
             normal: e,
             phase: self.phase,
         };
-        // Integrators, frozen while the command is not realised (anti-windup, method §6).
-        advance_integrals(
-            (&mut self.integral, &mut self.s_integral),
-            &r,
-            false,
-            &e,
-            &at,
-            (sf, sdd_c),
-            g.terminal_omega,
-            self.period,
-        );
+        // Integrators, frozen while the command is not realised (anti-windup, method §6) and
+        // within the rest band of the end point.
+        let band = self.opts.rest_band_m;
+        let in_band = band > 0.0
+            && self.phase == Phase::Terminal
+            && (sf - s).abs() * metres_per_s <= band
+            && e.iter().all(|v| v.abs() <= band);
+        if !in_band {
+            advance_integrals(
+                (&mut self.integral, &mut self.s_integral),
+                &r,
+                false,
+                &e,
+                &at,
+                (sf, sdd_c),
+                g.terminal_omega,
+                self.period,
+            );
+        }
         *out = r.internals(&at, &xdd_c, sdd_c);
         Ok(())
     }

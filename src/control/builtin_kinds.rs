@@ -246,7 +246,10 @@ impl ControllerKind for TimeScalingKind {
 /// (in [0, 1), default 0.01), `set_margin` (in [0, 1), default 0), `observer` (bool, default
 /// true), `observer_gain` (1/s, > 0, at most 1/control_period, default 150), `friction_model`
 /// (bool, default true), `friction_gain` (1/s, > 0, default 20), `online_sets` (bool, default
-/// true), `refresh_nodes` (whole number ≥ 1, default 8).
+/// true), `refresh_nodes` (whole number ≥ 1, default 8), `identify` (bool, default true: the
+/// tip body's inertial parameters and, with `friction_model`, the joints' friction identified
+/// online, [`crate::control::PayloadEstimator`]), `rest_band_m` (m, in [0, 0.001], default 2e-5:
+/// the stiction-aware terminal regulation; 0: off).
 pub struct AraiTachiRobustKind;
 
 fn boolean(t: &mut ControllerTable, key: &str) -> Result<Option<bool>, ConfigError> {
@@ -292,6 +295,16 @@ impl ControllerKind for AraiTachiRobustKind {
         let friction_model = boolean(t, "friction_model")?;
         let friction_gain = t.positive("friction_gain")?;
         let online_sets = boolean(t, "online_sets")?;
+        let identify = boolean(t, "identify")?;
+        let rest_band = match t.number("rest_band_m")? {
+            Some(v) if !(0.0..=1e-3).contains(&v) => {
+                return Err(ConfigError::new(
+                    "rest_band_m",
+                    format!("{v} must be in [0, 0.001] m"),
+                ))
+            }
+            v => v,
+        };
         let refresh_nodes = match t.number("refresh_nodes")? {
             Some(v) if v < 1.0 || v.fract() != 0.0 || v > 1e6 => {
                 return Err(ConfigError::new(
@@ -335,6 +348,8 @@ impl ControllerKind for AraiTachiRobustKind {
             }
         }
         o.online_sets = online_sets.unwrap_or(o.online_sets);
+        o.identify = identify.unwrap_or(o.identify);
+        set(&mut o.rest_band_m, rest_band);
         if let Some(r) = refresh_nodes {
             o.refresh_nodes = r;
         }

@@ -59,6 +59,14 @@ pub struct IdentifyOptions {
     pub prior_mass: f64,
     pub prior_moment: f64,
     pub prior_inertia: f64,
+    /// Prior standard deviations along two directions of change (0: none), on top of the
+    /// per-parameter ones above: a point payload at the tip, kg (`π` of a point mass at the
+    /// tip frame's origin), and a uniform scale of the body, as a fraction of its nominal `π`
+    /// (a link heavier or lighter than its model). A change along them is cheap for the
+    /// estimate, one across them (friction taken for inertia while the motion has not yet told
+    /// them apart) dear.
+    pub prior_payload_kg: f64,
+    pub prior_scale: f64,
     pub prior_coulomb: f64,
     pub prior_viscous: f64,
     /// The standard deviation of the observer residual's noise, N·m or N.
@@ -69,6 +77,11 @@ pub struct IdentifyOptions {
     pub max_payload_kg: f64,
     /// Velocity scale of the Coulomb column's sign, rad/s or m/s (`tanh(θ̇ / ε)`).
     pub sign_epsilon: f64,
+    /// An excitation check (0: none), rad/s or m/s: no update while a joint moves slower than
+    /// this, nor for three observer time constants `3 / K_O` after. About a reversal dry
+    /// friction sticks and breaks away, which no column explains; the residual then would
+    /// teach the estimate friction and inertia that are not there.
+    pub sign_band: f64,
 }
 
 impl Default for IdentifyOptions {
@@ -78,12 +91,15 @@ impl Default for IdentifyOptions {
             prior_mass: 1.0,
             prior_moment: 0.1,
             prior_inertia: 0.01,
+            prior_payload_kg: 0.0,
+            prior_scale: 0.0,
             prior_coulomb: 1.0,
             prior_viscous: 1.0,
             residual_noise: 0.01,
             friction: true,
             max_payload_kg: 5.0,
             sign_epsilon: 0.01,
+            sign_band: 0.0,
         }
     }
 }
@@ -148,14 +164,21 @@ pub struct PayloadEstimator {
     // Least squares in information form (`A θ = c`, `A = P₀⁻¹ + Σ φ φᵀ / σ²`): stable where
     // the covariance form loses definiteness between excited and unexcited directions.
     info: Info,
+    /// The prior's information of the body's parameters.
+    prior_body: SMatrix<f64, BODY_PARAMS, BODY_PARAMS>,
     rhs: Vector<MAX_PARAMS>,
     theta: [f64; MAX_PARAMS],
     updates: u64,
+    /// The posterior variance of the added mass after the last update.
+    mass_var: f64,
+    /// Periods left before the excitation check lets an update through.
+    quiet: u32,
 }
 
 impl PayloadEstimator {
     /// An estimator for `chain` (its tip body's parameters); `None` when the tip sits on the
-    /// fixed base or the chain has more than `MAX_N` joints.
+    /// fixed base, the chain has more than `MAX_N` joints or the prior is singular (every
+    /// per-parameter deviation zero).
     pub fn new(chain: &Chain, opts: IdentifyOptions) -> Option<Self> {
         let n = chain.dof();
         let body = chain.tip.body?;
@@ -177,6 +200,35 @@ impl PayloadEstimator {
             io[(1, 2)],
             io[(2, 2)],
         ];
+        // The prior covariance of the body's change: per parameter, along a point payload at
+        // the tip, along the body's own π.
+        let o = &opts;
+        let mut cov = SMatrix::<f64, BODY_PARAMS, BODY_PARAMS>::zeros();
+        for k in 0..BODY_PARAMS {
+            let sd = match k {
+                0 => o.prior_mass,
+                1..=3 => o.prior_moment,
+                _ => o.prior_inertia,
+            };
+            cov[(k, k)] = sd * sd;
+        }
+        let c = chain.tip.offset.translation.vector;
+        let point = Vector::<BODY_PARAMS>::from([
+            1.0,
+            c.x,
+            c.y,
+            c.z,
+            c.y * c.y + c.z * c.z,
+            -c.x * c.y,
+            -c.x * c.z,
+            c.x * c.x + c.z * c.z,
+            -c.y * c.z,
+            c.x * c.x + c.y * c.y,
+        ]);
+        let own = Vector::<BODY_PARAMS>::from(nominal);
+        cov += point * point.transpose() * (o.prior_payload_kg * o.prior_payload_kg);
+        cov += own * own.transpose() * (o.prior_scale * o.prior_scale);
+        let prior_body = cov.try_inverse()?;
         let params = if opts.friction {
             BODY_PARAMS + 2 * n
         } else {
@@ -203,9 +255,12 @@ impl PayloadEstimator {
             fc: [0.0; MAX_N],
             fv: [0.0; MAX_N],
             info: Info::zeros(),
+            prior_body,
             rhs: Vector::zeros(),
             theta: [0.0; MAX_PARAMS],
             updates: 0,
+            mass_var: 0.0,
+            quiet: 0,
         };
         est.reset();
         Some(est)
@@ -225,13 +280,21 @@ impl PayloadEstimator {
         self.info = Info::identity();
         self.rhs = Vector::zeros();
         self.updates = 0;
-        for k in 0..self.params {
-            let sd = match k {
-                0 => o.prior_mass,
-                1..=3 => o.prior_moment,
-                4..=9 => o.prior_inertia,
-                _ if (k - BODY_PARAMS).is_multiple_of(2) => o.prior_coulomb,
-                _ => o.prior_viscous,
+        self.quiet = 0;
+        self.mass_var = self
+            .prior_body
+            .try_inverse()
+            .map_or(o.prior_mass * o.prior_mass, |c| c[(0, 0)]);
+        for a in 0..BODY_PARAMS {
+            for b in 0..BODY_PARAMS {
+                self.info[(a, b)] = self.prior_body[(a, b)];
+            }
+        }
+        for k in BODY_PARAMS..self.params {
+            let sd = if (k - BODY_PARAMS).is_multiple_of(2) {
+                o.prior_coulomb
+            } else {
+                o.prior_viscous
             };
             self.info[(k, k)] = 1.0 / (sd * sd);
         }
@@ -356,7 +419,16 @@ impl PayloadEstimator {
                     self.rj[j][i] = -k_o * (yp[j][i] - self.yp0[j][i] - self.q_int[j][i]);
                 }
             }
-            self.least_squares();
+            // The excitation check.
+            let band = self.opts.sign_band;
+            if band > 0.0 && qd[..n].iter().any(|v| v.abs() < band) {
+                self.quiet = (3.0 / (k_o * dt)).ceil() as u32;
+            } else if self.quiet > 0 {
+                self.quiet -= 1;
+            }
+            if self.quiet == 0 {
+                self.least_squares();
+            }
         }
         for i in 0..n {
             for k in 0..n {
@@ -394,6 +466,9 @@ impl PayloadEstimator {
         if let Some(ch) = self.info.cholesky() {
             let sol = ch.solve(&self.rhs);
             self.theta[..np].copy_from_slice(&sol.as_slice()[..np]);
+            let mut e0 = Vector::<MAX_PARAMS>::zeros();
+            e0[0] = 1.0;
+            self.mass_var = ch.solve(&e0)[0].max(0.0);
         }
         self.updates += 1;
         self.project(&before);
@@ -471,13 +546,10 @@ impl PayloadEstimator {
         }
     }
 
-    /// The posterior standard deviation of the added mass: `√(A⁻¹)₀₀`.
-    fn mass_sd(&self) -> f64 {
-        let mut e0 = Vector::<MAX_PARAMS>::zeros();
-        e0[0] = 1.0;
-        self.info
-            .cholesky()
-            .map_or(f64::NAN, |ch| ch.solve(&e0)[0].max(0.0).sqrt())
+    /// The posterior standard deviation of the added mass, `√(A⁻¹)₀₀`, after the last update
+    /// (the prior's before the first). No factorisation: kept by each update.
+    pub fn mass_sd(&self) -> f64 {
+        self.mass_var.sqrt()
     }
 
     /// The residual that a change `e` from the model would make the observer see now (the
@@ -531,6 +603,99 @@ impl PayloadEstimator {
             inertia: io + m * skew_square(&com),
             links: nominal.links.clone(),
         })
+    }
+
+    /// Applies the estimated change of the tip body to the model at the state of the last
+    /// [`update`](Self::update): `M += Σ_j π̂_j ΔM_j`, `b += Σ_j π̂_j Δb_j` with that state's
+    /// columns. Exact for the estimate (the dynamics are linear in π): the model with the
+    /// corrected body, without a second evaluation. No allocation.
+    pub fn correct(&self, data: &mut ModelData) {
+        let n = self.n;
+        for j in 0..BODY_PARAMS {
+            let p = self.theta[j];
+            if p == 0.0 {
+                continue;
+            }
+            for i in 0..n {
+                data.bias[i] += p * self.prev_db[j][i];
+                for k in 0..n {
+                    data.mass[(i, k)] += p * self.prev_dm[j][i][k];
+                }
+            }
+        }
+    }
+
+    /// The torque acting on each joint beyond the corrected model, as the estimate sees it at
+    /// velocity `qd`: the identified friction `−F̂ tanh(θ̇/ε) − D̂ θ̇` (zero without friction),
+    /// plus, with `residual`, what the estimate leaves unexplained of the observer's residual
+    /// (`r − Σ r_j π̂_j − Σ f φ̂`: a first-order filtered disturbance, the momentum observer's
+    /// estimate for whatever the parameters cannot express).
+    pub fn disturbance(&self, qd: &[f64], residual: bool, out: &mut [f64]) {
+        let n = self.n;
+        let e = self.body_estimate();
+        let predicted = if residual {
+            self.predicted_residual(&e)
+        } else {
+            [0.0; MAX_N]
+        };
+        let eps = self.opts.sign_epsilon;
+        for i in 0..n {
+            let friction = -e.coulomb[i] * (qd[i] / eps).tanh() - e.viscous[i] * qd[i];
+            let rest = if residual {
+                self.r[i] - predicted[i]
+            } else {
+                0.0
+            };
+            out[i] = friction + rest;
+        }
+    }
+
+    /// The estimated change of the tip body's parameters, in π order (added mass, first
+    /// moment, inertia about the origin: xx, xy, xz, yy, yz, zz).
+    pub fn body_change(&self) -> [f64; BODY_PARAMS] {
+        let mut v = [0.0; BODY_PARAMS];
+        v.copy_from_slice(&self.theta[..BODY_PARAMS]);
+        v
+    }
+
+    /// The index of the body whose parameters are estimated (the one carrying the tip).
+    pub fn body(&self) -> usize {
+        self.body
+    }
+
+    /// `nominal` with parameter `j` (π order) changed by `delta`: for the coefficient columns
+    /// of other evaluations (e.g. a controller's controllable sets), by difference.
+    pub fn body_with_change(nominal: &Body, j: usize, delta: f64) -> Body {
+        let io = nominal.inertia - nominal.mass * skew_square(&nominal.com);
+        let mut pi = [
+            nominal.mass,
+            nominal.com.x * nominal.mass,
+            nominal.com.y * nominal.mass,
+            nominal.com.z * nominal.mass,
+            io[(0, 0)],
+            io[(0, 1)],
+            io[(0, 2)],
+            io[(1, 1)],
+            io[(1, 2)],
+            io[(2, 2)],
+        ];
+        pi[j] += delta;
+        let m = pi[0];
+        let com = Vector3::new(pi[1], pi[2], pi[3]) / m;
+        let io = Matrix3::new(
+            pi[4], pi[5], pi[6], pi[5], pi[7], pi[8], pi[6], pi[8], pi[9],
+        );
+        Body {
+            mass: m,
+            com,
+            inertia: io + m * skew_square(&com),
+            links: nominal.links.clone(),
+        }
+    }
+
+    /// The options it was built with.
+    pub fn options(&self) -> &IdentifyOptions {
+        &self.opts
     }
 
     /// Periods since the start (or the last reset) that updated the estimate.

@@ -33,9 +33,11 @@ pub struct Reserve {
     pub offsets: [[f64; MAX_DOF]; 4],
 }
 
-/// A change of a node's coefficients `b` (per unit of x) and `c` (torque), per joint.
+/// A change of a node's coefficients `a` (per unit of u), `b` (per unit of x) and `c`
+/// (torque), per joint.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Shift {
+    pub a: [f64; MAX_DOF],
     pub b: [f64; MAX_DOF],
     pub c: [f64; MAX_DOF],
 }
@@ -150,6 +152,11 @@ impl ControllableSets {
         Ok(sets)
     }
 
+    /// The path-dynamics coefficients `a, b, c` at each node (nominal: without a shift).
+    pub fn coefficients(&self) -> &[Coefficients] {
+        &self.coef
+    }
+
     /// Grid nodes.
     pub fn len(&self) -> usize {
         self.s.len()
@@ -180,6 +187,7 @@ impl ControllableSets {
         let delta = self.s[k + 1] - self.s[k];
         let mut c = self.coef[k];
         for j in 0..c.n {
+            c.a[j] += shift.a[j];
             c.b[j] += shift.b[j];
             c.c[j] += shift.c[j];
         }
@@ -200,6 +208,11 @@ impl ControllableSets {
         }
         if !robust || lo > hi {
             (lo, hi) = stage(&c, lim, delta, next_lo, next_hi);
+        }
+        if lo > hi {
+            // Empty even without the reserve (the MVC clip below would turn it into the
+            // infinite point [∞, ∞]).
+            return (fallback, fallback);
         }
         if mvc_margin > 0.0 {
             // The curve itself: the stage without the next set (a wide band instead).
