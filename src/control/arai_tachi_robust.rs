@@ -334,7 +334,9 @@ impl AraiTachiRobust {
                 &chain,
                 IdentifyOptions {
                     observer_gain: opts.observer_gain,
-                    friction: opts.friction_model,
+                    // Friction always among the columns (else it would pass for inertia);
+                    // `friction_model` decides whether it enters b̃.
+                    friction: true,
                     // The changes a bench expects (a payload up to about 0.5 kg at the tip, a
                     // link 30 % off its model) cheap, others dear (0.05 kg, 5 mm of centre of
                     // mass); no update about a joint's reversal.
@@ -599,7 +601,12 @@ impl Controller for AraiTachiRobust {
         if self.est.is_some() || self.opts.observer {
             let mut fresh = [0.0; MAX_N];
             match self.est.as_ref() {
-                Some(e) => e.disturbance(qd, self.opts.observer, &mut fresh[..n]),
+                Some(e) => e.disturbance(
+                    qd,
+                    self.opts.observer,
+                    self.opts.friction_model,
+                    &mut fresh[..n],
+                ),
                 None => {
                     for (i, f) in fresh.iter_mut().enumerate().take(n) {
                         *f = self.obs.estimate(i);

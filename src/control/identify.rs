@@ -421,13 +421,14 @@ impl PayloadEstimator {
             }
             // The excitation check.
             let band = self.opts.sign_band;
-            if band > 0.0 && qd[..n].iter().any(|v| v.abs() < band) {
+            let slow = band > 0.0 && qd[..n].iter().any(|v| v.abs() < band);
+            if slow {
                 self.quiet = (3.0 / (k_o * dt)).ceil() as u32;
-            } else if self.quiet > 0 {
-                self.quiet -= 1;
             }
             if self.quiet == 0 {
                 self.least_squares();
+            } else if !slow {
+                self.quiet -= 1;
             }
         }
         for i in 0..n {
@@ -626,13 +627,19 @@ impl PayloadEstimator {
     }
 
     /// The torque acting on each joint beyond the corrected model, as the estimate sees it at
-    /// velocity `qd`: the identified friction `−F̂ tanh(θ̇/ε) − D̂ θ̇` (zero without friction),
-    /// plus, with `residual`, what the estimate leaves unexplained of the observer's residual
-    /// (`r − Σ r_j π̂_j − Σ f φ̂`: a first-order filtered disturbance, the momentum observer's
-    /// estimate for whatever the parameters cannot express).
-    pub fn disturbance(&self, qd: &[f64], residual: bool, out: &mut [f64]) {
+    /// velocity `qd`: with `friction`, the identified friction `−F̂ tanh(θ̇/ε) − D̂ θ̇` (zero when
+    /// the estimator does not identify friction) plus, with `residual`, what the estimate leaves
+    /// unexplained of the observer's residual (`r − Σ r_j π̂_j − Σ f φ̂`: a first-order filtered
+    /// disturbance, the momentum observer's estimate for whatever the parameters cannot
+    /// express); without `friction`, the residual beyond the body alone (`r − Σ r_j π̂_j`: the
+    /// friction too, filtered, as the momentum observer on its own sees it).
+    pub fn disturbance(&self, qd: &[f64], residual: bool, friction: bool, out: &mut [f64]) {
         let n = self.n;
-        let e = self.body_estimate();
+        let mut e = self.body_estimate();
+        if !friction {
+            e.coulomb = [0.0; MAX_N];
+            e.viscous = [0.0; MAX_N];
+        }
         let predicted = if residual {
             self.predicted_residual(&e)
         } else {
@@ -640,13 +647,13 @@ impl PayloadEstimator {
         };
         let eps = self.opts.sign_epsilon;
         for i in 0..n {
-            let friction = -e.coulomb[i] * (qd[i] / eps).tanh() - e.viscous[i] * qd[i];
+            let f = -e.coulomb[i] * (qd[i] / eps).tanh() - e.viscous[i] * qd[i];
             let rest = if residual {
                 self.r[i] - predicted[i]
             } else {
                 0.0
             };
-            out[i] = friction + rest;
+            out[i] = f + rest;
         }
     }
 
@@ -783,5 +790,108 @@ mod tests {
         }
         eprintln!("largest relative difference {worst:e}");
         assert!(worst < 1e-8, "largest relative difference {worst:e}");
+    }
+
+    /// `correct` adds the estimate's change to M and b: the model of the chain whose tip body
+    /// is [`PayloadEstimator::corrected_body`], up to rounding (the dynamics are linear in π).
+    #[test]
+    fn the_correction_is_the_model_with_the_corrected_body() {
+        let chain = arm();
+        let mut est = PayloadEstimator::new(&chain, IdentifyOptions::default()).unwrap();
+        let n = chain.dof();
+        let (q, qd) = (vec![0.3, -1.1, 0.05], vec![0.9, -1.7, 0.2]);
+        let mut data = ModelData::new(&chain);
+        data.update(&chain, &q[..n], &qd[..n]);
+        est.update(&chain, &data, &qd[..n], &[0.0; 3][..n], 1e-3);
+        // A change: 0.3 kg at (0.02, −0.01, 0.03) in the body frame and some inertia.
+        let c = Vector3::new(0.02, -0.01, 0.03);
+        let change = [
+            0.3,
+            0.3 * c.x,
+            0.3 * c.y,
+            0.3 * c.z,
+            0.001,
+            0.0002,
+            -0.0001,
+            0.0015,
+            0.0003,
+            0.002,
+        ];
+        est.theta[..BODY_PARAMS].copy_from_slice(&change);
+        let mut corrected = data.clone();
+        est.correct(&mut corrected);
+        let b = est.body;
+        let mut other = chain.clone();
+        other.bodies[b] = est.corrected_body(&chain.bodies[b]).unwrap();
+        let mut truth = ModelData::new(&other);
+        truth.update(&other, &q[..n], &qd[..n]);
+        let mut worst = 0.0f64;
+        for i in 0..n {
+            worst =
+                worst.max((corrected.bias[i] - truth.bias[i]).abs() / (1.0 + truth.bias[i].abs()));
+            for k in 0..n {
+                let t = truth.mass[(i, k)];
+                worst = worst.max((corrected.mass[(i, k)] - t).abs() / (1.0 + t.abs()));
+            }
+        }
+        eprintln!("largest relative difference {worst:e}");
+        assert!(worst < 1e-12, "largest relative difference {worst:e}");
+    }
+
+    /// The prior's two directions add their variances to the mass's: √(σ_m² + σ_p² + (σ_s m)²).
+    #[test]
+    fn the_structured_prior_widens_the_directions_it_names() {
+        let chain = arm();
+        let o = IdentifyOptions {
+            prior_mass: 0.05,
+            prior_payload_kg: 0.5,
+            prior_scale: 0.3,
+            ..IdentifyOptions::default()
+        };
+        let est = PayloadEstimator::new(&chain, o).unwrap();
+        let m0 = chain.bodies[est.body].mass;
+        let want = (0.05f64.powi(2) + 0.25 + (0.3 * m0).powi(2)).sqrt();
+        let got = est.mass_sd();
+        eprintln!("prior mass sd {got} against {want}");
+        assert!(
+            (got - want).abs() < 1e-9 * want,
+            "prior mass sd {got} against {want}"
+        );
+    }
+
+    /// The excitation check: no update while a joint is slower than the band, nor for 3 / K_O
+    /// after.
+    #[test]
+    fn the_excitation_check_skips_the_reversals() {
+        let chain = arm();
+        let o = IdentifyOptions {
+            sign_band: 0.05,
+            ..IdentifyOptions::default()
+        };
+        let mut est = PayloadEstimator::new(&chain, o).unwrap();
+        let n = chain.dof();
+        let mut data = ModelData::new(&chain);
+        let q = [0.3, -1.1, 0.05];
+        let dt = 1e-3;
+        let hold = (3.0 / (o.observer_gain * dt)).ceil() as u64;
+        let mut step = |qd: [f64; 3]| {
+            data.update(&chain, &q[..n], &qd[..n]);
+            est.update(&chain, &data, &qd[..n], &[0.1; 3][..n], dt);
+            est.updates()
+        };
+        for _ in 0..50 {
+            assert_eq!(step([0.9, 0.01, 0.2]), 0, "an update while joint 2 is slow");
+        }
+        let mut first = None;
+        for k in 1..=100u64 {
+            if step([0.9, -0.7, 0.2]) > 0 && first.is_none() {
+                first = Some(k);
+            }
+        }
+        assert_eq!(
+            first,
+            Some(hold + 1),
+            "the first update after the band (hold {hold})"
+        );
     }
 }

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use crate::common::repo;
 use pathtrack::control::{
-    AraiTachiRobust, Controller, ControllerContext, Internals, RobustOptions,
+    AraiTachiRobust, Controller, ControllerContext, Internals, PayloadEstimate, RobustOptions,
 };
 use pathtrack::model::{Chain, UrdfSource};
 use pathtrack::path::{Circle, PathMap};
@@ -19,9 +19,17 @@ const DYNAMICS: [(f64, f64); 2] = [(0.4, 0.2), (0.2, 0.1)];
 struct Run {
     /// (t, q̇, estimate) per period.
     rows: Vec<(f64, [f64; 2], [f64; 2])>,
+    /// The identified change of the tip body per period (None with `identify` off).
+    payload: Vec<Option<PayloadEstimate>>,
+    /// The largest distance of the believed tip from the circle, m.
+    max_error: f64,
 }
 
 fn run(scale: f64, opts: RobustOptions, margin: f64) -> Run {
+    run_with(scale, 0.0, opts, margin)
+}
+
+fn run_with(scale: f64, payload_kg: f64, opts: RobustOptions, margin: f64) -> Run {
     let urdf = UrdfSource::load(repo("models/scara.urdf")).unwrap();
     let chain = Chain::from_urdf(&urdf, None).unwrap();
     let path: Arc<dyn PathMap> = Arc::new(Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0));
@@ -47,6 +55,7 @@ fn run(scale: f64, opts: RobustOptions, margin: f64) -> Run {
         None,
         PlantOptions {
             friction,
+            payload_kg,
             ..Default::default()
         },
     )
@@ -56,15 +65,23 @@ fn run(scale: f64, opts: RobustOptions, margin: f64) -> Run {
     let mut tau = [0.0; 2];
     let mut internals = Internals::default();
     let mut rows = Vec::new();
+    let mut payload = Vec::new();
+    let mut max_error = 0.0f64;
     for k in 0..1500 {
         let t = k as f64 * 1e-3;
         let (q, qd) = ([plant.q()[0], plant.q()[1]], [plant.qd()[0], plant.qd()[1]]);
         c.step(t, &q, &qd, &mut tau, &mut internals).unwrap();
         let est = c.disturbance_estimate();
         rows.push((t, qd, [est[0], est[1]]));
+        payload.push(c.payload_estimate());
+        max_error = max_error.max(internals.normal[0].abs());
         plant.step(&tau);
     }
-    Run { rows }
+    Run {
+        rows,
+        payload,
+        max_error,
+    }
 }
 
 #[test]
@@ -104,9 +121,10 @@ fn the_observer_estimates_the_plants_joint_friction() {
             scale * DYNAMICS[0].1,
             scale * DYNAMICS[1].1
         );
-        // Measured (× 1): with the channel 0.0034 / 0.0017 N·m (under 2 % of the Coulomb
-        // level), without it 0.026 / 0.020 N·m (the 1/K_O lag behind the viscous term).
-        let bound = if with_channel { 0.05 } else { 0.3 };
+        // Measured (× 1): with the identified friction (issue 28) 0.0009 / 0.0005 N·m (0.5 % of
+        // the Coulomb level; the adapted channel of round 2 0.0034 / 0.0017), without it
+        // 0.026 / 0.020 N·m (the 1/K_O lag behind the viscous term).
+        let bound = if with_channel { 0.01 } else { 0.3 };
         for i in 0..2 {
             let level = scale * DYNAMICS[i].1;
             assert!(
@@ -126,6 +144,63 @@ fn the_observer_estimates_the_plants_joint_friction() {
         .fold(0.0f64, |m, v| m.max(v.abs()));
     println!("no friction: |estimate| ≤ {worst:.4} N·m");
     assert!(worst < 0.05, "estimate {worst} N·m without friction");
+}
+
+/// Issue 28: the payload no model has, identified online from the controller's own commands
+/// and the measured state, on the Rapier plant with the URDF's friction (paper_friction's arm,
+/// 0.5 kg at the tip frame, a sphere of 1 cm radius: the tip body gains 0.5 kg
+/// and the first moment 0.5 kg × the tip offset, 0.3 m along the link).
+#[test]
+fn the_robust_controller_identifies_an_unknown_payload() {
+    let opts = RobustOptions::from_omega(60.0);
+    let r = run_with(1.0, 0.5, opts, 0.9);
+    let last = r.payload.last().unwrap().expect("identification on");
+    let settle = r
+        .payload
+        .iter()
+        .rposition(|e| (e.unwrap().mass - 0.5).abs() > 0.02 * 0.5)
+        .map_or(0.0, |k| (k + 1) as f64 * 1e-3);
+    println!(
+        "payload 0.5 kg: estimate {:.5} kg, first moment x {:.5} kg·m (0.15), within 2 % from \
+         {settle:.3} s; the believed tip's largest error {:.4} mm",
+        last.mass,
+        last.first_moment.x,
+        r.max_error * 1e3
+    );
+    // Measured: 0.50378 kg (+0.76 %), first moment 0.15006 kg·m (+0.04 %), within 2 % from
+    // 0.039 s; the error 0.0791 mm (the believed tip; the plant's: beyond_payload.toml).
+    assert!(
+        (last.mass - 0.5).abs() < 0.01 * 0.5,
+        "estimated payload {} kg against 0.5 (measured 0.50378)",
+        last.mass
+    );
+    assert!(
+        (last.first_moment.x - 0.15).abs() < 0.002 * 0.15,
+        "first moment {} kg·m against 0.15 (measured 0.15006)",
+        last.first_moment.x
+    );
+    assert!(
+        settle < 0.05,
+        "within 2 % only from {settle} s (measured 0.039 s)"
+    );
+    assert!(
+        r.max_error < 0.09e-3,
+        "error {} m (measured 0.0791 mm)",
+        r.max_error
+    );
+    // Without the identification the same run leaves the circle by centimetres.
+    let off = RobustOptions {
+        identify: false,
+        ..opts
+    };
+    let r = run_with(1.0, 0.5, off, 0.9);
+    println!("without identification: {:.3} mm", r.max_error * 1e3);
+    assert!(r.payload.iter().all(Option::is_none));
+    assert!(
+        r.max_error > 0.02,
+        "{} m without identification (measured 24 mm)",
+        r.max_error
+    );
 }
 
 #[test]
