@@ -106,10 +106,23 @@ fn control(c: &mut Criterion) {
         )
         .unwrap(),
     ));
+    // Its round-2 design (no identification, no stiction-aware end): what issue 28's parts cost.
+    controllers.push(Box::new(
+        AraiTachiRobust::new(
+            "arai-tachi-robust-round2",
+            &ctx,
+            RobustOptions {
+                identify: false,
+                rest_band_m: 0.0,
+                ..RobustOptions::from_omega(60.0)
+            },
+        )
+        .unwrap(),
+    ));
     let mut tau = [0.0; 2];
     let mut internals = Internals::default();
     for ctrl in controllers.iter_mut() {
-        let name = if ctrl.name().ends_with("static-sets") {
+        let name = if ctrl.name().ends_with("static-sets") || ctrl.name().ends_with("round2") {
             format!("control step: {}", ctrl.name())
         } else {
             format!("control step: {}", ctrl.kind())
