@@ -17,7 +17,7 @@ use pathtrack::path::curve::{ArcLength, CubicSpline};
 use pathtrack::path::TubeMap;
 use pathtrack::path::{BlendedPolyline, Circle, PathMap};
 use pathtrack::plan::{plan, PlanOptions};
-use pathtrack::plant::{DriveOptions, DrivenPlant, Plant, PlantOptions, RapierPlant};
+use pathtrack::plant::{DrivenPlant, Plant, PlantOptions, RapierPlant};
 use pathtrack::record::NullRecorder;
 use pathtrack::scenario::Scenario;
 
@@ -157,16 +157,11 @@ fn plant(c: &mut Criterion) {
             })
         },
     );
-    let opts = PlantOptions {
-        drive: DriveOptions {
-            delay_periods: 1,
-            actuator_bandwidth_hz: 300.0,
-            encoder_counts_per_rev: 1 << 16,
-            velocity_filter_hz: 100.0,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
+    let mut opts = PlantOptions::default();
+    opts.drive.delay_periods = 1;
+    opts.drive.actuator_bandwidth_hz = 300.0;
+    opts.drive.encoder_counts_per_rev = 1 << 16;
+    opts.drive.velocity_filter_hz = 100.0;
     let engine = RapierPlant::new(&urdf, None, opts).unwrap();
     let prismatic = engine.prismatic_joints();
     let mut driven =

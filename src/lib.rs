@@ -42,20 +42,54 @@
 //! `run`, `check`, `sweep`, `montecarlo`), implement [`control::ControllerKind`], register it
 //! with [`control::register`] and call [`cli::main`] from your binary
 //! (`examples/custom_controller.rs`). A controller in another process, in any language, is
-//! `kind = "process"` ([`control::process`], `docs/controller-protocol.md`). More:
+//! `kind = "process"` ([`control::ProcessController`], `docs/controller-protocol.md`). More:
 //! `docs/custom-controllers.md`.
+//!
+//! ## The public surface: where each thing is
+//!
+//! Every item has one public path. The modules a user of the bench reads:
+//!
+//! | Module | What a user finds there |
+//! |---|---|
+//! | [`scenario`] | [`scenario::Scenario`] (a TOML scenario, loaded and validated), its sections' types ([`scenario::PathSpec`], [`scenario::UrdfInput`], [`scenario::Expectation`], [`scenario::MonteCarloSpec`]) and [`scenario::ScenarioError`] |
+//! | [`bench`] | [`bench::prepare`] → [`bench::Prepared`] (model, path, plan: once), [`bench::Prepared::run_controller`], [`bench::run_scenario`], and [`bench::check`] (the `[expect]` bounds: [`bench::check::evaluate`], [`bench::check::check_run`]) |
+//! | [`study`] | [`study::check_prepared`] (`pathtrack check` as a call), sweeps and Monte Carlo studies ([`study::run_sweep`], [`study::run_montecarlo`], [`study::StudyFile`]) |
+//! | [`control`] | the [`control::Controller`] trait, its [`control::ControllerContext`] and [`control::Internals`]; the built-in controllers and their gains ([`control::AraiTachi`], [`control::AraiTachiRobust`], [`control::ComputedTorque`], [`control::TimeScaling`]); a kind of your own ([`control::ControllerKind`], [`control::register`]); a controller in another process ([`control::ProcessController`]) |
+//! | [`model`], [`path`], [`plan`] | what a controller computes with: the analytic chain ([`model::Chain`], [`model::ModelData`] and the algorithms [`model::kinematics`], [`model::rnea`], [`model::crba`], [`model::ik`]), the path maps ([`path::PathMap`], [`path::PathDynamics`]) and the time-optimal plan ([`plan::Plan`], [`plan::plan`]) |
+//! | [`sim`] | the closed loop ([`sim::simulate`], [`sim::SimConfig`]) and its results: [`sim::Metrics`], [`sim::Status`], [`sim::ScenarioResult`] |
+//! | [`record`] | the [`record::Recorder`] trait and what it is given ([`record::StepRecord`], [`record::ScenarioInfo`]), [`record::NullRecorder`], and the file writers ([`record::FileRecorder`]: MCAP and Rerun) |
+//! | [`plant`] | the physics side: [`plant::Plant`], [`plant::RapierPlant`], [`plant::AnalyticPlant`], [`plant::DrivenPlant`] and [`plant::PlantOptions`] |
+//! | [`cli`] | [`cli::main`]: every `pathtrack` command, for a binary of your own |
+//!
+//! The option structs a user fills in ([`plant::PlantOptions`], [`plant::DriveOptions`],
+//! [`sim::SimConfig`], [`sim::Disturbances`], [`record::RecordOptions`], the gains) are
+//! `#[non_exhaustive]`: start from `Default::default()` (or the gains' `from_omega`) and set
+//! fields, so that a new option does not break your code:
+//!
+//! ```
+//! let mut options = pathtrack::plant::PlantOptions::default();
+//! options.payload_kg = 0.2;
+//! options.friction = pathtrack::plant::Friction::Urdf { scale: 1.5 };
+//! let mut gains = pathtrack::control::AraiTachiGains::from_omega(60.0, 20.0);
+//! gains.terminal_time = 0.1;
+//! ```
+//!
+//! Everything else (the command line's parts, the report writers, the scenario file's raw
+//! structs, the loop's and the writers' helpers) is private to the crate. The hidden
+//! `control::testing` and `bench::testing` are the bench's own sabotage switches for its tests,
+//! not part of the API.
 
 pub mod bench;
 pub mod cli;
 pub mod control;
-pub mod input;
-pub mod interrupt;
+pub(crate) mod input;
+pub(crate) mod interrupt;
 pub mod model;
 pub mod path;
 pub mod plan;
 pub mod plant;
 pub mod record;
-pub mod report;
+pub(crate) mod report;
 pub mod scenario;
 pub mod sim;
 pub mod study;

@@ -12,5 +12,5 @@ mod prepare;
 #[doc(hidden)]
 pub mod testing;
 
-pub use crate::sim::ScenarioResult;
-pub use prepare::{plant_and_model, prepare, run_scenario, PlantAndModel, Prepared};
+pub(crate) use prepare::{plant_and_model, PlantAndModel};
+pub use prepare::{prepare, run_scenario, Prepared};

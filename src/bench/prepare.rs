@@ -497,7 +497,7 @@ impl Prepared {
     }
 
     /// A controller as the scenario specifies it, with its own model, built by its kind (see
-    /// [`crate::control::registry`]).
+    /// [`crate::control::register`]).
     pub fn controller(
         &self,
         name: &str,

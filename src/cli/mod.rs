@@ -1,5 +1,8 @@
 //! The command line: parse, run, map errors to exit codes (0 ok, 1 a bound violated,
 //! 2 bad input, 3 an internal failure such as a recording that could not be written).
+//!
+//! Public: [`main`], every `pathtrack` command for a binary of your own (register your
+//! controller kinds first, `examples/custom_controller.rs`). The commands' parts are private.
 
 mod check_cmd;
 mod merge_cmd;
@@ -18,27 +21,27 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 /// Exit code for a violated bound.
-pub const EXIT_VIOLATION: u8 = 1;
+pub(crate) const EXIT_VIOLATION: u8 = 1;
 /// Exit code for bad input (URDF, scenario, command line).
-pub const EXIT_BAD_INPUT: u8 = 2;
+pub(crate) const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code for an internal failure.
-pub const EXIT_INTERNAL: u8 = 3;
+pub(crate) const EXIT_INTERNAL: u8 = 3;
 
 /// A failure of a command, with the exit code it maps to.
 #[derive(Debug)]
-pub struct CliError {
-    pub code: u8,
-    pub message: String,
+pub(crate) struct CliError {
+    pub(crate) code: u8,
+    pub(crate) message: String,
 }
 
 impl CliError {
-    pub fn bad_input(e: impl std::fmt::Display) -> Self {
+    pub(crate) fn bad_input(e: impl std::fmt::Display) -> Self {
         CliError {
             code: EXIT_BAD_INPUT,
             message: e.to_string(),
         }
     }
-    pub fn internal(e: impl std::fmt::Display) -> Self {
+    pub(crate) fn internal(e: impl std::fmt::Display) -> Self {
         CliError {
             code: EXIT_INTERNAL,
             message: e.to_string(),
@@ -46,6 +49,9 @@ impl CliError {
     }
 }
 
+/// The command line's arguments: public only for `tests/suite/ci_gate.rs`, which parses the CI
+/// recipes' command lines with it; not part of the documented surface ([`main`] is).
+#[doc(hidden)]
 #[derive(Parser, Debug)]
 #[command(
     name = "pathtrack",
@@ -54,11 +60,11 @@ impl CliError {
 )]
 pub struct Cli {
     #[command(subcommand)]
-    pub command: Option<Command>,
+    pub(crate) command: Option<Command>,
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {
+pub(crate) enum Command {
     /// Print a URDF's chain and, at a state, the tip, M, b and J2.
     Model(model_cmd::ModelArgs),
     /// Print a scenario's plant (its own URDF with [plant.mismatch]) beside the controllers'
@@ -142,12 +148,12 @@ fn one_line_usage_error(rendered: &str) -> String {
 }
 
 /// Longest line of an error message shown, characters (a hostile input's 16 MB line is cut).
-pub const MAX_MESSAGE_CHARS: usize = 2000;
+pub(crate) const MAX_MESSAGE_CHARS: usize = 2000;
 
 /// An error message made fit for a terminal and a log: control characters (a raw CR, an escape
 /// sequence) shown escaped, every number of more than 20 digits (an f64 printed in full, such
 /// as 1e300) in scientific notation, and the line cut at [`MAX_MESSAGE_CHARS`].
-pub fn tidy_message(message: &str) -> String {
+pub(crate) fn tidy_message(message: &str) -> String {
     let chars: Vec<char> = message.chars().collect();
     let mut out = String::with_capacity(message.len().min(4 * MAX_MESSAGE_CHARS));
     let mut i = 0;

@@ -43,7 +43,7 @@ fn run_all(
     prep: &crate::bench::Prepared,
     recorder: &mut dyn Recorder,
     gate: &mut Gate,
-) -> Result<crate::bench::ScenarioResult, crate::scenario::ScenarioError> {
+) -> Result<crate::sim::ScenarioResult, crate::scenario::ScenarioError> {
     match gate.collector() {
         Some(second) => prep.run_all(&mut Tee {
             first: recorder,

@@ -1,6 +1,6 @@
 //! The side-by-side table of controller runs.
 
-use crate::bench::ScenarioResult;
+use crate::sim::ScenarioResult;
 
 fn mm(v: f64) -> String {
     if v.is_finite() {

@@ -14,7 +14,11 @@ use crate::path::{PathDynamics, PathMap};
 use crate::plan::Plan;
 
 /// Gains of the proposed controller.
+///
+/// `#[non_exhaustive]`: outside the crate, start from `AraiTachiGains::from_omega(omega, ks)` and set the
+/// fields you need.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct AraiTachiGains {
     /// PID on the normal deviation: `ẍ_c = −K_v ẋ − K_p (x − x_d) − K_i ∫(x − x_d)`.
     pub kp: f64,

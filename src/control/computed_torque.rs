@@ -16,7 +16,11 @@ use crate::path::{PathDynamics, PathMap};
 use crate::plan::Plan;
 
 /// Gains: `q̈_c = q̈_d + K_v (q̇_d − q̇) + K_p (q_d − q)`.
+///
+/// `#[non_exhaustive]`: outside the crate, start from `ComputedTorqueGains::from_omega(omega)` and set the
+/// fields you need.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct ComputedTorqueGains {
     pub kp: f64,
     pub kv: f64,

@@ -1,31 +1,32 @@
 //! Controllers (method §4). Each owns its analytic model of the arm, built from the URDF, and
 //! sees only the measured joint state: never the plant.
 //!
-//! The kinds a scenario can name live in a [`registry`]: the built-in ones
-//! ([`builtin_kinds`]: `arai-tachi`, `arai-tachi-robust`, `controllable-set`, `computed-torque`,
-//! `time-scaling`; [`process`]: a
-//! controller in another process) and any a user registers ([`ControllerKind`]).
+//! The kinds a scenario can name live in a registry: the built-in ones (`arai-tachi`,
+//! `arai-tachi-robust`, `controllable-set`, `computed-torque`, `time-scaling`; `process`: a
+//! controller in another process, [`ProcessController`]) and any a user registers
+//! ([`ControllerKind`], [`register`]).
 
 mod arai_tachi;
 mod arai_tachi_robust;
-pub mod builtin_kinds;
+mod builtin_kinds;
 mod computed_torque;
 mod identify;
 mod kind;
-pub mod process;
+mod process;
 pub(crate) mod projection;
-pub mod registry;
+mod registry;
 #[doc(hidden)]
 pub mod testing;
 mod time_scaling;
 
 pub use arai_tachi::{AraiTachi, AraiTachiGains};
 pub use arai_tachi_robust::{AraiTachiRobust, RobustOptions};
+pub use builtin_kinds::ControllableSetConfig;
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains};
-pub use identify::{IdentifyOptions, PayloadEstimate, PayloadEstimator, BODY_PARAMS, MAX_PARAMS};
+pub use identify::{IdentifyOptions, PayloadEstimate, PayloadEstimator};
 pub use kind::{BuildError, ConfigError, ControllerKind, ControllerTable};
-pub use process::{ProcessConfig, ProcessController, ProcessKind};
-pub use registry::{register, ControllerSpec};
+pub use process::{ProcessConfig, ProcessController};
+pub use registry::{kinds, register, ControllerSpec};
 pub use time_scaling::{TimeScaling, TimeScalingGains};
 
 use std::sync::Arc;
@@ -38,7 +39,7 @@ use crate::plan::Plan;
 use projection::Projector;
 
 /// Most path coordinates a controller handles: [`crate::model::MAX_DOF`].
-pub use crate::model::MAX_DOF as MAX_N;
+pub(crate) use crate::model::MAX_DOF as MAX_N;
 
 /// What a controller is given to build itself: its own analytic model of the arm (the
 /// controller-side [`Chain`], built once from the URDF), the path and the offline plan.

@@ -9,7 +9,7 @@
 //! for the whole command line (`examples/custom_controller.rs`).
 //!
 //! ```
-//! use pathtrack::control::{registry, ConfigError, ControllerKind, ControllerTable};
+//! use pathtrack::control::{kinds, register, ConfigError, ControllerKind, ControllerTable};
 //! # use pathtrack::control::{BuildError, Controller, ControllerContext};
 //! #[derive(Debug, Clone)]
 //! struct Gains { kp: f64 }
@@ -24,8 +24,8 @@
 //!     fn build(&self, _name: &str, _g: &Gains, _ctx: &ControllerContext)
 //!         -> Result<Box<dyn Controller>, BuildError> { unimplemented!() }
 //! }
-//! registry::register(MyKind);
-//! assert!(registry::kinds().contains(&"my-kind"));
+//! register(MyKind);
+//! assert!(kinds().contains(&"my-kind"));
 //! ```
 
 use std::fmt::Debug;

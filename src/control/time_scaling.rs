@@ -10,7 +10,11 @@ use crate::path::{PathDynamics, PathMap};
 use crate::plan::{ControllableSets, Plan};
 
 /// Gains of the time-scaling baseline.
+///
+/// `#[non_exhaustive]`: outside the crate, start from `TimeScalingGains::from_omega(omega, ks)` and set the
+/// fields you need.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct TimeScalingGains {
     /// Joint-space PD around the reference: `K_p (θ_r − θ) + K_v (θ̇_r − θ̇)`.
     pub kp: f64,

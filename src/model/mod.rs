@@ -2,7 +2,7 @@
 //! (forward kinematics, tip Jacobian `J2` and bias `J̇2θ̇`, inverse kinematics, mass matrix by
 //! CRBA, bias force and inverse dynamics by RNEA). f64, nalgebra; no allocation per evaluation.
 
-pub mod chain;
+pub(crate) mod chain;
 pub mod crba;
 mod data;
 mod error;

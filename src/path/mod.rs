@@ -7,7 +7,7 @@
 mod circle;
 pub mod curve;
 mod cylinder;
-pub mod dynamics;
+pub(crate) mod dynamics;
 mod error;
 mod polyline;
 mod segment;

@@ -10,7 +10,11 @@
 use super::{Actuator, Encoder, Plant, PlantError};
 
 /// Options of the drive and its sensors (`[plant]` keys); each is off at its default.
+///
+/// `#[non_exhaustive]`: outside the crate, start from `DriveOptions::default()` and set the
+/// fields you need.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
 pub struct DriveOptions {
     /// Command delay, whole control periods (default 0).
     pub delay_periods: usize,

@@ -21,7 +21,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::UrdfSource;
 
-/// The perturbation kinds, in the order they are applied, drawn and reported.
+/// The perturbation kinds, in the order they are applied, drawn and reported (the order the
+/// docs of [`Mismatch::values`] and [`Mismatch::apply`] refer to; no code reads the list).
+#[allow(dead_code)]
 pub const MISMATCH_KINDS: [&str; 6] = [
     "mass_scale",
     "inertia_scale",
@@ -64,11 +66,6 @@ pub struct MismatchError {
     pub kind: &'static str,
     pub name: String,
     pub message: String,
-}
-
-/// Whether `kind` (one of [`MISMATCH_KINDS`]) has a 3-vector value.
-pub fn is_vector_kind(kind: &str) -> bool {
-    matches!(kind, "com_offset_m" | "joint_origin_offset_m")
 }
 
 /// The rule every value of `kind` (each component of a vector kind) must meet, for a value of

@@ -24,18 +24,26 @@ mod mismatch;
 mod options;
 mod rapier_plant;
 
-pub use actuator::Actuator;
 pub use analytic_plant::AnalyticPlant;
-pub use drive::{DriveOptions, DrivenPlant, DRIVE_KEYS};
-pub use encoder::Encoder;
+pub use drive::{DriveOptions, DrivenPlant};
 pub use error::PlantError;
-pub use events::{EventKind, PlantEvent, PlantEvents, MAX_EVENTS};
-pub use mismatch::{
-    check_value, is_vector_kind, key_name, JointErrors, Mismatch, MismatchError, MismatchRange,
-    MismatchRanges, MISMATCH_KINDS,
-};
-pub use options::{Friction, PlantOptions, MAX_CONTROL_PERIOD, MAX_PAYLOAD_KG, SUBSTEPS};
+pub use events::{EventKind, PlantEvent, PlantEvents};
+pub use mismatch::{JointErrors, Mismatch, MismatchError, MismatchRange, MismatchRanges};
+pub use options::{Friction, PlantOptions};
 pub use rapier_plant::RapierPlant;
+
+// The drive's parts, public only for `tests/suite/no_alloc.rs` (which steps each alone under a
+// counting allocator); not part of the documented surface.
+#[doc(hidden)]
+pub use actuator::Actuator;
+#[doc(hidden)]
+pub use encoder::Encoder;
+
+// The scenario's validation reads these limits and key lists.
+pub(crate) use drive::DRIVE_KEYS;
+pub(crate) use events::MAX_EVENTS;
+pub(crate) use mismatch::key_name;
+pub(crate) use options::{MAX_CONTROL_PERIOD, MAX_PAYLOAD_KG, SUBSTEPS};
 
 /// A simulated arm: joint torques in, joint state and tip position out.
 pub trait Plant {

@@ -23,7 +23,11 @@ pub const SUBSTEPS: std::ops::RangeInclusive<usize> = 1..=1000;
 pub const MAX_PAYLOAD_KG: f64 = 100.0;
 
 /// Options of the Rapier plant.
+///
+/// `#[non_exhaustive]`: outside the crate, start from `PlantOptions::default()` and set the
+/// fields you need.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct PlantOptions {
     /// Control period: how long each commanded torque is held, s (default 0.001).
     pub control_period: f64,

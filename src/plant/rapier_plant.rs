@@ -218,10 +218,49 @@ impl RapierPlant {
         &self.options
     }
 
-    /// (Re)creates the Rapier world with every joint at zero.
+    /// (Re)creates the Rapier world with every joint at zero: the folded robot's bodies
+    /// ([`Self::insert_bodies`]) with the URDF's mass properties and the payload
+    /// ([`Self::set_mass_properties`]), the chain's movable joints as the plant drives them
+    /// ([`Self::driven_joints`]), and the multibody's own damping and friction
+    /// ([`configure_multibody`]).
     fn build(&mut self) -> Result<(), PlantError> {
         let folded = Folded::new(&self.src.robot);
-        let robot = &folded.robot;
+        let (mut world, link_bodies) = self.insert_bodies(&folded.robot)?;
+        let tip_site = &folded.sites[self.layout.tip];
+        let tip_offset = if tip_site.own {
+            Pose::IDENTITY
+        } else {
+            pose_f32(&tip_site.offset)
+        };
+        let (body_mprops, local_com) = self.set_mass_properties(
+            &mut world,
+            &folded,
+            &link_bodies,
+            tip_site.body,
+            &tip_offset,
+        );
+        let (joints, multibody) = self.driven_joints(&world, &folded, &link_bodies)?;
+        configure_multibody(&mut world, multibody, &joints);
+        self.tip = link_bodies[tip_site.body];
+        self.tip_body = tip_site.body;
+        self.tip_offset = tip_offset;
+        self.world = world;
+        self.joints = joints;
+        self.multibody = Some(multibody);
+        self.link_bodies = link_bodies;
+        self.body_mprops = body_mprops;
+        self.local_com = local_com;
+        self.site_poses = folded.sites.iter().map(|s| pose_f32(&s.offset)).collect();
+        self.sites = folded.sites;
+        Ok(())
+    }
+
+    /// A new world (gravity, the step and its substeps) with the folded robot inserted as one
+    /// multibody, and the engine body of each of its links.
+    fn insert_bodies(
+        &self,
+        robot: &urdf_rs::Robot,
+    ) -> Result<(PhysicsWorld, Vec<RigidBodyHandle>), PlantError> {
         let loader = UrdfLoaderOptions {
             create_colliders_from_collision_shapes: false,
             create_colliders_from_visual_shapes: false,
@@ -260,8 +299,22 @@ impl RapierPlant {
                 ),
             });
         }
-        // Mass properties from the URDF, with the inertial frame's rotation; a folded link's
-        // are moved into its body's frame and added (a massless one adds nothing).
+        Ok((world, link_bodies))
+    }
+
+    /// Mass properties from the URDF, with the inertial frame's rotation; a folded link's are
+    /// moved into its body's frame and added (a massless one adds nothing). Each body gets its
+    /// own, the tip's body with the payload at `tip_offset`. Returns the bodies' URDF mass
+    /// properties (without the payload) and their centres of mass (with it).
+    fn set_mass_properties(
+        &self,
+        world: &mut PhysicsWorld,
+        folded: &Folded,
+        link_bodies: &[RigidBodyHandle],
+        tip_body: usize,
+        tip_offset: &Pose,
+    ) -> (Vec<MassProperties>, Vec<Vector>) {
+        let robot = &folded.robot;
         let mut body_mprops: Vec<MassProperties> = robot
             .links
             .iter()
@@ -275,16 +328,10 @@ impl RapierPlant {
                     mass_properties(&link.inertial).transform_by(&pose_f32(&site.offset));
             }
         }
-        let tip_site = &folded.sites[self.layout.tip];
-        let tip_offset = if tip_site.own {
-            Pose::IDENTITY
-        } else {
-            pose_f32(&tip_site.offset)
-        };
         let mut local_com = Vec::with_capacity(robot.links.len());
         for (i, m) in body_mprops.iter().enumerate() {
-            let mprops = if i == tip_site.body {
-                with_payload(*m, &tip_offset, self.options.payload_kg)
+            let mprops = if i == tip_body {
+                with_payload(*m, tip_offset, self.options.payload_kg)
             } else {
                 *m
             };
@@ -293,7 +340,18 @@ impl RapierPlant {
                 rb.set_additional_mass_properties(mprops, false);
             }
         }
-        // Map the chain's movable joints to multibody links.
+        (body_mprops, local_com)
+    }
+
+    /// The chain's movable joints mapped to multibody links, with their friction (the
+    /// options' scale of the URDF's `<dynamics>`), axes, stops and speed limits; and the
+    /// multibody they are in.
+    fn driven_joints(
+        &self,
+        world: &PhysicsWorld,
+        folded: &Folded,
+        link_bodies: &[RigidBodyHandle],
+    ) -> Result<(Vec<DrivenJoint>, MultibodyIndex), PlantError> {
         let mut joints = Vec::new();
         let mut multibody = None;
         for &ji in &self.layout.joints {
@@ -347,40 +405,7 @@ impl RapierPlant {
             });
         }
         let multibody = multibody.expect("the chain has a movable joint");
-        {
-            let mb = world
-                .multibody_joints
-                .get_multibody_mut(multibody)
-                .expect("the multibody was just inserted");
-            // A new multibody has a free root until the first forward kinematics.
-            mb.forward_kinematics(&world.bodies, true);
-            mb.damping_mut().fill(0.0);
-            mb.frictions_mut().fill(0.0);
-            for dj in &joints {
-                let id = mb.link(dj.link_id).map(|l| l.assembly_id()).unwrap_or(0);
-                mb.damping_mut()[id] = dj.damping as f32;
-                mb.frictions_mut()[id] = dj.friction as f32;
-            }
-            mb.update_rigid_bodies(&mut world.bodies, true);
-            // Nothing but the multibody's own joints constrains it (one multibody, no other
-            // body, self-contacts off), so the engine factors the constraint mass only in the
-            // substeps whose joint constraints or energy guard read it (the same results; a
-            // patch of the engine's: the released one factors it in every substep).
-            #[cfg(feature = "engine-patches")]
-            mb.set_constraint_mass_on_demand(true);
-        }
-        self.tip = link_bodies[tip_site.body];
-        self.tip_body = tip_site.body;
-        self.tip_offset = tip_offset;
-        self.world = world;
-        self.joints = joints;
-        self.multibody = Some(multibody);
-        self.link_bodies = link_bodies;
-        self.body_mprops = body_mprops;
-        self.local_com = local_com;
-        self.site_poses = folded.sites.iter().map(|s| pose_f32(&s.offset)).collect();
-        self.sites = folded.sites;
-        Ok(())
+        Ok((joints, multibody))
     }
 
     fn mb(&self) -> &Multibody {
@@ -587,6 +612,35 @@ impl RapierPlant {
         }
         out
     }
+}
+
+/// The multibody's own per-DoF damping and friction (the driven joints'; zero elsewhere),
+/// its bodies placed at the zero configuration.
+fn configure_multibody(
+    world: &mut PhysicsWorld,
+    multibody: MultibodyIndex,
+    joints: &[DrivenJoint],
+) {
+    let mb = world
+        .multibody_joints
+        .get_multibody_mut(multibody)
+        .expect("the multibody was just inserted");
+    // A new multibody has a free root until the first forward kinematics.
+    mb.forward_kinematics(&world.bodies, true);
+    mb.damping_mut().fill(0.0);
+    mb.frictions_mut().fill(0.0);
+    for dj in joints {
+        let id = mb.link(dj.link_id).map(|l| l.assembly_id()).unwrap_or(0);
+        mb.damping_mut()[id] = dj.damping as f32;
+        mb.frictions_mut()[id] = dj.friction as f32;
+    }
+    mb.update_rigid_bodies(&mut world.bodies, true);
+    // Nothing but the multibody's own joints constrains it (one multibody, no other
+    // body, self-contacts off), so the engine factors the constraint mass only in the
+    // substeps whose joint constraints or energy guard read it (the same results; a
+    // patch of the engine's: the released one factors it in every substep).
+    #[cfg(feature = "engine-patches")]
+    mb.set_constraint_mass_on_demand(true);
 }
 
 /// A body's mass properties with a point payload of `payload_kg` at the tip frame (`tip`, in

@@ -14,7 +14,11 @@ use crate::sim::Metrics;
 use crate::sim::ScenarioResult;
 
 /// How to record.
+///
+/// `#[non_exhaustive]`: outside the crate, start from `RecordOptions::default()` and set the
+/// fields you need.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct RecordOptions {
     /// Also stream the Rerun recording to a `rerun` viewer started from PATH.
     pub spawn: bool,

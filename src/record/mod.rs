@@ -1,5 +1,6 @@
-//! Recording of runs: the writers of the loop's output port ([`crate::sim::Recorder`], which
-//! the loop owns and this module implements), so both formats get the same data.
+//! Recording of runs: the loop's output port ([`Recorder`], fed by [`crate::sim::simulate`]
+//! with a [`StepRecord`] every control period) and its writers, so both formats get the same
+//! data.
 //!
 //! [`FileRecorder`] fans every call out to an [`McapRecorder`] (`<scenario>.mcap`, JSON
 //! messages with JSON schemas for Foxglove and MCAP tools) and a [`RerunRecorder`]
@@ -16,17 +17,17 @@ pub(crate) mod messages;
 mod rerun;
 pub(crate) mod visuals;
 
-pub use self::rerun::{RerunRecorder, RERUN_VERSION, TIMELINE};
-pub use atomic_file::AtomicFile;
+pub use self::rerun::RerunRecorder;
+pub(crate) use atomic_file::AtomicFile;
 pub use error::RecordError;
 pub use file_recorder::{FileRecorder, RecordOptions};
 pub use mcap_writer::McapRecorder;
 
-pub use crate::sim::{NullRecorder, Recorder, ScenarioInfo, StepRecord};
+pub use crate::sim::output::{NullRecorder, Recorder, ScenarioInfo, StepRecord};
 
 /// The colour of the `index`-th controller of a scenario (RGBA in [0, 1]), the same in both
 /// formats.
-pub fn controller_colour(index: usize) -> [f32; 4] {
+pub(crate) fn controller_colour(index: usize) -> [f32; 4] {
     const PALETTE: [[f32; 4]; 6] = [
         [0.12, 0.47, 0.71, 1.0], // blue
         [0.84, 0.15, 0.16, 1.0], // red

@@ -9,6 +9,5 @@ mod html;
 pub mod junit;
 mod series;
 
-pub use gate::{relative, Gate, ScenarioRecorder};
-pub use html::{envelope, spans, HtmlReport, Link, SectionText, MAX_POINTS};
-pub use series::{ArmPicture, ReportRecorder, RunSeries, ScenarioSeries, Tee};
+pub use gate::Gate;
+pub use series::Tee;

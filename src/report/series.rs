@@ -18,7 +18,6 @@ pub struct ArmPicture {
 #[derive(Debug, Clone, Default)]
 pub struct RunSeries {
     pub controller: String,
-    pub kind: String,
     /// Simulated time, s.
     pub t: Vec<f64>,
     /// Plant-side distance of the tip from the path, m.
@@ -159,11 +158,10 @@ impl Recorder for ReportRecorder {
         }
     }
 
-    fn begin_run(&mut self, controller: &str, kind: &str) {
+    fn begin_run(&mut self, controller: &str, _kind: &str) {
         if let Some(s) = self.current.as_mut() {
             s.runs.push(RunSeries {
                 controller: controller.to_string(),
-                kind: kind.to_string(),
                 ..RunSeries::default()
             });
         }
@@ -228,7 +226,6 @@ impl Recorder for ReportRecorder {
             }
             _ => s.runs.push(RunSeries {
                 controller: metrics.controller.clone(),
-                kind: metrics.kind.clone(),
                 metrics: Some(metrics.clone()),
                 ..RunSeries::default()
             }),

@@ -24,14 +24,15 @@ mod robot;
 mod scenario;
 mod sim;
 
-pub use crate::plant::MAX_PAYLOAD_KG;
-pub use controllers::ControllerSpec;
+pub(crate) use controllers::ControllerSpec;
 pub use drive_keys::DriveRanges;
 pub use error::ScenarioError;
-pub use expect::{percentile_of, Bound, Expectation};
-pub use montecarlo::{MonteCarloSpec, Range, MAX_MONTECARLO_RUNS};
-pub use overrides::set_dotted;
-pub use path::{PathSpec, MIN_SEGMENT_M};
-pub use robot::valid_package_name;
+pub use expect::{Bound, Expectation};
+pub use montecarlo::{MonteCarloSpec, Range};
+pub use path::PathSpec;
 pub use scenario::{Scenario, UrdfInput};
-pub use sim::{MAX_CONTROL_PERIODS, MAX_PHYSICS_SUBSTEPS};
+
+// The validation's limits and helpers the study and the command line share.
+pub(crate) use expect::percentile_of;
+pub(crate) use overrides::set_dotted;
+pub(crate) use robot::valid_package_name;

@@ -12,7 +12,11 @@ use crate::control::{Controller, Internals};
 use crate::plant::Plant;
 
 /// Loop settings.
+///
+/// `#[non_exhaustive]`: outside the crate, start from `SimConfig::default()` and set the
+/// fields you need.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct SimConfig {
     /// Control period, s (default 0.001).
     pub control_period: f64,
@@ -55,7 +59,11 @@ impl Default for SimConfig {
 }
 
 /// Disturbances the loop injects (the plant adds friction and payload itself).
+///
+/// `#[non_exhaustive]`: outside the crate, start from `Disturbances::default()` and set the
+/// fields you need.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
 pub struct Disturbances {
     /// White noise added to each commanded torque before the plant clamps it, N·m (std).
     pub torque_noise_std: f64,
@@ -84,6 +92,10 @@ pub struct SimInput<'a> {
 
 /// One run of `input.controller` on `input.plant` from joint state `(q0, qd0)`, each period
 /// sent to `recorder`.
+///
+/// Each period: judge the state the plant is in (the metrics' errors, and whether the run has
+/// ended: completed, stalled, diverged, a fault), then measure, control and apply; after the
+/// last period, the run's totals.
 pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
     let SimInput {
         plant,
@@ -95,7 +107,6 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
         config,
         disturbances,
     } = input;
-    let n = plant.dof();
     let mut m = Metrics::start(controller.name(), controller.kind(), plan_duration);
     recorder.begin_run(controller.name(), controller.kind());
     if let Err(e) = plant.reset(q0, qd0) {
@@ -106,65 +117,177 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
     }
     controller.reset();
 
-    let mut rng = ChaCha8Rng::seed_from_u64(disturbances.seed);
-    let noise = |std: f64| Normal::new(0.0, std.max(0.0)).unwrap_or(Normal::new(0.0, 0.0).unwrap());
-    let (n_tau, n_q, n_qd) = (
-        noise(disturbances.torque_noise_std),
-        noise(disturbances.sensor_noise_q_std),
-        noise(disturbances.sensor_noise_qd_std),
-    );
-    let mut q = vec![0.0; n];
-    let mut qd = vec![0.0; n];
-    let mut tau = vec![0.0; n];
-    let mut internals = Internals::default();
-    let mut poses = Vec::new();
-    let limits = plant.effort_limits().to_vec();
-    let end = geometry.end();
-    let length = geometry.length();
-    let mut segment = 0usize;
-    let mut sum_sq = 0.0;
-    let mut saturated_periods = 0usize;
-    let mut projected_periods = 0usize;
-    let mut rest_since: Option<f64> = None;
-    // (time, period, Σerr², saturated, projected) when the arm came to rest at the end.
-    let mut settled: Option<(f64, usize, f64, usize, usize)> = None;
-    let mut prev_tip = plant.tip_position();
-    let max_periods = (config.max_time / config.control_period).ceil() as usize;
-    let mut saturated = vec![false; n];
-    // Settling: the last evaluation above the threshold and the largest error since.
-    let mut last_above: Option<f64> = None;
-    let mut max_since_above = 0.0_f64;
-    let mut err: f64;
-    // The error at t = 0 (for `peak_excess_m`), and the errors of the last evaluations in a
-    // ring (for `tail_max_normal_error_m`): the tail's periods, and the settle window a
-    // completed run rewinds past.
-    let mut err0 = f64::NAN;
-    let tail_periods = ((config.tail_s / config.control_period) - 1e-9)
-        .ceil()
-        .clamp(0.0, max_periods as f64) as usize;
-    let ring_len = tail_periods + (config.settle_time / config.control_period).ceil() as usize + 3;
-    let mut ring = vec![f64::NAN; ring_len];
-
+    let mut noise = Noise::new(disturbances);
+    let mut run = Run::new(&*plant, geometry, config);
     let mut k = 0usize;
     loop {
         let t = k as f64 * config.control_period;
+        if let Some(last) = run.judge(k, t, &*plant, geometry, config, &mut m) {
+            k = last;
+            break;
+        }
+        if !run.control_and_apply(t, plant, controller, &mut noise, recorder, &mut m) {
+            break;
+        }
+        k += 1;
+    }
+    run.finish(k, config, &mut m);
+    recorder.end_run(&m);
+    m
+}
+
+/// The loop's noise: one seeded generator for the sensor and the torque noise, drawn in a
+/// fixed order (per joint q then q̇, then each torque) so that a seed gives the same run.
+struct Noise {
+    rng: ChaCha8Rng,
+    torque: Normal<f64>,
+    q: Normal<f64>,
+    qd: Normal<f64>,
+}
+
+impl Noise {
+    fn new(disturbances: &Disturbances) -> Self {
+        let noise =
+            |std: f64| Normal::new(0.0, std.max(0.0)).unwrap_or(Normal::new(0.0, 0.0).unwrap());
+        Noise {
+            rng: ChaCha8Rng::seed_from_u64(disturbances.seed),
+            torque: noise(disturbances.torque_noise_std),
+            q: noise(disturbances.sensor_noise_q_std),
+            qd: noise(disturbances.sensor_noise_qd_std),
+        }
+    }
+
+    /// The measured joint state: the plant's with sensor noise.
+    fn measure(&mut self, plant: &dyn Plant, q: &mut [f64], qd: &mut [f64]) {
+        for i in 0..q.len() {
+            q[i] = plant.q()[i]
+                + if self.q.std_dev() > 0.0 {
+                    self.q.sample(&mut self.rng)
+                } else {
+                    0.0
+                };
+            qd[i] = plant.qd()[i]
+                + if self.qd.std_dev() > 0.0 {
+                    self.qd.sample(&mut self.rng)
+                } else {
+                    0.0
+                };
+        }
+    }
+
+    /// The torque noise added to a command.
+    fn perturb(&mut self, tau: &mut [f64]) {
+        if self.torque.std_dev() > 0.0 {
+            for v in tau.iter_mut() {
+                *v += self.torque.sample(&mut self.rng);
+            }
+        }
+    }
+}
+
+/// The loop's state over one run: its buffers (allocated once, before the first period) and
+/// what the metrics gather period by period.
+struct Run {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    tau: Vec<f64>,
+    internals: Internals,
+    poses: Vec<([f64; 3], [f64; 4])>,
+    limits: Vec<f64>,
+    saturated: Vec<bool>,
+    end: [f64; 3],
+    length: f64,
+    /// The path segment nearest the tip (the search's hint for the next period).
+    segment: usize,
+    sum_sq: f64,
+    saturated_periods: usize,
+    projected_periods: usize,
+    rest_since: Option<f64>,
+    /// (time, period, Σerr², saturated, projected) when the arm came to rest at the end.
+    settled: Option<(f64, usize, f64, usize, usize)>,
+    /// This period's tip position (the previous one's until [`Run::judge`]).
+    tip: [f64; 3],
+    max_periods: usize,
+    /// Settling: the last evaluation above the threshold and the largest error since.
+    last_above: Option<f64>,
+    max_since_above: f64,
+    /// This period's normal error, m.
+    err: f64,
+    /// The error at t = 0 (for `peak_excess_m`).
+    err0: f64,
+    /// The errors of the last evaluations in a ring (for `tail_max_normal_error_m`): the
+    /// tail's periods, and the settle window a completed run rewinds past.
+    tail_periods: usize,
+    ring: Vec<f64>,
+}
+
+impl Run {
+    fn new(plant: &dyn Plant, geometry: &PathGeometry, config: &SimConfig) -> Self {
+        let n = plant.dof();
+        let max_periods = (config.max_time / config.control_period).ceil() as usize;
+        let tail_periods = ((config.tail_s / config.control_period) - 1e-9)
+            .ceil()
+            .clamp(0.0, max_periods as f64) as usize;
+        let ring_len =
+            tail_periods + (config.settle_time / config.control_period).ceil() as usize + 3;
+        Run {
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            tau: vec![0.0; n],
+            internals: Internals::default(),
+            poses: Vec::new(),
+            limits: plant.effort_limits().to_vec(),
+            saturated: vec![false; n],
+            end: geometry.end(),
+            length: geometry.length(),
+            segment: 0,
+            sum_sq: 0.0,
+            saturated_periods: 0,
+            projected_periods: 0,
+            rest_since: None,
+            settled: None,
+            tip: plant.tip_position(),
+            max_periods,
+            last_above: None,
+            max_since_above: 0.0,
+            err: f64::NAN,
+            err0: f64::NAN,
+            tail_periods,
+            ring: vec![f64::NAN; ring_len],
+        }
+    }
+
+    /// Period `k` at time `t`, before the controller acts: the tip's error and progress into
+    /// the metrics, and the end of the run if it has come — `Some(k)`, the run's period count
+    /// (a completed run's is where its rest at the end began).
+    fn judge(
+        &mut self,
+        k: usize,
+        t: f64,
+        plant: &dyn Plant,
+        geometry: &PathGeometry,
+        config: &SimConfig,
+        m: &mut Metrics,
+    ) -> Option<usize> {
         let tip = plant.tip_position();
-        let speed = dist(tip, prev_tip) / config.control_period;
-        prev_tip = tip;
-        let progress = geometry.progress(tip, &mut segment);
-        err = geometry.distance_near(tip, segment);
+        let speed = dist(tip, self.tip) / config.control_period;
+        self.tip = tip;
+        let progress = geometry.progress(tip, &mut self.segment);
+        let err = geometry.distance_near(tip, self.segment);
+        self.err = err;
         if k == 0 {
-            err0 = err;
+            self.err0 = err;
         }
-        ring[k % ring_len] = err;
+        let ring_len = self.ring.len();
+        self.ring[k % ring_len] = err;
         if err > config.settle_threshold_m || !err.is_finite() {
-            last_above = Some(t);
-            max_since_above = 0.0;
+            self.last_above = Some(t);
+            self.max_since_above = 0.0;
         } else {
-            max_since_above = max_since_above.max(err);
+            self.max_since_above = self.max_since_above.max(err);
         }
-        m.final_lambda = progress / length;
-        m.end_error_m = dist(tip, end);
+        m.final_lambda = progress / self.length;
+        m.end_error_m = dist(tip, self.end);
         let finite = tip
             .iter()
             .chain(plant.q())
@@ -173,14 +296,14 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
         if !finite {
             m.status = Status::Diverged;
             m.reason = format!("non-finite state at t = {t:.3} s");
-            break;
+            return Some(k);
         }
         m.max_normal_error_m = m.max_normal_error_m.max(err);
         // The plant tripped (a hard stop, an overspeed: plant options that are off by default).
         if let Some(reason) = plant.fault() {
             m.status = Status::Fault;
             m.reason = format!("plant fault: {reason}");
-            break;
+            return Some(k);
         }
         if err > config.diverge_distance_m {
             m.status = Status::Diverged;
@@ -188,15 +311,20 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
                 "the tip left the path by {:.1} mm at t = {t:.3} s",
                 err * 1e3
             );
-            break;
+            return Some(k);
         }
         let at_rest = speed <= config.rest_speed;
         // Finished: λ at 1 (within the end tolerance along the path) and at rest at the end point.
-        let at_end =
-            length - progress <= config.end_tolerance_m && m.end_error_m <= config.end_tolerance_m;
+        let at_end = self.length - progress <= config.end_tolerance_m
+            && m.end_error_m <= config.end_tolerance_m;
         if at_rest && at_end {
-            let since =
-                *settled.get_or_insert((t, k, sum_sq, saturated_periods, projected_periods));
+            let since = *self.settled.get_or_insert((
+                t,
+                k,
+                self.sum_sq,
+                self.saturated_periods,
+                self.projected_periods,
+            ));
             if t - since.0 >= config.settle_time {
                 m.status = Status::Completed;
                 m.reason = format!(
@@ -206,14 +334,21 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
                 );
                 // The run ended when the arm came to rest; the settle window only confirmed it.
                 m.completion_time_s = Some(since.0);
-                (_, k, sum_sq, saturated_periods, projected_periods) = since;
-                break;
+                let last;
+                (
+                    _,
+                    last,
+                    self.sum_sq,
+                    self.saturated_periods,
+                    self.projected_periods,
+                ) = since;
+                return Some(last);
             }
         } else {
-            settled = None;
+            self.settled = None;
         }
         if at_rest && t >= 0.1 {
-            let since = *rest_since.get_or_insert(t);
+            let since = *self.rest_since.get_or_insert(t);
             if t - since >= config.stall_time {
                 m.status = Status::Stalled;
                 m.reason = format!(
@@ -221,17 +356,17 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
                     m.end_error_m * 1e3,
                     m.final_lambda
                 );
-                break;
+                return Some(k);
             }
         } else {
-            rest_since = None;
+            self.rest_since = None;
         }
         if let Some(sig) = crate::interrupt::requested() {
             m.status = Status::Fault;
             m.reason = format!("interrupted by {} at t = {t:.3} s", sig.name());
-            break;
+            return Some(k);
         }
-        if k >= max_periods {
+        if k >= self.max_periods {
             m.status = Status::Stalled;
             m.reason = format!(
                 "not finished within max_time = {} s (λ = {:.5}, {:.3} mm from the end point)",
@@ -239,107 +374,106 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
                 m.final_lambda,
                 m.end_error_m * 1e3
             );
-            break;
+            return Some(k);
         }
+        None
+    }
 
-        // Measure (with sensor noise), control, apply (with torque noise).
-        for i in 0..n {
-            q[i] = plant.q()[i]
-                + if n_q.std_dev() > 0.0 {
-                    n_q.sample(&mut rng)
-                } else {
-                    0.0
-                };
-            qd[i] = plant.qd()[i]
-                + if n_qd.std_dev() > 0.0 {
-                    n_qd.sample(&mut rng)
-                } else {
-                    0.0
-                };
-        }
-        if let Err(e) = controller.step(t, &q, &qd, &mut tau, &mut internals) {
+    /// Measure (with sensor noise), control, apply (with torque noise), and send the period
+    /// to the recorder; false if the controller failed (the run ends `fault`).
+    fn control_and_apply(
+        &mut self,
+        t: f64,
+        plant: &mut dyn Plant,
+        controller: &mut dyn Controller,
+        noise: &mut Noise,
+        recorder: &mut dyn Recorder,
+        m: &mut Metrics,
+    ) -> bool {
+        noise.measure(&*plant, &mut self.q, &mut self.qd);
+        if let Err(e) = controller.step(t, &self.q, &self.qd, &mut self.tau, &mut self.internals) {
             m.status = Status::Fault;
             m.reason = format!("controller failed at t = {t:.3} s: {e}");
-            break;
+            return false;
         }
         // The torque check is the loop's: the controller's command as returned, before any
         // clamp (the actuator's), and what is sent to the plant (with the torque noise).
-        let eq17_excess = crate::control::torque_excess(&tau, &limits);
+        let eq17_excess = crate::control::torque_excess(&self.tau, &self.limits);
         m.max_eq17_excess = m.max_eq17_excess.max(eq17_excess);
-        if n_tau.std_dev() > 0.0 {
-            for v in tau.iter_mut() {
-                *v += n_tau.sample(&mut rng);
-            }
-        }
+        noise.perturb(&mut self.tau);
         m.max_command_excess = m
             .max_command_excess
-            .max(crate::control::torque_excess(&tau, &limits));
-        plant.step(&tau);
+            .max(crate::control::torque_excess(&self.tau, &self.limits));
+        plant.step(&self.tau);
         let applied = plant.applied_torque();
         let mut any = false;
-        for i in 0..n {
-            saturated[i] = applied[i].abs() >= limits[i] * (1.0 - 1e-6);
-            any |= saturated[i];
+        for i in 0..self.q.len() {
+            self.saturated[i] = applied[i].abs() >= self.limits[i] * (1.0 - 1e-6);
+            any |= self.saturated[i];
             m.max_torque_excess = m
                 .max_torque_excess
-                .max((applied[i].abs() - limits[i]).max(0.0) / limits[i]);
+                .max((applied[i].abs() - self.limits[i]).max(0.0) / self.limits[i]);
         }
-        saturated_periods += any as usize;
-        projected_periods += internals.projected as usize;
-        sum_sq += err * err;
+        self.saturated_periods += any as usize;
+        self.projected_periods += self.internals.projected as usize;
+        self.sum_sq += self.err * self.err;
         if recorder.wants_steps() {
-            plant.link_poses(&mut poses);
+            plant.link_poses(&mut self.poses);
         }
         recorder.step(&StepRecord {
             t,
-            q: &q,
-            qd: &qd,
+            q: &self.q,
+            qd: &self.qd,
             tau_cmd: plant.commanded_torque(),
             tau_applied: applied,
-            limits: &limits,
-            saturated: &saturated,
-            tip,
-            normal_error: err,
+            limits: &self.limits,
+            saturated: &self.saturated,
+            tip: self.tip,
+            normal_error: self.err,
             lambda: m.final_lambda,
-            internals: &internals,
+            internals: &self.internals,
             eq17_excess,
-            link_poses: &poses,
+            link_poses: &self.poses,
         });
-        k += 1;
+        true
     }
-    m.periods = k;
-    m.final_normal_error_m = err;
-    // Settled unless the error was above the threshold at the last evaluation.
-    let above_at_end = !err.is_finite() || err > config.settle_threshold_m;
-    if !above_at_end {
-        m.settle_time_s = Some(last_above.unwrap_or(0.0));
-        m.settled_max_normal_error_m = Some(max_since_above);
-    }
-    m.sim_time_s = k as f64 * config.control_period;
-    // How far the error ever rose above its start, and its largest value over the tail (the
-    // evaluations from `k − tail_periods` to `k`, the run's last); NaN if any is not finite.
-    m.peak_excess_m = if err0.is_finite() {
-        (m.max_normal_error_m - err0).max(0.0)
-    } else {
-        f64::NAN
-    };
-    let mut tail = 0.0_f64;
-    for j in k.saturating_sub(tail_periods)..=k {
-        let e = ring[j % ring_len];
-        tail = if e.is_nan() || tail.is_nan() {
-            f64::NAN
+
+    /// The run's totals after its last period `k`: settling, the tail, the means.
+    fn finish(&self, k: usize, config: &SimConfig, m: &mut Metrics) {
+        let err = self.err;
+        m.periods = k;
+        m.final_normal_error_m = err;
+        // Settled unless the error was above the threshold at the last evaluation.
+        let above_at_end = !err.is_finite() || err > config.settle_threshold_m;
+        if !above_at_end {
+            m.settle_time_s = Some(self.last_above.unwrap_or(0.0));
+            m.settled_max_normal_error_m = Some(self.max_since_above);
+        }
+        m.sim_time_s = k as f64 * config.control_period;
+        // How far the error ever rose above its start, and its largest value over the tail (the
+        // evaluations from `k − tail_periods` to `k`, the run's last); NaN if any is not finite.
+        m.peak_excess_m = if self.err0.is_finite() {
+            (m.max_normal_error_m - self.err0).max(0.0)
         } else {
-            tail.max(e)
+            f64::NAN
         };
+        let ring_len = self.ring.len();
+        let mut tail = 0.0_f64;
+        for j in k.saturating_sub(self.tail_periods)..=k {
+            let e = self.ring[j % ring_len];
+            tail = if e.is_nan() || tail.is_nan() {
+                f64::NAN
+            } else {
+                tail.max(e)
+            };
+        }
+        m.tail_max_normal_error_m = tail;
+        if k > 0 {
+            m.rms_normal_error_m = (self.sum_sq / k as f64).sqrt();
+            m.saturation_fraction = self.saturated_periods as f64 / k as f64;
+            m.projection_fraction = self.projected_periods as f64 / k as f64;
+        }
     }
-    m.tail_max_normal_error_m = tail;
-    if k > 0 {
-        m.rms_normal_error_m = (sum_sq / k as f64).sqrt();
-        m.saturation_fraction = saturated_periods as f64 / k as f64;
-        m.projection_fraction = projected_periods as f64 / k as f64;
-    }
-    recorder.end_run(&m);
-    m
 }
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {

@@ -3,9 +3,12 @@
 mod closed_loop;
 mod geometry;
 mod metrics;
-mod output;
+pub(crate) mod output;
 
 pub use closed_loop::{simulate, Disturbances, SimConfig, SimInput};
 pub use geometry::PathGeometry;
 pub use metrics::{percentile, Metrics, Status};
-pub use output::{NullRecorder, Recorder, ScenarioInfo, ScenarioResult, StepRecord};
+pub use output::ScenarioResult;
+// The recorder trait and its record types are public at `crate::record` (their one path); the
+// loop names them here.
+pub(crate) use output::{NullRecorder, Recorder, ScenarioInfo, StepRecord};

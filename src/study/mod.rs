@@ -22,18 +22,24 @@ mod sample;
 mod shard;
 mod study_file;
 mod summary;
-pub mod table;
+pub(crate) mod table;
 mod worst_case;
 
-pub use axis::{parse_values, toml_number, Axis, SweepGrid, PLAN_SECTIONS};
-pub use check::{check_prepared, check_recorded, check_study, over_montecarlo, Checked};
+pub use axis::{Axis, SweepGrid};
+pub use check::check_prepared;
 pub use error::StudyError;
-pub use mismatch_sample::{draw_mismatch, split_key, with_draws};
-pub(crate) use plot::{figure_svg, palette, Figure, Layer};
 pub use report::write_report;
-pub use runner::{run_count, run_montecarlo, run_sweep, sweep_scenarios, Progress};
+pub use runner::{run_montecarlo, run_sweep, sweep_scenarios, Progress};
 pub use sample::{Distributions, DriveSample, Sample};
-pub use shard::{shard_indices, Shard};
-pub use study_file::{scenario_hash, Design, Point, StudyFile, BENCH_VERSION, FORMAT};
+pub use shard::Shard;
+pub use study_file::{scenario_hash, Design, Point, StudyFile, BENCH_VERSION};
 pub use summary::{ControllerSummary, MetricStats, StatusCounts, Summary, Worst};
 pub use worst_case::worst_case;
+
+// The command line's and the report's helpers.
+pub(crate) use axis::{parse_values, toml_number};
+pub(crate) use check::{check_recorded, check_study, Checked};
+pub(crate) use plot::{figure_svg, palette, Figure, Layer};
+pub(crate) use runner::run_count;
+pub(crate) use shard::shard_indices;
+pub(crate) use study_file::FORMAT;

@@ -15,13 +15,13 @@ use std::sync::Arc;
 
 use pathtrack::bench::testing::{substitute, ControllerHook};
 use pathtrack::bench::{prepare, Prepared};
-use pathtrack::control::builtin_kinds::ControllableSetConfig;
 use pathtrack::control::testing::{self, RobustSabotage, Sabotage, TimeScalingSabotage};
+use pathtrack::control::ControllableSetConfig;
 use pathtrack::control::{
-    AraiTachiGains, Controller, ControllerContext, RobustOptions, TimeScalingGains,
+    AraiTachiGains, Controller, ControllerContext, ControllerSpec, RobustOptions, TimeScalingGains,
 };
 use pathtrack::model::ModelError;
-use pathtrack::scenario::{ControllerSpec, Scenario};
+use pathtrack::scenario::Scenario;
 use pathtrack::study::check_prepared;
 
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -17,10 +17,9 @@ fn scara() -> UrdfSource {
 }
 
 fn frictionless() -> PlantOptions {
-    PlantOptions {
-        friction: Friction::None,
-        ..Default::default()
-    }
+    let mut o = PlantOptions::default();
+    o.friction = Friction::None;
+    o
 }
 
 fn driven(opts: PlantOptions) -> DrivenPlant<RapierPlant> {
@@ -173,10 +172,8 @@ fn differenced_and_filtered_velocity_of_a_constant_speed_joint_converges_to_the_
     let lsb = 2.0 * std::f64::consts::PI / counts as f64 / 1e-3; // rad/s per count per period
                                                                  // Unfiltered: each difference is a whole number of counts per period, and they average
                                                                  // to the speed (the sum telescopes).
-    let opts = DriveOptions {
-        encoder_counts_per_rev: counts,
-        ..Default::default()
-    };
+    let mut opts = DriveOptions::default();
+    opts.encoder_counts_per_rev = counts;
     let mut raw = DrivenPlant::new(Spinner::new(speed), &opts, 1e-3, &[false]).unwrap();
     raw.reset(&[0.1], &[speed]).unwrap();
     let mut sum = 0.0;
@@ -191,10 +188,8 @@ fn differenced_and_filtered_velocity_of_a_constant_speed_joint_converges_to_the_
     assert!((mean - speed).abs() < lsb / 2000.0 * 1.01, "mean {mean}");
     // Filtered at 20 Hz (time constant 8 ms): within a fraction of a count per period after
     // 0.5 s, and its mean over the last second is the speed.
-    let opts = DriveOptions {
-        velocity_filter_hz: 20.0,
-        ..opts
-    };
+    let mut opts = opts;
+    opts.velocity_filter_hz = 20.0;
     let mut f = DrivenPlant::new(Spinner::new(speed), &opts, 1e-3, &[false]).unwrap();
     f.reset(&[0.1], &[0.0]).unwrap();
     let (mut worst, mut sum) = (0.0f64, 0.0);
@@ -214,10 +209,8 @@ fn differenced_and_filtered_velocity_of_a_constant_speed_joint_converges_to_the_
     assert!(worst < 0.08 * lsb, "ripple {worst} rad/s");
     assert!((mean - speed).abs() < 1e-4 * speed, "mean {mean}");
     // Without an encoder the filter sees the exact speed: it converges as e^{−2π f t}.
-    let opts = DriveOptions {
-        velocity_filter_hz: 20.0,
-        ..Default::default()
-    };
+    let mut opts = DriveOptions::default();
+    opts.velocity_filter_hz = 20.0;
     let mut exact = DrivenPlant::new(Spinner::new(speed), &opts, 1e-3, &[false]).unwrap();
     exact.reset(&[0.1], &[0.0]).unwrap();
     for k in 1..=100 {

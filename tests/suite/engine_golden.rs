@@ -101,13 +101,11 @@ fn the_patched_engine_steps_as_the_released_one() {
     ];
     for (file, tip, amplitude, friction, expected) in cases {
         let urdf = UrdfSource::load(repo(file)).unwrap();
-        let options = PlantOptions {
-            friction: if friction {
-                Friction::Urdf { scale: 1.0 }
-            } else {
-                Friction::None
-            },
-            ..PlantOptions::default()
+        let mut options = PlantOptions::default();
+        options.friction = if friction {
+            Friction::Urdf { scale: 1.0 }
+        } else {
+            Friction::None
         };
         let mut plant = RapierPlant::new(&urdf, tip, options).unwrap();
         let n = plant.q().len();

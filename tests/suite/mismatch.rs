@@ -12,8 +12,9 @@ use pathtrack::bench::prepare;
 use pathtrack::control::{ControlError, Controller, Internals};
 use pathtrack::model::{kinematics, ModelData};
 use pathtrack::plant::{DriveOptions, DrivenPlant, PlantOptions, RapierPlant};
+use pathtrack::record::{Recorder, StepRecord};
 use pathtrack::scenario::Scenario;
-use pathtrack::sim::{simulate, Metrics, Recorder, SimInput, StepRecord};
+use pathtrack::sim::{simulate, Metrics, SimInput};
 use pathtrack::study::{run_montecarlo, run_sweep, Axis, Distributions, SweepGrid};
 
 /// One period as the plant and the controller saw it.

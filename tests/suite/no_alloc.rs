@@ -153,14 +153,13 @@ fn hot_paths_do_not_allocate() {
 #[test]
 fn the_drive_and_its_sensors_do_not_allocate() {
     use pathtrack::plant::{Actuator, DriveOptions, Encoder};
-    let o = DriveOptions {
-        delay_periods: 2,
-        actuator_bandwidth_hz: 300.0,
-        torque_slew_rate: 100.0,
-        encoder_counts_per_rev: 4096,
-        encoder_resolution_m: 1e-5,
-        velocity_filter_hz: 100.0,
-    };
+    let mut o = DriveOptions::default();
+    o.delay_periods = 2;
+    o.actuator_bandwidth_hz = 300.0;
+    o.torque_slew_rate = 100.0;
+    o.encoder_counts_per_rev = 4096;
+    o.encoder_resolution_m = 1e-5;
+    o.velocity_filter_hz = 100.0;
     let mut a = Actuator::new(&o, &[2.0, 1.0, 50.0], 1e-3);
     let mut e = Encoder::new(&o, &[false, false, true], 1e-3);
     e.reset(&[0.1, 0.2, 0.01], &[0.0; 3]);
@@ -213,11 +212,9 @@ fn the_physics_plant_does_not_allocate() {
     ];
     for (file, tip, n, friction, payload_kg, amplitude, must_pass) in cases {
         let source = UrdfSource::load(repo(file)).unwrap();
-        let options = PlantOptions {
-            friction,
-            payload_kg,
-            ..PlantOptions::default()
-        };
+        let mut options = PlantOptions::default();
+        options.friction = friction;
+        options.payload_kg = payload_kg;
         let mut plant = RapierPlant::new(&source, tip, options).unwrap();
         let q0: Vec<f64> = (0..n).map(|i| 0.2 + 0.1 * i as f64).collect();
         plant.reset(&q0, &vec![0.0; n]).unwrap();

@@ -2,9 +2,10 @@
 //! scenarios: nominal tracking, unmodelled friction, an initial error, and the gain study.
 
 use crate::common::repo;
-use pathtrack::bench::{prepare, ScenarioResult};
+use pathtrack::bench::prepare;
 use pathtrack::record::{NullRecorder, Recorder, StepRecord};
 use pathtrack::scenario::Scenario;
+use pathtrack::sim::ScenarioResult;
 use pathtrack::sim::{Metrics, Status};
 
 fn run(file: &str) -> ScenarioResult {

@@ -93,11 +93,9 @@ fn plant_follows_the_analytic_model_and_converges_at_first_order() {
         .collect();
     let mut devs = Vec::new();
     for substeps in [1, 2, 4, 8] {
-        let opts = PlantOptions {
-            substeps,
-            friction: Friction::None,
-            ..Default::default()
-        };
+        let mut opts = PlantOptions::default();
+        opts.substeps = substeps;
+        opts.friction = Friction::None;
         let d = deviation(&src, &chain, &traj, opts);
         println!(
             "engine step h = {:.3e} s: max joint deviation {:.3e} rad, max tip deviation {:.3e} m",
@@ -124,14 +122,11 @@ fn plant_follows_the_analytic_model_and_converges_at_first_order() {
 fn engine_mass_matrix_matches_the_model() {
     let src = UrdfSource::load(repo("models/scara.urdf")).unwrap();
     let chain = Chain::from_urdf(&src, None).unwrap();
-    let mut plant = RapierPlant::new(
-        &src,
-        None,
-        PlantOptions {
-            friction: Friction::None,
-            ..Default::default()
-        },
-    )
+    let mut plant = RapierPlant::new(&src, None, {
+        let mut o = PlantOptions::default();
+        o.friction = Friction::None;
+        o
+    })
     .unwrap();
     let mut data = ModelData::new(&chain);
     for q in [[0.0, 0.5], [0.7, 1.9], [-1.2, 2.5]] {
@@ -165,10 +160,8 @@ fn rotated_inertial_frames_and_prismatic_joints_are_restored_in_the_engine() {
     let mut data = ModelData::new(&chain);
     data.update(&chain, &q0, &[0.0; 3]);
     let hold: Vec<f64> = data.bias.iter().copied().collect();
-    let opts = PlantOptions {
-        friction: Friction::None,
-        ..Default::default()
-    };
+    let mut opts = PlantOptions::default();
+    opts.friction = Friction::None;
     let mut plant = RapierPlant::new(&src, None, opts).unwrap();
     plant.reset(&q0, &[0.0; 3]).unwrap();
     for _ in 0..200 {
@@ -230,14 +223,11 @@ fn coulomb_friction_holds_a_joint_below_its_level() {
         plant.q()
     );
     // Without friction even a small torque moves it.
-    let mut free = RapierPlant::new(
-        &src,
-        None,
-        PlantOptions {
-            friction: Friction::None,
-            ..Default::default()
-        },
-    )
+    let mut free = RapierPlant::new(&src, None, {
+        let mut o = PlantOptions::default();
+        o.friction = Friction::None;
+        o
+    })
     .unwrap();
     free.reset(&[0.3, 1.2], &[0.0, 0.0]).unwrap();
     for _ in 0..500 {
@@ -253,14 +243,11 @@ fn a_spinning_joint_decays_at_the_viscous_rate() {
     let inertia = 0.002 + 0.5 * 0.1 * 0.1;
     for scale in [1.0, 2.0] {
         let (d, c) = (0.05 * scale, 0.01 * scale);
-        let mut plant = RapierPlant::new(
-            &src,
-            None,
-            PlantOptions {
-                friction: Friction::Urdf { scale },
-                ..Default::default()
-            },
-        )
+        let mut plant = RapierPlant::new(&src, None, {
+            let mut o = PlantOptions::default();
+            o.friction = Friction::Urdf { scale };
+            o
+        })
         .unwrap();
         let w0 = 5.0;
         plant.reset(&[0.0], &[w0]).unwrap();
@@ -282,10 +269,8 @@ fn a_spinning_joint_decays_at_the_viscous_rate() {
 fn torque_above_the_limit_is_applied_at_the_limit_and_reported() {
     let src = UrdfSource::load(repo("models/scara.urdf")).unwrap();
     let chain = Chain::from_urdf(&src, None).unwrap();
-    let opts = PlantOptions {
-        friction: Friction::None,
-        ..Default::default()
-    };
+    let mut opts = PlantOptions::default();
+    opts.friction = Friction::None;
     let mut plant = RapierPlant::new(&src, None, opts).unwrap();
     let mut at_limit = RapierPlant::new(&src, None, opts).unwrap();
     plant.reset(&[0.3, 1.2], &[0.0, 0.0]).unwrap();
@@ -347,11 +332,9 @@ fn reset_places_the_arm_and_runs_are_bit_identical() {
 fn payload_adds_inertia_only_in_the_plant() {
     let src = UrdfSource::load(repo("models/scara.urdf")).unwrap();
     let chain = Chain::from_urdf(&src, None).unwrap();
-    let opts = PlantOptions {
-        friction: Friction::None,
-        payload_kg: 0.5,
-        ..Default::default()
-    };
+    let mut opts = PlantOptions::default();
+    opts.friction = Friction::None;
+    opts.payload_kg = 0.5;
     let mut plant = RapierPlant::new(&src, None, opts).unwrap();
     plant.reset(&[0.0, 1.0], &[0.0, 0.0]).unwrap();
     plant.step(&[0.0, 0.0]);

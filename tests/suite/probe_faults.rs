@@ -386,7 +386,7 @@ fn fault_06_merge_refuses_shard_n0_and_oversized_files() {
     let big = d.path().join("big.json");
     std::fs::File::create(&big)
         .unwrap()
-        .set_len(pathtrack::input::MAX_STUDY_BYTES + 1)
+        .set_len((128 << 20) + 1) // the study file limit, 128 MiB (src/input.rs)
         .unwrap();
     let r = bench(&["merge", s(&big), "--json", s(&merged)]);
     assert_refused(

@@ -235,7 +235,7 @@ fn metadata_holds_the_scenario_the_version_and_how_each_run_ended() {
         assert_eq!(&parsed, run);
     }
     let result = data.meta("result").unwrap();
-    let parsed: pathtrack::bench::ScenarioResult = serde_json::from_str(&result["json"]).unwrap();
+    let parsed: pathtrack::sim::ScenarioResult = serde_json::from_str(&result["json"]).unwrap();
     assert_eq!(parsed, r.result);
 }
 

@@ -42,14 +42,11 @@ fn run(scale: f64, opts: RobustOptions, margin: f64) -> Run {
     } else {
         Friction::None
     };
-    let mut plant = RapierPlant::new(
-        &urdf,
-        None,
-        PlantOptions {
-            friction,
-            ..Default::default()
-        },
-    )
+    let mut plant = RapierPlant::new(&urdf, None, {
+        let mut o = PlantOptions::default();
+        o.friction = friction;
+        o
+    })
     .unwrap();
     plant.reset(&p.theta[0][..2], &[0.0, 0.0]).unwrap();
     c.reset();

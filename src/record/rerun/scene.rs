@@ -11,7 +11,8 @@ use rerun::{
 use super::plot::{colour, grow, label, legend, lighter, PlotBox};
 use super::stream::path;
 use super::{RerunRecorder, RunInfo};
-use crate::record::visuals::TopShape;
+use crate::control::Internals;
+use crate::record::visuals::{LinkVisuals, TopShape};
 use crate::record::{controller_colour, ScenarioInfo, StepRecord};
 
 /// The buffers of a frame's drawing (reused from frame to frame).
@@ -214,208 +215,24 @@ impl RerunRecorder {
         let col = colour(c_rgba);
         let phase_pt = sc.phase.map(r.internals.s, r.internals.sdot);
         let phase_ok = r.internals.s.is_finite() && r.internals.sdot.is_finite();
-        // Top view.
-        let mut shapes = std::mem::take(&mut self.frame.shapes);
-        sc.visuals.top_view(r.link_poses, &mut shapes);
-        let mut bars = Vec::new();
-        let mut bar_radii = Vec::new();
-        let mut bar_colours = Vec::new();
-        let mut discs = Vec::new();
-        let mut disc_radii = Vec::new();
-        let mut disc_colours = Vec::new();
-        for (shape, rgba) in &shapes {
-            match *shape {
-                TopShape::Bar { a, b, radius } => {
-                    bars.push(vec![
-                        [a[0] as f32, -a[1] as f32],
-                        [b[0] as f32, -b[1] as f32],
-                    ]);
-                    bar_radii.push(radius as f32);
-                    bar_colours.push(colour(*rgba));
-                }
-                TopShape::Disc { center, radius } => {
-                    discs.push([center[0] as f32, -center[1] as f32]);
-                    disc_radii.push(radius as f32);
-                    disc_colours.push(colour(*rgba));
-                }
-            }
-        }
-        self.frame.shapes = shapes;
-        // Link lines and mesh outlines.
-        let mut lines = std::mem::take(&mut self.frame.lines);
-        sc.visuals.link_lines(r.link_poses, &mut lines);
-        let mut outlines = std::mem::take(&mut self.frame.outlines);
-        sc.visuals.mesh_outlines(r.link_poses, &mut outlines);
-        let view = |p: [f64; 3]| [p[0] as f32, -p[1] as f32];
-        let link_strips: Vec<Vec<[f32; 2]>> = lines
-            .iter()
-            .filter(|[a, b]| (a[0] - b[0]).hypot(a[1] - b[1]) > 1e-9)
-            .map(|[a, b]| vec![view(*a), view(*b)])
-            .collect();
-        let joint_points: Vec<[f32; 2]> = lines.iter().map(|[_, b]| view(*b)).collect();
-        let lines3: Vec<Vec<[f32; 3]>> = lines
-            .iter()
-            .map(|[a, b]| {
-                vec![
-                    [a[0] as f32, a[1] as f32, a[2] as f32],
-                    [b[0] as f32, b[1] as f32, b[2] as f32],
-                ]
-            })
-            .collect();
-        let outline_strips: Vec<Vec<[f32; 2]>> = outlines
-            .iter()
-            .map(|(pts, _)| pts.iter().map(|p| [p[0] as f32, -p[1] as f32]).collect())
-            .collect();
-        let outline_colours: Vec<Color> = outlines.iter().map(|(_, c)| colour(*c)).collect();
-        // What is drawn frames the view.
-        let tb = &mut self.top_bounds;
-        for (s, r) in bars.iter().zip(&bar_radii) {
-            for p in s {
-                grow(tb, p[0] as f64, p[1] as f64, *r as f64);
-            }
-        }
-        for (p, r) in discs.iter().zip(&disc_radii) {
-            grow(tb, p[0] as f64, p[1] as f64, *r as f64);
-        }
-        for p in joint_points.iter().chain(link_strips.iter().flatten()) {
-            grow(tb, p[0] as f64, p[1] as f64, 0.0);
-        }
-        for p in outline_strips.iter().flatten() {
-            grow(tb, p[0] as f64, p[1] as f64, 0.0);
-        }
-        grow(tb, r.tip[0], -r.tip[1], 0.0);
+        let top = TopFrame::new(&sc.visuals, &mut self.frame, r.link_poses);
+        top.frame_view(&mut self.top_bounds, r.tip);
         // The 3-D view's link transforms (links that carry a mesh).
         let arm3d = !sc.visuals.meshes.is_empty();
-        let mut transforms: Vec<(EntityPath, Transform3D)> = Vec::new();
-        if arm3d {
-            let mut done = vec![false; sc.visuals.link_names.len()];
-            for m in &sc.visuals.meshes {
-                let (Some(&(p, q)), false) = (r.link_poses.get(m.link), done[m.link]) else {
-                    continue;
-                };
-                done[m.link] = true;
-                transforms.push((
-                    path(&["arm3d", &c, &sc.visuals.link_names[m.link]]),
-                    Transform3D::from_translation_rotation(
-                        [p[0] as f32, p[1] as f32, p[2] as f32],
-                        rerun::Quaternion::from_xyzw([
-                            q[0] as f32,
-                            q[1] as f32,
-                            q[2] as f32,
-                            q[3] as f32,
-                        ]),
-                    ),
-                ));
-            }
-        }
-        self.frame.lines = lines;
-        self.frame.outlines = outlines;
+        let transforms = if arm3d {
+            arm3d_transforms(&sc.visuals, &c, r.link_poses)
+        } else {
+            Vec::new()
+        };
         // The acceleration picture, for controllers that report Ũ'.
         let i = *r.internals;
-        let accel = if i.u_prime[0].is_finite() && i.u_prime[1].is_finite() {
-            let sdd_scale = sc.sdd_scale;
-            let b = *run.accel.get_or_insert_with(|| {
-                let xs = 1.5
-                    * [i.u_prime[0], i.u_prime[1], i.xdd_c[0]]
-                        .iter()
-                        .filter(|v| v.is_finite())
-                        .fold(0.0f64, |a, v| a.max(v.abs()))
-                        .max(1e-9);
-                PlotBox {
-                    x0: -xs,
-                    x1: xs,
-                    y0: -sdd_scale,
-                    y1: sdd_scale,
-                    w: 1.4,
-                    h: 1.0,
-                }
-            });
-            Some(b)
-        } else {
-            None
-        };
+        let accel = accel_box(&mut run.accel, sc.sdd_scale, &i);
         let new_accel = accel.is_some() && !self.runs.get(run.index).is_some_and(|x| x.accel);
         if let Some(info) = self.runs.get_mut(run.index) {
             info.accel |= accel.is_some();
         }
 
-        if !bars.is_empty() {
-            self.stream.log_at(
-                t,
-                path(&["top", &c, "arm"]),
-                &LineStrips2D::new(bars)
-                    .with_radii(bar_radii)
-                    .with_colors(bar_colours)
-                    .with_draw_order(3.0),
-            );
-        }
-        if !link_strips.is_empty() {
-            self.stream.log_at(
-                t,
-                path(&["top", &c, "arm", "links"]),
-                &LineStrips2D::new(link_strips)
-                    .with_radii([rerun::Radius::new_ui_points(4.0)])
-                    .with_colors([colour([0.35, 0.35, 0.4, 1.0])])
-                    .with_draw_order(3.0),
-            );
-            self.stream.log_at(
-                t,
-                path(&["top", &c, "arm", "joints"]),
-                &Points2D::new(joint_points)
-                    .with_radii([rerun::Radius::new_ui_points(5.0)])
-                    .with_colors([colour([0.2, 0.2, 0.25, 1.0])])
-                    .with_draw_order(3.5),
-            );
-        }
-        if !outline_strips.is_empty() {
-            self.stream.log_at(
-                t,
-                path(&["top", &c, "arm", "meshes"]),
-                &LineStrips2D::new(outline_strips)
-                    .with_radii([rerun::Radius::new_ui_points(1.5)])
-                    .with_colors(outline_colours)
-                    .with_draw_order(2.5),
-            );
-        }
-        for (p, tf) in transforms {
-            self.stream.log_at(t, p, &tf);
-        }
-        if arm3d {
-            if !lines3.is_empty() {
-                self.stream.log_at(
-                    t,
-                    path(&["arm3d", &c, "links"]),
-                    &LineStrips3D::new(lines3)
-                        .with_radii([rerun::Radius::new_ui_points(3.0)])
-                        .with_colors([colour([0.35, 0.35, 0.4, 1.0])]),
-                );
-            }
-            self.stream.log_at(
-                t,
-                path(&["arm3d", &c, "tip"]),
-                &Points3D::new([[r.tip[0] as f32, r.tip[1] as f32, r.tip[2] as f32]])
-                    .with_radii([rerun::Radius::new_ui_points(5.0)])
-                    .with_colors([col]),
-            );
-        }
-        if !discs.is_empty() {
-            self.stream.log_at(
-                t,
-                path(&["top", &c, "arm", "discs"]),
-                &Points2D::new(discs)
-                    .with_radii(disc_radii)
-                    .with_colors(disc_colours)
-                    .with_draw_order(3.5),
-            );
-        }
-        self.stream.log_at(
-            t,
-            path(&["top", &c, "tip"]),
-            &Points2D::new([[r.tip[0] as f32, -r.tip[1] as f32]])
-                .with_radii([rerun::Radius::new_ui_points(5.0)])
-                .with_colors([col])
-                .with_draw_order(5.0),
-        );
+        self.log_arm(t, &c, col, top, transforms, arm3d, r.tip);
         if let Some((chain, data)) = self.believed.as_mut() {
             crate::model::kinematics::forward_kinematics(chain, data, r.q);
             let p = data.tip;
@@ -453,16 +270,114 @@ impl RerunRecorder {
         }
     }
 
+    /// A frame's arm: the top view's shapes, link lines, joints and mesh outlines, the 3-D
+    /// view's link transforms, lines and tip, and the tip in the top view.
+    #[allow(clippy::too_many_arguments)]
+    fn log_arm(
+        &mut self,
+        t: i64,
+        c: &str,
+        col: Color,
+        top: TopFrame,
+        transforms: Vec<(EntityPath, Transform3D)>,
+        arm3d: bool,
+        tip: [f64; 3],
+    ) {
+        let TopFrame {
+            bars,
+            bar_radii,
+            bar_colours,
+            discs,
+            disc_radii,
+            disc_colours,
+            link_strips,
+            joint_points,
+            lines3,
+            outline_strips,
+            outline_colours,
+        } = top;
+        if !bars.is_empty() {
+            self.stream.log_at(
+                t,
+                path(&["top", c, "arm"]),
+                &LineStrips2D::new(bars)
+                    .with_radii(bar_radii)
+                    .with_colors(bar_colours)
+                    .with_draw_order(3.0),
+            );
+        }
+        if !link_strips.is_empty() {
+            self.stream.log_at(
+                t,
+                path(&["top", c, "arm", "links"]),
+                &LineStrips2D::new(link_strips)
+                    .with_radii([rerun::Radius::new_ui_points(4.0)])
+                    .with_colors([colour([0.35, 0.35, 0.4, 1.0])])
+                    .with_draw_order(3.0),
+            );
+            self.stream.log_at(
+                t,
+                path(&["top", c, "arm", "joints"]),
+                &Points2D::new(joint_points)
+                    .with_radii([rerun::Radius::new_ui_points(5.0)])
+                    .with_colors([colour([0.2, 0.2, 0.25, 1.0])])
+                    .with_draw_order(3.5),
+            );
+        }
+        if !outline_strips.is_empty() {
+            self.stream.log_at(
+                t,
+                path(&["top", c, "arm", "meshes"]),
+                &LineStrips2D::new(outline_strips)
+                    .with_radii([rerun::Radius::new_ui_points(1.5)])
+                    .with_colors(outline_colours)
+                    .with_draw_order(2.5),
+            );
+        }
+        for (p, tf) in transforms {
+            self.stream.log_at(t, p, &tf);
+        }
+        if arm3d {
+            if !lines3.is_empty() {
+                self.stream.log_at(
+                    t,
+                    path(&["arm3d", c, "links"]),
+                    &LineStrips3D::new(lines3)
+                        .with_radii([rerun::Radius::new_ui_points(3.0)])
+                        .with_colors([colour([0.35, 0.35, 0.4, 1.0])]),
+                );
+            }
+            self.stream.log_at(
+                t,
+                path(&["arm3d", c, "tip"]),
+                &Points3D::new([[tip[0] as f32, tip[1] as f32, tip[2] as f32]])
+                    .with_radii([rerun::Radius::new_ui_points(5.0)])
+                    .with_colors([col]),
+            );
+        }
+        if !discs.is_empty() {
+            self.stream.log_at(
+                t,
+                path(&["top", c, "arm", "discs"]),
+                &Points2D::new(discs)
+                    .with_radii(disc_radii)
+                    .with_colors(disc_colours)
+                    .with_draw_order(3.5),
+            );
+        }
+        self.stream.log_at(
+            t,
+            path(&["top", c, "tip"]),
+            &Points2D::new([[tip[0] as f32, -tip[1] as f32]])
+                .with_radii([rerun::Radius::new_ui_points(5.0)])
+                .with_colors([col])
+                .with_draw_order(5.0),
+        );
+    }
+
     /// Method §4 (Fig. 5) at one step: Ũ' on the ẍ axis, `[s̈_min, s̈_max]` at ẍ_a, the
     /// wanted and realised accelerations.
-    fn draw_accel(
-        &mut self,
-        c: &str,
-        c_rgba: [f32; 4],
-        b: &PlotBox,
-        i: &crate::control::Internals,
-        t: i64,
-    ) {
+    fn draw_accel(&mut self, c: &str, c_rgba: [f32; 4], b: &PlotBox, i: &Internals, t: i64) {
         let blue = colour([0.2, 0.45, 0.85, 0.75]);
         let red = colour([0.84, 0.15, 0.16, 1.0]);
         let green = colour(c_rgba);
@@ -548,4 +463,171 @@ impl RerunRecorder {
                 .log_at(t, path(&["accel", c, "projection"]), &arrows);
         }
     }
+}
+
+/// A frame's arm as drawn from the link poses, in the top view's units (y down): the links'
+/// shapes (bars and discs), the link lines and joints, the mesh outlines; and the 3-D view's
+/// link lines.
+struct TopFrame {
+    bars: Vec<Vec<[f32; 2]>>,
+    bar_radii: Vec<f32>,
+    bar_colours: Vec<Color>,
+    discs: Vec<[f32; 2]>,
+    disc_radii: Vec<f32>,
+    disc_colours: Vec<Color>,
+    link_strips: Vec<Vec<[f32; 2]>>,
+    joint_points: Vec<[f32; 2]>,
+    lines3: Vec<Vec<[f32; 3]>>,
+    outline_strips: Vec<Vec<[f32; 2]>>,
+    outline_colours: Vec<Color>,
+}
+
+impl TopFrame {
+    /// The arm at `poses` (the shape, line and outline buffers reused from frame to frame).
+    fn new(
+        visuals: &LinkVisuals,
+        frame: &mut FrameBuffers,
+        poses: &[([f64; 3], [f64; 4])],
+    ) -> Self {
+        let mut shapes = std::mem::take(&mut frame.shapes);
+        visuals.top_view(poses, &mut shapes);
+        let mut bars = Vec::new();
+        let mut bar_radii = Vec::new();
+        let mut bar_colours = Vec::new();
+        let mut discs = Vec::new();
+        let mut disc_radii = Vec::new();
+        let mut disc_colours = Vec::new();
+        for (shape, rgba) in &shapes {
+            match *shape {
+                TopShape::Bar { a, b, radius } => {
+                    bars.push(vec![
+                        [a[0] as f32, -a[1] as f32],
+                        [b[0] as f32, -b[1] as f32],
+                    ]);
+                    bar_radii.push(radius as f32);
+                    bar_colours.push(colour(*rgba));
+                }
+                TopShape::Disc { center, radius } => {
+                    discs.push([center[0] as f32, -center[1] as f32]);
+                    disc_radii.push(radius as f32);
+                    disc_colours.push(colour(*rgba));
+                }
+            }
+        }
+        frame.shapes = shapes;
+        // Link lines and mesh outlines.
+        let mut lines = std::mem::take(&mut frame.lines);
+        visuals.link_lines(poses, &mut lines);
+        let mut outlines = std::mem::take(&mut frame.outlines);
+        visuals.mesh_outlines(poses, &mut outlines);
+        let view = |p: [f64; 3]| [p[0] as f32, -p[1] as f32];
+        let link_strips: Vec<Vec<[f32; 2]>> = lines
+            .iter()
+            .filter(|[a, b]| (a[0] - b[0]).hypot(a[1] - b[1]) > 1e-9)
+            .map(|[a, b]| vec![view(*a), view(*b)])
+            .collect();
+        let joint_points: Vec<[f32; 2]> = lines.iter().map(|[_, b]| view(*b)).collect();
+        let lines3: Vec<Vec<[f32; 3]>> = lines
+            .iter()
+            .map(|[a, b]| {
+                vec![
+                    [a[0] as f32, a[1] as f32, a[2] as f32],
+                    [b[0] as f32, b[1] as f32, b[2] as f32],
+                ]
+            })
+            .collect();
+        let outline_strips: Vec<Vec<[f32; 2]>> = outlines
+            .iter()
+            .map(|(pts, _)| pts.iter().map(|p| [p[0] as f32, -p[1] as f32]).collect())
+            .collect();
+        let outline_colours: Vec<Color> = outlines.iter().map(|(_, c)| colour(*c)).collect();
+        frame.lines = lines;
+        frame.outlines = outlines;
+        TopFrame {
+            bars,
+            bar_radii,
+            bar_colours,
+            discs,
+            disc_radii,
+            disc_colours,
+            link_strips,
+            joint_points,
+            lines3,
+            outline_strips,
+            outline_colours,
+        }
+    }
+
+    /// Grows the top view's bounds `tb` by what is drawn and the tip: what is drawn frames
+    /// the view.
+    fn frame_view(&self, tb: &mut [f64; 4], tip: [f64; 3]) {
+        for (s, r) in self.bars.iter().zip(&self.bar_radii) {
+            for p in s {
+                grow(tb, p[0] as f64, p[1] as f64, *r as f64);
+            }
+        }
+        for (p, r) in self.discs.iter().zip(&self.disc_radii) {
+            grow(tb, p[0] as f64, p[1] as f64, *r as f64);
+        }
+        for p in self
+            .joint_points
+            .iter()
+            .chain(self.link_strips.iter().flatten())
+        {
+            grow(tb, p[0] as f64, p[1] as f64, 0.0);
+        }
+        for p in self.outline_strips.iter().flatten() {
+            grow(tb, p[0] as f64, p[1] as f64, 0.0);
+        }
+        grow(tb, tip[0], -tip[1], 0.0);
+    }
+}
+
+/// The 3-D view's transform of each link that carries a mesh (once per link), under
+/// `arm3d/<controller>/<link>`.
+fn arm3d_transforms(
+    visuals: &LinkVisuals,
+    c: &str,
+    poses: &[([f64; 3], [f64; 4])],
+) -> Vec<(EntityPath, Transform3D)> {
+    let mut transforms = Vec::new();
+    let mut done = vec![false; visuals.link_names.len()];
+    for m in &visuals.meshes {
+        let (Some(&(p, q)), false) = (poses.get(m.link), done[m.link]) else {
+            continue;
+        };
+        done[m.link] = true;
+        transforms.push((
+            path(&["arm3d", c, &visuals.link_names[m.link]]),
+            Transform3D::from_translation_rotation(
+                [p[0] as f32, p[1] as f32, p[2] as f32],
+                rerun::Quaternion::from_xyzw([q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32]),
+            ),
+        ));
+    }
+    transforms
+}
+
+/// The acceleration picture's box when the controller reports a finite Ũ' (set at the first
+/// such step, `accel`, from Ũ', ẍ_c and the plan's s̈ scale), or `None`.
+fn accel_box(accel: &mut Option<PlotBox>, sdd_scale: f64, i: &Internals) -> Option<PlotBox> {
+    if !(i.u_prime[0].is_finite() && i.u_prime[1].is_finite()) {
+        return None;
+    }
+    Some(*accel.get_or_insert_with(|| {
+        let xs = 1.5
+            * [i.u_prime[0], i.u_prime[1], i.xdd_c[0]]
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, |a, v| a.max(v.abs()))
+                .max(1e-9);
+        PlotBox {
+            x0: -xs,
+            x1: xs,
+            y0: -sdd_scale,
+            y1: sdd_scale,
+            w: 1.4,
+            h: 1.0,
+        }
+    }))
 }

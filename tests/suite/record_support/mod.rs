@@ -6,10 +6,11 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use pathtrack::bench::{prepare, ScenarioResult};
+use pathtrack::bench::prepare;
 use pathtrack::record::{FileRecorder, RecordOptions, Recorder, ScenarioInfo, StepRecord};
 use pathtrack::scenario::Scenario;
 use pathtrack::sim::Metrics;
+use pathtrack::sim::ScenarioResult;
 use serde_json::Value;
 
 pub fn scenario_file(name: &str) -> PathBuf {
