@@ -14,19 +14,19 @@ use std::io::Read;
 use std::path::Path;
 
 /// Largest scenario file, bytes (1 MiB).
-pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+pub(crate) const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 /// Largest URDF file, bytes (16 MiB).
-pub const MAX_URDF_BYTES: u64 = 16 << 20;
+pub(crate) const MAX_URDF_BYTES: u64 = 16 << 20;
 /// Largest study or shard file, bytes (128 MiB): `merge` holds a file parsed, about 8 times
 /// its size (a 445 MB file took 3.5 GB): at most about 1 GB. A study of more points per file
 /// runs as more shards (`--shard K/N`); a Monte Carlo point of three controllers takes about
 /// 3 KB, some 40 000 points per file.
-pub const MAX_STUDY_BYTES: u64 = 128 << 20;
+pub(crate) const MAX_STUDY_BYTES: u64 = 128 << 20;
 
 /// Whether `path` (symbolic links followed) is a regular file of at most `limit` bytes, so
 /// that reading it neither blocks (a FIFO) nor runs without end (`/dev/zero`); the error is a
 /// sentence as [`read_text`]'s.
-pub fn regular_file(path: &Path, limit: u64) -> Result<u64, String> {
+pub(crate) fn regular_file(path: &Path, limit: u64) -> Result<u64, String> {
     let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
         std::io::ErrorKind::NotFound => "cannot read: the file does not exist".to_string(),
         _ => format!("cannot read: {e}"),
@@ -47,7 +47,7 @@ pub fn regular_file(path: &Path, limit: u64) -> Result<u64, String> {
 /// `limit` bytes (without reading more than `limit + 1` bytes). The error is one sentence
 /// without the file name (callers prefix it with the file and field), starting "cannot read"
 /// or "is ... bytes".
-pub fn read_text(path: &Path, limit: u64) -> Result<String, String> {
+pub(crate) fn read_text(path: &Path, limit: u64) -> Result<String, String> {
     let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
         std::io::ErrorKind::NotFound => "cannot read: the file does not exist".to_string(),
         _ => format!("cannot read: {e}"),

@@ -27,21 +27,21 @@ const MAX_GROUPS: usize = 1024;
 
 /// The signal that asked the process to stop, if any.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Interrupt {
+pub(crate) enum Interrupt {
     Int,
     Term,
 }
 
 impl Interrupt {
     /// The signal's name.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Interrupt::Int => "SIGINT",
             Interrupt::Term => "SIGTERM",
         }
     }
     /// The exit code: 128 + the signal number (130, 143).
-    pub fn exit_code(self) -> u8 {
+    pub(crate) fn exit_code(self) -> u8 {
         match self {
             Interrupt::Int => 130,
             Interrupt::Term => 143,
@@ -51,7 +51,7 @@ impl Interrupt {
 
 /// Whether a stop was requested (one atomic load: cheap enough for every control period).
 #[inline]
-pub fn requested() -> Option<Interrupt> {
+pub(crate) fn requested() -> Option<Interrupt> {
     match SIGNAL.load(Ordering::Relaxed) {
         0 => None,
         s if s == libc::SIGTERM => Some(Interrupt::Term),
@@ -61,10 +61,10 @@ pub fn requested() -> Option<Interrupt> {
 
 /// While alive, the first signal is a request to finish (see the module docs); dropped, a
 /// signal ends the process at once again.
-pub struct Graceful(());
+pub(crate) struct Graceful(());
 
 impl Graceful {
-    pub fn begin() -> Self {
+    pub(crate) fn begin() -> Self {
         GRACEFUL.store(true, Ordering::SeqCst);
         Graceful(())
     }
@@ -77,12 +77,12 @@ impl Drop for Graceful {
 }
 
 /// A controller process's group, killed with the bench at a signal while registered.
-pub struct GroupGuard(Option<usize>);
+pub(crate) struct GroupGuard(Option<usize>);
 
 impl GroupGuard {
     /// Registers process group `pgid` (the bench kills its own children when they end; this
     /// covers the bench ending at a signal).
-    pub fn register(pgid: i32) -> Self {
+    pub(crate) fn register(pgid: i32) -> Self {
         for (i, slot) in GROUPS.iter().enumerate() {
             if slot
                 .compare_exchange(0, pgid, Ordering::SeqCst, Ordering::SeqCst)
@@ -136,7 +136,7 @@ extern "C" fn on_signal(sig: libc::c_int) {
 }
 
 /// Installs the SIGINT and SIGTERM handlers (see the module docs).
-pub fn install() {
+pub(crate) fn install() {
     // SAFETY: sigaction with a handler that only does async-signal-safe work.
     unsafe {
         for sig in [libc::SIGINT, libc::SIGTERM] {
@@ -151,7 +151,7 @@ pub fn install() {
 
 /// Ignores SIGXFSZ, so that a write beyond the file-size limit (`ulimit -f`) fails with EFBIG
 /// (reported as a write error, exit 3) instead of killing the process.
-pub fn ignore_file_size_signal() {
+pub(crate) fn ignore_file_size_signal() {
     // SAFETY: setting a signal's disposition to SIG_IGN.
     unsafe {
         libc::signal(libc::SIGXFSZ, libc::SIG_IGN);

@@ -12,23 +12,23 @@ use crate::sim::Recorder;
 use crate::study::check_recorded;
 
 #[derive(Args, Debug)]
-pub struct CheckArgs {
+pub(crate) struct CheckArgs {
     /// Scenario files (default: every .toml file in scenarios/).
-    pub scenarios: Vec<PathBuf>,
+    pub(crate) scenarios: Vec<PathBuf>,
     /// Print JSON.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
     /// Where `package://NAME/...` mesh files of the URDF are (repeatable); meshes that cannot
     /// be found are reported as warnings.
     #[arg(long = "package-path", value_name = "NAME=DIR")]
-    pub package_path: Vec<String>,
+    pub(crate) package_path: Vec<String>,
     /// Write the bounds as JUnit XML (one test suite per scenario, one test case per bound).
     #[arg(long, value_name = "FILE")]
-    pub junit: Option<PathBuf>,
+    pub(crate) junit: Option<PathBuf>,
     /// Write a static HTML report (DIR/index.html, SVG figures) and the runs' recordings
     /// (DIR/recordings/).
     #[arg(long, value_name = "DIR")]
-    pub report: Option<PathBuf>,
+    pub(crate) report: Option<PathBuf>,
 }
 
 fn default_files() -> Result<Vec<PathBuf>, CliError> {
@@ -80,7 +80,7 @@ fn finish(gate: &Gate, result: Result<u8, CliError>) -> Result<u8, CliError> {
     result
 }
 
-pub fn run(a: CheckArgs) -> Result<u8, CliError> {
+pub(crate) fn run(a: CheckArgs) -> Result<u8, CliError> {
     let files = if a.scenarios.is_empty() {
         default_files()?
     } else {

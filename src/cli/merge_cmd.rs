@@ -10,15 +10,15 @@ use super::CliError;
 use crate::study::StudyFile;
 
 #[derive(Args, Debug)]
-pub struct MergeArgs {
+pub(crate) struct MergeArgs {
     /// The shard files (every shard of one study, in any order).
     #[arg(required = true, value_name = "SHARD.json")]
-    pub shards: Vec<PathBuf>,
+    pub(crate) shards: Vec<PathBuf>,
     #[command(flatten)]
-    pub output: OutputArgs,
+    pub(crate) output: OutputArgs,
 }
 
-pub fn run(a: MergeArgs) -> Result<u8, CliError> {
+pub(crate) fn run(a: MergeArgs) -> Result<u8, CliError> {
     let files = a
         .shards
         .iter()

@@ -17,15 +17,15 @@ fn parse_floats(s: &str) -> Result<Floats, String> {
 }
 
 #[derive(Args, Debug)]
-pub struct MismatchArgs {
+pub(crate) struct MismatchArgs {
     /// The scenario file.
-    pub scenario: PathBuf,
+    pub(crate) scenario: PathBuf,
     /// Joint positions at which to compare the tips, comma-separated (rad or m; default all 0).
     #[arg(long, value_parser = parse_floats, allow_hyphen_values = true)]
-    pub q: Option<Floats>,
+    pub(crate) q: Option<Floats>,
     /// Print JSON.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
 }
 
 /// One difference between the model and the plant: what, the model's value, the plant's.
@@ -119,7 +119,7 @@ fn tip(chain: &Chain, q: &[f64]) -> [f64; 3] {
     [d.tip.x, d.tip.y, d.tip.z]
 }
 
-pub fn run(a: MismatchArgs) -> Result<u8, CliError> {
+pub(crate) fn run(a: MismatchArgs) -> Result<u8, CliError> {
     let scenario = Scenario::load(&a.scenario).map_err(CliError::bad_input)?;
     let pm = plant_and_model(&scenario).map_err(CliError::bad_input)?;
     let n = pm.model.dof();

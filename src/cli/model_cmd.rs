@@ -10,31 +10,31 @@ use crate::model::{Chain, ModelData};
 
 /// A comma-separated list of numbers.
 #[derive(Debug, Clone)]
-pub struct Floats(pub Vec<f64>);
+pub(crate) struct Floats(pub Vec<f64>);
 
 fn parse_floats(s: &str) -> Result<Floats, String> {
     parse_list(s).map(Floats)
 }
 
 #[derive(Args, Debug)]
-pub struct ModelArgs {
+pub(crate) struct ModelArgs {
     /// The URDF file.
-    pub urdf: PathBuf,
+    pub(crate) urdf: PathBuf,
     /// Joint positions, comma-separated (rad or m; default all 0).
     #[arg(long, value_parser = parse_floats, allow_hyphen_values = true)]
-    pub q: Option<Floats>,
+    pub(crate) q: Option<Floats>,
     /// Joint velocities, comma-separated (rad/s or m/s; default all 0).
     #[arg(long, value_parser = parse_floats, allow_hyphen_values = true)]
-    pub qd: Option<Floats>,
+    pub(crate) qd: Option<Floats>,
     /// The tip link (default: the chain's single leaf link).
     #[arg(long)]
-    pub tip: Option<String>,
+    pub(crate) tip: Option<String>,
     /// Print JSON.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
 }
 
-pub fn run(a: ModelArgs) -> Result<u8, CliError> {
+pub(crate) fn run(a: ModelArgs) -> Result<u8, CliError> {
     let chain = Chain::from_file(&a.urdf, a.tip.as_deref()).map_err(CliError::bad_input)?;
     let n = chain.dof();
     let vector = |v: Option<Floats>, flag: &str| -> Result<Vec<f64>, CliError> {

@@ -13,26 +13,26 @@ use crate::scenario::Scenario;
 use crate::study::{check_study, run_count, run_montecarlo};
 
 #[derive(Args, Debug)]
-pub struct MonteCarloArgs {
+pub(crate) struct MonteCarloArgs {
     /// The scenario file (with a [montecarlo] table of uniform ranges).
-    pub scenario: PathBuf,
+    pub(crate) scenario: PathBuf,
     /// Number of runs (default: montecarlo.runs).
     #[arg(long, value_name = "N")]
-    pub runs: Option<usize>,
+    pub(crate) runs: Option<usize>,
     /// Seed (default: montecarlo.seed). Run i depends on (seed, i) only.
     #[arg(long, value_name = "S")]
-    pub seed: Option<u64>,
+    pub(crate) seed: Option<u64>,
     /// Write the scenario's [expect] bounds over the study's runs as JUnit XML (the exit code
     /// stays 0: `check` is the gate).
     #[arg(long, value_name = "FILE")]
-    pub junit: Option<PathBuf>,
+    pub(crate) junit: Option<PathBuf>,
     #[command(flatten)]
-    pub output: OutputArgs,
+    pub(crate) output: OutputArgs,
     #[command(flatten)]
-    pub slice: SliceArgs,
+    pub(crate) slice: SliceArgs,
 }
 
-pub fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
+pub(crate) fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
     let shard = shard(a.slice.shard.as_deref())?;
     if a.junit.is_some() && shard.is_some() {
         return Err(CliError::bad_input(

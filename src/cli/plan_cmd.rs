@@ -10,15 +10,15 @@ use crate::bench::prepare;
 use crate::scenario::Scenario;
 
 #[derive(Args, Debug)]
-pub struct PlanArgs {
+pub(crate) struct PlanArgs {
     /// The scenario file.
-    pub scenario: PathBuf,
+    pub(crate) scenario: PathBuf,
     /// Print JSON.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
 }
 
-pub fn run(a: PlanArgs) -> Result<u8, CliError> {
+pub(crate) fn run(a: PlanArgs) -> Result<u8, CliError> {
     let scenario = Scenario::load(&a.scenario).map_err(CliError::bad_input)?;
     let prep = prepare(&scenario).map_err(CliError::bad_input)?;
     let plan = &prep.plan;

@@ -12,29 +12,29 @@ use crate::record::{FileRecorder, NullRecorder, RecordError, RecordOptions, Reco
 use crate::report::{Gate, Tee};
 
 #[derive(Args, Debug, Default)]
-pub struct RunArgs {
+pub(crate) struct RunArgs {
     /// Scenario files (default: the built-in paper friction case).
-    pub scenarios: Vec<PathBuf>,
+    pub(crate) scenarios: Vec<PathBuf>,
     /// Print JSON instead of a table.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
     /// Directory for the recordings (<scenario>.mcap and <scenario>.rrd).
     #[arg(long, default_value = "out")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Do not record.
     #[arg(long, conflicts_with = "spawn")]
-    pub no_record: bool,
+    pub(crate) no_record: bool,
     /// Open a Rerun viewer (`rerun` on PATH) on the recording.
     #[arg(long)]
-    pub spawn: bool,
+    pub(crate) spawn: bool,
     /// Where `package://NAME/...` mesh files of the URDF are, for drawing the arm
     /// (repeatable; before the scenario's `robot.package_paths`).
     #[arg(long = "package-path", value_name = "NAME=DIR")]
-    pub package_path: Vec<String>,
+    pub(crate) package_path: Vec<String>,
     /// Write a static HTML report (DIR/index.html: SVG figures, the [expect] bounds, links to
     /// the recordings).
     #[arg(long, value_name = "DIR")]
-    pub report: Option<PathBuf>,
+    pub(crate) report: Option<PathBuf>,
 }
 
 /// Runs every controller of `prep` into `recorder`, and into the report's recorder too when
@@ -53,7 +53,7 @@ fn run_all(
     }
 }
 
-pub fn run(a: RunArgs) -> Result<u8, CliError> {
+pub(crate) fn run(a: RunArgs) -> Result<u8, CliError> {
     let mut scenarios = load_scenarios(&a.scenarios)?;
     super::apply_package_paths(&a.package_path, &mut scenarios)?;
     let out = if a.out.as_os_str().is_empty() {

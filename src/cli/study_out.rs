@@ -22,21 +22,21 @@ impl From<StudyError> for CliError {
 
 /// Where a study's results go (`sweep`, `montecarlo`, `merge`).
 #[derive(Args, Debug)]
-pub struct OutputArgs {
+pub(crate) struct OutputArgs {
     /// Write the study as JSON (`-`: stdout).
     #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
+    pub(crate) json: Option<PathBuf>,
     /// Write one CSV row per run (`-`: stdout).
     #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
+    pub(crate) csv: Option<PathBuf>,
     /// Write a Markdown summary and SVG charts into DIR (for a Monte Carlo also the worst
     /// run of each controller as a scenario file).
     #[arg(long, value_name = "DIR")]
-    pub report: Option<PathBuf>,
+    pub(crate) report: Option<PathBuf>,
 }
 
 impl OutputArgs {
-    pub fn outputs(&self) -> Outputs<'_> {
+    pub(crate) fn outputs(&self) -> Outputs<'_> {
         Outputs {
             json: self.json.as_deref(),
             csv: self.csv.as_deref(),
@@ -47,18 +47,18 @@ impl OutputArgs {
 
 /// How a study is spread (`sweep`, `montecarlo`).
 #[derive(Args, Debug)]
-pub struct SliceArgs {
+pub(crate) struct SliceArgs {
     /// Run only shard K of N (the points i with i % N = K − 1); merge with `pathtrack merge`.
     #[arg(long, value_name = "K/N")]
-    pub shard: Option<String>,
+    pub(crate) shard: Option<String>,
     /// Worker threads (default: one per core). The results do not depend on it.
     #[arg(long, value_name = "T")]
-    pub threads: Option<usize>,
+    pub(crate) threads: Option<usize>,
 }
 
 /// Runs a study of `runs` controller runs over `points` points on `threads` threads with a
 /// progress bar, prints the throughput, and writes the outputs.
-pub fn run_study(
+pub(crate) fn run_study(
     what: &str,
     runs: usize,
     points: usize,
@@ -85,13 +85,13 @@ pub fn run_study(
 }
 
 /// The most worker threads `--threads` may ask for.
-pub const MAX_THREADS: usize = 256;
+pub(crate) const MAX_THREADS: usize = 256;
 /// The most points (sweep combinations, Monte Carlo runs) one `sweep` or `montecarlo`
 /// invocation runs; a larger study runs as shards (`--shard K/N`) and `merge`.
-pub const MAX_STUDY_POINTS: usize = 100_000;
+pub(crate) const MAX_STUDY_POINTS: usize = 100_000;
 
 /// `--threads T`: at least 1, at most [`MAX_THREADS`].
-pub fn check_threads(threads: Option<usize>) -> Result<(), CliError> {
+pub(crate) fn check_threads(threads: Option<usize>) -> Result<(), CliError> {
     match threads {
         Some(0) => Err(CliError::bad_input(
             "--threads 0: needs at least one thread",
@@ -104,7 +104,7 @@ pub fn check_threads(threads: Option<usize>) -> Result<(), CliError> {
 }
 
 /// Parses `--shard K/N`.
-pub fn shard(arg: Option<&str>) -> Result<Option<Shard>, CliError> {
+pub(crate) fn shard(arg: Option<&str>) -> Result<Option<Shard>, CliError> {
     arg.map(|s| s.parse::<Shard>())
         .transpose()
         .map_err(CliError::from)
@@ -112,7 +112,7 @@ pub fn shard(arg: Option<&str>) -> Result<Option<Shard>, CliError> {
 
 /// Runs `f` on a pool of `threads` threads (`None`: rayon's global pool, one thread per
 /// core unless `RAYON_NUM_THREADS` says otherwise); returns its result and the thread count.
-pub fn with_threads<T: Send>(
+pub(crate) fn with_threads<T: Send>(
     threads: Option<usize>,
     f: impl FnOnce() -> T + Send,
 ) -> Result<(T, usize), CliError> {
@@ -133,7 +133,7 @@ pub fn with_threads<T: Send>(
 
 /// A progress bar of `total` controller runs on stderr (hidden when stderr is not a
 /// terminal).
-pub fn progress(total: usize, what: &str) -> ProgressBar {
+pub(crate) fn progress(total: usize, what: &str) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs, {per_sec}, eta {eta}")
@@ -145,7 +145,7 @@ pub fn progress(total: usize, what: &str) -> ProgressBar {
 }
 
 /// The throughput line on stderr.
-pub fn throughput(runs: usize, points: usize, start: Instant, threads: usize) {
+pub(crate) fn throughput(runs: usize, points: usize, start: Instant, threads: usize) {
     let s = start.elapsed().as_secs_f64();
     eprintln!(
         "{runs} controller runs ({points} points) in {s:.2} s: {:.1} runs/s on {threads} thread(s)",
@@ -154,7 +154,7 @@ pub fn throughput(runs: usize, points: usize, start: Instant, threads: usize) {
 }
 
 /// The tables of a study, as text.
-pub fn tables(study: &StudyFile) -> String {
+pub(crate) fn tables(study: &StudyFile) -> String {
     match study.design {
         Design::Sweep { .. } => table::sweep_table(study).text(),
         Design::MonteCarlo { .. } => format!(
@@ -166,10 +166,10 @@ pub fn tables(study: &StudyFile) -> String {
 }
 
 /// Where the outputs of a study go.
-pub struct Outputs<'a> {
-    pub json: Option<&'a Path>,
-    pub csv: Option<&'a Path>,
-    pub report: Option<&'a Path>,
+pub(crate) struct Outputs<'a> {
+    pub(crate) json: Option<&'a Path>,
+    pub(crate) csv: Option<&'a Path>,
+    pub(crate) report: Option<&'a Path>,
 }
 
 fn is_stdout(p: Option<&Path>) -> bool {
@@ -177,7 +177,7 @@ fn is_stdout(p: Option<&Path>) -> bool {
 }
 
 /// Prints the tables (to stderr when the JSON or CSV goes to stdout) and writes the outputs.
-pub fn emit(study: &StudyFile, out: &Outputs) -> Result<(), CliError> {
+pub(crate) fn emit(study: &StudyFile, out: &Outputs) -> Result<(), CliError> {
     let header = format!(
         "{} of {} ({} of {} points{}):",
         match study.design {
@@ -226,7 +226,7 @@ pub fn emit(study: &StudyFile, out: &Outputs) -> Result<(), CliError> {
 
 /// Writes `bytes` to `path` through a temporary file renamed into place: a reader (or a
 /// `merge`) never sees a half-written study file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     use std::io::Write;
     let (mut f, mut atomic) = crate::record::AtomicFile::create(path)?;
     f.write_all(bytes)?;

@@ -11,9 +11,9 @@ use crate::scenario::Scenario;
 use crate::study::{run_count, run_sweep, Axis, SweepGrid};
 
 #[derive(Args, Debug)]
-pub struct SweepArgs {
+pub(crate) struct SweepArgs {
     /// The scenario file.
-    pub scenario: PathBuf,
+    pub(crate) scenario: PathBuf,
     /// A numeric scenario key by its dotted path and its values, KEY=V1,V2,.. (repeat for the
     /// cartesian product). A `*` stands for every table at that level:
     /// `controller.*.omega=15,30,60` sets the ω of every controller.
@@ -23,14 +23,14 @@ pub struct SweepArgs {
         required = true,
         allow_hyphen_values = true
     )]
-    pub set: Vec<String>,
+    pub(crate) set: Vec<String>,
     #[command(flatten)]
-    pub output: OutputArgs,
+    pub(crate) output: OutputArgs,
     #[command(flatten)]
-    pub slice: SliceArgs,
+    pub(crate) slice: SliceArgs,
 }
 
-pub fn run(a: SweepArgs) -> Result<u8, CliError> {
+pub(crate) fn run(a: SweepArgs) -> Result<u8, CliError> {
     let shard = shard(a.slice.shard.as_deref())?;
     let base = Scenario::load(&a.scenario).map_err(CliError::bad_input)?;
     let doc: toml::Table = toml::from_str(&base.text).map_err(CliError::bad_input)?;

@@ -11,7 +11,7 @@ fn mm(v: f64) -> String {
 }
 
 /// Prints one scenario's runs as columns.
-pub fn print(result: &ScenarioResult, path: &str) {
+pub(crate) fn print(result: &ScenarioResult, path: &str) {
     let p = &result.plan;
     println!("scenario {}: {path}", result.scenario);
     println!(

@@ -1,7 +1,7 @@
 //! The offline half of the method (method §3): the time-optimal profile along a path under
 //! the joint torque limits, and its verification.
 
-pub mod constraints;
+pub(crate) mod constraints;
 mod controllable;
 mod error;
 mod planner;

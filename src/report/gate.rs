@@ -17,18 +17,18 @@ use crate::sim::{Metrics, ScenarioInfo, ScenarioResult, StepRecord};
 use crate::study::{scenario_hash, Checked};
 
 /// The JUnit file and the HTML report of one command.
-pub struct Gate {
+pub(crate) struct Gate {
     name: String,
     junit: Option<(PathBuf, Vec<Suite>)>,
     report: Option<(PathBuf, HtmlReport)>,
     collector: ReportRecorder,
     /// Recordings that could not be written (exit 3 after the runs, as `run` does).
-    pub record_errors: Vec<RecordError>,
+    pub(crate) record_errors: Vec<RecordError>,
 }
 
 /// The recorder of one scenario of `check --report`: its recording files in
 /// `DIR/recordings/` and the report's series.
-pub struct ScenarioRecorder<'a> {
+pub(crate) struct ScenarioRecorder<'a> {
     files: Option<FileRecorder>,
     null: NullRecorder,
     collector: &'a mut ReportRecorder,
@@ -62,7 +62,7 @@ impl Recorder for ScenarioRecorder<'_> {
 impl ScenarioRecorder<'_> {
     /// Finishes the recording files; returns them (none if they could not be written: the
     /// error is kept for the exit code).
-    pub fn finish(self) -> Vec<PathBuf> {
+    pub(crate) fn finish(self) -> Vec<PathBuf> {
         let Some(mut f) = self.files else {
             return Vec::new();
         };
@@ -90,7 +90,7 @@ impl ScenarioRecorder<'_> {
 /// `path` relative to `base` (both as given, made absolute against the working directory),
 /// with `/` separators: a link that keeps working when the two move together (a CI
 /// artifact).
-pub fn relative(path: &Path, base: &Path) -> String {
+pub(crate) fn relative(path: &Path, base: &Path) -> String {
     let abs = |p: &Path| -> Vec<String> {
         let p = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
         let mut out: Vec<String> = Vec::new();
@@ -114,7 +114,7 @@ pub fn relative(path: &Path, base: &Path) -> String {
 
 impl Gate {
     /// `name`: the command (the JUnit `<testsuites name>` and the report's title).
-    pub fn new(name: &str, junit: Option<PathBuf>, report: Option<PathBuf>) -> Self {
+    pub(crate) fn new(name: &str, junit: Option<PathBuf>, report: Option<PathBuf>) -> Self {
         Gate {
             name: name.to_string(),
             junit: junit.map(|p| (p, Vec::new())),
@@ -125,13 +125,13 @@ impl Gate {
     }
 
     /// Whether the report is wanted (and with it the runs' series).
-    pub fn reports(&self) -> bool {
+    pub(crate) fn reports(&self) -> bool {
         self.report.is_some()
     }
 
     /// Two scenarios of one report whose recordings would have the same file name: an error
     /// naming both files (`DIR/recordings/<name>.mcap`).
-    pub fn check_names(&self, scenarios: &[Scenario]) -> Result<(), String> {
+    pub(crate) fn check_names(&self, scenarios: &[Scenario]) -> Result<(), String> {
         let Some((dir, _)) = &self.report else {
             return Ok(());
         };
@@ -154,7 +154,7 @@ impl Gate {
     }
 
     /// A scenario file that could not be read.
-    pub fn unreadable(&mut self, file: &Path, message: &str) {
+    pub(crate) fn unreadable(&mut self, file: &Path, message: &str) {
         let name = file
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -168,7 +168,7 @@ impl Gate {
     }
 
     /// A scenario that could not be prepared (its URDF, path or plan refused) or run.
-    pub fn unprepared(&mut self, scenario: &Scenario, message: &str) {
+    pub(crate) fn unprepared(&mut self, scenario: &Scenario, message: &str) {
         if let Some((_, suites)) = self.junit.as_mut() {
             suites.push(Suite::error(
                 &scenario.name,
@@ -185,7 +185,7 @@ impl Gate {
 
     /// The recorder of a scenario for `check`: with a report, its recordings
     /// (`DIR/recordings/`) and the report's series; without, none.
-    pub fn recorder(&mut self, scenario: &Scenario) -> Option<ScenarioRecorder<'_>> {
+    pub(crate) fn recorder(&mut self, scenario: &Scenario) -> Option<ScenarioRecorder<'_>> {
         let (dir, _) = self.report.as_ref()?;
         let files = match FileRecorder::create(
             &dir.join("recordings"),
@@ -208,14 +208,14 @@ impl Gate {
 
     /// The report's recorder alone (for `run`, which records on its own), if a report is
     /// wanted.
-    pub fn collector(&mut self) -> Option<&mut ReportRecorder> {
+    pub(crate) fn collector(&mut self) -> Option<&mut ReportRecorder> {
         self.report.as_ref()?;
         Some(&mut self.collector)
     }
 
     /// A scenario's bounds checked (`check`, `montecarlo`): its JUnit suite and its report
     /// section (figures from the runs recorded since the last call, links to `recordings`).
-    pub fn checked(
+    pub(crate) fn checked(
         &mut self,
         scenario: &Scenario,
         checked: &Checked,
@@ -244,7 +244,12 @@ impl Gate {
 
     /// A scenario run (`run`): its report section, with its bounds evaluated for the table
     /// (the exit code of `run` does not depend on them).
-    pub fn ran(&mut self, scenario: &Scenario, outcomes: &[Outcome], recordings: &[PathBuf]) {
+    pub(crate) fn ran(
+        &mut self,
+        scenario: &Scenario,
+        outcomes: &[Outcome],
+        recordings: &[PathBuf],
+    ) {
         self.section(scenario, outcomes, Vec::new(), &[], recordings);
     }
 
@@ -298,7 +303,7 @@ impl Gate {
     }
 
     /// Writes the JUnit file and the report; returns what was written, one line each.
-    pub fn finish(&self) -> Result<Vec<String>, String> {
+    pub(crate) fn finish(&self) -> Result<Vec<String>, String> {
         let mut written = Vec::new();
         if let Some((path, suites)) = &self.junit {
             junit::write(path, &self.name, suites)

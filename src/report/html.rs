@@ -18,14 +18,14 @@ use crate::study::{figure_svg, palette, Figure, Layer};
 
 /// The most points one line of a figure keeps (its envelope: the lowest and highest point of
 /// each of `MAX_POINTS / 2` buckets).
-pub const MAX_POINTS: usize = 1200;
+pub(crate) const MAX_POINTS: usize = 1200;
 
 /// A link from the report to a file beside it.
 #[derive(Debug, Clone)]
-pub struct Link {
-    pub label: String,
+pub(crate) struct Link {
+    pub(crate) label: String,
     /// Relative to the report's directory (or absolute).
-    pub href: String,
+    pub(crate) href: String,
 }
 
 /// One scenario's section, rendered.
@@ -38,13 +38,13 @@ struct Section {
 }
 
 /// The page being built, section by section.
-pub struct HtmlReport {
+pub(crate) struct HtmlReport {
     title: String,
     sections: Vec<Section>,
 }
 
 /// HTML / XML text with `& < > " '` escaped.
-pub fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     quick_xml::escape::escape(s).into_owned()
 }
 
@@ -55,7 +55,7 @@ fn rgba(c: [f32; 4], alpha: f64) -> RGBAColor {
 
 /// Keeps at most [`MAX_POINTS`] of `points`: in time order, the lowest and highest of each
 /// bucket, so peaks survive.
-pub fn envelope(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+pub(crate) fn envelope(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     if points.len() <= MAX_POINTS {
         return points.to_vec();
     }
@@ -97,7 +97,7 @@ fn thin(points: &[[f64; 2]]) -> Vec<(f64, f64)> {
 }
 
 /// The periods where `flags` holds, as time spans, neighbours closer than `gap` merged.
-pub fn spans(t: &[f64], flags: &[bool], period: f64, gap: f64) -> Vec<(f64, f64)> {
+pub(crate) fn spans(t: &[f64], flags: &[bool], period: f64, gap: f64) -> Vec<(f64, f64)> {
     let mut out: Vec<(f64, f64)> = Vec::new();
     for (&ti, _) in t.iter().zip(flags).filter(|(_, f)| **f) {
         match out.last_mut() {
@@ -327,19 +327,19 @@ fn number(v: Option<f64>, scale: f64, digits: usize) -> String {
 }
 
 /// What a scenario's section says besides its figures.
-pub struct SectionText<'a> {
-    pub file: &'a Path,
-    pub description: &'a str,
-    pub scenario_hash: &'a str,
+pub(crate) struct SectionText<'a> {
+    pub(crate) file: &'a Path,
+    pub(crate) description: &'a str,
+    pub(crate) scenario_hash: &'a str,
     /// The plan and, for bounds over a Monte Carlo, which runs they hold over.
-    pub notes: Vec<String>,
+    pub(crate) notes: Vec<String>,
     /// Mesh warnings.
-    pub warnings: &'a [String],
-    pub recordings: &'a [Link],
+    pub(crate) warnings: &'a [String],
+    pub(crate) recordings: &'a [Link],
 }
 
 impl HtmlReport {
-    pub fn new(title: &str) -> Self {
+    pub(crate) fn new(title: &str) -> Self {
         HtmlReport {
             title: title.to_string(),
             sections: Vec::new(),
@@ -347,7 +347,7 @@ impl HtmlReport {
     }
 
     /// Adds a scenario's section: its figures from `series` and its bound table.
-    pub fn add_scenario(
+    pub(crate) fn add_scenario(
         &mut self,
         series: &ScenarioSeries,
         text: &SectionText,
@@ -459,7 +459,7 @@ impl HtmlReport {
     }
 
     /// Adds the section of a scenario that could not be read or prepared.
-    pub fn add_error(&mut self, name: &str, file: &Path, message: &str) {
+    pub(crate) fn add_error(&mut self, name: &str, file: &Path, message: &str) {
         let id = anchor(name, &self.sections);
         let html = format!(
             "<section id=\"{id}\">\n<h2>{} <span class=\"bad\">error</span></h2>\n<p class=\"meta\"><code>{}</code></p>\n<p class=\"fail\">{}</p>\n</section>\n",
@@ -476,7 +476,7 @@ impl HtmlReport {
     }
 
     /// The whole page.
-    pub fn html(&self) -> String {
+    pub(crate) fn html(&self) -> String {
         let mut h = String::new();
         let (checked, violated) = self
             .sections
@@ -520,7 +520,7 @@ impl HtmlReport {
 
     /// Writes `dir/index.html` (atomically: a reader sees the previous page or the new one);
     /// returns its path.
-    pub fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
+    pub(crate) fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
         use std::io::Write;
         std::fs::create_dir_all(dir)?;
         let path = dir.join("index.html");

@@ -26,7 +26,7 @@ use crate::study::{scenario_hash, BENCH_VERSION};
 
 /// How one test case ended.
 #[derive(Debug, Clone, PartialEq)]
-pub enum CaseResult {
+pub(crate) enum CaseResult {
     Passed,
     /// A violated bound.
     Failure {
@@ -41,24 +41,24 @@ pub enum CaseResult {
 
 /// One `<testcase>`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Case {
+pub(crate) struct Case {
     /// `<controller>.<metric>` (or `load`, `prepare`).
-    pub name: String,
-    pub result: CaseResult,
+    pub(crate) name: String,
+    pub(crate) result: CaseResult,
 }
 
 /// One `<testsuite>`: a scenario.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Suite {
-    pub name: String,
-    pub file: PathBuf,
+pub(crate) struct Suite {
+    pub(crate) name: String,
+    pub(crate) file: PathBuf,
     /// Wall time, s.
-    pub time_s: f64,
+    pub(crate) time_s: f64,
     /// `(name, value)` of `<properties>`.
-    pub properties: Vec<(String, String)>,
-    pub cases: Vec<Case>,
+    pub(crate) properties: Vec<(String, String)>,
+    pub(crate) cases: Vec<Case>,
     /// Warnings (meshes that could not be drawn), as `<system-err>`.
-    pub warnings: Vec<String>,
+    pub(crate) warnings: Vec<String>,
 }
 
 /// Why a bound failed, in words: by how much a value is beyond it, or what the measured text
@@ -113,7 +113,7 @@ impl Suite {
     /// The suite of a scenario whose bounds were checked: `outcomes` (one per `[expect]`
     /// bound, in order) against `results` (the runs they hold over), in `time_s` of wall
     /// time. `montecarlo`: the runs and seed when the bounds hold over a Monte Carlo study.
-    pub fn checked(
+    pub(crate) fn checked(
         scenario: &Scenario,
         outcomes: &[Outcome],
         results: &[ScenarioResult],
@@ -193,7 +193,13 @@ impl Suite {
 
     /// A scenario that could not be read (`case` = `load`) or prepared (`prepare`: its URDF,
     /// path or plan refused): one test case with an `<error>`.
-    pub fn error(name: &str, file: &Path, text: Option<&str>, case: &str, message: &str) -> Suite {
+    pub(crate) fn error(
+        name: &str,
+        file: &Path,
+        text: Option<&str>,
+        case: &str,
+        message: &str,
+    ) -> Suite {
         let mut properties = vec![("bench_version".to_string(), BENCH_VERSION.to_string())];
         if let Some(t) = text {
             properties.push(("scenario_hash".into(), scenario_hash(t)));
@@ -218,14 +224,14 @@ impl Suite {
         }
     }
 
-    pub fn failures(&self) -> usize {
+    pub(crate) fn failures(&self) -> usize {
         self.cases
             .iter()
             .filter(|c| matches!(c.result, CaseResult::Failure { .. }))
             .count()
     }
 
-    pub fn errors(&self) -> usize {
+    pub(crate) fn errors(&self) -> usize {
         self.cases
             .iter()
             .filter(|c| matches!(c.result, CaseResult::Error { .. }))
@@ -252,7 +258,7 @@ fn seconds(t: f64) -> String {
 }
 
 /// The JUnit XML document of `suites` under `<testsuites name="…">`.
-pub fn to_xml(name: &str, suites: &[Suite]) -> String {
+pub(crate) fn to_xml(name: &str, suites: &[Suite]) -> String {
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     // Writing into a Vec cannot fail.
     let written = write_document(&mut w, name, suites);
@@ -345,7 +351,7 @@ fn write_suite(w: &mut Writer<Vec<u8>>, s: &Suite) -> std::io::Result<()> {
 
 /// Writes the document to `path` atomically (a temporary file beside it renamed into place:
 /// a CI step reading it sees the previous complete file or the new one).
-pub fn write(path: &Path, name: &str, suites: &[Suite]) -> std::io::Result<()> {
+pub(crate) fn write(path: &Path, name: &str, suites: &[Suite]) -> std::io::Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }

@@ -6,8 +6,8 @@
 
 mod gate;
 mod html;
-pub mod junit;
+pub(crate) mod junit;
 mod series;
 
-pub use gate::Gate;
-pub use series::Tee;
+pub(crate) use gate::Gate;
+pub(crate) use series::Tee;

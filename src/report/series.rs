@@ -9,53 +9,53 @@ use crate::sim::{Metrics, Recorder, ScenarioInfo, ScenarioResult, StepRecord};
 /// The arm at the start seen from above: filled outlines (world xy, m) and link lines, with
 /// their RGBA colours (the recording's top view draws the same shapes).
 #[derive(Debug, Clone, Default)]
-pub struct ArmPicture {
-    pub areas: Vec<(Vec<[f64; 2]>, [f32; 4])>,
-    pub lines: Vec<[[f64; 2]; 2]>,
+pub(crate) struct ArmPicture {
+    pub(crate) areas: Vec<(Vec<[f64; 2]>, [f32; 4])>,
+    pub(crate) lines: Vec<[[f64; 2]; 2]>,
 }
 
 /// One controller run, one entry per control period.
 #[derive(Debug, Clone, Default)]
-pub struct RunSeries {
-    pub controller: String,
+pub(crate) struct RunSeries {
+    pub(crate) controller: String,
     /// Simulated time, s.
-    pub t: Vec<f64>,
+    pub(crate) t: Vec<f64>,
     /// Plant-side distance of the tip from the path, m.
-    pub error: Vec<f64>,
+    pub(crate) error: Vec<f64>,
     /// Plant tip, world xy, m.
-    pub tip: Vec<[f64; 2]>,
+    pub(crate) tip: Vec<[f64; 2]>,
     /// Applied torques, `n` per period, N·m (N prismatic).
-    pub tau: Vec<f64>,
+    pub(crate) tau: Vec<f64>,
     /// Whether any joint's applied torque was at its limit.
-    pub saturated: Vec<bool>,
+    pub(crate) saturated: Vec<bool>,
     /// The controller's `(s, ṡ)` where it reports them.
-    pub phase: Vec<[f64; 2]>,
+    pub(crate) phase: Vec<[f64; 2]>,
     /// The run's metrics (set when it ends).
-    pub metrics: Option<Metrics>,
+    pub(crate) metrics: Option<Metrics>,
 }
 
 /// What the report draws of one scenario.
 #[derive(Debug, Clone, Default)]
-pub struct ScenarioSeries {
-    pub name: String,
+pub(crate) struct ScenarioSeries {
+    pub(crate) name: String,
     /// The desired path in the top view, world xy, m.
-    pub desired: Vec<[f64; 2]>,
-    pub joint_names: Vec<String>,
-    pub prismatic: Vec<bool>,
+    pub(crate) desired: Vec<[f64; 2]>,
+    pub(crate) joint_names: Vec<String>,
+    pub(crate) prismatic: Vec<bool>,
     /// Effort limits, N·m (N prismatic).
-    pub limits: Vec<f64>,
+    pub(crate) limits: Vec<f64>,
     /// The plan's nodes: `(s, ṡ_n, ṡ_max)` (ṡ_max infinite where the velocity curve is
     /// unbounded).
-    pub plan: Vec<(f64, f64, f64)>,
+    pub(crate) plan: Vec<(f64, f64, f64)>,
     /// The arm at the start of the first run.
-    pub arm: Option<ArmPicture>,
-    pub runs: Vec<RunSeries>,
-    pub result: Option<ScenarioResult>,
+    pub(crate) arm: Option<ArmPicture>,
+    pub(crate) runs: Vec<RunSeries>,
+    pub(crate) result: Option<ScenarioResult>,
 }
 
 /// Collects a scenario's runs for the HTML report ([`crate::sim::Recorder`]).
 #[derive(Default)]
-pub struct ReportRecorder {
+pub(crate) struct ReportRecorder {
     current: Option<ScenarioSeries>,
     visuals: Option<LinkVisuals>,
     shapes: Vec<(TopShape, [f32; 4])>,
@@ -64,12 +64,12 @@ pub struct ReportRecorder {
 }
 
 impl ReportRecorder {
-    pub fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Self::default()
     }
 
     /// The scenario recorded since the last [`Recorder::begin_scenario`], if any.
-    pub fn take(&mut self) -> Option<ScenarioSeries> {
+    pub(crate) fn take(&mut self) -> Option<ScenarioSeries> {
         self.visuals = None;
         self.current.take()
     }
@@ -234,9 +234,9 @@ impl Recorder for ReportRecorder {
 }
 
 /// Fans each call out to two recorders (the recording files and the report).
-pub struct Tee<'a> {
-    pub first: &'a mut dyn Recorder,
-    pub second: &'a mut dyn Recorder,
+pub(crate) struct Tee<'a> {
+    pub(crate) first: &'a mut dyn Recorder,
+    pub(crate) second: &'a mut dyn Recorder,
 }
 
 impl Recorder for Tee<'_> {

@@ -30,6 +30,7 @@ mod plan_default;
 mod plant;
 mod probe_faults;
 mod properties;
+mod public_surface;
 mod push;
 mod record_arm;
 mod record_failure;
