@@ -52,7 +52,7 @@
 //! | Module | What a user finds there |
 //! |---|---|
 //! | [`scenario`] | [`scenario::Scenario`] (a TOML scenario, loaded and validated), its sections' types ([`scenario::PathSpec`], [`scenario::UrdfInput`], [`scenario::Expectation`], [`scenario::MonteCarloSpec`]) and [`scenario::ScenarioError`] |
-//! | [`bench`] | [`bench::prepare`] → [`bench::Prepared`] (model, path, plan: once), [`bench::Prepared::run_controller`], [`bench::run_scenario`], and [`bench::check`] (the `[expect]` bounds: [`bench::check::evaluate`], [`bench::check::check_run`]) |
+//! | [`bench`](mod@bench) | [`bench::prepare`] → [`bench::Prepared`] (model, path, plan: once), [`bench::Prepared::run_controller`], [`bench::run_scenario`], and [`bench::check`] (the `[expect]` bounds: [`bench::check::evaluate`], [`bench::check::check_run`]) |
 //! | [`study`] | [`study::check_prepared`] (`pathtrack check` as a call), sweeps and Monte Carlo studies ([`study::run_sweep`], [`study::run_montecarlo`], [`study::StudyFile`]) |
 //! | [`control`] | the [`control::Controller`] trait, its [`control::ControllerContext`] and [`control::Internals`]; the built-in controllers and their gains ([`control::AraiTachi`], [`control::AraiTachiRobust`], [`control::ComputedTorque`], [`control::TimeScaling`]); a kind of your own ([`control::ControllerKind`], [`control::register`]); a controller in another process ([`control::ProcessController`]) |
 //! | [`model`], [`path`], [`plan`] | what a controller computes with: the analytic chain ([`model::Chain`], [`model::ModelData`] and the algorithms [`model::kinematics`], [`model::rnea`], [`model::crba`], [`model::ik`]), the path maps ([`path::PathMap`], [`path::PathDynamics`]) and the time-optimal plan ([`plan::Plan`], [`plan::plan`]) |

@@ -148,7 +148,7 @@ pub enum ControlError {
     Ik { s: f64 },
     #[error("non-finite torque command")]
     NonFinite,
-    /// A controller process failed (see [`process`]): the reason names the line.
+    /// A controller process failed (see [`ProcessController`]): the reason names the line.
     #[error("{0}")]
     Process(String),
     /// Any other failure of a user's controller.

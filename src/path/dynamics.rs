@@ -53,7 +53,7 @@ pub struct PathDynamics {
     pub m_tilde: DMatrix<f64>,
     /// `b̃ = b − M̃ J̇θ̇`.
     pub b_tilde: DVector<f64>,
-    /// `det J2 / ‖J2‖_F^n` ([`relative_det`] of the task Jacobian) at the last evaluation: near
+    /// `det J2 / ‖J2‖_F^n` (the relative determinant of the task Jacobian) at the last evaluation: near
     /// 0 at a kinematic singularity.
     pub j2_det: f64,
     /// Shifted torque limits `τ_min − b̃`, `τ_max − b̃`.

@@ -21,9 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::UrdfSource;
 
-/// The perturbation kinds, in the order they are applied, drawn and reported (the order the
-/// docs of [`Mismatch::values`] and [`Mismatch::apply`] refer to; no code reads the list).
-#[allow(dead_code)]
+/// The perturbation kinds, in the order they are applied, drawn and reported.
 pub const MISMATCH_KINDS: [&str; 6] = [
     "mass_scale",
     "inertia_scale",
@@ -163,7 +161,7 @@ impl Mismatch {
         }
     }
 
-    /// Checks every value's own rule ([`check_value`]).
+    /// Checks every value's own rule.
     pub fn check_values(&self) -> Result<(), MismatchError> {
         for (kind, name, component, v) in self.values() {
             check_value(kind, v).map_err(|message| MismatchError {
@@ -441,7 +439,7 @@ impl MismatchRanges {
     }
 
     /// Each range's own rules: `lo ≤ hi` and both ends valid values of the kind
-    /// ([`check_value`], an interval: every value between two valid ends is valid). Errors name
+    /// (an interval: every value between two valid ends is valid). Errors name
     /// `<kind>.<name>` (with `[i]` for a vector component).
     pub fn check_values(&self) -> Result<(), MismatchError> {
         for (kind, name, component, [lo, hi]) in self.ranges() {

@@ -25,10 +25,12 @@ mod options;
 mod rapier_plant;
 
 pub use analytic_plant::AnalyticPlant;
-pub use drive::{DriveOptions, DrivenPlant};
+pub use drive::{DriveOptions, DrivenPlant, DRIVE_KEYS};
 pub use error::PlantError;
-pub use events::{EventKind, PlantEvent, PlantEvents};
-pub use mismatch::{JointErrors, Mismatch, MismatchError, MismatchRange, MismatchRanges};
+pub use events::{EventKind, PlantEvent, PlantEvents, MAX_EVENTS};
+pub use mismatch::{
+    JointErrors, Mismatch, MismatchError, MismatchRange, MismatchRanges, MISMATCH_KINDS,
+};
 pub use options::{Friction, PlantOptions};
 pub use rapier_plant::RapierPlant;
 
@@ -39,9 +41,7 @@ pub use actuator::Actuator;
 #[doc(hidden)]
 pub use encoder::Encoder;
 
-// The scenario's validation reads these limits and key lists.
-pub(crate) use drive::DRIVE_KEYS;
-pub(crate) use events::MAX_EVENTS;
+// The scenario's validation reads these limits and helpers.
 pub(crate) use mismatch::key_name;
 pub(crate) use options::{MAX_CONTROL_PERIOD, MAX_PAYLOAD_KG, SUBSTEPS};
 

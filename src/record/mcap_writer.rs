@@ -291,7 +291,8 @@ impl McapRecorder {
         &self.sink.file
     }
 
-    /// Writes the finished file to `file` instead (see [`AtomicFile::retarget`]).
+    /// Writes the finished file to `file` instead: the name the temporary file is renamed to
+    /// when the recording ends (an interrupted recording goes beside the complete one).
     pub fn retarget(&mut self, file: &Path) {
         self.sink.file = file.to_path_buf();
         if let Some(a) = self.sink.atomic.as_mut() {

@@ -32,7 +32,7 @@ pub use report::write_report;
 pub use runner::{run_montecarlo, run_sweep, sweep_scenarios, Progress};
 pub use sample::{Distributions, DriveSample, Sample};
 pub use shard::Shard;
-pub use study_file::{scenario_hash, Design, Point, StudyFile, BENCH_VERSION};
+pub use study_file::{scenario_hash, Design, Point, StudyFile, BENCH_VERSION, FORMAT};
 pub use summary::{ControllerSummary, MetricStats, StatusCounts, Summary, Worst};
 pub use worst_case::worst_case;
 
@@ -42,4 +42,3 @@ pub(crate) use check::{check_recorded, check_study, Checked};
 pub(crate) use plot::{figure_svg, palette, Figure, Layer};
 pub(crate) use runner::run_count;
 pub(crate) use shard::shard_indices;
-pub(crate) use study_file::FORMAT;

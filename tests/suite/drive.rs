@@ -188,7 +188,6 @@ fn differenced_and_filtered_velocity_of_a_constant_speed_joint_converges_to_the_
     assert!((mean - speed).abs() < lsb / 2000.0 * 1.01, "mean {mean}");
     // Filtered at 20 Hz (time constant 8 ms): within a fraction of a count per period after
     // 0.5 s, and its mean over the last second is the speed.
-    let mut opts = opts;
     opts.velocity_filter_hz = 20.0;
     let mut f = DrivenPlant::new(Spinner::new(speed), &opts, 1e-3, &[false]).unwrap();
     f.reset(&[0.1], &[0.0]).unwrap();
