@@ -7,26 +7,6 @@
 //! like any user kind: there is no other path from a scenario to a controller. A user's
 //! binary registers its own kinds before loading scenarios, then calls [`crate::cli::main`]
 //! for the whole command line (`examples/custom_controller.rs`).
-//!
-//! ```
-//! use pathtrack::control::{kinds, register, ConfigError, ControllerKind, ControllerTable};
-//! # use pathtrack::control::{BuildError, Controller, ControllerContext};
-//! #[derive(Debug, Clone)]
-//! struct Gains { kp: f64 }
-//! struct MyKind;
-//! impl ControllerKind for MyKind {
-//!     type Config = Gains;
-//!     fn kind(&self) -> &'static str { "my-kind" }
-//!     fn parse(&self, t: &mut ControllerTable) -> Result<Gains, ConfigError> {
-//!         let kp = t.positive("kp")?.ok_or_else(|| t.error("kp", "is required"))?;
-//!         Ok(Gains { kp })
-//!     }
-//!     fn build(&self, _name: &str, _g: &Gains, _ctx: &ControllerContext)
-//!         -> Result<Box<dyn Controller>, BuildError> { unimplemented!() }
-//! }
-//! register(MyKind);
-//! assert!(kinds().contains(&"my-kind"));
-//! ```
 
 use std::fmt::Debug;
 use std::path::Path;
@@ -133,7 +113,30 @@ fn insert(lock: &RwLock<Vec<Arc<dyn ErasedKind>>>, kind: Arc<dyn ErasedKind>) {
 }
 
 /// Registers a kind for every scenario loaded afterwards in this process (a kind of the same
-/// name is replaced). The built-in kinds are registered this way on first use.
+/// name is replaced). The built-in kinds are registered this way on first use. A scenario's
+/// `[controller.<name>]` table with `kind = "my-kind"` is then parsed by it (at load) and its
+/// controllers built by it (each run); a binary that calls [`crate::cli::main`] afterwards has
+/// every command with the kind (`examples/custom_controller.rs`).
+///
+/// ```
+/// use pathtrack::control::{kinds, register, ConfigError, ControllerKind, ControllerTable};
+/// # use pathtrack::control::{BuildError, Controller, ControllerContext};
+/// #[derive(Debug, Clone)]
+/// struct Gains { kp: f64 }
+/// struct MyKind;
+/// impl ControllerKind for MyKind {
+///     type Config = Gains;
+///     fn kind(&self) -> &'static str { "my-kind" }
+///     fn parse(&self, t: &mut ControllerTable) -> Result<Gains, ConfigError> {
+///         let kp = t.positive("kp")?.ok_or_else(|| t.error("kp", "is required"))?;
+///         Ok(Gains { kp })
+///     }
+///     fn build(&self, _name: &str, _g: &Gains, _ctx: &ControllerContext)
+///         -> Result<Box<dyn Controller>, BuildError> { unimplemented!() }
+/// }
+/// register(MyKind);
+/// assert!(kinds().contains(&"my-kind"));
+/// ```
 pub fn register<K: ControllerKind>(kind: K) {
     insert(global(), Arc::new(kind));
 }

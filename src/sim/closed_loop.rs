@@ -258,8 +258,8 @@ impl Run {
     }
 
     /// Period `k` at time `t`, before the controller acts: the tip's error and progress into
-    /// the metrics, and the end of the run if it has come — `Some(k)`, the run's period count
-    /// (a completed run's is where its rest at the end began).
+    /// the metrics ([`Run::observe`]), and the end of the run if it has come — `Some(k)`, the
+    /// run's period count (a completed run's is where its rest at the end began).
     fn judge(
         &mut self,
         k: usize,
@@ -269,6 +269,66 @@ impl Run {
         config: &SimConfig,
         m: &mut Metrics,
     ) -> Option<usize> {
+        let (speed, progress) = self.observe(k, t, plant, geometry, config, m);
+        let finite = self
+            .tip
+            .iter()
+            .chain(plant.q())
+            .chain(plant.qd())
+            .all(|v| v.is_finite());
+        if !finite {
+            m.status = Status::Diverged;
+            m.reason = format!("non-finite state at t = {t:.3} s");
+            return Some(k);
+        }
+        m.max_normal_error_m = m.max_normal_error_m.max(self.err);
+        // The plant tripped (a hard stop, an overspeed: plant options that are off by default).
+        if let Some(reason) = plant.fault() {
+            m.status = Status::Fault;
+            m.reason = format!("plant fault: {reason}");
+            return Some(k);
+        }
+        if self.err > config.diverge_distance_m {
+            m.status = Status::Diverged;
+            m.reason = format!(
+                "the tip left the path by {:.1} mm at t = {t:.3} s",
+                self.err * 1e3
+            );
+            return Some(k);
+        }
+        if let Some(last) = self.at_rest(k, t, speed, progress, config, m) {
+            return Some(last);
+        }
+        if let Some(sig) = crate::interrupt::requested() {
+            m.status = Status::Fault;
+            m.reason = format!("interrupted by {} at t = {t:.3} s", sig.name());
+            return Some(k);
+        }
+        if k >= self.max_periods {
+            m.status = Status::Stalled;
+            m.reason = format!(
+                "not finished within max_time = {} s (λ = {:.5}, {:.3} mm from the end point)",
+                config.max_time,
+                m.final_lambda,
+                m.end_error_m * 1e3
+            );
+            return Some(k);
+        }
+        None
+    }
+
+    /// Where the tip is at period `k`: its normal error (kept for the tail and the settling
+    /// metrics), λ and the distance to the end point; returns its speed since the last period
+    /// and its progress along the path.
+    fn observe(
+        &mut self,
+        k: usize,
+        t: f64,
+        plant: &dyn Plant,
+        geometry: &PathGeometry,
+        config: &SimConfig,
+        m: &mut Metrics,
+    ) -> (f64, f64) {
         let tip = plant.tip_position();
         let speed = dist(tip, self.tip) / config.control_period;
         self.tip = tip;
@@ -288,31 +348,21 @@ impl Run {
         }
         m.final_lambda = progress / self.length;
         m.end_error_m = dist(tip, self.end);
-        let finite = tip
-            .iter()
-            .chain(plant.q())
-            .chain(plant.qd())
-            .all(|v| v.is_finite());
-        if !finite {
-            m.status = Status::Diverged;
-            m.reason = format!("non-finite state at t = {t:.3} s");
-            return Some(k);
-        }
-        m.max_normal_error_m = m.max_normal_error_m.max(err);
-        // The plant tripped (a hard stop, an overspeed: plant options that are off by default).
-        if let Some(reason) = plant.fault() {
-            m.status = Status::Fault;
-            m.reason = format!("plant fault: {reason}");
-            return Some(k);
-        }
-        if err > config.diverge_distance_m {
-            m.status = Status::Diverged;
-            m.reason = format!(
-                "the tip left the path by {:.1} mm at t = {t:.3} s",
-                err * 1e3
-            );
-            return Some(k);
-        }
+        (speed, progress)
+    }
+
+    /// The two ends of a run at rest: completed (at rest at the end point for `settle_time`;
+    /// the run's periods rewound to where that rest began) or stalled (at rest elsewhere for
+    /// `stall_time`, after the first 0.1 s).
+    fn at_rest(
+        &mut self,
+        k: usize,
+        t: f64,
+        speed: f64,
+        progress: f64,
+        config: &SimConfig,
+        m: &mut Metrics,
+    ) -> Option<usize> {
         let at_rest = speed <= config.rest_speed;
         // Finished: λ at 1 (within the end tolerance along the path) and at rest at the end point.
         let at_end = self.length - progress <= config.end_tolerance_m
@@ -360,21 +410,6 @@ impl Run {
             }
         } else {
             self.rest_since = None;
-        }
-        if let Some(sig) = crate::interrupt::requested() {
-            m.status = Status::Fault;
-            m.reason = format!("interrupted by {} at t = {t:.3} s", sig.name());
-            return Some(k);
-        }
-        if k >= self.max_periods {
-            m.status = Status::Stalled;
-            m.reason = format!(
-                "not finished within max_time = {} s (λ = {:.5}, {:.3} mm from the end point)",
-                config.max_time,
-                m.final_lambda,
-                m.end_error_m * 1e3
-            );
-            return Some(k);
         }
         None
     }
