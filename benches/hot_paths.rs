@@ -17,7 +17,7 @@ use pathtrack::path::curve::{ArcLength, CubicSpline};
 use pathtrack::path::TubeMap;
 use pathtrack::path::{BlendedPolyline, Circle, PathMap};
 use pathtrack::plan::{plan, PlanOptions};
-use pathtrack::plant::{DriveOptions, DrivenPlant, Plant, PlantOptions, RapierPlant};
+use pathtrack::plant::{DrivenPlant, Plant, PlantOptions, RapierPlant};
 use pathtrack::record::NullRecorder;
 use pathtrack::scenario::Scenario;
 
@@ -96,27 +96,21 @@ fn control(c: &mut Criterion) {
     // The robust controller without its online refresh of the sets (`online_sets = false`):
     // the per-period cost of the rest.
     controllers.push(Box::new(
-        AraiTachiRobust::new(
-            "arai-tachi-robust-static-sets",
-            &ctx,
-            RobustOptions {
-                online_sets: false,
-                ..RobustOptions::from_omega(60.0)
-            },
-        )
+        AraiTachiRobust::new("arai-tachi-robust-static-sets", &ctx, {
+            let mut o = RobustOptions::from_omega(60.0);
+            o.online_sets = false;
+            o
+        })
         .unwrap(),
     ));
     // Its round-2 design (no identification, no stiction-aware end): what issue 28's parts cost.
     controllers.push(Box::new(
-        AraiTachiRobust::new(
-            "arai-tachi-robust-round2",
-            &ctx,
-            RobustOptions {
-                identify: false,
-                rest_band_m: 0.0,
-                ..RobustOptions::from_omega(60.0)
-            },
-        )
+        AraiTachiRobust::new("arai-tachi-robust-round2", &ctx, {
+            let mut o = RobustOptions::from_omega(60.0);
+            o.identify = false;
+            o.rest_band_m = 0.0;
+            o
+        })
         .unwrap(),
     ));
     let mut tau = [0.0; 2];
@@ -170,16 +164,11 @@ fn plant(c: &mut Criterion) {
             })
         },
     );
-    let opts = PlantOptions {
-        drive: DriveOptions {
-            delay_periods: 1,
-            actuator_bandwidth_hz: 300.0,
-            encoder_counts_per_rev: 1 << 16,
-            velocity_filter_hz: 100.0,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
+    let mut opts = PlantOptions::default();
+    opts.drive.delay_periods = 1;
+    opts.drive.actuator_bandwidth_hz = 300.0;
+    opts.drive.encoder_counts_per_rev = 1 << 16;
+    opts.drive.velocity_filter_hz = 100.0;
     let engine = RapierPlant::new(&urdf, None, opts).unwrap();
     let prismatic = engine.prismatic_joints();
     let mut driven =

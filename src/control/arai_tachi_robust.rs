@@ -39,8 +39,10 @@ use crate::plan::{ControllableSets, Plan, Reserve, Shift};
 /// so any size gives the same columns up to rounding.
 const COLUMN_STEP: [f64; BODY_PARAMS] = [1.0, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01];
 
-/// The parts of `arai-tachi-robust` and their sizes (scenario keys in parentheses).
+/// The parts of `arai-tachi-robust` and their sizes (scenario keys in parentheses). Start from
+/// [`RobustOptions::from_omega`] and set fields (the struct is `#[non_exhaustive]`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct RobustOptions {
     /// The PID, ṡ² and terminal gains, as `arai-tachi`.
     pub gains: AraiTachiGains,

@@ -49,8 +49,10 @@ pub const MAX_PARAMS: usize = BODY_PARAMS + 2 * MAX_N;
 type Info = SMatrix<f64, MAX_PARAMS, MAX_PARAMS>;
 type Vector<const D: usize> = SVector<f64, D>;
 
-/// Options of the [`PayloadEstimator`].
+/// Options of the [`PayloadEstimator`]. Start from `Default::default()` and set fields (the
+/// struct is `#[non_exhaustive]`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct IdentifyOptions {
     /// The observer gain K_O, 1/s.
     pub observer_gain: f64,

@@ -66,11 +66,6 @@ pub struct MismatchError {
     pub message: String,
 }
 
-/// Whether `kind` (one of [`MISMATCH_KINDS`]) has a 3-vector value.
-pub fn is_vector_kind(kind: &str) -> bool {
-    matches!(kind, "com_offset_m" | "joint_origin_offset_m")
-}
-
 /// The rule every value of `kind` (each component of a vector kind) must meet, for a value of
 /// the file, a sweep value or each end of a Monte Carlo range alike. Each rule is an interval
 /// (a scale finite and > 0, an offset finite): the valid values are convex, so a range whose
@@ -166,7 +161,7 @@ impl Mismatch {
         }
     }
 
-    /// Checks every value's own rule ([`check_value`]).
+    /// Checks every value's own rule.
     pub fn check_values(&self) -> Result<(), MismatchError> {
         for (kind, name, component, v) in self.values() {
             check_value(kind, v).map_err(|message| MismatchError {
@@ -444,7 +439,7 @@ impl MismatchRanges {
     }
 
     /// Each range's own rules: `lo ≤ hi` and both ends valid values of the kind
-    /// ([`check_value`], an interval: every value between two valid ends is valid). Errors name
+    /// (an interval: every value between two valid ends is valid). Errors name
     /// `<kind>.<name>` (with `[i]` for a vector component).
     pub fn check_values(&self) -> Result<(), MismatchError> {
         for (kind, name, component, [lo, hi]) in self.ranges() {

@@ -6,9 +6,8 @@
 
 mod gate;
 mod html;
-pub mod junit;
+pub(crate) mod junit;
 mod series;
 
-pub use gate::{relative, Gate, ScenarioRecorder};
-pub use html::{envelope, spans, HtmlReport, Link, SectionText, MAX_POINTS};
-pub use series::{ArmPicture, ReportRecorder, RunSeries, ScenarioSeries, Tee};
+pub(crate) use gate::Gate;
+pub(crate) use series::Tee;

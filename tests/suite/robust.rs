@@ -50,15 +50,12 @@ fn run_with(scale: f64, payload_kg: f64, opts: RobustOptions, margin: f64) -> Ru
     } else {
         Friction::None
     };
-    let mut plant = RapierPlant::new(
-        &urdf,
-        None,
-        PlantOptions {
-            friction,
-            payload_kg,
-            ..Default::default()
-        },
-    )
+    let mut plant = RapierPlant::new(&urdf, None, {
+        let mut o = PlantOptions::default();
+        o.friction = friction;
+        o.payload_kg = payload_kg;
+        o
+    })
     .unwrap();
     plant.reset(&p.theta[0][..2], &[0.0, 0.0]).unwrap();
     c.reset();
@@ -87,10 +84,8 @@ fn run_with(scale: f64, payload_kg: f64, opts: RobustOptions, margin: f64) -> Ru
 #[test]
 fn the_observer_estimates_the_plants_joint_friction() {
     for (scale, with_channel) in [(1.0, true), (1.0, false), (1.5, true), (0.5, true)] {
-        let opts = RobustOptions {
-            friction_model: with_channel,
-            ..RobustOptions::from_omega(60.0)
-        };
+        let mut opts = RobustOptions::from_omega(60.0);
+        opts.friction_model = with_channel;
         let r = run(scale, opts, 1.0);
         // Compare where every joint moves (|q̇| > 0.3 rad/s: the Coulomb term is at its level,
         // F sgn q̇) and the observer has had 0.1 s to settle; the true torque is
@@ -189,10 +184,8 @@ fn the_robust_controller_identifies_an_unknown_payload() {
         r.max_error
     );
     // Without the identification the same run leaves the circle by centimetres.
-    let off = RobustOptions {
-        identify: false,
-        ..opts
-    };
+    let mut off = opts;
+    off.identify = false;
     let r = run_with(1.0, 0.5, off, 0.9);
     println!("without identification: {:.3} mm", r.max_error * 1e3);
     assert!(r.payload.iter().all(Option::is_none));
@@ -226,11 +219,9 @@ fn reserved_sets_lie_inside_the_nominal_ones() {
         100.0 * (reserved.greedy_duration(&limits) / t_star - 1.0)
     );
     for (delta, eps) in [(0.1, 0.0), (0.2, 0.0), (0.0, 0.01), (0.0, 0.03), (1.0, 0.0)] {
-        let o = RobustOptions {
-            reserve_accel: delta,
-            mvc_margin: eps,
-            ..RobustOptions::from_omega(60.0)
-        };
+        let mut o = RobustOptions::from_omega(60.0);
+        o.reserve_accel = delta;
+        o.mvc_margin = eps;
         let c = AraiTachiRobust::new("x", &ctx, o).unwrap();
         let d = c.sets().unwrap().greedy_duration(&limits);
         println!(
@@ -256,15 +247,12 @@ fn reserved_sets_lie_inside_the_nominal_ones() {
         "{greedy} vs {t_star}"
     );
     // No margin: the same sets.
-    let plain = AraiTachiRobust::new(
-        "p",
-        &ctx,
-        RobustOptions {
-            reserve_accel: 0.0,
-            mvc_margin: 0.0,
-            ..RobustOptions::from_omega(60.0)
-        },
-    )
+    let plain = AraiTachiRobust::new("p", &ctx, {
+        let mut o = RobustOptions::from_omega(60.0);
+        o.reserve_accel = 0.0;
+        o.mvc_margin = 0.0;
+        o
+    })
     .unwrap();
     assert_eq!(plain.sets().unwrap().upper, nominal.upper);
 }
