@@ -321,6 +321,11 @@ fn stage(c: &Coefficients, lim: &[f64], delta: f64, next_lo: f64, next_hi: f64) 
                 continue;
             }
             let x = (c1 * b2 - c2 * b1) / det;
+            if x >= lo && x <= hi {
+                // Inside the interval found so far: it cannot widen it (the same result
+                // without its feasibility test).
+                continue;
+            }
             let u = (a1 * c2 - a2 * c1) / det;
             if x.is_finite() && u.is_finite() && feasible(x, u) {
                 lo = lo.min(x);
