@@ -272,6 +272,9 @@ fn bad_keys_are_named() {
         ("omega = 60\nrefresh_nodes = 2.5", "refresh_nodes"),
         ("omega = 60\nonline_sets = 3", "online_sets"),
         ("omega = 60\nobserver_gian = 3", "observer_gian"),
+        ("omega = 60\nidentify = \"on\"", "identify"),
+        ("omega = 60\nrest_band_m = -1e-5", "rest_band_m"),
+        ("omega = 60\nrest_band_m = 0.01", "rest_band_m"),
         ("observer = true", "omega"),
     ] {
         let table: toml::Table = toml::from_str(text).unwrap();
@@ -291,10 +294,12 @@ fn bad_keys_are_named() {
         assert_eq!(e.key, key, "{text}: {e}");
     }
     let ok: toml::Table = toml::from_str(
-        "kind = \"arai-tachi-robust\"\nomega = 60\nobserver = false\nreserve_accel = 0\nrefresh_nodes = 4",
+        "kind = \"arai-tachi-robust\"\nomega = 60\nobserver = false\nreserve_accel = 0\nrefresh_nodes = 4\n\
+         identify = false\nrest_band_m = 5e-5",
     )
     .unwrap();
     let spec = ControllerSpec::parse("r", &ok, base).unwrap();
     let o = spec.config::<RobustOptions>().unwrap();
     assert!(!o.observer && o.reserve_accel == 0.0 && o.refresh_nodes == 4);
+    assert!(!o.identify && o.rest_band_m == 5e-5);
 }
