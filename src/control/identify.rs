@@ -136,6 +136,37 @@ fn skew_square(h: &Vector3<f64>) -> Matrix3<f64> {
     h * h.transpose() - Matrix3::identity() * h.norm_squared()
 }
 
+/// A body's parameters in π order.
+fn to_pi(b: &Body) -> [f64; BODY_PARAMS] {
+    let io = b.inertia - b.mass * skew_square(&b.com);
+    let h = b.com * b.mass;
+    [
+        b.mass,
+        h.x,
+        h.y,
+        h.z,
+        io[(0, 0)],
+        io[(0, 1)],
+        io[(0, 2)],
+        io[(1, 1)],
+        io[(1, 2)],
+        io[(2, 2)],
+    ]
+}
+
+/// The body with parameters `v` (π order; the mass must be positive).
+fn from_pi(v: &[f64; BODY_PARAMS], links: &[String]) -> Body {
+    let m = v[0];
+    let com = Vector3::new(v[1], v[2], v[3]) / m;
+    let io = Matrix3::new(v[4], v[5], v[6], v[5], v[7], v[8], v[6], v[8], v[9]);
+    Body {
+        mass: m,
+        com,
+        inertia: io + m * skew_square(&com),
+        links: links.to_vec(),
+    }
+}
+
 /// Online estimate of the tip body's inertial parameters and the joints' friction.
 #[derive(Debug, Clone)]
 pub struct PayloadEstimator {
@@ -187,21 +218,7 @@ impl PayloadEstimator {
         if n > MAX_N {
             return None;
         }
-        let b = &chain.bodies[body];
-        let io = b.inertia - b.mass * skew_square(&b.com);
-        let h = b.com * b.mass;
-        let nominal = [
-            b.mass,
-            h.x,
-            h.y,
-            h.z,
-            io[(0, 0)],
-            io[(0, 1)],
-            io[(0, 2)],
-            io[(1, 1)],
-            io[(1, 2)],
-            io[(2, 2)],
-        ];
+        let nominal = to_pi(&chain.bodies[body]);
         // The prior covariance of the body's change: per parameter, along a point payload at
         // the tip, along the body's own π.
         let o = &opts;
@@ -675,31 +692,9 @@ impl PayloadEstimator {
     /// `nominal` with parameter `j` (π order) changed by `delta`: for the coefficient columns
     /// of other evaluations (e.g. a controller's controllable sets), by difference.
     pub fn body_with_change(nominal: &Body, j: usize, delta: f64) -> Body {
-        let io = nominal.inertia - nominal.mass * skew_square(&nominal.com);
-        let mut pi = [
-            nominal.mass,
-            nominal.com.x * nominal.mass,
-            nominal.com.y * nominal.mass,
-            nominal.com.z * nominal.mass,
-            io[(0, 0)],
-            io[(0, 1)],
-            io[(0, 2)],
-            io[(1, 1)],
-            io[(1, 2)],
-            io[(2, 2)],
-        ];
+        let mut pi = to_pi(nominal);
         pi[j] += delta;
-        let m = pi[0];
-        let com = Vector3::new(pi[1], pi[2], pi[3]) / m;
-        let io = Matrix3::new(
-            pi[4], pi[5], pi[6], pi[5], pi[7], pi[8], pi[6], pi[8], pi[9],
-        );
-        Body {
-            mass: m,
-            com,
-            inertia: io + m * skew_square(&com),
-            links: nominal.links.clone(),
-        }
+        from_pi(&pi, &nominal.links)
     }
 
     /// The options it was built with.
@@ -719,36 +714,6 @@ mod tests {
 
     fn arm() -> Chain {
         Chain::from_file("models/scara_rrp.urdf", None).unwrap()
-    }
-
-    /// The body's parameters in π order, and back.
-    fn to_pi(b: &Body) -> [f64; BODY_PARAMS] {
-        let io = b.inertia - b.mass * skew_square(&b.com);
-        let h = b.com * b.mass;
-        [
-            b.mass,
-            h.x,
-            h.y,
-            h.z,
-            io[(0, 0)],
-            io[(0, 1)],
-            io[(0, 2)],
-            io[(1, 1)],
-            io[(1, 2)],
-            io[(2, 2)],
-        ]
-    }
-
-    fn from_pi(v: &[f64; BODY_PARAMS], links: &[String]) -> Body {
-        let m = v[0];
-        let com = Vector3::new(v[1], v[2], v[3]) / m;
-        let io = Matrix3::new(v[4], v[5], v[6], v[5], v[7], v[8], v[6], v[8], v[9]);
-        Body {
-            mass: m,
-            com,
-            inertia: io + m * skew_square(&com),
-            links: links.to_vec(),
-        }
     }
 
     /// `ΔM_j` and `Δb_j` against the model's own CRBA and Newton–Euler with parameter `j`
