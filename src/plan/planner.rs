@@ -317,7 +317,8 @@ pub fn plan(
     let started = Instant::now();
     check_options(options)?;
     let n = chain.dof();
-    let mut sampler = Sampler::new(chain, path)?;
+    let mut sampler = Sampler::remembering(chain, path)?;
+    let mut replayer = None;
     if ik_seed.len() != n {
         return Err(PlanError::Option {
             field: "ik_seed",
@@ -359,7 +360,11 @@ pub fn plan(
         plan.plan_time_ms = started.elapsed().as_secs_f64() * 1e3 - verify_ms;
         if options.verify_factor > 0 {
             let t = Instant::now();
-            let v = verify::replay(&plan, chain, path, options.verify_factor)?;
+            let replayer = match &mut replayer {
+                Some(r) => r,
+                None => replayer.insert(verify::Replayer::new(chain, path)?),
+            };
+            let v = replayer.replay(&plan, options.verify_factor, None)?;
             verify_ms += t.elapsed().as_secs_f64() * 1e3;
             if can_refine && v.max_excess > TARGET_EXCESS {
                 // The estimate missed it: split the intervals around the replay's worst point.

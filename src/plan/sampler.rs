@@ -1,6 +1,11 @@
 //! The arm along the path: inverse kinematics by continuation and the coefficients
 //! `a(s), b(s), c(s)` of method §3, from the shared path-coordinate dynamics.
 
+use std::collections::HashMap;
+use std::hash::BuildHasherDefault;
+
+use fnv::FnvHasher;
+
 use super::constraints::{Coefficients, MAX_DOF};
 use super::PlanError;
 use crate::model::{ik, Chain, ModelData};
@@ -25,6 +30,25 @@ pub struct Sample {
     pub conditioning: f64,
 }
 
+/// A map keyed by the bits of an `s`, hashed with FNV (the keys are few bytes, and not chosen
+/// by an adversary).
+pub(crate) type ByS<V> = HashMap<u64, V, BuildHasherDefault<FnvHasher>>;
+
+/// One remembered sample: the IK seed it was solved from, and the sample.
+#[derive(Clone, Copy)]
+struct Remembered {
+    seed: [f64; MAX_DOF],
+    sample: Sample,
+}
+
+/// Whether two joint vectors are the same bits on their first n entries.
+pub(crate) fn same_bits(a: &[f64], b: &[f64], n: usize) -> bool {
+    a[..n]
+        .iter()
+        .zip(&b[..n])
+        .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 /// Evaluates [`Sample`]s of one chain along one path; holds its own buffers.
 pub struct Sampler<'a> {
     pub chain: &'a Chain,
@@ -33,6 +57,8 @@ pub struct Sampler<'a> {
     dynm: PathDynamics,
     unit_limits: [f64; MAX_DOF],
     n: usize,
+    /// The samples taken so far, by s ([`Sampler::remembering`]; `None`: none kept).
+    memo: Option<ByS<Remembered>>,
 }
 
 impl<'a> Sampler<'a> {
@@ -51,7 +77,20 @@ impl<'a> Sampler<'a> {
             dynm: PathDynamics::new(n),
             unit_limits: [1.0; MAX_DOF],
             n,
+            memo: None,
         })
+    }
+
+    /// A sampler that remembers every sample it takes, by s, for the adaptive planner's
+    /// rounds: a sample asked for again at the same s from the same seed is the one it took
+    /// (no inverse kinematics), and one whose inverse kinematics lands on the same `θ` bits from
+    /// another seed keeps its coefficients (no dynamics). [`sample`](Self::sample) is a pure
+    /// function of `(s, seed)` and [`sample_at`](Self::sample_at) of `(s, θ)`, so its answers
+    /// are bit for bit those of a sampler that remembers nothing.
+    pub(crate) fn remembering(chain: &'a Chain, path: &'a dyn PathMap) -> Result<Self, PlanError> {
+        let mut s = Self::new(chain, path)?;
+        s.memo = Some(ByS::default());
+        Ok(s)
     }
 
     /// Joint positions putting the tip at task point `target` (first n tip coordinates),
@@ -78,6 +117,34 @@ impl<'a> Sampler<'a> {
     /// The arm at s on the desired path, solving θ from `seed` (the neighbour's θ).
     pub fn sample(&mut self, s: f64, seed: &[f64]) -> Result<Sample, PlanError> {
         let n = self.n;
+        let known = self
+            .memo
+            .as_ref()
+            .and_then(|m| m.get(&s.to_bits()))
+            .copied();
+        if let Some(k) = known.filter(|k| same_bits(&k.seed, seed, n)) {
+            return Ok(k.sample);
+        }
+        let theta = self.theta_at(s, seed)?;
+        let sample = match known.filter(|k| same_bits(&k.sample.theta, &theta, MAX_DOF)) {
+            Some(k) => k.sample,
+            None => self.sample_at(s, &theta)?,
+        };
+        if let Some(m) = &mut self.memo {
+            let mut remembered = Remembered {
+                seed: [0.0; MAX_DOF],
+                sample,
+            };
+            remembered.seed[..n].copy_from_slice(&seed[..n]);
+            m.insert(s.to_bits(), remembered);
+        }
+        Ok(sample)
+    }
+
+    /// `θ(s)` on the desired path, solved from `seed`, within the joint limits (the inverse
+    /// kinematics of [`sample`](Self::sample) without the dynamics).
+    pub(crate) fn theta_at(&mut self, s: f64, seed: &[f64]) -> Result<[f64; MAX_DOF], PlanError> {
+        let n = self.n;
         let mut target = [0.0; MAX_DOF];
         self.path.desired_point(s, &mut target[..n]);
         let theta = self.inverse_kinematics(&target, seed, s)?;
@@ -92,16 +159,36 @@ impl<'a> Sampler<'a> {
                 });
             }
         }
-        self.sample_at(s, &theta)
+        Ok(theta)
+    }
+
+    /// `θ'(s)` at a known on-path configuration `θ(s)`: the [`Sample::dtheta`] of
+    /// [`sample_at`](Self::sample_at), without the coefficients.
+    pub(crate) fn dtheta_at(
+        &mut self,
+        s: f64,
+        theta: &[f64; MAX_DOF],
+    ) -> Result<[f64; MAX_DOF], PlanError> {
+        let n = self.n;
+        let mut dtheta = [0.0; MAX_DOF];
+        self.dynm
+            .on_path_at_rest(
+                self.path,
+                self.chain,
+                &mut self.data,
+                &theta[..n],
+                s,
+                &self.unit_limits[..n],
+                &mut dtheta[..n],
+            )
+            .map_err(|e| dynamics_error(e, s))?;
+        Ok(dtheta)
     }
 
     /// Coefficients at a known on-path configuration θ(s).
     pub fn sample_at(&mut self, s: f64, theta: &[f64; MAX_DOF]) -> Result<Sample, PlanError> {
         let n = self.n;
-        let map = |e: DynamicsError| match e {
-            DynamicsError::KinematicSingularity { det } => PlanError::Singularity { s, det },
-            _ => PlanError::PathSingular { s },
-        };
+        let map = |e: DynamicsError| dynamics_error(e, s);
         // At ṡ = 0: M̃, the gravity term c = b̃, and θ'.
         let mut dtheta = [0.0; MAX_DOF];
         self.dynm
@@ -157,10 +244,22 @@ impl<'a> Sampler<'a> {
 
     /// The seed for the next sample at distance `ds`: `θ + θ' ds`.
     pub fn predict(sample: &Sample, ds: f64) -> [f64; MAX_DOF] {
-        let mut q = sample.theta;
-        for k in 0..MAX_DOF {
-            q[k] += sample.dtheta[k] * ds;
-        }
-        q
+        predict(&sample.theta, &sample.dtheta, ds)
+    }
+}
+
+/// `θ + θ' ds`, the seed [`Sampler::predict`] gives.
+pub(crate) fn predict(theta: &[f64; MAX_DOF], dtheta: &[f64; MAX_DOF], ds: f64) -> [f64; MAX_DOF] {
+    let mut q = *theta;
+    for k in 0..MAX_DOF {
+        q[k] += dtheta[k] * ds;
+    }
+    q
+}
+
+fn dynamics_error(e: DynamicsError, s: f64) -> PlanError {
+    match e {
+        DynamicsError::KinematicSingularity { det } => PlanError::Singularity { s, det },
+        _ => PlanError::PathSingular { s },
     }
 }

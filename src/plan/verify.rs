@@ -3,7 +3,7 @@
 
 use super::constraints::MAX_DOF;
 use super::profile::Plan;
-use super::sampler::Sampler;
+use super::sampler::{predict, same_bits, ByS, Sampler};
 use super::PlanError;
 use crate::model::{kinematics, rnea, Chain, ModelData};
 use crate::path::PathMap;
@@ -36,76 +36,175 @@ pub fn replay(
     path: &dyn PathMap,
     factor: usize,
 ) -> Result<Replay, PlanError> {
-    let n = chain.dof();
-    let mut sampler = Sampler::new(chain, path)?;
-    let mut data = ModelData::new(chain);
-    let mut out = Replay {
-        max_excess: 0.0,
-        at_s: plan.s[0],
-        min_peak_ratio: f64::INFINITY,
-    };
-    let mut seed = plan.theta[0];
-    let breaks = path.breaks();
-    let mut qd = [0.0; MAX_DOF];
-    let mut qdd = [0.0; MAX_DOF];
-    for k in 0..plan.s.len() - 1 {
-        let h = plan.s[k + 1] - plan.s[k];
-        if h < 1e-9 * (plan.s[plan.s.len() - 1] - plan.s[0]) {
-            // The two nodes either side of a curvature break: s̈ jumps there, no time passes.
-            continue;
-        }
-        for j in 0..factor {
-            let s = plan.s[k] + h * (j as f64 + 0.5) / factor as f64;
-            // Central differences of θ(s): truncation O(d²), rounding O(ε_IK / d²).
-            let d = 2e-4 * (plan.s[plan.s.len() - 1] - plan.s[0]);
-            let mid = sampler.sample(s, &seed)?;
-            seed = Sampler::predict(&mid, h / factor as f64);
-            let (x, u) = plan.state(s);
-            let sd = x.sqrt();
-            // Within d of a curvature break θ'' jumps: differences on s's own side only.
-            let near = breaks.iter().find(|b| (s - **b).abs() < 3.0 * d);
-            if let Some(&b) = near {
-                let side = if s < b { -d } else { d };
-                let mut th = [mid.theta; 4];
-                for j in 1..4 {
-                    let step = side * j as f64;
-                    th[j] = sampler
-                        .sample(s + step, &Sampler::predict(&mid, step))?
-                        .theta;
-                }
-                for i in 0..n {
-                    // Second-order one-sided differences (step `side`, signed).
-                    let d1 = (-3.0 * th[0][i] + 4.0 * th[1][i] - th[2][i]) / (2.0 * side);
-                    let d2 =
-                        (2.0 * th[0][i] - 5.0 * th[1][i] + 4.0 * th[2][i] - th[3][i]) / (d * d);
-                    qd[i] = d1 * sd;
-                    qdd[i] = d1 * u + d2 * x;
-                }
-            } else {
-                let plus = sampler.sample(s + d, &Sampler::predict(&mid, d))?;
-                let minus = sampler.sample(s - d, &Sampler::predict(&mid, -d))?;
-                for i in 0..n {
-                    let d1 = (plus.theta[i] - minus.theta[i]) / (2.0 * d);
-                    let d2 = (plus.theta[i] - 2.0 * mid.theta[i] + minus.theta[i]) / (d * d);
-                    qd[i] = d1 * sd;
-                    qdd[i] = d1 * u + d2 * x;
-                }
-            }
-            kinematics::forward_kinematics(chain, &mut data, &mid.theta[..n]);
-            rnea::inverse_dynamics(chain, &mut data, &qd[..n], &qdd[..n], true);
-            let mut peak = 0.0f64;
-            for i in 0..n {
-                let tau = data.tau[i];
-                let lim = plan.limits[i];
-                let excess = (tau.abs() - lim).max(0.0) / chain.joints[i].effort;
-                if excess > out.max_excess {
-                    out.max_excess = excess;
-                    out.at_s = s;
-                }
-                peak = peak.max(tau.abs() / lim);
-            }
-            out.min_peak_ratio = out.min_peak_ratio.min(peak);
-        }
+    Replayer::new(chain, path)?.replay(plan, factor, None)
+}
+
+/// The replay's arm at one point: the IK seed it was solved from, `θ`, `θ'` (the seed of the
+/// next point), the differences `θ'`, `θ''` of θ(s), and the torque at the last `(x, s̈)` seen.
+#[derive(Clone, Copy)]
+struct Point {
+    seed: [f64; MAX_DOF],
+    theta: [f64; MAX_DOF],
+    dtheta: [f64; MAX_DOF],
+    d1: [f64; MAX_DOF],
+    d2: [f64; MAX_DOF],
+    x: f64,
+    u: f64,
+    tau: [f64; MAX_DOF],
+    /// Whether `tau` is that of `(x, u)` (false until the point's first torque).
+    stated: bool,
+}
+
+/// The replay, remembering its points between the adaptive planner's rounds: a point at the
+/// same s whose inverse kinematics lands on the same `θ` bits keeps its differences, and one
+/// at the same `(x, s̈)` too keeps its torque. Each point is a pure function of its s, its seed
+/// and the plan's state there, so [`Replayer::replay`] gives bit for bit what [`replay`] gives.
+pub(crate) struct Replayer<'a> {
+    sampler: Sampler<'a>,
+    data: ModelData,
+    breaks: Vec<f64>,
+    points: ByS<Point>,
+}
+
+impl<'a> Replayer<'a> {
+    pub(crate) fn new(chain: &'a Chain, path: &'a dyn PathMap) -> Result<Self, PlanError> {
+        Ok(Replayer {
+            sampler: Sampler::new(chain, path)?,
+            data: ModelData::new(chain),
+            breaks: path.breaks(),
+            points: ByS::default(),
+        })
     }
-    Ok(out)
+
+    /// [`replay`] of `plan`; with `per_interval`, also the largest excess in each of the plan's
+    /// intervals (0 on the zero-length ones).
+    pub(crate) fn replay(
+        &mut self,
+        plan: &Plan,
+        factor: usize,
+        mut per_interval: Option<&mut Vec<f64>>,
+    ) -> Result<Replay, PlanError> {
+        let chain = self.sampler.chain;
+        let n = chain.dof();
+        let mut out = Replay {
+            max_excess: 0.0,
+            at_s: plan.s[0],
+            min_peak_ratio: f64::INFINITY,
+        };
+        if let Some(v) = per_interval.as_deref_mut() {
+            v.clear();
+            v.resize(plan.s.len() - 1, 0.0);
+        }
+        let mut seed = plan.theta[0];
+        let mut qd = [0.0; MAX_DOF];
+        let mut qdd = [0.0; MAX_DOF];
+        for k in 0..plan.s.len() - 1 {
+            let h = plan.s[k + 1] - plan.s[k];
+            if h < 1e-9 * (plan.s[plan.s.len() - 1] - plan.s[0]) {
+                // The two nodes either side of a curvature break: s̈ jumps there, no time
+                // passes.
+                continue;
+            }
+            let mut worst = 0.0f64;
+            for j in 0..factor {
+                let s = plan.s[k] + h * (j as f64 + 0.5) / factor as f64;
+                // Central differences of θ(s): truncation O(d²), rounding O(ε_IK / d²).
+                let d = 2e-4 * (plan.s[plan.s.len() - 1] - plan.s[0]);
+                let p = self.point(s, &seed, d)?;
+                seed = predict(&p.theta, &p.dtheta, h / factor as f64);
+                let (x, u) = plan.state(s);
+                let tau =
+                    if p.stated && p.x.to_bits() == x.to_bits() && p.u.to_bits() == u.to_bits() {
+                        p.tau
+                    } else {
+                        let sd = x.sqrt();
+                        for i in 0..n {
+                            qd[i] = p.d1[i] * sd;
+                            qdd[i] = p.d1[i] * u + p.d2[i] * x;
+                        }
+                        kinematics::forward_kinematics(chain, &mut self.data, &p.theta[..n]);
+                        rnea::inverse_dynamics(chain, &mut self.data, &qd[..n], &qdd[..n], true);
+                        let mut tau = [0.0; MAX_DOF];
+                        tau[..n].copy_from_slice(&self.data.tau.as_slice()[..n]);
+                        if let Some(e) = self.points.get_mut(&s.to_bits()) {
+                            (e.x, e.u, e.tau, e.stated) = (x, u, tau, true);
+                        }
+                        tau
+                    };
+                let mut peak = 0.0f64;
+                for i in 0..n {
+                    let lim = plan.limits[i];
+                    let excess = (tau[i].abs() - lim).max(0.0) / chain.joints[i].effort;
+                    if excess > out.max_excess {
+                        out.max_excess = excess;
+                        out.at_s = s;
+                    }
+                    worst = worst.max(excess);
+                    peak = peak.max(tau[i].abs() / lim);
+                }
+                out.min_peak_ratio = out.min_peak_ratio.min(peak);
+            }
+            if let Some(v) = per_interval.as_deref_mut() {
+                v[k] = worst;
+            }
+        }
+        Ok(out)
+    }
+
+    /// The arm at the replay point s solved from `seed`, with its differences of step `d`.
+    fn point(&mut self, s: f64, seed: &[f64; MAX_DOF], d: f64) -> Result<Point, PlanError> {
+        let n = self.sampler.chain.dof();
+        let known = self.points.get(&s.to_bits()).copied();
+        if let Some(p) = known.filter(|p| same_bits(&p.seed, seed, n)) {
+            return Ok(p);
+        }
+        let theta = self.sampler.theta_at(s, seed)?;
+        if let Some(mut p) = known.filter(|p| same_bits(&p.theta, &theta, MAX_DOF)) {
+            p.seed = *seed;
+            self.points.insert(s.to_bits(), p);
+            return Ok(p);
+        }
+        let dtheta = self.sampler.dtheta_at(s, &theta)?;
+        let mut d1 = [0.0; MAX_DOF];
+        let mut d2 = [0.0; MAX_DOF];
+        // Within d of a curvature break θ'' jumps: differences on s's own side only.
+        let near = self.breaks.iter().find(|b| (s - **b).abs() < 3.0 * d);
+        if let Some(&b) = near {
+            let side = if s < b { -d } else { d };
+            let mut th = [theta; 4];
+            for (j, t) in th.iter_mut().enumerate().skip(1) {
+                let step = side * j as f64;
+                *t = self
+                    .sampler
+                    .theta_at(s + step, &predict(&theta, &dtheta, step))?;
+            }
+            for i in 0..n {
+                // Second-order one-sided differences (step `side`, signed).
+                d1[i] = (-3.0 * th[0][i] + 4.0 * th[1][i] - th[2][i]) / (2.0 * side);
+                d2[i] = (2.0 * th[0][i] - 5.0 * th[1][i] + 4.0 * th[2][i] - th[3][i]) / (d * d);
+            }
+        } else {
+            let plus = self.sampler.theta_at(s + d, &predict(&theta, &dtheta, d))?;
+            let minus = self
+                .sampler
+                .theta_at(s - d, &predict(&theta, &dtheta, -d))?;
+            for i in 0..n {
+                d1[i] = (plus[i] - minus[i]) / (2.0 * d);
+                d2[i] = (plus[i] - 2.0 * theta[i] + minus[i]) / (d * d);
+            }
+        }
+        let p = Point {
+            seed: *seed,
+            theta,
+            dtheta,
+            d1,
+            d2,
+            x: 0.0,
+            u: 0.0,
+            tau: [0.0; MAX_DOF],
+            stated: false,
+        };
+        self.points.insert(s.to_bits(), p);
+        Ok(p)
+    }
 }
