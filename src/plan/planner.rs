@@ -319,6 +319,7 @@ pub fn plan(
     let n = chain.dof();
     let mut sampler = Sampler::remembering(chain, path)?;
     let mut replayer = None;
+    let mut per_interval = Vec::new();
     if ik_seed.len() != n {
         return Err(PlanError::Option {
             field: "ik_seed",
@@ -364,24 +365,21 @@ pub fn plan(
                 Some(r) => r,
                 None => replayer.insert(verify::Replayer::new(chain, path)?),
             };
-            let v = replayer.replay(&plan, options.verify_factor, None)?;
+            let v = replayer.replay(&plan, options.verify_factor, Some(&mut per_interval))?;
             verify_ms += t.elapsed().as_secs_f64() * 1e3;
-            if can_refine && v.max_excess > TARGET_EXCESS {
-                // The estimate missed it: split the intervals around the replay's worst point.
-                let k = plan.interval(v.at_s);
-                let mut estimate = vec![0.0; plan.s.len() - 1];
-                for e in &mut estimate[k.saturating_sub(1)..(k + 2).min(plan.s.len() - 1)] {
-                    *e = v.max_excess;
-                }
-                if refine(
+            // The estimate missed it: split every interval where the replay finds more than
+            // the estimate's threshold (what the replay sees, not the coefficients).
+            if can_refine
+                && v.max_excess > TARGET_EXCESS
+                && refine(
                     &mut base,
                     &plan.s,
-                    &estimate,
+                    &per_interval,
                     ESTIMATE_SPLIT * TARGET_EXCESS,
-                ) {
-                    rounds += 1;
-                    continue;
-                }
+                )
+            {
+                rounds += 1;
+                continue;
             }
             plan.max_torque_excess = v.max_excess;
             plan.max_excess_s = v.at_s;

@@ -167,10 +167,29 @@ impl<'a> Replayer<'a> {
         let dtheta = self.sampler.dtheta_at(s, &theta)?;
         let mut d1 = [0.0; MAX_DOF];
         let mut d2 = [0.0; MAX_DOF];
-        // Within d of a curvature break θ'' jumps: differences on s's own side only.
-        let near = self.breaks.iter().find(|b| (s - **b).abs() < 3.0 * d);
-        if let Some(&b) = near {
-            let side = if s < b { -d } else { d };
+        // Within 3d of a curvature break θ'' jumps: differences on s's own smooth piece only,
+        // one-sided towards its roomier end, and on a piece shorter than that (a blend of a
+        // nearly straight corner: an arc of micrometres between two breaks) with a step that
+        // keeps the stencil on it.
+        let lo = self
+            .breaks
+            .iter()
+            .copied()
+            .filter(|b| *b <= s)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let hi = self
+            .breaks
+            .iter()
+            .copied()
+            .filter(|b| *b > s)
+            .fold(f64::INFINITY, f64::min);
+        let (room_lo, room_hi) = (s - lo, hi - s);
+        if room_lo < 3.0 * d || room_hi < 3.0 * d {
+            let side = if room_hi >= room_lo {
+                d.min(0.3 * room_hi)
+            } else {
+                -d.min(0.3 * room_lo)
+            };
             let mut th = [theta; 4];
             for (j, t) in th.iter_mut().enumerate().skip(1) {
                 let step = side * j as f64;
@@ -181,7 +200,8 @@ impl<'a> Replayer<'a> {
             for i in 0..n {
                 // Second-order one-sided differences (step `side`, signed).
                 d1[i] = (-3.0 * th[0][i] + 4.0 * th[1][i] - th[2][i]) / (2.0 * side);
-                d2[i] = (2.0 * th[0][i] - 5.0 * th[1][i] + 4.0 * th[2][i] - th[3][i]) / (d * d);
+                d2[i] =
+                    (2.0 * th[0][i] - 5.0 * th[1][i] + 4.0 * th[2][i] - th[3][i]) / (side * side);
             }
         } else {
             let plus = self.sampler.theta_at(s + d, &predict(&theta, &dtheta, d))?;

@@ -250,6 +250,45 @@ fn every_curve_type_plans_at_the_defaults_within_the_targets() {
 }
 
 #[test]
+fn a_nearly_straight_corner_plans_at_the_default() {
+    // Issue 26's refused polyline: its second corner turns by 0.107°, so that its 10 mm blend
+    // is an arc of 18.7 µm between two curvature breaks, shorter than the replay's difference
+    // step (2e-4 of the path, 130 µm). The replay's one-sided differences crossed the other
+    // break there and found 34.4-35.1 % at every resolution (s = 0.4678); on the arc's own
+    // piece, with a step that fits it, the plan passes.
+    let chain = scara();
+    let path = polyline(
+        &[
+            [0.2348, 0.0857],
+            [0.2369, 0.2666],
+            [-0.0532, 0.2861],
+            [-0.2312, 0.2984],
+        ],
+        0.01,
+        false,
+    );
+    let breaks = path.breaks();
+    let gap = breaks
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    assert!(gap < 2e-5, "the shortest piece: {gap:.3e} m");
+    let p = at_default(&chain, &path, &[0.0, 1.5]);
+    let fine = at(&chain, &path, &[0.0, 1.5], 8000, true);
+    let rel = (p.duration - fine.duration).abs() / fine.duration;
+    println!(
+        "shortest piece {gap:.3e} m; default: {} intervals, excess {:.4} % at s = {:.4}, duration {:.9} s, {rel:.1e} from 8000 intervals (excess {:.4} %)",
+        p.resolution,
+        p.max_torque_excess * 100.0,
+        p.max_excess_s,
+        p.duration,
+        fine.max_torque_excess * 100.0
+    );
+    assert!(p.max_torque_excess <= TARGET_EXCESS, "{}", p.max_torque_excess);
+    assert!(rel <= 2e-4, "{rel:.1e}");
+}
+
+#[test]
 fn an_unrefined_default_is_the_explicit_plan_bit_for_bit() {
     // The paper's circle meets the target at 500 intervals (0.027 %): the default keeps them,
     // and every bit of the plan.
@@ -439,11 +478,14 @@ proptest! {
         check_default(&tube(line.unwrap()))?;
     }
 
-    // Falls short (issue 26's report, docs/planner.md): on random open splines whose uniform
-    // plan at 8000 intervals passes its replay, the default stopped above the target in several
-    // cases (0.100-0.321 % replay excess, durations 1.3e-4 to 5.6e-4 from the fine plan): its
-    // estimate does not see what the replay finds. Run it with
-    // `cargo test --release --test suite -- --ignored random_splines`.
+    // Falls short (issue 26's report, docs/planner.md): on random splines whose uniform plan at
+    // 8000 intervals passes its replay, the default now meets the replay target (0.0241 %,
+    // 0.0463 % on the cases measured, the refinement driven by the replay's own per-interval
+    // excess), but its duration is not within 2e-4 of the fine plan on all of them: 2.4e-4 and
+    // 6.1e-4 measured (the closed spline through [[0.2344, 0.1390], [0.1478, 0.2017],
+    // [0.2376, 0.3794], [-0.0089, 0.4832], [-0.2222, 0.1502], [-0.2639, 0.1290]]: 2.0590515 s
+    // at the default, 2.0578127 s at 32 000 uniform intervals, which converge to it from
+    // below). Run it with `cargo test --release --test suite -- --ignored random_splines`.
     #[test]
     #[ignore]
     fn random_splines_plan_at_the_default(points in workspace_points(6), closed in any::<bool>()) {
