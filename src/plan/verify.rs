@@ -28,8 +28,9 @@ pub struct Replay {
 
 /// Replays `plan` with `factor` sub-samples per interval. At each point the arm is placed on
 /// the path by inverse kinematics, `θ̇ = θ' ṡ`, `θ̈ = θ' s̈ + θ'' ṡ²` (θ'' by central differences
-/// of θ(s); one-sided, on the point's own side, within three steps of a curvature break), and `τ = M θ̈ + b` from Newton–Euler inverse dynamics — independent of the
-/// `a, b, c` coefficients the planner used.
+/// of θ(s); within three steps of a curvature break one-sided, on the point's own smooth piece,
+/// with a step that fits the piece), and `τ = M θ̈ + b` from Newton–Euler inverse dynamics —
+/// independent of the `a, b, c` coefficients the planner used.
 pub fn replay(
     plan: &Plan,
     chain: &Chain,

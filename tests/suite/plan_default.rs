@@ -284,7 +284,11 @@ fn a_nearly_straight_corner_plans_at_the_default() {
         p.duration,
         fine.max_torque_excess * 100.0
     );
-    assert!(p.max_torque_excess <= TARGET_EXCESS, "{}", p.max_torque_excess);
+    assert!(
+        p.max_torque_excess <= TARGET_EXCESS,
+        "{}",
+        p.max_torque_excess
+    );
     assert!(rel <= 2e-4, "{rel:.1e}");
 }
 
