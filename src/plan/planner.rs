@@ -301,10 +301,11 @@ enum Arc {
 /// With an explicit [`PlanOptions::resolution`] the grid is that many uniform intervals (plus
 /// the inserted points). Without one the planner chooses: it plans on
 /// [`DEFAULT_RESOLUTION`] uniform intervals, estimates each interval's torque excess from its
-/// own coefficients (at both ends and the middle), splits every interval whose estimate is
-/// above 40 % of [`TARGET_EXCESS`] into `⌈√(excess / that)⌉` (2–16) parts and plans again,
-/// until no estimate is above 80 % of the target; then the verification replay must find at
-/// most [`TARGET_EXCESS`], or the intervals around its worst point are split too. It stops at
+/// own coefficients (at both ends and the middle) and Heun's error in `ṡ²` there, splits every
+/// interval whose estimate is above 40 % of [`TARGET_EXCESS`] into `⌈√(excess / that)⌉` (2–16)
+/// parts and plans again, until no estimate is above 80 % of the target; then the verification
+/// replay must find at most [`TARGET_EXCESS`], or every interval where it finds more than 40 %
+/// of it is split too, while each such round cuts the replay's excess by a tenth. It stops at
 /// [`MAX_ADAPTIVE_INTERVALS`] or [`MAX_ADAPTIVE_ROUNDS`]. A plan that needs no refinement is
 /// bit for bit the plan at the explicit default resolution. [`Plan::resolution`] is the
 /// grid's interval count, [`Plan::resolution_auto`] says it was chosen.
@@ -320,6 +321,7 @@ pub fn plan(
     let mut sampler = Sampler::remembering(chain, path)?;
     let mut replayer = None;
     let mut per_interval = Vec::new();
+    let mut last_replay = f64::INFINITY;
     if ik_seed.len() != n {
         return Err(PlanError::Option {
             field: "ik_seed",
@@ -368,8 +370,14 @@ pub fn plan(
             let v = replayer.replay(&plan, options.verify_factor, Some(&mut per_interval))?;
             verify_ms += t.elapsed().as_secs_f64() * 1e3;
             // The estimate missed it: split every interval where the replay finds more than
-            // the estimate's threshold (what the replay sees, not the coefficients).
+            // the estimate's threshold (what the replay sees, not the coefficients), as long as
+            // each such round cuts the replay's excess by a tenth at least (where it does not,
+            // the excess is the replay's own floor, not the grid's: a curvature radius of a few
+            // millimetres against its difference step).
+            let progress = v.max_excess < 0.9 * last_replay;
+            last_replay = v.max_excess;
             if can_refine
+                && progress
                 && v.max_excess > TARGET_EXCESS
                 && refine(
                     &mut base,
@@ -402,6 +410,14 @@ const ESTIMATE_DONE: f64 = 0.8;
 /// ... and, when it refines, splits the intervals whose estimate is above this fraction.
 const ESTIMATE_SPLIT: f64 = 0.4;
 
+/// The integration error of `x = ṡ²` over one interval, relative to `x` there, that the
+/// adaptive default refines to: where an arc's path acceleration bends within an interval
+/// (the start from rest, say), the trapezoid of Heun's scheme misses Simpson's correction
+/// `(4h/3)(s̈_mid − (s̈_0 + s̈_1)/2)`, a profile slower than the optimum but within the
+/// limits, which the torque estimate cannot see. It counts as the target excess when this
+/// large.
+const X_ERROR_TARGET: f64 = 1e-3;
+
 /// The torque excess of the plan's own `(x, s̈)` under the planner's coefficients, relative to
 /// each effort, per interval: the largest at its two ends (the nodes' coefficients) and at its
 /// middle (the arm placed on the path there). Zero-length intervals (the two sides of a
@@ -420,6 +436,7 @@ fn estimate_excess(
             m.max((c.torque(i, x, u).abs() - plan.limits[i]) / chain.joints[i].effort)
         })
     };
+    let on_mvc = |k: usize| plan.mvc[k] < X_CAP && plan.x[k] >= plan.mvc[k] * (1.0 - 1e-9);
     let m = plan.s.len();
     let mut out = vec![0.0; m - 1];
     for k in 0..m - 1 {
@@ -440,6 +457,21 @@ fn estimate_excess(
         let mid = sampler.sample(s, &seed)?;
         let (x, u) = plan.state(s);
         out[k] = ends.max(excess(&mid.coef, x, u)).max(0.0);
+        if !(on_mvc(k) || on_mvc(k + 1)) {
+            // The arc's own path acceleration at the middle: the bound the plan follows there.
+            if let Some((d, a)) = mid.coef.accel_bounds(&plan.limits, x) {
+                let bend = if (u - a).abs() <= (u - d).abs() {
+                    a - u
+                } else {
+                    d - u
+                };
+                let scale = plan.x[k].max(plan.x[k + 1]).max(x);
+                if scale > 0.0 {
+                    let error = (4.0 * h / 3.0 * bend).abs() / scale;
+                    out[k] = out[k].max(error / X_ERROR_TARGET * TARGET_EXCESS);
+                }
+            }
+        }
     }
     Ok(out)
 }

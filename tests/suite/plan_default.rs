@@ -482,14 +482,15 @@ proptest! {
         check_default(&tube(line.unwrap()))?;
     }
 
-    // Falls short (issue 26's report, docs/planner.md): on random splines whose uniform plan at
-    // 8000 intervals passes its replay, the default now meets the replay target (0.0241 %,
-    // 0.0463 % on the cases measured, the refinement driven by the replay's own per-interval
-    // excess), but its duration is not within 2e-4 of the fine plan on all of them: 2.4e-4 and
-    // 6.1e-4 measured (the closed spline through [[0.2344, 0.1390], [0.1478, 0.2017],
-    // [0.2376, 0.3794], [-0.0089, 0.4832], [-0.2222, 0.1502], [-0.2639, 0.1290]]: 2.0590515 s
-    // at the default, 2.0578127 s at 32 000 uniform intervals, which converge to it from
-    // below). Run it with `cargo test --release --test suite -- --ignored random_splines`.
+    // Falls short (docs/planner.md): on random splines whose uniform plan at 8000 intervals
+    // passes its replay, the default meets the replay target on most (0.0195-0.0462 % measured,
+    // durations 1.2e-5 to 7.6e-5 from the fine plan; the closed spline that was 6.1e-4 from it,
+    // through [[0.2344, 0.1390], [0.1478, 0.2017], [0.2376, 0.3794], [-0.0089, 0.4832],
+    // [-0.2222, 0.1502], [-0.2639, 0.1290]], is 6.4e-5 from 16 000 uniform intervals now), but
+    // open splines that double back in a tight hairpin stall at 0.058-0.135 % whatever the grid
+    // (80 000 to 195 000 intervals measured before the refinement stopped where it makes no
+    // progress): the replay's own differences there (issue 26, item 5). Run it with
+    // `cargo test --release --test suite -- --ignored random_splines`.
     #[test]
     #[ignore]
     fn random_splines_plan_at_the_default(points in workspace_points(6), closed in any::<bool>()) {
