@@ -487,9 +487,9 @@ proptest! {
     // durations 1.2e-5 to 7.6e-5 from the fine plan; the closed spline that was 6.1e-4 from it,
     // through [[0.2344, 0.1390], [0.1478, 0.2017], [0.2376, 0.3794], [-0.0089, 0.4832],
     // [-0.2222, 0.1502], [-0.2639, 0.1290]], is 6.4e-5 from 16 000 uniform intervals now), but
-    // open splines that double back in a tight hairpin stall at 0.058-0.135 % whatever the grid
-    // (80 000 to 195 000 intervals measured before the refinement stopped where it makes no
-    // progress): the replay's own differences there (issue 26, item 5). Run it with
+    // splines with a tight turn stall above it whatever the grid (0.058-0.135 % at 80 000 to
+    // 195 000 intervals before the refinement stopped where it makes no progress; 0.059-0.092 %
+    // at 915-979 intervals since): the replay's own differences there (issue 26, item 5). Run it with
     // `cargo test --release --test suite -- --ignored random_splines`.
     #[test]
     #[ignore]
