@@ -41,11 +41,9 @@ fn planning(c: &mut Criterion) {
     let chain = Chain::from_file(repo("models/scara.urdf"), None).unwrap();
     let circle = Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0);
     for resolution in [500, 1000] {
-        let o = PlanOptions {
-            resolution: Some(resolution),
-            verify_factor: 0,
-            ..Default::default()
-        };
+        let mut o = PlanOptions::default();
+        o.resolution = Some(resolution);
+        o.verify_factor = 0;
         c.bench_function(
             &format!("plan: the paper's lap at resolution {resolution}"),
             |b| b.iter(|| black_box(plan(&chain, &circle, &[0.0, 1.5], &o).unwrap().duration)),
@@ -248,11 +246,9 @@ fn tube_paths(c: &mut Criterion) {
         [0.03, 0.33],
         [0.09, 0.32],
     ];
-    let default = PlanOptions {
-        torque_margin: 0.9,
-        verify_factor: 0,
-        ..Default::default()
-    };
+    let mut default = PlanOptions::default();
+    default.torque_margin = 0.9;
+    default.verify_factor = 0;
     c.bench_function(
         "tube: build and plan a 10-point closed spline at 500",
         |b| {
@@ -304,11 +300,9 @@ fn tube_paths(c: &mut Criterion) {
     ];
     for (name, path) in &defaults {
         for verify_factor in [0, 10] {
-            let o = PlanOptions {
-                torque_margin: 0.9,
-                verify_factor,
-                ..Default::default()
-            };
+            let mut o = PlanOptions::default();
+            o.torque_margin = 0.9;
+            o.verify_factor = verify_factor;
             let what = if verify_factor > 0 {
                 "with its replay"
             } else {
@@ -327,11 +321,10 @@ fn tube_paths(c: &mut Criterion) {
     }
     let path = contour();
     for resolution in [500, 1000] {
-        let o = PlanOptions {
-            resolution: Some(resolution),
-            torque_margin: 0.9,
-            verify_factor: 0,
-        };
+        let mut o = PlanOptions::default();
+        o.resolution = Some(resolution);
+        o.torque_margin = 0.9;
+        o.verify_factor = 0;
         c.bench_function(
             &format!("tube: plan the spline contour at resolution {resolution}"),
             |b| {
@@ -354,11 +347,9 @@ fn tube_paths(c: &mut Criterion) {
             black_box(pc[1])
         })
     });
-    let o = PlanOptions {
-        resolution: Some(1000),
-        torque_margin: 0.9,
-        ..Default::default()
-    };
+    let mut o = PlanOptions::default();
+    o.resolution = Some(1000);
+    o.torque_margin = 0.9;
     let p = Arc::new(plan(&chain, path.as_ref(), &[0.0, 1.5], &o).unwrap());
     let ctx = ControllerContext {
         model: &chain,

@@ -29,8 +29,10 @@ use super::{verify, PlanError};
 use crate::model::Chain;
 use crate::path::PathMap;
 
-/// Planner options.
+/// Planner options. Start from `Default::default()` and set fields (the struct is
+/// `#[non_exhaustive]`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct PlanOptions {
     /// Uniform intervals over `[s0, sf]`; `None` (the default): chosen by the planner, which
     /// starts from [`DEFAULT_RESOLUTION`] uniform intervals and refines the grid locally where

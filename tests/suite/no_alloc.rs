@@ -61,10 +61,8 @@ fn controllers_allocate_nothing_at(
     let urdf = UrdfSource::load(repo(urdf_file)).unwrap();
     let chain = Chain::from_urdf(&urdf, None).unwrap();
     let n = chain.dof();
-    let o = PlanOptions {
-        resolution: Some(resolution),
-        ..Default::default()
-    };
+    let mut o = PlanOptions::default();
+    o.resolution = Some(resolution);
     let p = Arc::new(plan(&chain, path.as_ref(), seed, &o).unwrap());
     let ctx = ControllerContext {
         model: &chain,

@@ -24,11 +24,10 @@ fn scara() -> Chain {
 }
 
 fn duration(path: &dyn PathMap, resolution: usize, margin: f64, verify: bool) -> f64 {
-    let o = PlanOptions {
-        resolution: Some(resolution),
-        torque_margin: margin,
-        verify_factor: if verify { 10 } else { 0 },
-    };
+    let mut o = PlanOptions::default();
+    o.resolution = Some(resolution);
+    o.torque_margin = margin;
+    o.verify_factor = if verify { 10 } else { 0 };
     plan(&scara(), path, &SEED, &o).unwrap().duration
 }
 
@@ -207,11 +206,10 @@ impl PathMap for HiddenBreaks {
 }
 
 fn plan_at(path: &dyn PathMap, resolution: usize) -> pathtrack::plan::Plan {
-    let o = PlanOptions {
-        resolution: Some(resolution),
-        torque_margin: 0.9,
-        verify_factor: 0,
-    };
+    let mut o = PlanOptions::default();
+    o.resolution = Some(resolution);
+    o.torque_margin = 0.9;
+    o.verify_factor = 0;
     plan(&scara(), path, &SEED, &o).unwrap()
 }
 
@@ -284,11 +282,10 @@ fn the_3d_spline_plan_converges_and_is_optimal() {
     let chain = Chain::from_file(repo("models/scara_rrp.urdf"), None).unwrap();
     let seed = [0.0, 1.5, 0.0];
     let at = |r: usize, verify: bool| {
-        let o = PlanOptions {
-            resolution: Some(r),
-            torque_margin: 0.9,
-            verify_factor: if verify { 10 } else { 0 },
-        };
+        let mut o = PlanOptions::default();
+        o.resolution = Some(r);
+        o.torque_margin = 0.9;
+        o.verify_factor = if verify { 10 } else { 0 };
         plan(&chain, path.as_ref(), &seed, &o).unwrap()
     };
     let (t500, p1000, t2000) = (

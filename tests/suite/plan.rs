@@ -21,10 +21,8 @@ fn paper_circle() -> Circle {
 const SEED: [f64; 2] = [0.0, 1.5];
 
 fn plan_with(chain: &Chain, path: &dyn PathMap, seed: &[f64], resolution: usize) -> Plan {
-    let o = PlanOptions {
-        resolution: Some(resolution),
-        ..Default::default()
-    };
+    let mut o = PlanOptions::default();
+    o.resolution = Some(resolution);
     plan(chain, path, seed, &o).unwrap()
 }
 
@@ -217,11 +215,9 @@ fn time_parameterisation_is_consistent() {
 fn planning_margin_scales_the_limits() {
     let chain = scara();
     let full = plan_with(&chain, &paper_circle(), &SEED, 500);
-    let o = PlanOptions {
-        torque_margin: 0.9,
-        resolution: Some(500),
-        ..Default::default()
-    };
+    let mut o = PlanOptions::default();
+    o.torque_margin = 0.9;
+    o.resolution = Some(500);
     let reduced = plan(&chain, &paper_circle(), &SEED, &o).unwrap();
     // Torque scales everything at rest-to-rest without gravity: time scales by 1/√margin.
     let expected = full.duration / 0.9f64.sqrt();
@@ -232,10 +228,8 @@ fn planning_margin_scales_the_limits() {
     );
     assert_eq!(reduced.limits, vec![1.8, 0.9]);
     for bad in [0.0, -0.5, 1.5, f64::NAN] {
-        let o = PlanOptions {
-            torque_margin: bad,
-            ..Default::default()
-        };
+        let mut o = PlanOptions::default();
+        o.torque_margin = bad;
         assert!(
             matches!(
                 plan(&chain, &paper_circle(), &SEED, &o),

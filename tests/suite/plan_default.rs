@@ -33,19 +33,16 @@ fn rrp() -> Chain {
 }
 
 fn at_default(chain: &Chain, path: &dyn PathMap, seed: &[f64]) -> Plan {
-    let o = PlanOptions {
-        torque_margin: MARGIN,
-        ..Default::default()
-    };
+    let mut o = PlanOptions::default();
+    o.torque_margin = MARGIN;
     plan(chain, path, seed, &o).unwrap_or_else(|e| panic!("{}: {e}", path.describe()))
 }
 
 fn at(chain: &Chain, path: &dyn PathMap, seed: &[f64], resolution: usize, verify: bool) -> Plan {
-    let o = PlanOptions {
-        resolution: Some(resolution),
-        torque_margin: MARGIN,
-        verify_factor: if verify { 10 } else { 0 },
-    };
+    let mut o = PlanOptions::default();
+    o.resolution = Some(resolution);
+    o.torque_margin = MARGIN;
+    o.verify_factor = if verify { 10 } else { 0 };
     plan(chain, path, seed, &o).unwrap_or_else(|e| panic!("{}: {e}", path.describe()))
 }
 
@@ -299,10 +296,8 @@ fn an_unrefined_default_is_the_explicit_plan_bit_for_bit() {
     let chain = scara();
     let circle = Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0);
     let auto = plan(&chain, &circle, &[0.0, 1.5], &PlanOptions::default()).unwrap();
-    let o = PlanOptions {
-        resolution: Some(500),
-        ..Default::default()
-    };
+    let mut o = PlanOptions::default();
+    o.resolution = Some(500);
     let fixed = plan(&chain, &circle, &[0.0, 1.5], &o).unwrap();
     assert!(auto.resolution_auto && !fixed.resolution_auto);
     assert_eq!(auto.resolution, 500);
@@ -435,11 +430,10 @@ fn workspace_points(count: usize) -> impl Strategy<Value = Vec<[f64; 2]>> {
 /// 35.1 % at the default, at s = 0.4678 — not the default's business).
 fn check_default(path: &dyn PathMap) -> Result<(), TestCaseError> {
     let chain = scara();
-    let o = PlanOptions {
-        resolution: Some(8000),
-        torque_margin: MARGIN,
-        verify_factor: 10,
-    };
+    let mut o = PlanOptions::default();
+    o.resolution = Some(8000);
+    o.torque_margin = MARGIN;
+    o.verify_factor = 10;
     let Ok(fine) = plan(&chain, path, &[0.0, 1.5], &o) else {
         return Err(TestCaseError::reject("no fine plan that passes its replay"));
     };

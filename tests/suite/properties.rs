@@ -465,11 +465,9 @@ proptest! {
         let chain = Chain::from_urdf(&src, None).unwrap();
         let angle = start_angle.rem_euclid(std::f64::consts::TAU);
         let path = Circle::new([0.0, 0.4], radius, angle, ccw, laps);
-        let options = PlanOptions {
-            resolution: Some(resolution),
-            torque_margin: margin,
-            ..PlanOptions::default()
-        };
+        let mut options = PlanOptions::default();
+        options.resolution = Some(resolution);
+        options.torque_margin = margin;
         if let Ok(p) = plan(&chain, &path, &[0.0, 1.5], &options) {
             prop_assert!(p.duration.is_finite() && p.duration > 0.0);
         }

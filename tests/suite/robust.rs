@@ -33,10 +33,8 @@ fn run_with(scale: f64, payload_kg: f64, opts: RobustOptions, margin: f64) -> Ru
     let urdf = UrdfSource::load(repo("models/scara.urdf")).unwrap();
     let chain = Chain::from_urdf(&urdf, None).unwrap();
     let path: Arc<dyn PathMap> = Arc::new(Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0));
-    let o = PlanOptions {
-        torque_margin: margin,
-        ..Default::default()
-    };
+    let mut o = PlanOptions::default();
+    o.torque_margin = margin;
     let p = Arc::new(plan(&chain, path.as_ref(), &[0.0, 1.5], &o).unwrap());
     let ctx = ControllerContext {
         model: &chain,
