@@ -1,5 +1,5 @@
-//! `arai-tachi-robust` (issue 15): the Arai–Tachi structure (normal direction first, projection
-//! onto Ũ', eq. 17) with two additions that a controller may build from what it sees (time,
+//! `arai-tachi-robust` (issues 15 and 28): the Arai–Tachi structure (normal direction first,
+//! projection onto Ũ', eq. 17) with additions that a controller may build from what it sees (time,
 //! measured q, q̇, its own model, the path, the plan, its own past commands):
 //!
 //! 1. **Feasibility kept online.** Instead of the ṡ² law on the plan (which rides the maximum
@@ -18,6 +18,16 @@
 //!    onto Ũ' and eq. 17 use the torque the joints actually have. `ĉ = −F̂ sgn q̇ − D̂ q̇` is an
 //!    adapted Coulomb-and-viscous channel (gradient on the residual): it switches with the
 //!    joint's direction at once where the observer alone would lag by `1/K_O`.
+//! 3. **What the arm carries, identified online** (issue 28, `identify`): the tip body's
+//!    inertial parameters and the joints' friction by least squares on the momentum observer's
+//!    regressor ([`PayloadEstimator`]). The estimate corrects M and b (so M̃, b̃), gives the
+//!    disturbance in b̃ (the identified friction plus the residual it leaves unexplained, in
+//!    place of the adapted channel and the observer above), and shifts the online sets'
+//!    coefficients. A structured prior and an excitation check keep early estimates from
+//!    taking friction for inertia.
+//! 4. **Finishing at rest under dry friction** (issue 28, `rest_band_m`): once at rest in the
+//!    terminal phase the disturbance channel is off, and near the end point the integrators are
+//!    frozen, so that stiction and the observer do not make a stick-slip limit cycle.
 
 use std::sync::Arc;
 
