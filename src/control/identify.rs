@@ -202,8 +202,6 @@ pub struct PayloadEstimator {
     rhs: Vector<MAX_PARAMS>,
     theta: [f64; MAX_PARAMS],
     updates: u64,
-    /// The posterior variance of the added mass after the last update.
-    mass_var: f64,
     /// Periods left before the excitation check lets an update through.
     quiet: u32,
 }
@@ -278,7 +276,6 @@ impl PayloadEstimator {
             rhs: Vector::zeros(),
             theta: [0.0; MAX_PARAMS],
             updates: 0,
-            mass_var: 0.0,
             quiet: 0,
         };
         est.reset();
@@ -300,10 +297,6 @@ impl PayloadEstimator {
         self.rhs = Vector::zeros();
         self.updates = 0;
         self.quiet = 0;
-        self.mass_var = self
-            .prior_body
-            .try_inverse()
-            .map_or(o.prior_mass * o.prior_mass, |c| c[(0, 0)]);
         for a in 0..BODY_PARAMS {
             for b in 0..BODY_PARAMS {
                 self.info[(a, b)] = self.prior_body[(a, b)];
@@ -486,9 +479,6 @@ impl PayloadEstimator {
         if let Some(ch) = self.info.cholesky() {
             let sol = ch.solve(&self.rhs);
             self.theta[..np].copy_from_slice(&sol.as_slice()[..np]);
-            let mut e0 = Vector::<MAX_PARAMS>::zeros();
-            e0[0] = 1.0;
-            self.mass_var = ch.solve(&e0)[0].max(0.0);
         }
         self.updates += 1;
         self.project(&before);
@@ -566,10 +556,14 @@ impl PayloadEstimator {
         }
     }
 
-    /// The posterior standard deviation of the added mass, `√(A⁻¹)₀₀`, after the last update
-    /// (the prior's before the first). No factorisation: kept by each update.
+    /// The posterior standard deviation of the added mass, `√(A⁻¹)₀₀` (the prior's before the
+    /// first update). One factorisation per call, none in the update.
     pub fn mass_sd(&self) -> f64 {
-        self.mass_var.sqrt()
+        let mut e0 = Vector::<MAX_PARAMS>::zeros();
+        e0[0] = 1.0;
+        self.info
+            .cholesky()
+            .map_or(f64::NAN, |ch| ch.solve(&e0)[0].max(0.0).sqrt())
     }
 
     /// The residual that a change `e` from the model would make the observer see now (the
