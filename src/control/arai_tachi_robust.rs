@@ -60,8 +60,18 @@ pub struct RobustOptions {
     /// on the plan, as the paper.
     pub feasibility: bool,
     /// Normal-acceleration reserve δ of the sets, m/s² per normal direction
-    /// (`reserve_accel`, default 0.5).
+    /// (`reserve_accel`, default 0.5): the reserve while the model is in doubt.
     pub reserve_accel: f64,
+    /// The reserve where the model explains what the arm does (`reserve_min`, m/s², default
+    /// 0.05, at most `reserve_accel`). With `identify` and `online_sets`, each sweep of the
+    /// sets takes `δ = δ_min + (δ_max − δ_min) w`, the doubt `w ∈ [0, 1]` starting at 1,
+    /// decaying with `reserve_hold` and raised to `|ẍ_ρ| / reserve_doubt` by the normal
+    /// acceleration `ẍ_ρ = (M̃⁻¹ ρ)_x` of the torque `ρ` the estimate leaves unexplained.
+    pub reserve_min: f64,
+    /// `|ẍ_ρ|` at which the full reserve returns (`reserve_doubt`, m/s², default 0.05).
+    pub reserve_doubt: f64,
+    /// The doubt's decay time (`reserve_hold`, s, default 0.05).
+    pub reserve_hold: f64,
     /// Velocity margin ε under the MVC, fraction of ṡ² (`mvc_margin`, default 0.01).
     pub mvc_margin: f64,
     /// Uniform shrink of every limit for the sets (`set_margin`, default 0).
@@ -90,8 +100,20 @@ pub struct RobustOptions {
     /// is held at its last value: at rest, dry friction holds the arm with whatever torque it
     /// is given, which the observer would read as a disturbance and compensate until the joint
     /// breaks away (a stick-slip limit cycle). Within `rest_band_m` of the end point, along
-    /// the path and normal to it, the integrators are frozen.
+    /// the path and normal to it, the integrators are frozen. And where a period carries the
+    /// arm into the terminal band still moving (the aim's last step ends a little before sf),
+    /// it first brakes to rest at sf at the constant deceleration that does so, instead of the
+    /// terminal regulator's exponential approach (which took some 7 ms below 1 mm/s).
     pub rest_band_m: f64,
+    /// Start the normal integrators where the error needs them (`integral_preset`, default
+    /// true): at the first step, and in every period while the normal command is projected
+    /// onto Ũ' (torque-limited), `∫e` is set so that the error's transient holds no component
+    /// of the PID's slowest real pole (see [`integral_preset`]); false: from 0, and frozen while
+    /// projected.
+    pub integral_preset: bool,
+    /// The sets hold each interval's torque limits at both its ends, not at its first node
+    /// alone (`interval_ends`, default true; see [`ControllableSets::compute_reserved`]).
+    pub interval_ends: bool,
 }
 
 impl RobustOptions {
@@ -101,6 +123,9 @@ impl RobustOptions {
             gains: AraiTachiGains::from_omega(omega, 20.0),
             feasibility: true,
             reserve_accel: 0.5,
+            reserve_min: 0.05,
+            reserve_doubt: 0.05,
+            reserve_hold: 0.05,
             mvc_margin: 0.01,
             set_margin: 0.0,
             observer: true,
@@ -111,6 +136,8 @@ impl RobustOptions {
             refresh_nodes: 8,
             identify: true,
             rest_band_m: 2e-5,
+            integral_preset: true,
+            interval_ends: true,
         }
     }
 }
@@ -119,11 +146,88 @@ impl RobustOptions {
 /// the Coulomb channel is linear in q̇ there.
 const SIGN_BAND: f64 = 0.02;
 
+/// The identified body change that counts as a model in doubt (see
+/// [`RobustOptions::reserve_min`]): added mass, kg, and first moment, kg·m. Measured on the
+/// cases where the URDF is right: up to 0.007 kg and 0.0016 kg·m with the plant's friction
+/// (the estimate's early confusion of friction and inertia), 0.019 kg and 0.0027 kg·m on the
+/// heavier arm in its first 50 ms; a 0.15 kg payload with masses 20 % off reaches 0.2 kg.
+const BODY_DOUBT_KG: f64 = 0.04;
+const BODY_DOUBT_KGM: f64 = 0.004;
+
 /// Below this tip speed (m/s) the arm counts as at rest for the terminal regulation.
 const REST_SPEED: f64 = 1e-3;
 
 /// The terminal regulator takes over this fraction of the path before its end.
 const END_BAND: f64 = 1e-5;
+
+/// The integral `∫e` that starts the normal PID `ë = −K_v ė − K_p e − K_i ∫e` (gains `g`) in
+/// the invariant subspace of its two faster poles, from the error `e0` and its rate `ė0`: with
+/// `s³ + K_v s² + K_p s + K_i = (s + r)(s² + α s + β)`, `r` the slowest real pole, the transient
+/// satisfies `ÿ + α ẏ + β y = 0` for `y = ∫e` when `ė0 + α e0 + β ∫e = 0`. For the triple pole
+/// −ω: `∫e = −(ė0 + 2ω e0)/ω²`, and `e(t) = (e0 + (ω e0 + ė0) t) e^{−ωt}`, the critically
+/// damped PD's transient, where the integrator started at 0 adds `ω² e0 t²/2 e^{−ωt}` (an
+/// integral wound up while the error decays, then unwound). None without integral action, or
+/// where the polynomial has no real negative root found (then the integrator starts at 0).
+pub(crate) fn integral_preset(g: &AraiTachiGains, e0: f64, ed0: f64) -> Option<f64> {
+    let (kv, kp, ki) = (g.kv, g.kp, g.ki);
+    if ki <= 0.0 || !(kv.is_finite() && kp.is_finite() && ki.is_finite()) {
+        return None;
+    }
+    // The smallest r > 0 with p(−r) = 0: Newton on h(r) = K_i − K_p r + K_v r² − r³ from r = 0,
+    // where h > 0 (convex up to K_v/3 > r for a stable PID with real poles). A triple pole
+    // (the gains of `omega`) is exactly K_v/3, where Newton would stall at ε^(1/3).
+    let h = |r: f64| ki - kp * r + kv * r * r - r * r * r;
+    let third = kv / 3.0;
+    if h(third).abs() <= 1e-12 * ki && (kp - 3.0 * third * third).abs() <= 1e-12 * kp {
+        return Some(-(ed0 + 2.0 * third * e0) / (third * third));
+    }
+    let mut r = 0.0f64;
+    for _ in 0..200 {
+        let slope = -kp + 2.0 * kv * r - 3.0 * r * r;
+        if slope >= 0.0 {
+            return None;
+        }
+        let next = r - h(r) / slope;
+        if (next - r).abs() <= 1e-14 * next.abs() {
+            r = next;
+            break;
+        }
+        r = next;
+    }
+    if r.is_nan() || r <= 0.0 || h(r).abs() > 1e-9 * ki {
+        return None;
+    }
+    let (alpha, beta) = (kv - r, ki / r);
+    Some(-(ed0 + alpha * e0) / beta)
+}
+
+/// `m y = rhs` for the leading `n × n` block by Gaussian elimination with partial pivoting
+/// (`m` and `rhs` overwritten); a singular block gives non-finite entries.
+fn solve_small(m: &mut [[f64; MAX_N]; MAX_N], rhs: &mut [f64; MAX_N], n: usize) -> [f64; MAX_N] {
+    for col in 0..n {
+        let p = (col..n)
+            .max_by(|a, b| m[*a][col].abs().total_cmp(&m[*b][col].abs()))
+            .unwrap_or(col);
+        m.swap(col, p);
+        rhs.swap(col, p);
+        for row in col + 1..n {
+            let f = m[row][col] / m[col][col];
+            for k in col..n {
+                m[row][k] -= f * m[col][k];
+            }
+            rhs[row] -= f * rhs[col];
+        }
+    }
+    let mut y = [0.0; MAX_N];
+    for row in (0..n).rev() {
+        let mut v = rhs[row];
+        for k in row + 1..n {
+            v -= m[row][k] * y[k];
+        }
+        y[row] = v / m[row][row];
+    }
+    y
+}
 
 fn smooth_sign(v: f64) -> f64 {
     (v / SIGN_BAND).clamp(-1.0, 1.0)
@@ -250,6 +354,12 @@ pub struct AraiTachiRobust {
     work_upper: Vec<f64>,
     refresh_k: usize,
     sweep_friction: ([f64; MAX_N], [f64; MAX_N]),
+    /// The shift of the node after the one the sweep computes next.
+    next_shift: Shift,
+    /// The doubt in the model (see [`RobustOptions::reserve_min`]) and the fraction of the full
+    /// reserve the running sweep uses.
+    doubt: f64,
+    sweep_reserve: f64,
     /// The online identification, the sets' coefficient change per unit of each of its body
     /// parameters at each node, and the body change the running sweep uses.
     est: Option<PayloadEstimator>,
@@ -260,6 +370,8 @@ pub struct AraiTachiRobust {
     sabotage: RobustSabotage,
     /// The arm has come to rest in the terminal phase: the disturbance channel is off.
     rested: bool,
+    /// The normal integrators have been started (see [`RobustOptions::integral_preset`]).
+    started: bool,
 }
 
 impl AraiTachiRobust {
@@ -329,6 +441,7 @@ impl AraiTachiRobust {
                     opts.set_margin,
                     &reserve,
                     opts.mvc_margin,
+                    opts.interval_ends,
                 )
                 .map_err(|e| {
                     ModelError::invalid(
@@ -439,12 +552,16 @@ impl AraiTachiRobust {
             work_upper: vec![0.0; len],
             refresh_k: len - 1,
             sweep_friction: ([0.0; MAX_N], [0.0; MAX_N]),
+            next_shift: Shift::default(),
+            doubt: 1.0,
+            sweep_reserve: 1.0,
             est,
             columns,
             sweep_body: [0.0; BODY_PARAMS],
             initial,
             sabotage: RobustSabotage::None,
             rested: false,
+            started: false,
         })
     }
 
@@ -459,6 +576,7 @@ impl AraiTachiRobust {
     /// the new sets replace the old. No allocation.
     fn refresh_sets(&mut self) {
         let n = self.n;
+        let fraction = self.reserve_fraction();
         let Some(sets) = self.sets.as_mut() else {
             return;
         };
@@ -477,13 +595,26 @@ impl AraiTachiRobust {
             if let Some(e) = self.est.as_ref() {
                 self.sweep_body = e.body_change();
             }
+            self.sweep_reserve = fraction;
         }
         let (fc, fv) = self.sweep_friction;
-        for _ in 0..self.opts.refresh_nodes {
-            if self.refresh_k == 0 {
-                break;
-            }
-            let k = self.refresh_k - 1;
+        let scale = self.sweep_reserve;
+        let scaled = |r: Option<&Reserve>| {
+            r.map(|r| {
+                let mut r = *r;
+                if scale != 1.0 {
+                    for o in r.offsets[..r.count].iter_mut() {
+                        for v in o[..n].iter_mut() {
+                            *v *= scale;
+                        }
+                    }
+                }
+                r
+            })
+        };
+        // The change of node k's coefficients by the estimate: the friction `F̂ sgn θ' + D̂ θ' ṡ`
+        // (ṡ linearised at the node's K⁺) and the body's columns.
+        let node_shift = |k: usize| {
             let x_ref = sets.upper[k].max(1e-6);
             let v_ref = x_ref.sqrt();
             let mut shift = Shift::default();
@@ -501,16 +632,32 @@ impl AraiTachiRobust {
                     }
                 }
             }
+            shift
+        };
+        if self.refresh_k == len - 1 {
+            self.next_shift = node_shift(len - 1);
+        }
+        for _ in 0..self.opts.refresh_nodes {
+            if self.refresh_k == 0 {
+                break;
+            }
+            let k = self.refresh_k - 1;
+            let shift = node_shift(k);
             let next = (self.work_lower[k + 1], self.work_upper[k + 1]);
+            let (r0, r1) = (scaled(self.reserve.get(k)), scaled(self.reserve.get(k + 1)));
             let (lo, hi) = sets.node_interval(
                 k,
                 &self.set_limits[..n],
                 &shift,
-                self.reserve.get(k),
+                r0.as_ref(),
+                self.opts
+                    .interval_ends
+                    .then_some((&self.next_shift, r1.as_ref())),
                 self.opts.mvc_margin,
                 next,
                 sets.lower[k],
             );
+            self.next_shift = shift;
             self.work_lower[k] = lo;
             self.work_upper[k] = hi;
             self.refresh_k = k;
@@ -520,6 +667,54 @@ impl AraiTachiRobust {
             std::mem::swap(&mut sets.upper, &mut self.work_upper);
             self.refresh_k = len - 1;
         }
+    }
+
+    /// The reserve the next sweep takes, as a fraction of the full one (`reserve_accel`).
+    fn reserve_fraction(&self) -> f64 {
+        let (full, min) = (self.opts.reserve_accel, self.opts.reserve_min);
+        if full <= 0.0 || self.est.is_none() {
+            return 1.0;
+        }
+        (min + (full - min) * self.doubt) / full
+    }
+
+    /// One period of the doubt: decay, then raised by the normal acceleration of what the
+    /// estimate leaves unexplained (no allocation: M̃ ẍ_ρ = ρ by elimination on the stack).
+    fn update_doubt(&mut self) {
+        let Some(e) = self.est.as_ref() else {
+            return;
+        };
+        let n = self.n;
+        let mut rho = [0.0; MAX_N];
+        e.unexplained(&mut rho[..n]);
+        let mut m = [[0.0; MAX_N]; MAX_N];
+        for (i, row) in m.iter_mut().enumerate().take(n) {
+            for (j, v) in row.iter_mut().enumerate().take(n) {
+                *v = self.dynm.m_tilde[(i, j)];
+            }
+        }
+        let accel = solve_small(&mut m, &mut rho, n);
+        // A singular M̃ (not finite): full doubt.
+        let normal = accel[..n - 1].iter().fold(0.0f64, |a, v| {
+            if v.is_finite() {
+                a.max(v.abs())
+            } else {
+                f64::INFINITY
+            }
+        });
+        let decay = (-self.period / self.opts.reserve_hold.max(1e-9)).exp();
+        let raised = normal / self.opts.reserve_doubt.max(1e-12);
+        self.doubt = (self.doubt * decay).max(raised.min(1.0));
+        // A model the estimate had to correct is a model in doubt: the body's change against
+        // the sizes the bench's benign cases reach.
+        let b = e.body_change();
+        let moved = (b[0].abs() / BODY_DOUBT_KG).max(b[1].hypot(b[2]).hypot(b[3]) / BODY_DOUBT_KGM);
+        self.doubt = self.doubt.max(moved.min(1.0));
+    }
+
+    /// The doubt in the model now (1: the full reserve; see [`RobustOptions::reserve_min`]).
+    pub fn model_doubt(&self) -> f64 {
+        self.doubt
     }
 
     /// The observer's estimate of the torque acting on each joint beyond the model (friction
@@ -559,6 +754,9 @@ impl Controller for AraiTachiRobust {
         }
         self.sweep_body = [0.0; BODY_PARAMS];
         self.rested = false;
+        self.started = false;
+        self.doubt = 1.0;
+        self.sweep_reserve = 1.0;
         if let (Some(k), Some((lo, hi))) = (self.sets.as_mut(), self.initial.as_ref()) {
             k.lower.copy_from_slice(lo);
             k.upper.copy_from_slice(hi);
@@ -639,6 +837,7 @@ impl Controller for AraiTachiRobust {
         if self.opts.online_sets
             && (self.est.is_some() || (self.opts.observer && self.opts.friction_model))
         {
+            self.update_doubt();
             self.refresh_sets();
         }
         let d = &self.dynm;
@@ -646,7 +845,16 @@ impl Controller for AraiTachiRobust {
         let sd = d.pd[n - 1];
         self.s_prev = s;
 
-        // Normal direction first: PID.
+        // Normal direction first: PID, its integrators started from the first error.
+        if !self.started {
+            self.started = true;
+            if self.opts.integral_preset {
+                for k in 0..n - 1 {
+                    let e0 = d.p[k] - self.path.x_d()[k];
+                    self.integral[k] = integral_preset(&g, e0, d.pd[k]).unwrap_or(0.0);
+                }
+            }
+        }
         let (e, xdd_c) = g.normal_pid(d, self.path.x_d(), &self.integral);
 
         // Along the path.
@@ -667,6 +875,18 @@ impl Controller for AraiTachiRobust {
                 k.aim(ahead, x, (ahead - s).max(1e-9))
             }
             (Phase::Tracking, None) => sdd_n + g.ks * (x_n - x),
+            // Arriving: within the last band, still moving towards the end faster than rest,
+            // the constant deceleration that stops at sf (the aim's last step, continued where a
+            // period carries the arm past the band's edge); then the terminal regulator.
+            (Phase::Terminal, _)
+                if self.opts.rest_band_m > 0.0
+                    && s < sf
+                    && sd > 0.0
+                    && sd * metres_per_s > REST_SPEED
+                    && sf - s <= END_BAND * (sf - s0) =>
+            {
+                -sd * sd / (2.0 * (sf - s))
+            }
             (Phase::Terminal, _) => g.terminal_sdd(self.brake, (s, sd), sf, self.s_integral),
         };
 
@@ -702,6 +922,7 @@ impl Controller for AraiTachiRobust {
             && self.phase == Phase::Terminal
             && (sf - s).abs() * metres_per_s <= band
             && e.iter().all(|v| v.abs() <= band);
+        let ed: [f64; 2] = std::array::from_fn(|k| if k + 1 < n { self.dynm.pd[k] } else { 0.0 });
         if !in_band {
             advance_integrals(
                 (&mut self.integral, &mut self.s_integral),
@@ -713,8 +934,129 @@ impl Controller for AraiTachiRobust {
                 g.terminal_omega,
                 self.period,
             );
+            // While the normal command is projected the integrators do not wind up (above): they
+            // follow the preset instead, so that the transient left when the command is
+            // realised again holds no slow pole either (a conditioned integrator).
+            if self.opts.integral_preset && r.projected {
+                for k in 0..n - 1 {
+                    if let Some(z) = integral_preset(&g, e[k], ed[k]) {
+                        self.integral[k] = z;
+                    }
+                }
+            }
         }
         *out = r.internals(&at, &xdd_c, sdd_c);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `ë = −K_v ė − K_p e − K_i z`, `ż = e` from `(z0, e0, ė0)` by RK4 with step `dt`: e after
+    /// each step (and at 0).
+    fn transient(
+        g: &AraiTachiGains,
+        (z0, e0, ed0): (f64, f64, f64),
+        dt: f64,
+        n: usize,
+    ) -> Vec<f64> {
+        let f = |y: [f64; 3]| [y[1], y[2], -g.kv * y[2] - g.kp * y[1] - g.ki * y[0]];
+        let mut y = [z0, e0, ed0];
+        let mut out = vec![e0];
+        for _ in 0..n {
+            let k1 = f(y);
+            let k2 = f(std::array::from_fn(|i| y[i] + 0.5 * dt * k1[i]));
+            let k3 = f(std::array::from_fn(|i| y[i] + 0.5 * dt * k2[i]));
+            let k4 = f(std::array::from_fn(|i| y[i] + dt * k3[i]));
+            for i in 0..3 {
+                y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+            out.push(y[1]);
+        }
+        out
+    }
+
+    #[test]
+    fn the_preset_gives_the_triple_pole_the_critically_damped_transient() {
+        let w = 60.0;
+        let g = AraiTachiGains::from_omega(w, 20.0);
+        let (e0, ed0) = (0.015, -0.2);
+        let z0 = integral_preset(&g, e0, ed0).expect("a preset");
+        let want = -(ed0 + 2.0 * w * e0) / (w * w);
+        assert!(
+            (z0 - want).abs() <= 1e-15,
+            "preset {z0}, the triple pole's {want}"
+        );
+        // e(t) = (e0 + (ω e0 + ė0) t) e^{−ωt}, where the integrator from 0 lags by ω² e0 t²/2.
+        let dt = 1e-5;
+        let e = transient(&g, (z0, e0, ed0), dt, 20_000);
+        let worst = e
+            .iter()
+            .enumerate()
+            .map(|(k, v)| {
+                let t = k as f64 * dt;
+                (v - (e0 + (w * e0 + ed0) * t) * (-w * t).exp()).abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(worst <= 1e-12, "largest departure {worst:e} m");
+    }
+
+    #[test]
+    fn the_preset_removes_the_slowest_pole_from_the_transient() {
+        // Poles −20, −60, −100.
+        let g = AraiTachiGains {
+            kv: 180.0,
+            kp: 9200.0,
+            ki: 120_000.0,
+            ..AraiTachiGains::from_omega(60.0, 20.0)
+        };
+        let e0 = 0.015;
+        let z0 = integral_preset(&g, e0, 0.0).expect("a preset");
+        let with = transient(&g, (z0, e0, 0.0), 1e-5, 30_000);
+        let without = transient(&g, (0.0, e0, 0.0), 1e-5, 30_000);
+        // At 0.3 s the slowest mode alone is e^{−6} ≈ 2.5e-3 of its size, the next e^{−18}.
+        let (a, b) = (with[30_000].abs() / e0, without[30_000].abs() / e0);
+        assert!(a <= 1e-6, "with the preset |e(0.3 s)|/e0 = {a:e}");
+        assert!(b >= 1e-3, "from 0 |e(0.3 s)|/e0 = {b:e}");
+        // Without integral action there is nothing to preset.
+        let pd = AraiTachiGains {
+            ki: 0.0,
+            ..AraiTachiGains::from_omega(60.0, 20.0)
+        };
+        assert_eq!(integral_preset(&pd, e0, 0.0), None);
+    }
+
+    #[test]
+    fn small_systems_are_solved_with_pivoting() {
+        // A zero leading entry needs the row swap; 3 × 3 and 2 × 2 blocks of the same array.
+        let m = [[0.0, 2.0, 1.0], [1.0, 1.0, 0.0], [3.0, 0.0, 4.0]];
+        let x = [1.5, -2.0, 0.25];
+        let mut rhs = [0.0; MAX_N];
+        for i in 0..3 {
+            rhs[i] = (0..3).map(|j| m[i][j] * x[j]).sum();
+        }
+        let mut a = [[0.0; MAX_N]; MAX_N];
+        for i in 0..3 {
+            a[i][..3].copy_from_slice(&m[i]);
+        }
+        let y = solve_small(&mut a, &mut rhs, 3);
+        for i in 0..3 {
+            assert!((y[i] - x[i]).abs() < 1e-14, "{y:?} against {x:?}");
+        }
+        let mut a = [[0.0; MAX_N]; MAX_N];
+        a[0][..2].copy_from_slice(&[0.0, 2.0]);
+        a[1][..2].copy_from_slice(&[4.0, 1.0]);
+        let mut rhs = [2.0, 9.0, 0.0];
+        let y = solve_small(&mut a, &mut rhs, 2);
+        assert_eq!((y[0], y[1]), (2.0, 1.0));
+        // Singular: not finite, which the doubt reads as full doubt.
+        let mut a = [[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0; 3]];
+        let mut rhs = [1.0, 1.0, 0.0];
+        assert!(!solve_small(&mut a, &mut rhs, 2)
+            .iter()
+            .take(2)
+            .all(|v| v.is_finite()));
     }
 }

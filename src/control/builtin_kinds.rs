@@ -242,14 +242,21 @@ impl ControllerKind for TimeScalingKind {
 /// `kind = "arai-tachi-robust"`: the bench's own controller beyond the paper (issue 15,
 /// [`AraiTachiRobust`]). Keys: the gains of `arai-tachi` (`omega` or `kp`/`kv`/`ki`, `ks`,
 /// `terminal_omega`, `terminal_time`), and its parts, each switchable:
-/// `feasibility` (bool, default true), `reserve_accel` (m/s², ≥ 0, default 0.5), `mvc_margin`
+/// `feasibility` (bool, default true), `reserve_accel` (m/s², ≥ 0, default 0.5: the reserve
+/// while the model is in doubt), `reserve_min` (m/s², in [0, reserve_accel], default 0.05:
+/// where the identified model explains the arm), `reserve_doubt` (m/s², > 0, default 0.05: the
+/// unexplained normal acceleration that brings the full reserve back), `reserve_hold` (s, > 0,
+/// default 0.05: the doubt's decay time), `mvc_margin`
 /// (in [0, 1), default 0.01), `set_margin` (in [0, 1), default 0), `observer` (bool, default
 /// true), `observer_gain` (1/s, > 0, at most 1/control_period, default 150), `friction_model`
 /// (bool, default true), `friction_gain` (1/s, > 0, default 20), `online_sets` (bool, default
 /// true), `refresh_nodes` (whole number ≥ 1, default 8), `identify` (bool, default true: the
 /// tip body's inertial parameters and, with `friction_model`, the joints' friction identified
 /// online, [`crate::control::PayloadEstimator`]), `rest_band_m` (m, in [0, 0.001], default 2e-5:
-/// the stiction-aware terminal regulation; 0: off).
+/// the stiction-aware terminal regulation; 0: off), `integral_preset` (bool, default true: the
+/// normal integrators start, and while the normal command is projected follow, where the error
+/// needs them), `interval_ends` (bool, default true: the sets hold each interval's torque
+/// limits at both its ends).
 pub struct AraiTachiRobustKind;
 
 fn boolean(t: &mut ControllerTable, key: &str) -> Result<Option<bool>, ConfigError> {
@@ -288,6 +295,14 @@ impl ControllerKind for AraiTachiRobustKind {
             }
             v => v,
         };
+        let reserve_min = match t.number("reserve_min")? {
+            Some(v) if v < 0.0 => {
+                return Err(ConfigError::new("reserve_min", format!("{v} must be ≥ 0")))
+            }
+            v => v,
+        };
+        let reserve_doubt = t.positive("reserve_doubt")?;
+        let reserve_hold = t.positive("reserve_hold")?;
         let mvc_margin = fraction(t, "mvc_margin")?;
         let set_margin = fraction(t, "set_margin")?;
         let observer = boolean(t, "observer")?;
@@ -296,6 +311,8 @@ impl ControllerKind for AraiTachiRobustKind {
         let friction_gain = t.positive("friction_gain")?;
         let online_sets = boolean(t, "online_sets")?;
         let identify = boolean(t, "identify")?;
+        let integral_preset = boolean(t, "integral_preset")?;
+        let interval_ends = boolean(t, "interval_ends")?;
         let rest_band = match t.number("rest_band_m")? {
             Some(v) if !(0.0..=1e-3).contains(&v) => {
                 return Err(ConfigError::new(
@@ -325,6 +342,19 @@ impl ControllerKind for AraiTachiRobustKind {
         w.terminal(kp, &mut g.terminal_omega, &mut g.terminal_time);
         o.feasibility = feasibility.unwrap_or(o.feasibility);
         set(&mut o.reserve_accel, reserve);
+        // Without its own key the smaller reserve follows a full one set below it.
+        o.reserve_min = reserve_min.unwrap_or(o.reserve_min.min(o.reserve_accel));
+        if o.reserve_min > o.reserve_accel {
+            return Err(ConfigError::new(
+                "reserve_min",
+                format!(
+                    "{} must be at most reserve_accel ({})",
+                    o.reserve_min, o.reserve_accel
+                ),
+            ));
+        }
+        set(&mut o.reserve_doubt, reserve_doubt);
+        set(&mut o.reserve_hold, reserve_hold);
         set(&mut o.mvc_margin, mvc_margin);
         set(&mut o.set_margin, set_margin);
         o.observer = observer.unwrap_or(o.observer);
@@ -349,6 +379,8 @@ impl ControllerKind for AraiTachiRobustKind {
         }
         o.online_sets = online_sets.unwrap_or(o.online_sets);
         o.identify = identify.unwrap_or(o.identify);
+        o.integral_preset = integral_preset.unwrap_or(o.integral_preset);
+        o.interval_ends = interval_ends.unwrap_or(o.interval_ends);
         set(&mut o.rest_band_m, rest_band);
         if let Some(r) = refresh_nodes {
             o.refresh_nodes = r;

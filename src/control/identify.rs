@@ -670,6 +670,16 @@ impl PayloadEstimator {
         }
     }
 
+    /// What the estimate leaves unexplained of the observer's residual, per joint (N·m or N):
+    /// `r − Σ r_j π̂_j − Σ f φ̂` (the residual part of [`disturbance`](Self::disturbance) with
+    /// the friction among the columns).
+    pub fn unexplained(&self, out: &mut [f64]) {
+        let predicted = self.predicted_residual(&self.body_estimate());
+        for (i, o) in out.iter_mut().enumerate().take(self.n) {
+            *o = self.r[i] - predicted[i];
+        }
+    }
+
     /// The estimated change of the tip body's parameters, in π order (added mass, first
     /// moment, inertia about the origin: xx, xy, xz, yy, yz, zz).
     pub fn body_change(&self) -> [f64; BODY_PARAMS] {

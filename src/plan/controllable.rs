@@ -107,6 +107,13 @@ impl ControllableSets {
     ///   behind it). Empty: no reserve.
     /// - `mvc_margin` ε: `K⁺_k ≤ (1 − ε) MVC_k`, a velocity margin under the maximum velocity
     ///   curve, which binds only where the profile comes near the curve (its touches).
+    ///
+    /// With `both_ends`, each interval's torque limits hold at both its ends: the `u` that takes
+    /// `x` at node k to `x + 2Δu` at node k + 1 must keep node k + 1's torques (with its own
+    /// reserve) within the limits too. The node-only sets of [`compute`](Self::compute) (the
+    /// collocation of Pham & Pham) take each node's braking for the whole interval after it:
+    /// on the reference circle's last braking arc their `K⁺` lies 2–3 % above the replayed
+    /// time-optimal profile, and a tracker that aims at it arrives at the end too fast.
     #[allow(clippy::too_many_arguments)]
     pub fn compute_reserved(
         chain: &Chain,
@@ -117,10 +124,11 @@ impl ControllableSets {
         margin: f64,
         reserve: &[Reserve],
         mvc_margin: f64,
+        both_ends: bool,
     ) -> Result<Self, PlanError> {
         fraction("mvc_margin", mvc_margin)?;
         let mut sets = Self::compute(chain, path, grid, seed, limits, margin)?;
-        if reserve.is_empty() && mvc_margin == 0.0 {
+        if reserve.is_empty() && mvc_margin == 0.0 && !both_ends {
             return Ok(sets);
         }
         if !reserve.is_empty() && reserve.len() != grid.len() {
@@ -142,6 +150,7 @@ impl ControllableSets {
                 &lim,
                 &none,
                 reserve.get(i),
+                both_ends.then(|| (&none, reserve.get(i + 1))),
                 mvc_margin,
                 next,
                 sets.lower[i],
@@ -173,6 +182,10 @@ impl ControllableSets {
     /// [`compute_reserved`](Self::compute_reserved)) and the MVC margin. Where no `u` absorbs
     /// every offset, the interval without the reserve; where even that is empty,
     /// `[fallback, fallback]`. Allocates nothing (the online refresh of a controller).
+    ///
+    /// `ends`: the next node's shift and reserve, for the limits at both ends of the interval
+    /// (see [`compute_reserved`](Self::compute_reserved)); None: at node k alone. Where the
+    /// interval cannot hold both ends even without the reserve, node k alone.
     #[allow(clippy::too_many_arguments)]
     pub fn node_interval(
         &self,
@@ -180,34 +193,56 @@ impl ControllableSets {
         lim: &[f64],
         shift: &Shift,
         reserve: Option<&Reserve>,
+        ends: Option<(&Shift, Option<&Reserve>)>,
         mvc_margin: f64,
         next: (f64, f64),
         fallback: f64,
     ) -> (f64, f64) {
         let delta = self.s[k + 1] - self.s[k];
-        let mut c = self.coef[k];
-        for j in 0..c.n {
-            c.a[j] += shift.a[j];
-            c.b[j] += shift.b[j];
-            c.c[j] += shift.c[j];
-        }
+        let c = shifted(&self.coef[k], shift);
+        let end = ends.map(|(sh, r)| (shifted(&self.coef[k + 1], sh), r));
+        let n = c.n;
         let (next_lo, next_hi) = next;
+        let mut rows = [Row::default(); 2 * MAX_DOF];
+        // The rows of node k with offset `o` and, with `ends`, those of node k + 1 with `o1`.
+        let fill = |rows: &mut [Row; 2 * MAX_DOF],
+                    o: Option<&[f64; MAX_DOF]>,
+                    o1: Option<&[f64; MAX_DOF]>,
+                    with_end: bool| {
+            for j in 0..n {
+                rows[j] = Row::node(&c, lim, j, o.map_or(0.0, |o| o[j]));
+            }
+            match (&end, with_end) {
+                (Some((c1, _)), true) => {
+                    for j in 0..n {
+                        rows[n + j] = Row::end(c1, lim, j, o1.map_or(0.0, |o| o[j]), delta);
+                    }
+                    2 * n
+                }
+                _ => n,
+            }
+        };
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
         let mut robust = false;
         if let Some(r) = reserve {
-            for o in &r.offsets[..r.count] {
-                let mut shifted = c;
-                for (j, v) in shifted.c[..c.n].iter_mut().enumerate() {
-                    *v += o[j];
-                }
-                let (l, h) = stage(&shifted, lim, delta, next_lo, next_hi);
+            // The next node's reserve, corner for corner (none where it has none).
+            let r1 = end.as_ref().and_then(|(_, r1)| *r1);
+            for (i, o) in r.offsets[..r.count].iter().enumerate() {
+                let o1 = r1.filter(|r1| i < r1.count).map(|r1| &r1.offsets[i]);
+                let m = fill(&mut rows, Some(o), o1, true);
+                let (l, h) = stage_rows(&rows[..m], delta, next_lo, next_hi);
                 lo = lo.max(l);
                 hi = hi.min(h);
                 robust = true;
             }
         }
         if !robust || lo > hi {
-            (lo, hi) = stage(&c, lim, delta, next_lo, next_hi);
+            let m = fill(&mut rows, None, None, true);
+            (lo, hi) = stage_rows(&rows[..m], delta, next_lo, next_hi);
+            if lo > hi && end.is_some() {
+                let m = fill(&mut rows, None, None, false);
+                (lo, hi) = stage_rows(&rows[..m], delta, next_lo, next_hi);
+            }
         }
         if lo > hi {
             // Empty even without the reserve (the MVC clip below would turn it into the
@@ -290,16 +325,65 @@ fn interpolate(s: &[f64], v: &[f64], at: f64) -> f64 {
     v[k - 1] + w * (v[k] - v[k - 1])
 }
 
+/// The coefficients moved by `shift`.
+fn shifted(c: &Coefficients, shift: &Shift) -> Coefficients {
+    let mut c = *c;
+    for j in 0..c.n {
+        c.a[j] += shift.a[j];
+        c.b[j] += shift.b[j];
+        c.c[j] += shift.c[j];
+    }
+    c
+}
+
+/// One joint's row of a stage programme: `−neg_lo ≤ b x + a u ≤ hi`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Row {
+    b: f64,
+    a: f64,
+    hi: f64,
+    neg_lo: f64,
+}
+
+impl Row {
+    /// Joint j at the node: `|a u + b x + c + offset| ≤ lim`.
+    fn node(c: &Coefficients, lim: &[f64], j: usize, offset: f64) -> Self {
+        let cc = c.c[j] + offset;
+        Row {
+            b: c.b[j],
+            a: c.a[j],
+            hi: lim[j] - cc,
+            neg_lo: lim[j] + cc,
+        }
+    }
+
+    /// Joint j at the interval's far end, reached with `x + 2Δu`: `|a' u + b' (x + 2Δu) + c' +
+    /// offset| ≤ lim`.
+    fn end(c: &Coefficients, lim: &[f64], j: usize, offset: f64, delta: f64) -> Self {
+        let mut r = Row::node(c, lim, j, offset);
+        r.a += 2.0 * delta * c.b[j];
+        r
+    }
+}
+
+/// `[min x, max x]` of the stage programme of the node-only rows of `c` (see [`stage_rows`]).
+fn stage(c: &Coefficients, lim: &[f64], delta: f64, next_lo: f64, next_hi: f64) -> (f64, f64) {
+    let mut rows = [Row::default(); MAX_DOF];
+    for (j, r) in rows[..c.n].iter_mut().enumerate() {
+        *r = Row::node(c, lim, j, 0.0);
+    }
+    stage_rows(&rows[..c.n], delta, next_lo, next_hi)
+}
+
 /// `[min x, max x]` of the stage programme: half-planes `α x + β u ≤ γ` from the joint rows,
 /// `K⁻_{next} ≤ x + 2Δu ≤ K⁺_{next}` and `x ≥ 0`, by enumerating the vertices of the feasible
-/// polygon (at most 2n + 3 lines). Empty: `(+∞, −∞)`.
-fn stage(c: &Coefficients, lim: &[f64], delta: f64, next_lo: f64, next_hi: f64) -> (f64, f64) {
-    let mut hp = [[0.0f64; 3]; 2 * MAX_DOF + 3];
+/// polygon (at most 2 rows + 3 lines). Empty: `(+∞, −∞)`.
+fn stage_rows(rows: &[Row], delta: f64, next_lo: f64, next_hi: f64) -> (f64, f64) {
+    let mut hp = [[0.0f64; 3]; 4 * MAX_DOF + 3];
     let mut m = 0;
-    for i in 0..c.n {
-        let (a, b, cc) = (c.a[i], c.b[i], c.c[i]);
-        hp[m] = [b, a, lim[i] - cc];
-        hp[m + 1] = [-b, -a, lim[i] + cc];
+    for r in rows {
+        hp[m] = [r.b, r.a, r.hi];
+        hp[m + 1] = [-r.b, -r.a, r.neg_lo];
         m += 2;
     }
     hp[m] = [1.0, 2.0 * delta, next_hi];

@@ -23,6 +23,8 @@ struct Run {
     payload: Vec<Option<PayloadEstimate>>,
     /// The largest distance of the believed tip from the circle, m.
     max_error: f64,
+    /// The model doubt per period (see `RobustOptions::reserve_min`).
+    doubt: Vec<f64>,
 }
 
 fn run(scale: f64, opts: RobustOptions, margin: f64) -> Run {
@@ -62,6 +64,7 @@ fn run_with(scale: f64, payload_kg: f64, opts: RobustOptions, margin: f64) -> Ru
     let mut rows = Vec::new();
     let mut payload = Vec::new();
     let mut max_error = 0.0f64;
+    let mut doubt = Vec::new();
     for k in 0..1500 {
         let t = k as f64 * 1e-3;
         let (q, qd) = ([plant.q()[0], plant.q()[1]], [plant.qd()[0], plant.qd()[1]]);
@@ -69,6 +72,7 @@ fn run_with(scale: f64, payload_kg: f64, opts: RobustOptions, margin: f64) -> Ru
         let est = c.disturbance_estimate();
         rows.push((t, qd, [est[0], est[1]]));
         payload.push(c.payload_estimate());
+        doubt.push(c.model_doubt());
         max_error = max_error.max(internals.normal[0].abs());
         plant.step(&tau);
     }
@@ -76,6 +80,7 @@ fn run_with(scale: f64, payload_kg: f64, opts: RobustOptions, margin: f64) -> Ru
         rows,
         payload,
         max_error,
+        doubt,
     }
 }
 
@@ -244,15 +249,73 @@ fn reserved_sets_lie_inside_the_nominal_ones() {
         greedy > t_star && greedy < 1.03 * t_star,
         "{greedy} vs {t_star}"
     );
-    // No margin: the same sets.
+    // No margin and the limits at each interval's first node alone: the same sets.
     let plain = AraiTachiRobust::new("p", &ctx, {
         let mut o = RobustOptions::from_omega(60.0);
         o.reserve_accel = 0.0;
         o.mvc_margin = 0.0;
+        o.interval_ends = false;
         o
     })
     .unwrap();
     assert_eq!(plain.sets().unwrap().upper, nominal.upper);
+}
+
+#[test]
+fn sets_with_both_interval_ends_hold_the_time_optimal_profile() {
+    // The reference circle at the full limits. The node-only sets (Pham & Pham's collocation)
+    // take each node's braking for the whole interval after it: their greedy pass is faster
+    // than the replayed optimum and their K⁺ lies above its last braking arc, so a tracker
+    // aiming at it arrives at the end too fast. With both ends the sets are inside the optimum.
+    let chain = Chain::from_file(repo("models/scara.urdf"), None).unwrap();
+    let circle = Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0);
+    let mut po = PlanOptions::default();
+    po.torque_margin = 1.0;
+    po.resolution = Some(500);
+    let p = plan(&chain, &circle, &[0.0, 1.5], &po).unwrap();
+    let limits = chain.effort_limits();
+    let th = &p.theta[0][..2];
+    let node_only = ControllableSets::compute(&chain, &circle, &p.s, th, &limits, 0.0).unwrap();
+    let both =
+        ControllableSets::compute_reserved(&chain, &circle, &p.s, th, &limits, 0.0, &[], 0.0, true)
+            .unwrap();
+    let len = p.s.len();
+    let last_arc = |k: &ControllableSets| {
+        (len - 21..len - 1)
+            .map(|i| k.upper[i] / p.x[i])
+            .fold(0.0, f64::max)
+    };
+    let (t_node, t_both) = (
+        node_only.greedy_duration(&limits) / p.duration,
+        both.greedy_duration(&limits) / p.duration,
+    );
+    let (r_node, r_both) = (last_arc(&node_only), last_arc(&both));
+    println!(
+        "greedy / plan: node-only {t_node:.6}, both ends {t_both:.6}; K⁺ / plan ṡ² on the last \
+         20 nodes at most: node-only {r_node:.5}, both ends {r_both:.5}"
+    );
+    assert!(
+        t_node < 0.998,
+        "node-only greedy {t_node} of the plan (measured 0.99773)"
+    );
+    assert!(
+        (1.0..1.0005).contains(&t_both),
+        "both-end greedy {t_both} of the plan (measured 1.00021)"
+    );
+    assert!(
+        r_node > 1.025,
+        "node-only K⁺/ṡ² {r_node} (measured 1.03023)"
+    );
+    assert!(r_both < 0.985, "both-end K⁺/ṡ² {r_both} (measured 0.98260)");
+    for k in 0..len {
+        assert!(
+            both.upper[k] <= node_only.upper[k] + 1e-9 && both.lower[k] <= both.upper[k],
+            "node {k}: [{}, {}] against node-only K⁺ {}",
+            both.lower[k],
+            both.upper[k],
+            node_only.upper[k]
+        );
+    }
 }
 
 #[test]
@@ -300,4 +363,44 @@ fn bad_keys_are_named() {
     let o = spec.config::<RobustOptions>().unwrap();
     assert!(!o.observer && o.reserve_accel == 0.0 && o.refresh_nodes == 4);
     assert!(!o.identify && o.rest_band_m == 5e-5);
+}
+
+#[test]
+fn the_reserve_follows_the_doubt_in_the_model() {
+    // The doubt starts at 1 (the full reserve) and falls where the identified model explains
+    // the arm: the URDF's own arm with and without its friction; a 0.5 kg payload the model
+    // does not have keeps it at 1.
+    let opts = RobustOptions::from_omega(60.0);
+    // Over the lap (to 0.9 s; the plans take 0.93 s and more), from `t`.
+    let after = |r: &Run, t: f64| {
+        let band = &r.doubt[(t / 1e-3) as usize..900];
+        for (k, v) in band.iter().enumerate().step_by(50) {
+            print!("{:.2}:{v:.3} ", t + k as f64 * 1e-3);
+        }
+        println!();
+        (
+            band.iter().fold(0.0f64, |a, v| a.max(*v)),
+            band.iter().sum::<f64>() / band.len() as f64,
+        )
+    };
+    let nominal = run_with(0.0, 0.0, opts, 1.0);
+    let friction = run_with(1.0, 0.0, opts, 1.0);
+    let payload = run_with(1.0, 0.5, opts, 0.9);
+    let ((n, _), (_, f), p) = (
+        after(&nominal, 0.15),
+        after(&friction, 0.15),
+        payload.doubt[100..900]
+            .iter()
+            .fold(1.0f64, |a, v| a.min(*v)),
+    );
+    println!(
+        "doubt over 0.15-0.9 s: nominal at most {n:.4}, friction on average {f:.4}; payload \
+         from 0.1 s at least {p:.4}; start {}",
+        nominal.doubt[0]
+    );
+    assert!(nominal.doubt[0] > 0.9, "starts at {}", nominal.doubt[0]);
+    assert!(n < 0.08, "nominal doubt at most {n} (measured 0.0710)");
+    // With friction the joints' reversals raise it for a while (measured peaks 1).
+    assert!(f < 0.31, "friction doubt on average {f} (measured 0.2974)");
+    assert!(p >= 0.999, "payload doubt at least {p} (measured 1)");
 }
