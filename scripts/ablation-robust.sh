@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The ablation of arai-tachi-robust's issue-28 parts (docs/beyond.md): each shipped scenario
-# that runs arai-tachi-robust, copied with three variants beside it — `identify = false`,
-# `rest_band_m = 0`, and both (the round-2 design) — run with `pathtrack run --json` (one run)
+# that runs arai-tachi-robust, copied with variants beside it — `identify = false`,
+# `rest_band_m = 0`, `interval_ends = false`, `reserve_min = 0.5` (the fixed reserve),
+# `integral_preset = false`, and all of them off (the round-2 design) — run with `pathtrack run --json` (one run)
 # or `pathtrack montecarlo --csv` (a study), one table row per controller.
 #
 #   scripts/ablation-robust.sh [BIN] [SCENARIO...]
@@ -26,10 +27,12 @@ for name in "${scenarios[@]}"; do
   # The variants beside the scenario's own controllers (without its bounds).
   sed -e "s#\.\./models#$root/models#g" -e '/^\[expect/,$d' "$src" > "$f"
   for v in "robust-no-identify:identify = false" "robust-no-rest:rest_band_m = 0.0" \
-           "robust-round2:identify = false
-rest_band_m = 0.0"; do
+           "robust-node-sets:interval_ends = false" "robust-fixed-reserve:reserve_min = 0.5" \
+           "robust-no-preset:integral_preset = false" \
+           "robust-round2:identify = false|rest_band_m = 0.0|interval_ends = false|integral_preset = false"; do
     grep -q "^\[controller.${v%%:*}\]" "$f" && continue
-    printf '\n[controller.%s]\nkind = "arai-tachi-robust"\nomega = 60.0\n%s\n' "${v%%:*}" "${v#*:}" >> "$f"
+    printf '\n[controller.%s]\nkind = "arai-tachi-robust"\nomega = 60.0\n%s\n' "${v%%:*}" \
+      "$(printf '%s' "${v#*:}" | tr '|' '\n')" >> "$f"
   done
   if grep -q '^\[montecarlo\]' "$f"; then
     "$bin" montecarlo "$f" --csv "$tmp/$name.csv" > /dev/null 2>&1
