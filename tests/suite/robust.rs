@@ -336,6 +336,13 @@ fn bad_keys_are_named() {
         ("omega = 60\nidentify = \"on\"", "identify"),
         ("omega = 60\nrest_band_m = -1e-5", "rest_band_m"),
         ("omega = 60\nrest_band_m = 0.01", "rest_band_m"),
+        ("omega = 60\nreserve_min = -0.1", "reserve_min"),
+        ("omega = 60\nreserve_min = 0.6", "reserve_min"),
+        ("omega = 60\nreserve_accel = 0.2\nreserve_min = 0.3", "reserve_min"),
+        ("omega = 60\nreserve_doubt = 0", "reserve_doubt"),
+        ("omega = 60\nreserve_hold = -1", "reserve_hold"),
+        ("omega = 60\ninterval_ends = 1", "interval_ends"),
+        ("omega = 60\nintegral_preset = \"no\"", "integral_preset"),
         ("observer = true", "omega"),
     ] {
         let table: toml::Table = toml::from_str(text).unwrap();
@@ -363,6 +370,17 @@ fn bad_keys_are_named() {
     let o = spec.config::<RobustOptions>().unwrap();
     assert!(!o.observer && o.reserve_accel == 0.0 && o.refresh_nodes == 4);
     assert!(!o.identify && o.rest_band_m == 5e-5);
+    // Without its own key the smaller reserve is at most the full one (here 0).
+    assert_eq!(o.reserve_min, 0.0);
+    let ok: toml::Table = toml::from_str(
+        "kind = \"arai-tachi-robust\"\nomega = 60\nreserve_min = 0.5\nreserve_doubt = 0.1\n\
+         reserve_hold = 0.2\ninterval_ends = false\nintegral_preset = false",
+    )
+    .unwrap();
+    let spec = ControllerSpec::parse("r", &ok, base).unwrap();
+    let o = spec.config::<RobustOptions>().unwrap();
+    assert!(o.reserve_min == 0.5 && o.reserve_doubt == 0.1 && o.reserve_hold == 0.2);
+    assert!(!o.interval_ends && !o.integral_preset);
 }
 
 #[test]
