@@ -290,11 +290,20 @@ fn interpolate(s: &[f64], v: &[f64], at: f64) -> f64 {
     v[k - 1] + w * (v[k] - v[k - 1])
 }
 
-/// `[min x, max x]` of the stage programme: half-planes `α x + β u ≤ γ` from the joint rows,
-/// `K⁻_{next} ≤ x + 2Δu ≤ K⁺_{next}` and `x ≥ 0`, by enumerating the vertices of the feasible
-/// polygon (at most 2n + 3 lines). Empty: `(+∞, −∞)`.
-fn stage(c: &Coefficients, lim: &[f64], delta: f64, next_lo: f64, next_hi: f64) -> (f64, f64) {
-    let mut hp = [[0.0f64; 3]; 2 * MAX_DOF + 3];
+/// Rows of the stage programme, at most 2n + 3.
+const MAX_ROWS: usize = 2 * MAX_DOF + 3;
+
+/// The stage programme's half-planes `α x + β u ≤ γ`, as `[α, β, γ]`: per joint the two rows
+/// of its band (`2i`, `2i + 1`, parallel), then the two rows of the next set's band, then
+/// `x ≥ 0` (the last row). Returns the rows and their count.
+fn stage_rows(
+    c: &Coefficients,
+    lim: &[f64],
+    delta: f64,
+    next_lo: f64,
+    next_hi: f64,
+) -> ([[f64; 3]; MAX_ROWS], usize) {
+    let mut hp = [[0.0f64; 3]; MAX_ROWS];
     let mut m = 0;
     for i in 0..c.n {
         let (a, b, cc) = (c.a[i], c.b[i], c.c[i]);
@@ -306,11 +315,164 @@ fn stage(c: &Coefficients, lim: &[f64], delta: f64, next_lo: f64, next_hi: f64) 
     hp[m + 1] = [-1.0, -2.0 * delta, -next_lo];
     hp[m + 2] = [-1.0, 0.0, 0.0];
     m += 3;
+    (hp, m)
+}
+
+/// `[min x, max x]` of the stage programme: half-planes `α x + β u ≤ γ` from the joint rows,
+/// `K⁻_{next} ≤ x + 2Δu ≤ K⁺_{next}` and `x ≥ 0`. Empty: `(+∞, −∞)`.
+///
+/// The result is, to the bit, that of enumerating every vertex of the polygon (every pair of
+/// lines, kept where it passes every row within a tolerance of `1e-9 (1 + |γ|)`: the
+/// [`stage_vertices`] fallback). [`stage_fast`] finds the two extreme vertices directly and
+/// proves that the enumeration would pick them; where it cannot (near-parallel rows, a line
+/// within the tolerance of an extreme vertex, an empty or degenerate set), the enumeration runs.
+fn stage(c: &Coefficients, lim: &[f64], delta: f64, next_lo: f64, next_hi: f64) -> (f64, f64) {
+    let (hp, m) = stage_rows(c, lim, delta, next_lo, next_hi);
     let hp = &hp[..m];
-    let feasible = |x: f64, u: f64| {
-        hp.iter()
-            .all(|h| h[0] * x + h[1] * u <= h[2] + 1e-9 * (1.0 + h[2].abs()))
+    stage_fast(hp).unwrap_or_else(|| stage_vertices(hp))
+}
+
+/// The vertex of rows `i < j` as the enumeration computes it (the same operations, so the same
+/// bits).
+#[inline]
+fn vertex(hp: &[[f64; 3]], i: usize, j: usize) -> (f64, f64) {
+    let (a1, b1, c1) = (hp[i][0], hp[i][1], hp[i][2]);
+    let (a2, b2, c2) = (hp[j][0], hp[j][1], hp[j][2]);
+    let det = a1 * b2 - a2 * b1;
+    ((c1 * b2 - c2 * b1) / det, (a1 * c2 - a2 * c1) / det)
+}
+
+/// The enumeration's feasibility test of a vertex.
+#[inline]
+fn passes(h: &[f64; 3], x: f64, u: f64) -> bool {
+    h[0] * x + h[1] * u <= h[2] + 1e-9 * (1.0 + h[2].abs())
+}
+
+/// The stage programme by its structure (u eliminated): a row with `β > 0` bounds u from
+/// above by a line in x, one with `β < 0` from below; the feasible x are where the highest
+/// lower line is below the lowest upper line, so their ends are crossings of a lower and an
+/// upper row (a crossing bounds x from below where the two lines part towards +x), or `x = 0`.
+/// The extreme crossings are then certified: the enumeration keeps them (its own test), and no
+/// other vertex can pass its test beyond them. A vertex beyond `x₁` that passes must lie in
+/// the small triangle the two rows of `x₁` leave open within the tolerance (inside the box
+/// `dx × du` below); every other row's line keeps away from that box by a margin that covers
+/// the rounding of any vertex (all pairs of rows of different bands are well conditioned), so
+/// such a vertex would be the pair's own. None where the proof fails: the caller enumerates.
+fn stage_fast(hp: &[[f64; 3]]) -> Option<(f64, f64)> {
+    let m = hp.len();
+    let z = m - 1;
+    let bands = z / 2;
+    // Every pair of rows from different bands (and every row against x = 0) at an angle
+    // (sine ≥ 1e-6 in the 1-norm): their vertices are accurate to ~1e-10 of their size.
+    let mut finite = true;
+    for h in hp {
+        finite &= h[0].is_finite() && h[1].is_finite() && h[2].is_finite();
+    }
+    if !finite {
+        return None;
+    }
+    for p in 0..bands {
+        let (ap, bp) = (hp[2 * p][0], hp[2 * p][1]);
+        let np = ap.abs() + bp.abs();
+        if !(bp.abs() >= 1e-6 * np) {
+            return None;
+        }
+        for q in p + 1..bands {
+            let (aq, bq) = (hp[2 * q][0], hp[2 * q][1]);
+            if !((ap * bq - aq * bp).abs() >= 1e-6 * np * (aq.abs() + bq.abs())) {
+                return None;
+            }
+        }
+    }
+    // The extreme crossings of a lower and an upper row.
+    let (mut lo, mut lo_pair) = (f64::NEG_INFINITY, None);
+    let (mut hi, mut hi_pair) = (f64::INFINITY, None);
+    for i in 0..z {
+        let upper_i = hp[i][1] > 0.0;
+        for j in (i / 2 + 1) * 2..z {
+            if (hp[j][1] > 0.0) == upper_i {
+                continue;
+            }
+            let det = hp[i][0] * hp[j][1] - hp[j][0] * hp[i][1];
+            let x = (hp[i][2] * hp[j][1] - hp[j][2] * hp[i][1]) / det;
+            if (det > 0.0) == upper_i {
+                if x > lo {
+                    (lo, lo_pair) = (x, Some((i, j)));
+                }
+            } else if x < hi {
+                (hi, hi_pair) = (x, Some((i, j)));
+            }
+        }
+    }
+    let lo = match lo_pair {
+        Some((i, j)) if lo > 0.0 => {
+            certify(hp, i, j)?;
+            lo
+        }
+        _ => {
+            // x = 0 bounds the set: a vertex on it that the enumeration keeps makes its
+            // minimum ≤ 0, which it returns as +0 (its `max(0.0)`).
+            let mut best = (f64::NEG_INFINITY, z);
+            for (k, h) in hp[..z].iter().enumerate() {
+                if h[1] < 0.0 && h[2] / h[1] > best.0 {
+                    best = (h[2] / h[1], k);
+                }
+            }
+            let (x, u) = vertex(hp, best.1, z);
+            if best.1 == z || !hp.iter().all(|h| passes(h, x, u)) {
+                return None;
+            }
+            0.0
+        }
     };
+    let (i, j) = hi_pair?;
+    if !(hi > 0.0) {
+        return None;
+    }
+    certify(hp, i, j)?;
+    Some((lo, hi))
+}
+
+/// Some(()) where the vertex of rows `i < j` (a lower and an upper row) passes the
+/// enumeration's test and every other row's line keeps clear of the triangle beyond it that
+/// rows i and j leave open within the tolerance (see [`stage_fast`]).
+fn certify(hp: &[[f64; 3]], i: usize, j: usize) -> Option<()> {
+    let (x, u) = vertex(hp, i, j);
+    if !hp.iter().all(|h| passes(h, x, u)) {
+        return None;
+    }
+    let scale = x.abs() + u.abs();
+    // The tolerance (doubled, plus the test's rounding) of a row, in u at fixed x.
+    let widen = |h: &[f64; 3]| {
+        (2e-9 * (1.0 + h[2].abs()) + 1e-14 * (h[0].abs() + h[1].abs()) * scale) / h[1].abs()
+    };
+    let (ei, ej) = (widen(&hp[i]), widen(&hp[j]));
+    let (qi, qj) = (-hp[i][0] / hp[i][1], -hp[j][0] / hp[j][1]);
+    let dx = (ei + ej) / (qi - qj).abs();
+    let du = ei.max(ej) + qi.abs().max(qj.abs()) * dx;
+    if !(dx.is_finite() && du.is_finite()) {
+        return None;
+    }
+    for (k, h) in hp.iter().enumerate() {
+        if k == i || k == j {
+            continue;
+        }
+        let (na, nb) = (h[0].abs(), h[1].abs());
+        let slack = h[2] - (h[0] * x + h[1] * u);
+        let reach =
+            2.0 * (na * dx + nb * du) + 1e-8 * (1.0 + h[2].abs() + (na + nb) * (scale + dx + du));
+        if !(slack > reach) {
+            return None;
+        }
+    }
+    Some(())
+}
+
+/// `[min x, max x]` of the stage programme by enumerating the vertices of the feasible polygon
+/// (at most 2n + 3 lines): the definition [`stage_fast`] reproduces, and its fallback.
+fn stage_vertices(hp: &[[f64; 3]]) -> (f64, f64) {
+    let m = hp.len();
+    let feasible = |x: f64, u: f64| hp.iter().all(|h| passes(h, x, u));
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for i in 0..m {
         for j in i + 1..m {
@@ -333,5 +495,199 @@ fn stage(c: &Coefficients, lim: &[f64], delta: f64, next_lo: f64, next_hi: f64) 
             }
         }
     }
-    (lo.max(0.0), hi)
+    // `lo.max(0.0)` before, which compiled to `maxsd` and so gave +0 for a minimum of −0:
+    // written out, the same bits whatever the lowering.
+    (if lo > 0.0 { lo } else { 0.0 }, hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The stage as it was before the fast path (verbatim): the reference.
+    fn stage_reference(
+        c: &Coefficients,
+        lim: &[f64],
+        delta: f64,
+        next_lo: f64,
+        next_hi: f64,
+    ) -> (f64, f64) {
+        let mut hp = [[0.0f64; 3]; 2 * MAX_DOF + 3];
+        let mut m = 0;
+        for i in 0..c.n {
+            let (a, b, cc) = (c.a[i], c.b[i], c.c[i]);
+            hp[m] = [b, a, lim[i] - cc];
+            hp[m + 1] = [-b, -a, lim[i] + cc];
+            m += 2;
+        }
+        hp[m] = [1.0, 2.0 * delta, next_hi];
+        hp[m + 1] = [-1.0, -2.0 * delta, -next_lo];
+        hp[m + 2] = [-1.0, 0.0, 0.0];
+        m += 3;
+        let hp = &hp[..m];
+        let feasible = |x: f64, u: f64| {
+            hp.iter()
+                .all(|h| h[0] * x + h[1] * u <= h[2] + 1e-9 * (1.0 + h[2].abs()))
+        };
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..m {
+            for j in i + 1..m {
+                let (a1, b1, c1) = (hp[i][0], hp[i][1], hp[i][2]);
+                let (a2, b2, c2) = (hp[j][0], hp[j][1], hp[j][2]);
+                let det = a1 * b2 - a2 * b1;
+                if det.abs() < 1e-14 {
+                    continue;
+                }
+                let x = (c1 * b2 - c2 * b1) / det;
+                if x >= lo && x <= hi {
+                    continue;
+                }
+                let u = (a1 * c2 - a2 * c1) / det;
+                if x.is_finite() && u.is_finite() && feasible(x, u) {
+                    lo = lo.min(x);
+                    hi = hi.max(x);
+                }
+            }
+        }
+        (lo.max(0.0), hi)
+    }
+
+    /// A small deterministic generator (xorshift64*).
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.next()
+        }
+        fn pick(&mut self, k: usize) -> usize {
+            ((self.next() * k as f64) as usize).min(k - 1)
+        }
+    }
+
+    /// One programme: coefficients, limits, Δ, next set. `kind` picks a degenerate family.
+    fn programme(r: &mut Rng, kind: usize) -> (Coefficients, [f64; MAX_DOF], f64, f64, f64) {
+        let n = 1 + r.pick(MAX_DOF);
+        let mut c = Coefficients {
+            n,
+            ..Default::default()
+        };
+        let mut lim = [0.0; MAX_DOF];
+        for i in 0..n {
+            c.a[i] = r.range(-2.0, 2.0);
+            c.b[i] = r.range(-1.0, 1.0);
+            c.c[i] = r.range(-3.0, 3.0);
+            lim[i] = r.range(0.5, 5.0);
+        }
+        let delta = r.range(1e-3, 2e-2);
+        let mut next_lo = if r.next() < 0.5 {
+            0.0
+        } else {
+            r.range(0.0, 5.0)
+        };
+        let mut next_hi = next_lo + r.range(0.0, 20.0);
+        let j = r.pick(n);
+        match kind {
+            // a joint without lever on u (a zero-inertia point), or nearly so.
+            1 => {
+                c.a[j] = if r.next() < 0.5 {
+                    0.0
+                } else {
+                    r.range(-1e-9, 1e-9)
+                }
+            }
+            // two joints' rows parallel (exactly, or scaled by rounding).
+            2 if n > 1 => {
+                let k = (j + 1) % n;
+                let f = r.range(-3.0, 3.0);
+                c.a[k] = f * c.a[j];
+                c.b[k] = f * c.b[j];
+            }
+            // a joint's rows parallel to the next set's band (a = 2Δ b).
+            3 => c.a[j] = 2.0 * delta * c.b[j],
+            // empty sets: a next set beyond reach, an inverted one, or no torque to spare.
+            4 => match r.pick(3) {
+                0 => (next_lo, next_hi) = (1e3, 2e3),
+                1 => (next_lo, next_hi) = (next_hi + 1.0, next_lo),
+                _ => {
+                    lim[j] = 1e-3;
+                    c.c[j] = 2.0;
+                }
+            },
+            // the next set a point (the end: {0}, or elsewhere).
+            5 => {
+                next_lo = if r.next() < 0.5 {
+                    0.0
+                } else {
+                    r.range(0.0, 5.0)
+                };
+                next_hi = next_lo;
+            }
+            // three lines through one vertex: joint j's upper row through the crossing of
+            // another joint's row and the next set's upper edge (ties in the enumeration).
+            6 if n > 1 => {
+                let k = (j + 1) % n;
+                let (x, u) = vertex(
+                    &[
+                        [c.b[k], c.a[k], lim[k] - c.c[k]],
+                        [1.0, 2.0 * delta, next_hi],
+                    ],
+                    0,
+                    1,
+                );
+                c.c[j] = lim[j] - c.b[j] * x - c.a[j] * u;
+            }
+            // the MVC's wide band.
+            7 => (next_lo, next_hi) = (-1e9, 1e9),
+            // a joint's row through the origin (a vertex on x = 0 shared by three lines).
+            8 => c.c[j] = lim[j],
+            _ => {}
+        }
+        (c, lim, delta, next_lo, next_hi)
+    }
+
+    #[test]
+    fn stage_is_the_vertex_enumeration_to_the_bit() {
+        let mut r = Rng(0x9e37_79b9_7f4a_7c15);
+        let kinds = 9;
+        let per_kind = 40_000;
+        for kind in 0..kinds {
+            let mut fast = 0usize;
+            let mut nonempty = 0usize;
+            for case in 0..per_kind {
+                let (c, lim, delta, next_lo, next_hi) = programme(&mut r, kind);
+                let want = stage_reference(&c, &lim, delta, next_lo, next_hi);
+                let got = stage(&c, &lim, delta, next_lo, next_hi);
+                assert!(
+                    got.0.to_bits() == want.0.to_bits() && got.1.to_bits() == want.1.to_bits(),
+                    "kind {kind} case {case}: {got:?} against the enumeration's {want:?} \
+                     ({c:?}, lim {lim:?}, Δ {delta}, next [{next_lo}, {next_hi}])"
+                );
+                let (hp, m) = stage_rows(&c, &lim, delta, next_lo, next_hi);
+                if want.0 <= want.1 {
+                    nonempty += 1;
+                }
+                if let Some(f) = stage_fast(&hp[..m]) {
+                    fast += 1;
+                    assert_eq!(
+                        (f.0.to_bits(), f.1.to_bits()),
+                        (want.0.to_bits(), want.1.to_bits()),
+                        "kind {kind} case {case}: the fast path's {f:?} against {want:?}"
+                    );
+                }
+            }
+            eprintln!("kind {kind}: fast path {fast} of {per_kind} ({nonempty} non-empty)");
+            if kind == 0 {
+                // Random programmes: the fast path answers nearly every non-empty one.
+                assert!(
+                    fast as f64 >= 0.95 * nonempty as f64,
+                    "the fast path answered {fast} of {nonempty} non-empty programmes"
+                );
+            }
+        }
+    }
 }
