@@ -192,22 +192,28 @@ impl ControllableSets {
             c.c[j] += shift.c[j];
         }
         let (next_lo, next_hi) = next;
+        // Every programme of the node has the same rows' directions: one programme, the
+        // right-hand sides per call.
+        let program = StageProgram::new(&c, delta);
+        let mut gamma = [0.0; MAX_ROWS];
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
         let mut robust = false;
         if let Some(r) = reserve {
             for o in &r.offsets[..r.count] {
-                let mut shifted = c;
-                for (j, v) in shifted.c[..c.n].iter_mut().enumerate() {
-                    *v += o[j];
-                }
-                let (l, h) = stage(&shifted, lim, delta, next_lo, next_hi);
+                program.gamma(&c, Some(o), lim, next_lo, next_hi, &mut gamma);
+                let (l, h) = program.solve(&gamma);
                 lo = lo.max(l);
                 hi = hi.min(h);
                 robust = true;
+                if lo > hi {
+                    // Empty already: the other offsets cannot refill it.
+                    break;
+                }
             }
         }
         if !robust || lo > hi {
-            (lo, hi) = stage(&c, lim, delta, next_lo, next_hi);
+            program.gamma(&c, None, lim, next_lo, next_hi, &mut gamma);
+            (lo, hi) = program.solve(&gamma);
         }
         if lo > hi {
             // Empty even without the reserve (the MVC clip below would turn it into the
@@ -216,8 +222,14 @@ impl ControllableSets {
         }
         if mvc_margin > 0.0 {
             // The curve itself: the stage without the next set (a wide band instead).
-            let (_, mvc) = stage(&c, lim, delta, -1e9, 1e9);
-            hi = hi.min((1.0 - mvc_margin) * mvc).max(lo);
+            program.gamma(&c, None, lim, -1e9, 1e9, &mut gamma);
+            // Where the curve is known to reach above hi / (1 − ε), the clip changes nothing.
+            let clear =
+                matches!(program.reached_max(&gamma), Some(x) if (1.0 - mvc_margin) * x > hi);
+            if !(clear && hi > lo) {
+                let (_, mvc) = program.solve(&gamma);
+                hi = hi.min((1.0 - mvc_margin) * mvc).max(lo);
+            }
         }
         if lo > hi {
             return (fallback, fallback);
@@ -293,9 +305,13 @@ fn interpolate(s: &[f64], v: &[f64], at: f64) -> f64 {
 /// Rows of the stage programme, at most 2n + 3.
 const MAX_ROWS: usize = 2 * MAX_DOF + 3;
 
-/// The stage programme's half-planes `α x + β u ≤ γ`, as `[α, β, γ]`: per joint the two rows
+/// Crossings of a lower and an upper row from different bands, at most 2 per pair of bands.
+const MAX_PAIRS: usize = (MAX_DOF + 1) * MAX_DOF;
+
+/// The stage programme's half-planes `α x + β u ≤ γ` (`[α, β, γ]`): per joint the two rows
 /// of its band (`2i`, `2i + 1`, parallel), then the two rows of the next set's band, then
 /// `x ≥ 0` (the last row). Returns the rows and their count.
+#[cfg(test)]
 fn stage_rows(
     c: &Coefficients,
     lim: &[f64],
@@ -303,176 +319,292 @@ fn stage_rows(
     next_lo: f64,
     next_hi: f64,
 ) -> ([[f64; 3]; MAX_ROWS], usize) {
+    let program = StageProgram::new(c, delta);
+    let mut gamma = [0.0; MAX_ROWS];
+    program.gamma(c, None, lim, next_lo, next_hi, &mut gamma);
     let mut hp = [[0.0f64; 3]; MAX_ROWS];
-    let mut m = 0;
-    for i in 0..c.n {
-        let (a, b, cc) = (c.a[i], c.b[i], c.c[i]);
-        hp[m] = [b, a, lim[i] - cc];
-        hp[m + 1] = [-b, -a, lim[i] + cc];
-        m += 2;
+    for k in 0..program.m {
+        hp[k] = [program.alpha[k], program.beta[k], gamma[k]];
     }
-    hp[m] = [1.0, 2.0 * delta, next_hi];
-    hp[m + 1] = [-1.0, -2.0 * delta, -next_lo];
-    hp[m + 2] = [-1.0, 0.0, 0.0];
-    m += 3;
-    (hp, m)
+    (hp, program.m)
 }
 
 /// `[min x, max x]` of the stage programme: half-planes `α x + β u ≤ γ` from the joint rows,
-/// `K⁻_{next} ≤ x + 2Δu ≤ K⁺_{next}` and `x ≥ 0`. Empty: `(+∞, −∞)`.
-///
-/// The result is, to the bit, that of enumerating every vertex of the polygon (every pair of
-/// lines, kept where it passes every row within a tolerance of `1e-9 (1 + |γ|)`: the
-/// [`stage_vertices`] fallback). [`stage_fast`] finds the two extreme vertices directly and
-/// proves that the enumeration would pick them; where it cannot (near-parallel rows, a line
-/// within the tolerance of an extreme vertex, an empty or degenerate set), the enumeration runs.
+/// `K⁻_{next} ≤ x + 2Δu ≤ K⁺_{next}` and `x ≥ 0`. Empty: `(+∞, −∞)`. See [`StageProgram`].
 fn stage(c: &Coefficients, lim: &[f64], delta: f64, next_lo: f64, next_hi: f64) -> (f64, f64) {
-    let (hp, m) = stage_rows(c, lim, delta, next_lo, next_hi);
-    let hp = &hp[..m];
-    stage_fast(hp).unwrap_or_else(|| stage_vertices(hp))
+    let program = StageProgram::new(c, delta);
+    let mut gamma = [0.0; MAX_ROWS];
+    program.gamma(c, None, lim, next_lo, next_hi, &mut gamma);
+    program.solve(&gamma)
 }
 
-/// The vertex of rows `i < j` as the enumeration computes it (the same operations, so the same
-/// bits).
-#[inline]
-fn vertex(hp: &[[f64; 3]], i: usize, j: usize) -> (f64, f64) {
-    let (a1, b1, c1) = (hp[i][0], hp[i][1], hp[i][2]);
-    let (a2, b2, c2) = (hp[j][0], hp[j][1], hp[j][2]);
-    let det = a1 * b2 - a2 * b1;
-    ((c1 * b2 - c2 * b1) / det, (a1 * c2 - a2 * c1) / det)
+/// The rows' directions `(α, β)` of a node's stage programmes, and what follows from them
+/// alone: the calls of one node (each reserve offset, without it, the MVC) differ only in
+/// `γ`, so they share it.
+///
+/// [`solve`](Self::solve)'s result is, to the bit, that of enumerating every vertex of the
+/// polygon (every pair of lines, kept where it passes every row within a tolerance of
+/// `1e-9 (1 + |γ|)`: [`stage_vertices`]). It eliminates u instead: a row with `β > 0` bounds u
+/// from above by a line in x, one with `β < 0` from below; the feasible x are where the highest
+/// lower line is below the lowest upper line, so the set's ends are crossings of a lower and an
+/// upper row (a crossing bounds x from below where the two lines part towards +x) or x = 0.
+/// The extreme crossings are then certified ([`certify`](Self::certify)): the enumeration
+/// keeps them (its own test), and no other vertex can pass its test beyond them. Where the
+/// proof fails (near-parallel rows, a line within the tolerance of an extreme vertex, an empty
+/// or degenerate set), it enumerates.
+struct StageProgram {
+    m: usize,
+    alpha: [f64; MAX_ROWS],
+    beta: [f64; MAX_ROWS],
+    /// `|α| + |β|` per row.
+    norm: [f64; MAX_ROWS],
+    /// Every pair of rows from different bands (and every row against x = 0) at an angle:
+    /// sine ≥ 1e-6 in the 1-norm, so that their vertices are accurate to ~1e-10 of their size.
+    conditioned: bool,
+    /// The lower/upper crossings: rows `i < j`, the enumeration's determinant, and whether
+    /// the crossing bounds x from below.
+    pairs: [(usize, usize, f64, bool); MAX_PAIRS],
+    npairs: usize,
+    /// The rows with `β < 0` (lower bounds of u), x = 0 excluded.
+    lower_rows: [usize; MAX_ROWS],
+    nlower: usize,
 }
 
-/// The enumeration's feasibility test of a vertex.
-#[inline]
-fn passes(h: &[f64; 3], x: f64, u: f64) -> bool {
-    h[0] * x + h[1] * u <= h[2] + 1e-9 * (1.0 + h[2].abs())
-}
-
-/// The stage programme by its structure (u eliminated): a row with `β > 0` bounds u from
-/// above by a line in x, one with `β < 0` from below; the feasible x are where the highest
-/// lower line is below the lowest upper line, so their ends are crossings of a lower and an
-/// upper row (a crossing bounds x from below where the two lines part towards +x), or `x = 0`.
-/// The extreme crossings are then certified: the enumeration keeps them (its own test), and no
-/// other vertex can pass its test beyond them. A vertex beyond `x₁` that passes must lie in
-/// the small triangle the two rows of `x₁` leave open within the tolerance (inside the box
-/// `dx × du` below); every other row's line keeps away from that box by a margin that covers
-/// the rounding of any vertex (all pairs of rows of different bands are well conditioned), so
-/// such a vertex would be the pair's own. None where the proof fails: the caller enumerates.
-fn stage_fast(hp: &[[f64; 3]]) -> Option<(f64, f64)> {
-    let m = hp.len();
-    let z = m - 1;
-    let bands = z / 2;
-    // Every pair of rows from different bands (and every row against x = 0) at an angle
-    // (sine ≥ 1e-6 in the 1-norm): their vertices are accurate to ~1e-10 of their size.
-    let mut finite = true;
-    for h in hp {
-        finite &= h[0].is_finite() && h[1].is_finite() && h[2].is_finite();
+impl StageProgram {
+    fn new(c: &Coefficients, delta: f64) -> Self {
+        let mut p = StageProgram {
+            m: 2 * c.n + 3,
+            alpha: [0.0; MAX_ROWS],
+            beta: [0.0; MAX_ROWS],
+            norm: [0.0; MAX_ROWS],
+            conditioned: true,
+            pairs: [(0, 0, 0.0, false); MAX_PAIRS],
+            npairs: 0,
+            lower_rows: [0; MAX_ROWS],
+            nlower: 0,
+        };
+        // Rows past m stay 0 = 0 · x + 0 · u ≤ γ = 1 (see `gamma`): always met, always clear.
+        for i in 0..c.n {
+            let (a, b) = (c.a[i], c.b[i]);
+            (p.alpha[2 * i], p.beta[2 * i]) = (b, a);
+            (p.alpha[2 * i + 1], p.beta[2 * i + 1]) = (-b, -a);
+        }
+        let z = p.m - 1;
+        (p.alpha[z - 2], p.beta[z - 2]) = (1.0, 2.0 * delta);
+        (p.alpha[z - 1], p.beta[z - 1]) = (-1.0, -2.0 * delta);
+        (p.alpha[z], p.beta[z]) = (-1.0, 0.0);
+        for k in 0..MAX_ROWS {
+            p.norm[k] = p.alpha[k].abs() + p.beta[k].abs();
+        }
+        let bands = z / 2;
+        let mut conditioned = true;
+        for q in 0..bands {
+            let (aq, bq, nq) = (p.alpha[2 * q], p.beta[2 * q], p.norm[2 * q]);
+            conditioned &= bq.abs() >= 1e-6 * nq && bq != 0.0 && nq.is_finite();
+            // Of the band's two rows, the one with β < 0 bounds u from below.
+            p.lower_rows[q] = if bq < 0.0 { 2 * q } else { 2 * q + 1 };
+            for r in q + 1..bands {
+                let (ar, br) = (p.alpha[2 * r], p.beta[2 * r]);
+                // The enumeration's determinant of rows 2q and 2r; of the other three pairs
+                // of the two bands it is ± this, exactly (the rows are negations).
+                let det = aq * br - ar * bq;
+                conditioned &= det.abs() >= 1e-6 * nq * p.norm[2 * r];
+                // The two pairs of a lower and an upper row; one bounds x from below (where
+                // the lines part towards +x), the other from above.
+                let same = (bq > 0.0) == (br > 0.0);
+                let (j0, j1) = if same {
+                    (2 * r + 1, 2 * r)
+                } else {
+                    (2 * r, 2 * r + 1)
+                };
+                let d0 = if same { -det } else { det };
+                p.pairs[p.npairs] = (2 * q, j0, d0, (d0 > 0.0) == (bq > 0.0));
+                p.pairs[p.npairs + 1] = (2 * q + 1, j1, d0, (d0 > 0.0) == (bq < 0.0));
+                p.npairs += 2;
+            }
+        }
+        p.nlower = bands;
+        p.conditioned = conditioned;
+        p
     }
-    if !finite {
-        return None;
+
+    /// The rows' `γ` under `lim` for coefficients `c` (whose `a`, `b` made this programme),
+    /// their torques shifted by `offset`, and the next set `[next_lo, next_hi]`: the same
+    /// operations as the rows were built with before, so the same bits.
+    fn gamma(
+        &self,
+        c: &Coefficients,
+        offset: Option<&[f64; MAX_DOF]>,
+        lim: &[f64],
+        next_lo: f64,
+        next_hi: f64,
+        gamma: &mut [f64; MAX_ROWS],
+    ) {
+        for i in 0..c.n {
+            let cc = match offset {
+                Some(o) => c.c[i] + o[i],
+                None => c.c[i],
+            };
+            gamma[2 * i] = lim[i] - cc;
+            gamma[2 * i + 1] = lim[i] + cc;
+        }
+        let z = self.m - 1;
+        gamma[z - 2] = next_hi;
+        gamma[z - 1] = -next_lo;
+        gamma[z] = 0.0;
+        for g in &mut gamma[self.m..] {
+            *g = 1.0;
+        }
     }
-    for p in 0..bands {
-        let (ap, bp) = (hp[2 * p][0], hp[2 * p][1]);
-        let np = ap.abs() + bp.abs();
-        if !(bp.abs() >= 1e-6 * np) {
+
+    /// `[min x, max x]` of the programme with right-hand sides `gamma`.
+    fn solve(&self, gamma: &[f64; MAX_ROWS]) -> (f64, f64) {
+        self.solve_fast(gamma)
+            .unwrap_or_else(|| self.enumerate(gamma))
+    }
+
+    fn enumerate(&self, gamma: &[f64; MAX_ROWS]) -> (f64, f64) {
+        let mut hp = [[0.0f64; 3]; MAX_ROWS];
+        for k in 0..self.m {
+            hp[k] = [self.alpha[k], self.beta[k], gamma[k]];
+        }
+        stage_vertices(&hp[..self.m])
+    }
+
+    /// The certified extreme crossings, or None (the caller enumerates).
+    fn solve_fast(&self, gamma: &[f64; MAX_ROWS]) -> Option<(f64, f64)> {
+        if !self.conditioned {
             return None;
         }
-        for q in p + 1..bands {
-            let (aq, bq) = (hp[2 * q][0], hp[2 * q][1]);
-            if !((ap * bq - aq * bp).abs() >= 1e-6 * np * (aq.abs() + bq.abs())) {
-                return None;
-            }
+        let m = self.m;
+        let z = m - 1;
+        let mut finite = true;
+        for g in gamma {
+            finite &= g.is_finite();
         }
-    }
-    // The extreme crossings of a lower and an upper row.
-    let (mut lo, mut lo_pair) = (f64::NEG_INFINITY, None);
-    let (mut hi, mut hi_pair) = (f64::INFINITY, None);
-    for i in 0..z {
-        let upper_i = hp[i][1] > 0.0;
-        for j in (i / 2 + 1) * 2..z {
-            if (hp[j][1] > 0.0) == upper_i {
-                continue;
-            }
-            let det = hp[i][0] * hp[j][1] - hp[j][0] * hp[i][1];
-            let x = (hp[i][2] * hp[j][1] - hp[j][2] * hp[i][1]) / det;
-            if (det > 0.0) == upper_i {
+        if !finite {
+            return None;
+        }
+        let (mut lo, mut lo_pair) = (f64::NEG_INFINITY, usize::MAX);
+        let (mut hi, mut hi_pair) = (f64::INFINITY, usize::MAX);
+        for (p, &(i, j, det, lower)) in self.pairs[..self.npairs].iter().enumerate() {
+            let x = (gamma[i] * self.beta[j] - gamma[j] * self.beta[i]) / det;
+            if lower {
                 if x > lo {
-                    (lo, lo_pair) = (x, Some((i, j)));
+                    (lo, lo_pair) = (x, p);
                 }
             } else if x < hi {
-                (hi, hi_pair) = (x, Some((i, j)));
+                (hi, hi_pair) = (x, p);
             }
         }
-    }
-    let lo = match lo_pair {
-        Some((i, j)) if lo > 0.0 => {
-            certify(hp, i, j)?;
+        let lo = if lo_pair != usize::MAX && lo > 0.0 {
+            self.certify(gamma, lo_pair, lo)?;
             lo
-        }
-        _ => {
+        } else {
             // x = 0 bounds the set: a vertex on it that the enumeration keeps makes its
-            // minimum ≤ 0, which it returns as +0 (its `max(0.0)`).
-            let mut best = (f64::NEG_INFINITY, z);
-            for (k, h) in hp[..z].iter().enumerate() {
-                if h[1] < 0.0 && h[2] / h[1] > best.0 {
-                    best = (h[2] / h[1], k);
+            // minimum ≤ 0, which it returns as +0.
+            // The highest lower row at x = 0 (β < 0: u ≥ γ/β; compared without dividing).
+            let mut k = usize::MAX;
+            for &r in &self.lower_rows[..self.nlower] {
+                if k == usize::MAX || gamma[r] * self.beta[k] > gamma[k] * self.beta[r] {
+                    k = r;
                 }
             }
-            let (x, u) = vertex(hp, best.1, z);
-            if best.1 == z || !hp.iter().all(|h| passes(h, x, u)) {
+            if k == usize::MAX || self.passes_vertex(gamma, k, z).is_none() {
                 return None;
             }
             0.0
-        }
-    };
-    let (i, j) = hi_pair?;
-    if !(hi > 0.0) {
-        return None;
-    }
-    certify(hp, i, j)?;
-    Some((lo, hi))
-}
-
-/// Some(()) where the vertex of rows `i < j` (a lower and an upper row) passes the
-/// enumeration's test and every other row's line keeps clear of the triangle beyond it that
-/// rows i and j leave open within the tolerance (see [`stage_fast`]).
-fn certify(hp: &[[f64; 3]], i: usize, j: usize) -> Option<()> {
-    let (x, u) = vertex(hp, i, j);
-    if !hp.iter().all(|h| passes(h, x, u)) {
-        return None;
-    }
-    let scale = x.abs() + u.abs();
-    // The tolerance (doubled, plus the test's rounding) of a row, in u at fixed x.
-    let widen = |h: &[f64; 3]| {
-        (2e-9 * (1.0 + h[2].abs()) + 1e-14 * (h[0].abs() + h[1].abs()) * scale) / h[1].abs()
-    };
-    let (ei, ej) = (widen(&hp[i]), widen(&hp[j]));
-    let (qi, qj) = (-hp[i][0] / hp[i][1], -hp[j][0] / hp[j][1]);
-    let dx = (ei + ej) / (qi - qj).abs();
-    let du = ei.max(ej) + qi.abs().max(qj.abs()) * dx;
-    if !(dx.is_finite() && du.is_finite()) {
-        return None;
-    }
-    for (k, h) in hp.iter().enumerate() {
-        if k == i || k == j {
-            continue;
-        }
-        let (na, nb) = (h[0].abs(), h[1].abs());
-        let slack = h[2] - (h[0] * x + h[1] * u);
-        let reach =
-            2.0 * (na * dx + nb * du) + 1e-8 * (1.0 + h[2].abs() + (na + nb) * (scale + dx + du));
-        if !(slack > reach) {
+        };
+        if hi_pair == usize::MAX || !(hi > 0.0) {
             return None;
         }
+        self.certify(gamma, hi_pair, hi)?;
+        Some((lo, hi))
     }
-    Some(())
+
+    /// Some(x) where the enumeration's vertex of rows `i < j` passes its test (so that its
+    /// minimum is at most x and its maximum at least x).
+    fn passes_vertex(&self, gamma: &[f64; MAX_ROWS], i: usize, j: usize) -> Option<f64> {
+        let det = self.alpha[i] * self.beta[j] - self.alpha[j] * self.beta[i];
+        if !(det.abs() >= 1e-14) {
+            return None;
+        }
+        let x = (gamma[i] * self.beta[j] - gamma[j] * self.beta[i]) / det;
+        let u = (self.alpha[i] * gamma[j] - self.alpha[j] * gamma[i]) / det;
+        let mut pass = x.is_finite() && u.is_finite();
+        for r in 0..MAX_ROWS {
+            pass &=
+                self.alpha[r] * x + self.beta[r] * u <= gamma[r] + 1e-9 * (1.0 + gamma[r].abs());
+        }
+        pass.then_some(x)
+    }
+
+    /// A value the programme's maximum (as [`solve`](Self::solve) gives it) is known to reach:
+    /// the lowest crossing that bounds x from above, where the enumeration keeps its vertex.
+    /// None where that is not shown (cheaper than solving: no certificate).
+    fn reached_max(&self, gamma: &[f64; MAX_ROWS]) -> Option<f64> {
+        if !self.conditioned {
+            return None;
+        }
+        let (mut hi, mut hi_pair) = (f64::INFINITY, usize::MAX);
+        for (p, &(i, j, det, lower)) in self.pairs[..self.npairs].iter().enumerate() {
+            if !lower {
+                let x = (gamma[i] * self.beta[j] - gamma[j] * self.beta[i]) / det;
+                if x < hi {
+                    (hi, hi_pair) = (x, p);
+                }
+            }
+        }
+        let &(i, j, _, _) = self.pairs.get(hi_pair)?;
+        self.passes_vertex(gamma, i, j)
+    }
+
+    /// Some(()) where the vertex of crossing `p` (at `x`) passes the enumeration's test and
+    /// every other row's line keeps clear of the triangle beyond it that its two rows leave
+    /// open within the tolerance: a vertex beyond x that passes the test must lie in that
+    /// triangle (inside the box `dx × du` below), and a line that keeps away from the box by
+    /// a margin covering the rounding of any vertex (every pair of rows is well conditioned)
+    /// holds none of its vertices, so such a vertex could only be the pair's own.
+    fn certify(&self, gamma: &[f64; MAX_ROWS], p: usize, x: f64) -> Option<()> {
+        let (i, j, det, _) = self.pairs[p];
+        let u = (self.alpha[i] * gamma[j] - self.alpha[j] * gamma[i]) / det;
+        let scale = x.abs() + u.abs();
+        // The tolerance (doubled, plus the test's rounding) of a row, in u at fixed x.
+        let widen = |k: usize| {
+            (2e-9 * (1.0 + gamma[k].abs()) + 1e-14 * self.norm[k] * scale) / self.beta[k].abs()
+        };
+        let (ei, ej) = (widen(i), widen(j));
+        // The slopes of the two rows' lines (u over x).
+        let (qi, qj) = (-self.alpha[i] / self.beta[i], -self.alpha[j] / self.beta[j]);
+        let dx = (ei + ej) / (qi - qj).abs();
+        let du = ei.max(ej) + qi.abs().max(qj.abs()) * dx;
+        if !(dx.is_finite() && du.is_finite() && det.abs() >= 1e-14) {
+            return None;
+        }
+        // A row's line reaches no farther into the box than `(|α| + |β|) · reach` (its
+        // clearance), plus the rounding margin of any vertex near it.
+        let reach = 2.0 * dx.max(du) + 1e-8 * (scale + dx + du);
+        let pass = |k: usize, f: f64| f <= gamma[k] + 1e-9 * (1.0 + gamma[k].abs());
+        let mut ok = pass(i, self.alpha[i] * x + self.beta[i] * u)
+            && pass(j, self.alpha[j] * x + self.beta[j] * u);
+        for k in 0..MAX_ROWS {
+            let g = gamma[k];
+            let f = self.alpha[k] * x + self.beta[k] * u;
+            // Clear of the box (and so also within the enumeration's test: f < g).
+            ok &= k == i || k == j || g - f > self.norm[k] * reach + 1e-8 * (1.0 + g.abs());
+        }
+        ok.then_some(())
+    }
 }
 
 /// `[min x, max x]` of the stage programme by enumerating the vertices of the feasible polygon
-/// (at most 2n + 3 lines): the definition [`stage_fast`] reproduces, and its fallback.
+/// (at most 2n + 3 lines): the definition [`StageProgram::solve`] reproduces, and its fallback.
 fn stage_vertices(hp: &[[f64; 3]]) -> (f64, f64) {
     let m = hp.len();
-    let feasible = |x: f64, u: f64| hp.iter().all(|h| passes(h, x, u));
+    let feasible = |x: f64, u: f64| {
+        hp.iter()
+            .all(|h| h[0] * x + h[1] * u <= h[2] + 1e-9 * (1.0 + h[2].abs()))
+    };
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for i in 0..m {
         for j in i + 1..m {
@@ -631,20 +763,23 @@ mod tests {
             // another joint's row and the next set's upper edge (ties in the enumeration).
             6 if n > 1 => {
                 let k = (j + 1) % n;
-                let (x, u) = vertex(
-                    &[
-                        [c.b[k], c.a[k], lim[k] - c.c[k]],
-                        [1.0, 2.0 * delta, next_hi],
-                    ],
-                    0,
-                    1,
-                );
+                // b_k x + a_k u = lim_k − c_k and x + 2Δ u = next_hi.
+                let det = c.b[k] * 2.0 * delta - c.a[k];
+                let x = ((lim[k] - c.c[k]) * 2.0 * delta - next_hi * c.a[k]) / det;
+                let u = (c.b[k] * next_hi - (lim[k] - c.c[k])) / det;
                 c.c[j] = lim[j] - c.b[j] * x - c.a[j] * u;
             }
             // the MVC's wide band.
             7 => (next_lo, next_hi) = (-1e9, 1e9),
             // a joint's row through the origin (a vertex on x = 0 shared by three lines).
             8 => c.c[j] = lim[j],
+            // tiny coefficients (determinants below the enumeration's 1e-14).
+            9 => {
+                for i in 0..n {
+                    c.a[i] *= 1e-8;
+                    c.b[i] *= 1e-8;
+                }
+            }
             _ => {}
         }
         (c, lim, delta, next_lo, next_hi)
@@ -653,7 +788,7 @@ mod tests {
     #[test]
     fn stage_is_the_vertex_enumeration_to_the_bit() {
         let mut r = Rng(0x9e37_79b9_7f4a_7c15);
-        let kinds = 9;
+        let kinds = 10;
         let per_kind = 40_000;
         for kind in 0..kinds {
             let mut fast = 0usize;
@@ -667,11 +802,26 @@ mod tests {
                     "kind {kind} case {case}: {got:?} against the enumeration's {want:?} \
                      ({c:?}, lim {lim:?}, Δ {delta}, next [{next_lo}, {next_hi}])"
                 );
+                let program = StageProgram::new(&c, delta);
+                let mut gamma = [0.0; MAX_ROWS];
+                program.gamma(&c, None, &lim, next_lo, next_hi, &mut gamma);
                 let (hp, m) = stage_rows(&c, &lim, delta, next_lo, next_hi);
+                assert_eq!(
+                    stage_vertices(&hp[..m]).0.to_bits(),
+                    want.0.to_bits(),
+                    "the enumeration"
+                );
                 if want.0 <= want.1 {
                     nonempty += 1;
                 }
-                if let Some(f) = stage_fast(&hp[..m]) {
+                if let Some(x) = program.reached_max(&gamma) {
+                    assert!(
+                        x <= want.1,
+                        "kind {kind} case {case}: reached {x} above the maximum {}",
+                        want.1
+                    );
+                }
+                if let Some(f) = program.solve_fast(&gamma) {
                     fast += 1;
                     assert_eq!(
                         (f.0.to_bits(), f.1.to_bits()),
