@@ -515,7 +515,7 @@ impl StageProgram {
             }
             0.0
         };
-        if hi_pair == usize::MAX || !(hi > 0.0) {
+        if hi_pair == usize::MAX || hi.is_nan() || hi <= 0.0 {
             return None;
         }
         self.certify(gamma, hi_pair, hi)?;
@@ -526,7 +526,7 @@ impl StageProgram {
     /// minimum is at most x and its maximum at least x).
     fn passes_vertex(&self, gamma: &[f64; MAX_ROWS], i: usize, j: usize) -> Option<f64> {
         let det = self.alpha[i] * self.beta[j] - self.alpha[j] * self.beta[i];
-        if !(det.abs() >= 1e-14) {
+        if det.is_nan() || det.abs() < 1e-14 {
             return None;
         }
         let x = (gamma[i] * self.beta[j] - gamma[j] * self.beta[i]) / det;
