@@ -591,7 +591,7 @@ impl StageProgram {
             let g = gamma[k];
             let f = self.alpha[k] * x + self.beta[k] * u;
             // Clear of the box (and so also within the enumeration's test: f < g).
-            ok &= k == i || k == j || g - f > self.norm[k] * reach + 1e-8 * (1.0 + g.abs());
+            ok &= (k == i) | (k == j) | (g - f > self.norm[k] * reach + 1e-8 * (1.0 + g.abs()));
         }
         ok.then_some(())
     }
