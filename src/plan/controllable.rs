@@ -2,7 +2,8 @@
 //! `x = ṡ²`, `u = s̈` and `x_{i+1} = x_i + 2 Δ_i u`, the set `K_i = [K_i⁻, K_i⁺]` of the `x` at
 //! `s_i` from which the end can still be reached at rest within the torque limits. Backward
 //! from `K_N = {0}`: `K_i = { x ≥ 0 : ∃ u, lo ≤ a u + b x + c ≤ hi, x + 2 Δ_i u ∈ K_{i+1} }`, two
-//! 2-variable linear programmes per node. A state with `ṡ² > K⁺(s)` can no longer stop at the
+//! 2-variable linear programmes per node (solved by their structure, [`StageProgram`], to the
+//! bit what enumerating the polygon's vertices gives). A state with `ṡ² > K⁺(s)` can no longer stop at the
 //! end within the limits: the quantity a robust tracker keeps a margin from.
 //!
 //! `margin` shrinks every limit to `(1 − margin)` of itself before the sets are computed: a
