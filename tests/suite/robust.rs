@@ -338,7 +338,10 @@ fn bad_keys_are_named() {
         ("omega = 60\nrest_band_m = 0.01", "rest_band_m"),
         ("omega = 60\nreserve_min = -0.1", "reserve_min"),
         ("omega = 60\nreserve_min = 0.6", "reserve_min"),
-        ("omega = 60\nreserve_accel = 0.2\nreserve_min = 0.3", "reserve_min"),
+        (
+            "omega = 60\nreserve_accel = 0.2\nreserve_min = 0.3",
+            "reserve_min",
+        ),
         ("omega = 60\nreserve_doubt = 0", "reserve_doubt"),
         ("omega = 60\nreserve_hold = -1", "reserve_hold"),
         ("omega = 60\ninterval_ends = 1", "interval_ends"),
