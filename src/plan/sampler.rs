@@ -185,6 +185,32 @@ impl<'a> Sampler<'a> {
         Ok(dtheta)
     }
 
+    /// `θ'(s)` and `θ''(s)` at a known on-path configuration `θ(s)`, exactly (not by
+    /// differences): `θ' = H e_s` ([`dtheta_at`](Self::dtheta_at)) and
+    /// `θ'' = −H J̇θ̇` at unit path speed ([`PathDynamics::on_path_at_unit_speed`]: the path
+    /// map's `J1` and bias `J̇1 ṗ`, the arm's `J2` and `J̇2 θ'`), on the smooth piece of the path
+    /// that holds s. The verification replay's derivatives; no coefficients.
+    pub(crate) fn derivatives_at(
+        &mut self,
+        s: f64,
+        theta: &[f64; MAX_DOF],
+    ) -> Result<([f64; MAX_DOF], [f64; MAX_DOF]), PlanError> {
+        let n = self.n;
+        let dtheta = self.dtheta_at(s, theta)?;
+        let mut ddtheta = [0.0; MAX_DOF];
+        self.dynm
+            .on_path_at_unit_speed(
+                self.path,
+                self.chain,
+                &mut self.data,
+                &dtheta[..n],
+                &self.unit_limits[..n],
+                Some(&mut ddtheta[..n]),
+            )
+            .map_err(|e| dynamics_error(e, s))?;
+        Ok((dtheta, ddtheta))
+    }
+
     /// Coefficients at a known on-path configuration θ(s).
     pub fn sample_at(&mut self, s: f64, theta: &[f64; MAX_DOF]) -> Result<Sample, PlanError> {
         let n = self.n;
@@ -261,5 +287,110 @@ fn dynamics_error(e: DynamicsError, s: f64) -> PlanError {
     match e {
         DynamicsError::KinematicSingularity { det } => PlanError::Singularity { s, det },
         _ => PlanError::PathSingular { s },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::path::curve::{ArcLength, CubicSpline};
+    use crate::path::{BlendedPolyline, Circle, TubeMap};
+
+    /// The largest difference, over points of each path's smooth pieces, between the exact
+    /// `θ'`, `θ''` of [`Sampler::derivatives_at`] and central differences of step `d` of the
+    /// inverse kinematics' θ(s), relative to the larger of 1 and that derivative's largest entry.
+    fn mismatch(chain: &Chain, path: &dyn PathMap, d: f64) -> (f64, f64) {
+        let mut sampler = Sampler::new(chain, path).unwrap();
+        let (s0, sf) = path.s_range();
+        let breaks = path.breaks();
+        let n = chain.dof();
+        let mut seed = [0.0; MAX_DOF];
+        seed[..n].copy_from_slice(&[0.0, 1.5]);
+        let (mut e1, mut e2) = (0.0f64, 0.0f64);
+        let count = 400;
+        for k in 0..=count {
+            let s = s0 + (sf - s0) * (0.01 + 0.98 * k as f64 / count as f64);
+            let theta = sampler.theta_at(s, &seed).unwrap();
+            let (dt, ddt) = sampler.derivatives_at(s, &theta).unwrap();
+            seed = predict(&theta, &dt, (sf - s0) * 0.98 / count as f64);
+            if breaks.iter().any(|b| (s - b).abs() < 3.0 * d) {
+                continue;
+            }
+            let plus = sampler.theta_at(s + d, &predict(&theta, &dt, d)).unwrap();
+            let minus = sampler.theta_at(s - d, &predict(&theta, &dt, -d)).unwrap();
+            let scale1 = dt[..n].iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            let scale2 = ddt[..n].iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            for i in 0..n {
+                let fd1 = (plus[i] - minus[i]) / (2.0 * d);
+                let fd2 = (plus[i] - 2.0 * theta[i] + minus[i]) / (d * d);
+                e1 = e1.max((fd1 - dt[i]).abs() / scale1);
+                e2 = e2.max((fd2 - ddt[i]).abs() / scale2);
+            }
+        }
+        (e1, e2)
+    }
+
+    #[test]
+    fn exact_derivatives_match_differences_of_theta_on_smooth_pieces() {
+        // The replay's θ'' (verify.rs) is the path map's and the arm's analytic derivatives: a
+        // wrong formula (a sign, a missing bias term) would be off by O(1) here, the differences'
+        // own error is O(d²) + O(ε_IK / d²).
+        let chain = Chain::from_file(
+            format!("{}/models/scara.urdf", env!("CARGO_MANIFEST_DIR")),
+            None,
+        )
+        .unwrap();
+        let circle = Circle::new([0.0, 0.4], 0.1, 0.0, true, 1.0);
+        let spline = TubeMap::new(
+            Arc::new(ArcLength::new(
+                CubicSpline::new(
+                    &[
+                        [0.2348, 0.0857],
+                        [0.4064, 0.1483],
+                        [0.3424, 0.1524],
+                        [0.1948, 0.1567],
+                        [0.1249, 0.2166],
+                        [-0.1968, 0.1542],
+                    ],
+                    false,
+                )
+                .unwrap(),
+            )),
+            1.0,
+        );
+        let blends = |r: f64| {
+            TubeMap::new(
+                Arc::new(
+                    BlendedPolyline::new(
+                        &[[0.15, 0.30], [0.15, 0.45], [-0.15, 0.45], [-0.15, 0.30]],
+                        r,
+                        false,
+                    )
+                    .unwrap(),
+                ),
+                1.0,
+            )
+        };
+        let (b5, b30) = (blends(0.005), blends(0.03));
+        // Measured (θ', θ''): circle 1.3e-9, 2.5e-7; the hairpin 3.0e-5, 2.8e-5 (4.8e-4,
+        // 3.9e-4 at a step of 1e-4: the differences' truncation, falling with d²); 30 mm blends
+        // 2.0e-6, 2.0e-6; 5 mm blends 2.7e-6, 4.7e-5.
+        let cases: [(&str, &dyn PathMap, f64, f64, f64); 4] = [
+            ("circle", &circle, 1e-4, 3e-9, 5e-7),
+            ("hairpin spline", &spline, 2.5e-5, 6e-5, 6e-5),
+            ("30 mm blends", &b30, 1e-4, 4e-6, 4e-6),
+            ("5 mm blends", &b5, 2e-5, 6e-6, 1e-4),
+        ];
+        let mut failures = Vec::new();
+        for (name, path, d, tol1, tol2) in cases {
+            let (e1, e2) = mismatch(&chain, path, d);
+            println!("{name}: step {d:.1e}: θ' {e1:.2e}, θ'' {e2:.2e}");
+            if e1 > tol1 || e2 > tol2 {
+                failures.push(format!("{name}: θ' {e1:.2e}, θ'' {e2:.2e}"));
+            }
+        }
+        assert!(failures.is_empty(), "{failures:#?}");
     }
 }

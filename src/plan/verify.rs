@@ -27,10 +27,10 @@ pub struct Replay {
 }
 
 /// Replays `plan` with `factor` sub-samples per interval. At each point the arm is placed on
-/// the path by inverse kinematics, `θ̇ = θ' ṡ`, `θ̈ = θ' s̈ + θ'' ṡ²` (θ'' by central differences
-/// of θ(s); within three steps of a curvature break one-sided, on the point's own smooth piece,
-/// with a step that fits the piece), and `τ = M θ̈ + b` from Newton–Euler inverse dynamics —
-/// independent of the `a, b, c` coefficients the planner used.
+/// the path by inverse kinematics, `θ̇ = θ' ṡ`, `θ̈ = θ' s̈ + θ'' ṡ²` (θ', θ'' exact, from the path
+/// map's Jacobian and bias and the arm's Jacobian and `J̇2 θ'` at the point, on its own smooth
+/// piece), and `τ = M θ̈ + b` from Newton–Euler inverse dynamics
+/// — independent of the `a, b, c` coefficients the planner used and of its grid.
 pub fn replay(
     plan: &Plan,
     chain: &Chain,
@@ -41,14 +41,13 @@ pub fn replay(
 }
 
 /// The replay's arm at one point: the IK seed it was solved from, `θ`, `θ'` (the seed of the
-/// next point), the differences `θ'`, `θ''` of θ(s), and the torque at the last `(x, s̈)` seen.
+/// next point), `θ''`, and the torque at the last `(x, s̈)` seen.
 #[derive(Clone, Copy)]
 struct Point {
     seed: [f64; MAX_DOF],
     theta: [f64; MAX_DOF],
     dtheta: [f64; MAX_DOF],
-    d1: [f64; MAX_DOF],
-    d2: [f64; MAX_DOF],
+    ddtheta: [f64; MAX_DOF],
     x: f64,
     u: f64,
     tau: [f64; MAX_DOF],
@@ -57,13 +56,12 @@ struct Point {
 }
 
 /// The replay, remembering its points between the adaptive planner's rounds: a point at the
-/// same s whose inverse kinematics lands on the same `θ` bits keeps its differences, and one
+/// same s whose inverse kinematics lands on the same `θ` bits keeps its derivatives, and one
 /// at the same `(x, s̈)` too keeps its torque. Each point is a pure function of its s, its seed
 /// and the plan's state there, so [`Replayer::replay`] gives bit for bit what [`replay`] gives.
 pub(crate) struct Replayer<'a> {
     sampler: Sampler<'a>,
     data: ModelData,
-    breaks: Vec<f64>,
     points: ByS<Point>,
 }
 
@@ -72,7 +70,6 @@ impl<'a> Replayer<'a> {
         Ok(Replayer {
             sampler: Sampler::new(chain, path)?,
             data: ModelData::new(chain),
-            breaks: path.breaks(),
             points: ByS::default(),
         })
     }
@@ -109,9 +106,7 @@ impl<'a> Replayer<'a> {
             let mut worst = 0.0f64;
             for j in 0..factor {
                 let s = plan.s[k] + h * (j as f64 + 0.5) / factor as f64;
-                // Central differences of θ(s): truncation O(d²), rounding O(ε_IK / d²).
-                let d = 2e-4 * (plan.s[plan.s.len() - 1] - plan.s[0]);
-                let p = self.point(s, &seed, d)?;
+                let p = self.point(s, &seed)?;
                 seed = predict(&p.theta, &p.dtheta, h / factor as f64);
                 let (x, u) = plan.state(s);
                 let tau =
@@ -120,8 +115,8 @@ impl<'a> Replayer<'a> {
                     } else {
                         let sd = x.sqrt();
                         for i in 0..n {
-                            qd[i] = p.d1[i] * sd;
-                            qdd[i] = p.d1[i] * u + p.d2[i] * x;
+                            qd[i] = p.dtheta[i] * sd;
+                            qdd[i] = p.dtheta[i] * u + p.ddtheta[i] * x;
                         }
                         kinematics::forward_kinematics(chain, &mut self.data, &p.theta[..n]);
                         rnea::inverse_dynamics(chain, &mut self.data, &qd[..n], &qdd[..n], true);
@@ -152,8 +147,8 @@ impl<'a> Replayer<'a> {
         Ok(out)
     }
 
-    /// The arm at the replay point s solved from `seed`, with its differences of step `d`.
-    fn point(&mut self, s: f64, seed: &[f64; MAX_DOF], d: f64) -> Result<Point, PlanError> {
+    /// The arm at the replay point s solved from `seed`, with its exact `θ'`, `θ''`.
+    fn point(&mut self, s: f64, seed: &[f64; MAX_DOF]) -> Result<Point, PlanError> {
         let n = self.sampler.chain.dof();
         let known = self.points.get(&s.to_bits()).copied();
         if let Some(p) = known.filter(|p| same_bits(&p.seed, seed, n)) {
@@ -165,61 +160,14 @@ impl<'a> Replayer<'a> {
             self.points.insert(s.to_bits(), p);
             return Ok(p);
         }
-        let dtheta = self.sampler.dtheta_at(s, &theta)?;
-        let mut d1 = [0.0; MAX_DOF];
-        let mut d2 = [0.0; MAX_DOF];
-        // Within 3d of a curvature break θ'' jumps: differences on s's own smooth piece only,
-        // one-sided towards its roomier end, and on a piece shorter than that (a blend of a
-        // nearly straight corner: an arc of micrometres between two breaks) with a step that
-        // keeps the stencil on it.
-        let lo = self
-            .breaks
-            .iter()
-            .copied()
-            .filter(|b| *b <= s)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let hi = self
-            .breaks
-            .iter()
-            .copied()
-            .filter(|b| *b > s)
-            .fold(f64::INFINITY, f64::min);
-        let (room_lo, room_hi) = (s - lo, hi - s);
-        if room_lo < 3.0 * d || room_hi < 3.0 * d {
-            let side = if room_hi >= room_lo {
-                d.min(0.3 * room_hi)
-            } else {
-                -d.min(0.3 * room_lo)
-            };
-            let mut th = [theta; 4];
-            for (j, t) in th.iter_mut().enumerate().skip(1) {
-                let step = side * j as f64;
-                *t = self
-                    .sampler
-                    .theta_at(s + step, &predict(&theta, &dtheta, step))?;
-            }
-            for i in 0..n {
-                // Second-order one-sided differences (step `side`, signed).
-                d1[i] = (-3.0 * th[0][i] + 4.0 * th[1][i] - th[2][i]) / (2.0 * side);
-                d2[i] =
-                    (2.0 * th[0][i] - 5.0 * th[1][i] + 4.0 * th[2][i] - th[3][i]) / (side * side);
-            }
-        } else {
-            let plus = self.sampler.theta_at(s + d, &predict(&theta, &dtheta, d))?;
-            let minus = self
-                .sampler
-                .theta_at(s - d, &predict(&theta, &dtheta, -d))?;
-            for i in 0..n {
-                d1[i] = (plus[i] - minus[i]) / (2.0 * d);
-                d2[i] = (plus[i] - 2.0 * theta[i] + minus[i]) / (d * d);
-            }
-        }
+        // On the smooth piece that holds s (a replay point lies inside an interval, and every
+        // interval on one piece): θ'' there, not across a curvature break.
+        let (dtheta, ddtheta) = self.sampler.derivatives_at(s, &theta)?;
         let p = Point {
             seed: *seed,
             theta,
             dtheta,
-            d1,
-            d2,
+            ddtheta,
             x: 0.0,
             u: 0.0,
             tau: [0.0; MAX_DOF],
