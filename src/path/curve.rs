@@ -43,6 +43,13 @@ pub trait Curve: Send + Sync + std::fmt::Debug {
         Vec::new()
     }
 
+    /// The arc lengths in `[0, length)` where the curve is C² but the derivative of its
+    /// curvature jumps (a cubic spline's knots); a closed curve lists 0 if its seam is such a
+    /// point. Empty for curves smooth beyond C².
+    fn knots(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
     /// The frame at any s: a closed curve wraps; an open one continues along its end
     /// tangents as straight lines (so the tube map is defined past the ends).
     fn frame(&self, s: f64) -> CurveFrame {
@@ -92,6 +99,11 @@ pub(crate) fn beyond_ends<F>(
 /// `derivatives(σ)` gives `[c, c′, c″, c‴]`. `breaks` are the ends of its smooth pieces.
 pub trait ParamCurve: Send + Sync + std::fmt::Debug {
     fn breaks(&self) -> &[f64];
+    /// Whether `c‴` jumps at the interior breaks (a cubic spline's knots) rather than the
+    /// breaks only cutting a smooth curve into pieces for the arc-length table.
+    fn knotted(&self) -> bool {
+        false
+    }
     fn derivatives(&self, sigma: f64) -> [[f64; 2]; 4];
     fn closed(&self) -> bool;
     fn describe(&self) -> String;
@@ -169,6 +181,17 @@ impl ArcTable {
 
     pub(crate) fn length(&self) -> f64 {
         *self.arc.last().unwrap()
+    }
+
+    /// The arc lengths in `[0, length)` of the breaks the table was built on (its pieces'
+    /// starts): 0 only where `closed` (the seam), then every interior one.
+    pub(crate) fn piece_starts(&self, closed: bool) -> Vec<f64> {
+        let last = self.arc.len() - 1;
+        (0..last)
+            .step_by(SUBDIVISIONS)
+            .filter(|&j| j > 0 || closed)
+            .map(|j| self.arc[j])
+            .collect()
     }
 
     /// The table interval holding arc length s (clamped to the ends).
@@ -288,6 +311,13 @@ impl<P: ParamCurve> Curve for ArcLength<P> {
     }
     fn describe(&self) -> String {
         self.curve.describe()
+    }
+    fn knots(&self) -> Vec<f64> {
+        if self.curve.knotted() {
+            self.table.piece_starts(self.curve.closed())
+        } else {
+            Vec::new()
+        }
     }
 }
 
@@ -802,6 +832,9 @@ fn thomas(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> Vec<f64> {
 impl ParamCurve for CubicSpline {
     fn breaks(&self) -> &[f64] {
         &self.0.knots
+    }
+    fn knotted(&self) -> bool {
+        true
     }
     fn derivatives(&self, sigma: f64) -> [[f64; 2]; 4] {
         self.0.derivatives(sigma)

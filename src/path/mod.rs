@@ -58,6 +58,14 @@ pub trait PathMap: Send + Sync + std::fmt::Debug {
         Vec::new()
     }
 
+    /// The values of s in `(s0, sf)` where the path is C² but the derivative of its curvature
+    /// jumps (a cubic spline's knots), ascending: `θ''` has a corner there, and with it the
+    /// velocity curve, on which the optimal profile can touch it. The planner puts a node at
+    /// each. Empty for paths smooth beyond C².
+    fn knots(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
     /// A point of the desired path (x = x_d) at `s`.
     fn desired_point(&self, s: f64, q: &mut [f64]) {
         let n = self.dim();

@@ -34,6 +34,28 @@ impl TubeMap {
     }
 }
 
+/// A curve's points of one lap (arc lengths in `[0, length)`) on every lap of a path of
+/// `laps` over it, within `(0, s_end)`, ascending.
+pub(crate) fn every_lap(
+    per_lap: &[f64],
+    length: f64,
+    closed: bool,
+    laps: f64,
+    s_end: f64,
+) -> Vec<f64> {
+    let laps = if closed { laps.ceil() as usize } else { 1 };
+    let mut out = Vec::with_capacity(per_lap.len() * laps);
+    for lap in 0..laps {
+        for b in per_lap {
+            let s = lap as f64 * length + b;
+            if s > 0.0 && s < s_end {
+                out.push(s);
+            }
+        }
+    }
+    out
+}
+
 impl PathMap for TubeMap {
     fn dim(&self) -> usize {
         2
@@ -100,26 +122,22 @@ impl PathMap for TubeMap {
         s
     }
     fn breaks(&self) -> Vec<f64> {
-        let per_lap = self.curve.breaks();
-        if per_lap.is_empty() {
-            return per_lap;
-        }
-        let l = self.curve.length();
-        let laps = if self.curve.closed() {
-            self.laps.ceil() as usize
-        } else {
-            1
-        };
-        let mut out = Vec::with_capacity(per_lap.len() * laps);
-        for lap in 0..laps {
-            for b in &per_lap {
-                let s = lap as f64 * l + b;
-                if s > 0.0 && s < self.s_end {
-                    out.push(s);
-                }
-            }
-        }
-        out
+        every_lap(
+            &self.curve.breaks(),
+            self.curve.length(),
+            self.curve.closed(),
+            self.laps,
+            self.s_end,
+        )
+    }
+    fn knots(&self) -> Vec<f64> {
+        every_lap(
+            &self.curve.knots(),
+            self.curve.length(),
+            self.curve.closed(),
+            self.laps,
+            self.s_end,
+        )
     }
     fn describe(&self) -> String {
         if self.curve.closed() {
@@ -184,6 +202,30 @@ mod tests {
             .collect();
         assert_eq!(all, want);
         assert!(maps[0].breaks().is_empty() && maps[1].breaks().is_empty());
+    }
+
+    #[test]
+    fn a_splines_knots_are_where_the_curvatures_slope_jumps_on_every_lap() {
+        let maps = maps();
+        // The closed spline: 7 knots a lap, 2 laps, the seam at s = 0 being the start; the open
+        // one: 4 points, 2 interior knots; the circle and the ellipse: none.
+        assert_eq!(maps[1].knots().len(), 13);
+        assert_eq!(maps[2].knots().len(), 2);
+        assert!(maps[0].knots().is_empty() && maps[3].knots().is_empty());
+        for m in &maps[1..3] {
+            let l = m.curve().length();
+            for k in m.knots() {
+                let (a, b) = (m.curve().frame(k - 1e-7), m.curve().frame(k + 1e-7));
+                let jump = (a.dkappa - b.dkappa).abs();
+                assert!(
+                    (a.kappa - b.kappa).abs() < 1e-4 * (1.0 + a.kappa.abs()),
+                    "{k}: κ {} → {}",
+                    a.kappa,
+                    b.kappa
+                );
+                assert!(jump > 1e-2, "{k} (of {l}): κ' {} → {}", a.dkappa, b.dkappa);
+            }
+        }
     }
 
     fn maps() -> Vec<TubeMap> {

@@ -171,6 +171,11 @@ impl SpaceCurve {
         self.spline.0.closed
     }
 
+    /// The spline's knots by arc length, in `[0, length)` ([`crate::path::curve::Curve::knots`]).
+    pub fn knots(&self) -> Vec<f64> {
+        self.table.piece_starts(self.closed())
+    }
+
     /// The frame at arc length s in [0, length].
     pub fn frame_at(&self, s: f64) -> Frame3 {
         let sigma = self.table.sigma_at(s);
@@ -359,6 +364,15 @@ impl PathMap for TubeMap3 {
     }
     fn arc_length(&self, s: f64) -> f64 {
         s
+    }
+    fn knots(&self) -> Vec<f64> {
+        super::tube::every_lap(
+            &self.curve.knots(),
+            self.curve.length(),
+            self.curve.closed(),
+            self.laps,
+            self.s_end,
+        )
     }
     fn describe(&self) -> String {
         if self.curve.closed() {

@@ -652,6 +652,42 @@ fn insert_breaks(
     Ok(())
 }
 
+/// Makes each knot `k` of the path ([`PathMap::knots`]: C², the derivative of the curvature
+/// jumping) a node at `k`, replacing grid nodes within `h_min` of it: `θ''` and with it the
+/// coefficients and the velocity curve have a corner there, where the optimal profile can touch
+/// the curve (a tangent touch at the corner, not at the nearest grid node), and every interval
+/// then lies on one piece smooth beyond C². Knots within `h_min` of the ends or of a node pair of
+/// a curvature break are left out.
+fn insert_knots(
+    sampler: &mut Sampler,
+    nodes: &mut Vec<Sample>,
+    knots: &[f64],
+    h_min: f64,
+) -> Result<(), PlanError> {
+    let (s0, sf) = (nodes[0].s, nodes[nodes.len() - 1].s);
+    for &k in knots {
+        if !(k > s0 + h_min && k < sf - h_min) {
+            continue;
+        }
+        let pos = nodes.partition_point(|nd| nd.s < k - h_min);
+        let mut end = pos;
+        while end < nodes.len() && nodes[end].s <= k + h_min {
+            end += 1;
+        }
+        let pair = (pos..end).any(|j| {
+            (j > 0 && nodes[j].s - nodes[j - 1].s < h_min)
+                || (j + 1 < nodes.len() && nodes[j + 1].s - nodes[j].s < h_min)
+        });
+        if pair {
+            continue;
+        }
+        let before = &nodes[pos - 1];
+        let node = sampler.sample(k, &Sampler::predict(before, k - before.s))?;
+        nodes.splice(pos..end, [node]);
+    }
+    Ok(())
+}
+
 /// The resolutions the planner takes (intervals over the path): the one owner of the rule,
 /// which the scenario's `plan.resolution` checks against.
 pub const RESOLUTIONS: std::ops::RangeInclusive<usize> = 10..=1_000_000;
@@ -910,6 +946,7 @@ fn build_grid(
     }
     let h_min = 1e-9 * (sf - s0);
     insert_breaks(sampler, &mut nodes, &path.breaks(), h_min)?;
+    insert_knots(sampler, &mut nodes, &path.knots(), h_min)?;
     let mut mvc = Vec::with_capacity(nodes.len());
     for nd in &nodes {
         mvc.push(speed_limit(nd, limits, chain)?);

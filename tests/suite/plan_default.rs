@@ -290,6 +290,82 @@ fn a_nearly_straight_corner_plans_at_the_default() {
 }
 
 #[test]
+fn tight_turns_plan_at_the_default() {
+    // docs/planner.md: the paths whose default stalled above the target on the replay's own
+    // differences of θ(s) (a step of 2e-4 of the path) before its θ'' was exact — 5 mm blends
+    // (0.05-0.23 %), open splines that double back in a hairpin of millimetres (0.0587 % and
+    // 0.0922 %) — and the closed spline whose start from rest was slow.
+    let chain = scara();
+    let cases: [(&str, TubeMap); 4] = [
+        ("pick-and-place, 5 mm blends", pick_and_place(0.005)),
+        (
+            "hairpin spline 1",
+            spline(
+                &[
+                    [0.2348, 0.0857],
+                    [0.4064, 0.1483],
+                    [0.3424, 0.1524],
+                    [0.1948, 0.1567],
+                    [0.1249, 0.2166],
+                    [-0.1968, 0.1542],
+                ],
+                false,
+            ),
+        ),
+        (
+            "hairpin spline 2",
+            spline(
+                &[
+                    [0.2348, 0.0857],
+                    [0.4077, 0.1488],
+                    [0.1915, 0.3305],
+                    [-0.3143, 0.2640],
+                    [-0.2055, 0.1423],
+                    [-0.2879, 0.1560],
+                ],
+                false,
+            ),
+        ),
+        (
+            "closed spline, 1.64 m",
+            spline(
+                &[
+                    [0.2344, 0.1390],
+                    [0.1478, 0.2017],
+                    [0.2376, 0.3794],
+                    [-0.0089, 0.4832],
+                    [-0.2222, 0.1502],
+                    [-0.2639, 0.1290],
+                ],
+                true,
+            ),
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (name, path) in &cases {
+        let p = at_default(&chain, path, &[0.0, 1.5]);
+        let fine = at(&chain, path, &[0.0, 1.5], FINE, false).duration;
+        let rel = (p.duration - fine).abs() / fine;
+        println!(
+            "{name}: {:.3} m, {} intervals, excess {:.4} % at s = {:.4}, duration {:.7} s, {rel:.1e} from {FINE} intervals ({fine:.7} s), planned in {:.1} ms",
+            path.length(),
+            p.resolution,
+            p.max_torque_excess * 100.0,
+            p.max_excess_s,
+            p.duration,
+            p.plan_time_ms
+        );
+        if p.max_torque_excess > TARGET_EXCESS || rel > 2e-4 {
+            failures.push(format!(
+                "{name}: excess {:.4} %, duration {rel:.1e} from the fine plan",
+                p.max_torque_excess * 100.0
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
 fn an_unrefined_default_is_the_explicit_plan_bit_for_bit() {
     // The paper's circle meets the target at 500 intervals (0.027 %): the default keeps them,
     // and every bit of the plan.
@@ -332,13 +408,13 @@ fn convergence_table_at_curvature_breaks() {
         Row {
             name: "10 mm blends",
             path: pick_and_place(0.01),
-            excess: [3.2629, 1.3058, 0.3489, 0.1160],
+            excess: [3.2637, 1.3062, 0.3491, 0.0987],
             duration: [0.990132120, 0.990299377, 0.990345350, 0.990357775],
         },
         Row {
             name: "30 mm blends",
             path: pick_and_place(0.03),
-            excess: [0.4222, 0.1218, 0.0327, 0.0094],
+            excess: [0.4223, 0.1218, 0.0311, 0.0078],
             duration: [0.915700336, 0.915727669, 0.915735136, 0.915737018],
         },
         Row {
@@ -350,7 +426,7 @@ fn convergence_table_at_curvature_breaks() {
         Row {
             name: "150° corner",
             path: corner150(),
-            excess: [0.0185, 0.0045, 0.0010, 0.0004],
+            excess: [0.0185, 0.0045, 0.0011, 0.0003],
             duration: [0.612861160, 0.612873937, 0.612877823, 0.612879032],
         },
     ];
@@ -461,32 +537,26 @@ fn check_default(path: &dyn PathMap) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(config(6))]
+    #![proptest_config(config(12))]
 
     #[test]
     fn random_polylines_plan_at_the_default(
         points in workspace_points(4),
-        radius in 0.01f64..0.08,
+        radius in 0.005f64..0.08,
     ) {
-        // Blend radii that fit: a radius too large for its corner is the user's error. Below
-        // 10 mm the replay's own differences (a step of 2e-4 of the path) reach the target:
-        // 5 mm blends measured 0.05-0.23 % at the default (the report of issue 26).
+        // Blend radii that fit: a radius too large for its corner is the user's error. Down to
+        // 5 mm since the replay's θ'' is exact (its differences, a step of 2e-4 of the path,
+        // were 0.05-0.23 % inexact on a 5 mm arc): 30 random polylines with 5-10 mm blends
+        // measured 0.0172-0.0332 % at the default, 1.5e-7 to 6.1e-5 from 8000 intervals.
         let line = BlendedPolyline::new(&points, radius, false);
         prop_assume!(line.is_ok());
         check_default(&tube(line.unwrap()))?;
     }
 
-    // Falls short (docs/planner.md): on random splines whose uniform plan at 8000 intervals
-    // passes its replay, the default meets the replay target on most (0.0195-0.0462 % measured,
-    // durations 1.2e-5 to 7.6e-5 from the fine plan; the closed spline that was 6.1e-4 from it,
-    // through [[0.2344, 0.1390], [0.1478, 0.2017], [0.2376, 0.3794], [-0.0089, 0.4832],
-    // [-0.2222, 0.1502], [-0.2639, 0.1290]], is 6.4e-5 from 16 000 uniform intervals now), but
-    // splines with a tight turn stall above it whatever the grid (0.058-0.135 % at 80 000 to
-    // 195 000 intervals before the refinement stopped where it makes no progress; 0.059-0.092 %
-    // at 915-979 intervals since): the replay's own differences there (issue 26, item 5). Run it with
-    // `cargo test --release --test suite -- --ignored random_splines`.
+    // Random splines, a tight hairpin among them: measured at 30 cases, 0.0171-0.0500 % at
+    // the default, 6.8e-7 to 1.6e-4 from 8000 intervals. Before the replay's θ'' was exact, splines
+    // with a hairpin of a few millimetres' radius stalled at 0.058-0.135 % on its own differences.
     #[test]
-    #[ignore]
     fn random_splines_plan_at_the_default(points in workspace_points(6), closed in any::<bool>()) {
         let curve = CubicSpline::new(&points, closed);
         prop_assume!(curve.is_ok());
@@ -526,10 +596,10 @@ fn a_sweep_over_path_keys_plans_each_point_at_the_default() {
             assert!(p.resolution_auto, "{axis} #{i}");
             assert!(p.max_torque_excess <= TARGET_EXCESS, "{axis} #{i}");
             if i == 1 {
-                // The shipped scenario itself: measured 620 intervals, 0.0440 %.
+                // The shipped scenario itself: measured 620 intervals, 0.0441 %.
                 assert_eq!(p.resolution, 620);
                 assert!(
-                    (p.max_torque_excess - 4.40e-4).abs() < 1e-6,
+                    (p.max_torque_excess - 4.413e-4).abs() < 1e-6,
                     "{}",
                     p.max_torque_excess
                 );
