@@ -111,6 +111,22 @@ pub fn bias(chain: &Chain, data: &mut ModelData, qd: &[f64]) {
     backward_pass(chain, data, -GRAVITY, false);
 }
 
+/// The tip bias acceleration `J̇2 θ̇` alone (the velocity-product pass of [`bias`], without
+/// its backward pass), returned; `data`'s `omega`, `alpha`, `acc` are overwritten. Needs
+/// [`forward_kinematics`](super::kinematics::forward_kinematics) at the same θ.
+pub fn tip_bias_acceleration(chain: &Chain, data: &mut ModelData, qd: &[f64]) -> Vector3<f64> {
+    assert_eq!(qd.len(), chain.dof(), "qd has the wrong size");
+    forward_pass(chain, data, qd, None, Vector3::zeros());
+    match chain.tip.body {
+        Some(b) => {
+            let d = data.tip - data.origin[b];
+            let w = data.omega[b];
+            data.acc[b] + data.alpha[b].cross(&d) + w.cross(&w.cross(&d))
+        }
+        None => Vector3::zeros(),
+    }
+}
+
 fn tip_velocity(chain: &Chain, data: &ModelData, qd: &[f64]) -> Vector3<f64> {
     let mut v = Vector3::zeros();
     for j in 0..chain.dof() {

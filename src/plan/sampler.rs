@@ -8,7 +8,10 @@ use fnv::FnvHasher;
 
 use super::constraints::{Coefficients, MAX_DOF};
 use super::PlanError;
-use crate::model::{ik, Chain, ModelData};
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+use crate::model::{ik, kinematics, rnea, Chain, ModelData};
+use crate::path::dynamics::{relative_det, SINGULAR_DET};
 use crate::path::{DynamicsError, PathDynamics, PathMap};
 
 /// The arm on the path at one s.
@@ -56,6 +59,8 @@ pub struct Sampler<'a> {
     data: ModelData,
     dynm: PathDynamics,
     unit_limits: [f64; MAX_DOF],
+    /// `J1`'s buffer for [`derivatives_at`](Self::derivatives_at).
+    j1: DMatrix<f64>,
     n: usize,
     /// The samples taken so far, by s ([`Sampler::remembering`]; `None`: none kept).
     memo: Option<ByS<Remembered>>,
@@ -76,6 +81,7 @@ impl<'a> Sampler<'a> {
             data: ModelData::new(chain),
             dynm: PathDynamics::new(n),
             unit_limits: [1.0; MAX_DOF],
+            j1: DMatrix::zeros(n, n),
             n,
             memo: None,
         })
@@ -162,52 +168,72 @@ impl<'a> Sampler<'a> {
         Ok(theta)
     }
 
-    /// `θ'(s)` at a known on-path configuration `θ(s)`: the [`Sample::dtheta`] of
-    /// [`sample_at`](Self::sample_at), without the coefficients.
-    pub(crate) fn dtheta_at(
-        &mut self,
-        s: f64,
-        theta: &[f64; MAX_DOF],
-    ) -> Result<[f64; MAX_DOF], PlanError> {
-        let n = self.n;
-        let mut dtheta = [0.0; MAX_DOF];
-        self.dynm
-            .on_path_at_rest(
-                self.path,
-                self.chain,
-                &mut self.data,
-                &theta[..n],
-                s,
-                &self.unit_limits[..n],
-                &mut dtheta[..n],
-            )
-            .map_err(|e| dynamics_error(e, s))?;
-        Ok(dtheta)
-    }
-
     /// `θ'(s)` and `θ''(s)` at a known on-path configuration `θ(s)`, exactly (not by
-    /// differences): `θ' = H e_s` ([`dtheta_at`](Self::dtheta_at)) and
-    /// `θ'' = −H J̇θ̇` at unit path speed ([`PathDynamics::on_path_at_unit_speed`]: the path
-    /// map's `J1` and bias `J̇1 ṗ`, the arm's `J2` and `J̇2 θ'`), on the smooth piece of the path
-    /// that holds s. The verification replay's derivatives; no coefficients.
+    /// differences), from the path map's and the arm's analytic derivatives on the smooth piece
+    /// that holds s: with `p = (x_d, s)`, `ṗ = e_s`, `θ' = J2⁻¹ J1 e_s` and
+    /// `θ'' = J2⁻¹ (J̇1 ṗ − J̇2 θ')` (from `J2 θ̇ = J1 ṗ` differentiated at `p̈ = 0`). No mass
+    /// matrix, no coefficients: the verification replay's derivatives.
     pub(crate) fn derivatives_at(
         &mut self,
         s: f64,
         theta: &[f64; MAX_DOF],
     ) -> Result<([f64; MAX_DOF], [f64; MAX_DOF]), PlanError> {
         let n = self.n;
-        let dtheta = self.dtheta_at(s, theta)?;
+        kinematics::forward_kinematics(self.chain, &mut self.data, &theta[..n]);
+        kinematics::jacobian(self.chain, &mut self.data);
+        // J2 on the n task rows, padded to 3 × 3 with the identity.
+        let mut j2 = Matrix3::identity();
+        for r in 0..n {
+            for c in 0..n {
+                j2[(r, c)] = self.data.jacobian[(r, c)];
+            }
+        }
+        let norm = j2.view((0, 0), (n, n)).norm();
+        let det = if norm > 0.0 {
+            j2.determinant() / norm.powi(n as i32)
+        } else {
+            0.0
+        };
+        if det.abs() < SINGULAR_DET || !det.is_finite() {
+            return Err(PlanError::Singularity { s, det });
+        }
+        let lu = j2.lu();
+        let mut p = [0.0; MAX_DOF];
+        p[..n - 1].copy_from_slice(&self.path.x_d()[..n - 1]);
+        p[n - 1] = s;
+        self.path.jacobian(&p[..n], &mut self.j1);
+        if relative_det(&self.j1).abs() < SINGULAR_DET {
+            return Err(PlanError::PathSingular { s });
+        }
+        let mut rhs = Vector3::zeros();
+        for r in 0..n {
+            rhs[r] = self.j1[(r, n - 1)];
+        }
+        let d1 = lu.solve(&rhs).ok_or(PlanError::Singularity { s, det })?;
+        let mut dtheta = [0.0; MAX_DOF];
+        dtheta[..n].copy_from_slice(&d1.as_slice()[..n]);
+        let jdot = rnea::tip_bias_acceleration(self.chain, &mut self.data, &dtheta[..n]);
+        let mut pd = [0.0; MAX_DOF];
+        pd[n - 1] = 1.0;
+        let mut j1dot = [0.0; MAX_DOF];
+        self.path.bias(&p[..n], &pd[..n], &mut j1dot[..n]);
+        let mut rhs = Vector3::zeros();
+        for r in 0..n {
+            rhs[r] = j1dot[r] - jdot[r];
+        }
+        let d2 = lu.solve(&rhs).ok_or(PlanError::Singularity { s, det })?;
         let mut ddtheta = [0.0; MAX_DOF];
-        self.dynm
-            .on_path_at_unit_speed(
-                self.path,
-                self.chain,
-                &mut self.data,
-                &dtheta[..n],
-                &self.unit_limits[..n],
-                Some(&mut ddtheta[..n]),
-            )
-            .map_err(|e| dynamics_error(e, s))?;
+        ddtheta[..n].copy_from_slice(&d2.as_slice()[..n]);
+        let finite = dtheta[..n]
+            .iter()
+            .chain(&ddtheta[..n])
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err(PlanError::NonFinite {
+                s,
+                what: "the replay's derivatives of θ(s)".into(),
+            });
+        }
         Ok((dtheta, ddtheta))
     }
 
@@ -300,8 +326,13 @@ mod tests {
 
     /// The largest difference, over points of each path's smooth pieces, between the exact
     /// `θ'`, `θ''` of [`Sampler::derivatives_at`] and central differences of step `d` of the
-    /// inverse kinematics' θ(s), relative to the larger of 1 and that derivative's largest entry.
-    fn mismatch(chain: &Chain, path: &dyn PathMap, d: f64) -> (f64, f64) {
+    /// inverse kinematics' θ(s), relative to the larger of 1 and that derivative's largest
+    /// entry; and between its `θ''` and the controllers' ([`PathDynamics`], `−H J̇θ̇`).
+    fn mismatch(chain: &Chain, path: &dyn PathMap, d: f64) -> (f64, f64, f64) {
+        let mut dynm = PathDynamics::new(chain.dof());
+        let mut data = ModelData::new(chain);
+        let ones = [1.0; MAX_DOF];
+        let mut e3 = 0.0f64;
         let mut sampler = Sampler::new(chain, path).unwrap();
         let (s0, sf) = path.s_range();
         let breaks = path.breaks();
@@ -314,6 +345,30 @@ mod tests {
             let s = s0 + (sf - s0) * (0.01 + 0.98 * k as f64 / count as f64);
             let theta = sampler.theta_at(s, &seed).unwrap();
             let (dt, ddt) = sampler.derivatives_at(s, &theta).unwrap();
+            let (mut h, mut hh) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+            dynm.on_path_at_rest(
+                path,
+                chain,
+                &mut data,
+                &theta[..n],
+                s,
+                &ones[..n],
+                &mut h[..n],
+            )
+            .unwrap();
+            dynm.on_path_at_unit_speed(
+                path,
+                chain,
+                &mut data,
+                &h[..n],
+                &ones[..n],
+                Some(&mut hh[..n]),
+            )
+            .unwrap();
+            let scale = ddt[..n].iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            for i in 0..n {
+                e3 = e3.max((hh[i] - ddt[i]).abs() / scale);
+            }
             seed = predict(&theta, &dt, (sf - s0) * 0.98 / count as f64);
             if breaks.iter().any(|b| (s - b).abs() < 3.0 * d) {
                 continue;
@@ -329,7 +384,7 @@ mod tests {
                 e2 = e2.max((fd2 - ddt[i]).abs() / scale2);
             }
         }
-        (e1, e2)
+        (e1, e2, e3)
     }
 
     #[test]
@@ -385,10 +440,11 @@ mod tests {
         ];
         let mut failures = Vec::new();
         for (name, path, d, tol1, tol2) in cases {
-            let (e1, e2) = mismatch(&chain, path, d);
-            println!("{name}: step {d:.1e}: θ' {e1:.2e}, θ'' {e2:.2e}");
-            if e1 > tol1 || e2 > tol2 {
-                failures.push(format!("{name}: θ' {e1:.2e}, θ'' {e2:.2e}"));
+            let (e1, e2, e3) = mismatch(&chain, path, d);
+            println!("{name}: step {d:.1e}: θ' {e1:.2e}, θ'' {e2:.2e}; θ'' against −H J̇θ̇ {e3:.2e}");
+            // The two exact forms agree to rounding (measured at most 3.9e-15).
+            if e1 > tol1 || e2 > tol2 || e3 > 1e-13 {
+                failures.push(format!("{name}: θ' {e1:.2e}, θ'' {e2:.2e}, {e3:.2e}"));
             }
         }
         assert!(failures.is_empty(), "{failures:#?}");
