@@ -117,8 +117,8 @@ fn the_tube_map_of_a_circle_tracks_as_the_polar_circle() {
 #[test]
 fn the_spline_contour_plan_converges_and_is_optimal() {
     let c = contour();
-    // At 500 intervals the plan is refused by its replay (1.5 % excess); its duration is
-    // still within 1e-4 of the one at 2000.
+    // At 500 intervals the plan is refused by its replay (0.62 % excess, 1.5 % before the
+    // spline's knots were nodes); its duration is still within 1e-4 of the one at 2000.
     let t500 = duration(&c, 500, 0.9, false);
     let t1000 = duration(&c, 1000, 0.9, true);
     let t2000 = duration(&c, 2000, 0.9, true);
@@ -128,14 +128,14 @@ fn the_spline_contour_plan_converges_and_is_optimal() {
     );
     assert!(
         change < 5e-4,
-        "500 vs 2000 intervals: {change:.2e} (measured 1.0e-4)"
+        "500 vs 2000 intervals: {change:.2e} (measured 7.9e-5; 1.0e-4 before the knots were nodes)"
     );
     let reference = topp::duration(&scara(), &c, &SEED, &[1.8, 0.9], 20_000);
     let rel = (t1000 - reference).abs() / reference;
     println!("spline contour: planner {t1000:.7} s, reachability {reference:.7} s ({rel:.1e})");
     assert!(
         rel < 1e-4,
-        "planner {t1000} vs reachability {reference}: {rel:.2e} (measured 9.0e-5)"
+        "planner {t1000} vs reachability {reference}: {rel:.2e} (measured 9.1e-5)"
     );
 }
 

@@ -250,9 +250,9 @@ fn every_curve_type_plans_at_the_defaults_within_the_targets() {
 fn a_nearly_straight_corner_plans_at_the_default() {
     // Issue 26's refused polyline: its second corner turns by 0.107°, so that its 10 mm blend
     // is an arc of 18.7 µm between two curvature breaks, shorter than the replay's difference
-    // step (2e-4 of the path, 130 µm). The replay's one-sided differences crossed the other
-    // break there and found 34.4-35.1 % at every resolution (s = 0.4678); on the arc's own
-    // piece, with a step that fits it, the plan passes.
+    // step then (2e-4 of the path, 130 µm). The replay's one-sided differences crossed the other
+    // break there and found 34.4-35.1 % at every resolution (s = 0.4678); with exact θ'' on
+    // the arc's own piece the plan passes (measured 616 intervals, 0.0269 %).
     let chain = scara();
     let path = polyline(
         &[
