@@ -101,12 +101,14 @@ fn control(c: &mut Criterion) {
         })
         .unwrap(),
     ));
-    // Its round-2 design (no identification, no stiction-aware end): what issue 28's parts cost.
+    // Its round-2 design (none of issue 28's parts): what they cost.
     controllers.push(Box::new(
         AraiTachiRobust::new("arai-tachi-robust-round2", &ctx, {
             let mut o = RobustOptions::from_omega(60.0);
             o.identify = false;
             o.rest_band_m = 0.0;
+            o.interval_ends = false;
+            o.integral_preset = false;
             o
         })
         .unwrap(),
