@@ -108,7 +108,9 @@ pub struct RobustOptions {
     /// Start the normal integrators where the error needs them (`integral_preset`, default
     /// true): at the first step, and in every period while the normal command is projected
     /// onto Ũ' (torque-limited), `∫e` is set so that the error's transient holds no component
-    /// of the PID's slowest real pole (see [`integral_preset`]); false: from 0, and frozen while
+    /// of the PID's slowest real pole: with `s³ + K_v s² + K_p s + K_i = (s + r)(s² + α s + β)`,
+    /// `∫e = −(ė + α e)/β`, for the triple pole −ω `−(ė + 2ω e)/ω²` (the critically damped
+    /// PD's transient `(e0 + (ω e0 + ė0) t) e^{−ωt}`); false: from 0, and frozen while
     /// projected.
     pub integral_preset: bool,
     /// The sets hold each interval's torque limits at both its ends, not at its first node
