@@ -162,15 +162,21 @@ const REST_SPEED: f64 = 1e-3;
 /// The terminal regulator takes over this fraction of the path before its end.
 const END_BAND: f64 = 1e-5;
 
-/// The integral `∫e` that starts the normal PID `ë = −K_v ė − K_p e − K_i ∫e` (gains `g`) in
-/// the invariant subspace of its two faster poles, from the error `e0` and its rate `ė0`: with
-/// `s³ + K_v s² + K_p s + K_i = (s + r)(s² + α s + β)`, `r` the slowest real pole, the transient
-/// satisfies `ÿ + α ẏ + β y = 0` for `y = ∫e` when `ė0 + α e0 + β ∫e = 0`. For the triple pole
-/// −ω: `∫e = −(ė0 + 2ω e0)/ω²`, and `e(t) = (e0 + (ω e0 + ė0) t) e^{−ωt}`, the critically
-/// damped PD's transient, where the integrator started at 0 adds `ω² e0 t²/2 e^{−ωt}` (an
-/// integral wound up while the error decays, then unwound). None without integral action, or
-/// where the polynomial has no real negative root found (then the integrator starts at 0).
-pub(crate) fn integral_preset(g: &AraiTachiGains, e0: f64, ed0: f64) -> Option<f64> {
+/// The integral `∫e` that starts the normal PID `ë = −K_v ė − K_p e − K_i ∫e` in the
+/// invariant subspace of its two faster poles, from the error `e0`, its rate `ė0` and the
+/// gains' factor `(α, β)` ([`preset_factor`]): the transient satisfies `ÿ + α ẏ + β y = 0` for
+/// `y = ∫e` when `ė0 + α e0 + β ∫e = 0`. For the triple pole −ω: `∫e = −(ė0 + 2ω e0)/ω²`, and
+/// `e(t) = (e0 + (ω e0 + ė0) t) e^{−ωt}`, the critically damped PD's transient, where the
+/// integrator started at 0 adds `ω² e0 t²/2 e^{−ωt}` (an integral wound up while the error
+/// decays, then unwound).
+fn preset((alpha, beta): (f64, f64), e0: f64, ed0: f64) -> f64 {
+    -(ed0 + alpha * e0) / beta
+}
+
+/// The quadratic factor `(α, β)` of the PID's faster poles, `s³ + K_v s² + K_p s + K_i = (s +
+/// r)(s² + α s + β)` with `r` the slowest real pole: the gains' part of [`preset`], found once
+/// per controller. None without integral action or a real negative root found.
+fn preset_factor(g: &AraiTachiGains) -> Option<(f64, f64)> {
     let (kv, kp, ki) = (g.kv, g.kp, g.ki);
     if ki <= 0.0 || !(kv.is_finite() && kp.is_finite() && ki.is_finite()) {
         return None;
@@ -181,7 +187,7 @@ pub(crate) fn integral_preset(g: &AraiTachiGains, e0: f64, ed0: f64) -> Option<f
     let h = |r: f64| ki - kp * r + kv * r * r - r * r * r;
     let third = kv / 3.0;
     if h(third).abs() <= 1e-12 * ki && (kp - 3.0 * third * third).abs() <= 1e-12 * kp {
-        return Some(-(ed0 + 2.0 * third * e0) / (third * third));
+        return Some((2.0 * third, third * third));
     }
     let mut r = 0.0f64;
     for _ in 0..200 {
@@ -199,8 +205,7 @@ pub(crate) fn integral_preset(g: &AraiTachiGains, e0: f64, ed0: f64) -> Option<f
     if r.is_nan() || r <= 0.0 || h(r).abs() > 1e-9 * ki {
         return None;
     }
-    let (alpha, beta) = (kv - r, ki / r);
-    Some(-(ed0 + alpha * e0) / beta)
+    Some((kv - r, ki / r))
 }
 
 /// `m y = rhs` for the leading `n × n` block by Gaussian elimination with partial pivoting
@@ -372,8 +377,10 @@ pub struct AraiTachiRobust {
     sabotage: RobustSabotage,
     /// The arm has come to rest in the terminal phase: the disturbance channel is off.
     rested: bool,
-    /// The normal integrators have been started (see [`RobustOptions::integral_preset`]).
+    /// The normal integrators have been started (see [`RobustOptions::integral_preset`]), and
+    /// the preset's factor of the gains (None with `integral_preset` off).
     started: bool,
+    preset: Option<(f64, f64)>,
 }
 
 impl AraiTachiRobust {
@@ -564,6 +571,10 @@ impl AraiTachiRobust {
             sabotage: RobustSabotage::None,
             rested: false,
             started: false,
+            preset: opts
+                .integral_preset
+                .then(|| preset_factor(&opts.gains))
+                .flatten(),
         })
     }
 
@@ -850,10 +861,9 @@ impl Controller for AraiTachiRobust {
         // Normal direction first: PID, its integrators started from the first error.
         if !self.started {
             self.started = true;
-            if self.opts.integral_preset {
+            if let Some(f) = self.preset {
                 for k in 0..n - 1 {
-                    let e0 = d.p[k] - self.path.x_d()[k];
-                    self.integral[k] = integral_preset(&g, e0, d.pd[k]).unwrap_or(0.0);
+                    self.integral[k] = preset(f, d.p[k] - self.path.x_d()[k], d.pd[k]);
                 }
             }
         }
@@ -939,11 +949,9 @@ impl Controller for AraiTachiRobust {
             // While the normal command is projected the integrators do not wind up (above): they
             // follow the preset instead, so that the transient left when the command is
             // realised again holds no slow pole either (a conditioned integrator).
-            if self.opts.integral_preset && r.projected {
+            if let (Some(f), true) = (self.preset, r.projected) {
                 for k in 0..n - 1 {
-                    if let Some(z) = integral_preset(&g, e[k], ed[k]) {
-                        self.integral[k] = z;
-                    }
+                    self.integral[k] = preset(f, e[k], ed[k]);
                 }
             }
         }
@@ -955,6 +963,10 @@ impl Controller for AraiTachiRobust {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn integral_preset(g: &AraiTachiGains, e0: f64, ed0: f64) -> Option<f64> {
+        preset_factor(g).map(|f| preset(f, e0, ed0))
+    }
 
     /// `ë = −K_v ė − K_p e − K_i z`, `ż = e` from `(z0, e0, ė0)` by RK4 with step `dt`: e after
     /// each step (and at 0).
