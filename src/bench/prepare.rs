@@ -124,8 +124,16 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
     kinematics::forward_kinematics(&chain, &mut data, &plan.theta[0][..n]);
     let z = data.tip.z;
     let geometry = Arc::new(PathGeometry::new(path.as_ref(), z));
+    // Without `sim.max_time`, a run may last a multiple of the plan (a long path of a user's).
+    let mut scenario = scenario.clone();
+    let sim = &mut scenario.sim;
+    if sim.max_time_per_plan > 0.0 {
+        let longest = crate::scenario::longest_run(sim, &scenario.plant);
+        let wanted = sim.max_time_per_plan * plan.duration;
+        sim.max_time = sim.max_time.max(wanted.min(longest));
+    }
     Ok(Prepared {
-        scenario: scenario.clone(),
+        scenario,
         urdf,
         plant_urdf,
         chain,

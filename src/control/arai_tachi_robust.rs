@@ -148,6 +148,38 @@ impl RobustOptions {
 /// the Coulomb channel is linear in q̇ there.
 const SIGN_BAND: f64 = 0.02;
 
+/// The sets' nodes where a curvature break's crossing shakes the normal loop: from one period
+/// before each break ([`PathMap::breaks`]) to where the arm, at the speed of the sets' `K⁺`
+/// there, has travelled for four time constants `3/K_v` of the normal PID after it. The
+/// path's normal acceleration jumps at a break (`Δκ ṡ²`), and the period in which the arm
+/// crosses it applies the torque of one side on both: an error of the normal velocity of up
+/// to `Δκ ṡ² T` that the PID then corrects (on a 34 mm blend at 0.8 m/s, 6 mm/s and a command
+/// of 1.2 m/s², where the doubt's reserve was 0.05). The model is not in doubt there, the
+/// sampled loop is: these nodes keep the full reserve.
+fn break_nodes(
+    path: &dyn PathMap,
+    sets: &ControllableSets,
+    gains: &AraiTachiGains,
+    period: f64,
+) -> Vec<bool> {
+    let mut out = vec![false; sets.len()];
+    let settle = if gains.kv > 0.0 {
+        4.0 * 3.0 / gains.kv
+    } else {
+        0.0
+    };
+    for b in path.breaks() {
+        let v = sets.upper_at(b).max(0.0).sqrt();
+        let (from, to) = (b - v * period, b + v * (settle + period));
+        for (k, s) in sets.s.iter().enumerate() {
+            if *s >= from && *s <= to {
+                out[k] = true;
+            }
+        }
+    }
+    out
+}
+
 /// The identified body change that counts as a model in doubt (see
 /// [`RobustOptions::reserve_min`]): added mass, kg, and first moment, kg·m. Measured on the
 /// cases where the URDF is right: up to 0.007 kg and 0.0016 kg·m with the plant's friction
@@ -158,6 +190,10 @@ const BODY_DOUBT_KGM: f64 = 0.004;
 
 /// Below this tip speed (m/s) the arm counts as at rest for the terminal regulation.
 const REST_SPEED: f64 = 1e-3;
+
+/// A stall: slower than this fraction of the speed the sets allow at s (as of the plan's, see
+/// `stalling`).
+const STALL_FRACTION: f64 = 0.25;
 
 /// The terminal regulator takes over this fraction of the path before its end.
 const END_BAND: f64 = 1e-5;
@@ -355,6 +391,9 @@ pub struct AraiTachiRobust {
     /// The online refresh: reserve and θ' per node, limits of the sets, the sweep's buffers,
     /// the next node to compute and the friction it uses.
     reserve: Vec<Reserve>,
+    /// Per sets node: whether it lies where a curvature break's crossing shakes the normal
+    /// loop (see [`break_nodes`]), and keeps the full reserve whatever the doubt.
+    at_break: Vec<bool>,
     dtheta: Vec<[f64; MAX_N]>,
     set_limits: [f64; MAX_N],
     work_lower: Vec<f64>,
@@ -533,6 +572,9 @@ impl AraiTachiRobust {
         }
         let len = plan.s.len();
         let initial = sets.as_ref().map(|k| (k.lower.clone(), k.upper.clone()));
+        let at_break = sets.as_ref().map_or_else(Vec::new, |k| {
+            break_nodes(ctx.path.as_ref(), k, &opts.gains, ctx.control_period)
+        });
         Ok(AraiTachiRobust {
             name: name.to_string(),
             data,
@@ -554,6 +596,7 @@ impl AraiTachiRobust {
             phase: Phase::Tracking,
             obs: Observer::default(),
             estimate: [0.0; MAX_N],
+            at_break,
             reserve,
             dtheta,
             set_limits,
@@ -585,7 +628,8 @@ impl AraiTachiRobust {
     }
 
     /// Up to `refresh_nodes` nodes of the backward sweep that recomputes the reserved sets with
-    /// the adapted friction `F̂ sgn θ' + D̂ θ' ṡ` (ṡ linearised at the current K⁺); at node 0
+    /// the adapted friction `F̂ sgn θ' + D̂ θ' ṡ` (ṡ by its chord `ṡ² / √K⁺` between rest and
+    /// the current K⁺); at node 0
     /// the new sets replace the old. No allocation.
     fn refresh_sets(&mut self) {
         let n = self.n;
@@ -626,15 +670,20 @@ impl AraiTachiRobust {
             })
         };
         // The change of node k's coefficients by the estimate: the friction `F̂ sgn θ' + D̂ θ' ṡ`
-        // (ṡ linearised at the node's K⁺) and the body's columns.
+        // and the body's columns. The viscous term is linear in ṡ, the sets' coefficients in
+        // ṡ²: it takes the chord `ṡ ≈ ṡ² / √K⁺`, exact at rest and at the node's K⁺. (The
+        // tangent at K⁺, `(√K⁺ + ṡ²/√K⁺)/2`, put half the top speed's viscous torque on the arm
+        // at rest: on a fast straight line after a corner, 3.0 N·m of joint 1's 2 N·m, so that
+        // the sets saw no way to start from rest there, demanded a speed at the line's start
+        // that the corner's velocity curve forbids, and stopped the arm at the corner.)
         let node_shift = |k: usize| {
             let x_ref = sets.upper[k].max(1e-6);
             let v_ref = x_ref.sqrt();
             let mut shift = Shift::default();
             for i in 0..n {
                 let dth = self.dtheta[k][i];
-                shift.c[i] = fc[i] * smooth_sign(dth * v_ref) + 0.5 * fv[i] * dth * v_ref;
-                shift.b[i] = 0.5 * fv[i] * dth / v_ref;
+                shift.c[i] = fc[i] * smooth_sign(dth * v_ref);
+                shift.b[i] = fv[i] * dth / v_ref;
             }
             if let Some(cols) = self.columns.get(k) {
                 for (col, p) in cols.iter().zip(self.sweep_body.iter()) {
@@ -657,7 +706,15 @@ impl AraiTachiRobust {
             let k = self.refresh_k - 1;
             let shift = node_shift(k);
             let next = (self.work_lower[k + 1], self.work_upper[k + 1]);
-            let (r0, r1) = (scaled(self.reserve.get(k)), scaled(self.reserve.get(k + 1)));
+            let at = |j: usize| {
+                let r = self.reserve.get(j);
+                if self.at_break.get(j).copied().unwrap_or(false) {
+                    r.copied()
+                } else {
+                    scaled(r)
+                }
+            };
+            let (r0, r1) = (at(k), at(k + 1));
             let (lo, hi) = sets.node_interval(
                 k,
                 &self.set_limits[..n],
@@ -871,9 +928,16 @@ impl Controller for AraiTachiRobust {
 
         // Along the path.
         let (x_n, sdd_n) = self.plan.state(s.clamp(s0, sf));
-        if s >= self.s_terminal.min(sf - END_BAND * (sf - s0))
-            || super::stalling(self.path.as_ref(), s, sd, x_n)
-        {
+        // A stall is slow against the plan and against the sets this controller aims at: where
+        // the sets dip below the plan (a sharp corner the plan takes at its margin's speed) the
+        // arm braking to them is not stalled, and the terminal regulator, handed the rest of the
+        // path from there, would arrive at the end too fast.
+        let stalled = super::stalling(self.path.as_ref(), s, sd, x_n)
+            && self
+                .sets
+                .as_ref()
+                .is_none_or(|k| sd < STALL_FRACTION * k.upper_at(s.clamp(s0, sf)).max(0.0).sqrt());
+        if s >= self.s_terminal.min(sf - END_BAND * (sf - s0)) || stalled {
             self.phase = Phase::Terminal;
         }
         let x = sd * sd.abs();

@@ -95,4 +95,14 @@ impl ModelData {
         super::rnea::bias(chain, self, qd);
         super::crba::mass_matrix(chain, self);
     }
+
+    /// [`update`](Self::update) where the frames and `J2` at `θ` are already in place
+    /// ([`kinematics::tip_and_jacobian`](super::kinematics::tip_and_jacobian) at θ): the
+    /// bodies' masses placed ([`place_masses`](super::kinematics::place_masses)), then the
+    /// same passes; the same bits as `update` at that θ.
+    pub fn update_from_frames(&mut self, chain: &Chain, qd: &[f64]) {
+        super::kinematics::place_masses(chain, self);
+        super::rnea::bias(chain, self, qd);
+        super::crba::mass_matrix(chain, self);
+    }
 }

@@ -90,6 +90,19 @@ pub fn damped_least_squares(
     target: &[f64],
     q: &mut [f64],
 ) -> Result<(), IkMiss> {
+    damped_least_squares_placed(chain, data, target, q).map(|_| ())
+}
+
+/// [`damped_least_squares`], saying whether `data` holds the frames and `J2` at the returned
+/// `q` ([`kinematics::tip_and_jacobian`]'s: true where the residual there fell below the
+/// tolerance, the loop's last evaluation; false where a run came within `10⁻¹⁰` m otherwise),
+/// so that a caller can skip evaluating them again.
+pub fn damped_least_squares_placed(
+    chain: &Chain,
+    data: &mut ModelData,
+    target: &[f64],
+    q: &mut [f64],
+) -> Result<bool, IkMiss> {
     let n = q.len();
     let solved = iterate(chain, data, target, q, (200, 1e-13), |r| {
         let mut jj = Matrix3::identity();
@@ -119,8 +132,8 @@ pub fn damped_least_squares(
         Some(d)
     });
     match solved {
-        Ok(()) => Ok(()),
-        Err(best) if best < 1e-10 => Ok(()),
+        Ok(()) => Ok(true),
+        Err(best) if best < 1e-10 => Ok(false),
         Err(best) => Err(IkMiss { miss: best }),
     }
 }

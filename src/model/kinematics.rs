@@ -5,34 +5,55 @@ use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use super::{Chain, JointKind, ModelData};
 
 /// Places every body for joint positions `q` (rad or m): fills `pose`, `axis`, `origin`,
-/// `com`, `inertia` (world frame) and the tip pose.
+/// `com`, `inertia` (world frame) and the tip pose ([`place_frames`], then [`place_masses`]).
 ///
 /// `pose_i = pose_{i−1} · origin_i · motion_i(q_i)`, with the motion a rotation about or a
 /// translation along the joint axis.
 pub fn forward_kinematics(chain: &Chain, data: &mut ModelData, q: &[f64]) {
-    assert_eq!(q.len(), chain.dof(), "q has the wrong size");
-    let mut parent = nalgebra::Isometry3::identity();
-    for (i, (joint, body)) in chain.joints.iter().zip(&chain.bodies).enumerate() {
-        let frame = parent * joint.origin;
-        let pose = match joint.kind {
-            JointKind::Prismatic => frame * Translation3::from(joint.axis.into_inner() * q[i]),
-            _ => frame * UnitQuaternion::from_axis_angle(&joint.axis, q[i]),
-        };
-        let rot = pose.rotation.to_rotation_matrix();
-        data.axis[i] = frame.rotation * joint.axis.into_inner();
-        data.origin[i] = pose.translation.vector;
-        data.com[i] = pose
-            .transform_point(&nalgebra::Point3::from(body.com))
-            .coords;
-        data.inertia[i] = rot.matrix() * body.inertia * rot.matrix().transpose();
-        data.pose[i] = pose;
-        parent = pose;
-    }
+    place_frames(chain, data, q);
+    place_masses(chain, data);
+}
+
+/// The kinematic half of [`forward_kinematics`]: `pose`, `axis`, `origin` and the tip pose at
+/// `q`, not `com` and `inertia` (what inverse kinematics and `J2` need). The same bits as
+/// [`forward_kinematics`] gives them.
+pub fn place_frames(chain: &Chain, data: &mut ModelData, q: &[f64]) {
+    place_bodies(chain, data, q);
     data.tip_pose = match chain.tip.body {
         Some(b) => data.pose[b] * chain.tip.offset,
         None => chain.tip.offset,
     };
     data.tip = data.tip_pose.translation.vector;
+}
+
+/// The bodies' `pose`, `axis`, `origin` of [`place_frames`].
+fn place_bodies(chain: &Chain, data: &mut ModelData, q: &[f64]) {
+    assert_eq!(q.len(), chain.dof(), "q has the wrong size");
+    let mut parent = nalgebra::Isometry3::identity();
+    for (i, joint) in chain.joints.iter().enumerate().take(chain.bodies.len()) {
+        let frame = parent * joint.origin;
+        let pose = match joint.kind {
+            JointKind::Prismatic => frame * Translation3::from(joint.axis.into_inner() * q[i]),
+            _ => frame * UnitQuaternion::from_axis_angle(&joint.axis, q[i]),
+        };
+        data.axis[i] = frame.rotation * joint.axis.into_inner();
+        data.origin[i] = pose.translation.vector;
+        data.pose[i] = pose;
+        parent = pose;
+    }
+}
+
+/// The mass half of [`forward_kinematics`], after [`place_frames`]: each body's centre of
+/// mass and rotational inertia in the world frame, from its `pose`.
+pub fn place_masses(chain: &Chain, data: &mut ModelData) {
+    for (i, body) in chain.bodies.iter().enumerate().take(chain.joints.len()) {
+        let pose = &data.pose[i];
+        let rot = pose.rotation.to_rotation_matrix();
+        data.com[i] = pose
+            .transform_point(&nalgebra::Point3::from(body.com))
+            .coords;
+        data.inertia[i] = rot.matrix() * body.inertia * rot.matrix().transpose();
+    }
 }
 
 /// The tip position Jacobian `J2` (3 × n) after [`forward_kinematics`]: column j is
@@ -52,8 +73,18 @@ pub fn jacobian(chain: &Chain, data: &mut ModelData) {
     }
 }
 
-/// Tip position only (for inverse kinematics iterations): forward kinematics and `J2`.
+/// The tip and `J2` only (for inverse kinematics iterations): [`place_frames`] without the
+/// tip's orientation (`tip` is set, `tip_pose` is left as it was, and so are `com` and
+/// `inertia`), then [`jacobian`].
 pub fn tip_and_jacobian(chain: &Chain, data: &mut ModelData, q: &[f64]) {
-    forward_kinematics(chain, data, q);
+    place_bodies(chain, data, q);
+    // The translation of `pose[b] * offset`, the same bits.
+    data.tip = match chain.tip.body {
+        Some(b) => {
+            let pose = &data.pose[b];
+            pose.translation.vector + pose.rotation * chain.tip.offset.translation.vector
+        }
+        None => chain.tip.offset.translation.vector,
+    };
     jacobian(chain, data);
 }

@@ -433,14 +433,14 @@ pub enum CurveError {
     Cusp { x: f64, y: f64, z: Option<f64> },
     #[error("the closed curve crosses itself near ({x:.4}, {y:.4})")]
     SelfIntersecting { x: f64, y: f64 },
-    #[error("the curve's tangent runs along every coordinate axis somewhere: no reference for its normal frame")]
+    #[error("the curve's tangent comes within 8° of every direction somewhere: no fixed reference for its normal frame")]
     NoNormalFrame,
     #[error("blend radius {radius} must be a positive number of metres")]
     BadRadius { radius: f64 },
     #[error("the path doubles back on itself at point {index} ({x}, {y}): no arc can blend it")]
     Reverses { index: usize, x: f64, y: f64 },
     #[error(
-        "point {index} ({x}, {y}): its segments are too short for blend radius {radius} m (at most {fits:.6} m fits there)"
+        "point {index} ({x}, {y}): its segments are too short for blend radius {radius} m (at most {fits:.6} m fits every corner)"
     )]
     BlendTooLarge {
         index: usize,

@@ -65,6 +65,10 @@ pub struct PathDynamics {
     task_v: DVector<f64>,
     task_a: DVector<f64>,
     bias1: DVector<f64>,
+    /// Whether the configuration's terms (`J2⁻¹`, `J1`, `J1⁻¹`, `H`, `M̃`) are those of the
+    /// last [`on_path_at_rest`](Self::on_path_at_rest), which
+    /// [`on_path_at_unit_speed`](Self::on_path_at_unit_speed) then keeps.
+    at_rest: bool,
 }
 
 impl PathDynamics {
@@ -89,6 +93,7 @@ impl PathDynamics {
             task_v: v.clone(),
             task_a: v.clone(),
             bias1: v,
+            at_rest: false,
         }
     }
 
@@ -135,6 +140,19 @@ impl PathDynamics {
         qd: &[f64],
         limits: &[f64],
     ) -> Result<(), DynamicsError> {
+        self.at_rest = false;
+        self.evaluate_configuration(path, data)?;
+        self.evaluate_motion(path, data, qd, limits);
+        Ok(())
+    }
+
+    /// The terms of the configuration `(θ, p)` alone: `J2⁻¹` (and its conditioning), `J1`,
+    /// `J1⁻¹`, `H = J2⁻¹ J1`, `M̃ = M H`.
+    fn evaluate_configuration(
+        &mut self,
+        path: &dyn PathMap,
+        data: &ModelData,
+    ) -> Result<(), DynamicsError> {
         let n = self.n;
         // J2 restricted to the n task rows.
         for r in 0..n {
@@ -156,7 +174,22 @@ impl PathDynamics {
         self.j2_inv.try_inverse_mut();
         self.j1_inv.copy_from(&self.j1);
         self.j1_inv.try_inverse_mut();
+        // H = J2⁻¹ J1, M̃ = M H
+        self.h.gemm(1.0, &self.j2_inv, &self.j1, 0.0);
+        self.m_tilde.gemm(1.0, &data.mass, &self.h, 0.0);
+        Ok(())
+    }
 
+    /// The terms of the motion `(θ̇ = qd, ṗ)` at the configuration of
+    /// [`evaluate_configuration`](Self::evaluate_configuration): `ṗ`, `J̇θ̇`, `b̃`, `lo`, `hi`.
+    fn evaluate_motion(
+        &mut self,
+        path: &dyn PathMap,
+        data: &ModelData,
+        qd: &[f64],
+        limits: &[f64],
+    ) {
+        let n = self.n;
         // Task velocity and bias acceleration: J2 θ̇, J̇2 θ̇.
         for r in 0..n {
             let mut v = 0.0;
@@ -176,16 +209,13 @@ impl PathDynamics {
         );
         self.task_a -= &self.bias1;
         self.jdot_qdot.gemv(1.0, &self.j1_inv, &self.task_a, 0.0);
-        // H = J2⁻¹ J1, M̃ = M H, b̃ = b − M̃ J̇θ̇
-        self.h.gemm(1.0, &self.j2_inv, &self.j1, 0.0);
-        self.m_tilde.gemm(1.0, &data.mass, &self.h, 0.0);
+        // b̃ = b − M̃ J̇θ̇
         self.b_tilde.copy_from(&data.bias);
         self.b_tilde.gemv(-1.0, &self.m_tilde, &self.jdot_qdot, 1.0);
         for i in 0..n {
             self.lo[i] = -limits[i] - self.b_tilde[i];
             self.hi[i] = limits[i] - self.b_tilde[i];
         }
-        Ok(())
     }
 
     /// The arm at rest on the path at s (method §3's `θ(s)`): `data` set to `(θ, θ̇ = 0)` for
@@ -205,20 +235,52 @@ impl PathDynamics {
         limits: &[f64],
         dtheta: &mut [f64],
     ) -> Result<(), DynamicsError> {
+        let zeros = [0.0; MAX_DOF];
+        data.update(chain, theta, &zeros[..self.n]);
+        self.at_rest_after_update(path, data, s, limits, dtheta)
+    }
+
+    /// [`on_path_at_rest`](Self::on_path_at_rest) where `data` already holds the frames and `J2`
+    /// at the on-path `θ` ([`crate::model::kinematics::tip_and_jacobian`] at θ, such as the
+    /// last evaluation of the inverse kinematics that found it): the same bits, without placing
+    /// the frames again ([`ModelData::update_from_frames`]).
+    pub fn on_path_at_rest_from_frames(
+        &mut self,
+        path: &dyn PathMap,
+        chain: &Chain,
+        data: &mut ModelData,
+        s: f64,
+        limits: &[f64],
+        dtheta: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        let zeros = [0.0; MAX_DOF];
+        data.update_from_frames(chain, &zeros[..self.n]);
+        self.at_rest_after_update(path, data, s, limits, dtheta)
+    }
+
+    fn at_rest_after_update(
+        &mut self,
+        path: &dyn PathMap,
+        data: &ModelData,
+        s: f64,
+        limits: &[f64],
+        dtheta: &mut [f64],
+    ) -> Result<(), DynamicsError> {
         let n = self.n;
         let zeros = [0.0; MAX_DOF];
-        data.update(chain, theta, &zeros[..n]);
         let mut p = [0.0; MAX_DOF];
         p[..n - 1].copy_from_slice(&path.x_d()[..n - 1]);
         p[n - 1] = s;
         self.update_at(path, &p[..n], data, &zeros[..n], limits)?;
+        self.at_rest = true;
         self.h_s(dtheta);
         Ok(())
     }
 
     /// After [`on_path_at_rest`](Self::on_path_at_rest), the arm moving along the path at unit
     /// path speed (`θ̇ = θ'`, `ẋ = 0`, `ṡ = 1`): `data`'s bias terms at that velocity, everything
-    /// evaluated again at the same `p` (`b̃` is then gravity plus the velocity terms of `ṡ = 1`),
+    /// evaluated again at the same `p` (`b̃` is then gravity plus the velocity terms of `ṡ = 1`;
+    /// the configuration's terms, `H` and `M̃`, are kept from `on_path_at_rest`: the same bits),
     /// and, where `ddtheta` is given, `θ'' = ∂²θ/∂s² = −H J̇θ̇` (the joint acceleration at
     /// `ṡ = 1`, `s̈ = 0`, `ẍ = 0`) written to it.
     pub fn on_path_at_unit_speed(
@@ -232,7 +294,13 @@ impl PathDynamics {
     ) -> Result<(), DynamicsError> {
         let n = self.n;
         rnea::bias(chain, data, &dtheta[..n]);
-        self.evaluate(path, data, &dtheta[..n], limits)?;
+        if self.at_rest {
+            // The same θ and p as on_path_at_rest: only the motion's terms change.
+            self.at_rest = false;
+            self.evaluate_motion(path, data, &dtheta[..n], limits);
+        } else {
+            self.evaluate(path, data, &dtheta[..n], limits)?;
+        }
         let Some(ddtheta) = ddtheta else {
             return Ok(());
         };

@@ -75,6 +75,26 @@ pub trait PathMap: Send + Sync + std::fmt::Debug {
         self.point(&p[..n], q);
     }
 
+    /// At the desired path's point `p = (x_d, s)`: that point `q` ([`desired_point`]), `J1`
+    /// ([`jacobian`]) and the bias `J̇1 ṗ` at unit path speed `ṗ = e_s` ([`bias`]), the same
+    /// bits as those three calls; a map whose three share work (the curve's frame at s of a
+    /// tube map) does it once.
+    ///
+    /// [`desired_point`]: PathMap::desired_point
+    /// [`jacobian`]: PathMap::jacobian
+    /// [`bias`]: PathMap::bias
+    fn on_path(&self, s: f64, q: &mut [f64], j1: &mut DMatrix<f64>, bias: &mut [f64]) {
+        let n = self.dim();
+        self.desired_point(s, q);
+        let mut p = [0.0; 4];
+        p[..n - 1].copy_from_slice(self.x_d());
+        p[n - 1] = s;
+        self.jacobian(&p[..n], j1);
+        let mut pd = [0.0; 4];
+        pd[n - 1] = 1.0;
+        self.bias(&p[..n], &pd[..n], bias);
+    }
+
     /// `λ = (s − s0)/(sf − s0)` (method §4.4).
     fn progress(&self, s: f64) -> f64 {
         let (s0, sf) = self.s_range();
@@ -164,6 +184,36 @@ pub(crate) mod testing {
 
     use super::PathMap;
 
+    /// Asserts that [`PathMap::on_path`] gives, bit for bit, what
+    /// [`PathMap::desired_point`], [`PathMap::jacobian`] and [`PathMap::bias`] at `ṗ = e_s`
+    /// give, at `count + 1` points of the path (ends and breaks included as they fall).
+    pub(crate) fn assert_on_path_is_the_three_calls(m: &dyn PathMap, count: usize) {
+        let n = m.dim();
+        let (s0, sf) = m.s_range();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for k in 0..=count {
+            let s = s0 + (sf - s0) * k as f64 / count as f64;
+            let (mut q, mut j, mut b) = (vec![0.0; n], DMatrix::zeros(n, n), vec![0.0; n]);
+            m.on_path(s, &mut q, &mut j, &mut b);
+            let mut p = m.x_d().to_vec();
+            p.push(s);
+            let mut pd = vec![0.0; n];
+            pd[n - 1] = 1.0;
+            let (mut q2, mut j2, mut b2) = (vec![0.0; n], DMatrix::zeros(n, n), vec![0.0; n]);
+            m.desired_point(s, &mut q2);
+            m.jacobian(&p, &mut j2);
+            m.bias(&p, &pd, &mut b2);
+            assert_eq!(bits(&q), bits(&q2), "{}: point at s {s}", m.describe());
+            assert_eq!(
+                bits(j.as_slice()),
+                bits(j2.as_slice()),
+                "{}: J1 at s {s}",
+                m.describe()
+            );
+            assert_eq!(bits(&b), bits(&b2), "{}: bias at s {s}", m.describe());
+        }
+    }
+
     /// Uniform numbers in [0, 1) from a fixed xorshift sequence (the same every run).
     pub(crate) fn uniform() -> impl FnMut() -> f64 {
         let mut rng = 0x2545_f491_4f6c_dd1du64;
@@ -247,6 +297,13 @@ mod tests {
         let mut q = vec![0.0; m.dim()];
         m.point(p, &mut q);
         q
+    }
+
+    #[test]
+    fn on_path_is_the_three_calls_bit_for_bit() {
+        for m in maps() {
+            testing::assert_on_path_is_the_three_calls(m.as_ref(), 50);
+        }
     }
 
     #[test]

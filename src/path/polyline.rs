@@ -126,7 +126,20 @@ impl BlendedPolyline {
             let room_in = seg(prev).2 - tangent[prev];
             let room_out = seg(i).2 - tangent[next];
             if tangent[i] > room_in.min(room_out) * (1.0 + 1e-12) {
-                let fits = room_in.min(room_out).max(0.0) / (0.5 * turn[i].abs()).tan();
+                // One radius blends every corner, and the tangent distances scale with it: the
+                // largest that fits is the smallest, over the segments, of the radius that
+                // makes its two corners' tangents fill it (a neighbour's tight turn can leave
+                // no room at this corner for any radius of its own).
+                let fits = (0..segs)
+                    .map(|j| {
+                        let both = tangent[j] + tangent[(j + 1) % m];
+                        if both > 0.0 {
+                            blend_radius * seg(j).2 / both
+                        } else {
+                            f64::INFINITY
+                        }
+                    })
+                    .fold(f64::INFINITY, f64::min);
                 return Err(CurveError::BlendTooLarge {
                     index: i,
                     x: pts[i][0],
@@ -298,6 +311,27 @@ mod tests {
             CurveError::BlendTooLarge { index, fits, .. } => {
                 assert_eq!(index, 1);
                 assert!((fits - 0.01).abs() < 1e-12, "{fits}");
+            }
+            other => panic!("{other}"),
+        }
+        // Two right angles share a 20 mm segment: each holds 10 mm of it, so 10 mm fits every
+        // corner (not the 5 mm that 15 mm at the other corner would leave this one).
+        let e = BlendedPolyline::new(
+            &[[0.0, 0.0], [0.1, 0.0], [0.1, 0.02], [0.0, 0.02]],
+            0.015,
+            false,
+        )
+        .unwrap_err();
+        match e {
+            CurveError::BlendTooLarge { index, fits, .. } => {
+                assert_eq!(index, 1);
+                assert!((fits - 0.01).abs() < 1e-12, "{fits}");
+                assert!(BlendedPolyline::new(
+                    &[[0.0, 0.0], [0.1, 0.0], [0.1, 0.02], [0.0, 0.02]],
+                    fits,
+                    false
+                )
+                .is_ok());
             }
             other => panic!("{other}"),
         }

@@ -2,20 +2,49 @@
 //! arc length and `x` the signed offset along the left normal `n`, `g(x, s) = c(s) + x n(s)`,
 //! the desired path `x = 0`. Valid inside the tube `|x| < 1/|κ|` (there `h = 1 − κ x > 0`).
 
+use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
-use super::curve::Curve;
+use super::curve::{Curve, CurveFrame};
 use super::{foot_from_samples, newton_foot, PathError, PathMap};
 
 /// The tube map of a [`Curve`] (closed curves for `laps` laps, open ones end to end).
+///
+/// The curve's frame at s is a pure function of s, and the map's `point`, `jacobian` and `bias`
+/// at one s all start from it (a planner sample asks for it four times, a control step three):
+/// each thread remembers the last frame a map computed (by the map's identity and the bits of
+/// s), so that those at the same s take it without evaluating the curve again — the same bits.
 #[derive(Debug, Clone)]
 pub struct TubeMap {
     curve: Arc<dyn Curve>,
     /// `sf`: the curve's length × laps (closed) or its length (open), m.
     s_end: f64,
     laps: f64,
+    /// This map's identity for the remembered frame (a clone shares the curve and the id).
+    id: u64,
+}
+
+/// The identities of tube maps, from 1 (0: none).
+static NEXT_ID: AtomicU64 = AtomicU64::new(1);
+
+thread_local! {
+    /// The last curve frame a tube map computed on this thread: the map's id, the bits of s,
+    /// the frame.
+    static LAST_FRAME: Cell<(u64, u64, CurveFrame)> = const {
+        Cell::new((
+            0,
+            0,
+            CurveFrame {
+                point: [0.0; 2],
+                tangent: [0.0; 2],
+                kappa: 0.0,
+                dkappa: 0.0,
+            },
+        ))
+    };
 }
 
 impl TubeMap {
@@ -26,7 +55,23 @@ impl TubeMap {
             s_end: curve.length() * laps,
             curve,
             laps,
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
         }
+    }
+
+    /// The curve's frame at s: the one this thread last computed for this map at the same s,
+    /// else evaluated (and remembered).
+    fn frame(&self, s: f64) -> CurveFrame {
+        let key = s.to_bits();
+        LAST_FRAME.with(|last| {
+            let (id, at, f) = last.get();
+            if id == self.id && at == key {
+                return f;
+            }
+            let f = self.curve.frame(s);
+            last.set((self.id, key, f));
+            f
+        })
     }
 
     pub fn curve(&self) -> &dyn Curve {
@@ -67,31 +112,23 @@ impl PathMap for TubeMap {
         &[0.0]
     }
     fn point(&self, p: &[f64], q: &mut [f64]) {
-        let f = self.curve.frame(p[1]);
-        let n = f.normal();
-        q[0] = f.point[0] + p[0] * n[0];
-        q[1] = f.point[1] + p[0] * n[1];
+        point_in(&self.frame(p[1]), p, q);
     }
     /// `J1 = [n, h t]`, `h = 1 − κ x`.
     fn jacobian(&self, p: &[f64], j1: &mut DMatrix<f64>) {
-        let f = self.curve.frame(p[1]);
-        let n = f.normal();
-        let h = 1.0 - f.kappa * p[0];
-        j1[(0, 0)] = n[0];
-        j1[(1, 0)] = n[1];
-        j1[(0, 1)] = h * f.tangent[0];
-        j1[(1, 1)] = h * f.tangent[1];
+        jacobian_in(&self.frame(p[1]), p, j1);
     }
     /// `J̇1 ṗ = −(κ′ x ṡ² + 2 κ ẋ ṡ) t + h κ ṡ² n`.
     fn bias(&self, p: &[f64], pd: &[f64], out: &mut [f64]) {
-        let f = self.curve.frame(p[1]);
-        let n = f.normal();
-        let (x, xd, sd) = (p[0], pd[0], pd[1]);
-        let h = 1.0 - f.kappa * x;
-        let along = -(f.dkappa * x * sd * sd + 2.0 * f.kappa * xd * sd);
-        let across = h * f.kappa * sd * sd;
-        out[0] = along * f.tangent[0] + across * n[0];
-        out[1] = along * f.tangent[1] + across * n[1];
+        bias_in(&self.frame(p[1]), p, pd, out);
+    }
+    /// The three from one frame of the curve.
+    fn on_path(&self, s: f64, q: &mut [f64], j1: &mut DMatrix<f64>, bias: &mut [f64]) {
+        let f = self.frame(s);
+        let p = [0.0, s];
+        point_in(&f, &p, q);
+        jacobian_in(&f, &p, j1);
+        bias_in(&f, &p, &[0.0, 1.0], bias);
     }
     /// The foot of the normal through `q` nearest `s_hint`: Newton on `(q − c(s)) · t(s) = 0`,
     /// whose derivative is `−h`. A point outside the tube (`h ≤ 0`: farther than 1/κ on the
@@ -108,7 +145,7 @@ impl PathMap for TubeMap {
                 s_hint,
                 first,
                 |s| {
-                    let f = self.curve.frame(s);
+                    let f = self.frame(s);
                     (q[0] - f.point[0]).hypot(q[1] - f.point[1])
                 },
                 |s| self.foot(q, s, p),
@@ -148,11 +185,39 @@ impl PathMap for TubeMap {
     }
 }
 
+/// `g(p)` from the curve's frame at `p[1]`.
+fn point_in(f: &CurveFrame, p: &[f64], q: &mut [f64]) {
+    let n = f.normal();
+    q[0] = f.point[0] + p[0] * n[0];
+    q[1] = f.point[1] + p[0] * n[1];
+}
+
+/// `J1` from the curve's frame at `p[1]`.
+fn jacobian_in(f: &CurveFrame, p: &[f64], j1: &mut DMatrix<f64>) {
+    let n = f.normal();
+    let h = 1.0 - f.kappa * p[0];
+    j1[(0, 0)] = n[0];
+    j1[(1, 0)] = n[1];
+    j1[(0, 1)] = h * f.tangent[0];
+    j1[(1, 1)] = h * f.tangent[1];
+}
+
+/// `J̇1 ṗ` from the curve's frame at `p[1]`.
+fn bias_in(f: &CurveFrame, p: &[f64], pd: &[f64], out: &mut [f64]) {
+    let n = f.normal();
+    let (x, xd, sd) = (p[0], pd[0], pd[1]);
+    let h = 1.0 - f.kappa * x;
+    let along = -(f.dkappa * x * sd * sd + 2.0 * f.kappa * xd * sd);
+    let across = h * f.kappa * sd * sd;
+    out[0] = along * f.tangent[0] + across * n[0];
+    out[1] = along * f.tangent[1] + across * n[1];
+}
+
 impl TubeMap {
     /// Newton for the foot of the normal from `s_start` ([`newton_foot`]).
     fn foot(&self, q: &[f64], s_start: f64, p: &mut [f64]) -> Result<(), PathError> {
         let s = newton_foot(s_start, self.curve.length().max(1e-9), |s| {
-            let f = self.curve.frame(s);
+            let f = self.frame(s);
             let d = [q[0] - f.point[0], q[1] - f.point[1]];
             let along = d[0] * f.tangent[0] + d[1] * f.tangent[1];
             let n = f.normal();
@@ -167,7 +232,7 @@ impl TubeMap {
             }
             Ok(along / h)
         })?;
-        let f = self.curve.frame(s);
+        let f = self.frame(s);
         let n = f.normal();
         p[0] = (q[0] - f.point[0]) * n[0] + (q[1] - f.point[1]) * n[1];
         p[1] = s;
@@ -304,6 +369,49 @@ mod tests {
         let mut q = [0.0; 2];
         m.point(p, &mut q);
         q
+    }
+
+    #[test]
+    fn on_path_is_the_three_calls_bit_for_bit() {
+        // One frame of the curve for the three (the replay's point), the same bits; past the
+        // ends of the open curves too.
+        for m in maps() {
+            crate::path::testing::assert_on_path_is_the_three_calls(&m, 400);
+            let l = m.length();
+            for s in [-0.01, l + 0.02] {
+                let (mut q, mut j, mut b) = ([0.0; 2], DMatrix::zeros(2, 2), [0.0; 2]);
+                m.on_path(s, &mut q, &mut j, &mut b);
+                let mut q2 = [0.0; 2];
+                m.desired_point(s, &mut q2);
+                assert_eq!(q.map(f64::to_bits), q2.map(f64::to_bits));
+            }
+        }
+    }
+
+    #[test]
+    fn the_remembered_frame_is_the_maps_own_at_that_s() {
+        // Maps asked in turn at the same s (and a clone with its original) each get their own
+        // curve's frame, bit for bit what the curve gives.
+        let maps = maps();
+        let clone = maps[1].clone();
+        for k in 0..=50 {
+            let s = 0.3 * k as f64 / 50.0;
+            for m in maps.iter().chain([&clone]) {
+                for _ in 0..2 {
+                    let mut q = [0.0; 2];
+                    m.point(&[0.001, s], &mut q);
+                    let f = m.curve().frame(s);
+                    let n = f.normal();
+                    let want = [f.point[0] + 0.001 * n[0], f.point[1] + 0.001 * n[1]];
+                    assert_eq!(
+                        q.map(f64::to_bits),
+                        want.map(f64::to_bits),
+                        "{}",
+                        m.describe()
+                    );
+                }
+            }
+        }
     }
 
     #[test]

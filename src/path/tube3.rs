@@ -101,6 +101,12 @@ fn twist_rate(spline: &CubicSpline3, axis: V3, sigma: f64) -> f64 {
     w * at * dot(kappa, v) / norm(r)
 }
 
+/// The reference direction of a space curve's normal frame may come this close to its tangent
+/// (|cos| of the angle between them; 0.99 is 8.1°) nowhere along the curve.
+const MAX_AXIS_ALIGNMENT: f64 = 0.99;
+/// Directions tried over the half sphere where no coordinate axis serves.
+const AXIS_CANDIDATES: usize = 512;
+
 /// A [`CubicSpline3`] by arc length, with its closing rotation-minimising frame.
 #[derive(Debug)]
 pub struct SpaceCurve {
@@ -129,17 +135,32 @@ impl SpaceCurve {
             })
             .collect();
         let axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        let worst = |a: &V3| {
-            samples
-                .iter()
-                .map(|t| dot(*a, *t).abs())
-                .fold(0.0f64, f64::max)
+        // The candidate least aligned with the tangent anywhere, and how close it comes.
+        let best = |candidates: &mut dyn Iterator<Item = V3>| {
+            candidates
+                .map(|a| {
+                    let worst = samples
+                        .iter()
+                        .map(|t| dot(a, *t).abs())
+                        .fold(0.0f64, f64::max);
+                    (worst, a)
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .unwrap()
         };
-        let axis = *axes
-            .iter()
-            .min_by(|a, b| worst(a).total_cmp(&worst(b)))
-            .unwrap();
-        if worst(&axis) > 0.99 {
+        let (mut worst, mut axis) = best(&mut axes.into_iter());
+        if worst > MAX_AXIS_ALIGNMENT {
+            // The tangent comes near every coordinate axis somewhere (a curve that turns through
+            // all three directions): any fixed direction it never comes near serves as well.
+            // The best of a spiral of directions over the half sphere.
+            (worst, axis) = best(&mut (0..AXIS_CANDIDATES).map(|k| {
+                let z = 1.0 - (k as f64 + 0.5) / AXIS_CANDIDATES as f64;
+                let r = (1.0 - z * z).sqrt();
+                let a = k as f64 * std::f64::consts::PI * (3.0 - 5f64.sqrt());
+                [r * a.cos(), r * a.sin(), z]
+            }));
+        }
+        if worst > MAX_AXIS_ALIGNMENT {
             return Err(CurveError::NoNormalFrame);
         }
         let mut phi = vec![0.0];
@@ -286,6 +307,47 @@ impl TubeMap3 {
     }
 }
 
+/// `g(p)` from the curve's frame at `p[2]`.
+fn point_in(f: &Frame3, p: &[f64], q: &mut [f64]) {
+    let g = axpy(p[1], f.n2, axpy(p[0], f.n1, f.point));
+    q[..3].copy_from_slice(&g);
+}
+
+/// `J1` from the curve's frame at `p[2]`, the frame turning at `w` about the tangent.
+fn jacobian_in(f: &Frame3, w: f64, p: &[f64], j1: &mut DMatrix<f64>) {
+    let (x1, x2) = (p[0], p[1]);
+    let h = 1.0 - f.k1 * x1 - f.k2 * x2;
+    let gs = axpy(-w * x2, f.n1, axpy(w * x1, f.n2, scale(h, f.tangent)));
+    for r in 0..3 {
+        j1[(r, 0)] = f.n1[r];
+        j1[(r, 1)] = f.n2[r];
+        j1[(r, 2)] = gs[r];
+    }
+}
+
+/// `J̇1 ṗ` from the curve's frame at `p[2]`, the frame turning at `w` about the tangent.
+fn bias_in(f: &Frame3, w: f64, p: &[f64], pd: &[f64], out: &mut [f64]) {
+    let (x1, x2) = (p[0], p[1]);
+    let (v1, v2, sd) = (pd[0], pd[1], pd[2]);
+    let h = 1.0 - f.k1 * x1 - f.k2 * x2;
+    let hd = -(f.dk1 * x1 + f.dk2 * x2) * sd - f.k1 * v1 - f.k2 * v2;
+    // Rates of the frame per unit ṡ.
+    let n1d = axpy(-f.k1, f.tangent, scale(w, f.n2));
+    let n2d = axpy(-f.k2, f.tangent, scale(-w, f.n1));
+    let td = axpy(f.k1, f.n1, scale(f.k2, f.n2));
+    let mut acc = scale(sd * v1, n1d);
+    acc = axpy(sd * v2, n2d, acc);
+    acc = axpy(sd * hd, f.tangent, acc);
+    acc = axpy(sd * sd * h, td, acc);
+    let twist = axpy(
+        -v2,
+        f.n1,
+        axpy(v1, f.n2, axpy(x1 * sd, n2d, scale(-x2 * sd, n1d))),
+    );
+    acc = axpy(sd * w, twist, acc);
+    out[..3].copy_from_slice(&acc);
+}
+
 impl PathMap for TubeMap3 {
     fn dim(&self) -> usize {
         3
@@ -297,46 +359,25 @@ impl PathMap for TubeMap3 {
         &[0.0, 0.0]
     }
     fn point(&self, p: &[f64], q: &mut [f64]) {
-        let f = self.curve.frame(p[2]);
-        let g = axpy(p[1], f.n2, axpy(p[0], f.n1, f.point));
-        q[..3].copy_from_slice(&g);
+        point_in(&self.curve.frame(p[2]), p, q);
     }
     /// `J1 = [n1, n2, h t + ω (x1 n2 − x2 n1)]`.
     fn jacobian(&self, p: &[f64], j1: &mut DMatrix<f64>) {
-        let f = self.curve.frame(p[2]);
-        let (x1, x2, w) = (p[0], p[1], self.curve.omega);
-        let h = 1.0 - f.k1 * x1 - f.k2 * x2;
-        let gs = axpy(-w * x2, f.n1, axpy(w * x1, f.n2, scale(h, f.tangent)));
-        for r in 0..3 {
-            j1[(r, 0)] = f.n1[r];
-            j1[(r, 1)] = f.n2[r];
-            j1[(r, 2)] = gs[r];
-        }
+        jacobian_in(&self.curve.frame(p[2]), self.curve.omega, p, j1);
     }
     /// `J̇1 ṗ = ṅ1 ẋ1 + ṅ2 ẋ2 + ṡ (ḣ t + h ṫ + ω (ẋ1 n2 + x1 ṅ2 − ẋ2 n1 − x2 ṅ1))` with
     /// `ṫ = ṡ (k1 n1 + k2 n2)`, `ṅ1 = ṡ (−k1 t + ω n2)`, `ṅ2 = ṡ (−k2 t − ω n1)`,
     /// `ḣ = −(k1′ x1 + k2′ x2) ṡ − k1 ẋ1 − k2 ẋ2`.
     fn bias(&self, p: &[f64], pd: &[f64], out: &mut [f64]) {
-        let f = self.curve.frame(p[2]);
-        let (x1, x2, w) = (p[0], p[1], self.curve.omega);
-        let (v1, v2, sd) = (pd[0], pd[1], pd[2]);
-        let h = 1.0 - f.k1 * x1 - f.k2 * x2;
-        let hd = -(f.dk1 * x1 + f.dk2 * x2) * sd - f.k1 * v1 - f.k2 * v2;
-        // Rates of the frame per unit ṡ.
-        let n1d = axpy(-f.k1, f.tangent, scale(w, f.n2));
-        let n2d = axpy(-f.k2, f.tangent, scale(-w, f.n1));
-        let td = axpy(f.k1, f.n1, scale(f.k2, f.n2));
-        let mut acc = scale(sd * v1, n1d);
-        acc = axpy(sd * v2, n2d, acc);
-        acc = axpy(sd * hd, f.tangent, acc);
-        acc = axpy(sd * sd * h, td, acc);
-        let twist = axpy(
-            -v2,
-            f.n1,
-            axpy(v1, f.n2, axpy(x1 * sd, n2d, scale(-x2 * sd, n1d))),
-        );
-        acc = axpy(sd * w, twist, acc);
-        out[..3].copy_from_slice(&acc);
+        bias_in(&self.curve.frame(p[2]), self.curve.omega, p, pd, out);
+    }
+    /// The three from one frame of the curve.
+    fn on_path(&self, s: f64, q: &mut [f64], j1: &mut DMatrix<f64>, bias: &mut [f64]) {
+        let f = self.curve.frame(s);
+        let p = [0.0, 0.0, s];
+        point_in(&f, &p, q);
+        jacobian_in(&f, self.curve.omega, &p, j1);
+        bias_in(&f, self.curve.omega, &p, &[0.0, 0.0, 1.0], bias);
     }
     /// The foot of the normal plane through `q` nearest `s_hint`: Newton on
     /// `(q − c(s)) · t(s) = 0`, whose derivative is `−h`; outside the tube (`h ≤ 0`) refused.
@@ -388,6 +429,13 @@ mod tests {
     use super::*;
     use crate::path::testing::{assert_derivatives, uniform};
 
+    #[test]
+    fn on_path_is_the_three_calls_bit_for_bit() {
+        for m in maps() {
+            crate::path::testing::assert_on_path_is_the_three_calls(&m, 400);
+        }
+    }
+
     fn maps() -> Vec<TubeMap3> {
         let ring = CubicSpline3::new(
             &[
@@ -416,7 +464,51 @@ mod tests {
         vec![
             TubeMap3::new(Arc::new(SpaceCurve::new(ring).unwrap()), 1.5),
             TubeMap3::new(Arc::new(SpaceCurve::new(seam).unwrap()), 1.0),
+            TubeMap3::new(Arc::new(SpaceCurve::new(all_directions()).unwrap()), 1.0),
         ]
+    }
+
+    /// A closed ring (a random one of the workspace) whose tangent comes within 4° of each
+    /// coordinate axis somewhere (|cos| 0.9981, 0.9993, 0.9977 measured): no axis serves as the
+    /// reference of its normal frame.
+    fn all_directions() -> CubicSpline3 {
+        CubicSpline3::new(
+            &[
+                [0.2937, 0.2476, -0.0204],
+                [0.2885, 0.4202, -0.0152],
+                [0.0449, 0.3239, -0.0399],
+                [-0.3085, 0.1294, -0.002],
+                [-0.3458, 0.134, -0.0239],
+            ],
+            true,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_curve_near_every_axis_takes_another_reference_direction() {
+        let c = SpaceCurve::new(all_directions()).unwrap();
+        let l = c.length();
+        let tangents: Vec<V3> = (0..=2000)
+            .map(|k| c.frame_at(l * k as f64 / 2000.0).tangent)
+            .collect();
+        let worst = |a: V3| {
+            tangents
+                .iter()
+                .map(|t| dot(a, *t).abs())
+                .fold(0.0, f64::max)
+        };
+        for axis in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]] {
+            assert!(
+                worst(axis) > MAX_AXIS_ALIGNMENT,
+                "{axis:?}: {}",
+                worst(axis)
+            );
+        }
+        // The spiral's best direction stays 46° from the tangent (|cos| 0.6947 measured).
+        let w = worst(c.axis);
+        println!("reference {:?}: |cos| at most {w:.4}", c.axis);
+        assert!(w < 0.71, "{w} (measured 0.6947)");
     }
 
     fn point(m: &TubeMap3, p: &[f64]) -> [f64; 3] {

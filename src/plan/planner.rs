@@ -475,7 +475,68 @@ fn estimate_excess(
             }
         }
     }
+    // The intervals from and to rest: the node times' `2h / (ṡ_k + ṡ_k+1)` is the time of a
+    // constant path acceleration, and where it changes over an interval that starts (or ends)
+    // at rest the time is off by a fraction of the interval's own, first order in the interval.
+    // The two ends' errors have opposite signs (the start's time too long, the end's too short)
+    // and cancel on a symmetric motion: their sum is the duration's error, and where it is above
+    // the target both rest intervals are refined alike.
+    let m = plan.s.len();
+    let ends = [(0, true), (m - 2, false)];
+    let mut net = 0.0;
+    for (k, rest_at_start) in ends {
+        let (x0, x1) = (plan.x[k], plan.x[k + 1]);
+        if (rest_at_start && x0 != 0.0) || (!rest_at_start && x1 != 0.0) {
+            continue;
+        }
+        let h = plan.s[k + 1] - plan.s[k];
+        let (u_rest, u_other) = if rest_at_start {
+            (plan.u_start[k], plan.u_end[k])
+        } else {
+            (-plan.u_end[k], -plan.u_start[k])
+        };
+        if let Some(t) = time_from_rest(h, u_rest, u_other) {
+            net += plan.t[k + 1] - plan.t[k] - t;
+        }
+    }
+    if plan.duration > 0.0 && net.is_finite() {
+        let error = net.abs() / plan.duration / T_ERROR_TARGET * TARGET_EXCESS;
+        for (k, _) in ends {
+            out[k] = out[k].max(error);
+        }
+    }
     Ok(out)
+}
+
+/// The error in the duration, relative to it, from the time stamps of the intervals from and to
+/// rest, that the adaptive default refines them to (a tenth of the goal of 2e-4 from the
+/// converged optimum).
+const T_ERROR_TARGET: f64 = 2e-5;
+
+/// The time the plan's own profile takes over an interval of length h from rest, its path
+/// acceleration linear from `u_rest` at rest to `u_other`: `x(τ) = 2 u_rest τ + (u_other −
+/// u_rest) τ²/h`, and with `τ = h v²` the integral `∫ dτ/√x = 2√h ∫₀¹ dv / √(2 u_rest +
+/// (u_other − u_rest) v²)` has a smooth integrand (five-point Gauss–Legendre). `None` where the
+/// profile does not leave rest.
+fn time_from_rest(h: f64, u_rest: f64, u_other: f64) -> Option<f64> {
+    const GAUSS: [(f64, f64); 5] = [
+        (-0.906_179_845_938_664, 0.236_926_885_056_189),
+        (-0.538_469_310_105_683, 0.478_628_670_499_366),
+        (0.0, 0.568_888_888_888_889),
+        (0.538_469_310_105_683, 0.478_628_670_499_366),
+        (0.906_179_845_938_664, 0.236_926_885_056_189),
+    ];
+    if !(u_rest > 0.0 && u_rest + u_other > 0.0 && h > 0.0) {
+        return None;
+    }
+    let sum: f64 = GAUSS
+        .iter()
+        .map(|&(z, w)| {
+            let v = 0.5 * (z + 1.0);
+            0.5 * w / (2.0 * u_rest + (u_other - u_rest) * v * v).sqrt()
+        })
+        .sum();
+    Some(2.0 * h.sqrt() * sum)
 }
 
 /// Splits every interval of the base grid that holds the middle of a plan interval whose
@@ -1159,7 +1220,35 @@ fn time_stamp(s: &[f64], x: &[f64]) -> Result<Vec<f64>, PlanError> {
 
 #[cfg(test)]
 mod tests {
-    use super::clamp_or_point;
+    use super::{clamp_or_point, time_from_rest};
+
+    #[test]
+    fn the_time_from_rest_is_that_of_the_plans_own_profile() {
+        // Constant path acceleration: √(2h/u), as the node times' 2h/ṡ_1.
+        let (h, u) = (1.38e-3, 6.358);
+        let t = time_from_rest(h, u, u).unwrap();
+        let exact = (2.0 * h / u).sqrt();
+        assert!((t - exact).abs() <= 1e-15 * exact, "{t} vs {exact}");
+        // Linear in s, 5 % over the interval (the 3-D ring's first interval): against the closed
+        // form of ∫ dτ/√(A τ + C τ²) = (2/√C) asinh(√(C τ / A)) at τ = h.
+        let (ur, uo) = (6.358, 6.039);
+        let (a, c) = (2.0 * ur, (uo - ur) / h);
+        let t = time_from_rest(h, ur, uo).unwrap();
+        let exact = if c > 0.0 {
+            2.0 / c.sqrt() * (c * h / a).sqrt().asinh()
+        } else {
+            2.0 / (-c).sqrt() * (-c * h / a).sqrt().asin()
+        };
+        assert!((t - exact).abs() <= 1e-12 * exact, "{t} vs {exact}");
+        // The node times' constant-acceleration time is off by about (Δu/u)/6 of it (measured
+        // 0.84 % here: the ring's 1.5e-4 of its duration before the adaptive default saw it).
+        let stamped = 2.0 * h / (h * (ur + uo)).sqrt();
+        let off = (stamped - t) / t;
+        assert!((off - 8.4e-3).abs() < 0.5e-3, "{off:.3e}");
+        // Not leaving rest: none.
+        assert!(time_from_rest(h, 0.0, 1.0).is_none());
+        assert!(time_from_rest(h, 1.0, -2.0).is_none());
+    }
 
     #[test]
     fn a_degenerate_interval_is_a_point_not_a_panic() {

@@ -122,7 +122,12 @@ impl Plan {
     pub fn state(&self, s: f64) -> (f64, f64) {
         let (s0, sf) = self.s_range();
         let s = s.clamp(s0, sf);
-        let k = self.interval(s);
+        self.state_in(self.interval(s), s)
+    }
+
+    /// [`state`](Self::state) at an s of `[s0, sf]` known to lie in interval k (as
+    /// [`interval`](Self::interval) finds it), without searching for it.
+    pub(crate) fn state_in(&self, k: usize, s: f64) -> (f64, f64) {
         let h = self.s[k + 1] - self.s[k];
         let tau = s - self.s[k];
         let (u0, u1) = (self.u_start[k], self.u_end[k]);

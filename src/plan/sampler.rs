@@ -61,9 +61,19 @@ pub struct Sampler<'a> {
     unit_limits: [f64; MAX_DOF],
     /// `J1`'s buffer for [`derivatives_at`](Self::derivatives_at).
     j1: DMatrix<f64>,
+    /// `J̇1 ṗ` at `ṗ = e_s` beside `j1`.
+    j1dot: [f64; MAX_DOF],
+    /// The bits of the s on the desired path whose `J1` and `J̇1 e_s` are in `j1`, `j1dot`, if
+    /// any ([`theta_on_path`](Self::theta_on_path) leaves them there).
+    path_terms: Option<u64>,
     n: usize,
     /// The samples taken so far, by s ([`Sampler::remembering`]; `None`: none kept).
     memo: Option<ByS<Remembered>>,
+    /// The `θ` at which `data` holds the frames and `J2`
+    /// ([`kinematics::tip_and_jacobian`]'s), if any: left there by the inverse kinematics'
+    /// last evaluation or by a step below, so that the next step at that `θ` does not place
+    /// them again (the same bits).
+    placed: Option<[f64; MAX_DOF]>,
 }
 
 impl<'a> Sampler<'a> {
@@ -82,8 +92,11 @@ impl<'a> Sampler<'a> {
             dynm: PathDynamics::new(n),
             unit_limits: [1.0; MAX_DOF],
             j1: DMatrix::zeros(n, n),
+            j1dot: [0.0; MAX_DOF],
+            path_terms: None,
             n,
             memo: None,
+            placed: None,
         })
     }
 
@@ -110,8 +123,15 @@ impl<'a> Sampler<'a> {
         let n = self.n;
         let mut q = [0.0; MAX_DOF];
         q[..n].copy_from_slice(&seed[..n]);
-        match ik::damped_least_squares(self.chain, &mut self.data, &target[..n], &mut q[..n]) {
-            Ok(()) => Ok(q),
+        self.placed = None;
+        match ik::damped_least_squares_placed(self.chain, &mut self.data, &target[..n], &mut q[..n])
+        {
+            Ok(placed) => {
+                if placed {
+                    self.placed = Some(q);
+                }
+                Ok(q)
+            }
             Err(m) => Err(PlanError::Workspace {
                 s,
                 point: target[..n].to_vec(),
@@ -153,7 +173,33 @@ impl<'a> Sampler<'a> {
         let n = self.n;
         let mut target = [0.0; MAX_DOF];
         self.path.desired_point(s, &mut target[..n]);
-        let theta = self.inverse_kinematics(&target, seed, s)?;
+        self.solve_within_limits(&target, seed, s)
+    }
+
+    /// [`theta_at`](Self::theta_at), with the path's `J1` and `J̇1 e_s` at s evaluated together
+    /// with its point ([`PathMap::on_path`]: the curve's frame once) and kept for
+    /// [`derivatives_at`](Self::derivatives_at) at s.
+    pub(crate) fn theta_on_path(
+        &mut self,
+        s: f64,
+        seed: &[f64],
+    ) -> Result<[f64; MAX_DOF], PlanError> {
+        let n = self.n;
+        let mut target = [0.0; MAX_DOF];
+        self.path
+            .on_path(s, &mut target[..n], &mut self.j1, &mut self.j1dot[..n]);
+        self.path_terms = Some(s.to_bits());
+        self.solve_within_limits(&target, seed, s)
+    }
+
+    /// The inverse kinematics of `target` from `seed`, refused outside the joint limits.
+    fn solve_within_limits(
+        &mut self,
+        target: &[f64; MAX_DOF],
+        seed: &[f64],
+        s: f64,
+    ) -> Result<[f64; MAX_DOF], PlanError> {
+        let theta = self.inverse_kinematics(target, seed, s)?;
         for (i, j) in self.chain.joints.iter().enumerate() {
             if theta[i] < j.lower - 1e-9 || theta[i] > j.upper + 1e-9 {
                 return Err(PlanError::JointLimit {
@@ -179,8 +225,7 @@ impl<'a> Sampler<'a> {
         theta: &[f64; MAX_DOF],
     ) -> Result<([f64; MAX_DOF], [f64; MAX_DOF]), PlanError> {
         let n = self.n;
-        kinematics::forward_kinematics(self.chain, &mut self.data, &theta[..n]);
-        kinematics::jacobian(self.chain, &mut self.data);
+        self.place(theta);
         // J2 on the n task rows, padded to 3 × 3 with the identity.
         let mut j2 = Matrix3::identity();
         for r in 0..n {
@@ -198,10 +243,16 @@ impl<'a> Sampler<'a> {
             return Err(PlanError::Singularity { s, det });
         }
         let lu = j2.lu();
-        let mut p = [0.0; MAX_DOF];
-        p[..n - 1].copy_from_slice(&self.path.x_d()[..n - 1]);
-        p[n - 1] = s;
-        self.path.jacobian(&p[..n], &mut self.j1);
+        if self.path_terms != Some(s.to_bits()) {
+            let mut p = [0.0; MAX_DOF];
+            p[..n - 1].copy_from_slice(&self.path.x_d()[..n - 1]);
+            p[n - 1] = s;
+            self.path.jacobian(&p[..n], &mut self.j1);
+            let mut pd = [0.0; MAX_DOF];
+            pd[n - 1] = 1.0;
+            self.path.bias(&p[..n], &pd[..n], &mut self.j1dot[..n]);
+            self.path_terms = Some(s.to_bits());
+        }
         if relative_det(&self.j1).abs() < SINGULAR_DET {
             return Err(PlanError::PathSingular { s });
         }
@@ -213,13 +264,9 @@ impl<'a> Sampler<'a> {
         let mut dtheta = [0.0; MAX_DOF];
         dtheta[..n].copy_from_slice(&d1.as_slice()[..n]);
         let jdot = rnea::tip_bias_acceleration(self.chain, &mut self.data, &dtheta[..n]);
-        let mut pd = [0.0; MAX_DOF];
-        pd[n - 1] = 1.0;
-        let mut j1dot = [0.0; MAX_DOF];
-        self.path.bias(&p[..n], &pd[..n], &mut j1dot[..n]);
         let mut rhs = Vector3::zeros();
         for r in 0..n {
-            rhs[r] = j1dot[r] - jdot[r];
+            rhs[r] = self.j1dot[r] - jdot[r];
         }
         let d2 = lu.solve(&rhs).ok_or(PlanError::Singularity { s, det })?;
         let mut ddtheta = [0.0; MAX_DOF];
@@ -237,14 +284,62 @@ impl<'a> Sampler<'a> {
         Ok((dtheta, ddtheta))
     }
 
+    /// Whether `data` holds the frames and `J2` at `theta`.
+    fn is_placed(&self, theta: &[f64; MAX_DOF]) -> bool {
+        self.placed
+            .as_ref()
+            .is_some_and(|p| same_bits(p, theta, self.n))
+    }
+
+    /// The frames and `J2` at `theta` in `data` (placed only where they are not there yet).
+    fn place(&mut self, theta: &[f64; MAX_DOF]) {
+        if !self.is_placed(theta) {
+            kinematics::tip_and_jacobian(self.chain, &mut self.data, &theta[..self.n]);
+            self.placed = Some(*theta);
+        }
+    }
+
+    /// Newton–Euler inverse dynamics `τ(θ, θ̇, θ̈)` with gravity at an on-path `theta`: the
+    /// forward kinematics there first, its frames skipped where `data` holds them already (the
+    /// replay's point just solved); the same bits as forward kinematics and
+    /// [`rnea::inverse_dynamics`] on fresh buffers.
+    pub(crate) fn torque_at(
+        &mut self,
+        theta: &[f64; MAX_DOF],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> [f64; MAX_DOF] {
+        let n = self.n;
+        if self.is_placed(theta) {
+            kinematics::place_masses(self.chain, &mut self.data);
+        } else {
+            kinematics::forward_kinematics(self.chain, &mut self.data, &theta[..n]);
+            // The frames are θ's, but J2 is not.
+            self.placed = None;
+        }
+        rnea::inverse_dynamics(self.chain, &mut self.data, &qd[..n], &qdd[..n], true);
+        let mut tau = [0.0; MAX_DOF];
+        tau[..n].copy_from_slice(&self.data.tau.as_slice()[..n]);
+        tau
+    }
+
     /// Coefficients at a known on-path configuration θ(s).
     pub fn sample_at(&mut self, s: f64, theta: &[f64; MAX_DOF]) -> Result<Sample, PlanError> {
         let n = self.n;
         let map = |e: DynamicsError| dynamics_error(e, s);
         // At ṡ = 0: M̃, the gravity term c = b̃, and θ'.
         let mut dtheta = [0.0; MAX_DOF];
-        self.dynm
-            .on_path_at_rest(
+        let at_rest = if self.is_placed(theta) {
+            self.dynm.on_path_at_rest_from_frames(
+                self.path,
+                self.chain,
+                &mut self.data,
+                s,
+                &self.unit_limits[..n],
+                &mut dtheta[..n],
+            )
+        } else {
+            self.dynm.on_path_at_rest(
                 self.path,
                 self.chain,
                 &mut self.data,
@@ -253,7 +348,10 @@ impl<'a> Sampler<'a> {
                 &self.unit_limits[..n],
                 &mut dtheta[..n],
             )
-            .map_err(map)?;
+        };
+        // The frames and J2 are θ's now, either way (placed before anything can fail).
+        self.placed = Some(*theta);
+        at_rest.map_err(map)?;
         let mut out = Sample {
             s,
             theta: *theta,
@@ -385,6 +483,126 @@ mod tests {
             }
         }
         (e1, e2, e3)
+    }
+
+    /// The bits of `v`'s first n entries.
+    fn bits(v: &[f64], n: usize) -> Vec<u64> {
+        v[..n].iter().map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn reused_evaluations_give_the_bits_of_fresh_ones() {
+        // The sampler skips work whose result it holds: the forward kinematics where its
+        // buffers hold them at the same θ (the inverse kinematics' last evaluation), the path
+        // dynamics' configuration terms at unit speed (kept from at rest), the curve's frame
+        // shared by the replay point's target, J1 and bias. Each must give the bits of an
+        // evaluation from scratch, which this recomputes with fresh buffers.
+        let chain = Chain::from_file(
+            format!("{}/models/scara.urdf", env!("CARGO_MANIFEST_DIR")),
+            None,
+        )
+        .unwrap();
+        let n = chain.dof();
+        let blends = TubeMap::new(
+            Arc::new(
+                BlendedPolyline::new(
+                    &[[0.15, 0.30], [0.15, 0.45], [-0.15, 0.45], [-0.15, 0.30]],
+                    0.03,
+                    false,
+                )
+                .unwrap(),
+            ),
+            1.0,
+        );
+        let spline = TubeMap::new(
+            Arc::new(ArcLength::new(
+                CubicSpline::new(
+                    &[
+                        [0.12, 0.40],
+                        [0.08, 0.49],
+                        [0.0, 0.47],
+                        [-0.12, 0.41],
+                        [0.0, 0.31],
+                    ],
+                    true,
+                )
+                .unwrap(),
+            )),
+            1.0,
+        );
+        let ones = [1.0; MAX_DOF];
+        let paths: [&dyn PathMap; 2] = [&blends, &spline];
+        for path in paths {
+            let mut warm = Sampler::new(&chain, path).unwrap();
+            let (s0, sf) = path.s_range();
+            let mut seed = [0.0; MAX_DOF];
+            seed[..n].copy_from_slice(&[0.0, 1.5]);
+            let count = 300;
+            for k in 0..count {
+                let s = s0 + (sf - s0) * (k as f64 + 0.5) / count as f64;
+                // The replay's point: IK, θ', θ'', τ.
+                let theta = warm.theta_on_path(s, &seed).unwrap();
+                let (dt, ddt) = warm.derivatives_at(s, &theta).unwrap();
+                let (mut qd, mut qdd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+                for i in 0..n {
+                    qd[i] = dt[i] * 0.7;
+                    qdd[i] = dt[i] * -0.3 + ddt[i] * 0.49;
+                }
+                let tau = warm.torque_at(&theta, &qd[..n], &qdd[..n]);
+                let cold_theta = Sampler::new(&chain, path)
+                    .unwrap()
+                    .theta_at(s, &seed)
+                    .unwrap();
+                let (cold_dt, cold_ddt) = Sampler::new(&chain, path)
+                    .unwrap()
+                    .derivatives_at(s, &theta)
+                    .unwrap();
+                let mut data = ModelData::new(&chain);
+                kinematics::forward_kinematics(&chain, &mut data, &theta[..n]);
+                rnea::inverse_dynamics(&chain, &mut data, &qd[..n], &qdd[..n], true);
+                let at = format!("{} at s {s}", path.describe());
+                assert_eq!(bits(&theta, n), bits(&cold_theta, n), "θ, {at}");
+                assert_eq!(bits(&dt, n), bits(&cold_dt, n), "θ', {at}");
+                assert_eq!(bits(&ddt, n), bits(&cold_ddt, n), "θ'', {at}");
+                assert_eq!(bits(&tau, n), bits(data.tau.as_slice(), n), "τ, {at}");
+                // The planner's sample: coefficients from the IK's frames, and b from the
+                // configuration kept at unit speed, against a full evaluation at θ̇ = θ'.
+                let smp = warm.sample(s, &seed).unwrap();
+                let mut dynm = PathDynamics::new(n);
+                let mut data = ModelData::new(&chain);
+                let mut h = [0.0; MAX_DOF];
+                dynm.on_path_at_rest(
+                    path,
+                    &chain,
+                    &mut data,
+                    &smp.theta[..n],
+                    s,
+                    &ones[..n],
+                    &mut h[..n],
+                )
+                .unwrap();
+                let mut a = [0.0; MAX_DOF];
+                let mut c = [0.0; MAX_DOF];
+                for i in 0..n {
+                    a[i] = dynm.m_tilde[(i, n - 1)];
+                    c[i] = dynm.b_tilde[i];
+                }
+                data.update(&chain, &smp.theta[..n], &h[..n]);
+                let mut p = [0.0; MAX_DOF];
+                p[n - 1] = s;
+                dynm.update_at(path, &p[..n], &data, &h[..n], &ones[..n])
+                    .unwrap();
+                let mut b = [0.0; MAX_DOF];
+                for i in 0..n {
+                    b[i] = dynm.b_tilde[i] - c[i];
+                }
+                assert_eq!(bits(&smp.dtheta, n), bits(&h, n), "sample θ', {at}");
+                assert_eq!(bits(&smp.coef.a, n), bits(&a, n), "a, {at}");
+                assert_eq!(bits(&smp.coef.b, n), bits(&b, n), "b, {at}");
+                assert_eq!(bits(&smp.coef.c, n), bits(&c, n), "c, {at}");
+                seed = predict(&theta, &dt, (sf - s0) / count as f64);
+            }
+        }
     }
 
     #[test]

@@ -5,7 +5,7 @@ use super::constraints::MAX_DOF;
 use super::profile::Plan;
 use super::sampler::{predict, same_bits, ByS, Sampler};
 use super::PlanError;
-use crate::model::{kinematics, rnea, Chain, ModelData};
+use crate::model::Chain;
 use crate::path::PathMap;
 
 /// The largest replay torque excess a usable plan may have, relative to the effort limit
@@ -61,7 +61,6 @@ struct Point {
 /// and the plan's state there, so [`Replayer::replay`] gives bit for bit what [`replay`] gives.
 pub(crate) struct Replayer<'a> {
     sampler: Sampler<'a>,
-    data: ModelData,
     points: ByS<Point>,
 }
 
@@ -69,7 +68,6 @@ impl<'a> Replayer<'a> {
     pub(crate) fn new(chain: &'a Chain, path: &'a dyn PathMap) -> Result<Self, PlanError> {
         Ok(Replayer {
             sampler: Sampler::new(chain, path)?,
-            data: ModelData::new(chain),
             points: ByS::default(),
         })
     }
@@ -94,8 +92,7 @@ impl<'a> Replayer<'a> {
             v.resize(plan.s.len() - 1, 0.0);
         }
         let mut seed = plan.theta[0];
-        let mut qd = [0.0; MAX_DOF];
-        let mut qdd = [0.0; MAX_DOF];
+        self.points.reserve((plan.s.len() - 1) * factor);
         for k in 0..plan.s.len() - 1 {
             let h = plan.s[k + 1] - plan.s[k];
             if h < 1e-9 * (plan.s[plan.s.len() - 1] - plan.s[0]) {
@@ -106,27 +103,11 @@ impl<'a> Replayer<'a> {
             let mut worst = 0.0f64;
             for j in 0..factor {
                 let s = plan.s[k] + h * (j as f64 + 0.5) / factor as f64;
-                let p = self.point(s, &seed)?;
-                seed = predict(&p.theta, &p.dtheta, h / factor as f64);
-                let (x, u) = plan.state(s);
-                let tau =
-                    if p.stated && p.x.to_bits() == x.to_bits() && p.u.to_bits() == u.to_bits() {
-                        p.tau
-                    } else {
-                        let sd = x.sqrt();
-                        for i in 0..n {
-                            qd[i] = p.dtheta[i] * sd;
-                            qdd[i] = p.dtheta[i] * u + p.ddtheta[i] * x;
-                        }
-                        kinematics::forward_kinematics(chain, &mut self.data, &p.theta[..n]);
-                        rnea::inverse_dynamics(chain, &mut self.data, &qd[..n], &qdd[..n], true);
-                        let mut tau = [0.0; MAX_DOF];
-                        tau[..n].copy_from_slice(&self.data.tau.as_slice()[..n]);
-                        if let Some(e) = self.points.get_mut(&s.to_bits()) {
-                            (e.x, e.u, e.tau, e.stated) = (x, u, tau, true);
-                        }
-                        tau
-                    };
+                // Strictly inside interval k: h is above 1e-9 of the path, far above the
+                // rounding of s.
+                debug_assert_eq!(plan.interval(s), k);
+                let (x, u) = plan.state_in(k, s);
+                let tau = self.torque(s, &mut seed, h / factor as f64, (x, u), n)?;
                 let mut peak = 0.0f64;
                 for i in 0..n {
                     let lim = plan.limits[i];
@@ -147,33 +128,64 @@ impl<'a> Replayer<'a> {
         Ok(out)
     }
 
-    /// The arm at the replay point s solved from `seed`, with its exact `θ'`, `θ''`.
-    fn point(&mut self, s: f64, seed: &[f64; MAX_DOF]) -> Result<Point, PlanError> {
-        let n = self.sampler.chain.dof();
-        let known = self.points.get(&s.to_bits()).copied();
-        if let Some(p) = known.filter(|p| same_bits(&p.seed, seed, n)) {
-            return Ok(p);
-        }
-        let theta = self.sampler.theta_at(s, seed)?;
-        if let Some(mut p) = known.filter(|p| same_bits(&p.theta, &theta, MAX_DOF)) {
-            p.seed = *seed;
-            self.points.insert(s.to_bits(), p);
-            return Ok(p);
-        }
-        // On the smooth piece that holds s (a replay point lies inside an interval, and every
-        // interval on one piece): θ'' there, not across a curvature break.
-        let (dtheta, ddtheta) = self.sampler.derivatives_at(s, &theta)?;
-        let p = Point {
-            seed: *seed,
-            theta,
-            dtheta,
-            ddtheta,
-            x: 0.0,
-            u: 0.0,
-            tau: [0.0; MAX_DOF],
-            stated: false,
+    /// The torque at the replay point s, the arm solved from `seed` (replaced by the next
+    /// point's, `ds` further), with its exact `θ'`, `θ''`, at the plan's `(x, s̈) = state`
+    /// there; remembered by s as [`Replayer`] says (one look-up, one insertion where anything
+    /// is new).
+    fn torque(
+        &mut self,
+        s: f64,
+        seed: &mut [f64; MAX_DOF],
+        ds: f64,
+        (x, u): (f64, f64),
+        n: usize,
+    ) -> Result<[f64; MAX_DOF], PlanError> {
+        let key = s.to_bits();
+        let known = self.points.get(&key).copied();
+        let (mut p, mut new) = match known.filter(|p| same_bits(&p.seed, seed, n)) {
+            Some(p) => (p, false),
+            None => {
+                let theta = self.sampler.theta_on_path(s, seed)?;
+                match known.filter(|p| same_bits(&p.theta, &theta, MAX_DOF)) {
+                    Some(mut p) => {
+                        p.seed = *seed;
+                        (p, true)
+                    }
+                    None => {
+                        // On the smooth piece that holds s (a replay point lies inside an
+                        // interval, and every interval on one piece): θ'' there, not across a
+                        // curvature break.
+                        let (dtheta, ddtheta) = self.sampler.derivatives_at(s, &theta)?;
+                        let p = Point {
+                            seed: *seed,
+                            theta,
+                            dtheta,
+                            ddtheta,
+                            x: 0.0,
+                            u: 0.0,
+                            tau: [0.0; MAX_DOF],
+                            stated: false,
+                        };
+                        (p, true)
+                    }
+                }
+            }
         };
-        self.points.insert(s.to_bits(), p);
-        Ok(p)
+        *seed = predict(&p.theta, &p.dtheta, ds);
+        if !(p.stated && p.x.to_bits() == x.to_bits() && p.u.to_bits() == u.to_bits()) {
+            let (mut qd, mut qdd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+            let sd = x.sqrt();
+            for i in 0..n {
+                qd[i] = p.dtheta[i] * sd;
+                qdd[i] = p.dtheta[i] * u + p.ddtheta[i] * x;
+            }
+            p.tau = self.sampler.torque_at(&p.theta, &qd[..n], &qdd[..n]);
+            (p.x, p.u, p.stated) = (x, u, true);
+            new = true;
+        }
+        if new {
+            self.points.insert(key, p);
+        }
+        Ok(p.tau)
     }
 }

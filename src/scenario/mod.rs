@@ -31,6 +31,7 @@ pub use expect::{Bound, Expectation};
 pub use montecarlo::{MonteCarloSpec, Range};
 pub use path::PathSpec;
 pub use scenario::{Scenario, UrdfInput};
+pub use sim::longest_run;
 
 // The validation's limits and helpers the study and the command line share.
 pub(crate) use expect::percentile_of;

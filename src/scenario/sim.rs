@@ -36,6 +36,7 @@ pub(super) fn read(c: &Check, raw: &RawSim) -> Result<SimConfig, ScenarioError> 
             return Err(c.err("sim.max_time", format!("{t} s must be ≤ {MAX_TIME} s")));
         }
         sim.max_time = t;
+        sim.max_time_per_plan = 0.0;
     }
     if let Some(t) = raw.end_tolerance_m {
         c.positive("sim.end_tolerance_m", t)?;
@@ -68,6 +69,14 @@ pub(super) fn read(c: &Check, raw: &RawSim) -> Result<SimConfig, ScenarioError> 
         sim.tail_s = t;
     }
     Ok(sim)
+}
+
+/// The longest run the bounds on one run's work allow (`sim.max_time` at most 600 s, and
+/// within the bounds of 2 million control periods and 50 million physics substeps), s.
+pub fn longest_run(sim: &SimConfig, plant: &PlantOptions) -> f64 {
+    MAX_TIME
+        .min(MAX_CONTROL_PERIODS as f64 * sim.control_period)
+        .min(MAX_PHYSICS_SUBSTEPS as f64 * plant.physics_dt / plant.substeps.max(1) as f64)
 }
 
 /// Bounded work: the number of control periods and of physics substeps of one run (checked

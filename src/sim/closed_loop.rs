@@ -20,8 +20,14 @@ use crate::plant::Plant;
 pub struct SimConfig {
     /// Control period, s (default 0.001).
     pub control_period: f64,
-    /// Simulated time after which an unfinished run is declared stalled, s.
+    /// Simulated time after which an unfinished run is declared stalled, s (default 3; see
+    /// `max_time_per_plan`).
     pub max_time: f64,
+    /// Where the scenario gives no `sim.max_time`, the run may last this many times the plan's
+    /// duration where that is longer than `max_time` (default 2.5: a user's path whose plan
+    /// takes 3.2 s is not cut off at 3 s; 0 with the key given). Applied when a scenario is
+    /// prepared, within the bounds on one run's work.
+    pub max_time_per_plan: f64,
     /// Finishing (method §4.4: λ ≥ 1): the tip must come within this distance of the end,
     /// along the path and in space, m (default 0.1 mm; scenario key `sim.end_tolerance_m`).
     pub end_tolerance_m: f64,
@@ -47,6 +53,7 @@ impl Default for SimConfig {
         SimConfig {
             control_period: 0.001,
             max_time: 3.0,
+            max_time_per_plan: 2.5,
             end_tolerance_m: 1e-4,
             settle_threshold_m: 1e-4,
             tail_s: 0.2,

@@ -236,9 +236,11 @@ fn every_curve_type_plans_at_the_defaults_within_the_targets() {
             p.plan_time_ms
         );
         assert!(p.resolution_auto, "{name}");
-        if p.max_torque_excess > TARGET_EXCESS || rel > 2e-4 {
+        // The goal is 2e-4; measured at most 8.9e-5 (the 3-D ring, 2.0e-4 before the rest
+        // intervals' time error was estimated).
+        if p.max_torque_excess > TARGET_EXCESS || rel > 1e-4 {
             failures.push(format!(
-                "{name}: excess {:.4} % (target 0.05 %), duration {rel:.1e} from the fine plan (goal 2e-4)",
+                "{name}: excess {:.4} % (target 0.05 %), duration {rel:.1e} from the fine plan (goal 2e-4, measured at most 8.9e-5)",
                 p.max_torque_excess * 100.0
             ));
         }
@@ -355,9 +357,10 @@ fn tight_turns_plan_at_the_default() {
             p.duration,
             p.plan_time_ms
         );
-        if p.max_torque_excess > TARGET_EXCESS || rel > 2e-4 {
+        // Measured at most 5.9e-5 (the closed 1.64 m spline; the goal 2e-4).
+        if p.max_torque_excess > TARGET_EXCESS || rel > 1e-4 {
             failures.push(format!(
-                "{name}: excess {:.4} %, duration {rel:.1e} from the fine plan",
+                "{name}: excess {:.4} %, duration {rel:.1e} from the fine plan (measured at most 5.9e-5)",
                 p.max_torque_excess * 100.0
             ));
         }

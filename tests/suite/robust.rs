@@ -425,3 +425,258 @@ fn the_reserve_follows_the_doubt_in_the_model() {
     assert!(f < 0.31, "friction doubt on average {f} (measured 0.2974)");
     assert!(p >= 0.999, "payload doubt at least {p} (measured 1)");
 }
+
+#[test]
+fn a_curvature_break_keeps_the_full_reserve() {
+    use pathtrack::bench::run_scenario;
+    use pathtrack::scenario::Scenario;
+    use pathtrack::sim::Status;
+    // A user's closed polyline on the heavier arm (its URDF friction), at full limits: the
+    // period that crosses each blend's first break applies the line's torque on the arc, and
+    // the PID corrects the normal velocity that leaves (a 34 mm blend at 0.8 m/s: 1.2 m/s² of
+    // command). With the doubt's reserve there (0.05 m/s²) the arm arrived at the second corner
+    // above its velocity curve and left the path by 101.8 mm at t = 0.932 s; with the full
+    // reserve at the breaks' nodes it completes, 0.0501 mm at most, at rest from 1.101 s
+    // (measured; the plan at a margin of 0.9 takes 1.144 s).
+    let text = r#"
+name = "break_reserve"
+[robot]
+urdf = "../models/scara_heavy.urdf"
+ik_seed = [0.0, 1.5]
+[path]
+type = "polyline"
+points = [[0.0998, 0.3343], [-0.0392, 0.3663], [-0.0742, 0.2962], [-0.2668, 0.21], [-0.2918, 0.1152]]
+blend_radius = 0.0342
+closed = true
+[plan]
+torque_margin = 0.9
+[controller.arai-tachi-robust]
+omega = 60.0
+[controller.arai-tachi]
+omega = 60.0
+ks = 20.0
+"#;
+    let file = repo("scenarios/break_reserve_tmp.toml");
+    let sc = Scenario::from_str(text, &file, &repo("scenarios"), &[]).unwrap();
+    let r = run_scenario(&sc).unwrap();
+    for run in &r.runs {
+        println!(
+            "{}: {:?}, max {:.4} mm, completion {:?}",
+            run.controller,
+            run.status,
+            run.max_normal_error_m * 1e3,
+            run.completion_time_s
+        );
+    }
+    let robust = &r.runs[0];
+    assert_eq!(robust.status, Status::Completed, "{}", robust.reason);
+    assert!(
+        robust.max_normal_error_m < 6e-5,
+        "{:.4e} (measured 5.01e-5)",
+        robust.max_normal_error_m
+    );
+    let t = robust.completion_time_s.unwrap();
+    assert!((t - 1.101).abs() < 0.005, "{t} (measured 1.101 s)");
+    // The paper's controller, at the plan's margin, completes here too (0.283 mm).
+    assert_eq!(r.runs[1].status, Status::Completed, "{}", r.runs[1].reason);
+}
+
+#[test]
+fn a_long_path_without_max_time_runs_as_long_as_its_plan_needs() {
+    use pathtrack::bench::{prepare, run_scenario};
+    use pathtrack::scenario::Scenario;
+    use pathtrack::sim::Status;
+    // A user's closed 3-D spline on the RRP arm whose plan takes 3.179 s (measured): with the
+    // old fixed default of 3 s every run was cut off ("not finished within max_time = 3 s",
+    // λ = 0.82 for arai-tachi-robust). Without `sim.max_time` the run may last 2.5 × the plan:
+    // it completes at 3.632 s (measured). With the key given, the key holds.
+    let text = |max_time: &str| {
+        format!(
+            r#"
+name = "long_path"
+[robot]
+urdf = "../models/scara_rrp.urdf"
+ik_seed = [0.0, 1.5, 0.0]
+[path]
+type = "spline"
+points = [[0.4126, 0.1922, 0.0177], [0.3764, 0.2578, -0.0077], [0.2975, 0.2188, -0.0318], [0.1959, 0.2576, 0.0317], [0.1997, 0.4518, 0.0052], [0.0812, 0.3323, -0.0175], [-0.4332, 0.222, -0.0029]]
+closed = true
+[plan]
+torque_margin = 0.9
+{max_time}
+[controller.arai-tachi-robust]
+omega = 60.0
+"#
+        )
+    };
+    let file = repo("scenarios/long_path_tmp.toml");
+    let sc = Scenario::from_str(&text(""), &file, &repo("scenarios"), &[]).unwrap();
+    let prep = prepare(&sc).unwrap();
+    let d = prep.plan.duration;
+    assert!((d - 3.1788).abs() < 1e-3, "plan {d} s (measured 3.1788 s)");
+    assert_eq!(prep.scenario.sim.max_time.to_bits(), (2.5 * d).to_bits());
+    let r = run_scenario(&sc).unwrap();
+    let run = &r.runs[0];
+    assert_eq!(run.status, Status::Completed, "{}", run.reason);
+    let t = run.completion_time_s.unwrap();
+    assert!((t - 3.632).abs() < 0.01, "{t} s (measured 3.632 s)");
+
+    let sc = Scenario::from_str(
+        &text("[sim]\nmax_time = 3.0"),
+        &file,
+        &repo("scenarios"),
+        &[],
+    )
+    .unwrap();
+    let r = run_scenario(&sc).unwrap();
+    assert_eq!(r.runs[0].status, Status::Stalled, "{}", r.runs[0].reason);
+    assert!(
+        r.runs[0].reason.contains("max_time = 3 s"),
+        "{}",
+        r.runs[0].reason
+    );
+}
+
+/// A user's path of the kind the bench meets: a blended polyline (random blend radius) or a
+/// cubic spline, open or closed, through 4–7 random points of the arm's workspace in the order
+/// of their angle (a 3-D spline on the RRP arm), as scenario text at the defaults with the
+/// arm's URDF friction.
+fn random_users_scenario(rng: &mut crate::common::Rng, arm: usize) -> String {
+    let (robot, dim, (rmin, rmax)) = [
+        (
+            "urdf = \"../models/scara.urdf\"\nik_seed = [0.0, 1.5]",
+            2,
+            (0.22, 0.52),
+        ),
+        (
+            "urdf = \"../models/scara_heavy.urdf\"\nik_seed = [0.0, 1.5]",
+            2,
+            (0.22, 0.52),
+        ),
+        (
+            "urdf = \"../models/scara4.urdf\"\ntip = \"tool0\"\nik_seed = [0.0, 1.5]\nlocked_joints = { joint3 = 0.05, joint4 = 0.5 }\npackage_paths = { scara4_description = \"../models/scara4_description\" }",
+            2,
+            (0.2, 0.4),
+        ),
+        (
+            "urdf = \"../models/scara_rrp.urdf\"\nik_seed = [0.0, 1.5, 0.0]",
+            3,
+            (0.22, 0.52),
+        ),
+    ][arm];
+    let polyline = dim == 2 && rng.uniform(0.0, 1.0) < 0.5;
+    let closed = rng.uniform(0.0, 1.0) < 0.4;
+    let k = 4 + (rng.uniform(0.0, 4.0) as usize).min(3);
+    let mut angles: Vec<f64> = (0..k)
+        .map(|_| rng.uniform(0.3, std::f64::consts::PI - 0.3))
+        .collect();
+    angles.sort_by(f64::total_cmp);
+    let points: Vec<String> = angles
+        .iter()
+        .map(|a| {
+            let r = rng.uniform(rmin, rmax);
+            let (x, y) = (r * a.cos(), r * a.sin());
+            if dim == 3 {
+                format!("[{x:.4}, {y:.4}, {:.4}]", rng.uniform(-0.04, 0.04))
+            } else {
+                format!("[{x:.4}, {y:.4}]")
+            }
+        })
+        .collect();
+    let path = if polyline {
+        format!(
+            "type = \"polyline\"\npoints = [{}]\nblend_radius = {:.4}\nclosed = {closed}",
+            points.join(", "),
+            rng.uniform(0.005, 0.06)
+        )
+    } else {
+        format!(
+            "type = \"spline\"\npoints = [{}]\nclosed = {closed}",
+            points.join(", ")
+        )
+    };
+    format!(
+        "name = \"random_users_path\"\n[robot]\n{robot}\n[path]\n{path}\n[plan]\ntorque_margin = 0.9\n[controller.arai-tachi-robust]\nomega = 60.0\n"
+    )
+}
+
+#[test]
+fn random_users_paths_on_four_arms_complete() {
+    use pathtrack::bench::run_scenario;
+    use pathtrack::scenario::Scenario;
+    use pathtrack::sim::Status;
+    // docs/beyond.md, part 7a: the bench's own controller at full limits on random paths of a
+    // users' kind, on the reference arm, the heavier one, the CAD arm with two joints locked
+    // and the RRP arm, with their URDF friction. Paths the bench refuses (a blend that does not
+    // fit, a closed spline that crosses itself, a joint out of its limits) are counted, not
+    // run. Before the full reserve at curvature breaks and the plan-long default run, a
+    // polyline on the heavier arm left the path (101.8 mm) and a 3.18 s plan was cut off at
+    // 3 s; before the sets took the viscous friction by its chord (part 7b), a closed
+    // polyline on the reference arm stopped at a corner, and the terminal regulator, handed the
+    // rest of the lap, finished it 9.52 mm off. Measured: 23 of 40 planned, every one
+    // completed, at most 0.2923 mm, completion at most 1.153 × the plan (at a margin of 0.9);
+    // then each again with a 0.3 kg payload in the plant (below).
+    let mut rng = crate::common::Rng(0x5eed_2026_1222);
+    let (mut planned, mut worst, mut slowest) = (0, 0.0f64, 0.0f64);
+    let mut loaded_errors = Vec::new();
+    let mut failures = Vec::new();
+    for case in 0..40 {
+        let text = random_users_scenario(&mut rng, case % 4);
+        let file = repo("scenarios/random_users_path_tmp.toml");
+        let Ok(sc) = Scenario::from_str(&text, &file, &repo("scenarios"), &[]) else {
+            continue;
+        };
+        let Ok(r) = run_scenario(&sc) else {
+            continue;
+        };
+        planned += 1;
+        let run = &r.runs[0];
+        if run.status != Status::Completed {
+            failures.push(format!("{:?}: {}\n{text}", run.status, run.reason));
+            continue;
+        }
+        worst = worst.max(run.max_normal_error_m);
+        slowest = slowest.max(run.completion_time_s.unwrap() / run.plan_duration_s);
+        // The same path with a payload in the plant that the controller does not know.
+        let loaded = text.replace("[plan]", "[plant]\npayload_kg = 0.3\n[plan]");
+        let sc = Scenario::from_str(&loaded, &file, &repo("scenarios"), &[]).unwrap();
+        let r = run_scenario(&sc).unwrap();
+        let run = &r.runs[0];
+        if run.status != Status::Completed {
+            failures.push(format!("0.3 kg: {:?}: {}\n{text}", run.status, run.reason));
+            continue;
+        }
+        loaded_errors.push((case % 4 == 1, run.max_normal_error_m));
+    }
+    let mut all: Vec<f64> = loaded_errors.iter().map(|(_, e)| *e).collect();
+    all.sort_by(f64::total_cmp);
+    let median = all[all.len() / 2];
+    let top = |heavy: bool| {
+        loaded_errors
+            .iter()
+            .filter(|(h, _)| *h == heavy)
+            .fold(0.0f64, |m, (_, e)| m.max(*e))
+    };
+    let (light, heavy) = (top(false), top(true));
+    println!(
+        "with an unknown 0.3 kg: every one completed; median {:.4} mm, at most {:.4} mm on the three lighter arms, {:.4} mm on the heavier one",
+        median * 1e3,
+        light * 1e3,
+        heavy * 1e3
+    );
+    println!(
+        "{planned} of 40 planned; max {:.4} mm; completion at most {slowest:.3} × the plan",
+        worst * 1e3
+    );
+    assert!(failures.is_empty(), "{failures:#?}");
+    assert!(planned >= 20, "{planned} planned (measured 23)");
+    assert!(worst < 3.5e-4, "{worst:.4e} (measured 2.923e-4)");
+    assert!(slowest < 1.2, "{slowest:.3} (measured 1.153)");
+    // With the unknown payload the first, saturated acceleration runs before the identification
+    // has seen the mass: on the heavier arm (limits 3 / 0.8 N·m) one path ends 61 mm off
+    // (docs/beyond.md, part 7a; left open). Measured: median 0.1374 mm, at most 2.806 mm on the
+    // other arms, 60.99 mm on the heavier one.
+    assert!(median < 2e-4, "{median:.4e} (measured 1.374e-4)");
+    assert!(light < 3.5e-3, "{light:.4e} (measured 2.806e-3)");
+    assert!(heavy < 0.07, "{heavy:.4e} (measured 6.099e-2)");
+}
