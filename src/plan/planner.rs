@@ -23,7 +23,7 @@
 use std::time::Instant;
 
 use super::constraints::{Coefficients, MAX_DOF};
-use super::profile::{Plan, SingularPoint, SwitchKind, SwitchPoint};
+use super::profile::{layer_mode, Plan, SingularPoint, SwitchKind, SwitchPoint};
 use super::sampler::{Sample, Sampler};
 use super::{verify, PlanError};
 use crate::model::Chain;
@@ -106,6 +106,7 @@ struct Profile {
     x: Vec<f64>,
     u_start: Vec<f64>,
     u_end: Vec<f64>,
+    layer: Vec<[f64; 2]>,
     theta: Vec<[f64; MAX_DOF]>,
     mvc: Vec<f64>,
     /// The arm at each node (its coefficients, for the adaptive default's estimate).
@@ -119,6 +120,7 @@ impl Profile {
             x: Vec::with_capacity(m),
             u_start: Vec::with_capacity(m),
             u_end: Vec::with_capacity(m),
+            layer: Vec::with_capacity(m),
             theta: Vec::with_capacity(m),
             mvc: Vec::with_capacity(m),
             samples: Vec::with_capacity(m),
@@ -132,13 +134,18 @@ impl Profile {
         self.samples.push(*nd);
     }
     fn push_interval(&mut self, u0: f64, u1: f64) {
+        self.push_layer(u0, u1, [0.0; 2]);
+    }
+    fn push_layer(&mut self, u0: f64, u1: f64, layer: [f64; 2]) {
         self.u_start.push(u0);
         self.u_end.push(u1);
+        self.layer.push(layer);
     }
 }
 
-/// One Heun step of the maximum-acceleration curve from `(s_0, x0)` over `h`:
-/// `(s̈ at the start, s̈ at the end, x at the end)`.
+/// One step of the maximum-acceleration curve from `(s_0, x0)` over `h`, Heun's, or a
+/// boundary layer's where it is stiff ([`layer_step`]): `(s̈ at the start, s̈ at the end, x at
+/// the end, the layer's rates J at both ends)` (`0, 0` for Heun's).
 fn heun_accel(
     n0: &Sample,
     n1: &Sample,
@@ -147,15 +154,19 @@ fn heun_accel(
     h: f64,
     mvc0: f64,
     mvc1: f64,
-) -> (f64, f64, f64) {
+) -> (f64, f64, f64, f64, f64) {
     let a0 = accel(n0, limits, x0, mvc0);
+    if let Some(r) = layer_step((n0, x0, a0, mvc0), (n1, mvc1), limits, h, true) {
+        return r;
+    }
     let pred = clamp_or_point(x0 + 2.0 * h * a0, 0.0, mvc1);
     let a1 = accel(n1, limits, pred, mvc1);
-    (a0, a1, x0 + h * (a0 + a1))
+    (a0, a1, x0 + h * (a0 + a1), 0.0, 0.0)
 }
 
-/// One backward Heun step of the maximum-deceleration curve from `(s_1, x1)` over `h`:
-/// `(s̈ at the start, s̈ at the end, x at the start)`.
+/// One backward step of the maximum-deceleration curve from `(s_1, x1)` over `h`, Heun's, or a
+/// boundary layer's where it is stiff ([`layer_step`]): `(s̈ at the start, s̈ at the end, x at
+/// the start, the layer's rates J at both ends)` (`0, 0` for Heun's).
 fn heun_decel(
     n0: &Sample,
     n1: &Sample,
@@ -164,11 +175,130 @@ fn heun_decel(
     h: f64,
     mvc0: f64,
     mvc1: f64,
-) -> (f64, f64, f64) {
+) -> (f64, f64, f64, f64, f64) {
     let d1 = decel(n1, limits, x1, mvc1);
+    if let Some(r) = layer_step((n1, x1, d1, mvc1), (n0, mvc0), limits, h, false) {
+        return r;
+    }
     let pred = clamp_or_point(x1 - 2.0 * h * d1, 0.0, mvc0);
     let d0 = decel(n0, limits, pred, mvc0);
-    (d0, d1, x1 - h * (d0 + d1))
+    (d0, d1, x1 - h * (d0 + d1), 0.0, 0.0)
+}
+
+/// A step is stiff, and taken as a boundary layer ([`layer_step`]), where the bound's slope in
+/// `ṡ²` times the interval, `|J h|` with `J = 2 ∂s̈/∂(ṡ²)`, is above this on the interval's mean
+/// and above half of it at each end (of one sign): Heun's scheme has a mode `e^{Jτ}` right to
+/// second order only where `|J h|` is small (and is unstable above 2), and next to a curvature
+/// break `|J h|` reaches 17 at 500 intervals, 2 at 4000 (docs/planner.md, the sharp layer).
+const LAYER_STIFFNESS: f64 = 0.2;
+/// ... and below this (`e^{40}`: the mode's range within an interval that f64 keeps).
+const LAYER_STIFFNESS_MAX: f64 = 40.0;
+/// A layer step is kept only where the bound at the end it reached is on the piece it was
+/// linearised on (its slope within 5 %) and its path acceleration there within this fraction of
+/// the step's larger one; else the interval takes Heun's step.
+const LAYER_CONSISTENCY: f64 = 0.03;
+
+/// The maximum acceleration (`upper`) or deceleration at a sample and `x`.
+fn bound_of(nd: &Sample, limits: &[f64], x: f64, mvc: f64, upper: bool) -> f64 {
+    if upper {
+        accel(nd, limits, x, mvc)
+    } else {
+        decel(nd, limits, x, mvc)
+    }
+}
+
+/// `J = 2 ∂f/∂x` of a bound f (accel or decel) at a sample, by a one-sided difference toward
+/// `dir` (the side the step goes to), kept within `[0, mvc]`.
+fn bound_slope(nd: &Sample, limits: &[f64], x: f64, mvc: f64, upper: bool, dir: f64) -> f64 {
+    let f = |x: f64| bound_of(nd, limits, x, mvc, upper);
+    let dx = 1e-7 * x.abs().max(1e-6);
+    let mut sgn = if dir < 0.0 { -1.0 } else { 1.0 };
+    if x + sgn * dx > mvc || x + sgn * dx < 0.0 {
+        sgn = -sgn;
+    }
+    2.0 * (f(x + sgn * dx) - f(x)) / (sgn * dx)
+}
+
+/// x over one interval in a layer: `x = A + Bτ + K E(τ)`, `A + Bτ` the outer solution
+/// (the slow course `x*` and its first correction `x*'/J`), `E` the layer's mode. Given x at
+/// one end, returns `(x at the other end, u0, u1)`.
+fn layer_solve(
+    xs0: f64,
+    xs1: f64,
+    j0: f64,
+    j1: f64,
+    h: f64,
+    x_known: f64,
+    known_at_end: bool,
+) -> (f64, f64, f64) {
+    let b = (xs1 - xs0) / h;
+    let jm = 0.5 * (j0 + j1);
+    let a = xs0 + b / jm;
+    let (e0, e1) = (layer_mode(j0, j1, h, 0.0), layer_mode(j0, j1, h, h));
+    let (k, other) = if known_at_end {
+        let k = (x_known - a - b * h) / e1;
+        (k, a + k * e0)
+    } else {
+        let k = (x_known - a) / e0;
+        (k, a + b * h + k * e1)
+    };
+    (other, 0.5 * (b + k * j0 * e0), 0.5 * (b + k * j1 * e1))
+}
+
+/// One step of an arc as a boundary layer, or `None` where it is not stiff (Heun's step then):
+/// the arc's bound (`upper`: the maximum acceleration, integrated forward from the interval's
+/// start; else the maximum deceleration, backward from its end) linearised in `ṡ²` at each end,
+/// `2 s̈ = J (x − x*)`, and `x' = J (x − x*)` solved over the interval with `x*` and `J` linear
+/// between the ends ([`layer_solve`]). `known`/`other` are the interval's end it starts from and
+/// its far end, `(sample, x, s̈ there, velocity curve)` at the first, `(sample, velocity curve)`
+/// at the second. Returns `(s̈ at the start, s̈ at the end, x at the far end, J at the start, J
+/// at the end)`.
+fn layer_step(
+    known: (&Sample, f64, f64, f64),
+    other: (&Sample, f64),
+    limits: &[f64],
+    h: f64,
+    upper: bool,
+) -> Option<(f64, f64, f64, f64, f64)> {
+    let (nk, xk, uk, mvck) = known;
+    let (no, mvco) = other;
+    if h <= 0.0 || nk.slope.is_some() || no.slope.is_some() {
+        return None;
+    }
+    // Forward (accel) or backward (decel) in s.
+    let dir = if upper { 1.0 } else { -1.0 };
+    let bound = |nd: &Sample, x: f64, mvc: f64| bound_of(nd, limits, x, mvc, upper);
+    let stiff = |j: f64, share: f64| j.abs() * h > share * LAYER_STIFFNESS;
+    let jk = bound_slope(nk, limits, xk, mvck, upper, dir * uk);
+    if !(stiff(jk, 0.5) && jk.abs() * h < LAYER_STIFFNESS_MAX) {
+        return None;
+    }
+    let xsk = xk - 2.0 * uk / jk;
+    // The far end's linearisation about the mode of the known end's, frozen.
+    let xo_pred = clamp_or_point(xsk + (xk - xsk) * (dir * jk * h).exp(), 0.0, mvco);
+    let uo_pred = bound(no, xo_pred, mvco);
+    let jo = bound_slope(no, limits, xo_pred, mvco, upper, dir * uo_pred);
+    if !(stiff(jo, 0.5) && stiff(0.5 * (jk + jo), 1.0) && jk * jo > 0.0) {
+        return None;
+    }
+    let xso = xo_pred - 2.0 * uo_pred / jo;
+    let (j0, j1, xs0, xs1) = if upper {
+        (jk, jo, xsk, xso)
+    } else {
+        (jo, jk, xso, xsk)
+    };
+    let (xo, u0, u1) = layer_solve(xs0, xs1, j0, j1, h, xk, !upper);
+    if !(xo.is_finite() && xo >= 0.0 && xo <= mvco) {
+        return None;
+    }
+    // The far end on the piece of the bound it was linearised on, and the step's path
+    // acceleration there on the bound; else Heun's step.
+    let uo = if upper { u1 } else { u0 };
+    let bo = bound(no, xo, mvco);
+    let jx = bound_slope(no, limits, xo, mvco, upper, dir * bo);
+    let ok = (jx - jo).abs() <= 0.05 * jo.abs()
+        && (bo - uo).abs() <= LAYER_CONSISTENCY * u0.abs().max(u1.abs());
+    ok.then_some((u0, u1, xo, j0, j1))
 }
 
 /// Where an acceleration arc meets the deceleration bound inside an interval.
@@ -181,6 +311,7 @@ struct Crossing {
     a1: f64,
     d0: f64,
     d1: f64,
+    d_layer: [f64; 2],
 }
 
 /// The Illinois variant of regula falsi, shared by the planner's two root searches: the
@@ -237,8 +368,8 @@ fn find_crossing(
         let s = n0.s + w * h;
         let sample = sampler.sample(s, &Sampler::predict(n0, w * h))?;
         let mvc = speed_limit(&sample, limits, chain)?.min(X_CAP);
-        let (a0, a1, xf) = heun_accel(n0, &sample, limits, x0, w * h, mvc0, mvc);
-        let (d0, d1, xb) = heun_decel(&sample, n1, limits, x1, (1.0 - w) * h, mvc, mvc1);
+        let (a0, a1, xf, _, _) = heun_accel(n0, &sample, limits, x0, w * h, mvc0, mvc);
+        let (d0, d1, xb, dj0, dj1) = heun_decel(&sample, n1, limits, x1, (1.0 - w) * h, mvc, mvc1);
         let xb = xb.min(mvc);
         // Make the accel side end exactly on the crossing value.
         let a1 = if w > 0.0 {
@@ -254,6 +385,7 @@ fn find_crossing(
             a1,
             d0,
             d1,
+            d_layer: [dj0, dj1],
         };
         Ok((xf - xb, c))
     };
@@ -602,6 +734,7 @@ fn plan_on(
         x,
         u_start,
         u_end,
+        layer,
         theta,
         mvc,
         samples,
@@ -661,6 +794,7 @@ fn plan_on(
         x,
         u_start,
         u_end,
+        layer,
         t,
         mvc,
         theta,
@@ -1076,6 +1210,7 @@ struct Backward {
     b: Vec<f64>,
     b_start: Vec<f64>,
     b_end: Vec<f64>,
+    b_layer: Vec<[f64; 2]>,
 }
 
 /// Step 2: backward from `(sf, 0)`, the maximum-deceleration curve clipped to the velocity curve.
@@ -1084,13 +1219,12 @@ fn integrate_backward(nodes: &[Sample], mvc: &[f64], limits: &[f64]) -> Backward
     let mut b = vec![0.0; m];
     let mut b_start = vec![0.0; m - 1];
     let mut b_end = vec![0.0; m - 1];
+    let mut b_layer = vec![[0.0; 2]; m - 1];
     for k in (0..m - 1).rev() {
         let h = nodes[k + 1].s - nodes[k].s;
         let x1 = b[k + 1];
-        let d1 = decel(&nodes[k + 1], limits, x1, mvc[k + 1]);
-        let pred = clamp_or_point(x1 - 2.0 * h * d1, 0.0, mvc[k]);
-        let d0 = decel(&nodes[k], limits, pred, mvc[k]);
-        let x0 = x1 - h * (d0 + d1);
+        let (d0, d1, x0, dj0, dj1) =
+            heun_decel(&nodes[k], &nodes[k + 1], limits, x1, h, mvc[k], mvc[k + 1]);
         if x0 > mvc[k] {
             b[k] = mvc[k];
             b_end[k] = d1;
@@ -1103,9 +1237,15 @@ fn integrate_backward(nodes: &[Sample], mvc: &[f64], limits: &[f64]) -> Backward
             b[k] = x0;
             b_start[k] = d0;
             b_end[k] = d1;
+            b_layer[k] = [dj0, dj1];
         }
     }
-    Backward { b, b_start, b_end }
+    Backward {
+        b,
+        b_start,
+        b_end,
+        b_layer,
+    }
 }
 
 /// Step 3: forward from `(s0, 0)`, the maximum-acceleration curve clipped to `B`; where it
@@ -1120,7 +1260,12 @@ fn integrate_forward(
     limits: &[f64],
 ) -> Result<(Profile, Vec<SwitchPoint>), PlanError> {
     let m = nodes.len();
-    let Backward { b, b_start, b_end } = back;
+    let Backward {
+        b,
+        b_start,
+        b_end,
+        b_layer,
+    } = back;
     let mut out = Profile::with_capacity(m + 8);
     out.push_node(&nodes[0], 0.0, mvc[0]);
     let mut switching_points = Vec::new();
@@ -1128,15 +1273,16 @@ fn integrate_forward(
     for k in 0..m - 1 {
         let h = nodes[k + 1].s - nodes[k].s;
         let x0 = *out.x.last().unwrap_or(&0.0);
-        let (a0, a1, x1) = heun_accel(&nodes[k], &nodes[k + 1], limits, x0, h, mvc[k], mvc[k + 1]);
+        let (a0, a1, x1, aj0, aj1) =
+            heun_accel(&nodes[k], &nodes[k + 1], limits, x0, h, mvc[k], mvc[k + 1]);
         let arc;
         let mut crossed = false;
         if x1 <= b[k + 1] {
-            out.push_interval(a0, a1);
+            out.push_layer(a0, a1, [aj0, aj1]);
             out.push_node(&nodes[k + 1], x1, mvc[k + 1]);
             arc = Arc::Accel;
         } else if x0 >= b[k] * (1.0 - 1e-12) {
-            out.push_interval(b_start[k], b_end[k]);
+            out.push_layer(b_start[k], b_end[k], b_layer[k]);
             out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
             arc = Arc::Decel;
         } else {
@@ -1152,7 +1298,7 @@ fn integrate_forward(
                 Some(c) => {
                     out.push_interval(c.a0, c.a1);
                     out.push_node(&c.sample, c.x, c.mvc);
-                    out.push_interval(c.d0, c.d1);
+                    out.push_layer(c.d0, c.d1, c.d_layer);
                     out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
                     switching_points.push(SwitchPoint {
                         s: c.sample.s,

@@ -58,7 +58,12 @@ pub struct SingularPoint {
 /// Between nodes `s_k < s_{k+1}` (step h) the path acceleration is linear, from
 /// `u_start[k]` to `u_end[k]`, and `x = ṡ²` the matching quadratic:
 /// `x(s_k + τ) = x_k + 2 u_start τ + (u_end − u_start) τ²/h`, so `x_{k+1} = x_k + h (u_start +
-/// u_end)` and `dx/ds = 2 s̈` hold exactly.
+/// u_end)` and `dx/ds = 2 s̈` hold exactly — except in an interval of a boundary layer
+/// (`layer[k] ≠ [0, 0]`, next to a curvature break, where the bound's slope in `ṡ²` is steep),
+/// where `x(s_k + τ) = A + Bτ + K E(τ)`, `E` the layer's mode with its rate `J` linear from
+/// `layer[k][0]` to `layer[k][1]` (`E = exp(−∫_τ^h J)` where J > 0, `exp(∫_0^τ J)` where
+/// J < 0), and A, B, K fixed by `x_k` and the two path accelerations; `dx/ds = 2 s̈` holds
+/// there too.
 #[derive(Debug, Clone, Serialize)]
 pub struct Plan {
     /// Number of joints.
@@ -70,6 +75,9 @@ pub struct Plan {
     /// `s̈_n` at the start and end of each interval.
     pub u_start: Vec<f64>,
     pub u_end: Vec<f64>,
+    /// Per interval: `[0, 0]` where `x` is the quadratic above; else the rate `J = 2
+    /// ∂s̈/∂(ṡ²)` of its boundary layer at its start and end, 1/m.
+    pub layer: Vec<[f64; 2]>,
     /// Time at the nodes, s.
     pub t: Vec<f64>,
     /// Maximum velocity curve `ṡ_max²` at the nodes (infinite where unbounded).
@@ -131,6 +139,17 @@ impl Plan {
         let h = self.s[k + 1] - self.s[k];
         let tau = s - self.s[k];
         let (u0, u1) = (self.u_start[k], self.u_end[k]);
+        let [j0, j1] = self.layer[k];
+        if j0 != 0.0 {
+            let e = |t: f64| layer_mode(j0, j1, h, t);
+            let (e0, e1) = (e(0.0), e(h));
+            let kk = 2.0 * (u1 - u0) / (j1 * e1 - j0 * e0);
+            let b = 2.0 * u0 - kk * j0 * e0;
+            let a = self.x[k] - kk * e0;
+            let et = e(tau);
+            let jt = j0 + (j1 - j0) * tau / h;
+            return ((a + b * tau + kk * et).max(0.0), 0.5 * (b + kk * jt * et));
+        }
         let x = self.x[k] + 2.0 * u0 * tau + (u1 - u0) * tau * tau / h;
         (x.max(0.0), u0 + (u1 - u0) * tau / h)
     }
@@ -181,5 +200,83 @@ impl Plan {
         let s = (self.s[k] + v0 * dt + 0.5 * acc * dt * dt).min(self.s[k + 1]);
         let sd = (v0 + acc * dt).max(0.0);
         (s, sd, self.sddot(s))
+    }
+}
+
+/// The mode `E(τ)` of a boundary layer over `[0, h]` whose rate `J` is linear from `j0` to `j1`
+/// (of one sign): `exp(−∫_τ^h J)` where J > 0 (1 at h, the end it grows to), `exp(∫_0^τ J)`
+/// where J < 0 (1 at 0).
+pub(crate) fn layer_mode(j0: f64, j1: f64, h: f64, tau: f64) -> f64 {
+    if j0 > 0.0 {
+        let r = h - tau;
+        (-(j1 * r - (j1 - j0) * r * r / (2.0 * h))).exp()
+    } else {
+        (j0 * tau + (j1 - j0) * tau * tau / (2.0 * h)).exp()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one_interval(x0: f64, x1: f64, u: [f64; 2], layer: [f64; 2], h: f64) -> Plan {
+        Plan {
+            n: 2,
+            s: vec![0.0, h],
+            x: vec![x0, x1],
+            u_start: vec![u[0]],
+            u_end: vec![u[1]],
+            layer: vec![layer],
+            t: vec![0.0, 1.0],
+            mvc: vec![1.0, 1.0],
+            theta: vec![[0.0; MAX_DOF]; 2],
+            duration: 1.0,
+            switching_points: vec![],
+            singular_points: vec![],
+            max_torque_excess: 0.0,
+            max_excess_s: 0.0,
+            resolution: 1,
+            resolution_auto: false,
+            torque_margin: 1.0,
+            limits: vec![1.0, 1.0],
+            plan_time_ms: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_layer_interval_keeps_its_ends_and_dx_ds_is_twice_its_path_acceleration() {
+        // The sharp break of docs/planner.md at 500 intervals: J from 607 to 5709 1/m over
+        // 2.9 mm (the mode grows towards the break), and one with J < 0.
+        for (layer, h, x0, u) in [
+            ([607.5, 5709.0], 2.93e-3, 0.124337, [-0.1246, 8.2713]),
+            ([-900.0, -300.0], 1.0e-3, 0.3, [-6.0, -1.5]),
+        ] {
+            let p = one_interval(x0, f64::NAN, u, layer, h);
+            let (xa, ua) = p.state_in(0, 0.0);
+            let (_, ub) = p.state_in(0, h);
+            assert!((xa - x0).abs() < 1e-15, "x at the start {xa} against {x0}");
+            assert!(
+                (ua - u[0]).abs() < 1e-9 * u[0].abs().max(1.0),
+                "{ua} against {}",
+                u[0]
+            );
+            assert!(
+                (ub - u[1]).abs() < 1e-9 * u[1].abs().max(1.0),
+                "{ub} against {}",
+                u[1]
+            );
+            for w in [0.1, 0.37, 0.5, 0.8, 0.95] {
+                let d = 1e-7 * h;
+                let (xp, _) = p.state_in(0, w * h + d);
+                let (xm, _) = p.state_in(0, w * h - d);
+                let (_, um) = p.state_in(0, w * h);
+                let slope = (xp - xm) / (2.0 * d);
+                assert!(
+                    (slope - 2.0 * um).abs() < 1e-5 * um.abs().max(1.0),
+                    "dx/ds {slope} against 2 u {} at {w} of the interval",
+                    2.0 * um
+                );
+            }
+        }
     }
 }

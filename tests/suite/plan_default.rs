@@ -86,6 +86,22 @@ fn corner150() -> TubeMap {
     )
 }
 
+/// A random polyline of the workspace with 30 mm blends whose layer at its last break is sharp:
+/// with Heun's steps only, 27.1, 15.7, 7.5, 2.8 % at 500–4000 uniform intervals (the excess
+/// falling first-order, as in issue 26).
+fn sharp_layer() -> TubeMap {
+    polyline(
+        &[
+            [-0.22706431996273888, 0.4843642071515635],
+            [0.18025334352988884, 0.4706927971017102],
+            [0.44912173835980823, 0.2014338624506069],
+            [-0.3093357668261867, 0.22418526297173336],
+        ],
+        0.03,
+        false,
+    )
+}
+
 const CONTOUR: [[f64; 2]; 8] = [
     [0.12, 0.40],
     [0.08, 0.49],
@@ -201,21 +217,11 @@ fn every_curve_type_plans_at_the_defaults_within_the_targets() {
             &s2,
         ),
         ("150° corner", &scara, Box::new(corner150()), &s2),
-        // A polyline whose break layer is sharp: 27.1, 15.7, 7.5, 2.8 % at 500-4000 uniform
-        // intervals (the excess falling first-order, as in issue 26).
+        // A polyline whose break layer is sharp (convergence_table_at_curvature_breaks).
         (
             "polyline, sharp layer",
             &scara,
-            Box::new(polyline(
-                &[
-                    [-0.22706431996273888, 0.4843642071515635],
-                    [0.18025334352988884, 0.4706927971017102],
-                    [0.44912173835980823, 0.2014338624506069],
-                    [-0.3093357668261867, 0.22418526297173336],
-                ],
-                0.03,
-                false,
-            )),
+            Box::new(sharp_layer()),
             &s2,
         ),
         ("zig-zag 2.1 m", &scara, Box::new(zigzag), &s2),
@@ -412,19 +418,25 @@ fn convergence_table_at_curvature_breaks() {
             name: "10 mm blends",
             path: pick_and_place(0.01),
             excess: [3.2637, 1.3062, 0.3491, 0.0987],
-            duration: [0.990132120, 0.990299377, 0.990345350, 0.990357775],
+            duration: [0.990132120, 0.990299377, 0.990345350, 0.990357700],
         },
         Row {
             name: "30 mm blends",
             path: pick_and_place(0.03),
             excess: [0.4223, 0.1218, 0.0311, 0.0078],
-            duration: [0.915700336, 0.915727669, 0.915735136, 0.915737018],
+            duration: [0.915700336, 0.915726666, 0.915734975, 0.915736980],
         },
         Row {
             name: "100 mm blends",
             path: pick_and_place(0.1),
-            excess: [0.0150, 0.0061, 0.0016, 0.0004],
-            duration: [0.712573508, 0.712574463, 0.712575025, 0.712575175],
+            excess: [0.0206, 0.0083, 0.0016, 0.0004],
+            duration: [0.712572994, 0.712574348, 0.712575025, 0.712575175],
+        },
+        Row {
+            name: "sharp layer",
+            path: sharp_layer(),
+            excess: [2.5054, 1.2161, 0.3204, 0.0822],
+            duration: [1.732834399, 1.733091627, 1.733168132, 1.733194342],
         },
         Row {
             name: "150° corner",
@@ -599,10 +611,11 @@ fn a_sweep_over_path_keys_plans_each_point_at_the_default() {
             assert!(p.resolution_auto, "{axis} #{i}");
             assert!(p.max_torque_excess <= TARGET_EXCESS, "{axis} #{i}");
             if i == 1 {
-                // The shipped scenario itself: measured 620 intervals, 0.0441 %.
+                // The shipped scenario itself: measured 620 intervals, 0.0199 % (0.0441 % before
+                // the boundary-layer steps).
                 assert_eq!(p.resolution, 620);
                 assert!(
-                    (p.max_torque_excess - 4.413e-4).abs() < 1e-6,
+                    (p.max_torque_excess - 1.986e-4).abs() < 1e-6,
                     "{}",
                     p.max_torque_excess
                 );

@@ -123,7 +123,7 @@ fn peak_excess_and_the_tail_error_are_measured_and_can_fail() {
     assert_eq!(at.peak_excess_m, 0.0, "measured 0");
     // Computed torque at ω = 60 makes it larger: 46.14 mm from the 15.00 mm start.
     assert!(
-        (ct.peak_excess_m - 0.03114141896367073).abs() < 1e-9,
+        (ct.peak_excess_m - 0.03114139288663864).abs() < 1e-9,
         "{} (measured 31.141 mm)",
         ct.peak_excess_m
     );
