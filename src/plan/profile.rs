@@ -139,7 +139,8 @@ impl Plan {
         let h = self.s[k + 1] - self.s[k];
         let tau = s - self.s[k];
         let (u0, u1) = (self.u_start[k], self.u_end[k]);
-        let [j0, j1] = self.layer[k];
+        // A plan built without layers (an empty `layer`) is all quadratic.
+        let [j0, j1] = self.layer.get(k).copied().unwrap_or([0.0; 2]);
         if j0 != 0.0 {
             let e = |t: f64| layer_mode(j0, j1, h, t);
             let (e0, e1) = (e(0.0), e(h));
