@@ -54,6 +54,15 @@ pub struct Prepared {
 /// Loads the URDF, builds the path and plans: every input error comes back naming the
 /// scenario field.
 pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
+    let held = held_joints(scenario)?;
+    let scenario: Cow<Scenario> = if held.is_empty() {
+        Cow::Borrowed(scenario)
+    } else {
+        let mut s = scenario.clone();
+        s.locked_joints.extend(held);
+        Cow::Owned(s)
+    };
+    let scenario = scenario.as_ref();
     let file = scenario.file.as_path();
     let (raw_urdf, urdf, chain) = load_model(scenario)?;
     let n = chain.dof();
@@ -120,6 +129,7 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         }
         e
     })?;
+    check_mass_matrix_on_path(file, &chain, &plan)?;
     let mut data = ModelData::new(&chain);
     kinematics::forward_kinematics(&chain, &mut data, &plan.theta[0][..n]);
     let z = data.tip.z;
@@ -143,6 +153,77 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         z,
         substitute: None,
     })
+}
+
+/// The movable joints off the chain from the root to `robot.tip` that `robot.locked_joints`
+/// does not hold (a tree: two arms on one body), each held at 0 (method: [`UrdfSource::joints_off_chain`]).
+/// None without `robot.tip` (the default tip is the single leaf: a tree then needs one named).
+fn held_joints(scenario: &Scenario) -> Result<Vec<(String, f64)>, ScenarioError> {
+    let Some(tip) = scenario.tip.as_deref() else {
+        return Ok(Vec::new());
+    };
+    let file = scenario.file.as_path();
+    let urdf = match &scenario.urdf {
+        UrdfInput::File(p) => UrdfSource::load(p),
+        UrdfInput::Builtin { name, text } => UrdfSource::from_str(text, name),
+    }
+    .map_err(|e| ScenarioError::new(file, "robot.urdf", e.to_string()))?;
+    let mut held = Vec::new();
+    for name in urdf.joints_off_chain(tip, &scenario.locked_joints) {
+        let Some(j) = urdf.robot.joints.iter().find(|j| j.name == name) else {
+            continue;
+        };
+        let (lo, hi) = (j.limit.lower, j.limit.upper);
+        if j.joint_type != urdf_rs::JointType::Continuous && !(lo..=hi).contains(&0.0) {
+            return Err(ScenarioError::new(
+                file,
+                format!("robot.locked_joints.{name}"),
+                format!(
+                    "joint '{name}' is off the chain to the tip '{tip}' and is held, at 0 by default, but 0 is outside its limits [{lo}, {hi}]: give it a value in robot.locked_joints"
+                ),
+            ));
+        }
+        held.push((name, 0.0));
+    }
+    Ok(held)
+}
+
+/// The relative smallest eigenvalue of the mass matrix (to its largest) below which the arm
+/// counts as moving no inertia in some direction: its inverse would amplify rounding by more
+/// than 10¹² (the controllers invert it every period, the plant's engine in f32).
+pub const SINGULAR_MASS: f64 = 1e-12;
+
+/// The controllers' mass matrix must be invertible to working precision at every node of the
+/// plan: a moving body with almost no mass or inertia (a vendor file's 1e-4 kg placeholder on
+/// the last link, say) makes it singular where the body's lever is short.
+fn check_mass_matrix_on_path(file: &Path, chain: &Chain, plan: &Plan) -> Result<(), ScenarioError> {
+    let n = chain.dof();
+    let mut data = ModelData::new(chain);
+    for (k, th) in plan.theta.iter().enumerate() {
+        kinematics::forward_kinematics(chain, &mut data, &th[..n]);
+        crate::model::crba::mass_matrix(chain, &mut data);
+        let eig = data.mass.clone().symmetric_eigenvalues();
+        let (min, max) = (eig.min(), eig.max());
+        if !(min > SINGULAR_MASS * max) {
+            let weak = (0..n)
+                .min_by(|a, b| data.mass[(*a, *a)].total_cmp(&data.mass[(*b, *b)]))
+                .unwrap_or(0);
+            let j = &chain.joints[weak];
+            return Err(ScenarioError::new(
+                file,
+                "robot.urdf",
+                format!(
+                    "{}: the mass matrix is singular at s = {:.6} (its smallest eigenvalue {min:.3e} is {:.1e} of its largest): joint '{}' moves (almost) no inertia there; give link '{}' (and the links it carries) a real <inertial>, or use a description with the identified values",
+                    chain.source,
+                    plan.s[k],
+                    min / max,
+                    j.name,
+                    j.child_link
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The controllers' description as read, with the locked joints, and their chain.

@@ -6,7 +6,7 @@ use clap::Args;
 use serde_json::json;
 
 use super::{parse_list, CliError};
-use crate::model::{Chain, ModelData};
+use crate::model::{Chain, ModelData, UrdfSource};
 
 /// A comma-separated list of numbers.
 #[derive(Debug, Clone)]
@@ -35,7 +35,30 @@ pub(crate) struct ModelArgs {
 }
 
 pub(crate) fn run(a: ModelArgs) -> Result<u8, CliError> {
-    let chain = Chain::from_file(&a.urdf, a.tip.as_deref()).map_err(CliError::bad_input)?;
+    let src = UrdfSource::load(&a.urdf).map_err(CliError::bad_input)?;
+    // A tree: the joints off the chain to the tip are held at 0, as a scenario holds them.
+    let held: Vec<(String, f64)> = a
+        .tip
+        .as_deref()
+        .map(|t| src.joints_off_chain(t, &[]))
+        .unwrap_or_default()
+        .into_iter()
+        .map(|name| (name, 0.0))
+        .collect();
+    let src = if held.is_empty() {
+        src
+    } else {
+        src.with_locked_joints(&held).map_err(|e| {
+            CliError::bad_input(format!(
+                "{}: --tip {}: joint '{}' is off the chain to the tip and is held at 0: {}",
+                a.urdf.display(),
+                a.tip.as_deref().unwrap_or_default(),
+                e.joint,
+                e.message
+            ))
+        })?
+    };
+    let chain = Chain::from_urdf(&src, a.tip.as_deref()).map_err(CliError::bad_input)?;
     let n = chain.dof();
     let vector = |v: Option<Floats>, flag: &str| -> Result<Vec<f64>, CliError> {
         match v.map(|f| f.0) {
@@ -86,6 +109,7 @@ pub(crate) fn run(a: ModelArgs) -> Result<u8, CliError> {
             "bias": data.bias.iter().copied().collect::<Vec<f64>>(),
             "jacobian": rows(&data.jacobian),
             "jdot_qdot": [data.jdot_qdot.x, data.jdot_qdot.y, data.jdot_qdot.z],
+            "held": held.iter().map(|(j, v)| json!({"joint": j, "value": v})).collect::<Vec<_>>(),
         });
         println!(
             "{}",
@@ -99,6 +123,13 @@ pub(crate) fn run(a: ModelArgs) -> Result<u8, CliError> {
         a.urdf.display(),
         chain.tip.link
     );
+    if !held.is_empty() {
+        let names: Vec<String> = held.iter().map(|(j, v)| format!("{j} = {v}")).collect();
+        println!(
+            "held (off the chain to the tip, fixed in the model and the plant): {}",
+            names.join(", ")
+        );
+    }
     println!(
         "{:<12} {:<10} {:<18} {:>8} {:>22} {:>8}",
         "joint", "type", "axis", "effort", "limits", "mass kg"

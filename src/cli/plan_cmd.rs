@@ -35,6 +35,11 @@ pub(crate) fn run(a: PlanArgs) -> Result<u8, CliError> {
             "singular_points": plan.singular_points,
             "max_torque_excess": plan.max_torque_excess,
             "max_torque_excess_at_s": plan.max_excess_s,
+            "velocity_limits": plan.velocity_limits.iter().map(|v| v.is_finite().then_some(*v)).collect::<Vec<_>>(),
+            "velocity_segments": plan.velocity_segments,
+            "max_velocity_excess": plan.max_velocity_excess,
+            "max_velocity_excess_at_s": plan.max_velocity_excess_s,
+            "active_bounds": plan.active_bounds,
             "plan_time_ms": plan.plan_time_ms,
         });
         println!(
@@ -62,6 +67,21 @@ pub(crate) fn run(a: PlanArgs) -> Result<u8, CliError> {
         plan.max_torque_excess * 100.0,
         plan.max_excess_s
     );
+    if plan.velocity_limits.iter().any(|v| v.is_finite()) {
+        println!(
+            "largest joint speed beyond its velocity limit on replay: {:.4} % of the limit (at s = {:.4})",
+            plan.max_velocity_excess * 100.0,
+            plan.max_velocity_excess_s
+        );
+    } else {
+        println!("velocity limits: off");
+    }
+    for v in &plan.velocity_segments {
+        println!(
+            "  on the velocity limit of {} from s = {:.5} to {:.5}",
+            v.joint_name, v.s_from, v.s_to
+        );
+    }
     println!("switching points:");
     for p in &plan.switching_points {
         let kind = serde_json::to_value(p.kind)

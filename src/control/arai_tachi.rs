@@ -141,6 +141,10 @@ pub struct AraiTachi {
     proj: Projector,
     gains: AraiTachiGains,
     limits: Vec<f64>,
+    /// The joints' velocity limits the path speed command keeps (infinite: none), and whether
+    /// any is finite.
+    vlimits: [f64; MAX_N],
+    speed_capped: bool,
     period: f64,
     n: usize,
     /// s where the terminal phase begins.
@@ -169,7 +173,10 @@ impl AraiTachi {
         let n = chain.dof();
         let (s0, _) = ctx.path.s_range();
         let (t_end_s, _, _) = ctx.plan.at_time(ctx.plan.duration - gains.terminal_time);
+        let (vlimits, speed_capped) = super::online_velocity_limits(&chain, &ctx.plan);
         Ok(AraiTachi {
+            vlimits,
+            speed_capped,
             name: name.to_string(),
             data: ModelData::new(&chain),
             limits: chain.effort_limits(),
@@ -278,6 +285,19 @@ impl Controller for AraiTachi {
             // Eq. 16's ṡ² feedback on the signed square ṡ|ṡ| (method §6, "sign of ṡ").
             Phase::Tracking => sdd_n + g.ks * (x_n - sd * sd.abs()),
             Phase::Terminal => g.terminal_sdd(self.brake, (s, sd), sf, self.s_integral),
+        };
+        // The path speed yields to the joints' velocity limits too: the command is capped so
+        // that no joint passes its limit in the next period (at the normal command).
+        let sdd_c = if self.speed_capped {
+            let (lo, hi) =
+                super::speed_sdd_interval(d, qd, &self.vlimits[..n], &xdd_c[..n - 1], self.period);
+            if lo <= hi {
+                sdd_c.clamp(lo, hi)
+            } else {
+                sdd_c
+            }
+        } else {
+            sdd_c
         };
 
         // 4.2–4.3: feasibility of ẍ_c (eq. 17 row by row), projection onto Ũ' otherwise, and

@@ -490,6 +490,7 @@ impl AraiTachiRobust {
                     &reserve,
                     opts.mvc_margin,
                     opts.interval_ends,
+                    &plan.velocity_limits,
                 )
                 .map_err(|e| {
                     ModelError::invalid(

@@ -438,3 +438,60 @@ pub(crate) fn sdd_interval(
         |i| 1e-9 * (hi[i] - lo[i]).abs(),
     )
 }
+
+/// The path accelerations that keep every joint within its velocity limit one control period
+/// ahead: at the normal acceleration `ẍ`, `θ̈ = H ([ẍ, s̈] − J̇θ̇)` (method §1), and
+/// `|θ̇_i + T θ̈_i| ≤ v_i` bounds `s̈` joint by joint through `h_s,i = ∂θ_i/∂s`. A joint without a
+/// limit (`v_i` infinite) or without a lever on `s̈` bounds nothing; `(−∞, ∞)` where none does,
+/// and an empty interval (`lo > hi`) where two joints disagree.
+pub(crate) fn speed_sdd_interval(
+    d: &crate::path::PathDynamics,
+    qd: &[f64],
+    vlimits: &[f64],
+    xdd: &[f64],
+    period: f64,
+) -> (f64, f64) {
+    let n = qd.len();
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for i in 0..n {
+        let v = vlimits[i];
+        if !v.is_finite() {
+            continue;
+        }
+        let lever = d.h[(i, n - 1)] * period;
+        if lever.abs() <= f64::MIN_POSITIVE {
+            continue;
+        }
+        let mut rest = 0.0;
+        for k in 0..n - 1 {
+            rest += d.h[(i, k)] * xdd[k];
+        }
+        for k in 0..n {
+            rest -= d.h[(i, k)] * d.jdot_qdot[k];
+        }
+        let base = qd[i] + period * rest;
+        let (a, b) = ((-v - base) / lever, (v - base) / lever);
+        let (l, h) = if lever > 0.0 { (a, b) } else { (b, a) };
+        lo = lo.max(l);
+        hi = hi.min(h);
+    }
+    (lo, hi)
+}
+
+/// The velocity limits a path controller keeps online: each joint's `<limit velocity>` where
+/// the plan honours one (its [`Plan::velocity_limits`](crate::plan::Plan::velocity_limits)
+/// finite), else none; and whether any joint has one.
+pub(crate) fn online_velocity_limits(
+    chain: &crate::model::Chain,
+    plan: &crate::plan::Plan,
+) -> ([f64; MAX_N], bool) {
+    let mut out = [f64::INFINITY; MAX_N];
+    let mut any = false;
+    for (i, j) in chain.joints.iter().enumerate().take(MAX_N) {
+        if plan.velocity_limits.get(i).is_some_and(|v| v.is_finite()) {
+            out[i] = j.velocity;
+            any = true;
+        }
+    }
+    (out, any)
+}

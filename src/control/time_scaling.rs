@@ -143,13 +143,14 @@ impl TimeScaling {
     ) -> Result<Self, ModelError> {
         let mut c = Self::new(name, ctx, gains)?;
         let n = c.n;
-        let sets = ControllableSets::compute(
+        let sets = ControllableSets::with_velocity_limits(
             &c.chain,
             c.path.as_ref(),
             &ctx.plan.s,
             &ctx.plan.theta[0][..n],
             &c.limits,
             margin,
+            &ctx.plan.velocity_limits,
         )
         .map_err(|e| {
             ModelError::invalid(

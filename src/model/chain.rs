@@ -262,6 +262,26 @@ impl Chain {
             .into_iter()
             .map(|(lump, links)| lump.into_body(links))
             .collect();
+        // Every moving body needs mass (and, with it, the inertia checked per link): the
+        // plant cannot simulate a massless moving body, and the model's mass matrix would be
+        // singular or nearly so (a vendor package often has no <inertial> at all).
+        for (j, b) in joints.iter().zip(&bodies) {
+            if b.mass <= 0.0 {
+                let fixed = if b.links.len() > 1 {
+                    format!(", nor on the links fixed to it ({})", b.links[1..].join(", "))
+                } else {
+                    String::new()
+                };
+                return Err(ModelError::invalid(
+                    file,
+                    format!("link '{}'", j.child_link),
+                    format!(
+                        "moves with joint '{}' but has no mass or inertia (no <inertial>{fixed}): a massless moving body cannot be simulated; give the link an <inertial> (mass, centre of mass and inertia, from CAD or identified), or give the plant a plant.urdf with the identified values",
+                        j.name
+                    ),
+                ));
+            }
+        }
 
         let tip_link = match tip {
             Some(t) => {

@@ -43,7 +43,7 @@ impl UrdfSource {
         // urdf-rs (through serde-xml-rs) can panic on some inputs; a panic here must still
         // become an error that names the file.
         let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
-        let robot = match parsed {
+        let mut robot = match parsed {
             Ok(Ok(robot)) => robot,
             Ok(Err(e)) => {
                 return Err(ModelError::Parse {
@@ -58,6 +58,7 @@ impl UrdfSource {
                 })
             }
         };
+        declare_world(&mut robot);
         let root = validate_structure(&robot, file)?;
         validate_numbers(&robot, file)?;
         Ok(Self {
@@ -70,6 +71,27 @@ impl UrdfSource {
     /// The link index of each name.
     pub fn link_index(&self, name: &str) -> Option<usize> {
         self.robot.links.iter().position(|l| l.name == name)
+    }
+}
+
+/// The name Gazebo and Drake files give the world as a joint's parent without declaring it as
+/// a link.
+pub const WORLD_LINK: &str = "world";
+
+/// A joint whose parent is the undeclared link [`WORLD_LINK`] is fixed (or moves) relative to
+/// the world: the link is declared, massless, so that it becomes the root.
+fn declare_world(robot: &mut urdf_rs::Robot) {
+    let undeclared = !robot.links.iter().any(|l| l.name == WORLD_LINK);
+    if undeclared && robot.joints.iter().any(|j| j.parent.link == WORLD_LINK) {
+        robot.links.insert(
+            0,
+            urdf_rs::Link {
+                name: WORLD_LINK.to_string(),
+                inertial: urdf_rs::Inertial::default(),
+                visual: Vec::new(),
+                collision: Vec::new(),
+            },
+        );
     }
 }
 
@@ -258,6 +280,16 @@ fn validate_structure(robot: &urdf_rs::Robot, file: &Path) -> Result<usize, Mode
     Ok(links[root])
 }
 
+/// The masses (kg) and inertia components (kg·m², in magnitude) a description may have: the
+/// plant's engine computes in f32 (normal numbers from 1.2e-38 to 3.4e38), and squares lengths
+/// and speeds against them, so the bench keeps eight orders of magnitude inside that range.
+pub const ENGINE_RANGE: (f64, f64) = (1e-30, 1e30);
+
+/// The relative rounding a description's principal moments may break the triangle inequality
+/// `I1 + I2 ≥ I3` by (a flat plate has `I1 + I2 = I3` exactly, and CAD exports print about six
+/// digits).
+const TRIANGLE_TOLERANCE: f64 = 1e-5;
+
 fn check_finite(file: &Path, element: &str, values: &[f64]) -> Result<(), ModelError> {
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
         return Err(ModelError::invalid(
@@ -291,12 +323,43 @@ fn validate_numbers(robot: &urdf_rs::Robot, file: &Path) -> Result<(), ModelErro
                 format!("mass {m} kg must be positive"),
             ));
         }
+        let (lo, hi) = ENGINE_RANGE;
+        if m > 0.0 && !(lo..=hi).contains(&m) {
+            return Err(ModelError::invalid(
+                file,
+                el("<mass value>"),
+                format!(
+                    "mass {m} kg is outside what the plant's f32 engine can hold ({lo:e} to {hi:e} kg)"
+                ),
+            ));
+        }
+        if let Some(v) = iv.iter().find(|v| **v != 0.0 && !(lo..=hi).contains(&v.abs())) {
+            return Err(ModelError::invalid(
+                file,
+                el("<inertia>"),
+                format!(
+                    "inertia component {v} kg·m² is outside what the plant's f32 engine can hold ({lo:e} to {hi:e} in magnitude)"
+                ),
+            ));
+        }
         if m > 0.0 {
             let mat = nalgebra::Matrix3::new(
                 i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
             );
             let eig = mat.symmetric_eigenvalues();
             let min = eig.min();
+            let mut p = [eig[0], eig[1], eig[2]];
+            p.sort_by(f64::total_cmp);
+            if min > 0.0 && p[0] + p[1] < p[2] * (1.0 - TRIANGLE_TOLERANCE) {
+                return Err(ModelError::invalid(
+                    file,
+                    el("<inertia>"),
+                    format!(
+                        "inertia tensor [ixx={} ixy={} ixz={} iyy={} iyz={} izz={}] is no rigid body's: its principal moments {:e}, {:e}, {:e} break the triangle inequality ({:e} + {:e} < {:e}; every body has I1 + I2 ≥ I3)",
+                        i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz, p[0], p[1], p[2], p[0], p[1], p[2]
+                    ),
+                ));
+            }
             if min <= 0.0 {
                 return Err(ModelError::invalid(
                     file,
@@ -405,6 +468,37 @@ pub struct LockError {
 }
 
 impl UrdfSource {
+    /// The movable joints off the chain from the root to the link `tip`, in file order, other
+    /// than those in `locked`: in a tree (two arms on one body, say) the joints a path on the
+    /// tip's arm does not use, which the bench holds (at 0) in the model and the plant alike,
+    /// as it holds locked joints. Empty where `tip` is not a link (the chain reports that).
+    pub fn joints_off_chain(&self, tip: &str, locked: &[(String, f64)]) -> Vec<String> {
+        let parent: HashMap<&str, &urdf_rs::Joint> = self
+            .robot
+            .joints
+            .iter()
+            .map(|j| (j.child.link.as_str(), j))
+            .collect();
+        if !self.robot.links.iter().any(|l| l.name == tip) {
+            return Vec::new();
+        }
+        let mut on_chain = HashSet::new();
+        let mut link = tip;
+        // The structure is a tree (validated): the walk up ends at the root.
+        while let Some(j) = parent.get(link) {
+            on_chain.insert(j.name.as_str());
+            link = j.parent.link.as_str();
+        }
+        self.robot
+            .joints
+            .iter()
+            .filter(|j| j.joint_type != urdf_rs::JointType::Fixed)
+            .filter(|j| !on_chain.contains(j.name.as_str()))
+            .filter(|j| !locked.iter().any(|(name, _)| name == &j.name))
+            .map(|j| j.name.clone())
+            .collect()
+    }
+
     /// The same robot with each named joint held at its value: the joint becomes `fixed`, its
     /// `<origin>` composed with the joint's own motion at the value (a rotation about the axis
     /// for a revolute or continuous joint, a translation along it for a prismatic one). The

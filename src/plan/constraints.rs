@@ -41,6 +41,25 @@ pub(crate) fn sdd_from_rows(
     (lo, hi)
 }
 
+/// The velocity curve at a point of the path: the largest `x = ṡ²` at which every joint is
+/// within its velocity limit, `|θ'_i ṡ| ≤ v_i`, so `x ≤ (v_i / θ'_i)²`, and the joint that sets
+/// it. `(∞, None)` where no joint bounds the speed (infinite limits, or `θ'_i = 0`).
+pub(crate) fn velocity_curve(dtheta: &[f64], vlimits: &[f64]) -> (f64, Option<usize>) {
+    let mut x = f64::INFINITY;
+    let mut joint = None;
+    for (i, (d, v)) in dtheta.iter().zip(vlimits).enumerate() {
+        if v.is_finite() && *d != 0.0 {
+            let r = v / d;
+            let xi = r * r;
+            if xi < x {
+                x = xi;
+                joint = Some(i);
+            }
+        }
+    }
+    (x, joint)
+}
+
 /// Path-dynamics coefficients at one s.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Coefficients {

@@ -9,11 +9,21 @@
 //! `margin` shrinks every limit to `(1 − margin)` of itself before the sets are computed: a
 //! robustness margin for errors in the coefficients (friction, payload).
 
-use super::constraints::{Coefficients, MAX_DOF};
+use super::constraints::{velocity_curve, Coefficients, MAX_DOF};
 use super::sampler::Sampler;
 use super::PlanError;
 use crate::model::Chain;
 use crate::path::PathMap;
+
+/// `K⁺` under a node's velocity cap: lowered to the cap where the cap is below it, never below
+/// `K⁻` (a point there); unchanged where the cap does not bind.
+fn cap_speed(hi: f64, lo: f64, vcap: f64) -> f64 {
+    if vcap < hi {
+        vcap.max(lo)
+    } else {
+        hi
+    }
+}
 
 /// A margin must be a fraction in [0, 1).
 fn fraction(field: &'static str, value: f64) -> Result<(), PlanError> {
@@ -53,6 +63,9 @@ pub struct ControllableSets {
     pub upper: Vec<f64>,
     /// The path-dynamics coefficients at the nodes (for the greedy pass).
     coef: Vec<Coefficients>,
+    /// The joints' velocity limits at the nodes: `K⁺ ≤` this (infinite where none binds;
+    /// [`with_velocity_limits`](Self::with_velocity_limits)).
+    vcap: Vec<f64>,
 }
 
 impl ControllableSets {
@@ -66,9 +79,30 @@ impl ControllableSets {
         limits: &[f64],
         margin: f64,
     ) -> Result<Self, PlanError> {
+        Self::with_velocity_limits(chain, path, grid, seed, limits, margin, &[])
+    }
+
+    /// As [`compute`](Self::compute), with each joint's velocity limit `vlimits[i]` (rad/s or
+    /// m/s; infinite or absent: none) as a bound on `x` at every node: `x ≤ (v_i / θ'_i(s))²`,
+    /// so that `K⁺` is at most the velocity curve and the braking ahead of it is in the sets.
+    pub fn with_velocity_limits(
+        chain: &Chain,
+        path: &dyn PathMap,
+        grid: &[f64],
+        seed: &[f64],
+        limits: &[f64],
+        margin: f64,
+        vlimits: &[f64],
+    ) -> Result<Self, PlanError> {
         fraction("margin", margin)?;
         let mut sampler = Sampler::new(chain, path)?;
         let lim: Vec<f64> = limits.iter().map(|l| l * (1.0 - margin)).collect();
+        let dof = chain.dof();
+        let mut vl = [f64::INFINITY; MAX_DOF];
+        for (v, l) in vl.iter_mut().zip(vlimits) {
+            *v = *l;
+        }
+        let mut vcap = Vec::with_capacity(grid.len());
         let mut coef = Vec::with_capacity(grid.len());
         let mut theta = [0.0; MAX_DOF];
         theta[..seed.len()].copy_from_slice(seed);
@@ -78,6 +112,7 @@ impl ControllableSets {
                 theta = Sampler::predict(&sample, grid[k + 1] - s);
             }
             coef.push(sample.coef);
+            vcap.push(velocity_curve(&sample.dtheta[..dof], &vl[..dof]).0);
         }
         let n = grid.len();
         let mut lower = vec![0.0; n];
@@ -86,13 +121,14 @@ impl ControllableSets {
             let delta = grid[i + 1] - grid[i];
             let (lo, hi) = stage(&coef[i], &lim, delta, lower[i + 1], upper[i + 1]);
             lower[i] = lo;
-            upper[i] = hi;
+            upper[i] = cap_speed(hi, lo, vcap[i]);
         }
         Ok(ControllableSets {
             s: grid.to_vec(),
             lower,
             upper,
             coef,
+            vcap,
         })
     }
 
@@ -126,9 +162,10 @@ impl ControllableSets {
         reserve: &[Reserve],
         mvc_margin: f64,
         both_ends: bool,
+        vlimits: &[f64],
     ) -> Result<Self, PlanError> {
         fraction("mvc_margin", mvc_margin)?;
-        let mut sets = Self::compute(chain, path, grid, seed, limits, margin)?;
+        let mut sets = Self::with_velocity_limits(chain, path, grid, seed, limits, margin, vlimits)?;
         if reserve.is_empty() && mvc_margin == 0.0 && !both_ends {
             return Ok(sets);
         }
@@ -265,7 +302,7 @@ impl ControllableSets {
         if lo > hi {
             return (fallback, fallback);
         }
-        (lo, hi)
+        (lo, cap_speed(hi, lo, self.vcap[k]))
     }
 
     /// `K⁺` at any s, linear between nodes (0 outside the grid's end).

@@ -38,4 +38,6 @@ pub enum PlanError {
     NonFinite { s: f64, what: String },
     #[error("the plan fails its verification replay: torque {:.3} % beyond a limit at s = {s:.6} (the bound is {:.1} %); the path is too short or too sharp for the resolution", .excess * 100.0, .bound * 100.0)]
     Verification { s: f64, excess: f64, bound: f64 },
+    #[error("the plan fails its verification replay: a joint {:.3} % beyond its velocity limit at s = {s:.6} (the bound is {:.1} %)", .excess * 100.0, .bound * 100.0)]
+    VelocityVerification { s: f64, excess: f64, bound: f64 },
 }

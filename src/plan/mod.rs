@@ -19,5 +19,7 @@ pub use planner::{
     plan, PlanOptions, DEFAULT_RESOLUTION, MAX_ADAPTIVE_INTERVALS, MAX_ADAPTIVE_ROUNDS,
     RESOLUTIONS, TARGET_EXCESS,
 };
-pub use profile::{Plan, SingularPoint, SwitchKind, SwitchPoint};
+pub use profile::{
+    ActiveBound, Bound, Plan, SingularPoint, SwitchKind, SwitchPoint, VelocitySegment,
+};
 pub use summary::PlanSummary;

@@ -22,8 +22,10 @@
 
 use std::time::Instant;
 
-use super::constraints::{Coefficients, MAX_DOF};
-use super::profile::{layer_mode, Plan, SingularPoint, SwitchKind, SwitchPoint};
+use super::constraints::{velocity_curve, Coefficients, MAX_DOF};
+use super::profile::{
+    layer_mode, ActiveBound, Bound, Plan, SingularPoint, SwitchKind, SwitchPoint, VelocitySegment,
+};
 use super::sampler::{Sample, Sampler};
 use super::{verify, PlanError};
 use crate::model::Chain;
@@ -45,6 +47,15 @@ pub struct PlanOptions {
     pub torque_margin: f64,
     /// Sub-samples per interval of the verification replay (default 10).
     pub verify_factor: usize,
+    /// Whether each joint's URDF `<limit velocity>` bounds the plan (default true): joint i
+    /// moves at `θ'_i(s) ṡ`, so `ṡ² ≤ (margin · v_i / θ'_i(s))²`, and the maximum velocity
+    /// curve is the lower of this velocity curve and the torque one. A joint whose
+    /// `<limit velocity>` is 0 has none (as the plant's overspeed trip reads it). False: the
+    /// paper's torque-only problem, the same plan bit for bit as before velocity limits.
+    pub velocity_limits: bool,
+    /// Fraction of each velocity limit the plan may use, in (0, 1] (default 1.0), as
+    /// [`torque_margin`](Self::torque_margin) is of each torque limit.
+    pub velocity_margin: f64,
 }
 
 impl Default for PlanOptions {
@@ -53,6 +64,8 @@ impl Default for PlanOptions {
             resolution: None,
             torque_margin: 1.0,
             verify_factor: 10,
+            velocity_limits: true,
+            velocity_margin: 1.0,
         }
     }
 }
@@ -109,6 +122,10 @@ struct Profile {
     layer: Vec<[f64; 2]>,
     theta: Vec<[f64; MAX_DOF]>,
     mvc: Vec<f64>,
+    /// The velocity limits' curve at each node.
+    vel: Vec<f64>,
+    /// The arc each interval lies on.
+    arcs: Vec<Arc>,
     /// The arm at each node (its coefficients, for the adaptive default's estimate).
     samples: Vec<Sample>,
 }
@@ -123,14 +140,17 @@ impl Profile {
             layer: Vec::with_capacity(m),
             theta: Vec::with_capacity(m),
             mvc: Vec::with_capacity(m),
+            vel: Vec::with_capacity(m),
+            arcs: Vec::with_capacity(m),
             samples: Vec::with_capacity(m),
         }
     }
-    fn push_node(&mut self, nd: &Sample, x: f64, mvc: f64) {
+    fn push_node(&mut self, nd: &Sample, x: f64, mvc: f64, vel: f64) {
         self.s.push(nd.s);
         self.x.push(x);
         self.theta.push(nd.theta);
         self.mvc.push(mvc);
+        self.vel.push(vel);
         self.samples.push(*nd);
     }
     fn push_interval(&mut self, u0: f64, u1: f64) {
@@ -427,6 +447,8 @@ fn find_crossing(
 enum Arc {
     Accel,
     Decel,
+    /// On a joint's velocity limit.
+    Velocity,
 }
 
 /// Plans the minimum-time rest-to-rest motion of `chain` along `path`, starting the
@@ -468,6 +490,7 @@ pub fn plan(
         .iter()
         .map(|j| j.effort * options.torque_margin)
         .collect();
+    let vlimits = velocity_limits(chain, options);
     let (s0, sf) = path.s_range();
     let auto = options.resolution.is_none();
     let count = options.resolution.unwrap_or(DEFAULT_RESOLUTION);
@@ -475,8 +498,15 @@ pub fn plan(
     let mut verify_ms = 0.0;
     let mut rounds = 0;
     loop {
-        let (mut plan, samples) =
-            plan_on(&mut sampler, chain, path, ik_seed, &base, &limits, options)?;
+        let (mut plan, samples) = plan_on(
+            &mut sampler,
+            chain,
+            path,
+            ik_seed,
+            &base,
+            (&limits, &vlimits),
+            options,
+        )?;
         plan.resolution_auto = auto;
         let can_refine = auto && rounds < MAX_ADAPTIVE_ROUNDS;
         if can_refine {
@@ -508,11 +538,13 @@ pub fn plan(
             // each such round cuts the replay's excess by a tenth at least (where it does not,
             // the excess is the replay's own floor, not the grid's: a curvature radius of a few
             // millimetres against its difference step).
-            let progress = v.max_excess < 0.9 * last_replay;
-            last_replay = v.max_excess;
+            // Torque and speed alike (each relative to its own limit).
+            let worst = v.max_excess.max(v.max_velocity_excess);
+            let progress = worst < 0.9 * last_replay;
+            last_replay = worst;
             if can_refine
                 && progress
-                && v.max_excess > TARGET_EXCESS
+                && worst > TARGET_EXCESS
                 && refine(
                     &mut base,
                     &plan.s,
@@ -525,6 +557,8 @@ pub fn plan(
             }
             plan.max_torque_excess = v.max_excess;
             plan.max_excess_s = v.at_s;
+            plan.max_velocity_excess = v.max_velocity_excess;
+            plan.max_velocity_excess_s = v.velocity_at_s;
             if v.max_excess.is_nan() || v.max_excess > verify::MAX_REPLAY_EXCESS {
                 return Err(PlanError::Verification {
                     s: v.at_s,
@@ -532,9 +566,34 @@ pub fn plan(
                     bound: verify::MAX_REPLAY_EXCESS,
                 });
             }
+            if v.max_velocity_excess.is_nan()
+                || v.max_velocity_excess > verify::MAX_REPLAY_EXCESS
+            {
+                return Err(PlanError::VelocityVerification {
+                    s: v.velocity_at_s,
+                    excess: v.max_velocity_excess,
+                    bound: verify::MAX_REPLAY_EXCESS,
+                });
+            }
         }
         return Ok(plan);
     }
+}
+
+/// The planning velocity limits: margin × `<limit velocity>` per joint, infinite for a joint
+/// whose limit is 0 (none, as the plant's overspeed trip reads it) or with velocity limits off.
+pub(crate) fn velocity_limits(chain: &Chain, options: &PlanOptions) -> Vec<f64> {
+    chain
+        .joints
+        .iter()
+        .map(|j| {
+            if options.velocity_limits && j.velocity > 0.0 {
+                j.velocity * options.velocity_margin
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect()
 }
 
 /// The adaptive default stops refining when no interval's estimate is above this fraction of
@@ -570,6 +629,18 @@ fn estimate_excess(
             m.max((c.torque(i, x, u).abs() - plan.limits[i]) / chain.joints[i].effort)
         })
     };
+    // Speed beyond the velocity limits, relative to each `<limit velocity>` (0 within them).
+    let speeding = |dtheta: &[f64; MAX_DOF], x: f64| {
+        let sd = x.max(0.0).sqrt();
+        (0..n).fold(0.0f64, |m, i| {
+            let v = plan.velocity_limits[i];
+            if v.is_finite() {
+                m.max((dtheta[i].abs() * sd - v) / chain.joints[i].velocity)
+            } else {
+                m
+            }
+        })
+    };
     let on_mvc = |k: usize| plan.mvc[k] < X_CAP && plan.x[k] >= plan.mvc[k] * (1.0 - 1e-9);
     let m = plan.s.len();
     let mut out = vec![0.0; m - 1];
@@ -591,6 +662,10 @@ fn estimate_excess(
         let mid = sampler.sample(s, &seed)?;
         let (x, u) = plan.state(s);
         out[k] = ends.max(excess(&mid.coef, x, u)).max(0.0);
+        out[k] = out[k]
+            .max(speeding(&samples[k].dtheta, plan.x[k]))
+            .max(speeding(&samples[k + 1].dtheta, plan.x[k + 1]))
+            .max(speeding(&mid.dtheta, x));
         if !(on_mvc(k) || on_mvc(k + 1)) {
             // The arc's own path acceleration at the middle: the bound the plan follows there.
             if let Some((d, a)) = mid.coef.accel_bounds(&plan.limits, x) {
@@ -716,7 +791,7 @@ fn plan_on(
     path: &dyn PathMap,
     ik_seed: &[f64],
     base: &Base,
-    limits: &[f64],
+    (limits, vlimits): (&[f64], &[f64]),
     options: &PlanOptions,
 ) -> Result<(Plan, Vec<Sample>), PlanError> {
     let n = chain.dof();
@@ -724,11 +799,12 @@ fn plan_on(
     let Grid {
         nodes,
         mvc,
+        vel,
         singular_s,
-    } = build_grid(sampler, chain, path, ik_seed, base, limits)?;
-    let back = integrate_backward(&nodes, &mvc, limits);
+    } = build_grid(sampler, chain, path, ik_seed, base, (limits, vlimits))?;
+    let back = integrate_backward(&nodes, &mvc, &vel, limits);
     let (out, mut switching_points) =
-        integrate_forward(sampler, chain, &nodes, &mvc, &back, limits)?;
+        integrate_forward(sampler, chain, &nodes, (&mvc, &vel), &back, (limits, vlimits))?;
     let Profile {
         s: out_s,
         x,
@@ -737,6 +813,8 @@ fn plan_on(
         layer,
         theta,
         mvc,
+        vel,
+        arcs,
         samples,
     } = out;
     let m = out_s.len();
@@ -788,6 +866,10 @@ fn plan_on(
         })
         .collect();
 
+    let velocity_segments = velocity_segments(chain, &out_s, &x, &mvc, &vel, &samples, vlimits);
+    let active_bounds = active_bounds(&out_s, &arcs, &velocity_segments);
+    // The maximum velocity curve: the lower of the torque and the velocity limits' curves.
+    let mvc = mvc.iter().zip(&vel).map(|(m, v)| m.min(*v)).collect();
     let plan = Plan {
         n,
         s: out_s,
@@ -807,9 +889,80 @@ fn plan_on(
         resolution_auto: false,
         torque_margin: options.torque_margin,
         limits: limits.to_vec(),
+        velocity_limits: vlimits.to_vec(),
+        velocity_segments,
+        active_bounds,
+        max_velocity_excess: 0.0,
+        max_velocity_excess_s: s0,
         plan_time_ms: 0.0,
     };
     Ok((plan, samples))
+}
+
+/// The bound each stretch of the profile follows: maximal runs of intervals on one arc.
+fn active_bounds(s: &[f64], arcs: &[Arc], vsegs: &[VelocitySegment]) -> Vec<ActiveBound> {
+    let mut out: Vec<ActiveBound> = Vec::new();
+    for (k, arc) in arcs.iter().enumerate() {
+        let bound = match arc {
+            Arc::Accel => Bound::MaxAccel,
+            Arc::Decel => Bound::MaxDecel,
+            Arc::Velocity => Bound::Velocity,
+        };
+        let joint = match arc {
+            Arc::Velocity => vsegs
+                .iter()
+                .find(|v| v.s_from <= s[k] && s[k + 1] <= v.s_to)
+                .map(|v| v.joint_name.clone()),
+            _ => None,
+        };
+        match out.last_mut() {
+            Some(last) if last.bound == bound && last.joint == joint => last.s_to = s[k + 1],
+            _ => out.push(ActiveBound {
+                s_from: s[k],
+                s_to: s[k + 1],
+                bound,
+                joint,
+            }),
+        }
+    }
+    out
+}
+
+/// The stretches of nodes on a joint's velocity limit (below the torque curve), one per run of
+/// nodes with the same limiting joint.
+fn velocity_segments(
+    chain: &Chain,
+    s: &[f64],
+    x: &[f64],
+    mvc: &[f64],
+    vel: &[f64],
+    samples: &[Sample],
+    vlimits: &[f64],
+) -> Vec<VelocitySegment> {
+    let mut out: Vec<VelocitySegment> = Vec::new();
+    let mut open = false;
+    for k in 0..s.len() {
+        let on = vel[k] < mvc[k] && vel[k].is_finite() && x[k] >= vel[k] * (1.0 - 1e-9);
+        let joint = if on {
+            velocity_curve(&samples[k].dtheta[..chain.dof()], vlimits).1
+        } else {
+            None
+        };
+        match (joint, out.last_mut()) {
+            (Some(j), Some(last)) if open && last.joint == j => last.s_to = s[k],
+            (Some(j), _) => {
+                out.push(VelocitySegment {
+                    s_from: s[k],
+                    s_to: s[k],
+                    joint: j,
+                    joint_name: chain.joints[j].name.clone(),
+                });
+                open = true;
+            }
+            (None, _) => open = false,
+        }
+    }
+    out
 }
 
 /// How far either side of a curvature break its two nodes sit: a few units in the last place
@@ -903,6 +1056,13 @@ fn check_options(o: &PlanOptions) -> Result<(), PlanError> {
         return Err(PlanError::Option {
             field: "torque_margin",
             value: o.torque_margin.to_string(),
+            reason: "must be in (0, 1]".into(),
+        });
+    }
+    if !(o.velocity_margin > 0.0 && o.velocity_margin <= 1.0) {
+        return Err(PlanError::Option {
+            field: "velocity_margin",
+            value: o.velocity_margin.to_string(),
             reason: "must be in (0, 1]".into(),
         });
     }
@@ -1109,6 +1269,8 @@ fn find_mvc_minimum(
 struct Grid {
     nodes: Vec<Sample>,
     mvc: Vec<f64>,
+    /// The velocity limits' curve at the nodes (infinite where no joint bounds the speed).
+    vel: Vec<f64>,
     /// `(s, joint)` of each zero-inertia point.
     singular_s: Vec<(f64, usize)>,
 }
@@ -1122,7 +1284,7 @@ fn build_grid(
     path: &dyn PathMap,
     ik_seed: &[f64],
     base: &Base,
-    limits: &[f64],
+    (limits, vlimits): (&[f64], &[f64]),
 ) -> Result<Grid, PlanError> {
     let n = chain.dof();
     let (s0, sf) = path.s_range();
@@ -1197,9 +1359,14 @@ fn build_grid(
         mvc.insert(pos, x);
     }
     let mvc: Vec<f64> = mvc.into_iter().map(|x| x.min(X_CAP)).collect();
+    let vel = nodes
+        .iter()
+        .map(|nd| velocity_curve(&nd.dtheta[..n], vlimits).0)
+        .collect();
     Ok(Grid {
         nodes,
         mvc,
+        vel,
         singular_s,
     })
 }
@@ -1211,21 +1378,35 @@ struct Backward {
     b_start: Vec<f64>,
     b_end: Vec<f64>,
     b_layer: Vec<[f64; 2]>,
+    /// Whether `b` at the node is the velocity limits' curve (below the torque curve).
+    b_vel: Vec<bool>,
 }
 
-/// Step 2: backward from `(sf, 0)`, the maximum-deceleration curve clipped to the velocity curve.
-fn integrate_backward(nodes: &[Sample], mvc: &[f64], limits: &[f64]) -> Backward {
+/// Step 2: backward from `(sf, 0)`, the maximum-deceleration curve clipped to the maximum
+/// velocity curve (the lower of the torque curve `mvc` and the velocity limits' curve `vel`).
+/// Where it is clipped to the velocity limits' curve the interval to the next node is that
+/// curve's chord, at a constant path acceleration: the profile follows the velocity limit as
+/// long as the chord's path acceleration is within the torque limits, and leaves it on a
+/// maximum-deceleration arc where the limit falls faster than the arm can slow down.
+fn integrate_backward(nodes: &[Sample], mvc: &[f64], vel: &[f64], limits: &[f64]) -> Backward {
     let m = nodes.len();
     let mut b = vec![0.0; m];
     let mut b_start = vec![0.0; m - 1];
     let mut b_end = vec![0.0; m - 1];
     let mut b_layer = vec![[0.0; 2]; m - 1];
+    let mut b_vel = vec![false; m];
     for k in (0..m - 1).rev() {
         let h = nodes[k + 1].s - nodes[k].s;
         let x1 = b[k + 1];
         let (d0, d1, x0, dj0, dj1) =
             heun_decel(&nodes[k], &nodes[k + 1], limits, x1, h, mvc[k], mvc[k + 1]);
-        if x0 > mvc[k] {
+        if x0 > vel[k] && vel[k] < mvc[k] {
+            b[k] = vel[k];
+            let u = (x1 - vel[k]) / (2.0 * h);
+            b_start[k] = u;
+            b_end[k] = u;
+            b_vel[k] = true;
+        } else if x0 > mvc[k] {
             b[k] = mvc[k];
             b_end[k] = d1;
             b_start[k] = (x1 - mvc[k]) / h - d1;
@@ -1245,6 +1426,7 @@ fn integrate_backward(nodes: &[Sample], mvc: &[f64], limits: &[f64]) -> Backward
         b_start,
         b_end,
         b_layer,
+        b_vel,
     }
 }
 
@@ -1255,19 +1437,21 @@ fn integrate_forward(
     sampler: &mut Sampler,
     chain: &Chain,
     nodes: &[Sample],
-    mvc: &[f64],
+    (mvc, vel): (&[f64], &[f64]),
     back: &Backward,
-    limits: &[f64],
+    (limits, vlimits): (&[f64], &[f64]),
 ) -> Result<(Profile, Vec<SwitchPoint>), PlanError> {
     let m = nodes.len();
+    let n = chain.dof();
     let Backward {
         b,
         b_start,
         b_end,
         b_layer,
+        b_vel,
     } = back;
     let mut out = Profile::with_capacity(m + 8);
-    out.push_node(&nodes[0], 0.0, mvc[0]);
+    out.push_node(&nodes[0], 0.0, mvc[0], vel[0]);
     let mut switching_points = Vec::new();
     let mut prev_arc = Arc::Accel;
     for k in 0..m - 1 {
@@ -1279,12 +1463,29 @@ fn integrate_forward(
         let mut crossed = false;
         if x1 <= b[k + 1] {
             out.push_layer(a0, a1, [aj0, aj1]);
-            out.push_node(&nodes[k + 1], x1, mvc[k + 1]);
+            out.push_node(&nodes[k + 1], x1, mvc[k + 1], vel[k + 1]);
             arc = Arc::Accel;
         } else if x0 >= b[k] * (1.0 - 1e-12) {
             out.push_layer(b_start[k], b_end[k], b_layer[k]);
-            out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
-            arc = Arc::Decel;
+            out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1], vel[k + 1]);
+            arc = if b_vel[k] && b_vel[k + 1] {
+                Arc::Velocity
+            } else {
+                Arc::Decel
+            };
+        } else if b_vel[k + 1] {
+            // The acceleration arc reaches a velocity limit inside the interval: it joins the
+            // limit at the next node, at the constant path acceleration of the chord (below the
+            // arc's, above the deceleration's).
+            let u = (b[k + 1] - x0) / (2.0 * h);
+            out.push_interval(u, u);
+            out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1], vel[k + 1]);
+            switching_points.push(SwitchPoint {
+                s: nodes[k + 1].s,
+                kind: SwitchKind::VelocityEnter,
+            });
+            crossed = true;
+            arc = Arc::Velocity;
         } else {
             // The accel arc crosses B inside (s_k, s_k+1): find the crossing.
             let cross = find_crossing(
@@ -1296,10 +1497,11 @@ fn integrate_forward(
             )?;
             match cross {
                 Some(c) => {
+                    let c_vel = velocity_curve(&c.sample.dtheta[..n], vlimits).0;
                     out.push_interval(c.a0, c.a1);
-                    out.push_node(&c.sample, c.x, c.mvc);
+                    out.push_node(&c.sample, c.x, c.mvc, c_vel);
                     out.push_layer(c.d0, c.d1, c.d_layer);
-                    out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
+                    out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1], vel[k + 1]);
                     switching_points.push(SwitchPoint {
                         s: c.sample.s,
                         kind: SwitchKind::AccelToDecel,
@@ -1310,7 +1512,7 @@ fn integrate_forward(
                     // The crossing is within rounding of a node: join B directly.
                     let u1 = b_end[k];
                     out.push_interval((b[k + 1] - x0) / h - u1, u1);
-                    out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1]);
+                    out.push_node(&nodes[k + 1], b[k + 1], mvc[k + 1], vel[k + 1]);
                     let at_start = b[k] - x0 < x1 - b[k + 1];
                     switching_points.push(SwitchPoint {
                         s: if at_start { nodes[k].s } else { nodes[k + 1].s },
@@ -1321,14 +1523,20 @@ fn integrate_forward(
             }
             arc = Arc::Decel;
         }
+        // The intervals this step added: one, or two at a crossing (its acceleration part).
+        while out.arcs.len() + 1 < out.u_start.len() {
+            out.arcs.push(Arc::Accel);
+        }
+        out.arcs.push(arc);
         if arc != prev_arc && !crossed {
             // The arcs meet at a node.
             switching_points.push(SwitchPoint {
                 s: nodes[k].s,
-                kind: if arc == Arc::Accel {
-                    SwitchKind::DecelToAccel
-                } else {
-                    SwitchKind::AccelToDecel
+                kind: match (prev_arc, arc) {
+                    (_, Arc::Velocity) => SwitchKind::VelocityEnter,
+                    (Arc::Velocity, _) => SwitchKind::VelocityLeave,
+                    (_, Arc::Accel) => SwitchKind::DecelToAccel,
+                    _ => SwitchKind::AccelToDecel,
                 },
             });
         }

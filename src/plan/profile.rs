@@ -17,6 +17,10 @@ pub enum SwitchKind {
     SingularTouch,
     /// The profile touches the maximum velocity curve where it is smooth or has a corner.
     TangentTouch,
+    /// The profile reaches a joint's velocity limit and follows it ([`VelocitySegment`]).
+    VelocityEnter,
+    /// The profile leaves a joint's velocity limit.
+    VelocityLeave,
 }
 
 impl SwitchKind {
@@ -27,6 +31,8 @@ impl SwitchKind {
             SwitchKind::DecelToAccel => "decel-to-accel",
             SwitchKind::SingularTouch => "singular-touch",
             SwitchKind::TangentTouch => "tangent-touch",
+            SwitchKind::VelocityEnter => "velocity-enter",
+            SwitchKind::VelocityLeave => "velocity-leave",
         }
     }
 }
@@ -36,6 +42,41 @@ impl SwitchKind {
 pub struct SwitchPoint {
     pub s: f64,
     pub kind: SwitchKind,
+}
+
+/// A stretch of the profile on a joint's velocity limit: from node `s_from` to node `s_to` the
+/// plan moves joint `joint` at its planning velocity limit (`|θ'_i ṡ_n| = margin · v_i`), and
+/// the velocity bound, not a torque, is the active one there.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct VelocitySegment {
+    pub s_from: f64,
+    pub s_to: f64,
+    /// Joint index and name.
+    pub joint: usize,
+    pub joint_name: String,
+}
+
+/// The bound a stretch of the profile follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Bound {
+    /// The largest path acceleration the torque limits allow.
+    MaxAccel,
+    /// The largest deceleration.
+    MaxDecel,
+    /// A joint's velocity limit.
+    Velocity,
+}
+
+/// Where the profile follows one bound: from `s_from` to `s_to`, `bound`, and for a velocity
+/// limit the joint's name.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ActiveBound {
+    pub s_from: f64,
+    pub s_to: f64,
+    pub bound: Bound,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint: Option<String>,
 }
 
 /// A zero-inertia (dynamic singular) point: `a_i(s) = 0`.
@@ -80,7 +121,8 @@ pub struct Plan {
     pub layer: Vec<[f64; 2]>,
     /// Time at the nodes, s.
     pub t: Vec<f64>,
-    /// Maximum velocity curve `ṡ_max²` at the nodes (infinite where unbounded).
+    /// Maximum velocity curve `ṡ_max²` at the nodes (infinite where unbounded): the lower of
+    /// the torque limits' curve and the joints' velocity limits' curve.
     pub mvc: Vec<f64>,
     /// `θ(s)` at the nodes.
     pub theta: Vec<[f64; MAX_DOF]>,
@@ -103,6 +145,18 @@ pub struct Plan {
     pub torque_margin: f64,
     /// The planning limits (margin × effort).
     pub limits: Vec<f64>,
+    /// The planning velocity limits (velocity margin × `<limit velocity>`), rad/s or m/s;
+    /// infinite for a joint without one, or with velocity limits off.
+    pub velocity_limits: Vec<f64>,
+    /// Where the profile follows a joint's velocity limit.
+    pub velocity_segments: Vec<VelocitySegment>,
+    /// The bound the profile follows on each stretch (acceleration, deceleration, velocity).
+    pub active_bounds: Vec<ActiveBound>,
+    /// Largest joint speed beyond the planning velocity limits, relative to each joint's
+    /// `<limit velocity>`, found by the verification replay (0 where the limits are off).
+    pub max_velocity_excess: f64,
+    /// Where it occurs.
+    pub max_velocity_excess_s: f64,
     /// Wall time of planning (not of verification), ms. Not deterministic.
     #[serde(skip)]
     pub plan_time_ms: f64,
@@ -240,6 +294,11 @@ mod tests {
             resolution_auto: false,
             torque_margin: 1.0,
             limits: vec![1.0, 1.0],
+            velocity_limits: vec![f64::INFINITY; 2],
+            velocity_segments: vec![],
+            active_bounds: vec![],
+            max_velocity_excess: 0.0,
+            max_velocity_excess_s: 0.0,
             plan_time_ms: 0.0,
         }
     }

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use super::{Plan, SingularPoint, SwitchPoint};
+use super::{Plan, SingularPoint, SwitchPoint, VelocitySegment};
 
 /// The plan as reported with a run.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
@@ -15,6 +15,10 @@ pub struct PlanSummary {
     pub max_torque_excess: f64,
     pub switching_points: Vec<(f64, String)>,
     pub singular_points: Vec<(f64, String)>,
+    /// Where the profile follows a joint's velocity limit (left out where it never does, so
+    /// that a plan the velocity limits do not bind reports as before they existed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub velocity_segments: Vec<VelocitySegment>,
 }
 
 impl PlanSummary {
@@ -41,6 +45,7 @@ impl PlanSummary {
                 .iter()
                 .map(|p: &SingularPoint| (p.s, p.joint_name.clone()))
                 .collect(),
+            velocity_segments: plan.velocity_segments.clone(),
         }
     }
 }

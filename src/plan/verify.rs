@@ -24,6 +24,11 @@ pub struct Replay {
     /// The smallest, over replay points, of the largest `|τ_i| / limit_i`: how close the plan
     /// keeps one joint to its limit everywhere.
     pub min_peak_ratio: f64,
+    /// `max_i max(0, |θ'_i ṡ| − vlimit_i) / v_i` over the replay points (the planning velocity
+    /// limits [`Plan::velocity_limits`], relative to each `<limit velocity>` `v_i`).
+    pub max_velocity_excess: f64,
+    /// Where.
+    pub velocity_at_s: f64,
 }
 
 /// Replays `plan` with `factor` sub-samples per interval. At each point the arm is placed on
@@ -86,6 +91,8 @@ impl<'a> Replayer<'a> {
             max_excess: 0.0,
             at_s: plan.s[0],
             min_peak_ratio: f64::INFINITY,
+            max_velocity_excess: 0.0,
+            velocity_at_s: plan.s[0],
         };
         if let Some(v) = per_interval.as_deref_mut() {
             v.clear();
@@ -107,9 +114,19 @@ impl<'a> Replayer<'a> {
                 // rounding of s.
                 debug_assert_eq!(plan.interval(s), k);
                 let (x, u) = plan.state_in(k, s);
-                let tau = self.torque(s, &mut seed, h / factor as f64, (x, u), n)?;
+                let (tau, dtheta) = self.torque(s, &mut seed, h / factor as f64, (x, u), n)?;
                 let mut peak = 0.0f64;
+                let sd = x.sqrt();
                 for i in 0..n {
+                    let vlim = plan.velocity_limits.get(i).copied().unwrap_or(f64::INFINITY);
+                    if vlim.is_finite() {
+                        let excess = (dtheta[i].abs() * sd - vlim).max(0.0) / chain.joints[i].velocity;
+                        if excess > out.max_velocity_excess {
+                            out.max_velocity_excess = excess;
+                            out.velocity_at_s = s;
+                        }
+                        worst = worst.max(excess);
+                    }
                     let lim = plan.limits[i];
                     let excess = (tau[i].abs() - lim).max(0.0) / chain.joints[i].effort;
                     if excess > out.max_excess {
@@ -139,7 +156,7 @@ impl<'a> Replayer<'a> {
         ds: f64,
         (x, u): (f64, f64),
         n: usize,
-    ) -> Result<[f64; MAX_DOF], PlanError> {
+    ) -> Result<([f64; MAX_DOF], [f64; MAX_DOF]), PlanError> {
         let key = s.to_bits();
         let known = self.points.get(&key).copied();
         let (mut p, mut new) = match known.filter(|p| same_bits(&p.seed, seed, n)) {
@@ -186,6 +203,6 @@ impl<'a> Replayer<'a> {
         if new {
             self.points.insert(key, p);
         }
-        Ok(p.tau)
+        Ok((p.tau, p.dtheta))
     }
 }

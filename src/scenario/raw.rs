@@ -68,6 +68,8 @@ pub struct RawPath {
 pub struct RawPlan {
     pub torque_margin: Option<f64>,
     pub resolution: Option<i64>,
+    pub velocity_limits: Option<bool>,
+    pub velocity_margin: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]

@@ -309,3 +309,102 @@ fn cylinder_path_plans_for_the_rrp_arm() {
         p.duration
     );
 }
+
+/// The largest joint speeds of a plan, `|θ'_i| ṡ` at its nodes (θ' by central differences of
+/// the nodes' θ).
+fn peak_joint_speeds(p: &Plan) -> Vec<f64> {
+    let m = p.s.len();
+    let mut peak = vec![0.0f64; p.n];
+    for k in 1..m - 1 {
+        let ds = p.s[k + 1] - p.s[k - 1];
+        if ds <= 1e-9 {
+            continue;
+        }
+        for i in 0..p.n {
+            let d = (p.theta[k + 1][i] - p.theta[k - 1][i]) / ds;
+            peak[i] = peak[i].max(d.abs() * p.x[k].sqrt());
+        }
+    }
+    peak
+}
+
+#[test]
+fn velocity_limits_bound_the_plan_as_reachability_analysis_does() {
+    let chain = scara();
+    let circle = paper_circle();
+    let free = plan_with(&chain, &circle, &SEED, 500);
+    let peak = peak_joint_speeds(&free);
+    // Limits at 60 % of the torque-only plan's peak speeds: they bind.
+    let mut limited = chain.clone();
+    let vlimits: Vec<f64> = peak.iter().map(|p| 0.6 * p).collect();
+    for (j, v) in limited.joints.iter_mut().zip(&vlimits) {
+        j.velocity = *v;
+    }
+    let ours = plan_with(&limited, &circle, &SEED, 500);
+    let reference =
+        topp::duration_with_velocity(&limited, &circle, &SEED, &[2.0, 1.0], &vlimits, 20_000);
+    let rel = (ours.duration - reference).abs() / reference;
+    println!(
+        "peak speeds {peak:.4?} rad/s; limits {vlimits:.4?}: planner {:.6} s (torque only {:.6} s), reachability with velocity rows on 20000 intervals {reference:.6} s ({rel:.2e}); replay speed excess {:.2e}, segments {:?}",
+        ours.duration, free.duration, ours.max_velocity_excess, ours.velocity_segments
+    );
+    assert!(ours.duration > 1.2 * free.duration, "the limits bind");
+    assert!(
+        rel < 1e-4,
+        "planner {} vs reachability {reference}: {rel:.2e} (measured 2.78e-5)",
+        ours.duration
+    );
+    // The replay (exact θ', ten points per interval) finds no joint beyond its limit but for
+    // the chords of the velocity curve between nodes: measured 1.09e-4 of the limit.
+    assert!(
+        ours.max_velocity_excess < 2e-4,
+        "speed excess {:.3e} (measured 1.09e-4)",
+        ours.max_velocity_excess
+    );
+    assert!(!ours.velocity_segments.is_empty());
+    assert!(ours
+        .active_bounds
+        .iter()
+        .any(|b| b.bound == pathtrack::plan::Bound::Velocity && b.joint.is_some()));
+    assert!(ours
+        .switching_points
+        .iter()
+        .any(|p| p.kind == pathtrack::plan::SwitchKind::VelocityEnter));
+}
+
+#[test]
+fn without_velocity_limits_the_plan_is_the_torque_only_one_bit_for_bit() {
+    // On an arm whose limits bind, `velocity_limits = false` plans the paper's torque-only
+    // problem: the plan of the same arm with no <limit velocity> at all, to the bit; and on the
+    // reference arm, whose 30 rad/s never bind, the limits change no bit.
+    let circle = paper_circle();
+    let mut limited = scara();
+    for j in &mut limited.joints {
+        j.velocity = 1.0;
+    }
+    let mut unlimited = scara();
+    for j in &mut unlimited.joints {
+        j.velocity = 0.0;
+    }
+    let mut off = PlanOptions::default();
+    off.resolution = Some(500);
+    off.velocity_limits = false;
+    let a = plan(&limited, &circle, &SEED, &off).unwrap();
+    let b = plan_with(&unlimited, &circle, &SEED, 500);
+    let c = plan_with(&scara(), &circle, &SEED, 500);
+    for (p, what) in [(&b, "no <limit velocity>"), (&c, "30 rad/s")] {
+        assert_eq!(a.s.len(), p.s.len(), "{what}");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a.s), bits(&p.s), "{what}");
+        assert_eq!(bits(&a.x), bits(&p.x), "{what}");
+        assert_eq!(bits(&a.u_start), bits(&p.u_start), "{what}");
+        assert_eq!(bits(&a.u_end), bits(&p.u_end), "{what}");
+        assert_eq!(bits(&a.t), bits(&p.t), "{what}");
+        assert_eq!(a.duration.to_bits(), p.duration.to_bits(), "{what}");
+        assert_eq!(bits(&a.mvc), bits(&p.mvc), "{what}");
+    }
+    assert!(a.velocity_segments.is_empty() && c.velocity_segments.is_empty());
+    // With the limits on, 1 rad/s binds.
+    let on = plan_with(&limited, &circle, &SEED, 500);
+    assert!(on.duration > a.duration);
+}

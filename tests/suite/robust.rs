@@ -277,7 +277,9 @@ fn sets_with_both_interval_ends_hold_the_time_optimal_profile() {
     let th = &p.theta[0][..2];
     let node_only = ControllableSets::compute(&chain, &circle, &p.s, th, &limits, 0.0).unwrap();
     let both =
-        ControllableSets::compute_reserved(&chain, &circle, &p.s, th, &limits, 0.0, &[], 0.0, true)
+        ControllableSets::compute_reserved(
+            &chain, &circle, &p.s, th, &limits, 0.0, &[], 0.0, true, &[],
+        )
             .unwrap();
     let len = p.s.len();
     let last_arc = |k: &ControllableSets| {

@@ -15,7 +15,7 @@ fn coefficients(
     s: f64,
     seed: &[f64],
     ds: f64,
-) -> (Vec<[f64; 3]>, [f64; 3]) {
+) -> (Vec<[f64; 3]>, [f64; 3], Vec<f64>) {
     let n = chain.dof();
     let mut ik_data = ModelData::new(chain);
     let mut point = [0.0; 3];
@@ -63,12 +63,13 @@ fn coefficients(
     let rows = (0..n)
         .map(|i| [a_plus_c[i] - c[i], b_plus_c[i] - c[i], c[i]])
         .collect();
-    (rows, q0)
+    (rows, q0, d1)
 }
 
 /// Maximum x in the stage LP {(x, u): lo ≤ a u + b x + c ≤ hi for every row,
-/// x + 2Δu ∈ [0, x_next_max], x ≥ 0}, by enumerating the vertices of the feasible polygon.
-fn max_x(rows: &[[f64; 3]], limits: &[f64], delta: f64, x_next_max: f64) -> f64 {
+/// x + 2Δu ∈ [0, x_next_max], 0 ≤ x ≤ x_cap}, by enumerating the vertices of the feasible
+/// polygon (`x_cap`: the node's velocity rows, `θ'_i² x ≤ v_i²`).
+fn max_x(rows: &[[f64; 3]], limits: &[f64], delta: f64, x_next_max: f64, x_cap: f64) -> f64 {
     // Half-planes α x + β u ≤ γ.
     let mut hp: Vec<[f64; 3]> = Vec::new();
     for (r, l) in rows.iter().zip(limits) {
@@ -79,6 +80,9 @@ fn max_x(rows: &[[f64; 3]], limits: &[f64], delta: f64, x_next_max: f64) -> f64 
     hp.push([1.0, 2.0 * delta, x_next_max]);
     hp.push([-1.0, -2.0 * delta, 0.0]);
     hp.push([-1.0, 0.0, 0.0]);
+    if x_cap.is_finite() {
+        hp.push([1.0, 0.0, x_cap]);
+    }
     let feasible = |x: f64, u: f64| {
         hp.iter()
             .all(|h| h[0] * x + h[1] * u <= h[2] + 1e-9 * (1.0 + h[2].abs()))
@@ -116,33 +120,43 @@ fn max_u(rows: &[[f64; 3]], limits: &[f64], delta: f64, x: f64, x_next_max: f64)
     hi
 }
 
-/// The stage coefficients on `n` uniform intervals: the interval Δ and the rows at each node.
+/// The stage coefficients on `n` uniform intervals: the interval Δ, the rows at each node,
+/// and each node's velocity cap `min_i (v_i / θ'_i)²` under `vlimits` (infinite where none).
 fn rows_on_grid(
     chain: &Chain,
     path: &dyn PathMap,
     seed: &[f64],
     n: usize,
-) -> (f64, Vec<Vec<[f64; 3]>>) {
+    vlimits: &[f64],
+) -> (f64, Vec<Vec<[f64; 3]>>, Vec<f64>) {
     let (s0, sf) = path.s_range();
     let delta = (sf - s0) / n as f64;
     let ds = 1e-4 * (sf - s0);
     let mut rows = Vec::with_capacity(n + 1);
+    let mut caps = Vec::with_capacity(n + 1);
     let mut q = seed.to_vec();
     for k in 0..=n {
         let s = s0 + delta * k as f64;
-        let (r, q0) = coefficients(chain, path, s, &q, ds);
+        let (r, q0, d1) = coefficients(chain, path, s, &q, ds);
         q = q0[..chain.dof()].to_vec();
         rows.push(r);
+        let cap = d1
+            .iter()
+            .zip(vlimits)
+            .filter(|(d, v)| v.is_finite() && **d != 0.0)
+            .map(|(d, v)| (v / d).powi(2))
+            .fold(f64::INFINITY, f64::min);
+        caps.push(cap);
     }
-    (delta, rows)
+    (delta, rows, caps)
 }
 
 /// Backward: the upper edges `K_i⁺` of the controllable sets (rest at the end).
-fn upper_edges(rows: &[Vec<[f64; 3]>], limits: &[f64], delta: f64) -> Vec<f64> {
+fn upper_edges(rows: &[Vec<[f64; 3]>], limits: &[f64], delta: f64, caps: &[f64]) -> Vec<f64> {
     let n = rows.len() - 1;
     let mut k_max = vec![0.0; n + 1];
     for i in (0..n).rev() {
-        k_max[i] = max_x(&rows[i], limits, delta, k_max[i + 1]).max(0.0);
+        k_max[i] = max_x(&rows[i], limits, delta, k_max[i + 1], caps[i]).max(0.0);
     }
     k_max
 }
@@ -155,14 +169,27 @@ pub fn controllable_upper(
     limits: &[f64],
     n: usize,
 ) -> Vec<f64> {
-    let (delta, rows) = rows_on_grid(chain, path, seed, n);
-    upper_edges(&rows, limits, delta)
+    let (delta, rows, caps) = rows_on_grid(chain, path, seed, n, &[]);
+    upper_edges(&rows, limits, delta, &caps)
 }
 
 /// The minimum rest-to-rest duration along `path` under `|τ_i| ≤ limits_i`, on `n` intervals.
 pub fn duration(chain: &Chain, path: &dyn PathMap, seed: &[f64], limits: &[f64], n: usize) -> f64 {
-    let (delta, rows) = rows_on_grid(chain, path, seed, n);
-    let k_max = upper_edges(&rows, limits, delta);
+    duration_with_velocity(chain, path, seed, limits, &[], n)
+}
+
+/// [`duration`] with each joint's speed bounded too, `|θ'_i ṡ| ≤ vlimits_i` at every node (the
+/// velocity rows of the stage programmes).
+pub fn duration_with_velocity(
+    chain: &Chain,
+    path: &dyn PathMap,
+    seed: &[f64],
+    limits: &[f64],
+    vlimits: &[f64],
+    n: usize,
+) -> f64 {
+    let (delta, rows, caps) = rows_on_grid(chain, path, seed, n, vlimits);
+    let k_max = upper_edges(&rows, limits, delta, &caps);
     // Forward: greedy maximum acceleration within the controllable sets.
     let mut x = vec![0.0; n + 1];
     for i in 0..n {
