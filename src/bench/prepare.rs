@@ -188,37 +188,22 @@ fn held_joints(scenario: &Scenario) -> Result<Vec<(String, f64)>, ScenarioError>
     Ok(held)
 }
 
-/// The relative smallest eigenvalue of the mass matrix (to its largest) below which the arm
-/// counts as moving no inertia in some direction: its inverse would amplify rounding by more
-/// than 10¹² (the controllers invert it every period, the plant's engine in f32).
-pub const SINGULAR_MASS: f64 = 1e-12;
-
 /// The controllers' mass matrix must be invertible to working precision at every node of the
-/// plan: a moving body with almost no mass or inertia (a vendor file's 1e-4 kg placeholder on
-/// the last link, say) makes it singular where the body's lever is short.
+/// plan, not only at the zero pose the chain checks ([`Chain::singular_mass`]).
 fn check_mass_matrix_on_path(file: &Path, chain: &Chain, plan: &Plan) -> Result<(), ScenarioError> {
     let n = chain.dof();
     let mut data = ModelData::new(chain);
     for (k, th) in plan.theta.iter().enumerate() {
         kinematics::forward_kinematics(chain, &mut data, &th[..n]);
         crate::model::crba::mass_matrix(chain, &mut data);
-        let eig = data.mass.clone().symmetric_eigenvalues();
-        let (min, max) = (eig.min(), eig.max());
-        if !(min > SINGULAR_MASS * max) {
-            let weak = (0..n)
-                .min_by(|a, b| data.mass[(*a, *a)].total_cmp(&data.mass[(*b, *b)]))
-                .unwrap_or(0);
-            let j = &chain.joints[weak];
+        if let Some(m) = chain.singular_mass(&data.mass) {
+            let j = &chain.joints[m.joint];
             return Err(ScenarioError::new(
                 file,
                 "robot.urdf",
                 format!(
-                    "{}: the mass matrix is singular at s = {:.6} (its smallest eigenvalue {min:.3e} is {:.1e} of its largest): joint '{}' moves (almost) no inertia there; give link '{}' (and the links it carries) a real <inertial>, or use a description with the identified values",
-                    chain.source,
-                    plan.s[k],
-                    min / max,
-                    j.name,
-                    j.child_link
+                    "{}: the mass matrix is singular at s = {:.6} ({m}): joint '{}' moves (almost) no inertia there; give link '{}' (and the links it carries) a real <inertial>, or use a description with the identified values",
+                    chain.source, plan.s[k], j.name, j.child_link
                 ),
             ));
         }
@@ -246,7 +231,10 @@ fn load_model(scenario: &Scenario) -> Result<(UrdfSource, UrdfSource, Chain), Sc
             })?
     };
     let chain = Chain::from_urdf(&urdf, scenario.tip.as_deref()).map_err(|e| {
-        let field = if scenario.tip.is_some() {
+        // The tip's own errors name `robot.tip`; the description's, `robot.urdf`.
+        let about_tip =
+            matches!(&e, crate::model::ModelError::Invalid { element, .. } if element == "tip");
+        let field = if scenario.tip.is_some() && about_tip {
             "robot.tip"
         } else {
             "robot.urdf"

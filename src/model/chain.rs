@@ -58,6 +58,31 @@ pub struct Joint {
     pub child_link: String,
 }
 
+/// The relative smallest eigenvalue of a mass matrix (to its largest) below which the arm counts
+/// as moving no inertia in some direction: its inverse would amplify rounding by more than 10¹²
+/// (the controllers invert it every period, the plant's engine in f32).
+pub const SINGULAR_MASS: f64 = 1e-12;
+
+/// A mass matrix singular to working precision: its smallest and largest eigenvalues and the
+/// joint with the least inertia on its diagonal.
+#[derive(Debug, Clone, Copy)]
+pub struct SingularMass {
+    pub min: f64,
+    pub max: f64,
+    pub joint: usize,
+}
+
+impl std::fmt::Display for SingularMass {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "its smallest eigenvalue {:.3e} is {:.1e} of its largest",
+            self.min,
+            self.min / self.max
+        )
+    }
+}
+
 /// The rigid body moved by one joint: mass properties in the body (child link) frame.
 #[derive(Debug, Clone)]
 pub struct Body {
@@ -268,7 +293,10 @@ impl Chain {
         for (j, b) in joints.iter().zip(&bodies) {
             if b.mass <= 0.0 {
                 let fixed = if b.links.len() > 1 {
-                    format!(", nor on the links fixed to it ({})", b.links[1..].join(", "))
+                    format!(
+                        ", nor on the links fixed to it ({})",
+                        b.links[1..].join(", ")
+                    )
                 } else {
                     String::new()
                 };
@@ -276,7 +304,7 @@ impl Chain {
                     file,
                     format!("link '{}'", j.child_link),
                     format!(
-                        "moves with joint '{}' but has no mass or inertia (no <inertial>{fixed}): a massless moving body cannot be simulated; give the link an <inertial> (mass, centre of mass and inertia, from CAD or identified), or give the plant a plant.urdf with the identified values",
+                        "moves with joint '{}' but has no mass or inertia (no <inertial>{fixed}): neither the controllers' model nor the plant can move a massless body; give the link an <inertial> (its mass, centre of mass and inertia, from CAD or identified) in a copy of the description, as robot.urdf, and as plant.urdf where the plant should have the identified values",
                         j.name
                     ),
                 ));
@@ -342,26 +370,40 @@ impl Chain {
         self.joints.len()
     }
 
+    /// Whether the mass matrix `mass` (of this chain, at some pose) is singular to working
+    /// precision ([`SINGULAR_MASS`]), and if so where.
+    pub fn singular_mass(&self, mass: &nalgebra::DMatrix<f64>) -> Option<SingularMass> {
+        let n = self.dof();
+        let eig = mass.clone().symmetric_eigenvalues();
+        let (min, max) = (eig.min(), eig.max());
+        if min > SINGULAR_MASS * max {
+            return None;
+        }
+        let joint = (0..n)
+            .min_by(|a, b| mass[(*a, *a)].total_cmp(&mass[(*b, *b)]))
+            .unwrap_or(0);
+        Some(SingularMass { min, max, joint })
+    }
+
     /// Effort limits, `|τ_i| ≤ effort_i`.
     pub fn effort_limits(&self) -> Vec<f64> {
         self.joints.iter().map(|j| j.effort).collect()
     }
 
-    /// The mass matrix must be positive definite at the zero pose (and so, for these chains,
-    /// everywhere): a massless end body on a revolute joint through its own axis would not be.
+    /// The mass matrix must be positive definite at the zero pose, to working precision (its
+    /// smallest eigenvalue above [`SINGULAR_MASS`] of its largest; for a chain of bodies with
+    /// mass and inertia it then is everywhere, up to its conditioning): a massless end body on
+    /// a revolute joint through its own axis would not be, nor a body of 1e-20 kg.
     fn check_mass_matrix(&self, file: &Path) -> Result<(), ModelError> {
         let n = self.dof();
         let mut data = super::ModelData::new(self);
         let q = vec![0.0; n];
         data.update(self, &q, &q);
-        if data.mass.clone().cholesky().is_none() {
-            let weak = (0..n)
-                .min_by(|a, b| data.mass[(*a, *a)].total_cmp(&data.mass[(*b, *b)]))
-                .unwrap_or(0);
+        if let Some(m) = self.singular_mass(&data.mass) {
             return Err(ModelError::invalid(
                 file,
-                format!("joint '{}'", self.joints[weak].name),
-                "the mass matrix is not positive definite: the joint moves no inertia",
+                format!("joint '{}'", self.joints[m.joint].name),
+                format!("the mass matrix is singular at the zero pose ({m}): the joint moves (almost) no inertia; give link '{}' (and the links it carries) a real <inertial>, or use a description with the identified values", self.joints[m.joint].child_link),
             ));
         }
         Ok(())

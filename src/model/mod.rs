@@ -11,10 +11,10 @@ pub mod kinematics;
 pub mod rnea;
 mod urdf;
 
-pub use chain::{Body, Chain, Joint, JointKind, Tip, GRAVITY};
+pub use chain::{Body, Chain, Joint, JointKind, SingularMass, Tip, GRAVITY, SINGULAR_MASS};
 pub use data::ModelData;
 pub use error::ModelError;
-pub use urdf::{LockError, UrdfSource};
+pub use urdf::{LockError, UrdfSource, ENGINE_RANGE, WORLD_LINK};
 
 /// Most joints a controlled and planned chain may have: the path maps have n ≤ 3, and the
 /// planner's samples and the controllers' stack buffers are sized by it.

@@ -329,16 +329,19 @@ fn validate_numbers(robot: &urdf_rs::Robot, file: &Path) -> Result<(), ModelErro
                 file,
                 el("<mass value>"),
                 format!(
-                    "mass {m} kg is outside what the plant's f32 engine can hold ({lo:e} to {hi:e} kg)"
+                    "mass {m:e} kg is outside what the plant's f32 engine can hold ({lo:e} to {hi:e} kg)"
                 ),
             ));
         }
-        if let Some(v) = iv.iter().find(|v| **v != 0.0 && !(lo..=hi).contains(&v.abs())) {
+        if let Some(v) = iv
+            .iter()
+            .find(|v| **v != 0.0 && !(lo..=hi).contains(&v.abs()))
+        {
             return Err(ModelError::invalid(
                 file,
                 el("<inertia>"),
                 format!(
-                    "inertia component {v} kg·m² is outside what the plant's f32 engine can hold ({lo:e} to {hi:e} in magnitude)"
+                    "inertia component {v:e} kg·m² is outside what the plant's f32 engine can hold ({lo:e} to {hi:e} in magnitude)"
                 ),
             ));
         }

@@ -165,7 +165,8 @@ impl ControllableSets {
         vlimits: &[f64],
     ) -> Result<Self, PlanError> {
         fraction("mvc_margin", mvc_margin)?;
-        let mut sets = Self::with_velocity_limits(chain, path, grid, seed, limits, margin, vlimits)?;
+        let mut sets =
+            Self::with_velocity_limits(chain, path, grid, seed, limits, margin, vlimits)?;
         if reserve.is_empty() && mvc_margin == 0.0 && !both_ends {
             return Ok(sets);
         }

@@ -566,9 +566,7 @@ pub fn plan(
                     bound: verify::MAX_REPLAY_EXCESS,
                 });
             }
-            if v.max_velocity_excess.is_nan()
-                || v.max_velocity_excess > verify::MAX_REPLAY_EXCESS
-            {
+            if v.max_velocity_excess.is_nan() || v.max_velocity_excess > verify::MAX_REPLAY_EXCESS {
                 return Err(PlanError::VelocityVerification {
                     s: v.velocity_at_s,
                     excess: v.max_velocity_excess,
@@ -803,8 +801,14 @@ fn plan_on(
         singular_s,
     } = build_grid(sampler, chain, path, ik_seed, base, (limits, vlimits))?;
     let back = integrate_backward(&nodes, &mvc, &vel, limits);
-    let (out, mut switching_points) =
-        integrate_forward(sampler, chain, &nodes, (&mvc, &vel), &back, (limits, vlimits))?;
+    let (out, mut switching_points) = integrate_forward(
+        sampler,
+        chain,
+        &nodes,
+        (&mvc, &vel),
+        &back,
+        (limits, vlimits),
+    )?;
     let Profile {
         s: out_s,
         x,

@@ -118,9 +118,14 @@ impl<'a> Replayer<'a> {
                 let mut peak = 0.0f64;
                 let sd = x.sqrt();
                 for i in 0..n {
-                    let vlim = plan.velocity_limits.get(i).copied().unwrap_or(f64::INFINITY);
+                    let vlim = plan
+                        .velocity_limits
+                        .get(i)
+                        .copied()
+                        .unwrap_or(f64::INFINITY);
                     if vlim.is_finite() {
-                        let excess = (dtheta[i].abs() * sd - vlim).max(0.0) / chain.joints[i].velocity;
+                        let excess =
+                            (dtheta[i].abs() * sd - vlim).max(0.0) / chain.joints[i].velocity;
                         if excess > out.max_velocity_excess {
                             out.max_velocity_excess = excess;
                             out.velocity_at_s = s;

@@ -710,6 +710,9 @@ struct Layout {
 
 impl Layout {
     fn read(src: &UrdfSource, tip: Option<&str>) -> Result<Self, PlantError> {
+        // What the engine cannot simulate (a massless moving body, a mass matrix singular to
+        // working precision) is refused as the controllers' model refuses it.
+        crate::model::Chain::from_urdf(src, tip).map_err(PlantError::Model)?;
         let robot = &src.robot;
         let err = |element: &str, message: String| {
             PlantError::Model(ModelError::Invalid {

@@ -32,6 +32,7 @@ mod probe_faults;
 mod properties;
 mod public_surface;
 mod push;
+mod real_arms;
 mod record_arm;
 mod record_failure;
 mod record_mcap;

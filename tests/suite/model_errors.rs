@@ -165,6 +165,41 @@ fn cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
             )),
             vec!["joint 'm' <mimic>", "not supported"],
         ),
+        (
+            // Issue 36: a vendor package's link without <inertial> that a joint moves.
+            "massless moving link",
+            robot(&format!(
+                "<link name=\"base\"/><link name=\"a\"/>{}{}{}",
+                link("b"),
+                joint("j1", "revolute", "base", "a", LIMIT),
+                joint("j2", "revolute", "a", "b", LIMIT)
+            )),
+            vec!["link 'a'", "moves with joint 'j1'", "no mass or inertia", "<inertial>"],
+        ),
+        (
+            "inertia no rigid body has",
+            robot(&format!(
+                "<link name=\"base\"/><link name=\"a\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.03\"/></inertial></link>{}",
+                joint("j", "revolute", "base", "a", LIMIT)
+            )),
+            vec!["link 'a' <inertial> <inertia>", "triangle inequality", "I1 + I2 ≥ I3"],
+        ),
+        (
+            "a mass the f32 engine cannot hold",
+            robot(&format!(
+                "<link name=\"base\"/><link name=\"a\"><inertial><mass value=\"1e300\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>{}",
+                joint("j", "revolute", "base", "a", LIMIT)
+            )),
+            vec!["link 'a' <inertial> <mass value>", "1e300 kg", "f32 engine", "1e30"],
+        ),
+        (
+            "an inertia the f32 engine cannot hold",
+            robot(&format!(
+                "<link name=\"base\"/><link name=\"a\"><inertial><mass value=\"1\"/><inertia ixx=\"1e-40\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>{}",
+                joint("j", "revolute", "base", "a", LIMIT)
+            )),
+            vec!["link 'a' <inertial> <inertia>", "f32 engine"],
+        ),
         ("the good one parses", robot(&ok_chain), vec![]),
     ]
 }
@@ -308,5 +343,79 @@ fn model_command_json_has_the_documented_keys() {
     assert!(
         stderr.contains("--q") && stderr.trim_end().lines().count() == 1,
         "{stderr}"
+    );
+}
+
+#[test]
+fn a_mass_matrix_singular_on_the_path_is_refused_naming_the_joint() {
+    // The reference arm with a link 2 of 1e-20 kg whose centre of mass is on joint 2's axis: the
+    // mass matrix is positive definite but 1e-20 of itself in joint 2's direction, singular to
+    // working precision everywhere on the path.
+    let urdf = std::fs::read_to_string(common::repo("models/scara.urdf"))
+        .unwrap()
+        .replacen(
+            r#"<origin xyz="0.15 0 0" rpy="0 0 0"/>
+      <mass value="1.0"/>
+      <inertia ixx="0.0002" ixy="0" ixz="0" iyy="0.0075" iyz="0" izz="0.0075"/>
+    </inertial>
+    <visual>
+      <origin xyz="0.15 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.3 0.03 0.02"/></geometry>"#,
+            r#"<origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="1e-20"/>
+      <inertia ixx="1e-24" ixy="0" ixz="0" iyy="1e-24" iyz="0" izz="1e-24"/>
+    </inertial>
+    <visual>
+      <origin xyz="0.15 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.3 0.03 0.02"/></geometry>"#,
+            1,
+        );
+    assert!(urdf.contains("1e-20"), "the URDF layout changed");
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("weak.urdf"), urdf).unwrap();
+    let scenario = common::scenario_variant(dir.path(), "paper_nominal", "weak", |t| {
+        t.replace("\"../models/scara.urdf\"", "\"weak.urdf\"")
+    });
+    let (code, out, err) = common::pathtrack(&["run", &scenario, "--no-record"]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("robot.urdf")
+            && err.contains("the mass matrix is singular")
+            && err.contains("of its largest")
+            && err.contains("joint 'joint2'")
+            && err.contains("link 'link2'"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_held_joint_whose_zero_is_outside_its_limits_is_named() {
+    // A tree whose other arm's joint cannot be held at 0: named, with the key that fixes it.
+    let text = std::fs::read_to_string(common::repo("models/scara_dual.urdf"))
+        .unwrap()
+        .replace(
+            r#"<limit lower="0.0" upper="0.15" effort="100.0" velocity="0.3"/>
+  </joint>
+  <link name="upper_link4">"#,
+            r#"<limit lower="0.02" upper="0.15" effort="100.0" velocity="0.3"/>
+  </joint>
+  <link name="upper_link4">"#,
+        );
+    assert!(text.contains("lower=\"0.02\""), "the URDF layout changed");
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("dual.urdf"), text).unwrap();
+    let scenario = std::fs::read_to_string(common::repo("scenarios/real_dual_arm.toml"))
+        .unwrap()
+        .replace("\"../models/scara_dual.urdf\"", "\"dual.urdf\"");
+    let file = dir.path().join("dual.toml");
+    std::fs::write(&file, scenario).unwrap();
+    let (code, out, err) = common::pathtrack(&["plan", &file.to_string_lossy()]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(
+        err.contains("robot.locked_joints.upper_joint3")
+            && err.contains("off the chain to the tip 'lower_tool'")
+            && err.contains("[0.02, 0.15]"),
+        "{err}"
     );
 }

@@ -276,11 +276,19 @@ fn sets_with_both_interval_ends_hold_the_time_optimal_profile() {
     let limits = chain.effort_limits();
     let th = &p.theta[0][..2];
     let node_only = ControllableSets::compute(&chain, &circle, &p.s, th, &limits, 0.0).unwrap();
-    let both =
-        ControllableSets::compute_reserved(
-            &chain, &circle, &p.s, th, &limits, 0.0, &[], 0.0, true, &[],
-        )
-            .unwrap();
+    let both = ControllableSets::compute_reserved(
+        &chain,
+        &circle,
+        &p.s,
+        th,
+        &limits,
+        0.0,
+        &[],
+        0.0,
+        true,
+        &[],
+    )
+    .unwrap();
     let len = p.s.len();
     let last_arc = |k: &ControllableSets| {
         (len - 21..len - 1)
