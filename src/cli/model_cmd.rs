@@ -89,6 +89,7 @@ pub(crate) fn run(a: ModelArgs) -> Result<u8, CliError> {
                 "type": j.kind,
                 "axis": [j.axis.x, j.axis.y, j.axis.z],
                 "effort": j.effort,
+                "velocity": if j.velocity > 0.0 { json!(j.velocity) } else { json!(null) },
                 "lower": if j.lower.is_finite() { json!(j.lower) } else { json!(null) },
                 "upper": if j.upper.is_finite() { json!(j.upper) } else { json!(null) },
                 "mass": b.mass,
@@ -131,8 +132,8 @@ pub(crate) fn run(a: ModelArgs) -> Result<u8, CliError> {
         );
     }
     println!(
-        "{:<12} {:<10} {:<18} {:>8} {:>22} {:>8}",
-        "joint", "type", "axis", "effort", "limits", "mass kg"
+        "{:<12} {:<10} {:<18} {:>8} {:>8} {:>22} {:>8}",
+        "joint", "type", "axis", "effort", "velocity", "limits", "mass kg"
     );
     for (j, b) in chain.joints.iter().zip(&chain.bodies) {
         let limits = if j.lower.is_finite() {
@@ -140,12 +141,18 @@ pub(crate) fn run(a: ModelArgs) -> Result<u8, CliError> {
         } else {
             "none".into()
         };
+        let velocity = if j.velocity > 0.0 {
+            format!("{:.3}", j.velocity)
+        } else {
+            "none".into()
+        };
         println!(
-            "{:<12} {:<10} {:<18} {:>8.3} {:>22} {:>8.4}",
+            "{:<12} {:<10} {:<18} {:>8.3} {:>8} {:>22} {:>8.4}",
             j.name,
             format!("{:?}", j.kind).to_lowercase(),
             format!("[{:.3} {:.3} {:.3}]", j.axis.x, j.axis.y, j.axis.z),
             j.effort,
+            velocity,
             limits,
             b.mass
         );

@@ -319,9 +319,11 @@ fn model_command_json_has_the_documented_keys() {
         .unwrap();
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in ["joints", "tip", "mass_matrix", "bias", "jacobian"] {
+    for key in ["joints", "tip", "mass_matrix", "bias", "jacobian", "held"] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
+    assert_eq!(v["joints"][0]["velocity"].as_f64(), Some(30.0));
+    assert_eq!(v["held"].as_array().map(Vec::len), Some(0));
     let tip = v["tip"].as_array().unwrap();
     assert_eq!(tip.len(), 3);
     // l1 (cos q1, sin q1) + l2 (cos(q1+q2), sin(q1+q2))

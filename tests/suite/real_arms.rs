@@ -241,3 +241,39 @@ fn an_undeclared_world_parent_is_the_world() {
     let declared = UrdfSource::from_str(&text, "declared.urdf").unwrap();
     assert_eq!(declared.robot.links.len(), src.robot.links.len());
 }
+
+#[test]
+fn no_shipped_scenario_drives_a_joint_past_its_velocity_limit() {
+    // Every shipped scenario with the plant's overspeed trip on: no run of any controller ends
+    // on a joint past its <limit velocity> (where the limits bind the plan, and where they do
+    // not: no shipped scenario's run reached its arm's limit before the planner honoured them).
+    use rayon::prelude::*;
+    let mut files: Vec<PathBuf> = std::fs::read_dir(repo("scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    let on = [(
+        "plant.overspeed_fault".to_string(),
+        toml::Value::Boolean(true),
+    )];
+    let tripped: Vec<String> = files
+        .par_iter()
+        .flat_map_iter(|f| {
+            let text = std::fs::read_to_string(f).unwrap();
+            let s = Scenario::from_str(&text, f, f.parent().unwrap(), &on).unwrap();
+            let r = run_scenario(&s).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+            r.runs
+                .into_iter()
+                .filter(|m| m.reason.contains("<limit velocity>"))
+                .map(move |m| format!("{}: {}: {}", r.scenario, m.controller, m.reason))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    println!(
+        "{} shipped scenarios run with the overspeed trip on",
+        files.len()
+    );
+    assert!(tripped.is_empty(), "{tripped:#?}");
+}
