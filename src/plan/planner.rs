@@ -913,9 +913,10 @@ fn active_bounds(s: &[f64], arcs: &[Arc], vsegs: &[VelocitySegment]) -> Vec<Acti
             Arc::Velocity => Bound::Velocity,
         };
         let joint = match arc {
-            Arc::Velocity => vsegs
+            // The limit the interval ends on (or, leaving one, starts on).
+            Arc::Velocity => [s[k + 1], s[k]]
                 .iter()
-                .find(|v| v.s_from <= s[k] && s[k + 1] <= v.s_to)
+                .find_map(|at| vsegs.iter().find(|v| v.s_from <= *at && *at <= v.s_to))
                 .map(|v| v.joint_name.clone()),
             _ => None,
         };
