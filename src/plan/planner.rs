@@ -474,7 +474,15 @@ pub fn plan(
     let started = Instant::now();
     check_options(options)?;
     let n = chain.dof();
-    let mut sampler = Sampler::remembering(chain, path)?;
+    let auto = options.resolution.is_none();
+    // Only the adaptive default's rounds ask for a sample (or a replay point) again: a plan on
+    // an explicit grid remembers nothing (the same bits, and a tenth of the memory at 10⁶
+    // intervals).
+    let mut sampler = if auto {
+        Sampler::remembering(chain, path)?
+    } else {
+        Sampler::new(chain, path)?
+    };
     let mut replayer = None;
     let mut per_interval = Vec::new();
     let mut last_replay = f64::INFINITY;
@@ -492,13 +500,12 @@ pub fn plan(
         .collect();
     let vlimits = velocity_limits(chain, options);
     let (s0, sf) = path.s_range();
-    let auto = options.resolution.is_none();
     let count = options.resolution.unwrap_or(DEFAULT_RESOLUTION);
     let mut base = Base::uniform(s0, sf, count);
     let mut verify_ms = 0.0;
     let mut rounds = 0;
     loop {
-        let (mut plan, samples) = plan_on(
+        let planned = plan_on(
             &mut sampler,
             chain,
             path,
@@ -506,7 +513,28 @@ pub fn plan(
             &base,
             (&limits, &vlimits),
             options,
-        )?;
+        );
+        let (mut plan, samples) = match planned {
+            Ok(p) => p,
+            // A grid too coarse for a short piece of the path (a blend of a millimetre against
+            // intervals of several) can leave no positive speed where the path is feasible: the
+            // adaptive default refines there instead of giving that verdict, and says so where
+            // its caps stop it.
+            Err(PlanError::Infeasible { s, reason }) if auto => {
+                if rounds < MAX_ADAPTIVE_ROUNDS && refine_at_failure(&mut base, &path.breaks(), s) {
+                    rounds += 1;
+                    continue;
+                }
+                return Err(PlanError::Infeasible {
+                    s,
+                    reason: format!(
+                        "{reason} (the adaptive default refined its grid to {} intervals in {rounds} rounds, and stopped at its cap of {MAX_ADAPTIVE_INTERVALS} intervals or {MAX_ADAPTIVE_ROUNDS} rounds)",
+                        base.intervals()
+                    ),
+                });
+            }
+            Err(e) => return Err(e),
+        };
         plan.resolution_auto = auto;
         let can_refine = auto && rounds < MAX_ADAPTIVE_ROUNDS;
         if can_refine {
@@ -529,7 +557,7 @@ pub fn plan(
             let t = Instant::now();
             let replayer = match &mut replayer {
                 Some(r) => r,
-                None => replayer.insert(verify::Replayer::new(chain, path)?),
+                None => replayer.insert(verify::Replayer::new(chain, path, auto)?),
             };
             let v = replayer.replay(&plan, options.verify_factor, Some(&mut per_interval))?;
             verify_ms += t.elapsed().as_secs_f64() * 1e3;
@@ -779,6 +807,45 @@ fn refine(base: &mut Base, s: &[f64], estimate: &[f64], threshold: f64) -> bool 
     base.s = out;
     base.uniform_h = None;
     true
+}
+
+/// Where a plan on the base grid found no positive speed at `s_fail`: splits the base intervals
+/// within two of it into four, and where a curvature break lies that near (a blend shorter than
+/// the intervals, the usual cause), those within two of every break of the path alike (a path of
+/// many laps or corners has the same short pieces everywhere: one round refines them all).
+/// False if the grid would pass [`MAX_ADAPTIVE_INTERVALS`].
+fn refine_at_failure(base: &mut Base, breaks: &[f64], s_fail: f64) -> bool {
+    let m = base.intervals();
+    let at = |s: f64| {
+        base.s
+            .partition_point(|v| *v <= s)
+            .saturating_sub(1)
+            .min(m - 1)
+    };
+    let near = |j: usize, k: usize| j.abs_diff(k) <= 2;
+    let j = at(s_fail);
+    let mut marked = vec![false; m];
+    for (k, mark) in marked.iter_mut().enumerate() {
+        *mark = near(j, k);
+    }
+    if breaks.iter().any(|b| near(at(*b), j)) {
+        for b in breaks {
+            let jb = at(*b);
+            for (k, mark) in marked
+                .iter_mut()
+                .enumerate()
+                .skip(jb.saturating_sub(2))
+                .take(5)
+            {
+                *mark |= near(jb, k);
+            }
+        }
+    }
+    // `refine` splits the base interval holding each marked interval's middle, into
+    // ⌈√(16)⌉ = 4 parts.
+    let estimate: Vec<f64> = marked.iter().map(|m| if *m { 16.0 } else { 0.0 }).collect();
+    let nodes = base.s.clone();
+    refine(base, &nodes, &estimate, 1.0)
 }
 
 /// One plan on the grid `base` (with the inserted points), not yet verified: the plan and the

@@ -42,7 +42,7 @@ pub fn replay(
     path: &dyn PathMap,
     factor: usize,
 ) -> Result<Replay, PlanError> {
-    Replayer::new(chain, path)?.replay(plan, factor, None)
+    Replayer::new(chain, path, false)?.replay(plan, factor, None)
 }
 
 /// The replay's arm at one point: the IK seed it was solved from, `θ`, `θ'` (the seed of the
@@ -67,13 +67,21 @@ struct Point {
 pub(crate) struct Replayer<'a> {
     sampler: Sampler<'a>,
     points: ByS<Point>,
+    /// Whether points are kept for a later replay (the adaptive default's rounds).
+    remember: bool,
 }
 
 impl<'a> Replayer<'a> {
-    pub(crate) fn new(chain: &'a Chain, path: &'a dyn PathMap) -> Result<Self, PlanError> {
+    /// A replayer; with `remember`, one that keeps its points for the next replay.
+    pub(crate) fn new(
+        chain: &'a Chain,
+        path: &'a dyn PathMap,
+        remember: bool,
+    ) -> Result<Self, PlanError> {
         Ok(Replayer {
             sampler: Sampler::new(chain, path)?,
             points: ByS::default(),
+            remember,
         })
     }
 
@@ -99,7 +107,9 @@ impl<'a> Replayer<'a> {
             v.resize(plan.s.len() - 1, 0.0);
         }
         let mut seed = plan.theta[0];
-        self.points.reserve((plan.s.len() - 1) * factor);
+        if self.remember {
+            self.points.reserve((plan.s.len() - 1) * factor);
+        }
         for k in 0..plan.s.len() - 1 {
             let h = plan.s[k + 1] - plan.s[k];
             if h < 1e-9 * (plan.s[plan.s.len() - 1] - plan.s[0]) {
@@ -205,7 +215,7 @@ impl<'a> Replayer<'a> {
             (p.x, p.u, p.stated) = (x, u, true);
             new = true;
         }
-        if new {
+        if new && self.remember {
             self.points.insert(key, p);
         }
         Ok((p.tau, p.dtheta))

@@ -27,6 +27,7 @@ mod paper_claims;
 mod paths;
 mod plan;
 mod plan_default;
+mod plan_refine;
 mod plant;
 mod probe_faults;
 mod properties;
