@@ -9,7 +9,7 @@
 //! prepared and run, and its `[expect]` bounds), `study` (sweeps and Monte Carlo on the bench)
 //! and `cli` at the edges.
 //!
-//! Equations cited as "method §N" refer to `shared/spec/method.md`.
+//! Equations cited as "method §N" refer to `docs/method.md`.
 //!
 //! ## The bench as a library: bring your own controller
 //!

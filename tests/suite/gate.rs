@@ -1,6 +1,6 @@
 //! The CI gate's semantics: strict bound tables, undefined metrics that fail every bound on
 //! them, and plans that fail their own verification refused (issue 9; repro cases 07 and 18
-//! of `shared/repro/bad-input`).
+//! of the hostile-input cases, `tests/fixtures/bad_input/`).
 
 use std::path::Path;
 
