@@ -15,6 +15,10 @@ mod study_out;
 mod sweep_cmd;
 mod table;
 
+// The limits of the study commands, for the documented limits (`scenario::limits`).
+pub(crate) use study_out::{MAX_STUDY_POINTS, MAX_THREADS};
+pub(crate) use sweep_cmd::MAX_SWEEP_COMBINATIONS;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -10,6 +10,10 @@ use super::CliError;
 use crate::scenario::Scenario;
 use crate::study::{run_count, run_sweep, Axis, SweepGrid};
 
+/// Most combinations a sweep may have in all (before `--shard`), checked before anything is
+/// allocated for them.
+pub(crate) const MAX_SWEEP_COMBINATIONS: usize = 1_000_000_000;
+
 #[derive(Args, Debug)]
 pub(crate) struct SweepArgs {
     /// The scenario file.
@@ -54,7 +58,7 @@ pub(crate) fn run(a: SweepArgs) -> Result<u8, CliError> {
     let total = axes
         .iter()
         .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
-        .filter(|n| *n <= 1_000_000_000)
+        .filter(|n| *n <= MAX_SWEEP_COMBINATIONS)
         .ok_or_else(|| CliError::bad_input("--set: the sweep has more than 1e9 combinations"))?;
     let points = match shard {
         Some(s) => (total + s.n - s.k) / s.n,

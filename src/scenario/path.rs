@@ -165,7 +165,7 @@ impl PathSpec {
 pub const MIN_SEGMENT_M: f64 = 1e-3;
 
 /// Most laps of a circle, cylinder, ellipse or closed curve.
-const MAX_LAPS: f64 = 100.0;
+pub(crate) const MAX_LAPS: f64 = 100.0;
 
 /// `path.type`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -446,7 +446,7 @@ fn round_path(c: &Check, p: &RawPath) -> Result<([f64; 2], f64, bool, f64), Scen
 }
 
 /// Largest points file, bytes.
-const MAX_POINTS_FILE: u64 = 16 << 20;
+pub(crate) const MAX_POINTS_FILE: u64 = 16 << 20;
 
 /// Most points of a spline or polyline (`path.points` or `path.points_file`): bounds the time
 /// of building and checking the curve (a closed one for crossing itself) and of planning it.

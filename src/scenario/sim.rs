@@ -15,7 +15,7 @@ pub const MAX_CONTROL_PERIODS: u64 = 2_000_000;
 pub const MAX_PHYSICS_SUBSTEPS: u64 = 50_000_000;
 
 /// The longest run, s (`sim.max_time`).
-const MAX_TIME: f64 = 600.0;
+pub(crate) const MAX_TIME: f64 = 600.0;
 
 /// Reads `[sim]` (absent keys: the loop's defaults).
 pub(super) fn read(c: &Check, raw: &RawSim) -> Result<SimConfig, ScenarioError> {
