@@ -9,6 +9,7 @@ mod check_scenarios;
 mod ci_gate;
 mod controllable;
 mod custom_controllers;
+mod docs_consistency;
 mod drive;
 mod engine_golden;
 // Patch-only items of the engine (its LU, its mass product, its released-computation switches).
