@@ -515,10 +515,11 @@ fn workspace_points(count: usize) -> impl Strategy<Value = Vec<[f64; 2]>> {
 }
 
 /// The default's figures on a random path whose fine uniform plan passes its own replay (a
-/// random path may leave the workspace or cross a singularity, and some paths are refused at
-/// every resolution — e.g. the polyline through [[0.2348, 0.0857], [0.2369, 0.2666],
-/// [-0.0532, 0.2861], [-0.2312, 0.2984]] with 10 mm blends: 34.5 % at 2000, 34.8 % at 8000,
-/// 35.1 % at the default, at s = 0.4678 — not the default's business).
+/// random path may leave the workspace or cross a singularity, and such a path is not the
+/// default's business). The polyline once refused at every resolution, through
+/// [[0.2348, 0.0857], [0.2369, 0.2666], [-0.0532, 0.2861], [-0.2312, 0.2984]] with 10 mm
+/// blends, plans since the replay takes exact derivatives on each smooth piece
+/// (`a_nearly_straight_corner_plans_at_the_default`, docs/planner.md).
 fn check_default(path: &dyn PathMap) -> Result<(), TestCaseError> {
     let chain = scara();
     let mut o = PlanOptions::default();
