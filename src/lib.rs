@@ -43,7 +43,7 @@
 //! with [`control::register`] and call [`cli::main`] from your binary
 //! (`examples/custom_controller.rs`). A controller in another process, in any language, is
 //! `kind = "process"` ([`control::ProcessController`], `docs/controller-protocol.md`). More:
-//! `docs/custom-controllers.md`.
+//! `docs/custom-controllers.md`; the user guide: `docs/guide/`.
 //!
 //! ## The public surface: where each thing is
 //!
@@ -51,7 +51,7 @@
 //!
 //! | Module | What a user finds there |
 //! |---|---|
-//! | [`scenario`] | [`scenario::Scenario`] (a TOML scenario, loaded and validated), its sections' types ([`scenario::PathSpec`], [`scenario::UrdfInput`], [`scenario::Expectation`], [`scenario::MonteCarloSpec`]) and [`scenario::ScenarioError`] |
+//! | [`scenario`] | [`scenario::Scenario`] (a TOML scenario, loaded and validated), its sections' types ([`scenario::PathSpec`], [`scenario::UrdfInput`], [`scenario::Expectation`], [`scenario::MonteCarloSpec`]), [`scenario::ScenarioError`], and what the loader accepts: [`scenario::keys`], [`scenario::limits`] |
 //! | [`bench`](mod@bench) | [`bench::prepare`] → [`bench::Prepared`] (model, path, plan: once), [`bench::Prepared::run_controller`], [`bench::run_scenario`], and [`bench::check`] (the `[expect]` bounds: [`bench::check::evaluate`], [`bench::check::check_run`]) |
 //! | [`study`] | [`study::check_prepared`] (`pathtrack check` as a call), sweeps and Monte Carlo studies ([`study::run_sweep`], [`study::run_montecarlo`], [`study::StudyFile`]) |
 //! | [`control`] | the [`control::Controller`] trait, its [`control::ControllerContext`] and [`control::Internals`]; the built-in controllers and their gains ([`control::AraiTachi`], [`control::AraiTachiRobust`], [`control::ComputedTorque`], [`control::TimeScaling`]); a kind of your own ([`control::ControllerKind`], [`control::register`]); a controller in another process ([`control::ProcessController`]) |

@@ -52,7 +52,20 @@ pub struct Prepared {
 }
 
 /// Loads the URDF, builds the path and plans: every input error comes back naming the
-/// scenario field.
+/// scenario field. The [`Prepared`] scenario then runs any controller, as often as wanted, each
+/// run on a fresh plant ([`Prepared::run_all`], [`Prepared::run_controller`]).
+///
+/// ```
+/// use pathtrack::bench::prepare;
+/// use pathtrack::scenario::Scenario;
+///
+/// let scenario = Scenario::load("scenarios/paper_nominal.toml")?;
+/// let prep = prepare(&scenario)?; // the URDF, the path map and the time-optimal plan
+/// assert_eq!(prep.chain.dof(), 2);
+/// // The paper's lap, planned with 95 % of each limit: a little over the 0.93 s at 100 %.
+/// assert!(prep.plan.duration > 0.93 && prep.plan.duration < 1.0, "{}", prep.plan.duration);
+/// # Ok::<(), pathtrack::scenario::ScenarioError>(())
+/// ```
 pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
     let file = scenario.file.as_path();
     let (raw_urdf, urdf, chain) = load_model(scenario)?;
@@ -671,7 +684,21 @@ impl Prepared {
     }
 }
 
-/// Prepares and runs a scenario without recording.
+/// Prepares and runs a scenario without recording: every controller of the scenario, each on a
+/// fresh plant, and their metrics.
+///
+/// ```
+/// use pathtrack::bench::run_scenario;
+/// use pathtrack::scenario::Scenario;
+/// use pathtrack::sim::Status;
+///
+/// let result = run_scenario(&Scenario::load("scenarios/paper_friction.toml")?)?;
+/// let proposed = &result.runs[0]; // in the scenario's order: arai-tachi first
+/// assert_eq!(proposed.controller, "arai-tachi");
+/// assert_eq!(proposed.status, Status::Completed);
+/// assert!(proposed.max_normal_error_m < 1e-3); // on the path despite the friction
+/// # Ok::<(), pathtrack::scenario::ScenarioError>(())
+/// ```
 pub fn run_scenario(scenario: &Scenario) -> Result<ScenarioResult, ScenarioError> {
     prepare(scenario)?.run_all(&mut NullRecorder)
 }

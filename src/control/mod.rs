@@ -172,6 +172,40 @@ pub enum ControlError {
 ///
 /// The loop calls [`Controller::reset`] once before the first period of a run, then
 /// [`Controller::step`] every `control_period` with `t = k · control_period`.
+///
+/// A controller of your own, run through the bench's loop and plant
+/// ([`crate::bench::Prepared::run_controller`]; more in `docs/custom-controllers.md`): here a
+/// joint-space PD that holds the arm where it started, which never reaches the end of the path.
+///
+/// ```
+/// use pathtrack::control::{ControlError, Controller, Internals};
+/// use pathtrack::record::NullRecorder;
+/// use pathtrack::sim::Status;
+///
+/// struct Hold { start: Option<Vec<f64>> }
+///
+/// impl Controller for Hold {
+///     fn name(&self) -> &str { "hold" }
+///     fn kind(&self) -> &'static str { "hold" }
+///     fn reset(&mut self) { self.start = None; }
+///     fn step(&mut self, _t: f64, q: &[f64], qd: &[f64], tau: &mut [f64], _: &mut Internals)
+///         -> Result<(), ControlError> {
+///         let start = self.start.get_or_insert_with(|| q.to_vec());
+///         for i in 0..q.len() {
+///             tau[i] = 50.0 * (start[i] - q[i]) - 5.0 * qd[i]; // the actuator clamps it
+///         }
+///         Ok(())
+///     }
+/// }
+///
+/// let scenario = pathtrack::scenario::Scenario::load("scenarios/paper_nominal.toml")?;
+/// let prep = pathtrack::bench::prepare(&scenario)?;
+/// let m = prep.run_controller(Box::new(Hold { start: None }), &mut NullRecorder)?;
+/// assert_eq!(m.controller, "hold");
+/// assert_eq!(m.status, Status::Stalled); // it never moves along the path
+/// assert!(m.final_lambda < 0.01);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub trait Controller: Send {
     /// The name the scenario gave it.
     fn name(&self) -> &str;

@@ -24,7 +24,39 @@ pub enum UrdfInput {
     },
 }
 
-/// A validated scenario.
+/// A validated scenario: every value of the TOML file checked once, at load
+/// ([`Scenario::load`], [`Scenario::from_str`]), with an error naming the file, the field and
+/// the value. The keys: `docs/guide/scenario-keys.md` ([`crate::scenario::keys`]).
+///
+/// ```
+/// use std::path::Path;
+/// use pathtrack::scenario::Scenario;
+///
+/// let text = r#"
+/// [robot]
+/// urdf = "models/scara.urdf"
+/// ik_seed = [0.0, 1.5]
+/// [path]
+/// type = "circle"
+/// center = [0.0, 0.4]
+/// radius = 0.1
+/// [controller.arai-tachi]
+/// omega = 60.0
+/// ks = 20.0
+/// [expect.arai-tachi]
+/// max_normal_error_m = 1.0e-3
+/// "#;
+/// let s = Scenario::from_str(text, Path::new("mine.toml"), Path::new("."), &[])?;
+/// assert_eq!(s.name, "mine"); // default: the file name
+/// assert_eq!(s.controllers[0].0, "arai-tachi");
+/// assert_eq!(s.expect.len(), 1);
+///
+/// // An unknown key is an error that names it.
+/// let typo = text.replace("radius =", "radius_m =");
+/// let err = Scenario::from_str(&typo, Path::new("mine.toml"), Path::new("."), &[]).unwrap_err();
+/// assert!(err.to_string().contains("radius_m"), "{err}");
+/// # Ok::<(), pathtrack::scenario::ScenarioError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Scenario {
     pub name: String,

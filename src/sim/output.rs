@@ -64,7 +64,36 @@ pub struct StepRecord<'a> {
     pub link_poses: &'a [([f64; 3], [f64; 4])],
 }
 
-/// Receives a run as it happens.
+/// Receives a run as it happens: the bench calls it for every scenario, run and control period
+/// (the file writers, [`crate::record::FileRecorder`], are recorders; so is a user's own).
+///
+/// ```
+/// use pathtrack::record::{Recorder, StepRecord};
+/// use pathtrack::sim::Metrics;
+///
+/// /// Counts the periods of each run and keeps the largest normal error it was shown.
+/// #[derive(Default)]
+/// struct Peak { periods: usize, worst: f64 }
+///
+/// impl Recorder for Peak {
+///     fn begin_run(&mut self, _controller: &str, _kind: &str) {}
+///     fn step(&mut self, r: &StepRecord) {
+///         self.periods += 1;
+///         self.worst = self.worst.max(r.normal_error);
+///     }
+///     fn end_run(&mut self, _metrics: &Metrics) {}
+/// }
+///
+/// let scenario = pathtrack::scenario::Scenario::load("scenarios/paper_nominal.toml")?;
+/// let prep = pathtrack::bench::prepare(&scenario)?;
+/// let mut peak = Peak::default();
+/// let result = prep.run_all(&mut peak)?;
+/// assert!(peak.periods > 900); // about a second at 1 ms per controller run
+/// // What it saw is what the metrics say: the same steps, the same largest error.
+/// let worst = result.runs.iter().map(|m| m.max_normal_error_m).fold(0.0, f64::max);
+/// assert_eq!(peak.worst, worst);
+/// # Ok::<(), pathtrack::scenario::ScenarioError>(())
+/// ```
 pub trait Recorder {
     /// Before the runs of a scenario.
     fn begin_scenario(&mut self, _info: &ScenarioInfo) {}
