@@ -452,7 +452,9 @@ fn scenario_table(scenarios: &[(String, Scenario)]) -> String {
                     _ => None,
                 });
                 match bound {
-                    Some(m) => format!("`{name}` ≤ {} mm", m * 1e3),
+                    // In mm, rounded to a nanometre (the bound as written, without the
+                    // binary representation's last digits).
+                    Some(m) => format!("`{name}` ≤ {} mm", (m * 1e9).round() / 1e6),
                     None => format!("`{name}`"),
                 }
             })
@@ -592,7 +594,11 @@ fn the_limits_table_is_the_loaders_constants() {
     let base = read("scenarios/paper_friction.toml");
     let dir = repo("scenarios");
     let omega = |w: &str| {
-        let text = base.replacen("omega = 60.0                # PID triple", &format!("omega = {w} # PID triple"), 1);
+        let text = base.replacen(
+            "[controller.arai-tachi]\nomega = 60.0",
+            &format!("[controller.arai-tachi]\nomega = {w}"),
+            1,
+        );
         assert_ne!(text, base);
         Scenario::from_str(&text, &dir.join("probe.toml"), &dir, &[]).map(|_| ())
     };
