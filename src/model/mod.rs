@@ -14,8 +14,8 @@ mod urdf;
 pub use chain::{Body, Chain, Joint, JointKind, Tip, GRAVITY};
 pub use data::ModelData;
 pub use error::ModelError;
-pub use urdf::{LockError, UrdfSource};
 pub(crate) use urdf::MAX_XML_DEPTH;
+pub use urdf::{LockError, UrdfSource};
 
 /// Most joints a controlled and planned chain may have: the path maps have n ≤ 3, and the
 /// planner's samples and the controllers' stack buffers are sized by it.

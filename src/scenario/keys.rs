@@ -131,14 +131,21 @@ mod tests {
         // same key misspelt is refused.
         let robot = fields::<RawRobot>();
         assert!(robot.contains(&"urdf") && robot.contains(&"locked_joints"));
-        assert!(keys.contains(&"path.type".to_string()), "the rename of `kind` applies");
+        assert!(
+            keys.contains(&"path.type".to_string()),
+            "the rename of `kind` applies"
+        );
         assert!(!keys.iter().any(|k| k == "path.kind"));
         let ok: Result<RawSim, _> = toml::from_str("tail_s = 0.1");
         assert!(ok.is_ok());
         let bad: Result<RawSim, _> = toml::from_str("tail = 0.1");
         assert!(bad.is_err());
         for k in &keys {
-            assert_eq!(keys.iter().filter(|o| *o == k).count(), 1, "{k} listed once");
+            assert_eq!(
+                keys.iter().filter(|o| *o == k).count(),
+                1,
+                "{k} listed once"
+            );
         }
     }
 }

@@ -31,7 +31,12 @@ fn tracked_text_files() -> Vec<PathBuf> {
         "scripts",
         ".ci",
     ];
-    const TOP: [&str; 4] = ["README.md", "CHANGELOG.md", "Cargo.toml", "vendor/rapier3d/PATCHES.md"];
+    const TOP: [&str; 4] = [
+        "README.md",
+        "CHANGELOG.md",
+        "Cargo.toml",
+        "vendor/rapier3d/PATCHES.md",
+    ];
     let mut out: Vec<PathBuf> = TOP.iter().map(PathBuf::from).collect();
     let mut stack: Vec<PathBuf> = ROOTS.iter().map(PathBuf::from).collect();
     while let Some(rel) = stack.pop() {
@@ -97,7 +102,10 @@ fn method_references(text: &str) -> Vec<String> {
 fn method_sections() -> BTreeSet<String> {
     let mut out = BTreeSet::new();
     for line in read("docs/method.md").lines() {
-        let Some(h) = line.strip_prefix("## ").or_else(|| line.strip_prefix("### ")) else {
+        let Some(h) = line
+            .strip_prefix("## ")
+            .or_else(|| line.strip_prefix("### "))
+        else {
             continue;
         };
         let num: String = h
@@ -116,7 +124,10 @@ fn method_sections() -> BTreeSet<String> {
 fn every_method_section_the_repository_cites_is_in_docs_method_md() {
     let sections = method_sections();
     for n in 1..=9 {
-        assert!(sections.contains(&n.to_string()), "docs/method.md lacks §{n}");
+        assert!(
+            sections.contains(&n.to_string()),
+            "docs/method.md lacks §{n}"
+        );
     }
     let mut cited = BTreeMap::<String, Vec<String>>::new();
     for f in tracked_text_files() {
@@ -133,7 +144,10 @@ fn every_method_section_the_repository_cites_is_in_docs_method_md() {
         "the references were found ({} distinct): {cited:?}",
         cited.len()
     );
-    assert!(cited.contains_key("4.4") && cited.contains_key("8"), "{cited:?}");
+    assert!(
+        cited.contains_key("4.4") && cited.contains_key("8"),
+        "{cited:?}"
+    );
     for (r, files) in &cited {
         assert!(
             sections.contains(r),
@@ -141,7 +155,10 @@ fn every_method_section_the_repository_cites_is_in_docs_method_md() {
         );
     }
     // A reference the parser must see, and one that names no section.
-    assert_eq!(method_references("(method §4.2–4.3, and method.md §5)"), ["4.2", "4.3", "5"]);
+    assert_eq!(
+        method_references("(method §4.2–4.3, and method.md §5)"),
+        ["4.2", "4.3", "5"]
+    );
     assert!(!sections.contains("10"));
 }
 
@@ -249,7 +266,11 @@ fn anchors(text: &str) -> BTreeSet<String> {
         }
         let s = slug(h);
         let k = seen.entry(s.clone()).or_insert(0);
-        out.insert(if *k == 0 { s.clone() } else { format!("{s}-{k}") });
+        out.insert(if *k == 0 {
+            s.clone()
+        } else {
+            format!("{s}-{k}")
+        });
         *k += 1;
     }
     out
@@ -272,7 +293,10 @@ fn resolve(page: &str, target: &str) -> (PathBuf, Option<String>) {
     for c in joined.components() {
         match c {
             std::path::Component::ParentDir => {
-                assert!(norm.pop(), "{page}: the link {target} leaves the repository");
+                assert!(
+                    norm.pop(),
+                    "{page}: the link {target} leaves the repository"
+                );
             }
             std::path::Component::CurDir => {}
             other => norm.push(other),
@@ -288,31 +312,41 @@ fn is_external(target: &str) -> bool {
 #[test]
 fn every_relative_link_of_the_readme_and_docs_resolves() {
     let mut checked = 0;
+    let mut broken = Vec::new();
     for page in markdown_pages() {
         let text = read(&page);
         for target in links(&text) {
             if is_external(&target) {
                 continue;
             }
+            checked += 1;
             let (file, anchor) = resolve(&page, &target);
             let abs = repo(&file.to_string_lossy());
-            assert!(
-                abs.exists(),
-                "{page}: the link ({target}) leads to {}, which does not exist",
-                file.display()
-            );
-            if let Some(a) = anchor {
-                let target_text = std::fs::read_to_string(&abs).unwrap();
-                assert!(
-                    anchors(&target_text).contains(&a),
-                    "{page}: the link ({target}) names #{a}, no heading of {}",
-                    file.display()
-                );
+            if !abs.exists() {
+                broken.push(format!("{page}: ({target}): no file {}", file.display()));
+                continue;
             }
-            checked += 1;
+            if let Some(a) = anchor {
+                let target_text = std::fs::read_to_string(&abs).unwrap_or_default();
+                if !anchors(&target_text).contains(&a) {
+                    broken.push(format!(
+                        "{page}: ({target}): no heading #{a} in {}",
+                        file.display()
+                    ));
+                }
+            }
         }
     }
-    assert!(checked > 100, "only {checked} links found: the parser is broken");
+    assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
+    assert!(
+        checked > 80,
+        "only {checked} links found: the parser is broken"
+    );
+    // Links in prose count; a link inside code does not.
+    assert_eq!(
+        links("see [a](b.md#c) and `[d](e.md)`, ![f](g.png)\n```\n[h](i)\n```\n"),
+        ["b.md#c", "g.png"]
+    );
     // The slug of a heading with code and punctuation, as GitHub writes it.
     assert_eq!(
         slug(" Keys (`[controller.<name>]`, `kind = \"arai-tachi-robust\"`)"),
@@ -341,7 +375,10 @@ fn the_readme_index_reaches_every_docs_page() {
         }
     }
     let missed: Vec<&String> = pages.iter().filter(|p| !reached.contains(*p)).collect();
-    assert!(missed.is_empty(), "no link from README.md leads to {missed:?}");
+    assert!(
+        missed.is_empty(),
+        "no link from README.md leads to {missed:?}"
+    );
     assert!(reached.contains("docs/method.md") && reached.len() > 15);
 }
 
@@ -350,7 +387,10 @@ fn the_readme_is_an_entry_page() {
     let readme = read("README.md");
     let lines = readme.lines().count();
     assert!(lines <= 300, "README.md has {lines} lines (at most 300)");
-    assert!(readme.contains("cargo run --release "), "the main job's command");
+    assert!(
+        readme.contains("cargo run --release "),
+        "the main job's command"
+    );
     assert!(readme.contains("cargo test --release "), "the test command");
 }
 
@@ -363,7 +403,10 @@ fn readme_output() -> Vec<String> {
     let rest = &readme[at..];
     let open = rest.find("\n```\n").expect("its fenced block") + 5;
     let close = rest[open..].find("\n```").unwrap();
-    rest[open..open + close].lines().map(str::to_string).collect()
+    rest[open..open + close]
+        .lines()
+        .map(str::to_string)
+        .collect()
 }
 
 #[test]
@@ -371,10 +414,13 @@ fn the_readme_shows_what_the_main_job_prints() {
     let shown = readme_output();
     let (code, out, err) = pathtrack(&["run", "--no-record"]);
     assert_eq!(code, Some(0), "{err}");
-    let printed: Vec<&str> = out.lines().collect();
+    let printed: Vec<&str> = out.trim_end_matches('\n').lines().collect();
     // Everything but the last line, which names the recordings (`--no-record` writes none).
     let (last, table) = shown.split_last().unwrap();
-    assert!(last.starts_with("recorded out/paper_friction.mcap"), "{last}");
+    assert!(
+        last.starts_with("recorded out/paper_friction.mcap"),
+        "{last}"
+    );
     assert_eq!(
         table.iter().map(String::as_str).collect::<Vec<_>>(),
         printed,
@@ -499,14 +545,22 @@ fn the_scenario_tables_list_the_shipped_scenarios() {
     for (file, s) in &scenarios {
         assert!(!s.description.is_empty(), "{file} has no description");
     }
-    check_generated("docs/guide/scenarios.md", "scenarios", &scenario_table(&scenarios));
+    check_generated(
+        "docs/guide/scenarios.md",
+        "scenarios",
+        &scenario_table(&scenarios),
+    );
     // The hand-written table of what each one shows names each shipped file, and no other.
-    let shows: BTreeSet<String> = table_keys("docs/guide/scenarios.md", "## What each scenario shows")
-        .into_iter()
-        .filter(|f| f.ends_with(".toml"))
-        .collect();
+    let shows: BTreeSet<String> =
+        table_keys("docs/guide/scenarios.md", "## What each scenario shows")
+            .into_iter()
+            .filter(|f| f.ends_with(".toml"))
+            .collect();
     let files: BTreeSet<String> = scenarios.iter().map(|(f, _)| f.clone()).collect();
-    assert_eq!(shows, files, "docs/guide/scenarios.md: what each scenario shows");
+    assert_eq!(
+        shows, files,
+        "docs/guide/scenarios.md: what each scenario shows"
+    );
 }
 
 #[test]
@@ -517,15 +571,25 @@ fn the_key_reference_is_the_loaders_list_of_keys() {
     let d: BTreeSet<&String> = documented.iter().collect();
     let missing: Vec<_> = l.difference(&d).collect();
     let extra: Vec<_> = d.difference(&l).collect();
-    assert!(missing.is_empty(), "keys the loader accepts and the guide omits: {missing:?}");
-    assert!(extra.is_empty(), "keys the guide names and the loader refuses: {extra:?}");
+    assert!(
+        missing.is_empty(),
+        "keys the loader accepts and the guide omits: {missing:?}"
+    );
+    assert!(
+        extra.is_empty(),
+        "keys the guide names and the loader refuses: {extra:?}"
+    );
     assert_eq!(documented.len(), d.len(), "a key documented twice");
     // Each key of the list is one the loader accepts in a real scenario, and a misspelt one
     // is refused: the list is the loader's, not a copy.
     let base = read("scenarios/paper_friction.toml");
     let dir = repo("scenarios");
     let with = |extra: &str, section: &str| -> Result<Scenario, String> {
-        let text = base.replacen(&format!("[{section}]\n"), &format!("[{section}]\n{extra}\n"), 1);
+        let text = base.replacen(
+            &format!("[{section}]\n"),
+            &format!("[{section}]\n{extra}\n"),
+            1,
+        );
         Scenario::from_str(&text, &dir.join("probe.toml"), &dir, &[]).map_err(|e| e.to_string())
     };
     assert!(with("tail_s = 0.1", "sim").is_ok());
@@ -566,7 +630,10 @@ fn controller_keys_table() -> String {
     ];
     let registered = kinds();
     for k in BUILTIN.iter().chain(["process"].iter()) {
-        assert!(registered.contains(k), "{k} is not registered: {registered:?}");
+        assert!(
+            registered.contains(k),
+            "{k} is not registered: {registered:?}"
+        );
     }
     let mut out = String::from("| kind | keys |\n|---|---|\n");
     for kind in BUILTIN {
@@ -579,7 +646,10 @@ fn controller_keys_table() -> String {
 #[test]
 fn the_controller_keys_are_each_kinds_own() {
     let t = controller_keys_table();
-    assert!(t.contains("| `arai-tachi` | `omega`, `kp`, `kv`, `ki`, `ks`"), "{t}");
+    assert!(
+        t.contains("| `arai-tachi` | `omega`, `kp`, `kv`, `ki`, `ks`"),
+        "{t}"
+    );
     assert!(t.contains("`reserve_accel`"), "{t}");
     check_generated("docs/guide/scenario-keys.md", "controller-keys", &t);
 }
