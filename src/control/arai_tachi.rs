@@ -160,6 +160,8 @@ pub struct AraiTachi {
 }
 
 impl AraiTachi {
+    /// Builds the controller from what it may see ([`ControllerContext`]: its own model, the path,
+    /// the plan) with `gains`; `name` is the scenario's name for it.
     pub fn new(
         name: &str,
         ctx: &ControllerContext,

@@ -423,6 +423,8 @@ pub struct AraiTachiRobust {
 }
 
 impl AraiTachiRobust {
+    /// Builds the controller from what it may see ([`ControllerContext`]) with its parts and sizes
+    /// `opts`; `name` is the scenario's name for it.
     pub fn new(
         name: &str,
         ctx: &ControllerContext,

@@ -54,6 +54,8 @@ pub struct ComputedTorque {
 }
 
 impl ComputedTorque {
+    /// Builds the baseline from its context ([`ControllerContext`]) with `gains`; `name` is the
+    /// scenario's name for it.
     pub fn new(
         name: &str,
         ctx: &ControllerContext,

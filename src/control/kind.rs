@@ -21,6 +21,7 @@ pub struct ConfigError {
 }
 
 impl ConfigError {
+    /// An error on the table's `key` (the message says what is wrong with its value).
     pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
         ConfigError {
             key: key.into(),

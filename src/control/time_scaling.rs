@@ -85,6 +85,8 @@ pub struct TimeScaling {
 }
 
 impl TimeScaling {
+    /// Builds the baseline from its context ([`ControllerContext`]) with `gains`; `name` is the
+    /// scenario's name for it.
     pub fn new(
         name: &str,
         ctx: &ControllerContext,

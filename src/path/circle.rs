@@ -22,6 +22,8 @@ pub struct Circle {
 }
 
 impl Circle {
+    /// The circle of `center` and `radius` (m), from `start_angle` (rad), counter-clockwise if
+    /// `ccw`, for `laps` laps.
     pub fn new(center: [f64; 2], radius: f64, start_angle: f64, ccw: bool, laps: f64) -> Self {
         Circle {
             center,

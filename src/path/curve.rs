@@ -98,14 +98,18 @@ pub(crate) fn beyond_ends<F>(
 /// A curve in a parameter σ (from the first to the last break), smooth on each piece:
 /// `derivatives(σ)` gives `[c, c′, c″, c‴]`. `breaks` are the ends of its smooth pieces.
 pub trait ParamCurve: Send + Sync + std::fmt::Debug {
+    /// The ends of the smooth pieces in σ, ascending (the first and the last are the curve's ends).
     fn breaks(&self) -> &[f64];
     /// Whether `c‴` jumps at the interior breaks (a cubic spline's knots) rather than the
     /// breaks only cutting a smooth curve into pieces for the arc-length table.
     fn knotted(&self) -> bool {
         false
     }
+    /// `[c, c′, c″, c‴]` at σ (derivatives in σ).
     fn derivatives(&self, sigma: f64) -> [[f64; 2]; 4];
+    /// Whether the curve is closed (periodic in σ).
     fn closed(&self) -> bool;
+    /// A short description for tables.
     fn describe(&self) -> String;
 }
 
@@ -261,6 +265,7 @@ pub struct ArcLength<P: ParamCurve> {
 }
 
 impl<P: ParamCurve> ArcLength<P> {
+    /// The curve by arc length, through its table of `s(σ)`.
     pub fn new(curve: P) -> Self {
         let table = ArcTable::new(curve.breaks(), |x| {
             let d = curve.derivatives(x);
@@ -275,6 +280,7 @@ impl<P: ParamCurve> ArcLength<P> {
         self.table.sigma_at(s)
     }
 
+    /// The curve in its own parameter.
     pub fn inner(&self) -> &P {
         &self.curve
     }
@@ -372,6 +378,8 @@ pub struct Ellipse {
 }
 
 impl Ellipse {
+    /// The ellipse of `center`, `semi_axes = [a, b]` (m) turned by `rotation` (rad), from
+    /// `start_angle` (rad), counter-clockwise if `ccw`.
     pub fn new(
         center: [f64; 2],
         semi_axes: [f64; 2],
@@ -573,6 +581,8 @@ impl<const D: usize> SplineCoefficients<D> {
 pub struct CubicSpline(SplineCoefficients<2>);
 
 impl CubicSpline {
+    /// The cubic spline through `points` (m) by chord length: periodic if `closed`, natural ends
+    /// otherwise. Bad points are an error naming them.
     pub fn new(points: &[[f64; 2]], closed: bool) -> Result<Self, CurveError> {
         let spline = CubicSpline(SplineCoefficients::new(points, closed)?);
         if closed {

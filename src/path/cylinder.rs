@@ -21,6 +21,8 @@ pub struct Cylinder {
 }
 
 impl Cylinder {
+    /// The circle of `center` and `radius` (m) in the horizontal plane at `height` (m), from
+    /// `start_angle` (rad), counter-clockwise if `ccw`, for `laps` laps.
     pub fn new(
         center: [f64; 2],
         radius: f64,

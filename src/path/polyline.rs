@@ -79,6 +79,8 @@ pub struct BlendedPolyline {
 const MAX_TURN: f64 = std::f64::consts::PI - 1e-6;
 
 impl BlendedPolyline {
+    /// Straight segments through `points` (m) with each corner rounded by an arc of
+    /// `blend_radius` (m); closed if `closed`. A corner without room for its arc is an error naming it.
     pub fn new(points: &[[f64; 2]], blend_radius: f64, closed: bool) -> Result<Self, CurveError> {
         let pts = super::curve::checked_points(points, closed)?;
         if !(blend_radius.is_finite() && blend_radius > 0.0) {

@@ -74,6 +74,7 @@ impl TubeMap {
         })
     }
 
+    /// The curve the map is built about.
     pub fn curve(&self) -> &dyn Curve {
         self.curve.as_ref()
     }

@@ -50,6 +50,8 @@ fn norm(a: V3) -> f64 {
 pub struct CubicSpline3(SplineCoefficients<3>);
 
 impl CubicSpline3 {
+    /// The cubic spline through the 3-D `points` (m) by chord length: periodic if `closed`,
+    /// natural ends otherwise.
     pub fn new(points: &[V3], closed: bool) -> Result<Self, CurveError> {
         Ok(CubicSpline3(SplineCoefficients::new(points, closed)?))
     }
@@ -121,6 +123,8 @@ pub struct SpaceCurve {
 }
 
 impl SpaceCurve {
+    /// The spline by arc length, with its rotation-minimising frame (closed curves: turned back at
+    /// a constant rate so that the frame closes).
     pub fn new(spline: CubicSpline3) -> Result<Self, CurveError> {
         let table = ArcTable::new(&spline.0.knots, |x| {
             let d = spline.derivatives(x);
@@ -185,9 +189,11 @@ impl SpaceCurve {
         })
     }
 
+    /// The curve's length, m.
     pub fn length(&self) -> f64 {
         self.table.length()
     }
+    /// Whether the curve is closed.
     pub fn closed(&self) -> bool {
         self.spline.0.closed
     }
@@ -249,6 +255,7 @@ impl SpaceCurve {
         )
     }
 
+    /// A short description for tables.
     pub fn describe(&self) -> String {
         format!(
             "{} 3-D spline through {} points",
@@ -267,6 +274,7 @@ pub struct TubeMap3 {
 }
 
 impl TubeMap3 {
+    /// The tube map about `curve`, for `laps` laps of a closed curve (open curves: end to end).
     pub fn new(curve: Arc<SpaceCurve>, laps: f64) -> Self {
         let laps = if curve.closed() { laps } else { 1.0 };
         TubeMap3 {

@@ -18,6 +18,7 @@ pub struct PlanSummary {
 }
 
 impl PlanSummary {
+    /// The summary of `plan`.
     pub fn of(plan: &Plan) -> Self {
         let kind = |k| {
             serde_json::to_value(k)

@@ -23,6 +23,8 @@ pub struct AnalyticPlant {
 }
 
 impl AnalyticPlant {
+    /// The plant of `chain`, integrated by RK4 in `substeps` steps (at least 1) per
+    /// `control_period` (s).
     pub fn new(chain: Chain, control_period: f64, substeps: usize) -> Self {
         let n = chain.dof();
         AnalyticPlant {

@@ -50,14 +50,17 @@ impl PlantEvents {
         Ok(e)
     }
 
+    /// Whether there are no events.
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
 
+    /// How many events there are.
     pub fn len(&self) -> usize {
         self.len
     }
 
+    /// The events, in the order given.
     pub fn iter(&self) -> impl Iterator<Item = &PlantEvent> {
         self.list[..self.len].iter().flatten()
     }

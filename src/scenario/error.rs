@@ -13,6 +13,7 @@ pub struct ScenarioError {
 }
 
 impl ScenarioError {
+    /// An error in `file` at `field` (a dotted scenario key) with its `message`.
     pub fn new(
         file: &std::path::Path,
         field: impl Into<String>,

@@ -23,6 +23,7 @@ pub struct PathGeometry {
 }
 
 impl PathGeometry {
+    /// The polyline of `path` (planar paths at height `z`, m).
     pub fn new(path: &dyn PathMap, z: f64) -> Self {
         let count = ((path.length() * SEGMENTS_PER_METRE).ceil() as usize).clamp(512, 400_000);
         let points = path.polyline(count, z);

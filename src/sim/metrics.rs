@@ -19,6 +19,7 @@ pub enum Status {
 }
 
 impl Status {
+    /// The status as the tables and the JSON write it (`completed`, `stalled`, …).
     pub fn as_str(self) -> &'static str {
         match self {
             Status::Completed => "completed",

@@ -135,6 +135,7 @@ impl SweepGrid {
         self.axes.iter().map(|a| a.values.len()).product()
     }
 
+    /// Whether the grid has no points.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

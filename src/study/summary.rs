@@ -26,6 +26,7 @@ impl StatusCounts {
         }
     }
 
+    /// All the runs counted.
     pub fn total(&self) -> usize {
         self.completed + self.stalled + self.diverged + self.fault
     }

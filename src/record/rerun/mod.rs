@@ -194,13 +194,13 @@ impl RerunRecorder {
         self.log_legends();
     }
 
-    /// Sends the buffered data and the blueprint, flushes and closes the file. Called once;
-    /// later calls return `Ok`.
     /// Writes the finished file to `file` instead (an interrupted recording).
     pub fn retarget(&mut self, file: &Path) {
         self.stream.retarget(file);
     }
 
+    /// Sends the buffered data and the blueprint, flushes and closes the file. Called once;
+    /// later calls return `Ok`.
     pub fn finish(&mut self) -> Result<(), RecordError> {
         if self.run.is_some() {
             self.flush_run(None);
