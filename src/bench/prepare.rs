@@ -35,14 +35,20 @@ pub type ControllerHook = Arc<
 
 /// Everything a scenario's runs share, prepared once.
 pub struct Prepared {
+    /// The scenario.
     pub scenario: Scenario,
+    /// The controllers' URDF as read (`robot.urdf`).
     pub urdf: UrdfSource,
     /// The plant's own description as read (`plant.urdf`, or `robot.urdf`), before the locked
     /// joints and `[plant.mismatch]`, which each run applies ([`Prepared::plant_description`]).
     pub plant_urdf: UrdfSource,
+    /// The controllers' model of the arm (locked joints fixed).
     pub chain: Chain,
+    /// The path map.
     pub path: Arc<dyn PathMap>,
+    /// The time-optimal plan.
     pub plan: Arc<Plan>,
+    /// The desired path in the world, as the metrics measure against it.
     pub geometry: Arc<PathGeometry>,
     /// Height of the task plane for planar paths, m.
     pub z: f64,

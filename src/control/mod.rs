@@ -119,7 +119,9 @@ pub enum Phase {
 pub struct Internals {
     /// Path coordinate s, its rate, and the plan's ṡ_n(s).
     pub s: f64,
+    /// ṡ.
     pub sdot: f64,
+    /// The plan's ṡ_n(s).
     pub sdot_n: f64,
     /// λ = (s − s0)/(sf − s0).
     pub lambda: f64,
@@ -127,16 +129,21 @@ pub struct Internals {
     pub normal: [f64; 2],
     /// Wanted and realised normal accelerations `ẍ_c`, `ẍ_a`.
     pub xdd_c: [f64; 2],
+    /// `ẍ_a`.
     pub xdd_a: [f64; 2],
     /// The feasible path acceleration interval `[s̈_min, s̈_max]` at `ẍ_a`, `s̈_c` and `s̈_a`.
     pub sdd_min: f64,
+    /// `s̈_max`.
     pub sdd_max: f64,
+    /// `s̈_c`, the path acceleration wanted.
     pub sdd_c: f64,
+    /// `s̈_a`, the path acceleration realised.
     pub sdd_a: f64,
     /// Whether `ẍ_c` was infeasible and projected onto Ũ'.
     pub projected: bool,
     /// Ũ' for n = 2: the interval of feasible `ẍ` (both NaN for other controllers).
     pub u_prime: [f64; 2],
+    /// Tracking the plan, or regulating to the end (the terminal phase).
     pub phase: Phase,
     /// Reference s of the time-scaling baseline (NaN otherwise).
     pub s_ref: f64,

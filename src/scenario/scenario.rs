@@ -19,7 +19,9 @@ pub enum UrdfInput {
     File(PathBuf),
     /// Text built into the binary, with a name for messages.
     Builtin {
+        /// The name messages use.
         name: &'static str,
+        /// The URDF text.
         text: &'static str,
     },
 }
@@ -59,14 +61,19 @@ pub enum UrdfInput {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Scenario {
+    /// The scenario's `name` (default: the file name).
     pub name: String,
+    /// Its `description` (empty without one).
     pub description: String,
     /// The scenario file (for messages).
     pub file: PathBuf,
     /// The TOML text, recorded with every run.
     pub text: String,
+    /// `robot.urdf`: the controllers' model (and the plant's, without `plant.urdf`).
     pub urdf: UrdfInput,
+    /// `robot.tip`: the tip link (`None`: the chain's single leaf).
     pub tip: Option<String>,
+    /// `robot.ik_seed`: where inverse kinematics starts (picks the branch).
     pub ik_seed: Option<Vec<f64>>,
     /// `robot.locked_joints`: joints held at a value (rad or m), in file order; checked
     /// against the URDF when the scenario is prepared.
@@ -74,8 +81,11 @@ pub struct Scenario {
     /// `robot.package_paths` (resolved against the scenario's directory) and, first, any
     /// `--package-path NAME=DIR` of the command line: where `package://NAME/...` meshes are.
     pub package_paths: Vec<(String, PathBuf)>,
+    /// `[path]`: the desired path.
     pub path: PathSpec,
+    /// `[plan]`: the planner's options.
     pub plan: PlanOptions,
+    /// `[plant]`: friction, payload, physics step, the drive and its sensors, events.
     pub plant: PlantOptions,
     /// `plant.urdf`: the plant's own description (resolved relative to the scenario file);
     /// `None`: the plant is built from `robot.urdf` like the controllers' models.
@@ -84,10 +94,15 @@ pub struct Scenario {
     pub mismatch: Mismatch,
     /// Normal offset of the start point from the path (length n − 1), m.
     pub normal_offset: Vec<f64>,
+    /// `[sim]`: the loop's settings.
     pub sim: SimConfig,
+    /// `[disturbance]`: torque and sensor noise.
     pub disturbance: Disturbances,
+    /// The `[controller.<name>]` tables, in file order: each name and its parsed kind.
     pub controllers: Vec<(String, ControllerSpec)>,
+    /// The `[expect.<controller>]` bounds.
     pub expect: Vec<Expectation>,
+    /// `[montecarlo]`: the study's draws, if any.
     pub montecarlo: Option<MonteCarloSpec>,
 }
 

@@ -34,7 +34,9 @@ impl Status {
 /// engine's link pose, its distance to the desired path by parry3d point projection.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct Metrics {
+    /// The controller's name in the scenario.
     pub controller: String,
+    /// Its kind.
     pub kind: String,
     /// Largest distance of the tip from the desired path, m.
     #[serde(deserialize_with = "null_as_nan")]
@@ -69,6 +71,7 @@ pub struct Metrics {
     /// The normal error when the run ended, m.
     #[serde(deserialize_with = "null_as_nan", default = "nan")]
     pub final_normal_error_m: f64,
+    /// The plan's duration, s.
     #[serde(deserialize_with = "null_as_nan")]
     pub plan_duration_s: f64,
     /// Fraction of control periods with a joint's applied torque at its limit.
@@ -93,10 +96,13 @@ pub struct Metrics {
     /// Distance of the tip from the path's end point when the run ended, m.
     #[serde(deserialize_with = "null_as_nan")]
     pub end_error_m: f64,
+    /// How the run ended.
     pub status: Status,
+    /// Why it ended so, in words.
     pub reason: String,
-    /// Control periods simulated and the simulated time, s.
+    /// Control periods simulated.
     pub periods: usize,
+    /// The simulated time, s.
     #[serde(deserialize_with = "null_as_nan")]
     pub sim_time_s: f64,
 }

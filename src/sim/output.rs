@@ -13,13 +13,17 @@ use crate::plan::{Plan, PlanSummary};
 /// The result of a scenario: its plan and one set of metrics per controller.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct ScenarioResult {
+    /// The scenario's name.
     pub scenario: String,
+    /// Its plan, summarised.
     pub plan: PlanSummary,
+    /// One set of metrics per controller, in the scenario's order.
     pub runs: Vec<Metrics>,
 }
 
 /// What a recording knows about the scenario before the runs.
 pub struct ScenarioInfo<'a> {
+    /// The scenario's name.
     pub name: &'a str,
     /// The scenario's TOML text.
     pub text: &'a str,
@@ -31,9 +35,13 @@ pub struct ScenarioInfo<'a> {
     pub plant_differs: bool,
     /// Where `package://NAME/...` mesh files are: (NAME, directory), for drawing the arm.
     pub package_paths: &'a [(String, std::path::PathBuf)],
+    /// The controllers' model of the arm.
     pub chain: &'a Chain,
+    /// The path map.
     pub path: &'a dyn PathMap,
+    /// The desired path in the world, as the metrics measure against it.
     pub geometry: &'a PathGeometry,
+    /// The time-optimal plan.
     pub plan: &'a Plan,
 }
 
@@ -43,11 +51,15 @@ pub struct StepRecord<'a> {
     pub t: f64,
     /// Joint state as the controller measured it.
     pub q: &'a [f64],
+    /// Joint velocities as the controller measured them.
     pub qd: &'a [f64],
     /// Commanded and applied torque, N·m, and the limits.
     pub tau_cmd: &'a [f64],
+    /// The torque the plant applied (clamped).
     pub tau_applied: &'a [f64],
+    /// The effort limits.
     pub limits: &'a [f64],
+    /// Whether each joint's applied torque is at its limit.
     pub saturated: &'a [bool],
     /// Plant tip position, m.
     pub tip: [f64; 3],
@@ -55,6 +67,7 @@ pub struct StepRecord<'a> {
     pub normal_error: f64,
     /// Plant-side progress.
     pub lambda: f64,
+    /// What the controller reported of its own state ([`Internals`]).
     pub internals: &'a Internals,
     /// How far the torque the controller returned this period is beyond a limit, relative
     /// (measured by the loop, before any clamp).
