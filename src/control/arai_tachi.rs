@@ -277,7 +277,7 @@ impl Controller for AraiTachi {
             self.phase = Phase::Terminal;
         }
         let sdd_c = match self.phase {
-            // Eq. 16's ṡ² feedback on the signed square ṡ|ṡ| (method §6, "sign of ṡ").
+            // Eq. 22's ṡ² feedback on the signed square ṡ|ṡ| (method §6, "sign of ṡ").
             Phase::Tracking => sdd_n + g.ks * (x_n - sd * sd.abs()),
             Phase::Terminal => g.terminal_sdd(self.brake, (s, sd), sf, self.s_integral),
         };
