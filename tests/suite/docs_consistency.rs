@@ -619,6 +619,18 @@ fn kind_keys(kind: &str) -> Vec<String> {
         .collect()
 }
 
+/// Whether `kind` accepts `key` with some ordinary value (a fraction, a small length, a flag,
+/// a count, a gain): a key its parser reads only to refuse it (`ks` of `computed-torque`)
+/// takes none.
+fn accepts(kind: &str, key: &str) -> bool {
+    ["0.5", "1.0e-4", "true", "8", "1.0"].iter().any(|v| {
+        let omega = if key == "omega" { "" } else { "omega = 30.0\n" };
+        let table: toml::Table =
+            toml::from_str(&format!("kind = \"{kind}\"\n{omega}{key} = {v}\n")).unwrap();
+        ControllerSpec::parse("probe", &table, Path::new(".")).is_ok()
+    })
+}
+
 fn controller_keys_table() -> String {
     // The built-in kinds (other tests of this binary register kinds of their own).
     const BUILTIN: [&str; 5] = [
@@ -635,10 +647,24 @@ fn controller_keys_table() -> String {
             "{k} is not registered: {registered:?}"
         );
     }
-    let mut out = String::from("| kind | keys |\n|---|---|\n");
+    let mut out = String::from("| kind | keys | refused with a reason |\n|---|---|---|\n");
+    let code = |keys: &[&String]| -> String {
+        let v: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+        if v.is_empty() {
+            "-".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
     for kind in BUILTIN {
-        let keys: Vec<String> = kind_keys(kind).iter().map(|k| format!("`{k}`")).collect();
-        out.push_str(&format!("| `{kind}` | {} |\n", keys.join(", ")));
+        let read = kind_keys(kind);
+        let (ok, refused): (Vec<&String>, Vec<&String>) =
+            read.iter().partition(|k| accepts(kind, k));
+        out.push_str(&format!(
+            "| `{kind}` | {} | {} |\n",
+            code(&ok),
+            code(&refused)
+        ));
     }
     out
 }
