@@ -2,7 +2,7 @@
 # Regenerates the documentation's generated tables from the code: the scenario table of
 # docs/guide/scenarios.md (each shipped scenario's own `description`, controllers and bounds),
 # the controller keys of docs/guide/scenario-keys.md (each kind's parser) and the limits of
-# docs/guide/commands.md (the loader's constants, `scenario::limits()`). The same test that
+# docs/guide/commands.md (the loader's constants, `cli::limits()`). The same test that
 # writes them here fails without this when they are stale
 # (tests/suite/docs_consistency.rs). The README's printed output is checked by that test too;
 # paste `cargo run --release -- run --no-record` into it by hand when it changes.

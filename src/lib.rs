@@ -51,7 +51,7 @@
 //!
 //! | Module | What a user finds there |
 //! |---|---|
-//! | [`scenario`] | [`scenario::Scenario`] (a TOML scenario, loaded and validated), its sections' types ([`scenario::PathSpec`], [`scenario::UrdfInput`], [`scenario::Expectation`], [`scenario::MonteCarloSpec`]), [`scenario::ScenarioError`], and what the loader accepts: [`scenario::keys`], [`scenario::limits`] |
+//! | [`scenario`] | [`scenario::Scenario`] (a TOML scenario, loaded and validated), its sections' types ([`scenario::PathSpec`], [`scenario::UrdfInput`], [`scenario::Expectation`], [`scenario::MonteCarloSpec`]), [`scenario::ScenarioError`], and the keys the loader accepts ([`scenario::keys`]) |
 //! | [`bench`](mod@bench) | [`bench::prepare`] → [`bench::Prepared`] (model, path, plan: once), [`bench::Prepared::run_controller`], [`bench::run_scenario`], and [`bench::check`] (the `[expect]` bounds: [`bench::check::evaluate`], [`bench::check::check_run`]) |
 //! | [`study`] | [`study::check_prepared`] (`pathtrack check` as a call), sweeps and Monte Carlo studies ([`study::run_sweep`], [`study::run_montecarlo`], [`study::StudyFile`]) |
 //! | [`control`] | the [`control::Controller`] trait, its [`control::ControllerContext`] and [`control::Internals`]; the built-in controllers and their gains ([`control::AraiTachi`], [`control::AraiTachiRobust`], [`control::ComputedTorque`], [`control::TimeScaling`]); a kind of your own ([`control::ControllerKind`], [`control::register`]); a controller in another process ([`control::ProcessController`]) |
@@ -59,7 +59,7 @@
 //! | [`sim`] | the closed loop ([`sim::simulate`], [`sim::SimConfig`]) and its results: [`sim::Metrics`], [`sim::Status`], [`sim::ScenarioResult`] |
 //! | [`record`] | the [`record::Recorder`] trait and what it is given ([`record::StepRecord`], [`record::ScenarioInfo`]), [`record::NullRecorder`], and the file writers ([`record::FileRecorder`]: MCAP and Rerun) |
 //! | [`plant`] | the physics side: [`plant::Plant`], [`plant::RapierPlant`], [`plant::AnalyticPlant`], [`plant::DrivenPlant`] and [`plant::PlantOptions`] |
-//! | [`cli`] | [`cli::main`]: every `pathtrack` command, for a binary of your own |
+//! | [`cli`] | [`cli::main`]: every `pathtrack` command, for a binary of your own; [`cli::limits`], the limits on one invocation's work |
 //!
 //! The option structs a user fills in ([`plant::PlantOptions`], [`plant::DriveOptions`],
 //! [`sim::SimConfig`], [`sim::Disturbances`], [`record::RecordOptions`], the gains) are

@@ -15,7 +15,10 @@ mod study_out;
 mod sweep_cmd;
 mod table;
 
-// The limits of the study commands, for the documented limits (`scenario::limits`).
+mod limits;
+
+pub use limits::{limits, limits_table, Limit};
+// The limits of the study commands, for the documented limits ([`limits`]).
 pub(crate) use study_out::{MAX_STUDY_POINTS, MAX_THREADS};
 pub(crate) use sweep_cmd::MAX_SWEEP_COMBINATIONS;
 

@@ -28,7 +28,7 @@ pub use kind::{BuildError, ConfigError, ControllerKind, ControllerTable};
 pub use process::{ProcessConfig, ProcessController};
 pub use registry::{kinds, register, ControllerSpec};
 pub use time_scaling::{TimeScaling, TimeScalingGains};
-// The limits of the controller keys and the process port, for `scenario::limits`.
+// The limits of the controller keys and the process port, for `cli::limits`.
 pub(crate) use builtin_kinds::MAX_OMEGA;
 pub(crate) use process::{MAX_LINE_BYTES, MAX_QUEUED_LINES, MIN_TIMEOUT_S};
 

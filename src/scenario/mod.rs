@@ -13,7 +13,6 @@ mod error;
 mod expect;
 mod initial;
 mod keys;
-mod limits;
 mod mismatch_keys;
 mod montecarlo;
 mod overrides;
@@ -31,11 +30,14 @@ pub use drive_keys::DriveRanges;
 pub use error::ScenarioError;
 pub use expect::{Bound, Expectation};
 pub use keys::keys;
-pub use limits::{limits, limits_table, Limit};
+// The loader's limits, for the documented table (`cli::limits`).
+pub(crate) use montecarlo::MAX_MONTECARLO_RUNS;
 pub use montecarlo::{MonteCarloSpec, Range};
 pub use path::PathSpec;
+pub(crate) use path::{MAX_CURVE_POINTS, MAX_LAPS, MAX_POINTS_FILE, MIN_SEGMENT_M};
 pub use scenario::{Scenario, UrdfInput};
 pub use sim::longest_run;
+pub(crate) use sim::{MAX_CONTROL_PERIODS, MAX_PHYSICS_SUBSTEPS, MAX_TIME};
 
 // The validation's limits and helpers the study and the command line share.
 pub(crate) use expect::percentile_of;

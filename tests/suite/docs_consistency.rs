@@ -14,8 +14,9 @@ use std::collections::{BTreeMap, BTreeSet, VecDeque};
 use std::path::{Path, PathBuf};
 
 use crate::common::{pathtrack, repo};
+use pathtrack::cli::limits_table;
 use pathtrack::control::{kinds, ControllerSpec};
-use pathtrack::scenario::{keys, limits_table, Bound, Scenario};
+use pathtrack::scenario::{keys, Bound, Scenario};
 
 /// Every text file of the repository a reader may open (the vendored engine and build output
 /// aside), relative to the repository.
