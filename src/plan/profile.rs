@@ -34,16 +34,20 @@ impl SwitchKind {
 /// A switching point of the profile.
 #[derive(Debug, Clone, Serialize)]
 pub struct SwitchPoint {
+    /// Where, in path coordinate s.
     pub s: f64,
+    /// What happens there.
     pub kind: SwitchKind,
 }
 
 /// A zero-inertia (dynamic singular) point: `a_i(s) = 0`.
 #[derive(Debug, Clone, Serialize)]
 pub struct SingularPoint {
+    /// Where, in path coordinate s.
     pub s: f64,
     /// Joint index and name.
     pub joint: usize,
+    /// The joint's URDF name.
     pub joint_name: String,
     /// `ṡ_max` of the velocity curve there, rad/s (or m/s for a segment).
     pub mvc_sdot: f64,
@@ -72,8 +76,9 @@ pub struct Plan {
     pub s: Vec<f64>,
     /// `x = ṡ_n²` at the nodes.
     pub x: Vec<f64>,
-    /// `s̈_n` at the start and end of each interval.
+    /// `s̈_n` at the start of each interval.
     pub u_start: Vec<f64>,
+    /// `s̈_n` at the end of each interval.
     pub u_end: Vec<f64>,
     /// Per interval: `[0, 0]` where `x` is the quadratic above; else the rate `J = 2
     /// ∂s̈/∂(ṡ²)` of its boundary layer at its start and end, 1/m.
@@ -86,7 +91,9 @@ pub struct Plan {
     pub theta: Vec<[f64; MAX_DOF]>,
     /// Duration of the rest-to-rest motion, s.
     pub duration: f64,
+    /// Where acceleration and deceleration arcs meet.
     pub switching_points: Vec<SwitchPoint>,
+    /// The zero-inertia points on the path (method §3).
     pub singular_points: Vec<SingularPoint>,
     /// Largest torque excess over the planning limits, relative to each limit, found by
     /// replaying the plan at ten times its resolution (see [`verify`](super::verify)).

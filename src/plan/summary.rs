@@ -8,12 +8,20 @@ use super::{Plan, SingularPoint, SwitchPoint};
 /// The plan as reported with a run.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct PlanSummary {
+    /// The plan's duration, s.
     pub duration_s: f64,
+    /// The fraction of each limit it was planned with (`plan.torque_margin`).
     pub torque_margin: f64,
+    /// Its grid's intervals (uniform, or the adaptive default's result).
     pub resolution: usize,
+    /// Its nodes: the grid with the exact nodes the planner inserts (zero-inertia points,
+    /// curvature breaks, the crossings of its arcs).
     pub nodes: usize,
+    /// The largest torque excess its verification replay found, relative to the limit.
     pub max_torque_excess: f64,
+    /// Each switching point: s and its kind.
     pub switching_points: Vec<(f64, String)>,
+    /// Each zero-inertia point: s and the joint's name.
     pub singular_points: Vec<(f64, String)>,
 }
 

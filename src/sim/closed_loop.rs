@@ -74,8 +74,9 @@ impl Default for SimConfig {
 pub struct Disturbances {
     /// White noise added to each commanded torque before the plant clamps it, N·m (std).
     pub torque_noise_std: f64,
-    /// White noise on the measured joint positions (rad) and velocities (rad/s) (std).
+    /// White noise on the measured joint positions, rad (std).
     pub sensor_noise_q_std: f64,
+    /// White noise on the measured joint velocities, rad/s (std).
     pub sensor_noise_qd_std: f64,
     /// Seed of the noise.
     pub seed: u64,
@@ -85,15 +86,21 @@ pub struct Disturbances {
 /// metrics measure against, the plan's duration (for the time ratio), the start state, the
 /// loop settings and the disturbances. The loop's output goes to a [`Recorder`], apart.
 pub struct SimInput<'a> {
+    /// The plant the run drives (fresh for each run).
     pub plant: &'a mut dyn Plant,
+    /// The controller under test.
     pub controller: &'a mut dyn Controller,
+    /// The desired path the metrics measure against.
     pub geometry: &'a PathGeometry,
     /// The plan's duration, s.
     pub plan_duration: f64,
-    /// Joint positions and velocities at the start.
+    /// Joint positions at the start.
     pub q0: &'a [f64],
+    /// Joint velocities at the start.
     pub qd0: &'a [f64],
+    /// The loop's settings.
     pub config: &'a SimConfig,
+    /// Torque and sensor noise.
     pub disturbances: &'a Disturbances,
 }
 
