@@ -15,6 +15,13 @@ mod study_out;
 mod sweep_cmd;
 mod table;
 
+mod limits;
+
+pub use limits::{limits, limits_table, Limit};
+// The limits of the study commands, for the documented limits ([`limits`]).
+pub(crate) use study_out::{MAX_STUDY_POINTS, MAX_THREADS};
+pub(crate) use sweep_cmd::MAX_SWEEP_COMBINATIONS;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -164,6 +164,8 @@ pub struct AraiTachi {
 }
 
 impl AraiTachi {
+    /// Builds the controller from what it may see ([`ControllerContext`]: its own model, the path,
+    /// the plan) with `gains`; `name` is the scenario's name for it.
     pub fn new(
         name: &str,
         ctx: &ControllerContext,
@@ -282,7 +284,7 @@ impl Controller for AraiTachi {
             self.phase = Phase::Terminal;
         }
         let sdd_c = match self.phase {
-            // Eq. 16's ṡ² feedback on the signed square ṡ|ṡ| (method §6, "sign of ṡ").
+            // Eq. 22's ṡ² feedback on the signed square ṡ|ṡ| (method §6, "sign of ṡ").
             Phase::Tracking => sdd_n + g.ks * (x_n - sd * sd.abs()),
             Phase::Terminal => g.terminal_sdd(self.brake, (s, sd), sf, self.s_integral),
         };

@@ -28,6 +28,9 @@ pub use kind::{BuildError, ConfigError, ControllerKind, ControllerTable};
 pub use process::{ProcessConfig, ProcessController};
 pub use registry::{kinds, register, ControllerSpec};
 pub use time_scaling::{TimeScaling, TimeScalingGains};
+// The limits of the controller keys and the process port, for `cli::limits`.
+pub(crate) use builtin_kinds::MAX_OMEGA;
+pub(crate) use process::{MAX_LINE_BYTES, MAX_QUEUED_LINES, MIN_TIMEOUT_S};
 
 use std::sync::Arc;
 
@@ -116,7 +119,9 @@ pub enum Phase {
 pub struct Internals {
     /// Path coordinate s, its rate, and the plan's ṡ_n(s).
     pub s: f64,
+    /// ṡ.
     pub sdot: f64,
+    /// The plan's ṡ_n(s).
     pub sdot_n: f64,
     /// λ = (s − s0)/(sf − s0).
     pub lambda: f64,
@@ -124,16 +129,21 @@ pub struct Internals {
     pub normal: [f64; 2],
     /// Wanted and realised normal accelerations `ẍ_c`, `ẍ_a`.
     pub xdd_c: [f64; 2],
+    /// `ẍ_a`.
     pub xdd_a: [f64; 2],
     /// The feasible path acceleration interval `[s̈_min, s̈_max]` at `ẍ_a`, `s̈_c` and `s̈_a`.
     pub sdd_min: f64,
+    /// `s̈_max`.
     pub sdd_max: f64,
+    /// `s̈_c`, the path acceleration wanted.
     pub sdd_c: f64,
+    /// `s̈_a`, the path acceleration realised.
     pub sdd_a: f64,
     /// Whether `ẍ_c` was infeasible and projected onto Ũ'.
     pub projected: bool,
     /// Ũ' for n = 2: the interval of feasible `ẍ` (both NaN for other controllers).
     pub u_prime: [f64; 2],
+    /// Tracking the plan, or regulating to the end (the terminal phase).
     pub phase: Phase,
     /// Reference s of the time-scaling baseline (NaN otherwise).
     pub s_ref: f64,
@@ -169,6 +179,40 @@ pub enum ControlError {
 ///
 /// The loop calls [`Controller::reset`] once before the first period of a run, then
 /// [`Controller::step`] every `control_period` with `t = k · control_period`.
+///
+/// A controller of your own, run through the bench's loop and plant
+/// ([`crate::bench::Prepared::run_controller`]; more in `docs/custom-controllers.md`): here a
+/// joint-space PD that holds the arm where it started, which never reaches the end of the path.
+///
+/// ```
+/// use pathtrack::control::{ControlError, Controller, Internals};
+/// use pathtrack::record::NullRecorder;
+/// use pathtrack::sim::Status;
+///
+/// struct Hold { start: Option<Vec<f64>> }
+///
+/// impl Controller for Hold {
+///     fn name(&self) -> &str { "hold" }
+///     fn kind(&self) -> &'static str { "hold" }
+///     fn reset(&mut self) { self.start = None; }
+///     fn step(&mut self, _t: f64, q: &[f64], qd: &[f64], tau: &mut [f64], _: &mut Internals)
+///         -> Result<(), ControlError> {
+///         let start = self.start.get_or_insert_with(|| q.to_vec());
+///         for i in 0..q.len() {
+///             tau[i] = 50.0 * (start[i] - q[i]) - 5.0 * qd[i]; // the actuator clamps it
+///         }
+///         Ok(())
+///     }
+/// }
+///
+/// let scenario = pathtrack::scenario::Scenario::load("scenarios/paper_nominal.toml")?;
+/// let prep = pathtrack::bench::prepare(&scenario)?;
+/// let m = prep.run_controller(Box::new(Hold { start: None }), &mut NullRecorder)?;
+/// assert_eq!(m.controller, "hold");
+/// assert_eq!(m.status, Status::Stalled); // it never moves along the path
+/// assert!(m.final_lambda < 0.01);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub trait Controller: Send {
     /// The name the scenario gave it.
     fn name(&self) -> &str;

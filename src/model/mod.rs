@@ -14,6 +14,7 @@ mod urdf;
 pub use chain::{Body, Chain, Joint, JointKind, SingularMass, Tip, GRAVITY, SINGULAR_MASS};
 pub use data::ModelData;
 pub use error::ModelError;
+pub(crate) use urdf::MAX_XML_DEPTH;
 pub use urdf::{LockError, UrdfSource, ENGINE_RANGE, WORLD_LINK};
 
 /// Most joints a controlled and planned chain may have: the path maps have n ≤ 3, and the

@@ -12,6 +12,7 @@ mod drive_keys;
 mod error;
 mod expect;
 mod initial;
+mod keys;
 mod mismatch_keys;
 mod montecarlo;
 mod overrides;
@@ -28,10 +29,15 @@ pub(crate) use controllers::ControllerSpec;
 pub use drive_keys::DriveRanges;
 pub use error::ScenarioError;
 pub use expect::{Bound, Expectation};
+pub use keys::keys;
+// The loader's limits, for the documented table (`cli::limits`).
+pub(crate) use montecarlo::MAX_MONTECARLO_RUNS;
 pub use montecarlo::{MonteCarloSpec, Range};
 pub use path::PathSpec;
+pub(crate) use path::{MAX_CURVE_POINTS, MAX_LAPS, MAX_POINTS_FILE, MIN_SEGMENT_M};
 pub use scenario::{Scenario, UrdfInput};
 pub use sim::longest_run;
+pub(crate) use sim::{MAX_CONTROL_PERIODS, MAX_PHYSICS_SUBSTEPS, MAX_TIME};
 
 // The validation's limits and helpers the study and the command line share.
 pub(crate) use expect::percentile_of;

@@ -19,22 +19,61 @@ pub enum UrdfInput {
     File(PathBuf),
     /// Text built into the binary, with a name for messages.
     Builtin {
+        /// The name messages use.
         name: &'static str,
+        /// The URDF text.
         text: &'static str,
     },
 }
 
-/// A validated scenario.
+/// A validated scenario: every value of the TOML file checked once, at load
+/// ([`Scenario::load`], [`Scenario::from_str`]), with an error naming the file, the field and
+/// the value. The keys: `docs/guide/scenario-keys.md` ([`crate::scenario::keys`]).
+///
+/// ```
+/// use std::path::Path;
+/// use pathtrack::scenario::Scenario;
+///
+/// let text = r#"
+/// [robot]
+/// urdf = "models/scara.urdf"
+/// ik_seed = [0.0, 1.5]
+/// [path]
+/// type = "circle"
+/// center = [0.0, 0.4]
+/// radius = 0.1
+/// [controller.arai-tachi]
+/// omega = 60.0
+/// ks = 20.0
+/// [expect.arai-tachi]
+/// max_normal_error_m = 1.0e-3
+/// "#;
+/// let s = Scenario::from_str(text, Path::new("mine.toml"), Path::new("."), &[])?;
+/// assert_eq!(s.name, "mine"); // default: the file name
+/// assert_eq!(s.controllers[0].0, "arai-tachi");
+/// assert_eq!(s.expect.len(), 1);
+///
+/// // An unknown key is an error that names it.
+/// let typo = text.replace("radius =", "radius_m =");
+/// let err = Scenario::from_str(&typo, Path::new("mine.toml"), Path::new("."), &[]).unwrap_err();
+/// assert!(err.to_string().contains("radius_m"), "{err}");
+/// # Ok::<(), pathtrack::scenario::ScenarioError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Scenario {
+    /// The scenario's `name` (default: the file name).
     pub name: String,
+    /// Its `description` (empty without one).
     pub description: String,
     /// The scenario file (for messages).
     pub file: PathBuf,
     /// The TOML text, recorded with every run.
     pub text: String,
+    /// `robot.urdf`: the controllers' model (and the plant's, without `plant.urdf`).
     pub urdf: UrdfInput,
+    /// `robot.tip`: the tip link (`None`: the chain's single leaf).
     pub tip: Option<String>,
+    /// `robot.ik_seed`: where inverse kinematics starts (picks the branch).
     pub ik_seed: Option<Vec<f64>>,
     /// `robot.locked_joints`: joints held at a value (rad or m), in file order; checked
     /// against the URDF when the scenario is prepared.
@@ -42,8 +81,11 @@ pub struct Scenario {
     /// `robot.package_paths` (resolved against the scenario's directory) and, first, any
     /// `--package-path NAME=DIR` of the command line: where `package://NAME/...` meshes are.
     pub package_paths: Vec<(String, PathBuf)>,
+    /// `[path]`: the desired path.
     pub path: PathSpec,
+    /// `[plan]`: the planner's options.
     pub plan: PlanOptions,
+    /// `[plant]`: friction, payload, physics step, the drive and its sensors, events.
     pub plant: PlantOptions,
     /// `plant.urdf`: the plant's own description (resolved relative to the scenario file);
     /// `None`: the plant is built from `robot.urdf` like the controllers' models.
@@ -52,10 +94,15 @@ pub struct Scenario {
     pub mismatch: Mismatch,
     /// Normal offset of the start point from the path (length n − 1), m.
     pub normal_offset: Vec<f64>,
+    /// `[sim]`: the loop's settings.
     pub sim: SimConfig,
+    /// `[disturbance]`: torque and sensor noise.
     pub disturbance: Disturbances,
+    /// The `[controller.<name>]` tables, in file order: each name and its parsed kind.
     pub controllers: Vec<(String, ControllerSpec)>,
+    /// The `[expect.<controller>]` bounds.
     pub expect: Vec<Expectation>,
+    /// `[montecarlo]`: the study's draws, if any.
     pub montecarlo: Option<MonteCarloSpec>,
 }
 

@@ -13,13 +13,17 @@ use crate::plan::{Plan, PlanSummary};
 /// The result of a scenario: its plan and one set of metrics per controller.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
 pub struct ScenarioResult {
+    /// The scenario's name.
     pub scenario: String,
+    /// Its plan, summarised.
     pub plan: PlanSummary,
+    /// One set of metrics per controller, in the scenario's order.
     pub runs: Vec<Metrics>,
 }
 
 /// What a recording knows about the scenario before the runs.
 pub struct ScenarioInfo<'a> {
+    /// The scenario's name.
     pub name: &'a str,
     /// The scenario's TOML text.
     pub text: &'a str,
@@ -31,9 +35,13 @@ pub struct ScenarioInfo<'a> {
     pub plant_differs: bool,
     /// Where `package://NAME/...` mesh files are: (NAME, directory), for drawing the arm.
     pub package_paths: &'a [(String, std::path::PathBuf)],
+    /// The controllers' model of the arm.
     pub chain: &'a Chain,
+    /// The path map.
     pub path: &'a dyn PathMap,
+    /// The desired path in the world, as the metrics measure against it.
     pub geometry: &'a PathGeometry,
+    /// The time-optimal plan.
     pub plan: &'a Plan,
 }
 
@@ -43,11 +51,15 @@ pub struct StepRecord<'a> {
     pub t: f64,
     /// Joint state as the controller measured it.
     pub q: &'a [f64],
+    /// Joint velocities as the controller measured them.
     pub qd: &'a [f64],
     /// Commanded and applied torque, N·m, and the limits.
     pub tau_cmd: &'a [f64],
+    /// The torque the plant applied (clamped).
     pub tau_applied: &'a [f64],
+    /// The effort limits.
     pub limits: &'a [f64],
+    /// Whether each joint's applied torque is at its limit.
     pub saturated: &'a [bool],
     /// Plant tip position, m.
     pub tip: [f64; 3],
@@ -55,6 +67,7 @@ pub struct StepRecord<'a> {
     pub normal_error: f64,
     /// Plant-side progress.
     pub lambda: f64,
+    /// What the controller reported of its own state ([`Internals`]).
     pub internals: &'a Internals,
     /// How far the torque the controller returned this period is beyond a limit, relative
     /// (measured by the loop, before any clamp).
@@ -64,7 +77,36 @@ pub struct StepRecord<'a> {
     pub link_poses: &'a [([f64; 3], [f64; 4])],
 }
 
-/// Receives a run as it happens.
+/// Receives a run as it happens: the bench calls it for every scenario, run and control period
+/// (the file writers, [`crate::record::FileRecorder`], are recorders; so is a user's own).
+///
+/// ```
+/// use pathtrack::record::{Recorder, StepRecord};
+/// use pathtrack::sim::Metrics;
+///
+/// /// Counts the periods of each run and keeps the largest normal error it was shown.
+/// #[derive(Default)]
+/// struct Peak { periods: usize, worst: f64 }
+///
+/// impl Recorder for Peak {
+///     fn begin_run(&mut self, _controller: &str, _kind: &str) {}
+///     fn step(&mut self, r: &StepRecord) {
+///         self.periods += 1;
+///         self.worst = self.worst.max(r.normal_error);
+///     }
+///     fn end_run(&mut self, _metrics: &Metrics) {}
+/// }
+///
+/// let scenario = pathtrack::scenario::Scenario::load("scenarios/paper_nominal.toml")?;
+/// let prep = pathtrack::bench::prepare(&scenario)?;
+/// let mut peak = Peak::default();
+/// let result = prep.run_all(&mut peak)?;
+/// assert!(peak.periods > 900); // about a second at 1 ms per controller run
+/// // What it saw is what the metrics say: the same steps, the same largest error.
+/// let worst = result.runs.iter().map(|m| m.max_normal_error_m).fold(0.0, f64::max);
+/// assert_eq!(peak.worst, worst);
+/// # Ok::<(), pathtrack::scenario::ScenarioError>(())
+/// ```
 pub trait Recorder {
     /// Before the runs of a scenario.
     fn begin_scenario(&mut self, _info: &ScenarioInfo) {}
