@@ -18,38 +18,26 @@ use pathtrack::cli::limits_table;
 use pathtrack::control::{kinds, ControllerSpec};
 use pathtrack::scenario::{keys, Bound, Scenario};
 
-/// Every text file of the repository a reader may open (the vendored engine and build output
-/// aside), relative to the repository.
+/// Every text file of the repository a reader may open, relative to the repository: the
+/// whole tree but build output (`target/`, `out/`), version control and hidden folders (`.ci/`
+/// aside), caches, and the vendored engine (its `PATCHES.md` aside).
 fn tracked_text_files() -> Vec<PathBuf> {
-    const ROOTS: [&str; 9] = [
-        "src",
-        "tests",
-        "docs",
-        "scenarios",
-        "models",
-        "examples",
-        "benches",
-        "scripts",
-        ".ci",
-    ];
-    const TOP: [&str; 4] = [
-        "README.md",
-        "CHANGELOG.md",
-        "Cargo.toml",
-        "vendor/rapier3d/PATCHES.md",
-    ];
-    let mut out: Vec<PathBuf> = TOP.iter().map(PathBuf::from).collect();
-    let mut stack: Vec<PathBuf> = ROOTS.iter().map(PathBuf::from).collect();
+    const SKIP: [&str; 5] = ["target", "out", "vendor", "__pycache__", "node_modules"];
+    let mut out = vec![PathBuf::from("vendor/rapier3d/PATCHES.md")];
+    let mut stack = vec![PathBuf::new()];
     while let Some(rel) = stack.pop() {
-        let abs = repo(&rel.to_string_lossy());
-        let Ok(entries) = std::fs::read_dir(&abs) else {
+        let Ok(entries) = std::fs::read_dir(repo(&rel.to_string_lossy())) else {
             continue;
         };
         for e in entries.flatten() {
-            let r = rel.join(e.file_name());
-            let ft = e.file_type().unwrap();
+            let name = e.file_name().to_string_lossy().into_owned();
+            let r = rel.join(&name);
+            let Ok(ft) = e.file_type() else { continue };
             if ft.is_dir() {
-                stack.push(r);
+                let hidden = name.starts_with('.') && name != ".ci";
+                if !hidden && !SKIP.contains(&name.as_str()) {
+                    stack.push(r);
+                }
             } else if ft.is_file() {
                 out.push(r);
             }
