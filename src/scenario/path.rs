@@ -25,53 +25,86 @@ use crate::path::{Circle, Cylinder, PathMap, Segment, TubeMap};
 /// The path of a scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PathSpec {
+    /// The paper's circle, in polar coordinates about its centre (method §1).
     Circle {
+        /// `path.center`, m.
         center: [f64; 2],
+        /// `path.radius`, m.
         radius: f64,
+        /// `path.start_angle`, rad.
         start_angle: f64,
+        /// Counter-clockwise (`path.direction = "ccw"`, the default).
         ccw: bool,
+        /// `path.laps` (closed paths).
         laps: f64,
     },
+    /// A straight segment, in its own Cartesian frame (s in m).
     Segment {
+        /// `path.start`, m.
         start: [f64; 2],
+        /// `path.end`, m.
         end: [f64; 2],
     },
+    /// A circle in a horizontal plane at a height, in cylindrical coordinates (n = 3, method §1).
     Cylinder {
+        /// `path.center`, m.
         center: [f64; 2],
+        /// `path.radius`, m.
         radius: f64,
+        /// `path.height`, m.
         height: f64,
+        /// `path.start_angle`, rad.
         start_angle: f64,
+        /// Counter-clockwise (`path.direction = "ccw"`, the default).
         ccw: bool,
+        /// `path.laps` (closed paths).
         laps: f64,
     },
     /// The cubic spline through `points` by chord length (periodic when closed), in tube
     /// coordinates (method §8).
     Spline {
+        /// `path.points` (or read from `path.points_file`), m.
         points: Vec<[f64; 2]>,
+        /// `path.closed`.
         closed: bool,
+        /// `path.laps` (closed paths).
         laps: f64,
     },
     /// The cubic spline through 3-D points (n = 3), in tube coordinates about its
     /// rotation-minimising frame.
     Spline3 {
+        /// `path.points` (or read from `path.points_file`), m.
         points: Vec<[f64; 3]>,
+        /// `path.closed`.
         closed: bool,
+        /// `path.laps` (closed paths).
         laps: f64,
     },
     /// Straight segments through `points` with each corner rounded by an arc of
     /// `blend_radius`, in tube coordinates.
     Polyline {
+        /// `path.points` (or read from `path.points_file`), m.
         points: Vec<[f64; 2]>,
+        /// `path.blend_radius`, m.
         blend_radius: f64,
+        /// `path.closed`.
         closed: bool,
+        /// `path.laps` (closed paths).
         laps: f64,
     },
+    /// An ellipse, in tube coordinates (method §8).
     Ellipse {
+        /// `path.center`, m.
         center: [f64; 2],
+        /// `path.semi_axes`: `[a, b]`, m.
         semi_axes: [f64; 2],
+        /// `path.rotation`: the turn of the axes, rad.
         rotation: f64,
+        /// `path.start_angle`, rad.
         start_angle: f64,
+        /// Counter-clockwise (`path.direction = "ccw"`, the default).
         ccw: bool,
+        /// `path.laps` (closed paths).
         laps: f64,
     },
 }
