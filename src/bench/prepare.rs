@@ -628,8 +628,11 @@ impl Prepared {
         }))
     }
 
-    /// Every controller of the scenario, in order.
-    pub fn run_all(&self, recorder: &mut dyn Recorder) -> Result<ScenarioResult, ScenarioError> {
+    /// Tells `recorder` the scenario's runs begin ([`Recorder::begin_scenario`] with this
+    /// scenario's [`ScenarioInfo`]), as [`Prepared::run_all`] does: for a caller that runs
+    /// controllers of its own choosing ([`Prepared::run_one`], [`Prepared::run_controller`])
+    /// into one recording, then ends it with [`Recorder::end_scenario`].
+    pub fn begin_scenario(&self, recorder: &mut dyn Recorder) -> Result<(), ScenarioError> {
         let s = &self.scenario;
         // The plant's arm is drawn (its own description); the tip the controllers believe is
         // drawn beside it when the plant is not their model.
@@ -645,6 +648,13 @@ impl Prepared {
             geometry: &self.geometry,
             plan: &self.plan,
         });
+        Ok(())
+    }
+
+    /// Every controller of the scenario, in order.
+    pub fn run_all(&self, recorder: &mut dyn Recorder) -> Result<ScenarioResult, ScenarioError> {
+        let s = &self.scenario;
+        self.begin_scenario(recorder)?;
         let mut runs = Vec::new();
         for (name, spec) in &s.controllers {
             runs.push(self.run_one(

@@ -25,7 +25,9 @@ pub use builtin_kinds::ControllableSetConfig;
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains};
 pub use identify::{IdentifyOptions, PayloadEstimate, PayloadEstimator};
 pub use kind::{BuildError, ConfigError, ControllerKind, ControllerTable};
-pub use process::{ProcessConfig, ProcessController};
+pub use process::{
+    ProcessConfig, ProcessController, Setup, SetupArm, SetupJoint, SetupPath, SetupPlan, SetupTip,
+};
 pub use registry::{kinds, register, ControllerSpec};
 pub use time_scaling::{TimeScaling, TimeScalingGains};
 
