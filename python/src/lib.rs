@@ -21,8 +21,9 @@ use pyo3::types::{PyDict, PyList, PyString};
 
 use pathtrack::bench::{prepare, Prepared};
 use pathtrack::plan::PlanSummary;
-use pathtrack::record::{FileRecorder, RecordOptions};
-use pathtrack::scenario::{ControllerSpec, Scenario as RsScenario};
+use pathtrack::record::{FileRecorder, RecordOptions, Recorder};
+use pathtrack::control::ControllerSpec;
+use pathtrack::scenario::Scenario as RsScenario;
 use pathtrack::sim::ScenarioResult;
 
 use controller::{Interruptible, PyController, Stop};
@@ -460,7 +461,7 @@ fn run(
             )
         })?),
     };
-    let selected = entries(py, &s, controllers.map(|c| &**c))?;
+    let selected = entries(py, &s, controllers)?;
     let prep = prepare_py(py, &s)?;
     let mut series = SeriesRecorder::default();
     let mut file = match &record {
@@ -502,7 +503,6 @@ fn run(
             .map_err(bad_input)?;
             runs.push(m);
             if stop.lock().map(|g| g.is_some()).unwrap_or(false) {
-                use pathtrack::record::Recorder;
                 rec.interrupted("SIGINT");
                 break;
             }
@@ -512,7 +512,6 @@ fn run(
             plan: PlanSummary::of(&prep.plan),
             runs: runs.clone(),
         };
-        use pathtrack::record::Recorder;
         rec.end_scenario(&result);
         Ok(())
     })();
@@ -609,8 +608,7 @@ fn check(py: Python<'_>, paths: &Bound<'_, PyAny>) -> PyResult<Vec<Outcome>> {
             vec![paths.clone()]
         } else if let Ok(l) = paths.cast::<PyList>() {
             l.iter().collect()
-        } else if let Ok(p) = paths.extract::<PathBuf>() {
-            let _ = p;
+        } else if paths.extract::<PathBuf>().is_ok() {
             vec![paths.clone()]
         } else {
             paths.try_iter()?.collect::<PyResult<_>>()?
@@ -642,6 +640,9 @@ fn check(py: Python<'_>, paths: &Bound<'_, PyAny>) -> PyResult<Vec<Outcome>> {
 
 #[pymodule]
 fn _pathtrack(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // numpy's C API now, at import: its first use inside a run could otherwise meet a
+    // pending Ctrl-C while importing numpy.
+    numpy::PyArray1::<f64>::zeros(m.py(), 1, false);
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("BENCH_VERSION", pathtrack::study::BENCH_VERSION)?;

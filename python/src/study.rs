@@ -263,9 +263,9 @@ impl Study {
                 point.set_item(k, v)?;
             }
             if let Some(sample) = &p.sample {
-                for (k, v) in sample.values() {
-                    point.set_item(k, v)?;
-                }
+                // The drawn parameters as the study file writes them.
+                let drawn = to_json_py(py, sample)?;
+                point.update(drawn.cast::<PyDict>()?.as_mapping())?;
             }
             for (k, v) in &p.mismatch {
                 point.set_item(k, v)?;

@@ -130,20 +130,28 @@ def test_keyboard_interrupt_in_step_stops_the_call():
 
 @pytest.mark.parametrize("which", ["builtin", "python"])
 def test_ctrl_c_interrupts_a_run(tmp_path, which):
-    """SIGINT while a run goes: KeyboardInterrupt, soon, and the recording says so."""
+    """SIGINT while the runs go: KeyboardInterrupt soon, and the recording says so."""
     script = textwrap.dedent(
         f"""
         import os, signal, sys, threading, time
         sys.path.insert(0, {str(SCENARIOS.parent / "python" / "tests")!r})
         import pathtrack
-        from conftest import PD
-        s = pathtrack.load({str(PAPER)!r})
-        ctl = {{"arai-tachi": None}} if {which!r} == "builtin" else {{"pd": PD()}}
-        threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+        from conftest import PAPER, PD
+        # 40 runs of one controller: far longer than the 0.5 s before the signal.
+        if {which!r} == "builtin":
+            text = PAPER.read_text() + "".join(
+                f'\\n[controller.at{{i}}]\\nkind = "arai-tachi"\\nomega = 60.0\\nks = 20.0\\n'
+                for i in range(40)
+            )
+            s = pathtrack.Scenario.from_str(text, PAPER.parent)
+            ctl = {{f"at{{i}}": None for i in range(40)}}
+        else:
+            s = pathtrack.load(PAPER)
+            ctl = {{f"pd{{i}}": PD() for i in range(40)}}
+        threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
         start = time.perf_counter()
         try:
-            for _ in range(200):
-                pathtrack.run(s, controllers=ctl, record={str(tmp_path)!r})
+            pathtrack.run(s, controllers=ctl, record={str(tmp_path)!r})
             print("not interrupted")
         except KeyboardInterrupt:
             print("interrupted after", time.perf_counter() - start)
@@ -153,4 +161,5 @@ def test_ctrl_c_interrupts_a_run(tmp_path, which):
     assert p.returncode == 0, p.stderr
     assert p.stdout.startswith("interrupted after"), p.stdout + p.stderr
     assert float(p.stdout.split()[-1]) < 5.0
-    assert (tmp_path / "paper_friction.interrupted.mcap").exists()
+    assert (tmp_path / "paper_friction.interrupted.mcap").exists(), list(tmp_path.iterdir())
+    assert not (tmp_path / "paper_friction.mcap").exists()

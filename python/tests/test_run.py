@@ -46,17 +46,26 @@ def test_series_one_row_per_period(paper):
         assert set(ser) == {
             "t", "q", "qd", "tau", "tau_cmd", "tip", "normal_error", "lambda", "s", "sdot", "saturated",
         }
-        assert ser["t"].shape == (periods,)
+        rows = ser["t"].shape[0]
+        # Every period simulated: a completed run's metrics end where its rest at the end
+        # began, the series also hold the settle window (sim.settle_time, 0.05 s) after it.
+        if run.status == "completed":
+            assert periods < rows <= periods + 60
+        else:
+            assert rows == periods
+        assert ser["t"].shape == (rows,)
         for k in ("q", "qd", "tau", "tau_cmd"):
-            assert ser[k].shape == (periods, 2) and ser[k].dtype == np.float64
-        assert ser["tip"].shape == (periods, 3)
-        assert ser["saturated"].shape == (periods, 2) and ser["saturated"].dtype == np.bool_
+            assert ser[k].shape == (rows, 2) and ser[k].dtype == np.float64
+        assert ser["tip"].shape == (rows, 3)
+        assert ser["saturated"].shape == (rows, 2) and ser["saturated"].dtype == np.bool_
         assert np.allclose(np.diff(ser["t"]), s.control_period)
+        assert ser["t"][0] == 0.0
         # The metrics are figures of these series.
-        assert np.max(ser["normal_error"]) == pytest.approx(run.metrics["max_normal_error_m"], rel=1e-12)
-        rms = np.sqrt(np.mean(ser["normal_error"] ** 2))
-        assert rms == pytest.approx(run.metrics["rms_normal_error_m"], rel=1e-6)
-        assert np.mean(ser["saturated"].any(axis=1)) == pytest.approx(run.metrics["saturation_fraction"], abs=1.5 / periods)
+        err = ser["normal_error"][:periods]
+        assert np.max(err) == pytest.approx(run.metrics["max_normal_error_m"], rel=1e-12)
+        assert np.sqrt(np.mean(err**2)) == pytest.approx(run.metrics["rms_normal_error_m"], rel=1e-6)
+        sat = np.mean(ser["saturated"][:periods].any(axis=1))
+        assert sat == pytest.approx(run.metrics["saturation_fraction"], abs=1.5 / periods)
         # The applied torque is the command clamped at the limits.
         limits = np.max(np.abs(ser["tau"]), axis=0)
         assert np.all(np.abs(ser["tau"]) <= limits)

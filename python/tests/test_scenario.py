@@ -17,13 +17,16 @@ def test_load_reads_the_scenario():
     assert pathtrack.Scenario.load(str(PAPER)).name == "paper_friction"
 
 
-def test_from_str_resolves_paths_against_base_dir():
+def test_from_str_resolves_paths_against_base_dir(tmp_path):
     s = pathtrack.Scenario.from_str(PAPER.read_text(), SCENARIOS)
     assert s.name == "paper_friction"
-    assert s.file.endswith("<string>")
+    assert s.file == str(SCENARIOS / "<string>")
+    named = pathtrack.Scenario.from_str(PAPER.read_text(), SCENARIOS, file="mine.toml")
+    assert named.file == "mine.toml"
     # The URDF is relative to base_dir: from another folder it is not found.
-    with pytest.raises(pathtrack.ScenarioError, match="robot.urdf"):
-        pathtrack.Scenario.from_str(PAPER.read_text(), REPO / "docs")
+    with pytest.raises(pathtrack.ScenarioError, match="robot.urdf") as e:
+        pathtrack.Scenario.from_str(PAPER.read_text(), tmp_path / "a")
+    assert str(e.value).startswith(str(tmp_path / "a" / "<string>") + ": robot.urdf: ")
 
 
 def bad_scenario(tmp_path, old, new):
