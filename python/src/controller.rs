@@ -35,12 +35,7 @@ fn set_stop(stop: &Stop, e: PyErr) {
 pub(crate) fn last_line(py: Python<'_>, e: &PyErr) -> String {
     let text = py
         .import("traceback")
-        .and_then(|tb| {
-            tb.call_method1(
-                "format_exception_only",
-                (e.get_type(py), e.value(py)),
-            )
-        })
+        .and_then(|tb| tb.call_method1("format_exception_only", (e.get_type(py), e.value(py))))
         .and_then(|lines| lines.extract::<Vec<String>>());
     match text {
         Ok(lines) => lines
@@ -106,7 +101,9 @@ fn torque(r: &Bound<'_, PyAny>, tau: &mut [f64]) -> Result<(), String> {
         if a.len() != n {
             return Err(wrong(format!("an array of {} values", a.len())));
         }
-        let ro = a.try_readonly().map_err(|e| wrong(format!("an array ({e})")))?;
+        let ro = a
+            .try_readonly()
+            .map_err(|e| wrong(format!("an array ({e})")))?;
         match ro.as_slice() {
             Ok(sl) => tau[..n].copy_from_slice(sl),
             Err(_) => {
@@ -203,7 +200,8 @@ impl PyController {
     /// call.
     fn exception(&self, py: Python<'_>, e: PyErr) -> ControlError {
         let line = last_line(py, &e);
-        let fatal = e.is_instance_of::<PyKeyboardInterrupt>(py) || !e.is_instance_of::<PyException>(py);
+        let fatal =
+            e.is_instance_of::<PyKeyboardInterrupt>(py) || !e.is_instance_of::<PyException>(py);
         if fatal {
             set_stop(&self.stop, e);
             if line.starts_with("KeyboardInterrupt") {
@@ -229,7 +227,8 @@ impl Controller for PyController {
             if !obj.hasattr("setup").unwrap_or(false) {
                 return None;
             }
-            let r = crate::json_loads(py, &self.setup).and_then(|info| obj.call_method1("setup", (info,)));
+            let r = crate::json_loads(py, &self.setup)
+                .and_then(|info| obj.call_method1("setup", (info,)));
             match r {
                 Ok(_) => None,
                 Err(e) => {

@@ -20,9 +20,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 
 use pathtrack::bench::{prepare, Prepared};
+use pathtrack::control::ControllerSpec;
 use pathtrack::plan::PlanSummary;
 use pathtrack::record::{FileRecorder, RecordOptions, Recorder};
-use pathtrack::control::ControllerSpec;
 use pathtrack::scenario::Scenario as RsScenario;
 use pathtrack::sim::ScenarioResult;
 
@@ -437,7 +437,9 @@ fn entries(
         }
     }
     if out.is_empty() {
-        return Err(bad_input("controllers: the dict is empty (None: the scenario's own)"));
+        return Err(bad_input(
+            "controllers: the dict is empty (None: the scenario's own)",
+        ));
     }
     Ok(out)
 }

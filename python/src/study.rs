@@ -5,9 +5,7 @@ use pyo3::exceptions::{PyImportError, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 
-use pathtrack::study::{
-    run_montecarlo, run_sweep, Axis, Design, StudyError, StudyFile, SweepGrid,
-};
+use pathtrack::study::{run_montecarlo, run_sweep, Axis, Design, StudyError, StudyFile, SweepGrid};
 
 use crate::{bad_input, cli_message, json_loads, prepare_py, scenario_arg, to_json_py};
 
@@ -76,7 +74,9 @@ fn value_text(key: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
         ))
     })?;
     if !x.is_finite() {
-        return Err(bad_input(format!("sweep: {key}: {x} is not a finite number")));
+        return Err(bad_input(format!(
+            "sweep: {key}: {x} is not a finite number"
+        )));
     }
     Ok(format!("{x:?}").trim_end_matches(".0").to_string())
 }
@@ -92,11 +92,13 @@ pub(crate) fn sweep(
     threads: Option<usize>,
 ) -> PyResult<Study> {
     let base = scenario_arg(py, scenario)?;
-    let axes = axes.cast::<PyDict>().map_err(|_| {
-        PyTypeError::new_err("axes: expected a dict {scenario key: [values]}")
-    })?;
+    let axes = axes
+        .cast::<PyDict>()
+        .map_err(|_| PyTypeError::new_err("axes: expected a dict {scenario key: [values]}"))?;
     if axes.is_empty() {
-        return Err(bad_input("sweep: axes is empty: give {scenario key: [values]}"));
+        return Err(bad_input(
+            "sweep: axes is empty: give {scenario key: [values]}",
+        ));
     }
     let doc: toml::Table = toml::from_str(&base.text).map_err(bad_input)?;
     let mut parsed: Vec<Axis> = Vec::new();
@@ -282,9 +284,9 @@ impl Study {
 
     /// The records as a pandas DataFrame (needs pandas).
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let pd = py.import("pandas").map_err(|_| {
-            PyImportError::new_err("to_pandas() needs pandas: pip install pandas")
-        })?;
+        let pd = py
+            .import("pandas")
+            .map_err(|_| PyImportError::new_err("to_pandas() needs pandas: pip install pandas"))?;
         pd.call_method1("DataFrame", (self.records(py)?,))
     }
 

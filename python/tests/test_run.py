@@ -102,3 +102,45 @@ def test_record_into_a_file_is_an_error(tmp_path):
     f.write_text("x")
     with pytest.raises(RuntimeError):
         pathtrack.run(PAPER, controllers={"arai-tachi": None}, record=f)
+
+
+def test_the_gil_is_released_while_builtin_controllers_run():
+    import threading
+
+    counter = [0]
+    stop = threading.Event()
+
+    def spin():
+        while not stop.is_set():
+            counter[0] += 1
+
+    th = threading.Thread(target=spin)
+    th.start()
+    try:
+        before = counter[0]
+        pathtrack.run(PAPER, controllers={"arai-tachi": None, "computed-torque": None})
+        during_run = counter[0] - before
+        before = counter[0]
+        pathtrack.sweep(PAPER, {"controller.arai-tachi.omega": [30, 60]}, threads=1)
+        during_sweep = counter[0] - before
+    finally:
+        stop.set()
+        th.join()
+    # Another Python thread ran while the runs went (with the GIL held it could not).
+    assert during_run > 10_000 and during_sweep > 10_000, (during_run, during_sweep)
+
+
+def test_record_is_the_cli_recording(tmp_path, cli):
+    """The same writer as `pathtrack run --out`: the MCAP's data section (every message) is
+    the command line's byte for byte. Two runs of the command line itself differ after it (the
+    summary section's order) and in the .rrd's store ids, so those are compared by size."""
+    pathtrack.run(PAPER, record=tmp_path / "py")
+    cli("run", PAPER, "--out", tmp_path / "cli1")
+    cli("run", PAPER, "--out", tmp_path / "cli2")
+    mcap = [(tmp_path / d / "paper_friction.mcap").read_bytes() for d in ("py", "cli1", "cli2")]
+    same = next((i for i, (x, y) in enumerate(zip(mcap[1], mcap[2])) if x != y), len(mcap[1]))
+    assert same > 0.9 * len(mcap[1])
+    assert len(mcap[0]) == len(mcap[1])
+    assert mcap[0][:same] == mcap[1][:same]
+    rrd = [(tmp_path / d / "paper_friction.rrd").stat().st_size for d in ("py", "cli1")]
+    assert abs(rrd[0] - rrd[1]) < 0.05 * rrd[1]

@@ -148,12 +148,13 @@ fn one_line_usage_error(rendered: &str) -> String {
 }
 
 /// Longest line of an error message shown, characters (a hostile input's 16 MB line is cut).
-pub const MAX_MESSAGE_CHARS: usize = 2000;
+pub(crate) const MAX_MESSAGE_CHARS: usize = 2000;
 
 /// An error message made fit for a terminal and a log: control characters (a raw CR, an escape
 /// sequence) shown escaped, every number of more than 20 digits (an f64 printed in full, such
-/// as 1e300) in scientific notation, and the line cut at [`MAX_MESSAGE_CHARS`]. Public for
-/// front ends that report the command line's errors word for word (the Python package).
+/// as 1e300) in scientific notation, and the line cut at `MAX_MESSAGE_CHARS`. Public (hidden)
+/// for the Python package (`python/`), whose errors are the command line's word for word.
+#[doc(hidden)]
 pub fn tidy_message(message: &str) -> String {
     let chars: Vec<char> = message.chars().collect();
     let mut out = String::with_capacity(message.len().min(4 * MAX_MESSAGE_CHARS));
