@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Protocol, Sequence, Tuple, Union
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Protocol, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -18,7 +18,8 @@ class ScenarioError(ValueError):
     """Bad input: the command line's one-line message, naming the file and the key."""
 
 class Controller(Protocol):
-    """A controller in Python: ``setup`` is optional."""
+    """What ``run(controllers={name: obj})`` calls (for type checkers only: not a runtime
+    class). ``setup`` is optional."""
 
     def setup(self, info: Dict[str, Any]) -> None:
         """Before each run, with the process port's set-up line as a dict (joints,
@@ -28,6 +29,7 @@ class Controller(Protocol):
     ) -> Union[Sequence[float], npt.NDArray[np.float64]]:
         """One control period: the joint torques (N·m or N), one per joint, before any clamp."""
 
+@final
 class Scenario:
     """A scenario file, loaded and validated."""
 
@@ -52,6 +54,7 @@ class Scenario:
     @property
     def control_period(self) -> float: ...
 
+@final
 class Plan:
     """The offline time-optimal plan, at its nodes."""
 
@@ -84,6 +87,7 @@ class Plan:
     def summary(self) -> Dict[str, Any]:
         """The plan as ``run --json`` reports it."""
 
+@final
 class Run:
     """One controller run."""
 
@@ -104,6 +108,7 @@ class Run:
         """One row per control period: t, q, qd, tau, tau_cmd, tip, normal_error, lambda, s,
         sdot, saturated."""
 
+@final
 class Result:
     """The result of :func:`run`."""
 
@@ -117,8 +122,9 @@ class Result:
     def recordings(self) -> List[str]: ...
     def json(self) -> str:
         """The text ``pathtrack run --json`` prints for this scenario."""
-    def __getitem__(self, controller: str) -> Run: ...
+    def __getitem__(self, controller: str, /) -> Run: ...
 
+@final
 class Outcome:
     """One ``[expect]`` bound, checked."""
 
@@ -130,6 +136,7 @@ class Outcome:
     passed: bool
     def to_dict(self) -> Dict[str, Any]: ...
 
+@final
 class Study:
     """A sweep's or a Monte Carlo study's results."""
 
@@ -169,3 +176,6 @@ def montecarlo(
     threads: Optional[int] = None,
 ) -> Study: ...
 def check(paths: Union[_ScenarioLike, Sequence[_ScenarioLike]]) -> List[Outcome]: ...
+
+def _step_call_seconds(obj: Controller, dof: int, calls: int) -> float:
+    """Seconds per call of ``obj.step`` made as the loop makes it (the overhead benchmark)."""

@@ -88,6 +88,7 @@ impl Scenario {
     /// `<base_dir>/<string>`).
     #[staticmethod]
     #[pyo3(signature = (text, base_dir = PathBuf::from("."), file = None))]
+    #[pyo3(text_signature = "(text, base_dir='.', file=None)")]
     fn from_str(
         py: Python<'_>,
         text: &str,
@@ -289,7 +290,9 @@ pub(crate) fn prepare_py(py: Python<'_>, s: &RsScenario) -> PyResult<Prepared> {
     py.detach(|| prepare(s)).map_err(bad_input)
 }
 
-/// Plans a scenario's path: `pathtrack.plan(scenario).duration`.
+/// Plans a scenario's path (`scenario`: a `Scenario` or a path) and returns the `Plan`: the
+/// duration, numpy arrays of s, ṡ_n, s̈_n, t and θ at the nodes, the switching and
+/// zero-inertia points, the resolution and the replay's torque excess.
 #[pyfunction]
 fn plan(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<Plan> {
     let s = scenario_arg(py, scenario)?;
@@ -444,7 +447,19 @@ fn entries(
     Ok(out)
 }
 
-/// Runs a scenario's controllers (or `controllers`) through the closed loop on fresh plants.
+/// Runs a scenario's controllers through the closed loop, each on a fresh plant:
+/// `pathtrack run --json` as a call.
+///
+/// `scenario`: a `Scenario` or a path. `controllers`: `None` for the scenario's own, or a
+/// dict `{name: obj}` run in its order, where `obj` is a controller written in Python (an
+/// object with `step(t, q, qd) -> tau` and optionally `setup(info)`) or `None` for the
+/// scenario's controller of that name. `record`: a folder to write `<scenario>.mcap` and
+/// `<scenario>.rrd` into, as `pathtrack run --out` does.
+///
+/// Returns a `Result`: `plan`, `runs` (each with `metrics`, exactly the entry of
+/// `run --json`, and `series`, numpy arrays per control period) and `json()`. The scenario's
+/// own controllers run with the GIL released; Ctrl-C ends the run in progress and raises
+/// `KeyboardInterrupt` once the recordings are finished. Bad input raises `ScenarioError`.
 #[pyfunction]
 #[pyo3(signature = (scenario, controllers = None, record = None))]
 fn run(

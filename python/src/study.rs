@@ -81,8 +81,11 @@ fn value_text(key: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
     Ok(format!("{x:?}").trim_end_matches(".0").to_string())
 }
 
-/// A sweep: the cartesian product of `axes` ({scenario key: values}), every combination with
-/// every controller, on `threads` threads. `sweep --set KEY=V1,V2,.. --json` as a call.
+/// A sweep: the cartesian product of `axes` (`{dotted scenario key: values}`; a `*` stands for
+/// every table at that level, `controller.*.omega`), every combination with every controller,
+/// on `threads` worker threads (default: one per core) with the GIL released.
+/// `pathtrack sweep --set KEY=V1,V2,.. --json FILE` as a call: `Study.json()` is the file's
+/// text, whatever the thread count. Bad input raises `ScenarioError` naming the key.
 #[pyfunction]
 #[pyo3(signature = (scenario, axes, threads = None))]
 pub(crate) fn sweep(
@@ -151,7 +154,9 @@ pub(crate) fn sweep(
 }
 
 /// A seeded Monte Carlo study over the scenario's `[montecarlo]` distributions (`runs`,
-/// `seed`: default the table's). `montecarlo --runs N --seed S --json` as a call.
+/// `seed`: default the table's; run i depends on (seed, i) only), on `threads` worker threads
+/// with the GIL released. `pathtrack montecarlo --runs N --seed S --json FILE` as a call:
+/// `Study.json()` is the file's text.
 #[pyfunction]
 #[pyo3(signature = (scenario, runs = None, seed = None, threads = None))]
 pub(crate) fn montecarlo(
