@@ -59,6 +59,20 @@ pub(crate) fn requested() -> Option<Interrupt> {
     }
 }
 
+/// Asks the runs in progress to stop as a first SIGINT does while a `run` goes: each ends at
+/// its next control period (status `fault`, "interrupted by SIGINT ..."), a process
+/// controller's wait for a reply within 20 ms, and a run that starts ends at once. For a
+/// front end that receives the signal itself (the Python package); nothing is killed and the
+/// process does not exit. [`clear_stop`] lets later runs go again.
+pub fn request_stop() {
+    let _ = SIGNAL.compare_exchange(0, libc::SIGINT, Ordering::SeqCst, Ordering::SeqCst);
+}
+
+/// Forgets a stop requested by [`request_stop`] (or a signal), so that later runs go again.
+pub fn clear_stop() {
+    SIGNAL.store(0, Ordering::SeqCst);
+}
+
 /// While alive, the first signal is a request to finish (see the module docs); dropped, a
 /// signal ends the process at once again.
 pub(crate) struct Graceful(());

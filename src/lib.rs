@@ -93,3 +93,8 @@ pub(crate) mod report;
 pub mod scenario;
 pub mod sim;
 pub mod study;
+
+/// Stopping the runs in progress from a front end that receives SIGINT itself (the Python
+/// package, `python/`): not part of the documented surface.
+#[doc(hidden)]
+pub use interrupt::{clear_stop, request_stop};

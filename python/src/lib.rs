@@ -640,9 +640,11 @@ fn check(py: Python<'_>, paths: &Bound<'_, PyAny>) -> PyResult<Vec<Outcome>> {
     let mut out = Vec::new();
     for s in &scenarios {
         let prep = prepare_py(py, s)?;
-        let outcomes = py
-            .detach(|| pathtrack::study::check_prepared(&prep, None))
-            .map_err(study::study_err)?;
+        let runs = prep.scenario.controllers.len();
+        let outcomes = study::on_threads(py, None, runs, || {
+            pathtrack::study::check_prepared(&prep, None)
+        })?
+        .map_err(study::study_err)?;
         out.extend(outcomes.into_iter().map(|o| Outcome {
             scenario: o.scenario,
             controller: o.controller,

@@ -32,22 +32,51 @@ fn check_threads(threads: Option<usize>) -> PyResult<()> {
     }
 }
 
-/// Runs `f` with the GIL released on `threads` worker threads (None: one per core).
-fn on_threads<T: Send>(
+/// Runs `f` with the GIL released on `threads` worker threads (None: rayon's global pool,
+/// one per core), watching for Ctrl-C: at a `KeyboardInterrupt` the runs in progress are asked
+/// to stop ([`pathtrack::request_stop`]: each ends at its next control period, later ones at
+/// once), and the exception is raised when they have.
+pub(crate) fn on_threads<T: Send>(
     py: Python<'_>,
     threads: Option<usize>,
     runs: usize,
     f: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
-    match threads.map(|t| t.min(runs.max(1))) {
-        None => Ok(py.detach(f)),
-        Some(t) => {
-            let pool = rayon::ThreadPoolBuilder::new()
+    let pool = match threads.map(|t| t.min(runs.max(1))) {
+        None => None,
+        Some(t) => Some(
+            rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
                 .build()
-                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-            Ok(py.detach(|| pool.install(f)))
-        }
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+        ),
+    };
+    let mut interrupt: Option<PyErr> = None;
+    let out = py.detach(|| {
+        std::thread::scope(|scope| {
+            let work = scope.spawn(|| match &pool {
+                Some(p) => p.install(f),
+                None => f(),
+            });
+            while !work.is_finished() {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                if interrupt.is_none() {
+                    if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        interrupt = Some(e);
+                        pathtrack::request_stop();
+                    }
+                }
+            }
+            work.join()
+        })
+    });
+    if interrupt.is_some() {
+        pathtrack::clear_stop();
+    }
+    match (interrupt, out) {
+        (Some(e), _) => Err(e),
+        (None, Ok(v)) => Ok(v),
+        (None, Err(panic)) => std::panic::resume_unwind(panic),
     }
 }
 

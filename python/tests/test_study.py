@@ -84,3 +84,35 @@ def test_montecarlo_bad_input():
         pathtrack.montecarlo(PAPER, runs=2)
     with pytest.raises(pathtrack.ScenarioError, match="runs=0"):
         pathtrack.montecarlo(MC, runs=0)
+
+
+def test_ctrl_c_interrupts_a_sweep():
+    """SIGINT during a study: the runs stop, KeyboardInterrupt is raised, and the next study
+    runs as usual."""
+    import subprocess
+    import sys
+    import textwrap
+
+    script = textwrap.dedent(
+        f"""
+        import os, signal, threading, time
+        import pathtrack
+        s = pathtrack.load({str(PAPER)!r})
+        axes = {{"controller.arai-tachi.omega": [20 + i for i in range(60)]}}
+        threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+        start = time.perf_counter()
+        try:
+            pathtrack.sweep(s, axes, threads=2)
+            print("not interrupted")
+        except KeyboardInterrupt:
+            print("interrupted after", round(time.perf_counter() - start, 2))
+        study = pathtrack.sweep(s, {{"controller.arai-tachi.omega": [60]}})
+        print("then", study.records()[0]["status"])
+        """
+    )
+    p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.split("\n")
+    assert lines[0].startswith("interrupted after"), p.stdout
+    assert float(lines[0].split()[-1]) < 5.0
+    assert lines[1] == "then completed"
