@@ -130,17 +130,23 @@ def test_the_gil_is_released_while_builtin_controllers_run():
     assert during_run > 10_000 and during_sweep > 10_000, (during_run, during_sweep)
 
 
+def summary_start(mcap):
+    """Where an MCAP file's summary section begins (its footer's summary_start)."""
+    footer = mcap[-8 - 29 : -8]
+    assert mcap[-8:] == b"\x89MCAP0\r\n" and footer[0] == 0x02
+    return int.from_bytes(footer[9:17], "little")
+
+
 def test_record_is_the_cli_recording(tmp_path, cli):
     """The same writer as `pathtrack run --out`: the MCAP's data section (every message) is
-    the command line's byte for byte. Two runs of the command line itself differ after it (the
-    summary section's order) and in the .rrd's store ids, so those are compared by size."""
+    the command line's byte for byte. The summary section's order and the .rrd's store ids
+    differ between two runs of the command line itself, so those are compared by size."""
     pathtrack.run(PAPER, record=tmp_path / "py")
-    cli("run", PAPER, "--out", tmp_path / "cli1")
-    cli("run", PAPER, "--out", tmp_path / "cli2")
-    mcap = [(tmp_path / d / "paper_friction.mcap").read_bytes() for d in ("py", "cli1", "cli2")]
-    same = next((i for i, (x, y) in enumerate(zip(mcap[1], mcap[2])) if x != y), len(mcap[1]))
-    assert same > 0.9 * len(mcap[1])
-    assert len(mcap[0]) == len(mcap[1])
-    assert mcap[0][:same] == mcap[1][:same]
-    rrd = [(tmp_path / d / "paper_friction.rrd").stat().st_size for d in ("py", "cli1")]
+    cli("run", PAPER, "--out", tmp_path / "cli")
+    py, ref = [(tmp_path / d / "paper_friction.mcap").read_bytes() for d in ("py", "cli")]
+    end = summary_start(ref)
+    assert end > 0.9 * len(ref)
+    assert summary_start(py) == end and len(py) == len(ref)
+    assert py[:end] == ref[:end]
+    rrd = [(tmp_path / d / "paper_friction.rrd").stat().st_size for d in ("py", "cli")]
     assert abs(rrd[0] - rrd[1]) < 0.05 * rrd[1]
