@@ -76,7 +76,10 @@ def test_montecarlo_is_the_cli_json(cli, tmp_path):
     first = doc["points"][0]
     assert recs[0]["index"] == 0
     assert {k: recs[0][k] for k in first["runs"][0]} == first["runs"][0]
+    # The point's drawn parameters, as the study file writes them.
+    assert first["sample"] and {k: recs[0][k] for k in first["sample"]} == first["sample"]
     assert study.kind == "montecarlo"
+    assert study.summary == doc["summary"]
 
 
 def test_montecarlo_bad_input():
