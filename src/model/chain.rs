@@ -41,6 +41,7 @@ impl JointKind {
 pub struct Joint {
     /// The URDF joint name.
     pub name: String,
+    /// Revolute, continuous or prismatic.
     pub kind: JointKind,
     /// Pose of the joint frame in the frame of the previous body (the base for joint 0), at
     /// zero joint position. Fixed joints between the two are composed in.
@@ -49,10 +50,12 @@ pub struct Joint {
     pub axis: Unit<Vector3<f64>>,
     /// Torque (N·m) or force (N) limit, symmetric: `|τ| ≤ effort`.
     pub effort: f64,
-    /// Position limits (rad or m); infinite for continuous joints.
+    /// Lower position limit (rad or m); −∞ for a continuous joint.
     pub lower: f64,
+    /// Upper position limit (rad or m); +∞ for a continuous joint.
     pub upper: f64,
-    /// Velocity limit from the URDF (rad/s or m/s); informational.
+    /// The URDF's `<limit velocity>` (rad/s or m/s), `|θ̇| ≤ velocity`; 0: none. The planner
+    /// honours it (`plan.velocity_limits`), the plant trips on it with `overspeed_fault`.
     pub velocity: f64,
     /// The URDF child link of the joint (the body's own frame).
     pub child_link: String,
@@ -67,8 +70,11 @@ pub const SINGULAR_MASS: f64 = 1e-12;
 /// joint with the least inertia on its diagonal.
 #[derive(Debug, Clone, Copy)]
 pub struct SingularMass {
+    /// The smallest eigenvalue.
     pub min: f64,
+    /// The largest eigenvalue.
     pub max: f64,
+    /// The joint whose diagonal entry is the smallest (the one that moves least inertia).
     pub joint: usize,
 }
 
@@ -120,7 +126,9 @@ pub struct Chain {
     pub root_link: String,
     /// Movable joints from base to tip; `joints[i]` moves `bodies[i]`.
     pub joints: Vec<Joint>,
+    /// The rigid body each joint moves (its child link and the links fixed to it).
     pub bodies: Vec<Body>,
+    /// Where the tip frame is.
     pub tip: Tip,
 }
 
