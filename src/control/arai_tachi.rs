@@ -291,13 +291,8 @@ impl Controller for AraiTachi {
         // The path speed yields to the joints' velocity limits too: the command is capped so
         // that no joint passes its limit in the next period (at the normal command).
         let sdd_c = if self.speed_capped {
-            let (lo, hi) =
-                super::speed_sdd_interval(d, qd, &self.vlimits[..n], &xdd_c[..n - 1], self.period);
-            if lo <= hi {
-                sdd_c.clamp(lo, hi)
-            } else {
-                sdd_c
-            }
+            let vl = &self.vlimits[..n];
+            super::cap_speed_command(d, qd, vl, &xdd_c[..n - 1], self.period, sdd_c)
         } else {
             sdd_c
         };

@@ -377,6 +377,10 @@ pub struct AraiTachiRobust {
     opts: RobustOptions,
     sets: Option<ControllableSets>,
     limits: Vec<f64>,
+    /// The joints' velocity limits the path-speed command keeps (infinite: none), and whether
+    /// any is finite.
+    vlimits: [f64; MAX_N],
+    speed_capped: bool,
     period: f64,
     n: usize,
     s_terminal: f64,
@@ -492,7 +496,7 @@ impl AraiTachiRobust {
                     &reserve,
                     opts.mvc_margin,
                     opts.interval_ends,
-                    &plan.velocity_limits,
+                    &super::set_velocity_limits(plan),
                 )
                 .map_err(|e| {
                     ModelError::invalid(
@@ -578,10 +582,13 @@ impl AraiTachiRobust {
         let at_break = sets.as_ref().map_or_else(Vec::new, |k| {
             break_nodes(ctx.path.as_ref(), k, &opts.gains, ctx.control_period)
         });
+        let (vlimits, speed_capped) = super::online_velocity_limits(&chain, plan);
         Ok(AraiTachiRobust {
             name: name.to_string(),
             data,
             limits,
+            vlimits,
+            speed_capped,
             chain,
             path: ctx.path.clone(),
             plan: ctx.plan.clone(),
@@ -967,6 +974,14 @@ impl Controller for AraiTachiRobust {
                 -sd * sd / (2.0 * (sf - s))
             }
             (Phase::Terminal, _) => g.terminal_sdd(self.brake, (s, sd), sf, self.s_integral),
+        };
+
+        // The path speed yields to the joints' velocity limits as the paper's method's does.
+        let sdd_c = if self.speed_capped {
+            let vl = &self.vlimits[..n];
+            super::cap_speed_command(d, qd, vl, &xdd_c[..n - 1], self.period, sdd_c)
+        } else {
+            sdd_c
         };
 
         // Feasibility of ẍ_c, projection onto Ũ' otherwise, and eq. 17 with the observed b̃.

@@ -524,7 +524,42 @@ pub(crate) fn speed_sdd_interval(
     (lo, hi)
 }
 
-/// The velocity limits a path controller keeps online: each joint's `<limit velocity>` where
+/// The path-acceleration command `sdd_c` capped so that no joint passes its velocity limit in
+/// the next period at the normal command `xdd` ([`speed_sdd_interval`]); unchanged where the
+/// joints disagree (the torque limits decide then).
+pub(crate) fn cap_speed_command(
+    d: &crate::path::PathDynamics,
+    qd: &[f64],
+    vlimits: &[f64],
+    xdd: &[f64],
+    period: f64,
+    sdd_c: f64,
+) -> f64 {
+    let (lo, hi) = speed_sdd_interval(d, qd, vlimits, xdd, period);
+    if lo <= hi {
+        sdd_c.clamp(lo, hi)
+    } else {
+        sdd_c
+    }
+}
+
+/// The fraction below each joint's velocity limit that the controllers' online parts aim at:
+/// the plant's overspeed trip is strict (`|θ̇| > v`), and a controller aiming at the limit itself
+/// passes it by the rounding of its one-period prediction (on the ICube tutorial arm planned at
+/// its full limits, arai-tachi reached 0.500 0x rad/s against 0.5 and tripped; with this
+/// headroom it completes).
+pub(crate) const SPEED_HEADROOM: f64 = 1e-3;
+
+/// The velocity limits the controllable sets of the online controllers hold: the plan's
+/// ([`Plan::velocity_limits`](crate::plan::Plan::velocity_limits)), [`SPEED_HEADROOM`] below.
+pub(crate) fn set_velocity_limits(plan: &crate::plan::Plan) -> Vec<f64> {
+    plan.velocity_limits
+        .iter()
+        .map(|v| v * (1.0 - SPEED_HEADROOM))
+        .collect()
+}
+
+/// The velocity limits a path controller keeps online ([`SPEED_HEADROOM`] below each): each joint's `<limit velocity>` where
 /// the plan honours one (its [`Plan::velocity_limits`](crate::plan::Plan::velocity_limits)
 /// finite), else none; and whether any joint has one.
 pub(crate) fn online_velocity_limits(
@@ -535,7 +570,7 @@ pub(crate) fn online_velocity_limits(
     let mut any = false;
     for (i, j) in chain.joints.iter().enumerate().take(MAX_N) {
         if plan.velocity_limits.get(i).is_some_and(|v| v.is_finite()) {
-            out[i] = j.velocity;
+            out[i] = j.velocity * (1.0 - SPEED_HEADROOM);
             any = true;
         }
     }

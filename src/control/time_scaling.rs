@@ -152,7 +152,7 @@ impl TimeScaling {
             &ctx.plan.theta[0][..n],
             &c.limits,
             margin,
-            &ctx.plan.velocity_limits,
+            &super::set_velocity_limits(&ctx.plan),
         )
         .map_err(|e| {
             ModelError::invalid(

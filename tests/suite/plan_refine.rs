@@ -94,6 +94,8 @@ fn a_plan_at_the_largest_resolution_stays_within_a_gigabyte() {
         );
     let file = dir.path().join("res1e6.toml");
     std::fs::write(&file, text).unwrap();
+    // Reaped by wait4 below (which also gives its peak memory), not by Child::wait.
+    #[allow(clippy::zombie_processes)]
     let child = std::process::Command::new(env!("CARGO_BIN_EXE_pathtrack"))
         .args(["plan", &file.to_string_lossy()])
         .stdout(std::process::Stdio::null())

@@ -144,6 +144,58 @@ fn the_icube_tutorial_arm_completes_within_its_velocity_limits() {
 }
 
 #[test]
+fn at_its_full_velocity_limits_the_icube_arm_is_tracked_by_the_path_speed_controllers() {
+    // Planned at the full limits (velocity_margin 1), the profile rides them exactly: the
+    // controllers that command the path speed online (arai-tachi, arai-tachi-robust) cap it so
+    // that no joint passes its limit in the next period and complete; the ones that track the
+    // time-parameterised reference (computed torque, time-scaling, controllable-set) trip on its
+    // first ripple, which is what plan.velocity_margin < 1 is for.
+    let Some(urdf) = real_arm("icube_scara_tutorial/scara.urdf") else {
+        return;
+    };
+    let s = circle_scenario(
+        &urdf,
+        "tip = \"tool0\"\nik_seed = [0.0, 1.0]\nlocked_joints = { joint3 = 0.1 }",
+        [0.62, 0.1],
+        0.05,
+        10.0,
+    );
+    let full = Scenario::from_str(
+        &s.text.replace("velocity_margin = 0.9\n", ""),
+        Path::new("real_arm.toml"),
+        Path::new("."),
+        &[],
+    )
+    .unwrap();
+    let r = run_scenario(&full).unwrap();
+    for m in &r.runs {
+        println!(
+            "ICube at its full limits: {} {} {:.4} mm {}",
+            m.controller,
+            m.status.as_str(),
+            m.max_normal_error_m * 1e3,
+            m.reason
+        );
+        if m.controller.starts_with("arai-tachi") {
+            assert_eq!(
+                m.status,
+                Status::Completed,
+                "{}: {}",
+                m.controller,
+                m.reason
+            );
+        } else {
+            assert!(
+                m.reason.contains("<limit velocity>"),
+                "{}: {}",
+                m.controller,
+                m.reason
+            );
+        }
+    }
+}
+
+#[test]
 fn one_arm_of_duaro_completes_with_the_other_held() {
     let Some(urdf) = real_arm("khi_duaro/duaro.urdf") else {
         return;
