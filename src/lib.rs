@@ -77,7 +77,9 @@
 //! Everything else (the command line's parts, the report writers, the scenario file's raw
 //! structs, the loop's and the writers' helpers) is private to the crate. The hidden
 //! `control::testing` and `bench::testing` are the bench's own sabotage switches for its tests,
-//! not part of the API.
+//! not part of the API: they exist only with the non-default `sabotage` feature, which the
+//! bench's own test suite turns on (a dev-dependency of the package on itself); a build
+//! without it has no fault branch in any controller.
 
 pub mod bench;
 pub mod cli;

@@ -9,6 +9,7 @@
 
 pub mod check;
 mod prepare;
+#[cfg(feature = "sabotage")]
 #[doc(hidden)]
 pub mod testing;
 

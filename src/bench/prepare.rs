@@ -23,6 +23,7 @@ use crate::sim::{
 /// context every controller gets, or returns `None` to build the scenario's. The bench's own
 /// tests use it (through the hidden [`super::testing`]) to substitute deliberately broken
 /// controllers and check that the shipped bounds catch them; it is not part of the API.
+#[cfg(feature = "sabotage")]
 pub type ControllerHook = Arc<
     dyn Fn(
             &str,
@@ -48,6 +49,7 @@ pub struct Prepared {
     pub z: f64,
     /// Substitutes controllers for the scenario's (see [`ControllerHook`]; test use only,
     /// through [`super::testing::substitute`]); `None` by default.
+    #[cfg(feature = "sabotage")]
     pub(crate) substitute: Option<ControllerHook>,
 }
 
@@ -141,6 +143,7 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         plan: Arc::new(plan),
         geometry,
         z,
+        #[cfg(feature = "sabotage")]
         substitute: None,
     })
 }
@@ -515,6 +518,7 @@ impl Prepared {
         let err = |e: crate::model::ModelError| {
             ScenarioError::new(&self.scenario.file, "robot.urdf", e.to_string())
         };
+        #[cfg(feature = "sabotage")]
         if let Some(built) = self.substitute.as_ref().and_then(|f| f(name, spec, &ctx)) {
             return built.map_err(err);
         }

@@ -5,9 +5,10 @@ use std::sync::Arc;
 
 use super::advance_integrals;
 use super::projection::Projector;
+#[cfg(feature = "sabotage")]
+use super::ProjectionFault;
 use super::{
-    realise, ControlError, Controller, ControllerContext, Internals, PathState, Phase,
-    ProjectionFault, MAX_N,
+    realise, ControlError, Controller, ControllerContext, Internals, PathState, Phase, MAX_N,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -97,7 +98,9 @@ pub(crate) fn terminal_brake(plan: &Plan) -> f64 {
 
 /// Deliberate faults of the proposed method, for proving that the bench's bounds catch a
 /// broken controller (`tests/suite/broken_controllers.rs`). Test-only: reachable through the
-/// hidden [`super::testing`] alone, not from scenario files or the command line.
+/// hidden [`super::testing`] alone, not from scenario files or the command line, and compiled
+/// only with the test-only `sabotage` feature: the shipped `step` has no fault branch.
+#[cfg(feature = "sabotage")]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Sabotage {
     /// The method as specified.
@@ -152,10 +155,13 @@ pub struct AraiTachi {
     integral: [f64; 2],
     s_integral: f64,
     phase: Phase,
+    #[cfg(feature = "sabotage")]
     sabotage: Sabotage,
     /// The normal offset at the first step (for [`Sabotage::HoldInitialOffset`]).
+    #[cfg(feature = "sabotage")]
     x_start: Option<[f64; 2]>,
     /// The torque computed the period before (for [`Sabotage::OnePeriodDelay`]).
+    #[cfg(feature = "sabotage")]
     delayed: [f64; MAX_N],
 }
 
@@ -187,13 +193,17 @@ impl AraiTachi {
             integral: [0.0; 2],
             s_integral: 0.0,
             phase: Phase::Tracking,
+            #[cfg(feature = "sabotage")]
             sabotage: Sabotage::None,
+            #[cfg(feature = "sabotage")]
             x_start: None,
+            #[cfg(feature = "sabotage")]
             delayed: [0.0; MAX_N],
         })
     }
 
     /// The controller with a deliberate fault (test use only, through [`super::testing`]).
+    #[cfg(feature = "sabotage")]
     pub(crate) fn sabotaged(mut self, sabotage: Sabotage) -> Self {
         self.sabotage = sabotage;
         if let Sabotage::StopAt(lambda) = sabotage {
@@ -205,11 +215,12 @@ impl AraiTachi {
 
     /// The end of the path as this controller regulates to it.
     fn s_end(&self) -> f64 {
-        let (s0, sf) = self.path.s_range();
-        match self.sabotage {
-            Sabotage::StopAt(lambda) => s0 + lambda * (sf - s0),
-            _ => sf,
+        let (_s0, sf) = self.path.s_range();
+        #[cfg(feature = "sabotage")]
+        if let Sabotage::StopAt(lambda) = self.sabotage {
+            return _s0 + lambda * (sf - _s0);
         }
+        sf
     }
 }
 
@@ -225,8 +236,11 @@ impl Controller for AraiTachi {
         self.integral = [0.0; 2];
         self.s_integral = 0.0;
         self.phase = Phase::Tracking;
-        self.x_start = None;
-        self.delayed = [0.0; MAX_N];
+        #[cfg(feature = "sabotage")]
+        {
+            self.x_start = None;
+            self.delayed = [0.0; MAX_N];
+        }
     }
 
     fn step(
@@ -242,6 +256,7 @@ impl Controller for AraiTachi {
         let (s0, _) = self.path.s_range();
         let sf = self.s_end();
         self.data.update(&self.chain, q, qd);
+        #[cfg(feature = "sabotage")]
         if self.sabotage == Sabotage::FlippedJdotQdot {
             self.data.jdot_qdot = -self.data.jdot_qdot;
         }
@@ -258,6 +273,7 @@ impl Controller for AraiTachi {
         self.s_prev = s;
         let mut x_d = [0.0; 2];
         x_d[..n - 1].copy_from_slice(&self.path.x_d()[..n - 1]);
+        #[cfg(feature = "sabotage")]
         if self.sabotage == Sabotage::HoldInitialOffset {
             let start = *self.x_start.get_or_insert([d.p[0], d.p[1.min(n - 2)]]);
             x_d[..n - 1].copy_from_slice(&start[..n - 1]);
@@ -283,6 +299,7 @@ impl Controller for AraiTachi {
         // 4.2–4.3: feasibility of ẍ_c (eq. 17 row by row), projection onto Ũ' otherwise, and
         // the torque by eq. 17, within the limits by construction up to rounding (returned
         // unclamped: the actuator clamps, the loop measures the excess).
+        #[cfg(feature = "sabotage")]
         let fault = match self.sabotage {
             Sabotage::ClipInsteadOfProject => ProjectionFault::Clip,
             Sabotage::InfeasibleProjection => ProjectionFault::HalfwayBack,
@@ -295,9 +312,11 @@ impl Controller for AraiTachi {
             &xdd_c,
             sdd_c,
             (s, sd, s0),
+            #[cfg(feature = "sabotage")]
             fault,
             tau,
         )?;
+        #[cfg(feature = "sabotage")]
         if self.sabotage == Sabotage::OnePeriodDelay {
             for (t, late) in tau.iter_mut().zip(self.delayed.iter_mut()) {
                 std::mem::swap(t, late);
@@ -316,7 +335,8 @@ impl Controller for AraiTachi {
         advance_integrals(
             (&mut self.integral, &mut self.s_integral),
             &r,
-            self.sabotage == Sabotage::WindUp,
+            #[cfg(feature = "sabotage")]
+            (self.sabotage == Sabotage::WindUp),
             &e,
             &at,
             (sf, sdd_c),

@@ -35,9 +35,11 @@ use super::advance_integrals;
 use super::arai_tachi::terminal_brake;
 use super::identify::{IdentifyOptions, PayloadEstimator, BODY_PARAMS};
 use super::projection::Projector;
+#[cfg(feature = "sabotage")]
+use super::ProjectionFault;
 use super::{
     realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, PathState,
-    Phase, ProjectionFault, MAX_N,
+    Phase, MAX_N,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -355,7 +357,9 @@ impl Observer {
 /// Deliberate faults of `arai-tachi-robust`, for proving that the bench's bounds catch a
 /// broken controller (`tests/suite/broken_controllers.rs`). Test-only: reachable through the
 /// hidden [`super::testing`] alone. (Its other broken variants are configurations:
-/// `reserve_accel = 0`, `online_sets = false`.)
+/// `reserve_accel = 0`, `online_sets = false`.) Compiled only with the test-only `sabotage`
+/// feature.
+#[cfg(feature = "sabotage")]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum RobustSabotage {
     /// As specified.
@@ -413,6 +417,7 @@ pub struct AraiTachiRobust {
     sweep_body: [f64; BODY_PARAMS],
     /// The offline sets, restored by `reset`.
     initial: Option<(Vec<f64>, Vec<f64>)>,
+    #[cfg(feature = "sabotage")]
     sabotage: RobustSabotage,
     /// The arm has come to rest in the terminal phase: the disturbance channel is off.
     rested: bool,
@@ -611,6 +616,7 @@ impl AraiTachiRobust {
             columns,
             sweep_body: [0.0; BODY_PARAMS],
             initial,
+            #[cfg(feature = "sabotage")]
             sabotage: RobustSabotage::None,
             rested: false,
             started: false,
@@ -622,6 +628,7 @@ impl AraiTachiRobust {
     }
 
     /// The controller with a deliberate fault (test use only, through [`super::testing`]).
+    #[cfg(feature = "sabotage")]
     pub(crate) fn sabotaged(mut self, sabotage: RobustSabotage) -> Self {
         self.sabotage = sabotage;
         self
@@ -894,11 +901,11 @@ impl Controller for AraiTachiRobust {
                 }
             }
             for i in 0..n {
-                self.estimate[i] = match (resting, self.sabotage) {
-                    (true, _) => 0.0,
-                    (false, RobustSabotage::ObserverSignFlipped) => -fresh[i],
-                    (false, RobustSabotage::None) => fresh[i],
-                };
+                self.estimate[i] = if resting { 0.0 } else { fresh[i] };
+                #[cfg(feature = "sabotage")]
+                if self.sabotage == RobustSabotage::ObserverSignFlipped {
+                    self.estimate[i] = -self.estimate[i];
+                }
                 self.dynm.b_tilde[i] -= self.estimate[i];
                 self.dynm.lo[i] = -self.limits[i] - self.dynm.b_tilde[i];
                 self.dynm.hi[i] = self.limits[i] - self.dynm.b_tilde[i];
@@ -974,6 +981,7 @@ impl Controller for AraiTachiRobust {
             &xdd_c,
             sdd_c,
             (s, sd, s0),
+            #[cfg(feature = "sabotage")]
             ProjectionFault::None,
             tau,
         )?;
@@ -1003,6 +1011,7 @@ impl Controller for AraiTachiRobust {
             advance_integrals(
                 (&mut self.integral, &mut self.s_integral),
                 &r,
+                #[cfg(feature = "sabotage")]
                 false,
                 &e,
                 &at,

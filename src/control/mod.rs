@@ -15,6 +15,7 @@ mod kind;
 mod process;
 pub(crate) mod projection;
 mod registry;
+#[cfg(feature = "sabotage")]
 #[doc(hidden)]
 pub mod testing;
 mod time_scaling;
@@ -303,13 +304,15 @@ impl Realised {
 pub(crate) fn advance_integrals(
     (integral, s_integral): (&mut [f64; 2], &mut f64),
     r: &Realised,
-    wind_up: bool,
+    #[cfg(feature = "sabotage")] wind_up: bool,
     e: &[f64; 2],
     at: &PathState,
     (sf, sdd_c): (f64, f64),
     terminal_omega: f64,
     period: f64,
 ) {
+    #[cfg(not(feature = "sabotage"))]
+    let wind_up = false;
     if !r.projected || wind_up {
         for k in 0..r.n - 1 {
             integral[k] += e[k] * period;
@@ -326,7 +329,8 @@ pub(crate) fn advance_integrals(
 }
 
 /// A deliberate fault of the projection onto Ũ' (the broken variants of
-/// [`testing`]); `None` in every genuine controller.
+/// [`testing`]); `None` in every genuine controller. Test-only (the `sabotage` feature).
+#[cfg(feature = "sabotage")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum ProjectionFault {
     None,
@@ -351,7 +355,7 @@ pub(crate) fn realise(
     xdd_c: &[f64; MAX_N],
     sdd_c: f64,
     (s, sd, s0): (f64, f64, f64),
-    fault: ProjectionFault,
+    #[cfg(feature = "sabotage")] fault: ProjectionFault,
     tau: &mut [f64],
 ) -> Result<Realised, ControlError> {
     let n = limits.len();
@@ -359,7 +363,11 @@ pub(crate) fn realise(
     let mut xdd_a = *xdd_c;
     let mut projected = false;
     let mut u_prime = [f64::NAN; 2];
-    if smin > smax && fault == ProjectionFault::Clip {
+    #[cfg(feature = "sabotage")]
+    let clip = fault == ProjectionFault::Clip;
+    #[cfg(not(feature = "sabotage"))]
+    let clip = false;
+    if smin > smax && clip {
         projected = true;
         smin = sdd_c;
         smax = sdd_c;
@@ -372,6 +380,7 @@ pub(crate) fn realise(
         };
         u_prime = [iv.0, iv.1];
         xdd_a[..n - 1].copy_from_slice(&a[..n - 1]);
+        #[cfg(feature = "sabotage")]
         if fault == ProjectionFault::HalfwayBack {
             for k in 0..n - 1 {
                 xdd_a[k] += 0.5 * (xdd_c[k] - xdd_a[k]);

@@ -42,7 +42,9 @@ impl TimeScalingGains {
 
 /// Deliberate faults of `time-scaling` and `controllable-set`, for proving that the bench's
 /// bounds catch a broken controller (`tests/suite/broken_controllers.rs`). Test-only:
-/// reachable through the hidden [`super::testing`] alone.
+/// reachable through the hidden [`super::testing`] alone, and compiled only with the test-only
+/// `sabotage` feature.
+#[cfg(feature = "sabotage")]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum TimeScalingSabotage {
     /// As specified.
@@ -81,6 +83,7 @@ pub struct TimeScaling {
     /// edge instead of following the ṡ² law (see [`TimeScaling::controllable_set`]).
     sets: Option<Arc<ControllableSets>>,
     kind: &'static str,
+    #[cfg(feature = "sabotage")]
     sabotage: TimeScalingSabotage,
 }
 
@@ -115,11 +118,13 @@ impl TimeScaling {
             terminal: false,
             sets: None,
             kind: "time-scaling",
+            #[cfg(feature = "sabotage")]
             sabotage: TimeScalingSabotage::None,
         })
     }
 
     /// The controller with a deliberate fault (test use only, through [`super::testing`]).
+    #[cfg(feature = "sabotage")]
     pub(crate) fn sabotaged(mut self, sabotage: TimeScalingSabotage) -> Self {
         self.sabotage = sabotage;
         self
@@ -260,12 +265,15 @@ impl Controller for TimeScaling {
                 .max(sd_r.abs() * self.period)
                 .max(1e-12);
             let ahead = (self.s_r + delta).min(sf);
-            match self.sabotage {
+            let aim = k.aim(ahead, sd_r * sd_r.abs(), delta);
+            #[cfg(feature = "sabotage")]
+            let aim = match self.sabotage {
                 TimeScalingSabotage::AimAbove(f) => {
                     (f * k.upper_at(ahead) - sd_r * sd_r.abs()) / (2.0 * delta)
                 }
-                _ => k.aim(ahead, sd_r * sd_r.abs(), delta),
-            }
+                _ => aim,
+            };
+            aim
         } else {
             sdd_n + g.ks * (x_n - sd_r * sd_r.abs())
         };
@@ -279,13 +287,15 @@ impl Controller for TimeScaling {
             lo = lo.max(a.min(b));
             hi = hi.min(a.max(b));
         }
-        let mut sdd_r = if self.sabotage == TimeScalingSabotage::Unscaled {
-            sdd_c
-        } else if lo <= hi {
+        let mut sdd_r = if lo <= hi {
             sdd_c.clamp(lo, hi)
         } else {
             0.5 * (lo + hi)
         };
+        #[cfg(feature = "sabotage")]
+        if self.sabotage == TimeScalingSabotage::Unscaled {
+            sdd_r = sdd_c;
+        }
         if !sdd_r.is_finite() {
             sdd_r = sdd_c;
         }

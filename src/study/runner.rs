@@ -248,6 +248,7 @@ pub fn run_sweep(
                 plan: p.plan.clone(),
                 geometry: p.geometry.clone(),
                 z: p.z,
+                #[cfg(feature = "sabotage")]
                 substitute: p.substitute.clone(),
             }
         })
