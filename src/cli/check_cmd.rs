@@ -86,6 +86,21 @@ pub(crate) fn run(a: CheckArgs) -> Result<u8, CliError> {
     } else {
         a.scenarios
     };
+    let inputs: Vec<&std::path::Path> = files.iter().map(|f| f.as_path()).collect();
+    let index = a.report.as_ref().map(|d| d.join("index.html"));
+    super::refuse_same_files(
+        &inputs,
+        &[
+            ("--junit", a.junit.as_deref()),
+            ("--report", index.as_deref()),
+        ],
+    )?;
+    let junit_stdout = a.junit.as_deref() == Some(std::path::Path::new("-"));
+    if junit_stdout && a.json {
+        return Err(CliError::bad_input(
+            "--junit - with --json: both would go to stdout; write the JUnit XML to a file",
+        ));
+    }
     let mut gate = Gate::new("pathtrack check", a.junit, a.report);
     let mut scenarios = Vec::new();
     let mut unreadable = None;
@@ -118,6 +133,12 @@ pub(crate) fn run(a: CheckArgs) -> Result<u8, CliError> {
             eprintln!("warning: {}: {w}", s.name);
         }
         let start = std::time::Instant::now();
+        // While the recordings of `--report` are open (issue 39 item 9), SIGINT / SIGTERM
+        // end the run in progress and the recordings are finished as `run` finishes them
+        // (beside any complete one: `NAME.interrupted.mcap`), so no temporary file is left;
+        // then the process exits with 130 / 143 (no JUnit file, no report). Without a report
+        // a signal ends the process at once, as before.
+        let graceful = gate.reports().then(crate::interrupt::Graceful::begin);
         let mut recorder = gate.recorder(s);
         let checked = check_recorded(
             &prep,
@@ -125,6 +146,18 @@ pub(crate) fn run(a: CheckArgs) -> Result<u8, CliError> {
             recorder.as_mut().map(|r| r as &mut dyn Recorder),
         );
         let recordings = recorder.map(|r| r.finish()).unwrap_or_default();
+        drop(graceful);
+        if let Some(sig) = crate::interrupt::requested() {
+            for r in &recordings {
+                eprintln!("recorded {}", r.display());
+            }
+            eprintln!(
+                "interrupted by {}: stopped; exit code {}",
+                sig.name(),
+                sig.exit_code()
+            );
+            return Ok(sig.exit_code());
+        }
         let checked = match checked {
             Ok(c) => c,
             Err(e) => {
@@ -151,23 +184,30 @@ pub(crate) fn run(a: CheckArgs) -> Result<u8, CliError> {
             serde_json::to_string_pretty(&outcomes).map_err(CliError::internal)?
         );
     } else {
+        // With `--junit -` the XML is stdout: the table goes to stderr.
+        let mut table = String::new();
         for o in &outcomes {
-            println!(
-                "{:<5} {:<22} {:<22} {:<26} {} (bound {})",
+            table.push_str(&format!(
+                "{:<5} {:<22} {:<22} {:<26} {} (bound {})\n",
                 if o.pass { "ok" } else { "FAIL" },
                 o.scenario,
                 o.controller,
                 o.metric,
-                o.value,
-                o.bound
-            );
+                o.value_text(),
+                o.bound_text()
+            ));
         }
-        println!(
-            "{} bounds checked in {} scenario(s): {} passed, {failed} violated",
+        table.push_str(&format!(
+            "{} bounds checked in {} scenario(s): {} passed, {failed} violated\n",
             outcomes.len(),
             scenarios.len(),
             outcomes.len() - failed
-        );
+        ));
+        if junit_stdout {
+            eprint!("{table}");
+        } else {
+            print!("{table}");
+        }
     }
     finish(&gate, Ok(if failed > 0 { EXIT_VIOLATION } else { 0 }))
 }

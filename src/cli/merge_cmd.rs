@@ -19,6 +19,14 @@ pub(crate) struct MergeArgs {
 }
 
 pub(crate) fn run(a: MergeArgs) -> Result<u8, CliError> {
+    let inputs: Vec<&std::path::Path> = a.shards.iter().map(|p| p.as_path()).collect();
+    super::refuse_same_files(
+        &inputs,
+        &[
+            ("--json", a.output.json.as_deref()),
+            ("--csv", a.output.csv.as_deref()),
+        ],
+    )?;
     let files = a
         .shards
         .iter()

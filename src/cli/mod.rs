@@ -265,3 +265,45 @@ pub(crate) fn apply_package_paths(
 pub(crate) fn parse_list(s: &str) -> Result<Vec<f64>, String> {
     crate::study::parse_values(s)
 }
+
+/// Refuses an output that is one of the inputs, or another output (issue 39 item 12): the same
+/// file after resolving links (the same device and inode), such as `check self.toml --junit
+/// self.toml` or `merge a.json b.json --json a.json`. `-` (stdout) and outputs that do not
+/// exist yet are never the same file as anything. `outputs` are `(flag, path)`.
+pub(crate) fn refuse_same_files(
+    inputs: &[&std::path::Path],
+    outputs: &[(&str, Option<&std::path::Path>)],
+) -> Result<(), CliError> {
+    use std::os::unix::fs::MetadataExt;
+    let id = |p: &std::path::Path| {
+        std::fs::metadata(p)
+            .ok()
+            .filter(|m| m.is_file())
+            .map(|m| (m.dev(), m.ino()))
+    };
+    let mut seen: Vec<(&str, &std::path::Path, (u64, u64))> = Vec::new();
+    for (flag, out) in outputs {
+        let Some(out) = out.filter(|p| *p != std::path::Path::new("-")) else {
+            continue;
+        };
+        let Some(o) = id(out) else { continue };
+        for input in inputs {
+            if id(input) == Some(o) {
+                return Err(CliError::bad_input(format!(
+                    "{flag} {}: is the input {} (the same file): it would be overwritten; write the output elsewhere",
+                    out.display(),
+                    input.display()
+                )));
+            }
+        }
+        if let Some((other, p, _)) = seen.iter().find(|(_, _, i)| *i == o) {
+            return Err(CliError::bad_input(format!(
+                "{flag} {}: is the file of {other} {} too: give each output its own file",
+                out.display(),
+                p.display()
+            )));
+        }
+        seen.push((flag, out, o));
+    }
+    Ok(())
+}

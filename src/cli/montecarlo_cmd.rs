@@ -32,13 +32,28 @@ pub(crate) struct MonteCarloArgs {
     pub(crate) slice: SliceArgs,
 }
 
-pub(crate) fn run(a: MonteCarloArgs) -> Result<u8, CliError> {
+pub(crate) fn run(mut a: MonteCarloArgs) -> Result<u8, CliError> {
     let shard = shard(a.slice.shard.as_deref())?;
     if a.junit.is_some() && shard.is_some() {
         return Err(CliError::bad_input(
             "--junit with --shard: the bounds hold over the whole study, not one shard (run it unsharded)",
         ));
     }
+    super::refuse_same_files(
+        &[a.scenario.as_path()],
+        &[
+            ("--junit", a.junit.as_deref()),
+            ("--json", a.output.json.as_deref()),
+            ("--csv", a.output.csv.as_deref()),
+        ],
+    )?;
+    let stdout = |p: &Option<PathBuf>| p.as_deref() == Some(std::path::Path::new("-"));
+    if stdout(&a.junit) && (stdout(&a.output.json) || stdout(&a.output.csv)) {
+        return Err(CliError::bad_input(
+            "--junit - with --json - or --csv -: two outputs to stdout; write one to a file",
+        ));
+    }
+    a.output.stdout_taken = stdout(&a.junit);
     if a.runs == Some(0) {
         return Err(CliError::bad_input("--runs 0: needs at least one run"));
     }

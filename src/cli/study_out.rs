@@ -33,6 +33,9 @@ pub(crate) struct OutputArgs {
     /// run of each controller as a scenario file).
     #[arg(long, value_name = "DIR")]
     pub(crate) report: Option<PathBuf>,
+    /// Another output (`montecarlo --junit -`) is stdout: the tables go to stderr.
+    #[arg(skip)]
+    pub(crate) stdout_taken: bool,
 }
 
 impl OutputArgs {
@@ -41,6 +44,7 @@ impl OutputArgs {
             json: self.json.as_deref(),
             csv: self.csv.as_deref(),
             report: self.report.as_deref(),
+            stdout_taken: self.stdout_taken,
         }
     }
 }
@@ -170,6 +174,7 @@ pub(crate) struct Outputs<'a> {
     pub(crate) json: Option<&'a Path>,
     pub(crate) csv: Option<&'a Path>,
     pub(crate) report: Option<&'a Path>,
+    pub(crate) stdout_taken: bool,
 }
 
 fn is_stdout(p: Option<&Path>) -> bool {
@@ -192,7 +197,7 @@ pub(crate) fn emit(study: &StudyFile, out: &Outputs) -> Result<(), CliError> {
             .map_or(String::new(), |s| format!(", shard {s}"))
     );
     let text = format!("{header}\n{}", tables(study));
-    if is_stdout(out.json) || is_stdout(out.csv) {
+    if is_stdout(out.json) || is_stdout(out.csv) || out.stdout_taken {
         eprint!("{text}");
     } else {
         print!("{text}");
@@ -227,10 +232,5 @@ pub(crate) fn emit(study: &StudyFile, out: &Outputs) -> Result<(), CliError> {
 /// Writes `bytes` to `path` through a temporary file renamed into place: a reader (or a
 /// `merge`) never sees a half-written study file.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
-    let (mut f, mut atomic) = crate::record::AtomicFile::create(path)?;
-    f.write_all(bytes)?;
-    f.sync_data()?;
-    drop(f);
-    atomic.commit()
+    crate::record::write_file(path, bytes)
 }

@@ -32,6 +32,13 @@ pub(crate) struct SweepArgs {
 
 pub(crate) fn run(a: SweepArgs) -> Result<u8, CliError> {
     let shard = shard(a.slice.shard.as_deref())?;
+    super::refuse_same_files(
+        &[a.scenario.as_path()],
+        &[
+            ("--json", a.output.json.as_deref()),
+            ("--csv", a.output.csv.as_deref()),
+        ],
+    )?;
     let base = Scenario::load(&a.scenario).map_err(CliError::bad_input)?;
     let doc: toml::Table = toml::from_str(&base.text).map_err(CliError::bad_input)?;
     let axes = a

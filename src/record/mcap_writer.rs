@@ -169,7 +169,7 @@ impl Sink {
                 .into_inner()
                 .into_inner()
                 .map_err(|e| e.into_error())
-                .and_then(|mut f| f.flush().and_then(|_| f.sync_data()))
+                .and_then(|mut f| f.flush().and_then(|_| super::atomic_file::sync(&f)))
                 .map_err(|source| RecordError::Io {
                     file: self.file.clone(),
                     source,

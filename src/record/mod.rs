@@ -7,7 +7,7 @@
 //! (`<scenario>.rrd` with a blueprint, or a live viewer). `docs/recordings.md` lists the
 //! channels and entities.
 
-mod atomic_file;
+pub(crate) mod atomic_file;
 mod error;
 mod file_recorder;
 pub(crate) mod foxglove_json;
@@ -18,7 +18,7 @@ mod rerun;
 pub(crate) mod visuals;
 
 pub use self::rerun::RerunRecorder;
-pub(crate) use atomic_file::AtomicFile;
+pub(crate) use atomic_file::{write_file, AtomicFile};
 pub use error::RecordError;
 pub use file_recorder::{FileRecorder, RecordOptions};
 pub use mcap_writer::McapRecorder;

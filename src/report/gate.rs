@@ -312,7 +312,11 @@ impl Gate {
             let errors: usize = suites.iter().map(Suite::errors).sum();
             written.push(format!(
                 "wrote JUnit {} ({} tests, {failures} failures, {errors} errors)",
-                path.display(),
+                if path == Path::new("-") {
+                    "to stdout".to_string()
+                } else {
+                    path.display().to_string()
+                },
                 suites.iter().map(|s| s.cases.len()).sum::<usize>()
             ));
         }

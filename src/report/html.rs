@@ -13,7 +13,7 @@ use plotters::style::{Color, RGBAColor, RGBColor};
 
 use super::series::{RunSeries, ScenarioSeries};
 use crate::bench::check::Outcome;
-use crate::record::{controller_colour, AtomicFile};
+use crate::record::controller_colour;
 use crate::study::{figure_svg, palette, Figure, Layer};
 
 /// The most points one line of a figure keeps (its envelope: the lowest and highest point of
@@ -397,8 +397,8 @@ impl HtmlReport {
                     if o.pass { "ok" } else { "FAIL" },
                     esc(&o.controller),
                     esc(&o.metric),
-                    esc(&o.value),
-                    esc(&o.bound)
+                    esc(&o.value_text()),
+                    esc(&o.bound_text())
                 );
             }
             h.push_str("</table>\n");
@@ -521,14 +521,9 @@ impl HtmlReport {
     /// Writes `dir/index.html` (atomically: a reader sees the previous page or the new one);
     /// returns its path.
     pub(crate) fn write(&self, dir: &Path) -> std::io::Result<PathBuf> {
-        use std::io::Write;
         std::fs::create_dir_all(dir)?;
         let path = dir.join("index.html");
-        let (mut f, mut atomic) = AtomicFile::create(&path)?;
-        f.write_all(self.html().as_bytes())?;
-        f.sync_data()?;
-        drop(f);
-        atomic.commit()?;
+        crate::record::write_file(&path, self.html().as_bytes())?;
         Ok(path)
     }
 }

@@ -19,8 +19,7 @@ use quick_xml::events::BytesText;
 use quick_xml::Writer;
 
 use crate::bench::check::Outcome;
-use crate::record::AtomicFile;
-use crate::scenario::{Bound, Scenario};
+use crate::scenario::Scenario;
 use crate::sim::{ScenarioResult, Status};
 use crate::study::{scenario_hash, BENCH_VERSION};
 
@@ -61,54 +60,6 @@ pub(crate) struct Suite {
     pub(crate) warnings: Vec<String>,
 }
 
-/// Why a bound failed, in words: by how much a value is beyond it, or what the measured text
-/// (an undefined metric, a status) says.
-fn why(o: &Outcome, bound: Option<&Bound>) -> String {
-    let value = o.value.trim();
-    if o.value == "no run" {
-        return format!("the scenario has no run of controller '{}'", o.controller);
-    }
-    // The measured text of an undefined metric says why it is undefined.
-    if value.starts_with("undefined: ") || value.contains(" runs undefined: ") {
-        return "an undefined metric fails every bound on it".into();
-    }
-    match bound {
-        Some(Bound::Status(want)) if value.contains(" runs not ") => {
-            format!("not every run ended {}", want.as_str())
-        }
-        Some(Bound::Status(want)) => format!("the run did not end {}", want.as_str()),
-        Some(Bound::Range { min, max }) => match value.parse::<f64>() {
-            Ok(v) => {
-                if let Some(b) = max.filter(|b| v > *b) {
-                    format!(
-                        "above the maximum {b:?} by {:.3e}{}",
-                        v - b,
-                        relative(v - b, b)
-                    )
-                } else if let Some(a) = min.filter(|a| v < *a) {
-                    format!(
-                        "below the minimum {a:?} by {:.3e}{}",
-                        a - v,
-                        relative(a - v, a)
-                    )
-                } else {
-                    "outside the bound".into()
-                }
-            }
-            Err(_) => "the value is not a number".into(),
-        },
-        None => "the bound is not met".into(),
-    }
-}
-
-fn relative(d: f64, b: f64) -> String {
-    if b != 0.0 && b.is_finite() {
-        format!(" ({:.1} % of it)", 100.0 * d / b.abs())
-    } else {
-        String::new()
-    }
-}
-
 impl Suite {
     /// The suite of a scenario whose bounds were checked: `outcomes` (one per `[expect]`
     /// bound, in order) against `results` (the runs they hold over), in `time_s` of wall
@@ -134,8 +85,7 @@ impl Suite {
         }
         let cases = outcomes
             .iter()
-            .enumerate()
-            .map(|(i, o)| {
+            .map(|o| {
                 let name = format!("{}.{}", o.controller, o.metric);
                 if o.pass {
                     return Case {
@@ -143,17 +93,11 @@ impl Suite {
                         result: CaseResult::Passed,
                     };
                 }
-                // `evaluate` gives one outcome per expectation, in order.
-                let bound = scenario
-                    .expect
-                    .get(i)
-                    .filter(|e| e.controller == o.controller && e.metric == o.metric)
-                    .map(|e| &e.bound);
                 let text = format!(
                     "{name}: measured {} against bound {}: {}",
-                    o.value,
-                    o.bound,
-                    why(o, bound)
+                    o.value_text(),
+                    o.bound_text(),
+                    o.why()
                 );
                 let runs: Vec<_> = results
                     .iter()
@@ -351,15 +295,17 @@ fn write_suite(w: &mut Writer<Vec<u8>>, s: &Suite) -> std::io::Result<()> {
 
 /// Writes the document to `path` atomically (a temporary file beside it renamed into place:
 /// a CI step reading it sees the previous complete file or the new one).
+/// `-` is stdout (as for the study commands' `--json -`).
 pub(crate) fn write(path: &Path, name: &str, suites: &[Suite]) -> std::io::Result<()> {
+    if path == Path::new("-") {
+        let mut out = std::io::stdout().lock();
+        out.write_all(to_xml(name, suites).as_bytes())?;
+        return out.flush();
+    }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }
-    let (mut f, mut atomic) = AtomicFile::create(path)?;
-    f.write_all(to_xml(name, suites).as_bytes())?;
-    f.sync_data()?;
-    drop(f);
-    atomic.commit()
+    crate::record::write_file(path, to_xml(name, suites).as_bytes())
 }
 
 #[cfg(test)]

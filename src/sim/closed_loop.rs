@@ -226,6 +226,8 @@ struct Run {
     /// tail's periods, and the settle window a completed run rewinds past.
     tail_periods: usize,
     ring: Vec<f64>,
+    /// The state went non-finite: the run's figures are undefined (issue 39 item 1).
+    nonfinite: bool,
 }
 
 impl Run {
@@ -261,6 +263,7 @@ impl Run {
             err0: f64::NAN,
             tail_periods,
             ring: vec![f64::NAN; ring_len],
+            nonfinite: false,
         }
     }
 
@@ -286,6 +289,7 @@ impl Run {
         if !finite {
             m.status = Status::Diverged;
             m.reason = format!("non-finite state at t = {t:.3} s");
+            self.nonfinite = true;
             return Some(k);
         }
         m.max_normal_error_m = m.max_normal_error_m.max(self.err);
@@ -514,6 +518,29 @@ impl Run {
             m.rms_normal_error_m = (self.sum_sq / k as f64).sqrt();
             m.saturation_fraction = self.saturated_periods as f64 / k as f64;
             m.projection_fraction = self.projected_periods as f64 / k as f64;
+        }
+        if self.nonfinite {
+            // A run whose state went non-finite has no figures (the errors so far say nothing
+            // of a state that blew up): each is undefined, so that every bound on it fails and
+            // JSON writes `null`, not the 0 of a run that diverged in its first period.
+            for v in [
+                &mut m.max_normal_error_m,
+                &mut m.peak_excess_m,
+                &mut m.rms_normal_error_m,
+                &mut m.final_lambda,
+                &mut m.tail_max_normal_error_m,
+                &mut m.final_normal_error_m,
+                &mut m.saturation_fraction,
+                &mut m.projection_fraction,
+                &mut m.max_torque_excess,
+                &mut m.max_eq17_excess,
+                &mut m.max_command_excess,
+                &mut m.end_error_m,
+            ] {
+                *v = f64::NAN;
+            }
+            m.settle_time_s = None;
+            m.settled_max_normal_error_m = None;
         }
     }
 }

@@ -169,10 +169,18 @@ impl Metrics {
             )
         };
         let not_settled = || {
-            format!(
-                "undefined: the error never settled (final normal error {:.4} mm)",
-                self.final_normal_error_m * 1e3
-            )
+            if self.final_normal_error_m.is_finite() {
+                format!(
+                    "undefined: the error never settled (final normal error {:.4} mm)",
+                    self.final_normal_error_m * 1e3
+                )
+            } else {
+                format!(
+                    "undefined: no finite final error ({}: {})",
+                    self.status.as_str(),
+                    self.reason
+                )
+            }
         };
         let v = match key {
             "max_normal_error_m" => self.max_normal_error_m,

@@ -213,8 +213,8 @@ fn failures(prep: &mut Prepared, v: Option<Variant>) -> Vec<(String, String, Str
         .map(|o| {
             (
                 format!("{}.{}", o.controller, o.metric),
-                o.value.clone(),
-                o.bound.clone(),
+                o.value_text(),
+                o.bound_text(),
             )
         })
         .collect()

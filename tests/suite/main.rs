@@ -29,6 +29,7 @@ mod plan;
 mod plan_default;
 mod plant;
 mod probe_faults;
+mod probe_round3;
 mod properties;
 mod public_surface;
 mod push;

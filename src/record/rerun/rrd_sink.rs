@@ -146,7 +146,7 @@ impl RrdFile {
                 .and_then(|w| w.into_inner().map_err(|e| e.error().to_string()))
                 .and_then(|mut f| {
                     f.flush()
-                        .and_then(|_| f.sync_data())
+                        .and_then(|_| crate::record::atomic_file::sync(&f))
                         .map_err(|e| e.to_string())
                 }),
             None => Err(st

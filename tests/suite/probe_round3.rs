@@ -1,0 +1,347 @@
+//! Regression tests of issue 39 ("Trust, round 3"): the faults a hostile probe found on the
+//! newest surface, one test per class (named `item_NN_…`). Each failed on main before the fix.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::common::repo;
+
+const BIN: &str = env!("CARGO_BIN_EXE_pathtrack");
+
+/// Runs the binary in `cwd`, killing it (and failing) after `limit`: exit code, stdout, stderr.
+fn bench_in(cwd: &Path, args: &[&str], limit: Duration) -> (Option<i32>, String, String) {
+    let child = Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let r = wait_or_kill(child, limit, &format!("{args:?}"));
+    assert!(!r.2.contains("panicked"), "{args:?} panicked: {}", r.2);
+    r
+}
+
+fn bench(args: &[&str]) -> (Option<i32>, String, String) {
+    bench_in(&repo(""), args, Duration::from_secs(120))
+}
+
+fn wait_or_kill(mut child: Child, limit: Duration, what: &str) -> (Option<i32>, String, String) {
+    let start = Instant::now();
+    let mut out_pipe = child.stdout.take();
+    let mut err_pipe = child.stderr.take();
+    let out_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        if let Some(p) = out_pipe.as_mut() {
+            let _ = p.read_to_string(&mut s);
+        }
+        s
+    });
+    let err_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        if let Some(p) = err_pipe.as_mut() {
+            let _ = p.read_to_string(&mut s);
+        }
+        s
+    });
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return (status.code(), out_t.join().unwrap(), err_t.join().unwrap());
+        }
+        if start.elapsed() > limit {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            panic!("{what}: still running after {limit:?} (a hang)");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Bad input: exit 2, one line, naming every needle.
+fn assert_refused(r: &(Option<i32>, String, String), needles: &[&str]) {
+    let (code, _, err) = r;
+    assert_eq!(*code, Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    for n in needles {
+        assert!(err.contains(n), "'{n}' not in: {err}");
+    }
+}
+
+/// A small scenario in `dir`: the SCARA on the paper's circle, 0.3 s, with `rest` appended
+/// (tables) and one Arai–Tachi controller unless `rest` has controllers.
+fn scenario(dir: &Path, name: &str, rest: &str) -> PathBuf {
+    let text = format!(
+        "name = \"{name}\"\n[robot]\nurdf = \"{}\"\nik_seed = [0.0, 1.5]\n[path]\ntype = \"circle\"\ncenter = [0.0, 0.4]\nradius = 0.1\nstart_angle = 0.0\nlaps = 1\n[plan]\ntorque_margin = 0.9\nresolution = 300\n[plant]\nfriction = \"urdf\"\n[sim]\ncontrol_period = 0.001\nmax_time = 0.3\n{rest}\n",
+        repo("models/scara.urdf").display()
+    );
+    let text = if rest.contains("[controller.") {
+        text
+    } else {
+        format!("{text}[controller.arai-tachi]\nomega = 60.0\n")
+    };
+    let f = dir.join(format!("{name}.toml"));
+    std::fs::write(&f, text).unwrap();
+    f
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn item_01_a_run_whose_state_went_non_finite_fails_every_error_bound() {
+    let d = tempfile::tempdir().unwrap();
+    // A 1e300 N push at t = 0: the state is non-finite after the first step.
+    let f = scenario(
+        d.path(),
+        "blowup",
+        "[[plant.events]]\ntime = 0.0\nduration = 0.01\nforce = [1e300, 0.0, 0.0]\n\
+         [controller.arai-tachi]\nomega = 60.0\n\
+         [expect.arai-tachi]\nmax_normal_error_m = 0.01\nrms_normal_error_m = 0.01\n\
+         final_normal_error_m = 0.01\npeak_excess_m = 0.01\nmax_eq17_excess = 1e-9\n",
+    );
+    let (code, out, err) = bench(&["run", s(&f), "--no-record", "--json"]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let run = &v["runs"][0];
+    assert_eq!(run["status"], "diverged", "{run}");
+    assert!(
+        run["reason"].as_str().unwrap().contains("non-finite"),
+        "{run}"
+    );
+    // Undefined, not 0.
+    for k in [
+        "max_normal_error_m",
+        "rms_normal_error_m",
+        "final_normal_error_m",
+        "peak_excess_m",
+    ] {
+        assert!(run[k].is_null(), "{k}: {run}");
+    }
+    let (code, out, err) = bench(&["check", s(&f), "--json"]);
+    assert_eq!(code, Some(1), "the gate must fail: {out}{err}");
+    let outcomes: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
+    assert_eq!(outcomes.len(), 5);
+    for o in &outcomes {
+        assert_eq!(o["pass"], false, "{o}");
+        assert!(o["measured"].is_null(), "{o}");
+        assert!(
+            o["undefined"].as_str().unwrap().contains("non-finite"),
+            "{o}"
+        );
+    }
+    // The JUnit file says why from the typed outcome.
+    let junit = d.path().join("j.xml");
+    let (code, _, err) = bench(&["check", s(&f), "--junit", s(&junit)]);
+    assert_eq!(code, Some(1), "{err}");
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(
+        xml.contains("an undefined metric fails every bound on it"),
+        "{xml}"
+    );
+    assert!(xml.contains("failures=\"5\""), "{xml}");
+}
+
+fn mkfifo(p: &Path) {
+    let c = std::ffi::CString::new(s(p)).unwrap();
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+}
+
+fn is_fifo(p: &Path) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    std::fs::symlink_metadata(p)
+        .map(|m| m.file_type().is_fifo())
+        .unwrap_or(false)
+}
+
+/// A thread reading `fifo` to its end.
+fn read_fifo(fifo: &Path) -> std::thread::JoinHandle<String> {
+    let fifo = fifo.to_path_buf();
+    std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap_or_default())
+}
+
+#[test]
+fn item_02_a_fifo_output_is_written_as_a_stream_never_renamed_over() {
+    let d = tempfile::tempdir().unwrap();
+    let f = scenario(
+        d.path(),
+        "small",
+        "[expect.arai-tachi]\nmax_normal_error_m = 0.5\n",
+    );
+    // `check --junit FIFO`: before, the FIFO was replaced by a regular file.
+    let fifo = d.path().join("junit.fifo");
+    mkfifo(&fifo);
+    let reader = read_fifo(&fifo);
+    let (code, _, err) = bench(&["check", s(&f), "--junit", s(&fifo)]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(is_fifo(&fifo), "the FIFO was replaced");
+    let xml = reader.join().unwrap();
+    assert!(
+        xml.starts_with("<?xml") && xml.contains("<testsuites"),
+        "{xml}"
+    );
+    // `sweep --json FIFO`, `--csv FIFO`.
+    for flag in ["--json", "--csv"] {
+        let fifo = d.path().join(format!("study{flag}.fifo"));
+        mkfifo(&fifo);
+        let reader = read_fifo(&fifo);
+        let (code, _, err) = bench(&[
+            "sweep",
+            s(&f),
+            "--set",
+            "controller.arai-tachi.omega=50,60",
+            flag,
+            s(&fifo),
+        ]);
+        assert_eq!(code, Some(0), "{err}");
+        assert!(is_fifo(&fifo), "{flag}: the FIFO was replaced");
+        assert!(reader.join().unwrap().contains("60"), "{flag}");
+    }
+    // A directory is refused, never replaced.
+    let dir = d.path().join("adir");
+    std::fs::create_dir(&dir).unwrap();
+    let (code, _, err) = bench(&["check", s(&f), "--junit", s(&dir)]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("adir"), "{err}");
+    assert!(dir.is_dir());
+    // No temporary file is left beside any of them.
+    let left: Vec<_> = std::fs::read_dir(d.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
+#[test]
+fn item_17_junit_dash_is_stdout() {
+    let d = tempfile::tempdir().unwrap();
+    let f = scenario(
+        d.path(),
+        "small",
+        "[expect.arai-tachi]\nmax_normal_error_m = 0.5\n",
+    );
+    let (code, out, err) = bench_in(
+        d.path(),
+        &["check", s(&f), "--junit", "-"],
+        Duration::from_secs(120),
+    );
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.starts_with("<?xml"), "stdout is the XML alone: {out}");
+    assert!(out.contains("small"), "{out}");
+    // The table goes to stderr.
+    assert!(err.contains("bounds checked"), "{err}");
+    assert!(!d.path().join("-").exists(), "a file named '-' was written");
+    // With --json too, both would be stdout: refused.
+    let r = bench_in(
+        d.path(),
+        &["check", s(&f), "--junit", "-", "--json"],
+        Duration::from_secs(60),
+    );
+    assert_refused(&r, &["--junit -", "--json"]);
+}
+
+#[test]
+fn item_12_an_output_over_its_own_input_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let f = scenario(
+        d.path(),
+        "small",
+        "[expect.arai-tachi]\nmax_normal_error_m = 0.5\n",
+    );
+    let before = std::fs::read(&f).unwrap();
+    let link = d.path().join("link.toml");
+    std::os::unix::fs::symlink(&f, &link).unwrap();
+    for out in [&f, &link] {
+        let r = bench(&["check", s(&f), "--junit", s(out)]);
+        assert_refused(&r, &["--junit", "the same file"]);
+        assert_eq!(
+            std::fs::read(&f).unwrap(),
+            before,
+            "the scenario was overwritten"
+        );
+    }
+    let r = bench(&[
+        "sweep",
+        s(&f),
+        "--set",
+        "controller.arai-tachi.omega=50,60",
+        "--csv",
+        s(&link),
+    ]);
+    assert_refused(&r, &["--csv", "the same file"]);
+    // merge a.json b.json --json a.json.
+    let shard = |k: &str| {
+        let p = d.path().join(format!("shard{}.json", &k[..1]));
+        let (code, _, err) = bench(&[
+            "sweep",
+            s(&f),
+            "--set",
+            "controller.arai-tachi.omega=50,60",
+            "--shard",
+            k,
+            "--json",
+            s(&p),
+        ]);
+        assert_eq!(code, Some(0), "{err}");
+        p
+    };
+    let (a, b) = (shard("1/2"), shard("2/2"));
+    let shard_a = std::fs::read(&a).unwrap();
+    let r = bench(&["merge", s(&a), s(&b), "--json", s(&a)]);
+    assert_refused(&r, &["--json", "the same file"]);
+    assert_eq!(
+        std::fs::read(&a).unwrap(),
+        shard_a,
+        "the shard was overwritten"
+    );
+    assert_eq!(std::fs::read(&f).unwrap(), before);
+}
+
+#[test]
+fn item_09_an_interrupted_check_report_leaves_no_temporary_file() {
+    let d = tempfile::tempdir().unwrap();
+    // A silent controller process: the run waits for its first reply until the signal.
+    let f = scenario(
+        d.path(),
+        "probe",
+        &format!(
+            "[controller.arai-tachi]\nomega = 60.0\n[controller.silent]\nkind = \"process\"\ncommand = [\"python3\", \"{}\", \"silent\"]\nstartup_timeout_s = 3600\n",
+            repo("tests/fixtures/controllers/hostile.py").display()
+        ),
+    );
+    let report = d.path().join("rep");
+    let rec = report.join("recordings");
+    let child = Command::new(BIN)
+        .args(["check", s(&f), "--report", s(&report)])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let tmp_files = || -> Vec<String> {
+        std::fs::read_dir(&rec)
+            .map(|r| {
+                r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                    .filter(|n| n.ends_with(".tmp"))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    while tmp_files().is_empty() {
+        assert!(start.elapsed() < Duration::from_secs(60), "never started");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let (code, _, err) = wait_or_kill(child, Duration::from_secs(30), "check --report");
+    assert_eq!(code, Some(130), "{err}");
+    assert!(tmp_files().is_empty(), "left: {:?}", tmp_files());
+    // The partial recording went beside, under its own name.
+    assert!(rec.join("probe.interrupted.mcap").exists(), "{err}");
+    assert!(!rec.join("probe.mcap").exists());
+}
+
