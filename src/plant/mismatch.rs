@@ -43,10 +43,18 @@ pub struct Mismatch {
     #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
     pub inertia_scale: IndexMap<String, f64>,
     /// Link → offset of the centre of mass in the link's inertial frame, m.
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "IndexMap::is_empty",
+        deserialize_with = "exact::vectors"
+    )]
     pub com_offset_m: IndexMap<String, [f64; 3]>,
     /// Joint → offset of its `<origin xyz>`, m (in the parent link's frame: a link-length error).
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "IndexMap::is_empty",
+        deserialize_with = "exact::vectors"
+    )]
     pub joint_origin_offset_m: IndexMap<String, [f64; 3]>,
     /// Movable joint → the sensor's offset, rad or m: the plant reads `q + δ`.
     #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
@@ -70,6 +78,10 @@ pub struct MismatchError {
 /// the file, a sweep value or each end of a Monte Carlo range alike. Each rule is an interval
 /// (a scale finite and > 0, an offset finite): the valid values are convex, so a range whose
 /// two ends are valid draws only valid values.
+///
+/// A scale must also be a number the engine's f32 holds as a normal number
+/// ([`SCALE_RANGE`]: `f32::MIN_POSITIVE` to `f32::MAX`): 1e300 would reach it as infinity and
+/// 1e-300 as 0, the two runs bit-identical (issue 39 item 3).
 pub fn check_value(kind: &str, v: f64) -> Result<(), String> {
     if !v.is_finite() {
         return Err(format!("{v} is not a finite number"));
@@ -78,7 +90,96 @@ pub fn check_value(kind: &str, v: f64) -> Result<(), String> {
         "mass_scale" | "inertia_scale" | "effort_scale" if v <= 0.0 => {
             Err(format!("{v} must be > 0 (a scale)"))
         }
+        "mass_scale" | "inertia_scale" | "effort_scale"
+            if !(SCALE_RANGE.0..=SCALE_RANGE.1).contains(&v) =>
+        {
+            Err(format!(
+                "{v:e} is outside the range the engine's f32 numbers hold, [{:e}, {:e}]",
+                f32::MIN_POSITIVE,
+                f32::MAX
+            ))
+        }
         _ => Ok(()),
+    }
+}
+
+/// A link or joint name a perturbation may name: one that a dotted key (`--set
+/// plant.mismatch.mass_scale.NAME`, a Monte Carlo worst case's replay) can address, so without
+/// `.`, `[`, `]`, quotes or control characters (issue 39 item 11: `arm.link2` broke the
+/// replay).
+pub fn check_name(name: &str) -> Result<(), String> {
+    if name.is_empty() {
+        return Err("an empty name names no link or joint".into());
+    }
+    if let Some(c) = name
+        .chars()
+        .find(|c| matches!(c, '.' | '[' | ']' | '"' | '\'') || c.is_control())
+    {
+        return Err(format!(
+            "'{}' has a {:?}, which a dotted key (--set, a worst case's replay) cannot address: rename the link or joint in the URDF",
+            name.escape_debug(),
+            c
+        ));
+    }
+    Ok(())
+}
+
+/// The scales the engine's f32 numbers hold as normal numbers: `[f32::MIN_POSITIVE, f32::MAX]`.
+pub const SCALE_RANGE: (f64, f64) = (f32::MIN_POSITIVE as f64, f32::MAX as f64);
+
+/// Vectors and ranges of exactly their length: serde's arrays ignore extra components
+/// (`com_offset_m.link2 = [0.005, 0, 0, 99]` read the 99 as nothing, issue 39 item 4).
+mod exact {
+    use indexmap::IndexMap;
+    use serde::de::Error;
+    use serde::{Deserialize, Deserializer};
+
+    fn array<E: Error, const N: usize>(name: &str, v: &[f64], what: &str) -> Result<[f64; N], E> {
+        v.try_into().map_err(|_| {
+            E::custom(format!(
+                "{name}: {} components where {what} has exactly {N}",
+                v.len()
+            ))
+        })
+    }
+
+    pub(super) fn vectors<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<IndexMap<String, [f64; 3]>, D::Error> {
+        IndexMap::<String, Vec<f64>>::deserialize(d)?
+            .into_iter()
+            .map(|(k, v)| Ok((k.clone(), array(&k, &v, "an offset [x, y, z]")?)))
+            .collect()
+    }
+
+    pub(super) fn ranges<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<IndexMap<String, [f64; 2]>, D::Error> {
+        IndexMap::<String, Vec<f64>>::deserialize(d)?
+            .into_iter()
+            .map(|(k, v)| Ok((k.clone(), array(&k, &v, "a range [min, max]")?)))
+            .collect()
+    }
+
+    pub(super) fn vector_ranges<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<IndexMap<String, [[f64; 2]; 3]>, D::Error> {
+        IndexMap::<String, Vec<Vec<f64>>>::deserialize(d)?
+            .into_iter()
+            .map(|(k, v)| {
+                if v.len() != 3 {
+                    return Err(D::Error::custom(format!(
+                        "{k}: {} components where an offset's ranges are exactly 3 ([[min, max], [min, max], [min, max]])",
+                        v.len()
+                    )));
+                }
+                let mut out = [[0.0; 2]; 3];
+                for (i, r) in v.iter().enumerate() {
+                    out[i] = array(&format!("{k}[{i}]"), r, "a range [min, max]")?;
+                }
+                Ok((k, out))
+            })
+            .collect()
     }
 }
 
@@ -163,6 +264,13 @@ impl Mismatch {
 
     /// Checks every value's own rule.
     pub fn check_values(&self) -> Result<(), MismatchError> {
+        for (kind, name, _, _) in self.values() {
+            check_name(name).map_err(|message| MismatchError {
+                kind,
+                name: name.to_string(),
+                message,
+            })?;
+        }
         for (kind, name, component, v) in self.values() {
             check_value(kind, v).map_err(|message| MismatchError {
                 kind,
@@ -402,17 +510,41 @@ pub type MismatchRange = [f64; 2];
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MismatchRanges {
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "IndexMap::is_empty",
+        deserialize_with = "exact::ranges"
+    )]
     pub mass_scale: IndexMap<String, MismatchRange>,
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "IndexMap::is_empty",
+        deserialize_with = "exact::ranges"
+    )]
     pub inertia_scale: IndexMap<String, MismatchRange>,
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "IndexMap::is_empty",
+        deserialize_with = "exact::vector_ranges"
+    )]
     pub com_offset_m: IndexMap<String, [MismatchRange; 3]>,
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "IndexMap::is_empty",
+        deserialize_with = "exact::vector_ranges"
+    )]
     pub joint_origin_offset_m: IndexMap<String, [MismatchRange; 3]>,
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "IndexMap::is_empty",
+        deserialize_with = "exact::ranges"
+    )]
     pub encoder_offset: IndexMap<String, MismatchRange>,
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "IndexMap::is_empty",
+        deserialize_with = "exact::ranges"
+    )]
     pub effort_scale: IndexMap<String, MismatchRange>,
 }
 
@@ -442,6 +574,13 @@ impl MismatchRanges {
     /// (an interval: every value between two valid ends is valid). Errors name
     /// `<kind>.<name>` (with `[i]` for a vector component).
     pub fn check_values(&self) -> Result<(), MismatchError> {
+        for (kind, name, _, _) in self.ranges() {
+            check_name(name).map_err(|message| MismatchError {
+                kind,
+                name: name.to_string(),
+                message,
+            })?;
+        }
         for (kind, name, component, [lo, hi]) in self.ranges() {
             let name = key_name(name, component);
             let err = |message: String| MismatchError {

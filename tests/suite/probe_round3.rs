@@ -345,3 +345,102 @@ fn item_09_an_interrupted_check_report_leaves_no_temporary_file() {
     assert!(!rec.join("probe.mcap").exists());
 }
 
+#[test]
+fn item_03_scales_the_f32_engine_cannot_hold_are_refused_at_load() {
+    let d = tempfile::tempdir().unwrap();
+    for (kind, name, v) in [
+        ("mass_scale", "link2", "1e300"),
+        ("mass_scale", "link2", "1e-300"),
+        ("inertia_scale", "link1", "1e300"),
+        ("effort_scale", "joint1", "1e-40"),
+        ("effort_scale", "joint1", "1e39"),
+    ] {
+        let f = scenario(
+            d.path(),
+            "scale",
+            &format!("[plant.mismatch]\n{kind} = {{ {name} = {v} }}\n"),
+        );
+        let r = bench(&["run", s(&f), "--no-record"]);
+        assert_refused(
+            &r,
+            &[
+                "scale.toml",
+                &format!("plant.mismatch.{kind}.{name}"),
+                "f32",
+                "1.1754944e-38",
+                "3.4028235e38",
+            ],
+        );
+    }
+    // A sweep value and a Monte Carlo range end alike.
+    let f = scenario(
+        d.path(),
+        "scale",
+        "[plant.mismatch]\nmass_scale = { link2 = 1.1 }\n",
+    );
+    let r = bench(&[
+        "sweep",
+        s(&f),
+        "--set",
+        "plant.mismatch.mass_scale.link2=1,1e300",
+    ]);
+    assert_eq!(r.0, Some(2), "{}", r.2);
+    assert!(r.2.contains("f32"), "{}", r.2);
+    let f = scenario(
+        d.path(),
+        "mc",
+        "[montecarlo]\nruns = 2\n[montecarlo.mismatch]\nmass_scale = { link2 = [1.0, 1e300] }\n",
+    );
+    let r = bench(&["montecarlo", s(&f), "--runs", "2"]);
+    assert_refused(&r, &["montecarlo.mismatch.mass_scale.link2", "f32"]);
+}
+
+#[test]
+fn item_04_extra_vector_components_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let f = scenario(
+        d.path(),
+        "vec",
+        "[plant.mismatch]\ncom_offset_m = { link2 = [0.005, 0.0, 0.0, 99.0] }\n",
+    );
+    let r = bench(&["run", s(&f), "--no-record"]);
+    assert_refused(&r, &["vec.toml", "link2", "4 components", "exactly 3"]);
+    let f = scenario(
+        d.path(),
+        "vec",
+        "[montecarlo]\nruns = 2\n[montecarlo.mismatch]\nmass_scale = { link2 = [0.8, 1.0, 1.2] }\n",
+    );
+    let r = bench(&["montecarlo", s(&f), "--runs", "2"]);
+    assert_refused(&r, &["vec.toml", "link2", "3 components", "exactly 2"]);
+    let f = scenario(
+        d.path(),
+        "vec",
+        "[montecarlo]\nruns = 2\n[montecarlo.mismatch]\ncom_offset_m = { link2 = [[0.0, 0.001], [0.0, 0.0]] }\n",
+    );
+    let r = bench(&["montecarlo", s(&f), "--runs", "2"]);
+    assert_refused(&r, &["vec.toml", "link2", "2 components"]);
+}
+
+#[test]
+fn item_11_a_link_name_a_dotted_key_cannot_address_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let urdf = std::fs::read_to_string(repo("models/scara.urdf"))
+        .unwrap()
+        .replace("\"link2\"", "\"arm.link2\"");
+    let u = d.path().join("dotted.urdf");
+    std::fs::write(&u, urdf).unwrap();
+    for table in [
+        "[plant.mismatch]\nmass_scale = { \"arm.link2\" = 1.1 }\n",
+        "[montecarlo]\nruns = 2\n[montecarlo.mismatch]\nmass_scale = { \"arm.link2\" = [0.9, 1.1] }\n",
+        "[plant.mismatch]\ncom_offset_m = { \"arm[1]\" = [0.0, 0.0, 0.0] }\n",
+    ] {
+        let f = scenario(d.path(), "dot", table);
+        let text = std::fs::read_to_string(&f)
+            .unwrap()
+            .replace(&repo("models/scara.urdf").display().to_string(), s(&u));
+        std::fs::write(&f, text).unwrap();
+        let r = bench(&["montecarlo", s(&f), "--runs", "2", "--report", s(&d.path().join("r"))]);
+        assert_refused(&r, &["dot.toml", "mismatch", "dotted key", "rename the link"]);
+    }
+}
+
