@@ -23,6 +23,25 @@ pub(super) fn read(
     }
     let mut controllers = Vec::new();
     for (name, table) in raw {
+        // Names reach the terminal table, the JUnit file and file names (issue 39 item 16).
+        let shown = name.escape_debug().to_string();
+        if name.is_empty() || name.chars().any(char::is_control) {
+            return Err(c.err(
+                "controller",
+                format!("'{shown}': a controller's name must be a non-empty string without control characters"),
+            ));
+        }
+        if name.len() > super::scenario::MAX_CONTROLLER_NAME_BYTES {
+            return Err(c.err(
+                "controller",
+                format!(
+                    "'{}…': a controller's name is at most {} bytes ({} here)",
+                    shown.chars().take(40).collect::<String>(),
+                    super::scenario::MAX_CONTROLLER_NAME_BYTES,
+                    name.len()
+                ),
+            ));
+        }
         let spec = ControllerSpec::parse(name, table, base)
             .map_err(|e| c.err(&format!("controller.{name}.{}", e.key), e.message))?;
         controllers.push((name.clone(), spec));

@@ -161,5 +161,26 @@ fn name(c: &Check, name: Option<&str>) -> Result<String, ScenarioError> {
             format!("'{}' must be a non-empty file-name-safe string (no '/', '\\' or control characters)", name.escape_debug()),
         ));
     }
+    // The longest file a name makes (`.NAME.interrupted.mcap.XXXXXX.tmp`, 30 bytes more) must
+    // fit the file systems' 255-byte names: checked here, not at the first write (issue 39
+    // item 13).
+    if name.len() > MAX_NAME_BYTES {
+        let shown: String = name.chars().take(40).collect();
+        return Err(c.err(
+            "name",
+            format!(
+                "'{}…' is {} bytes long: at most {MAX_NAME_BYTES} (it names the recording files, and a file name holds 255 bytes)",
+                shown.escape_debug(),
+                name.len()
+            ),
+        ));
+    }
     Ok(name)
 }
+
+/// The longest scenario name, bytes of UTF-8.
+pub const MAX_NAME_BYTES: usize = 200;
+
+/// The longest controller name, bytes of UTF-8 (it is part of a worst-case replay's name and
+/// of report file names).
+pub const MAX_CONTROLLER_NAME_BYTES: usize = 64;

@@ -40,7 +40,17 @@ pub fn worst_case(study: &StudyFile, controller: &str) -> Option<Result<String, 
         };
         doc.remove("montecarlo");
         doc.remove("expect");
-        let name = format!("{}_worst_{controller}_run{}", study.scenario, worst.index);
+        // Within the scenario names' limit (the scenario's part cut, on a character boundary).
+        let tail = format!("_worst_{controller}_run{}", worst.index);
+        let mut head = study.scenario.as_str();
+        while head.len() + tail.len() > crate::scenario::MAX_NAME_BYTES {
+            let mut cut = head.len() - 1;
+            while !head.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            head = &head[..cut];
+        }
+        let name = format!("{head}{tail}");
         doc.insert("name".into(), toml::Value::String(name.clone()));
         if let crate::scenario::UrdfInput::File(p) = &base.urdf {
             let abs = std::fs::canonicalize(p).unwrap_or_else(|_| PathBuf::from(p));

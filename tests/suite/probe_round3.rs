@@ -346,6 +346,69 @@ fn item_09_an_interrupted_check_report_leaves_no_temporary_file() {
 }
 
 #[test]
+fn item_13_a_name_too_long_for_a_file_is_refused_at_load() {
+    let d = tempfile::tempdir().unwrap();
+    let long = "n".repeat(250);
+    let f = scenario(d.path(), "x", "");
+    let text = std::fs::read_to_string(&f)
+        .unwrap()
+        .replace("name = \"x\"", &format!("name = \"{long}\""));
+    std::fs::write(&f, text).unwrap();
+    let report = d.path().join("rep");
+    // Before: JUnit and the report said all passed, then exit 3 "File name too long".
+    let r = bench(&["check", s(&f), "--report", s(&report)]);
+    assert_eq!(r.0, Some(2), "{}", r.2);
+    let error = r.2.lines().find(|l| l.starts_with("error:")).unwrap_or("");
+    for n in ["x.toml", "name", "250 bytes", "at most 200"] {
+        assert!(error.contains(n), "'{n}' not in: {}", r.2);
+    }
+    assert_refused(
+        &bench(&["run", s(&f), "--no-record"]),
+        &["x.toml", "name", "250 bytes"],
+    );
+    // The longest name allowed records, and interrupted names fit too.
+    let ok = "m".repeat(200);
+    let text = std::fs::read_to_string(&f)
+        .unwrap()
+        .replace(&format!("name = \"{long}\""), &format!("name = \"{ok}\""));
+    std::fs::write(&f, text).unwrap();
+    let (code, _, err) = bench(&["run", s(&f), "--out", s(&d.path().join("o"))]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(d.path().join("o").join(format!("{ok}.mcap")).exists());
+}
+
+#[test]
+fn item_16_controller_names_are_validated_like_scenario_names() {
+    let d = tempfile::tempdir().unwrap();
+    for (key, needle) in [
+        ("\"a\\u001b[31mred\"", "a\\u{1b}[31mred"),
+        ("\"two\\nlines\"", "two\\nlines"),
+        ("\"\"", "''"),
+    ] {
+        let f = scenario(
+            d.path(),
+            "ctl",
+            &format!("[controller.{key}]\nkind = \"arai-tachi\"\nomega = 60.0\n"),
+        );
+        let r = bench(&["check", s(&f)]);
+        assert_refused(&r, &["ctl.toml", "controller", needle]);
+        assert!(!r.2.contains('\u{1b}'), "raw ESC: {}", r.2);
+    }
+    let f = scenario(
+        d.path(),
+        "ctl",
+        &format!(
+            "[controller.{}]\nkind = \"arai-tachi\"\nomega = 60.0\n",
+            "c".repeat(65)
+        ),
+    );
+    assert_refused(
+        &bench(&["run", s(&f), "--no-record"]),
+        &["at most 64 bytes"],
+    );
+}
+
+#[test]
 fn item_03_scales_the_f32_engine_cannot_hold_are_refused_at_load() {
     let d = tempfile::tempdir().unwrap();
     for (kind, name, v) in [
