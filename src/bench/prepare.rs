@@ -134,7 +134,7 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         let wanted = sim.max_time_per_plan * plan.duration;
         sim.max_time = sim.max_time.max(wanted.min(longest));
     }
-    Ok(Prepared {
+    let prep = Prepared {
         scenario,
         urdf,
         plant_urdf,
@@ -145,7 +145,13 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         z,
         #[cfg(feature = "sabotage")]
         substitute: None,
-    })
+    };
+    // An encoder offset that starts the plant past a stop: refused before any run.
+    if !prep.scenario.mismatch.encoder_offset.is_empty() {
+        let q0 = prep.initial_state(&prep.scenario.normal_offset)?;
+        prep.check_encoder_start(&prep.scenario.mismatch, &q0)?;
+    }
+    Ok(prep)
 }
 
 /// The controllers' description as read, with the locked joints, and their chain.
@@ -586,6 +592,7 @@ impl Prepared {
         };
         // The plant's own description (plant.urdf, [plant.mismatch]); the same tip link.
         let (desc, errors) = self.plant_description(mismatch)?;
+        self.check_encoder_start(mismatch, &q0)?;
         let tip = match &desc {
             Cow::Borrowed(_) => self.scenario.tip.as_deref(),
             Cow::Owned(_) => Some(self.chain.tip.link.as_str()),
@@ -630,6 +637,45 @@ impl Prepared {
             recorder.end_run(&m);
             m
         }))
+    }
+
+    /// Refuses an encoder offset that starts the plant outside a joint's limits (issue 39
+    /// item 7): the sensors read `q + δ`, so the plant starts at `q0 − δ`, which must lie within
+    /// the plant's URDF limits, as a locked joint's value must.
+    pub(crate) fn check_encoder_start(
+        &self,
+        mismatch: &Mismatch,
+        q0: &[f64],
+    ) -> Result<(), ScenarioError> {
+        if mismatch.encoder_offset.is_empty() {
+            return Ok(());
+        }
+        let plant = self.plant_chain(mismatch)?;
+        let own =
+            std::ptr::eq(mismatch, &self.scenario.mismatch) || *mismatch == self.scenario.mismatch;
+        for (i, j) in plant.joints.iter().enumerate() {
+            let Some(&d) = mismatch.encoder_offset.get(&j.name) else {
+                continue;
+            };
+            let Some(&q) = q0.get(i) else { continue };
+            let start = q - d;
+            if !(j.lower..=j.upper).contains(&start) {
+                let unit = if j.kind.is_rotary() { "rad" } else { "m" };
+                return Err(ScenarioError::new(
+                    &self.scenario.file,
+                    format!(
+                        "{}.mismatch.encoder_offset.{}",
+                        if own { "plant" } else { "montecarlo" },
+                        j.name
+                    ),
+                    format!(
+                        "{d} {unit} starts the plant at {start:.6} {unit} (the sensor reads the start {q:.6} {unit}), outside the joint's URDF limits [{}, {}] {unit}",
+                        j.lower, j.upper
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Every controller of the scenario, in order.

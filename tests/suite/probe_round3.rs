@@ -485,6 +485,48 @@ fn item_04_extra_vector_components_are_refused() {
 }
 
 #[test]
+fn item_07_an_encoder_offset_that_starts_the_plant_past_its_stop_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    for (joint, v) in [
+        ("joint2", "6.283185307179586"),
+        ("joint1", "4.0"),
+        ("joint1", "-1e6"),
+    ] {
+        let f = scenario(
+            d.path(),
+            "enc",
+            &format!("[plant]\nhard_stop_fault = true\n[plant.mismatch]\nencoder_offset = {{ {joint} = {v} }}\n"),
+        );
+        // `[plant]` twice is a TOML error: put the key under the scenario's own table.
+        let text = std::fs::read_to_string(&f)
+            .unwrap()
+            .replacen("[plant]\nfriction = \"urdf\"\n", "", 1)
+            .replace(
+                "[plant]\nhard_stop_fault = true\n",
+                "[plant]\nfriction = \"urdf\"\nhard_stop_fault = true\n",
+            );
+        std::fs::write(&f, text).unwrap();
+        let r = bench(&["run", s(&f), "--no-record"]);
+        assert_refused(
+            &r,
+            &[
+                "enc.toml",
+                &format!("plant.mismatch.encoder_offset.{joint}"),
+                "outside the joint's URDF limits",
+            ],
+        );
+    }
+    // A small offset within the stops still runs.
+    let f = scenario(
+        d.path(),
+        "enc",
+        "[plant.mismatch]\nencoder_offset = { joint2 = 0.001 }\n",
+    );
+    let (code, _, err) = bench(&["run", s(&f), "--no-record"]);
+    assert_eq!(code, Some(0), "{err}");
+}
+
+#[test]
 fn item_11_a_link_name_a_dotted_key_cannot_address_is_refused() {
     let d = tempfile::tempdir().unwrap();
     let urdf = std::fs::read_to_string(repo("models/scara.urdf"))
