@@ -428,6 +428,42 @@ pub struct AraiTachiRobust {
 }
 
 impl AraiTachiRobust {
+    /// The largest normal-correction reserve (`reserve_accel`, m/s²) whose torque alone stays
+    /// within every joint's limit at every node of the plan (`limit_i / Σ_dir |M̃_i,dir|`), with
+    /// the joint (1-based) and the s where it is smallest.
+    pub(crate) fn largest_reserve(
+        ctx: &ControllerContext,
+    ) -> Result<(f64, usize, f64), ModelError> {
+        let chain = ctx.chain();
+        let n = chain.dof();
+        let limits = chain.effort_limits();
+        let mut data = ModelData::new(&chain);
+        let mut dynm = PathDynamics::new(n);
+        let mut best = (f64::INFINITY, 1, ctx.path.s_range().0);
+        for (k, &s) in ctx.plan.s.iter().enumerate() {
+            let mut dth = [0.0; MAX_N];
+            dynm.on_path_at_rest(
+                ctx.path.as_ref(),
+                &chain,
+                &mut data,
+                &ctx.plan.theta[k][..n],
+                s,
+                &limits,
+                &mut dth[..n],
+            )
+            .map_err(|e| {
+                ModelError::invalid(chain.source.as_ref(), "reserve of the path", e.to_string())
+            })?;
+            for i in 0..n {
+                let sum: f64 = (0..n - 1).map(|dir| dynm.m_tilde[(i, dir)].abs()).sum();
+                if sum > 0.0 && limits[i] / sum < best.0 {
+                    best = (limits[i] / sum, i + 1, s);
+                }
+            }
+        }
+        Ok(best)
+    }
+
     pub fn new(
         name: &str,
         ctx: &ControllerContext,

@@ -406,6 +406,21 @@ impl ControllerKind for AraiTachiRobustKind {
             )
             .into());
         }
+        // A reserve whose torque alone exceeds a joint's limit at a node cannot be held there:
+        // the sets would drop it without a word (1e3 and 1e300 ran as 0, issue 39 item 8).
+        if o.feasibility && o.reserve_accel > 0.0 {
+            let (max, joint, s) = AraiTachiRobust::largest_reserve(ctx)?;
+            if o.reserve_accel >= max {
+                return Err(ConfigError::new(
+                    "reserve_accel",
+                    format!(
+                        "{:e} m/s²: the reserve alone needs more than joint {joint}'s torque limit at s = {s:.4} on this path; it must be below {max:.4} m/s² here",
+                        o.reserve_accel
+                    ),
+                )
+                .into());
+            }
+        }
         Ok(Box::new(AraiTachiRobust::new(name, ctx, *o)?))
     }
 }

@@ -527,6 +527,38 @@ fn item_07_an_encoder_offset_that_starts_the_plant_past_its_stop_is_refused() {
 }
 
 #[test]
+fn item_08_a_reserve_the_torque_limits_cannot_hold_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    for v in ["1e3", "1e300"] {
+        let f = scenario(
+            d.path(),
+            "res",
+            &format!(
+                "[controller.r]\nkind = \"arai-tachi-robust\"\nomega = 60.0\nreserve_accel = {v}\n"
+            ),
+        );
+        let r = bench(&["run", s(&f), "--no-record"]);
+        assert_refused(
+            &r,
+            &[
+                "res.toml",
+                "controller.r.reserve_accel",
+                "torque limit",
+                "must be below",
+            ],
+        );
+    }
+    // The default reserve runs.
+    let f = scenario(
+        d.path(),
+        "res",
+        "[controller.r]\nkind = \"arai-tachi-robust\"\nomega = 60.0\n",
+    );
+    let (code, _, err) = bench(&["run", s(&f), "--no-record"]);
+    assert_eq!(code, Some(0), "{err}");
+}
+
+#[test]
 fn item_11_a_link_name_a_dotted_key_cannot_address_is_refused() {
     let d = tempfile::tempdir().unwrap();
     let urdf = std::fs::read_to_string(repo("models/scara.urdf"))
