@@ -90,6 +90,31 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
             ),
         ));
     }
+    // A linear encoder resolution on an arm without a prismatic joint would have no effect.
+    let prismatic = chain.joints.iter().any(|j| !j.kind.is_rotary());
+    if !prismatic {
+        let mc = scenario
+            .montecarlo
+            .as_ref()
+            .and_then(|m| m.drive.encoder_resolution_m);
+        let field = if scenario.plant.drive.encoder_resolution_m > 0.0 {
+            Some("plant.encoder_resolution_m")
+        } else if mc.is_some_and(|[_, hi]| hi > 0.0) {
+            Some("montecarlo.encoder_resolution_m")
+        } else {
+            None
+        };
+        if let Some(field) = field {
+            return Err(ScenarioError::new(
+                file,
+                field,
+                format!(
+                    "{} has no prismatic joint: a linear encoder resolution would have no effect (encoder_counts_per_rev quantises the revolute joints)",
+                    chain.name
+                ),
+            ));
+        }
+    }
     let plant_urdf = plant_source(scenario, raw_urdf, &chain)?;
     // The scenario's own plant must build (its perturbations name what the plant has).
     plant_chain(scenario, &urdf, &plant_urdf, &chain, &scenario.mismatch)?;

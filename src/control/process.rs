@@ -49,6 +49,28 @@ pub const MIN_TIMEOUT_S: f64 = 1e-3;
 /// How often a wait for a reply looks for SIGINT / SIGTERM.
 const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
+/// Whether a config value can go to the process as JSON as it is: `Err((path within the value,
+/// why))` for a NaN or infinite float or a TOML datetime, which JSON cannot hold.
+fn json_safe(v: &toml::Value) -> Result<(), (String, String)> {
+    match v {
+        toml::Value::Float(f) if !f.is_finite() => Err((
+            String::new(),
+            format!("{f} cannot be sent to the process: JSON has no NaN or infinity (it would arrive as null)"),
+        )),
+        toml::Value::Datetime(d) => Err((
+            String::new(),
+            format!("the datetime {d} cannot be sent to the process: JSON has no datetime (give it as a string)"),
+        )),
+        toml::Value::Array(a) => a.iter().enumerate().try_for_each(|(i, x)| {
+            json_safe(x).map_err(|(p, why)| (format!("[{i}]{p}"), why))
+        }),
+        toml::Value::Table(t) => t.iter().try_for_each(|(k, x)| {
+            json_safe(x).map_err(|(p, why)| (format!(".{k}{p}"), why))
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// A process controller's table: `command`, `working_dir`, `timeout_s`, `startup_timeout_s`;
 /// every other key goes to the process as `config` (its own gains: the process validates
 /// them).
@@ -119,7 +141,13 @@ impl ControllerKind for ProcessKind {
                 format!("{command:?} does not start in {}: {why}", cwd.display()),
             )
         })?;
-        let config = serde_json::to_value(t.unread())
+        // JSON has no NaN, no infinity and no datetime: serde_json would send `null` and a
+        // `{"$__toml_private_datetime": …}` map without a word (issue 39 item 15).
+        let unread = t.unread();
+        for (k, v) in &unread {
+            json_safe(v).map_err(|why| t.error(&format!("{k}{}", why.0), why.1))?;
+        }
+        let config = serde_json::to_value(unread)
             .map_err(|e| t.error("config", format!("cannot be sent as JSON: {e}")))?;
         Ok(ProcessConfig {
             command,

@@ -104,10 +104,31 @@ pub(super) fn read_plant(
                         format!("{duration} s must be a finite number > 0"),
                     ));
                 }
-                EventKind::Push {
+                let push = EventKind::Push {
                     force: [force[0], force[1], force[2]],
                     duration,
+                };
+                // Event times round to the physics step: a push that starts and ends on the
+                // same step would act on none (issue 39 item 15).
+                let h = plant.physics_dt;
+                let (a, b) = PlantEvents::steps(
+                    &PlantEvent {
+                        time: e.time,
+                        kind: push,
+                    },
+                    h,
+                );
+                if a >= b {
+                    return Err(err(
+                        file,
+                        &field("duration"),
+                        format!(
+                            "{duration} s from {} s acts on no physics step of plant.physics_dt = {h} s (its start and end round to the same step): a push lasts at least about one step",
+                            e.time
+                        ),
+                    ));
                 }
+                push
             }
             (None, None, Some(kg)) => {
                 if !(kg.is_finite() && (0.0..=MAX_PAYLOAD_KG).contains(&kg)) {

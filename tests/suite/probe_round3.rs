@@ -559,6 +559,58 @@ fn item_08_a_reserve_the_torque_limits_cannot_hold_is_refused() {
 }
 
 #[test]
+fn item_15_values_that_would_change_or_do_nothing_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let ctl = |extra: &str| {
+        format!(
+            "[controller.p]\nkind = \"process\"\ncommand = [\"python3\", \"{}\", \"zeros\"]\n{extra}\n",
+            repo("tests/fixtures/controllers/hostile.py").display()
+        )
+    };
+    // A process controller's NaN / infinity arrived as null, a datetime as a private map.
+    for (extra, needles) in [
+        ("kp = nan", &["controller.p.kp", "NaN or infinity"][..]),
+        ("kp = inf", &["controller.p.kp", "NaN or infinity"][..]),
+        (
+            "gains = [1.0, -inf]",
+            &["controller.p.gains[1]", "NaN or infinity"][..],
+        ),
+        (
+            "when = 1979-05-27T07:32:00Z",
+            &["controller.p.when", "datetime"][..],
+        ),
+    ] {
+        let f = scenario(d.path(), "proc", &ctl(extra));
+        assert_refused(&bench(&["run", s(&f), "--no-record"]), needles);
+    }
+    // A linear encoder resolution on the SCARA (no prismatic joint) did nothing.
+    let f = scenario(d.path(), "enc", "");
+    let text = std::fs::read_to_string(&f).unwrap().replace(
+        "friction = \"urdf\"\n",
+        "friction = \"urdf\"\nencoder_resolution_m = 1e-5\n",
+    );
+    std::fs::write(&f, text).unwrap();
+    assert_refused(
+        &bench(&["run", s(&f), "--no-record"]),
+        &[
+            "enc.toml",
+            "plant.encoder_resolution_m",
+            "no prismatic joint",
+        ],
+    );
+    // A push shorter than the physics step did nothing.
+    let f = scenario(
+        d.path(),
+        "push",
+        "[[plant.events]]\ntime = 0.1\nduration = 0.0001\nforce = [5.0, 0.0, 0.0]\n",
+    );
+    assert_refused(
+        &bench(&["run", s(&f), "--no-record"]),
+        &["push.toml", "plant.events[0].duration", "no physics step"],
+    );
+}
+
+#[test]
 fn item_11_a_link_name_a_dotted_key_cannot_address_is_refused() {
     let d = tempfile::tempdir().unwrap();
     let urdf = std::fs::read_to_string(repo("models/scara.urdf"))
