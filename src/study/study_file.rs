@@ -51,6 +51,63 @@ fn unknown_key(given: &serde_json::Value, known: &serde_json::Value, at: &str) -
     }
 }
 
+/// Refuses a JSON text with a key twice in one object: a parsed value keeps the last and drops
+/// the other without a word (issue 39 item 10).
+fn no_duplicate_keys(text: &str) -> Result<(), String> {
+    use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
+    struct Check;
+    impl<'de> Deserialize<'de> for Check {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            d.deserialize_any(CheckVisitor)
+        }
+    }
+    struct CheckVisitor;
+    impl<'de> Visitor<'de> for CheckVisitor {
+        type Value = Check;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("JSON")
+        }
+        fn visit_bool<E>(self, _: bool) -> Result<Check, E> {
+            Ok(Check)
+        }
+        fn visit_i64<E>(self, _: i64) -> Result<Check, E> {
+            Ok(Check)
+        }
+        fn visit_u64<E>(self, _: u64) -> Result<Check, E> {
+            Ok(Check)
+        }
+        fn visit_f64<E>(self, _: f64) -> Result<Check, E> {
+            Ok(Check)
+        }
+        fn visit_str<E>(self, _: &str) -> Result<Check, E> {
+            Ok(Check)
+        }
+        fn visit_unit<E>(self) -> Result<Check, E> {
+            Ok(Check)
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut a: A) -> Result<Check, A::Error> {
+            while a.next_element::<Check>()?.is_some() {}
+            Ok(Check)
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut a: A) -> Result<Check, A::Error> {
+            let mut seen = std::collections::HashSet::new();
+            while let Some(k) = a.next_key::<String>()? {
+                if !seen.insert(k.clone()) {
+                    return Err(serde::de::Error::custom(format!(
+                        "the key '{}' is given twice in one object (the file was edited)",
+                        k.escape_debug()
+                    )));
+                }
+                a.next_value::<Check>()?;
+            }
+            Ok(Check)
+        }
+    }
+    serde_json::from_str::<Check>(text)
+        .map(|_| ())
+        .map_err(|e| format!("not a valid study file: {e}"))
+}
+
 /// What a study varies.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
@@ -167,11 +224,89 @@ impl StudyFile {
                 file.scenario_hash
             ));
         }
+        no_duplicate_keys(text)?;
+        file.verify_points()?;
         let summary = Summary::of(&file.controllers, &file.points);
         if serde_json::to_value(&summary).ok() != serde_json::to_value(&file.summary).ok() {
             return Err("summary: does not match the file's own runs (the file was edited)".into());
         }
         Ok(file)
+    }
+
+    /// Each point is what the study makes at its index (issue 39 item 10): a sweep point's
+    /// values are the grid's at that index, a Monte Carlo point's draws are those of
+    /// `(seed, index)` (its sample and its mismatch), and its runs are of the study's
+    /// controllers in order; the scenario's name is its text's. A forged or edited point (a
+    /// renamed link, another seed) is refused rather than merged into a worst case that cannot
+    /// replay.
+    fn verify_points(&self) -> Result<(), String> {
+        let doc: toml::Table = toml::from_str(&self.scenario_text)
+            .map_err(|e| format!("scenario_text: is not a scenario ({})", e.message()))?;
+        let name = match doc.get("name") {
+            Some(toml::Value::String(n)) => Some(n.as_str()),
+            _ => None,
+        };
+        let stem = Path::new(&self.scenario_file)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned());
+        if name.map_or(stem.as_deref() != Some(self.scenario.as_str()), |n| {
+            n != self.scenario
+        }) {
+            return Err(format!(
+                "scenario: '{}' is not the name of its scenario_text ('{}'): the file was edited",
+                self.scenario.escape_debug(),
+                name.map(str::to_string)
+                    .or(stem)
+                    .unwrap_or_default()
+                    .escape_debug()
+            ));
+        }
+        for p in &self.points {
+            let at = |what: &str| format!("points: point {} {what} (the file was edited)", p.index);
+            if p.index >= self.total_points {
+                return Err(format!(
+                    "points: point {} is outside the study's {} points",
+                    p.index, self.total_points
+                ));
+            }
+            if let Some(sh) = self.shard {
+                if p.index % sh.n != sh.k - 1 {
+                    return Err(at(&format!("is not a point of shard {sh}")));
+                }
+            }
+            let names: Vec<&str> = p.runs.iter().map(|m| m.controller.as_str()).collect();
+            let want: Vec<&str> = self.controllers.iter().map(|(n, _)| n.as_str()).collect();
+            if names != want {
+                return Err(at(&format!(
+                    "has runs of {names:?}, not of the study's controllers {want:?}"
+                )));
+            }
+            match &self.design {
+                Design::Sweep { grid } => {
+                    if p.values != grid.values(p.index) || p.sample.is_some() {
+                        return Err(at("does not hold the sweep grid's values at its index"));
+                    }
+                }
+                Design::MonteCarlo { distributions: d } => {
+                    if p.sample != Some(Sample::draw(d, p.index)) {
+                        return Err(at(&format!(
+                            "does not hold the draw of seed {} at its index",
+                            d.seed
+                        )));
+                    }
+                    if p.mismatch
+                        != super::mismatch_sample::draw_mismatch(&d.mismatch, d.seed, p.index)
+                        || !p.values.is_empty()
+                    {
+                        return Err(at(&format!(
+                            "does not hold the mismatch draw of seed {} at its index",
+                            d.seed
+                        )));
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The JSON text (pretty, with a final newline).

@@ -633,3 +633,102 @@ fn item_11_a_link_name_a_dotted_key_cannot_address_is_refused() {
     }
 }
 
+/// The two shards of a small Monte Carlo study of the scenario `f`, as JSON text.
+fn mc_shards(d: &Path, f: &Path) -> (PathBuf, PathBuf) {
+    let shard = |k: &str| {
+        let p = d.join(format!("mc{}.json", &k[..1]));
+        let (code, _, err) = bench(&[
+            "montecarlo",
+            s(f),
+            "--runs",
+            "4",
+            "--shard",
+            k,
+            "--json",
+            s(&p),
+        ]);
+        assert_eq!(code, Some(0), "{err}");
+        p
+    };
+    (shard("1/2"), shard("2/2"))
+}
+
+#[test]
+fn item_10_merge_refuses_forged_points() {
+    let d = tempfile::tempdir().unwrap();
+    let f = scenario(
+        d.path(),
+        "mcm",
+        "[montecarlo]\nruns = 4\nseed = 7\nfriction_scale = [0.9, 1.1]\n[montecarlo.mismatch]\nmass_scale = { link2 = [0.9, 1.1] }\n",
+    );
+    let (a, b) = mc_shards(d.path(), &f);
+    let text = std::fs::read_to_string(&a).unwrap();
+    let (code, _, err) = bench(&["merge", s(&a), s(&b), "--json", s(&d.path().join("m.json"))]);
+    assert_eq!(code, Some(0), "the genuine shards merge: {err}");
+    let forged = d.path().join("forged.json");
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let renamed = {
+        let mut v = v.clone();
+        let m = v["points"][0]["mismatch"].as_object_mut().unwrap();
+        let x = m.remove("plant.mismatch.mass_scale.link2").unwrap();
+        m.insert("plant.mismatch.mass_scale.nolink".into(), x);
+        v
+    };
+    let draw = {
+        let mut v = v.clone();
+        v["points"][0]["mismatch"]["plant.mismatch.mass_scale.link2"] = serde_json::json!(1.05);
+        v
+    };
+    let name = {
+        let mut v = v.clone();
+        v["scenario"] = serde_json::json!("other");
+        v
+    };
+    let sample = {
+        let s = v["points"][0]["sample"].as_object_mut().unwrap();
+        s.insert("friction_scale".into(), serde_json::json!(1.0));
+        v.clone()
+    };
+    for (what, forged_value, needle) in [
+        ("a renamed link", renamed, "mismatch draw of seed 7"),
+        ("an edited draw", draw, "mismatch draw of seed 7"),
+        ("an edited sample", sample, "the draw of seed 7"),
+        (
+            "an edited name",
+            name,
+            "is not the name of its scenario_text",
+        ),
+    ] {
+        std::fs::write(
+            &forged,
+            serde_json::to_string_pretty(&forged_value).unwrap(),
+        )
+        .unwrap();
+        let r = bench(&[
+            "merge",
+            s(&forged),
+            s(&b),
+            "--json",
+            s(&d.path().join("m.json")),
+        ]);
+        assert_eq!(r.0, Some(2), "{what}: {}", r.2);
+        assert!(r.2.contains(needle), "{what}: {}", r.2);
+    }
+    // A key twice in one object (the last one would win without a word).
+    let dup = text.replacen(
+        "\"scenario\":",
+        "\"scenario\": \"mcm\",\n  \"scenario\":",
+        1,
+    );
+    std::fs::write(&forged, dup).unwrap();
+    let r = bench(&[
+        "merge",
+        s(&forged),
+        s(&b),
+        "--json",
+        s(&d.path().join("m.json")),
+    ]);
+    assert_eq!(r.0, Some(2), "{}", r.2);
+    assert!(r.2.contains("given twice"), "{}", r.2);
+}
+
