@@ -23,14 +23,41 @@ pub(crate) const MAX_URDF_BYTES: u64 = 16 << 20;
 /// 3 KB, some 40 000 points per file.
 pub(crate) const MAX_STUDY_BYTES: u64 = 128 << 20;
 
+/// Why `path` cannot be read: a missing file, a link to nothing or a loop of links (which the
+/// standard library reports as "not found" or ELOOP), or the system's reason.
+pub(crate) fn not_readable(path: &Path, e: &std::io::Error) -> String {
+    let link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+    if e.raw_os_error() == Some(libc::ELOOP) || (link && e.kind() == std::io::ErrorKind::NotFound) {
+        return "cannot read: it is a symbolic link that leads nowhere (a loop of links, or a link to a file that does not exist)".to_string();
+    }
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "cannot read: the file does not exist".to_string(),
+        _ => format!("cannot read: {e}"),
+    }
+}
+
+/// What a path that is not a regular file is, for "'x' {what}": missing, a link that leads
+/// nowhere (a loop or a dangling link: `exists()` says false for both), a directory, or other.
+pub(crate) fn not_a_file(path: &Path) -> &'static str {
+    let link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+    if !path.exists() {
+        if link {
+            "is a symbolic link that leads nowhere (a loop of links, or a link to a file that does not exist)"
+        } else {
+            "does not exist"
+        }
+    } else if path.is_dir() {
+        "is a directory, not a file"
+    } else {
+        "is not a regular file"
+    }
+}
+
 /// Whether `path` (symbolic links followed) is a regular file of at most `limit` bytes, so
 /// that reading it neither blocks (a FIFO) nor runs without end (`/dev/zero`); the error is a
 /// sentence as [`read_text`]'s.
 pub(crate) fn regular_file(path: &Path, limit: u64) -> Result<u64, String> {
-    let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => "cannot read: the file does not exist".to_string(),
-        _ => format!("cannot read: {e}"),
-    })?;
+    let meta = std::fs::metadata(path).map_err(|e| not_readable(path, &e))?;
     if !meta.is_file() {
         return Err("cannot read: it is not a regular file (a directory, device or FIFO)".into());
     }
@@ -48,10 +75,7 @@ pub(crate) fn regular_file(path: &Path, limit: u64) -> Result<u64, String> {
 /// without the file name (callers prefix it with the file and field), starting "cannot read"
 /// or "is ... bytes".
 pub(crate) fn read_text(path: &Path, limit: u64) -> Result<String, String> {
-    let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => "cannot read: the file does not exist".to_string(),
-        _ => format!("cannot read: {e}"),
-    })?;
+    let meta = std::fs::metadata(path).map_err(|e| not_readable(path, &e))?;
     if meta.is_dir() {
         return Err("cannot read: it is a directory, not a file".into());
     }

@@ -379,8 +379,29 @@ fn plant_chain(
     } else {
         "plant.mismatch"
     };
-    let plant = Chain::from_urdf(&desc, Some(&chain.tip.link))
-        .map_err(|e| ScenarioError::new(&scenario.file, field, e.to_string()))?;
+    let plant = Chain::from_urdf(&desc, Some(&chain.tip.link)).map_err(|e| {
+        // Name the perturbation that breaks the plant (issue 39 item 14: `com_offset_m.link2 =
+        // [0, 1e300, 0]` named only `plant.mismatch`): the first entry that breaks it alone.
+        let culprit = mismatch
+            .values()
+            .into_iter()
+            .find(|(kind, name, component, v)| {
+                let mut one = Mismatch::default();
+                one.set(kind, name, *component, *v).is_ok()
+                    && plant_description(scenario, model, plant_base, chain, &one)
+                        .map_or(true, |(d, _)| {
+                            Chain::from_urdf(&d, Some(&chain.tip.link)).is_err()
+                        })
+            });
+        match culprit {
+            Some((kind, name, component, v)) => ScenarioError::new(
+                &scenario.file,
+                format!("{field}.{kind}.{}", crate::plant::key_name(name, component)),
+                format!("{v:e} leaves no valid plant: {e}"),
+            ),
+            None => ScenarioError::new(&scenario.file, field, e.to_string()),
+        }
+    })?;
     Ok((plant, errors))
 }
 

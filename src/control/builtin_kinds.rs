@@ -326,7 +326,7 @@ impl ControllerKind for AraiTachiRobustKind {
             Some(v) if v < 1.0 || v.fract() != 0.0 || v > 1e6 => {
                 return Err(ConfigError::new(
                     "refresh_nodes",
-                    format!("{v} must be a whole number ≥ 1"),
+                    format!("{v} must be a whole number from 1 to 1000000"),
                 ))
             }
             v => v.map(|v| v as usize),

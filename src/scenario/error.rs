@@ -18,10 +18,34 @@ impl ScenarioError {
         field: impl Into<String>,
         message: impl Into<String>,
     ) -> Self {
+        // A field names a key of the file, which may hold a newline or an escape sequence
+        // (`[controller."a\nb"]`): shown escaped, so the error stays one line (issue 39 item
+        // 14); the message's own control characters are escaped where it is printed.
+        let field: String = field.into();
+        let field = if field.chars().any(char::is_control) {
+            field
+                .chars()
+                .flat_map(|c| {
+                    if c.is_control() {
+                        c.escape_debug().collect::<Vec<_>>()
+                    } else {
+                        vec![c]
+                    }
+                })
+                .collect()
+        } else {
+            field
+        };
+        let message: String = message.into();
+        let message = if message.contains('\n') {
+            message.replace('\n', "\\n")
+        } else {
+            message
+        };
         ScenarioError {
             file: file.to_path_buf(),
-            field: field.into(),
-            message: message.into(),
+            field,
+            message,
         }
     }
 

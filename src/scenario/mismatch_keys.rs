@@ -24,13 +24,7 @@ pub(super) fn read_plant_model(
         Some(u) => {
             let p = base.join(u);
             if check_files && !p.is_file() {
-                let what = if !p.exists() {
-                    "does not exist"
-                } else if p.is_dir() {
-                    "is a directory, not a file"
-                } else {
-                    "is not a regular file"
-                };
+                let what = crate::input::not_a_file(&p);
                 return Err(c.err(
                     "plant.urdf",
                     format!("'{u}' {what} (resolved to {})", p.display()),

@@ -52,6 +52,11 @@ pub fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Resul
     let mut table = doc;
     for (i, part) in parts.iter().enumerate() {
         if i + 1 == parts.len() {
+            if part.matches('[').count() > 1 {
+                return Err(format!(
+                    "'{part}': a vector takes one component index [i] (a mismatch offset is a 3-vector)"
+                ));
+            }
             if let Some((name, index)) = component(part) {
                 let v = table
                     .entry(name.to_string())

@@ -30,13 +30,7 @@ pub(super) fn read(
     }
     let urdf = base.join(&raw.urdf);
     if check_files && !urdf.is_file() {
-        let what = if !urdf.exists() {
-            "does not exist"
-        } else if urdf.is_dir() {
-            "is a directory, not a file"
-        } else {
-            "is not a regular file"
-        };
+        let what = crate::input::not_a_file(&urdf);
         return Err(c.err(
             "robot.urdf",
             format!("'{}' {what} (resolved to {})", raw.urdf, urdf.display()),

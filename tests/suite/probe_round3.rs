@@ -732,3 +732,81 @@ fn item_10_merge_refuses_forged_points() {
     assert!(r.2.contains("given twice"), "{}", r.2);
 }
 
+#[test]
+fn item_14_messages_name_the_real_cause() {
+    let d = tempfile::tempdir().unwrap();
+    // An offset that breaks the plant names its entry, not only `plant.mismatch`.
+    let f = scenario(
+        d.path(),
+        "msg",
+        "[plant.mismatch]\ncom_offset_m = { link2 = [0.0, 1e300, 0.0] }\n",
+    );
+    assert_refused(
+        &bench(&["run", s(&f), "--no-record"]),
+        &["plant.mismatch.com_offset_m.link2[1]", "1e300"],
+    );
+    // A key with a newline: one error line.
+    let f = scenario(
+        d.path(),
+        "msg",
+        "[controller.arai-tachi]\nomega = 60.0\n\"bad\\nkey\" = 1\n",
+    );
+    assert_refused(&bench(&["run", s(&f), "--no-record"]), &["bad\\nkey"]);
+    // A huge whole number says the range, not "whole number ≥ 1".
+    let f = scenario(
+        d.path(),
+        "msg",
+        "[controller.r]\nkind = \"arai-tachi-robust\"\nomega = 60.0\nrefresh_nodes = 9223372036854775807\n",
+    );
+    assert_refused(
+        &bench(&["run", s(&f), "--no-record"]),
+        &["refresh_nodes", "from 1 to 1000000"],
+    );
+    // Two component indices.
+    let f = scenario(d.path(), "msg", "");
+    let r = bench(&[
+        "sweep",
+        s(&f),
+        "--set",
+        "plant.mismatch.com_offset_m.link2[0][0]=0.001,0.002",
+    ]);
+    assert_eq!(r.0, Some(2), "{}", r.2);
+    assert!(r.2.contains("one component index"), "{}", r.2);
+    assert!(!r.2.contains("no joint of this name"), "{}", r.2);
+    // A symbolic link loop is not "does not exist".
+    let loop_a = d.path().join("loop_a.urdf");
+    let loop_b = d.path().join("loop_b.urdf");
+    std::os::unix::fs::symlink(&loop_b, &loop_a).unwrap();
+    std::os::unix::fs::symlink(&loop_a, &loop_b).unwrap();
+    let text = std::fs::read_to_string(&f)
+        .unwrap()
+        .replace(&repo("models/scara.urdf").display().to_string(), s(&loop_a));
+    std::fs::write(&f, text).unwrap();
+    let r = bench(&["run", s(&f), "--no-record"]);
+    assert_refused(&r, &["robot.urdf", "symbolic link that leads nowhere"]);
+    let r = bench(&["run", s(&loop_a), "--no-record"]);
+    assert_eq!(r.0, Some(2), "{}", r.2);
+    assert!(r.2.contains("symbolic link that leads nowhere"), "{}", r.2);
+}
+
+#[test]
+fn item_14_a_merge_index_out_of_range_is_named() {
+    let d = tempfile::tempdir().unwrap();
+    let f = scenario(
+        d.path(),
+        "mci",
+        "[montecarlo]\nruns = 4\nfriction_scale = [0.9, 1.1]\n",
+    );
+    let (a, b) = mc_shards(d.path(), &f);
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&a).unwrap()).unwrap();
+    v["points"][0]["index"] = serde_json::json!(40);
+    std::fs::write(&a, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let r = bench(&["merge", s(&a), s(&b), "--json", s(&d.path().join("m.json"))]);
+    assert_eq!(r.0, Some(2), "{}", r.2);
+    assert!(
+        r.2.contains("point 40 is outside the study's 4 points"),
+        "{}",
+        r.2
+    );
+}
