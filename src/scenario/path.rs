@@ -496,36 +496,50 @@ fn points_spec(c: &Check, p: &RawPath, base: &Path) -> Result<CurvePoints, Scena
             // reading it.
             let text = crate::input::read_text(&csv, MAX_POINTS_FILE)
                 .map_err(|e| c.err("path.points_file", format!("{}: {e}", csv.display())))?;
+            // The csv crate reads the rows (comments `#`, blank lines, fields trimmed, rows of
+            // 2 or 3 fields); a row that is blank after trimming is skipped as before.
+            let mut reader = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .flexible(true)
+                .comment(Some(b'#'))
+                .trim(csv::Trim::All)
+                .from_reader(text.as_bytes());
             let mut pts = Vec::new();
-            for (k, line) in text.lines().enumerate() {
-                let line = line.trim();
-                if line.is_empty() || line.starts_with('#') {
+            for record in reader.records() {
+                let record = record.map_err(|e| {
+                    let line = e.position().map_or(0, |p| p.line());
+                    c.err(
+                        "path.points_file",
+                        format!("{} line {line}: not CSV ({e})", csv.display()),
+                    )
+                })?;
+                let line = record.position().map_or(0, |p| p.line());
+                let first = record.get(0).unwrap_or("");
+                if (record.len() == 1 && first.is_empty()) || first.starts_with('#') {
                     continue;
                 }
                 if pts.len() == MAX_CURVE_POINTS {
                     return Err(c.err(
                         "path.points_file",
                         format!(
-                            "{} line {}: more than {MAX_CURVE_POINTS} points (the limit of a spline or polyline)",
+                            "{} line {line}: more than {MAX_CURVE_POINTS} points (the limit of a spline or polyline)",
                             csv.display(),
-                            k + 1
                         ),
                     ));
                 }
-                let row: Result<Vec<f64>, _> =
-                    line.split(',').map(|v| v.trim().parse::<f64>()).collect();
+                let row: Result<Vec<f64>, _> = record.iter().map(str::parse::<f64>).collect();
                 match row {
                     Ok(r) if r.len() == 2 || r.len() == 3 => pts.push(r),
                     _ => {
+                        let shown: Vec<&str> = record.iter().collect();
                         return Err(c.err(
                             "path.points_file",
                             format!(
-                                "{} line {}: '{}' is not x,y or x,y,z",
+                                "{} line {line}: '{}' is not x,y or x,y,z",
                                 csv.display(),
-                                k + 1,
-                                shown_line(line)
+                                shown_line(&shown.join(","))
                             ),
-                        ))
+                        ));
                     }
                 }
             }
