@@ -107,7 +107,7 @@ pub fn check_value(kind: &str, v: f64) -> Result<(), String> {
 /// plant.mismatch.mass_scale.NAME`, a Monte Carlo worst case's replay) can address, so without
 /// `.`, `[`, `]`, quotes or control characters (issue 39 item 11: `arm.link2` broke the
 /// replay).
-pub fn check_name(name: &str) -> Result<(), String> {
+pub(crate) fn check_name(name: &str) -> Result<(), String> {
     if name.is_empty() {
         return Err("an empty name names no link or joint".into());
     }
@@ -125,7 +125,7 @@ pub fn check_name(name: &str) -> Result<(), String> {
 }
 
 /// The scales the engine's f32 numbers hold as normal numbers: `[f32::MIN_POSITIVE, f32::MAX]`.
-pub const SCALE_RANGE: (f64, f64) = (f32::MIN_POSITIVE as f64, f32::MAX as f64);
+pub(crate) const SCALE_RANGE: (f64, f64) = (f32::MIN_POSITIVE as f64, f32::MAX as f64);
 
 /// Vectors and ranges of exactly their length: serde's arrays ignore extra components
 /// (`com_offset_m.link2 = [0.005, 0, 0, 99]` read the 99 as nothing, issue 39 item 4).
@@ -660,8 +660,9 @@ mod tests {
                     inertia_scale: [("link2".to_string(), 1e-320)].into_iter().collect(),
                     ..Default::default()
                 },
+                // Refused by its value (issue 39 item 3) before the inertia it would leave.
                 "inertia_scale.link2",
-                "non-physical",
+                "outside the range the engine's f32 numbers hold",
             ),
             (
                 Mismatch {

@@ -9,6 +9,10 @@ use super::check::Check;
 use super::ScenarioError;
 pub use crate::control::ControllerSpec;
 
+/// The longest controller name, bytes of UTF-8 (it is part of a worst-case replay's name and
+/// of report file names).
+pub(crate) const MAX_CONTROLLER_NAME_BYTES: usize = 64;
+
 /// Reads the controller tables (a relative path in one resolves against `base`).
 pub(super) fn read(
     c: &Check,
@@ -31,13 +35,13 @@ pub(super) fn read(
                 format!("'{shown}': a controller's name must be a non-empty string without control characters"),
             ));
         }
-        if name.len() > super::scenario::MAX_CONTROLLER_NAME_BYTES {
+        if name.len() > MAX_CONTROLLER_NAME_BYTES {
             return Err(c.err(
                 "controller",
                 format!(
                     "'{}…': a controller's name is at most {} bytes ({} here)",
                     shown.chars().take(40).collect::<String>(),
-                    super::scenario::MAX_CONTROLLER_NAME_BYTES,
+                    MAX_CONTROLLER_NAME_BYTES,
                     name.len()
                 ),
             ));

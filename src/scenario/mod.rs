@@ -30,7 +30,8 @@ pub use error::ScenarioError;
 pub use expect::{Bound, Expectation};
 pub use montecarlo::{MonteCarloSpec, Range};
 pub use path::PathSpec;
-pub use scenario::{Scenario, UrdfInput, MAX_CONTROLLER_NAME_BYTES, MAX_NAME_BYTES};
+pub(crate) use scenario::MAX_NAME_BYTES;
+pub use scenario::{Scenario, UrdfInput};
 pub use sim::longest_run;
 
 // The validation's limits and helpers the study and the command line share.

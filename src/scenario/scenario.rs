@@ -179,8 +179,4 @@ fn name(c: &Check, name: Option<&str>) -> Result<String, ScenarioError> {
 }
 
 /// The longest scenario name, bytes of UTF-8.
-pub const MAX_NAME_BYTES: usize = 200;
-
-/// The longest controller name, bytes of UTF-8 (it is part of a worst-case replay's name and
-/// of report file names).
-pub const MAX_CONTROLLER_NAME_BYTES: usize = 64;
+pub(crate) const MAX_NAME_BYTES: usize = 200;

@@ -487,9 +487,10 @@ fn bad_mismatch_entries_name_the_field_and_exit_2() {
             "plant.mismatch.effort_scale.joint1: -0.5 must be > 0",
         ),
         (
-            "non-physical",
+            // Refused by its value since issue 39 item 3 (the engine's f32 would hold 0).
+            "below the f32 range",
             "[plant.mismatch]\ninertia_scale = { link2 = 1e-320 }".into(),
-            "plant.mismatch.inertia_scale.link2: leaves link 'link2' non-physical",
+            "plant.mismatch.inertia_scale.link2: 1e-320 is outside the range the engine's f32 numbers hold",
         ),
         (
             "not finite",
