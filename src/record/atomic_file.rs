@@ -134,6 +134,19 @@ impl AtomicFile {
         }
     }
 
+    /// [`AtomicFile::create`] for a recording, whose name the bench makes (`DIR/NAME.mcap`): a
+    /// device or a FIFO of that name is refused rather than written into (a FIFO nobody reads
+    /// would block the run).
+    pub fn create_regular(target: &Path) -> io::Result<(File, AtomicFile)> {
+        if let Target::Stream = classify(target)? {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "is a device or a FIFO, not a regular file: a recording is never written into one (nor renamed over it)",
+            ));
+        }
+        Self::create(target)
+    }
+
     /// The temporary file's path (`None` when writing a stream, or once done).
     #[cfg(test)]
     pub fn tmp(&self) -> Option<&Path> {

@@ -259,10 +259,11 @@ impl McapRecorder {
     /// Creates the file (its directory must exist).
     pub fn create(file: impl AsRef<Path>) -> Result<Self, RecordError> {
         let file = file.as_ref().to_path_buf();
-        let (f, atomic) = AtomicFile::create(&file).map_err(|source| RecordError::Create {
-            file: file.clone(),
-            source,
-        })?;
+        let (f, atomic) =
+            AtomicFile::create_regular(&file).map_err(|source| RecordError::Create {
+                file: file.clone(),
+                source,
+            })?;
         let writer = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .chunk_size(Some(CHUNK_SIZE))

@@ -810,3 +810,17 @@ fn item_14_a_merge_index_out_of_range_is_named() {
         r.2
     );
 }
+
+#[test]
+fn item_02_a_fifo_named_like_a_recording_is_refused_never_replaced() {
+    let d = tempfile::tempdir().unwrap();
+    let f = scenario(d.path(), "rec", "");
+    let out = d.path().join("o");
+    std::fs::create_dir(&out).unwrap();
+    let fifo = out.join("rec.mcap");
+    mkfifo(&fifo);
+    let (code, _, err) = bench(&["run", s(&f), "--out", s(&out)]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("rec.mcap") && err.contains("FIFO"), "{err}");
+    assert!(is_fifo(&fifo), "the FIFO was replaced");
+}

@@ -94,10 +94,11 @@ impl RrdFile {
         file: &Path,
         viewer: Option<GrpcSink>,
     ) -> Result<(RrdFile, Box<dyn LogSink>), RecordError> {
-        let (f, atomic) = AtomicFile::create(file).map_err(|source| RecordError::Create {
-            file: file.to_path_buf(),
-            source,
-        })?;
+        let (f, atomic) =
+            AtomicFile::create_regular(file).map_err(|source| RecordError::Create {
+                file: file.to_path_buf(),
+                source,
+            })?;
         let encoder = Encoder::new_eager(
             CrateVersion::LOCAL,
             EncodingOptions::PROTOBUF_COMPRESSED,
