@@ -16,6 +16,7 @@ mod engine_golden;
 mod engine_patch;
 mod gate;
 mod geometry;
+mod golden_figures;
 mod identify;
 mod layering;
 mod locked_joints;
