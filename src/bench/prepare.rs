@@ -23,6 +23,7 @@ use crate::sim::{
 /// context every controller gets, or returns `None` to build the scenario's. The bench's own
 /// tests use it (through the hidden [`super::testing`]) to substitute deliberately broken
 /// controllers and check that the shipped bounds catch them; it is not part of the API.
+#[cfg(feature = "sabotage")]
 pub type ControllerHook = Arc<
     dyn Fn(
             &str,
@@ -54,6 +55,7 @@ pub struct Prepared {
     pub z: f64,
     /// Substitutes controllers for the scenario's (see [`ControllerHook`]; test use only,
     /// through [`super::testing::substitute`]); `None` by default.
+    #[cfg(feature = "sabotage")]
     pub(crate) substitute: Option<ControllerHook>,
 }
 
@@ -116,6 +118,31 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
             ),
         ));
     }
+    // A linear encoder resolution on an arm without a prismatic joint would have no effect.
+    let prismatic = chain.joints.iter().any(|j| !j.kind.is_rotary());
+    if !prismatic {
+        let mc = scenario
+            .montecarlo
+            .as_ref()
+            .and_then(|m| m.drive.encoder_resolution_m);
+        let field = if scenario.plant.drive.encoder_resolution_m > 0.0 {
+            Some("plant.encoder_resolution_m")
+        } else if mc.is_some_and(|[_, hi]| hi > 0.0) {
+            Some("montecarlo.encoder_resolution_m")
+        } else {
+            None
+        };
+        if let Some(field) = field {
+            return Err(ScenarioError::new(
+                file,
+                field,
+                format!(
+                    "{} has no prismatic joint: a linear encoder resolution would have no effect (encoder_counts_per_rev quantises the revolute joints)",
+                    chain.name
+                ),
+            ));
+        }
+    }
     let plant_urdf = plant_source(scenario, raw_urdf, &chain)?;
     // The scenario's own plant must build (its perturbations name what the plant has).
     plant_chain(scenario, &urdf, &plant_urdf, &chain, &scenario.mismatch)?;
@@ -161,7 +188,7 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         let wanted = sim.max_time_per_plan * plan.duration;
         sim.max_time = sim.max_time.max(wanted.min(longest));
     }
-    Ok(Prepared {
+    let prep = Prepared {
         scenario,
         urdf,
         plant_urdf,
@@ -170,8 +197,15 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
         plan: Arc::new(plan),
         geometry,
         z,
+        #[cfg(feature = "sabotage")]
         substitute: None,
-    })
+    };
+    // An encoder offset that starts the plant past a stop: refused before any run.
+    if !prep.scenario.mismatch.encoder_offset.is_empty() {
+        let q0 = prep.initial_state(&prep.scenario.normal_offset)?;
+        prep.check_encoder_start(&prep.scenario.mismatch, &q0)?;
+    }
+    Ok(prep)
 }
 
 /// The movable joints off the chain from the root to `robot.tip` that `robot.locked_joints`
@@ -433,8 +467,29 @@ fn plant_chain(
     } else {
         "plant.mismatch"
     };
-    let plant = Chain::from_urdf(&desc, Some(&chain.tip.link))
-        .map_err(|e| ScenarioError::new(&scenario.file, field, e.to_string()))?;
+    let plant = Chain::from_urdf(&desc, Some(&chain.tip.link)).map_err(|e| {
+        // Name the perturbation that breaks the plant (issue 39 item 14: `com_offset_m.link2 =
+        // [0, 1e300, 0]` named only `plant.mismatch`): the first entry that breaks it alone.
+        let culprit = mismatch
+            .values()
+            .into_iter()
+            .find(|(kind, name, component, v)| {
+                let mut one = Mismatch::default();
+                one.set(kind, name, *component, *v).is_ok()
+                    && plant_description(scenario, model, plant_base, chain, &one)
+                        .map_or(true, |(d, _)| {
+                            Chain::from_urdf(&d, Some(&chain.tip.link)).is_err()
+                        })
+            });
+        match culprit {
+            Some((kind, name, component, v)) => ScenarioError::new(
+                &scenario.file,
+                format!("{field}.{kind}.{}", crate::plant::key_name(name, component)),
+                format!("{v:e} leaves no valid plant: {e}"),
+            ),
+            None => ScenarioError::new(&scenario.file, field, e.to_string()),
+        }
+    })?;
     Ok((plant, errors))
 }
 
@@ -603,6 +658,7 @@ impl Prepared {
         let err = |e: crate::model::ModelError| {
             ScenarioError::new(&self.scenario.file, "robot.urdf", e.to_string())
         };
+        #[cfg(feature = "sabotage")]
         if let Some(built) = self.substitute.as_ref().and_then(|f| f(name, spec, &ctx)) {
             return built.map_err(err);
         }
@@ -670,6 +726,7 @@ impl Prepared {
         };
         // The plant's own description (plant.urdf, [plant.mismatch]); the same tip link.
         let (desc, errors) = self.plant_description(mismatch)?;
+        self.check_encoder_start(mismatch, &q0)?;
         let tip = match &desc {
             Cow::Borrowed(_) => self.scenario.tip.as_deref(),
             Cow::Owned(_) => Some(self.chain.tip.link.as_str()),
@@ -714,6 +771,45 @@ impl Prepared {
             recorder.end_run(&m);
             m
         }))
+    }
+
+    /// Refuses an encoder offset that starts the plant outside a joint's limits (issue 39
+    /// item 7): the sensors read `q + δ`, so the plant starts at `q0 − δ`, which must lie within
+    /// the plant's URDF limits, as a locked joint's value must.
+    pub(crate) fn check_encoder_start(
+        &self,
+        mismatch: &Mismatch,
+        q0: &[f64],
+    ) -> Result<(), ScenarioError> {
+        if mismatch.encoder_offset.is_empty() {
+            return Ok(());
+        }
+        let plant = self.plant_chain(mismatch)?;
+        let own =
+            std::ptr::eq(mismatch, &self.scenario.mismatch) || *mismatch == self.scenario.mismatch;
+        for (i, j) in plant.joints.iter().enumerate() {
+            let Some(&d) = mismatch.encoder_offset.get(&j.name) else {
+                continue;
+            };
+            let Some(&q) = q0.get(i) else { continue };
+            let start = q - d;
+            if !(j.lower..=j.upper).contains(&start) {
+                let unit = if j.kind.is_rotary() { "rad" } else { "m" };
+                return Err(ScenarioError::new(
+                    &self.scenario.file,
+                    format!(
+                        "{}.mismatch.encoder_offset.{}",
+                        if own { "plant" } else { "montecarlo" },
+                        j.name
+                    ),
+                    format!(
+                        "{d} {unit} starts the plant at {start:.6} {unit} (the sensor reads the start {q:.6} {unit}), outside the joint's URDF limits [{}, {}] {unit}",
+                        j.lower, j.upper
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Tells `recorder` the scenario's runs begin ([`Recorder::begin_scenario`] with this

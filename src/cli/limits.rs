@@ -158,6 +158,33 @@ pub fn limits() -> Vec<Limit> {
             field: "`--set`",
         },
         Limit {
+            what: "scenario name; controller name",
+            limit: format!(
+                "{} bytes; {} bytes",
+                crate::scenario::MAX_NAME_BYTES,
+                crate::scenario::MAX_CONTROLLER_NAME_BYTES
+            ),
+            field: "`name`; `controller`",
+        },
+        Limit {
+            what: "`[plant.mismatch]` / `[montecarlo.mismatch]` scales (`mass_scale`, `inertia_scale`, `effort_scale`: the f32 engine's normal numbers)",
+            limit: format!(
+                "{:e}–{:e}",
+                crate::plant::SCALE_RANGE.0 as f32,
+                crate::plant::SCALE_RANGE.1 as f32
+            ),
+            field: "the key",
+        },
+        Limit {
+            what: "a URDF link's mass (kg) and each inertia component (kg·m², in magnitude; the f32 engine squares lengths and speeds against them)",
+            limit: format!(
+                "{:e}–{:e}",
+                crate::model::ENGINE_RANGE.0,
+                crate::model::ENGINE_RANGE.1
+            ),
+            field: "the URDF file",
+        },
+        Limit {
             what: "`--threads` (and never more threads than runs)",
             limit: super::MAX_THREADS.to_string(),
             field: "`--threads`",

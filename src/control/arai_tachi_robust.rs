@@ -35,9 +35,11 @@ use super::advance_integrals;
 use super::arai_tachi::terminal_brake;
 use super::identify::{IdentifyOptions, PayloadEstimator, BODY_PARAMS};
 use super::projection::Projector;
+#[cfg(feature = "sabotage")]
+use super::ProjectionFault;
 use super::{
     realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, PathState,
-    Phase, ProjectionFault, MAX_N,
+    Phase, MAX_N,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -355,7 +357,9 @@ impl Observer {
 /// Deliberate faults of `arai-tachi-robust`, for proving that the bench's bounds catch a
 /// broken controller (`tests/suite/broken_controllers.rs`). Test-only: reachable through the
 /// hidden [`super::testing`] alone. (Its other broken variants are configurations:
-/// `reserve_accel = 0`, `online_sets = false`.)
+/// `reserve_accel = 0`, `online_sets = false`.) Compiled only with the test-only `sabotage`
+/// feature.
+#[cfg(feature = "sabotage")]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum RobustSabotage {
     /// As specified.
@@ -417,6 +421,7 @@ pub struct AraiTachiRobust {
     sweep_body: [f64; BODY_PARAMS],
     /// The offline sets, restored by `reset`.
     initial: Option<(Vec<f64>, Vec<f64>)>,
+    #[cfg(feature = "sabotage")]
     sabotage: RobustSabotage,
     /// The arm has come to rest in the terminal phase: the disturbance channel is off.
     rested: bool,
@@ -427,6 +432,42 @@ pub struct AraiTachiRobust {
 }
 
 impl AraiTachiRobust {
+    /// The largest normal-correction reserve (`reserve_accel`, m/s²) whose torque alone stays
+    /// within every joint's limit at every node of the plan (`limit_i / Σ_dir |M̃_i,dir|`), with
+    /// the joint (1-based) and the s where it is smallest.
+    pub(crate) fn largest_reserve(
+        ctx: &ControllerContext,
+    ) -> Result<(f64, usize, f64), ModelError> {
+        let chain = ctx.chain();
+        let n = chain.dof();
+        let limits = chain.effort_limits();
+        let mut data = ModelData::new(&chain);
+        let mut dynm = PathDynamics::new(n);
+        let mut best = (f64::INFINITY, 1, ctx.path.s_range().0);
+        for (k, &s) in ctx.plan.s.iter().enumerate() {
+            let mut dth = [0.0; MAX_N];
+            dynm.on_path_at_rest(
+                ctx.path.as_ref(),
+                &chain,
+                &mut data,
+                &ctx.plan.theta[k][..n],
+                s,
+                &limits,
+                &mut dth[..n],
+            )
+            .map_err(|e| {
+                ModelError::invalid(chain.source.as_ref(), "reserve of the path", e.to_string())
+            })?;
+            for i in 0..n {
+                let sum: f64 = (0..n - 1).map(|dir| dynm.m_tilde[(i, dir)].abs()).sum();
+                if sum > 0.0 && limits[i] / sum < best.0 {
+                    best = (limits[i] / sum, i + 1, s);
+                }
+            }
+        }
+        Ok(best)
+    }
+
     /// Builds the controller from what it may see ([`ControllerContext`]) with its parts and sizes
     /// `opts`; `name` is the scenario's name for it.
     pub fn new(
@@ -621,6 +662,7 @@ impl AraiTachiRobust {
             columns,
             sweep_body: [0.0; BODY_PARAMS],
             initial,
+            #[cfg(feature = "sabotage")]
             sabotage: RobustSabotage::None,
             rested: false,
             started: false,
@@ -632,6 +674,7 @@ impl AraiTachiRobust {
     }
 
     /// The controller with a deliberate fault (test use only, through [`super::testing`]).
+    #[cfg(feature = "sabotage")]
     pub(crate) fn sabotaged(mut self, sabotage: RobustSabotage) -> Self {
         self.sabotage = sabotage;
         self
@@ -904,11 +947,11 @@ impl Controller for AraiTachiRobust {
                 }
             }
             for i in 0..n {
-                self.estimate[i] = match (resting, self.sabotage) {
-                    (true, _) => 0.0,
-                    (false, RobustSabotage::ObserverSignFlipped) => -fresh[i],
-                    (false, RobustSabotage::None) => fresh[i],
-                };
+                self.estimate[i] = if resting { 0.0 } else { fresh[i] };
+                #[cfg(feature = "sabotage")]
+                if self.sabotage == RobustSabotage::ObserverSignFlipped {
+                    self.estimate[i] = -self.estimate[i];
+                }
                 self.dynm.b_tilde[i] -= self.estimate[i];
                 self.dynm.lo[i] = -self.limits[i] - self.dynm.b_tilde[i];
                 self.dynm.hi[i] = self.limits[i] - self.dynm.b_tilde[i];
@@ -992,6 +1035,7 @@ impl Controller for AraiTachiRobust {
             &xdd_c,
             sdd_c,
             (s, sd, s0),
+            #[cfg(feature = "sabotage")]
             ProjectionFault::None,
             tau,
         )?;
@@ -1021,6 +1065,7 @@ impl Controller for AraiTachiRobust {
             advance_integrals(
                 (&mut self.integral, &mut self.s_integral),
                 &r,
+                #[cfg(feature = "sabotage")]
                 false,
                 &e,
                 &at,

@@ -21,6 +21,8 @@ mod error;
 mod events;
 mod fold;
 mod mismatch;
+// The scales' range, for the documented limits table (`cli::limits`).
+pub(crate) use mismatch::SCALE_RANGE;
 mod options;
 mod rapier_plant;
 

@@ -169,7 +169,7 @@ impl Sink {
                 .into_inner()
                 .into_inner()
                 .map_err(|e| e.into_error())
-                .and_then(|mut f| f.flush().and_then(|_| f.sync_data()))
+                .and_then(|mut f| f.flush().and_then(|_| super::atomic_file::sync(&f)))
                 .map_err(|source| RecordError::Io {
                     file: self.file.clone(),
                     source,
@@ -259,10 +259,11 @@ impl McapRecorder {
     /// Creates the file (its directory must exist).
     pub fn create(file: impl AsRef<Path>) -> Result<Self, RecordError> {
         let file = file.as_ref().to_path_buf();
-        let (f, atomic) = AtomicFile::create(&file).map_err(|source| RecordError::Create {
-            file: file.clone(),
-            source,
-        })?;
+        let (f, atomic) =
+            AtomicFile::create_regular(&file).map_err(|source| RecordError::Create {
+                file: file.clone(),
+                source,
+            })?;
         let writer = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .chunk_size(Some(CHUNK_SIZE))

@@ -31,10 +31,12 @@ pub use error::ScenarioError;
 pub use expect::{Bound, Expectation};
 pub use keys::keys;
 // The loader's limits, for the documented table (`cli::limits`).
+pub(crate) use controllers::MAX_CONTROLLER_NAME_BYTES;
 pub(crate) use montecarlo::MAX_MONTECARLO_RUNS;
 pub use montecarlo::{MonteCarloSpec, Range};
 pub use path::PathSpec;
 pub(crate) use path::{MAX_CURVE_POINTS, MAX_LAPS, MAX_POINTS_FILE, MIN_SEGMENT_M};
+pub(crate) use scenario::MAX_NAME_BYTES;
 pub use scenario::{Scenario, UrdfInput};
 pub use sim::longest_run;
 pub(crate) use sim::{MAX_CONTROL_PERIODS, MAX_PHYSICS_SUBSTEPS, MAX_TIME};

@@ -94,10 +94,11 @@ impl RrdFile {
         file: &Path,
         viewer: Option<GrpcSink>,
     ) -> Result<(RrdFile, Box<dyn LogSink>), RecordError> {
-        let (f, atomic) = AtomicFile::create(file).map_err(|source| RecordError::Create {
-            file: file.to_path_buf(),
-            source,
-        })?;
+        let (f, atomic) =
+            AtomicFile::create_regular(file).map_err(|source| RecordError::Create {
+                file: file.to_path_buf(),
+                source,
+            })?;
         let encoder = Encoder::new_eager(
             CrateVersion::LOCAL,
             EncodingOptions::PROTOBUF_COMPRESSED,
@@ -146,7 +147,7 @@ impl RrdFile {
                 .and_then(|w| w.into_inner().map_err(|e| e.error().to_string()))
                 .and_then(|mut f| {
                     f.flush()
-                        .and_then(|_| f.sync_data())
+                        .and_then(|_| crate::record::atomic_file::sync(&f))
                         .map_err(|e| e.to_string())
                 }),
             None => Err(st
