@@ -912,10 +912,17 @@ fn plan_on(
     let t = time_stamp(&out_s, &x)?;
     let duration = t[m - 1];
     if !duration.is_finite() {
-        return Err(PlanError::NonFinite {
-            s: sf,
-            what: "duration".into(),
-        });
+        // Where the time first runs away; next to a kinematic singularity (a path that ends a
+        // hair inside the reach, say) that is the cause to name.
+        let k = t.iter().position(|v| !v.is_finite()).unwrap_or(m - 1);
+        let at = out_s[k];
+        let node = nodes.partition_point(|nd| nd.s < at).min(nodes.len() - 1);
+        return Err(
+            near_singularity(&nodes, node).unwrap_or(PlanError::NonFinite {
+                s: at,
+                what: "duration".into(),
+            }),
+        );
     }
 
     let singular_points = singular_s

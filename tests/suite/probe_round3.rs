@@ -824,3 +824,22 @@ fn item_02_a_fifo_named_like_a_recording_is_refused_never_replaced() {
     assert!(err.contains("rec.mcap") && err.contains("FIFO"), "{err}");
     assert!(is_fifo(&fifo), "the FIFO was replaced");
 }
+
+#[test]
+fn item_14_a_segment_ending_a_hair_inside_the_reach_names_the_singularity() {
+    // The reference arm reaches 0.6 m; a segment ending 1e-7 m inside that said "non-finite
+    // value (duration)". It is the kinematic singularity of the stretched arm.
+    let d = tempfile::tempdir().unwrap();
+    let text = format!(
+        "name = \"seg\"\ndescription = \"a segment to the edge of the reach\"\n[robot]\nurdf = \"{}\"\nik_seed = [0.0, 1.5]\n[path]\ntype = \"segment\"\nstart = [0.3, 0.3]\nend = [0.5999999, 0.0]\n[controller.arai-tachi]\nomega = 60.0\nks = 20.0\n",
+        repo("models/scara.urdf").display()
+    );
+    let f = d.path().join("seg.toml");
+    std::fs::write(&f, text).unwrap();
+    let (code, out, err) = bench(&["plan", &f.to_string_lossy()]);
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(
+        err.contains("kinematic singularity") && !err.contains("non-finite"),
+        "{err}"
+    );
+}
