@@ -645,13 +645,16 @@ fn check(py: Python<'_>, paths: &Bound<'_, PyAny>) -> PyResult<Vec<Outcome>> {
             pathtrack::study::check_prepared(&prep, None)
         })?
         .map_err(study::study_err)?;
-        out.extend(outcomes.into_iter().map(|o| Outcome {
-            scenario: o.scenario,
-            controller: o.controller,
-            metric: o.metric,
-            measured: o.value,
-            bound: o.bound,
-            passed: o.pass,
+        out.extend(outcomes.into_iter().map(|o| {
+            let (measured, bound) = (o.value_text(), o.bound_text());
+            Outcome {
+                scenario: o.scenario,
+                controller: o.controller,
+                metric: o.metric,
+                measured,
+                bound,
+                passed: o.pass,
+            }
         }));
     }
     Ok(out)
