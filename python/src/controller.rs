@@ -272,22 +272,7 @@ impl Controller for PyController {
             &mut self.s_prev,
             &self.limits,
         )
-        .unwrap_or(Internals {
-            s: f64::NAN,
-            sdot: f64::NAN,
-            sdot_n: f64::NAN,
-            lambda: f64::NAN,
-            normal: [f64::NAN; 2],
-            xdd_c: [f64::NAN; 2],
-            xdd_a: [f64::NAN; 2],
-            sdd_min: f64::NAN,
-            sdd_max: f64::NAN,
-            sdd_c: f64::NAN,
-            sdd_a: f64::NAN,
-            u_prime: [f64::NAN; 2],
-            s_ref: f64::NAN,
-            ..Internals::default()
-        });
+        .unwrap_or_else(|_| Internals::unmeasured());
         Ok(())
     }
 }

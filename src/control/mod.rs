@@ -244,6 +244,29 @@ pub(crate) fn stalling(path: &dyn PathMap, s: f64, sd: f64, x_n: f64) -> bool {
     path.progress(s) > 0.5 && sd < 0.25 * x_n.sqrt()
 }
 
+impl Internals {
+    /// Internals where the arm could not be measured on the path (every figure NaN): what
+    /// a controller records when [`measure_on_path`] fails.
+    pub fn unmeasured() -> Self {
+        Internals {
+            s: f64::NAN,
+            sdot: f64::NAN,
+            sdot_n: f64::NAN,
+            lambda: f64::NAN,
+            normal: [f64::NAN; 2],
+            xdd_c: [f64::NAN; 2],
+            xdd_a: [f64::NAN; 2],
+            sdd_min: f64::NAN,
+            sdd_max: f64::NAN,
+            sdd_c: f64::NAN,
+            sdd_a: f64::NAN,
+            u_prime: [f64::NAN; 2],
+            s_ref: f64::NAN,
+            ..Internals::default()
+        }
+    }
+}
+
 /// Where a baseline controller measures the arm on the path: `Internals` with s, ṡ, ṡ_n(s), λ
 /// and the normal deviation from its own path-coordinate measurement (s nearest `*s_prev`,
 /// updated), the accelerations of method §4 left NaN. `data` holds the model at the measured
