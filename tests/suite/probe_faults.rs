@@ -2,12 +2,11 @@
 //! named `fault_NN_…`): each ran the binary into an abort, a hang, unbounded memory, an orphan
 //! process or a silently wrong result; each now ends as its contract says.
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::common::repo;
+use crate::common::{repo, wait_or_kill};
 
 const BIN: &str = env!("CARGO_BIN_EXE_pathtrack");
 
@@ -29,37 +28,6 @@ fn bench_in(cwd: &Path, args: &[&str], limit: Duration) -> (Option<i32>, String,
 
 fn bench(args: &[&str]) -> (Option<i32>, String, String, f64) {
     bench_in(&repo(""), args, Duration::from_secs(120))
-}
-
-fn wait_or_kill(mut child: Child, limit: Duration, what: &str) -> (Option<i32>, String, String) {
-    let start = Instant::now();
-    let mut out_pipe = child.stdout.take();
-    let mut err_pipe = child.stderr.take();
-    let out_t = std::thread::spawn(move || {
-        let mut s = String::new();
-        if let Some(p) = out_pipe.as_mut() {
-            let _ = p.read_to_string(&mut s);
-        }
-        s
-    });
-    let err_t = std::thread::spawn(move || {
-        let mut s = String::new();
-        if let Some(p) = err_pipe.as_mut() {
-            let _ = p.read_to_string(&mut s);
-        }
-        s
-    });
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            return (status.code(), out_t.join().unwrap(), err_t.join().unwrap());
-        }
-        if start.elapsed() > limit {
-            child.kill().unwrap();
-            child.wait().unwrap();
-            panic!("{what}: still running after {limit:?} (a hang)");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 /// Bad input: exit 2, one line, naming every needle.

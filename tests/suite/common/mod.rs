@@ -62,3 +62,40 @@ impl Rng {
         (0..n).map(|_| self.uniform(a, b)).collect()
     }
 }
+
+/// Waits for `child`, reading its stdout and stderr; kills it and fails (`what`: still running,
+/// a hang) after `limit`. Exit code, stdout, stderr.
+pub fn wait_or_kill(
+    mut child: std::process::Child,
+    limit: std::time::Duration,
+    what: &str,
+) -> (Option<i32>, String, String) {
+    let start = std::time::Instant::now();
+    let mut out_pipe = child.stdout.take();
+    let mut err_pipe = child.stderr.take();
+    let out_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        if let Some(p) = out_pipe.as_mut() {
+            let _ = std::io::Read::read_to_string(p, &mut s);
+        }
+        s
+    });
+    let err_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        if let Some(p) = err_pipe.as_mut() {
+            let _ = std::io::Read::read_to_string(p, &mut s);
+        }
+        s
+    });
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return (status.code(), out_t.join().unwrap(), err_t.join().unwrap());
+        }
+        if start.elapsed() > limit {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            panic!("{what}: still running after {limit:?} (a hang)");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
