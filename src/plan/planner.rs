@@ -289,6 +289,20 @@ fn layer_step(
     let dir = if upper { 1.0 } else { -1.0 };
     let bound = |nd: &Sample, x: f64, mvc: f64| bound_of(nd, limits, x, mvc, upper);
     let stiff = |j: f64, share: f64| j.abs() * h > share * LAYER_STIFFNESS;
+    // A cheap bound first: below the velocity curve the bound is the max (or min) of the rows'
+    // linear functions of x = ṡ², so its difference quotient is at most the steepest row's
+    // slope `|b_i / a_i|` (plus the quotient's rounding); where even that is not stiff, no
+    // step is, and the quotient need not be taken (the same decision, without its two
+    // evaluations of the bound).
+    if xk < mvck * (1.0 - 1e-6) {
+        let c = &nk.coef;
+        let steepest = (0..c.n).fold(0.0f64, |m, i| m.max((c.b[i] / c.a[i]).abs()));
+        let dx = 1e-7 * xk.abs().max(1e-6);
+        let rounding = 8.0 * f64::EPSILON * (uk.abs() + 1.0) / dx;
+        if (2.0 * steepest + rounding) * h <= 0.25 * LAYER_STIFFNESS {
+            return None;
+        }
+    }
     let jk = bound_slope(nk, limits, xk, mvck, upper, dir * uk);
     if !(stiff(jk, 0.5) && jk.abs() * h < LAYER_STIFFNESS_MAX) {
         return None;
