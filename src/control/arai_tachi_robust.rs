@@ -1,4 +1,4 @@
-//! `arai-tachi-robust` (issues 15 and 28): the Arai–Tachi structure (normal direction first,
+//! `arai-tachi-robust` (issues 15, 28 and 38): the Arai–Tachi structure (normal direction first,
 //! projection onto Ũ', eq. 17) with additions that a controller may build from what it sees (time,
 //! measured q, q̇, its own model, the path, the plan, its own past commands):
 //!
@@ -34,25 +34,30 @@ use std::sync::Arc;
 use super::advance_integrals;
 use super::arai_tachi::terminal_brake;
 use super::identify::{IdentifyOptions, PayloadEstimator, BODY_PARAMS};
+use super::momentum::{friction_sign, MomentumObserver};
 use super::projection::Projector;
 #[cfg(feature = "sabotage")]
 use super::ProjectionFault;
 use super::{
     realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, PathState,
-    Phase, MAX_N,
+    Phase, Realised, MAX_N,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
 use crate::plan::constraints::Coefficients;
 use crate::plan::{ControllableSets, Plan, Reserve, Shift};
 
-/// The change of each parameter by which the sets' coefficient columns are differenced (the
-/// estimator's prior scales: kg, kg·m, kg·m²); the coefficients are linear in the parameters,
+/// The change of each parameter by which the sets' coefficient columns are differenced, per
+/// kilogram of the tip body (kg, kg·m, kg·m²); the coefficients are linear in the parameters,
 /// so any size gives the same columns up to rounding.
 const COLUMN_STEP: [f64; BODY_PARAMS] = [1.0, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01];
 
 /// The parts of `arai-tachi-robust` and their sizes (scenario keys in parentheses). Start from
-/// [`RobustOptions::from_omega`] and set fields (the struct is `#[non_exhaustive]`).
+/// [`RobustOptions::from_omega`] and set fields (the struct is `#[non_exhaustive]`). A size
+/// left at `None` is derived from the arm, the plan, the gains and the control period when the
+/// controller is built ([`RobustSizes`], read back with [`AraiTachiRobust::sizes`]): the
+/// controller then behaves the same under a change of the arm's time scale (efforts ×k, gains
+/// ×√k, control period ×1/√k).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub struct RobustOptions {
@@ -61,51 +66,65 @@ pub struct RobustOptions {
     /// Aim at the reserved controllable sets (`feasibility`, default true); false: the ṡ² law
     /// on the plan, as the paper.
     pub feasibility: bool,
-    /// Normal-acceleration reserve δ of the sets, m/s² per normal direction
-    /// (`reserve_accel`, default 0.5): the reserve while the model is in doubt.
-    pub reserve_accel: f64,
-    /// The reserve where the model explains what the arm does (`reserve_min`, m/s², default
-    /// 0.05, at most `reserve_accel`). With `identify` and `online_sets`, each sweep of the
-    /// sets takes `δ = δ_min + (δ_max − δ_min) w`, the doubt `w ∈ [0, 1]` starting at 1,
-    /// decaying with `reserve_hold` and raised to `|ẍ_ρ| / reserve_doubt` by the normal
-    /// acceleration `ẍ_ρ = (M̃⁻¹ ρ)_x` of the torque `ρ` the estimate leaves unexplained.
-    pub reserve_min: f64,
-    /// `|ẍ_ρ|` at which the full reserve returns (`reserve_doubt`, m/s², default 0.05).
-    pub reserve_doubt: f64,
-    /// The doubt's decay time (`reserve_hold`, s, default 0.05).
-    pub reserve_hold: f64,
+    /// Normal-acceleration reserve δ of the sets while the model is in doubt, m/s² per normal
+    /// direction (`reserve_accel`; default None: `reserve_fraction` of the largest reserve the
+    /// arm can hold on this path, [`RobustSizes::largest_reserve`]).
+    pub reserve_accel: Option<f64>,
+    /// The model reserve as a fraction of the largest the arm can hold on the path
+    /// (`reserve_fraction`, in [0, 1), default 0.1): the normal acceleration that a tenth of
+    /// the weakest joint's torque gives where it gives least.
+    pub reserve_fraction: f64,
+    /// Add to the model reserve, at each node, the normal acceleration that holding the
+    /// plan's torque for one control period leaves uncorrected (`sampling_reserve`, default
+    /// true; [`RobustSizes::sampling_reserve`]).
+    pub sampling_reserve: bool,
+    /// The model reserve where the model explains what the arm does (`reserve_min`, m/s²,
+    /// at most the full one; default None: a tenth of it). With `identify` and `online_sets`,
+    /// each sweep of the sets takes `δ = δ_min + (δ_max − δ_min) w`, the doubt `w ∈ [0, 1]`
+    /// starting at 1, decaying with `reserve_hold` and raised to `|ẍ_ρ| / reserve_doubt` by the
+    /// normal acceleration `ẍ_ρ = (M̃⁻¹ ρ)_x` of the torque `ρ` the estimate leaves unexplained.
+    pub reserve_min: Option<f64>,
+    /// `|ẍ_ρ|` at which the full reserve returns (`reserve_doubt`, m/s²; default None: a
+    /// tenth of the full model reserve).
+    pub reserve_doubt: Option<f64>,
+    /// The doubt's decay time (`reserve_hold`, s; default None: three time constants of the
+    /// normal PID, `3/ω` with `ω = K_v/3`).
+    pub reserve_hold: Option<f64>,
     /// Velocity margin ε under the MVC, fraction of ṡ² (`mvc_margin`, default 0.01).
     pub mvc_margin: f64,
     /// Uniform shrink of every limit for the sets (`set_margin`, default 0).
     pub set_margin: f64,
     /// The momentum observer (`observer`, default true) and its gain K_O, 1/s
-    /// (`observer_gain`, default 150).
+    /// (`observer_gain`; default None: `2.5 ω`, at most `1/control_period`).
     pub observer: bool,
-    pub observer_gain: f64,
+    pub observer_gain: Option<f64>,
     /// The adapted Coulomb-and-viscous channel (`friction_model`, default true) and its
-    /// adaptation gain, 1/s (`friction_gain`, default 20).
+    /// adaptation gain, 1/s (`friction_gain`; default None: `ω/3`).
     pub friction_model: bool,
-    pub friction_gain: f64,
+    pub friction_gain: Option<f64>,
     /// Recompute the reserved sets online with the adapted friction (`online_sets`, default
     /// true; needs `feasibility` and `friction_model`), `refresh_nodes` nodes per period
-    /// (default 8), one backward sweep after the other.
+    /// (default None: enough that one backward sweep takes at most `reserve_hold`), one sweep
+    /// after the other.
     pub online_sets: bool,
-    pub refresh_nodes: usize,
+    pub refresh_nodes: Option<usize>,
     /// Identify what the arm carries (`identify`, default true): the tip body's inertial
     /// parameters and, with `friction_model`, each joint's Coulomb and viscous friction, online
     /// by least squares on the momentum observer's regressor ([`PayloadEstimator`]). The
     /// estimate corrects the model that `M̃`, `b̃` and, with `online_sets`, the reserved sets
-    /// use; it replaces the adapted friction channel.
+    /// use; it replaces the adapted friction channel. Its priors are sized by the tip body
+    /// and the effort limits ([`RobustSizes::identify`]).
     pub identify: bool,
     /// Stiction-aware terminal regulation (`rest_band_m`, m, default 2e-5; 0: off). In the
-    /// terminal phase, while the tip is at rest (slower than 1 mm/s), the disturbance estimate
-    /// is held at its last value: at rest, dry friction holds the arm with whatever torque it
-    /// is given, which the observer would read as a disturbance and compensate until the joint
-    /// breaks away (a stick-slip limit cycle). Within `rest_band_m` of the end point, along
-    /// the path and normal to it, the integrators are frozen. And where a period carries the
-    /// arm into the terminal band still moving (the aim's last step ends a little before sf),
-    /// it first brakes to rest at sf at the constant deceleration that does so, instead of the
-    /// terminal regulator's exponential approach (which took some 7 ms below 1 mm/s).
+    /// terminal phase, while the tip is at rest (slower than it crosses the band in one time
+    /// constant of the normal PID, `ω · rest_band_m`), the disturbance estimate is held at its
+    /// last value: at rest, dry friction holds the arm with whatever torque it is given, which
+    /// the observer would read as a disturbance and compensate until the joint breaks away (a
+    /// stick-slip limit cycle). Within `rest_band_m` of the end point, along the path and
+    /// normal to it, the integrators are frozen. And where a period carries the arm into the
+    /// terminal band still moving (the aim's last step ends a little before sf), it first
+    /// brakes to rest at sf at the constant deceleration that does so, instead of the terminal
+    /// regulator's exponential approach (which took some 7 ms below 1 mm/s).
     pub rest_band_m: f64,
     /// Start the normal integrators where the error needs them (`integral_preset`, default
     /// true): at the first step, and in every period while the normal command is projected
@@ -126,18 +145,20 @@ impl RobustOptions {
         RobustOptions {
             gains: AraiTachiGains::from_omega(omega, 20.0),
             feasibility: true,
-            reserve_accel: 0.5,
-            reserve_min: 0.05,
-            reserve_doubt: 0.05,
-            reserve_hold: 0.05,
+            reserve_accel: None,
+            reserve_fraction: 0.1,
+            sampling_reserve: true,
+            reserve_min: None,
+            reserve_doubt: None,
+            reserve_hold: None,
             mvc_margin: 0.01,
             set_margin: 0.0,
             observer: true,
-            observer_gain: 150.0,
+            observer_gain: None,
             friction_model: true,
-            friction_gain: 20.0,
+            friction_gain: None,
             online_sets: true,
-            refresh_nodes: 8,
+            refresh_nodes: None,
             identify: true,
             rest_band_m: 2e-5,
             integral_preset: true,
@@ -146,9 +167,50 @@ impl RobustOptions {
     }
 }
 
-/// Velocity below which the sign of a joint's motion is taken as uncertain (rad/s or m/s):
-/// the Coulomb channel is linear in q̇ there.
-const SIGN_BAND: f64 = 0.02;
+/// The sizes `arai-tachi-robust` runs with, as derived when it was built from its options, the
+/// arm (its model), the plan, the gains and the control period (see [`RobustOptions`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct RobustSizes {
+    /// The normal loop's bandwidth `ω = K_v / 3`, rad/s (the triple pole of `omega`).
+    pub omega: f64,
+    /// The largest normal-acceleration reserve whose torque alone stays within every joint's
+    /// limit at every node of the plan, m/s² (`min_k min_i limit_i / Σ_dir |M̃_i,dir|`).
+    pub largest_reserve: f64,
+    /// The model reserve in doubt, m/s².
+    pub reserve_model: f64,
+    /// The model reserve where the model explains the arm, m/s².
+    pub reserve_min: f64,
+    /// The unexplained normal acceleration that brings the full model reserve back, m/s².
+    pub reserve_doubt: f64,
+    /// The doubt's decay time, s.
+    pub reserve_hold: f64,
+    /// The largest sampling reserve over the nodes, m/s² (0 with `sampling_reserve` off). At
+    /// node k and each normal direction: the largest over the nodes within `reserve_hold` of
+    /// its time of `|(M̃_k⁻¹ (τ(t_k − T) − τ(t_k)))_x|`, the normal acceleration that the plan's
+    /// torque of one period before leaves at t_k (the zero-order hold of a sampled controller
+    /// on a plan that changes within its period).
+    pub sampling_reserve: f64,
+    /// The observer's gain K_O, 1/s.
+    pub observer_gain: f64,
+    /// The friction channel's adaptation gain, 1/s.
+    pub friction_gain: f64,
+    /// Per joint, the width of the friction sign model ([`friction_sign`]), rad/s or m/s:
+    /// half a percent of the joint's peak speed on the plan.
+    pub sign_width: [f64; MAX_N],
+    /// The tip speed below which the arm counts as at rest in the terminal phase, m/s.
+    pub rest_speed: f64,
+    /// Nodes of the online sets recomputed per period.
+    pub refresh_nodes: usize,
+    /// The identified body change that counts as a model in doubt: added mass, kg, and first
+    /// moment, kg·m (4 % of the tip body's mass; that mass times its length scale over 75).
+    pub body_doubt: (f64, f64),
+    /// The identification's options (its priors sized by the tip body and the limits).
+    pub identify: IdentifyOptions,
+}
+
+/// Half a percent of a joint's peak speed on the plan: the width of its friction sign model.
+const SIGN_FRACTION: f64 = 0.005;
 
 /// The sets' nodes where a curvature break's crossing shakes the normal loop: from one period
 /// before each break ([`PathMap::breaks`]) to where the arm, at the speed of the sets' `K⁺`
@@ -181,17 +243,6 @@ fn break_nodes(
     }
     out
 }
-
-/// The identified body change that counts as a model in doubt (see
-/// [`RobustOptions::reserve_min`]): added mass, kg, and first moment, kg·m. Measured on the
-/// cases where the URDF is right: up to 0.007 kg and 0.0016 kg·m with the plant's friction
-/// (the estimate's early confusion of friction and inertia), 0.019 kg and 0.0027 kg·m on the
-/// heavier arm in its first 50 ms; a 0.15 kg payload with masses 20 % off reaches 0.2 kg.
-const BODY_DOUBT_KG: f64 = 0.04;
-const BODY_DOUBT_KGM: f64 = 0.004;
-
-/// Below this tip speed (m/s) the arm counts as at rest for the terminal regulation.
-const REST_SPEED: f64 = 1e-3;
 
 /// A stall: slower than this fraction of the speed the sets allow at s (as of the plan's, see
 /// `stalling`).
@@ -274,21 +325,11 @@ fn solve_small(m: &mut [[f64; MAX_N]; MAX_N], rhs: &mut [f64; MAX_N], n: usize) 
     y
 }
 
-fn smooth_sign(v: f64) -> f64 {
-    (v / SIGN_BAND).clamp(-1.0, 1.0)
-}
-
-/// The generalised-momentum observer with the adapted friction channel; fixed-size state.
+/// The momentum observer with the adapted Coulomb-and-viscous friction channel ĉ.
 #[derive(Debug, Clone, Copy, Default)]
 struct Observer {
-    started: bool,
-    p0: [f64; MAX_N],
-    integral: [f64; MAX_N],
-    r: [f64; MAX_N],
-    /// The previous period: M, q̇, bias, applied torque and the friction channel.
-    mass: [[f64; MAX_N]; MAX_N],
-    qd: [f64; MAX_N],
-    bias: [f64; MAX_N],
+    momentum: MomentumObserver,
+    /// The torque applied over the coming period (the clamped command) and the channel there.
     tau: [f64; MAX_N],
     chan: [f64; MAX_N],
     /// Adapted Coulomb level F̂ and viscous coefficient D̂ per joint.
@@ -298,49 +339,31 @@ struct Observer {
 
 impl Observer {
     /// One period with the model at the measured state in `data`; `dt` the period.
-    fn update(&mut self, n: usize, data: &ModelData, qd: &[f64], dt: f64, o: &RobustOptions) {
-        let mut p = [0.0; MAX_N];
-        for (i, pi) in p.iter_mut().enumerate().take(n) {
-            for (k, v) in qd.iter().enumerate().take(n) {
-                *pi += data.mass[(i, k)] * v;
-            }
-        }
-        if !self.started {
-            self.started = true;
-            self.p0 = p;
-        } else {
-            for i in 0..n {
-                // ∫ Ṁ q̇ dt ≈ (M_k − M_{k−1}) (q̇_k + q̇_{k−1}) / 2.
-                let mut mdot_qd = 0.0;
-                for k in 0..n {
-                    mdot_qd += (data.mass[(i, k)] - self.mass[i][k]) * 0.5 * (qd[k] + self.qd[k]);
-                }
-                self.integral[i] += dt
-                    * (self.tau[i] + self.chan[i] + self.r[i]
-                        - 0.5 * (data.bias[i] + self.bias[i]))
-                    + mdot_qd;
-            }
-            for i in 0..n {
-                self.r[i] = o.observer_gain * (p[i] - self.p0[i] - self.integral[i]);
-            }
-        }
+    fn update(
+        &mut self,
+        n: usize,
+        data: &ModelData,
+        qd: &[f64],
+        dt: f64,
+        z: &RobustSizes,
+        o: &RobustOptions,
+    ) {
+        // The torque that acted over the period that ended: the command, and the channel.
+        let mut applied = [0.0; MAX_N];
         for i in 0..n {
-            for k in 0..n {
-                self.mass[i][k] = data.mass[(i, k)];
-            }
-            self.qd[i] = qd[i];
-            self.bias[i] = data.bias[i];
+            applied[i] = self.tau[i] + self.chan[i];
         }
+        self.momentum
+            .update(n, data, qd, &applied, z.observer_gain, dt);
+        let r = *self.momentum.residual();
         // The friction channel: gradient adaptation on the residual, then the channel for the
         // coming period at the measured velocity.
         for i in 0..n {
-            let sg = smooth_sign(qd[i]);
+            let sg = friction_sign(qd[i], z.sign_width[i]);
             if o.friction_model {
                 // r ≈ τ_d − ĉ ≈ −(F − F̂) sgn q̇ − (D − D̂) q̇.
-                self.coulomb[i] =
-                    (self.coulomb[i] - o.friction_gain * dt * self.r[i] * sg).max(0.0);
-                self.viscous[i] =
-                    (self.viscous[i] - o.friction_gain * dt * self.r[i] * qd[i]).max(0.0);
+                self.coulomb[i] = (self.coulomb[i] - z.friction_gain * dt * r[i] * sg).max(0.0);
+                self.viscous[i] = (self.viscous[i] - z.friction_gain * dt * r[i] * qd[i]).max(0.0);
                 self.chan[i] = -self.coulomb[i] * sg - self.viscous[i] * qd[i];
             } else {
                 self.chan[i] = 0.0;
@@ -350,7 +373,274 @@ impl Observer {
 
     /// The disturbance estimate `d̂ = ĉ + r` (torque acting on the joints beyond the model).
     fn estimate(&self, i: usize) -> f64 {
-        self.chan[i] + self.r[i]
+        self.chan[i] + self.momentum.residual()[i]
+    }
+}
+
+/// What `new` learns of the plan at each of its nodes: `θ'`, `M̃` at rest, the plan's joint
+/// torque, and from them the zero-order hold's normal acceleration.
+struct NodeTerms {
+    dtheta: Vec<[f64; MAX_N]>,
+    m_tilde: Vec<[[f64; MAX_N]; MAX_N]>,
+    /// Per node and normal direction: `(M̃_k⁻¹ (τ(t_k − T) − τ(t_k)))_x`.
+    hold: Vec<[f64; MAX_N]>,
+    /// Per joint, the peak speed on the plan.
+    peak_speed: [f64; MAX_N],
+    /// See [`RobustSizes::largest_reserve`], with the joint (1-based) and s where it is least.
+    largest: (f64, usize, f64),
+}
+
+impl NodeTerms {
+    /// At every node of the plan: `M̃` and `θ'` at rest, `b̃` at unit speed (so the joint
+    /// torque `τ = a s̈ + b ṡ² + c` of the plan there), and the hold's acceleration.
+    fn measure(ctx: &ControllerContext, chain: &Chain, limits: &[f64]) -> Result<Self, ModelError> {
+        let n = chain.dof();
+        let plan = &ctx.plan;
+        let mut data = ModelData::new(chain);
+        let mut dynm = PathDynamics::new(n);
+        let len = plan.s.len();
+        let mut out = NodeTerms {
+            dtheta: Vec::with_capacity(len),
+            m_tilde: Vec::with_capacity(len),
+            hold: vec![[0.0; MAX_N]; len],
+            peak_speed: [0.0; MAX_N],
+            largest: (f64::INFINITY, 1, ctx.path.s_range().0),
+        };
+        // The plan's torque at each node: with the path acceleration of the interval after it
+        // (`at_start`) and of the interval before it (`at_end`).
+        let mut at_start = vec![[0.0; MAX_N]; len];
+        let mut at_end = vec![[0.0; MAX_N]; len];
+        let fail = |e: crate::path::DynamicsError| {
+            ModelError::invalid(chain.source.as_ref(), "reserve of the path", e.to_string())
+        };
+        for (k, &s) in plan.s.iter().enumerate() {
+            let mut dth = [0.0; MAX_N];
+            dynm.on_path_at_rest(
+                ctx.path.as_ref(),
+                chain,
+                &mut data,
+                &plan.theta[k][..n],
+                s,
+                limits,
+                &mut dth[..n],
+            )
+            .map_err(fail)?;
+            let mut mt = [[0.0; MAX_N]; MAX_N];
+            let mut rest = [0.0; MAX_N];
+            for i in 0..n {
+                for j in 0..n {
+                    mt[i][j] = dynm.m_tilde[(i, j)];
+                }
+                rest[i] = dynm.b_tilde[i];
+                let sum: f64 = (0..n - 1).map(|dir| dynm.m_tilde[(i, dir)].abs()).sum();
+                if sum > 0.0 && limits[i] / sum < out.largest.0 {
+                    out.largest = (limits[i] / sum, i + 1, s);
+                }
+                let v = (dth[i] * plan.x[k].max(0.0).sqrt()).abs();
+                out.peak_speed[i] = out.peak_speed[i].max(v);
+            }
+            dynm.on_path_at_unit_speed(
+                ctx.path.as_ref(),
+                chain,
+                &mut data,
+                &dth[..n],
+                limits,
+                None,
+            )
+            .map_err(fail)?;
+            let u_start = plan.u_start.get(k).copied().unwrap_or(0.0);
+            let u_end = if k > 0 { plan.u_end[k - 1] } else { u_start };
+            for i in 0..n {
+                let (a, c) = (mt[i][n - 1], rest[i]);
+                let b = dynm.b_tilde[i] - c;
+                at_start[k][i] = a * u_start + b * plan.x[k] + c;
+                at_end[k][i] = a * u_end + b * plan.x[k] + c;
+            }
+            out.dtheta.push(dth);
+            out.m_tilde.push(mt);
+        }
+        // The hold: the torque the plan had one period before, against its own now.
+        let period = ctx.control_period;
+        for k in 1..len {
+            let t = plan.t[k] - period;
+            let j = plan.t.partition_point(|v| *v <= t).clamp(1, len - 1) - 1;
+            let w = ((t - plan.t[j]) / (plan.t[j + 1] - plan.t[j]).max(f64::MIN_POSITIVE))
+                .clamp(0.0, 1.0);
+            let mut dtau = [0.0; MAX_N];
+            for i in 0..n {
+                let before = (1.0 - w) * at_start[j][i] + w * at_end[j + 1][i];
+                dtau[i] = before - at_end[k][i];
+            }
+            let mut m = out.m_tilde[k];
+            let accel = solve_small(&mut m, &mut dtau, n);
+            for dir in 0..n - 1 {
+                out.hold[k][dir] = if accel[dir].is_finite() {
+                    accel[dir]
+                } else {
+                    0.0
+                };
+            }
+        }
+        Ok(out)
+    }
+
+    /// Per node and normal direction, the sampling reserve: the largest `|hold|` over the nodes
+    /// within `window` seconds of its time on the plan.
+    fn sampling_reserve(&self, plan: &Plan, n: usize, window: f64) -> Vec<[f64; MAX_N]> {
+        let len = self.hold.len();
+        let mut out = vec![[0.0f64; MAX_N]; len];
+        let mut from = 0;
+        let mut to = 0;
+        for k in 0..len {
+            while plan.t[from] < plan.t[k] - window {
+                from += 1;
+            }
+            while to + 1 < len && plan.t[to + 1] <= plan.t[k] + window {
+                to += 1;
+            }
+            for j in from..=to.max(k) {
+                for dir in 0..n - 1 {
+                    out[k][dir] = out[k][dir].max(self.hold[j][dir].abs());
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The torque offsets of `ẍ = ±δ_dir` in each normal direction at a node (`m_tilde` the node's
+/// `M̃`): every corner of the box.
+fn reserve_offsets(m_tilde: &[[f64; MAX_N]; MAX_N], n: usize, delta: &[f64]) -> Reserve {
+    let mut r = Reserve::default();
+    let corners = 1usize << (n - 1);
+    for c in 0..corners {
+        for i in 0..n {
+            let mut t = 0.0;
+            for (dir, d) in delta.iter().enumerate().take(n - 1) {
+                let sign = if c >> dir & 1 == 1 { 1.0 } else { -1.0 };
+                t += m_tilde[i][dir] * sign * d;
+            }
+            r.offsets[c][i] = t;
+        }
+    }
+    r.count = corners;
+    r
+}
+
+/// The two parts of a node's reserve: the model's (scaled by the doubt) and the sampling's
+/// (always held).
+#[derive(Debug, Clone, Copy, Default)]
+struct NodeReserve {
+    model: Reserve,
+    sampling: Reserve,
+}
+
+impl NodeReserve {
+    /// The offsets with the model's part at `fraction` of its full size.
+    fn at(&self, fraction: f64) -> Reserve {
+        let mut r = self.sampling;
+        r.count = self.model.count.max(self.sampling.count);
+        for (o, m) in r.offsets[..r.count]
+            .iter_mut()
+            .zip(&self.model.offsets[..self.model.count])
+        {
+            for (v, w) in o.iter_mut().zip(m) {
+                *v += fraction * w;
+            }
+        }
+        r
+    }
+}
+
+impl RobustSizes {
+    /// The sizes of `opts` on this arm, plan and control period.
+    fn derive(
+        opts: &RobustOptions,
+        ctx: &ControllerContext,
+        chain: &Chain,
+        terms: &NodeTerms,
+        sampling_peak: f64,
+    ) -> Self {
+        let n = chain.dof();
+        let limits = chain.effort_limits();
+        let kv = opts.gains.kv;
+        let omega = if kv > 0.0 && kv.is_finite() {
+            kv / 3.0
+        } else {
+            1.0 / ctx.plan.duration.max(ctx.control_period)
+        };
+        let reserve_model = opts
+            .reserve_accel
+            .unwrap_or(opts.reserve_fraction * terms.largest.0.min(f64::MAX));
+        let reserve_hold = opts.reserve_hold.unwrap_or(3.0 / omega);
+        let observer_gain = opts
+            .observer_gain
+            .unwrap_or((2.5 * omega).min(1.0 / ctx.control_period));
+        let top = terms.peak_speed[..n].iter().fold(0.0f64, |a, v| a.max(*v));
+        let mut sign_width = [0.0; MAX_N];
+        for i in 0..n {
+            sign_width[i] = SIGN_FRACTION * terms.peak_speed[i].max(1e-3 * top);
+        }
+        let len = ctx.plan.s.len();
+        let periods = (reserve_hold / ctx.control_period).max(1.0);
+        let refresh_nodes = opts
+            .refresh_nodes
+            .unwrap_or(((len as f64 / periods).ceil() as usize).max(1));
+        // The tip body's scales: its mass, a length (the tip's and the centre of mass's
+        // distances from its origin, the radius of gyration) and an inertia.
+        let (mass, length, inertia) = chain.tip.body.map_or((1.0, 1.0, 1.0), |b| {
+            let body = &chain.bodies[b];
+            let m = body.mass.max(f64::MIN_POSITIVE);
+            let i_max = body.inertia.symmetric_eigen().eigenvalues.max().max(0.0);
+            let l = chain
+                .tip
+                .offset
+                .translation
+                .vector
+                .norm()
+                .max(body.com.norm())
+                .max((i_max / m).sqrt());
+            (m, l, (m * l * l).max(i_max))
+        });
+        let weakest = limits.iter().fold(f64::INFINITY, |a, v| a.min(*v));
+        let identify = IdentifyOptions {
+            observer_gain,
+            // Friction always among the columns (else it would pass for inertia);
+            // `friction_model` decides whether it enters b̃.
+            friction: true,
+            // The changes a bench expects (a payload up to half the tip body's mass at the
+            // tip, a link 30 % off its model) cheap, others dear (5 % of its mass, a 60th of
+            // its mass times its length, a 180th of its inertia); friction up to the weakest
+            // joint's limit (its Coulomb level; the viscous coefficient that makes it at the
+            // plan's peak speed); no update about a joint's reversal.
+            prior_payload_kg: 0.5 * mass,
+            prior_scale: 0.3,
+            prior_mass: 0.05 * mass,
+            prior_moment: mass * length / 60.0,
+            prior_inertia: inertia / 180.0,
+            prior_coulomb: weakest,
+            prior_viscous: weakest / top.max(f64::MIN_POSITIVE),
+            residual_noise: 0.01 * weakest,
+            max_payload_kg: 5.0 * mass,
+            sign_width,
+            sign_band: sign_width,
+        };
+        RobustSizes {
+            omega,
+            largest_reserve: terms.largest.0,
+            reserve_model,
+            reserve_min: opts.reserve_min.unwrap_or(0.1 * reserve_model),
+            reserve_doubt: opts.reserve_doubt.unwrap_or(0.1 * reserve_model),
+            reserve_hold,
+            sampling_reserve: sampling_peak,
+            observer_gain,
+            friction_gain: opts.friction_gain.unwrap_or(omega / 3.0),
+            sign_width,
+            rest_speed: omega * opts.rest_band_m,
+            refresh_nodes,
+            body_doubt: (0.04 * mass, mass * length / 75.0),
+            identify,
+        }
     }
 }
 
@@ -379,6 +669,7 @@ pub struct AraiTachiRobust {
     dynm: PathDynamics,
     proj: Projector,
     opts: RobustOptions,
+    sizes: RobustSizes,
     sets: Option<ControllableSets>,
     limits: Vec<f64>,
     /// The joints' velocity limits the path-speed command keeps (infinite: none), and whether
@@ -396,9 +687,10 @@ pub struct AraiTachiRobust {
     phase: Phase,
     obs: Observer,
     estimate: [f64; MAX_N],
-    /// The online refresh: reserve and θ' per node, limits of the sets, the sweep's buffers,
-    /// the next node to compute and the friction it uses.
-    reserve: Vec<Reserve>,
+    /// The online refresh: each node's reserve (its model and sampling parts) and θ', the
+    /// limits of the sets, the sweep's buffers, the next node to compute and the friction it
+    /// uses.
+    reserve: Vec<NodeReserve>,
     /// Per sets node: whether it lies where a curvature break's crossing shakes the normal
     /// loop (see [`break_nodes`]), and keeps the full reserve whatever the doubt.
     at_break: Vec<bool>,
@@ -439,37 +731,13 @@ impl AraiTachiRobust {
         ctx: &ControllerContext,
     ) -> Result<(f64, usize, f64), ModelError> {
         let chain = ctx.chain();
-        let n = chain.dof();
-        let limits = chain.effort_limits();
-        let mut data = ModelData::new(&chain);
-        let mut dynm = PathDynamics::new(n);
-        let mut best = (f64::INFINITY, 1, ctx.path.s_range().0);
-        for (k, &s) in ctx.plan.s.iter().enumerate() {
-            let mut dth = [0.0; MAX_N];
-            dynm.on_path_at_rest(
-                ctx.path.as_ref(),
-                &chain,
-                &mut data,
-                &ctx.plan.theta[k][..n],
-                s,
-                &limits,
-                &mut dth[..n],
-            )
-            .map_err(|e| {
-                ModelError::invalid(chain.source.as_ref(), "reserve of the path", e.to_string())
-            })?;
-            for i in 0..n {
-                let sum: f64 = (0..n - 1).map(|dir| dynm.m_tilde[(i, dir)].abs()).sum();
-                if sum > 0.0 && limits[i] / sum < best.0 {
-                    best = (limits[i] / sum, i + 1, s);
-                }
-            }
-        }
-        Ok(best)
+        Ok(NodeTerms::measure(ctx, &chain, &chain.effort_limits())?.largest)
     }
 
-    /// Builds the controller from what it may see ([`ControllerContext`]) with its parts and sizes
-    /// `opts`; `name` is the scenario's name for it.
+    /// Builds the controller from what it may see ([`ControllerContext`]) with its parts and
+    /// sizes `opts`; `name` is the scenario's name for it. In stages: the plan's terms at its
+    /// nodes, the sizes derived from them, each node's reserve, the reserved sets, the
+    /// identification and the sets' columns of its parameters.
     pub fn new(
         name: &str,
         ctx: &ControllerContext,
@@ -481,139 +749,34 @@ impl AraiTachiRobust {
         let (s0, _) = ctx.path.s_range();
         let plan = &ctx.plan;
         let (t_end_s, _, _) = plan.at_time(plan.duration - opts.gains.terminal_time);
-        let mut data = ModelData::new(&chain);
-        let mut dynm = PathDynamics::new(n);
-        let mut reserve = Vec::new();
-        let mut dtheta = Vec::new();
+        let terms = NodeTerms::measure(ctx, &chain, &limits)?;
+        let omega = RobustSizes::derive(&opts, ctx, &chain, &terms, 0.0).omega;
+        let window = opts.reserve_hold.unwrap_or(3.0 / omega);
+        let sampling = if opts.sampling_reserve {
+            terms.sampling_reserve(plan, n, window)
+        } else {
+            vec![[0.0; MAX_N]; plan.s.len()]
+        };
+        let peak = sampling
+            .iter()
+            .flat_map(|d| d[..n - 1].iter())
+            .fold(0.0f64, |a, v| a.max(*v));
+        let sizes = RobustSizes::derive(&opts, ctx, &chain, &terms, peak);
+        let reserve = Self::node_reserves(&terms, &sampling, n, &sizes);
         let sets = if opts.feasibility {
-            // The reserve: the torque of ẍ = ±δ per normal direction at each node; θ' too.
-            {
-                for (k, &s) in plan.s.iter().enumerate() {
-                    let mut dth = [0.0; MAX_N];
-                    dynm.on_path_at_rest(
-                        ctx.path.as_ref(),
-                        &chain,
-                        &mut data,
-                        &plan.theta[k][..n],
-                        s,
-                        &limits,
-                        &mut dth[..n],
-                    )
-                    .map_err(|e| {
-                        ModelError::invalid(
-                            chain.source.as_ref(),
-                            "reserve of the path",
-                            e.to_string(),
-                        )
-                    })?;
-                    dtheta.push(dth);
-                    if opts.reserve_accel <= 0.0 {
-                        continue;
-                    }
-                    let mut r = Reserve::default();
-                    let corners = 1usize << (n - 1);
-                    for c in 0..corners {
-                        for i in 0..n {
-                            let mut t = 0.0;
-                            for dir in 0..n - 1 {
-                                let sign = if c >> dir & 1 == 1 { 1.0 } else { -1.0 };
-                                t += dynm.m_tilde[(i, dir)] * sign * opts.reserve_accel;
-                            }
-                            r.offsets[c][i] = t;
-                        }
-                    }
-                    r.count = corners;
-                    reserve.push(r);
-                }
-            }
-            Some(
-                ControllableSets::compute_reserved(
-                    &chain,
-                    ctx.path.as_ref(),
-                    &plan.s,
-                    &plan.theta[0][..n],
-                    &limits,
-                    opts.set_margin,
-                    &reserve,
-                    opts.mvc_margin,
-                    opts.interval_ends,
-                    &super::set_velocity_limits(plan),
-                )
-                .map_err(|e| {
-                    ModelError::invalid(
-                        chain.source.as_ref(),
-                        "controllable sets of the path",
-                        e.to_string(),
-                    )
-                })?,
-            )
+            Some(Self::reserved_sets(ctx, &chain, &limits, &opts, &reserve)?)
         } else {
             None
         };
         let est = if opts.identify {
-            PayloadEstimator::new(
-                &chain,
-                IdentifyOptions {
-                    observer_gain: opts.observer_gain,
-                    // Friction always among the columns (else it would pass for inertia);
-                    // `friction_model` decides whether it enters b̃.
-                    friction: true,
-                    // The changes a bench expects (a payload up to about 0.5 kg at the tip, a
-                    // link 30 % off its model) cheap, others dear (0.05 kg, 5 mm of centre of
-                    // mass); no update about a joint's reversal.
-                    prior_payload_kg: 0.5,
-                    prior_scale: 0.3,
-                    prior_mass: 0.05,
-                    prior_moment: 0.005,
-                    prior_inertia: 0.0005,
-                    sign_band: 0.02,
-                    ..IdentifyOptions::default()
-                },
-            )
+            PayloadEstimator::new(&chain, sizes.identify)
         } else {
             None
         };
-        // The sets' coefficients move with the estimate: their columns, by difference of the
-        // sets' own sampling with each parameter moved (the same θ(s), the kinematics being
-        // the same).
-        let mut columns = Vec::new();
-        if let (Some(e), Some(k), true) = (est.as_ref(), sets.as_ref(), opts.online_sets) {
-            columns = vec![[Coefficients::default(); BODY_PARAMS]; k.len()];
-            let b = e.body();
-            for (j, step) in COLUMN_STEP.iter().enumerate() {
-                let mut moved = chain.clone();
-                moved.bodies[b] = PayloadEstimator::body_with_change(&chain.bodies[b], j, *step);
-                let other = ControllableSets::compute(
-                    &moved,
-                    ctx.path.as_ref(),
-                    &plan.s,
-                    &plan.theta[0][..n],
-                    &limits,
-                    0.0,
-                )
-                .map_err(|e| {
-                    ModelError::invalid(
-                        chain.source.as_ref(),
-                        "controllable sets of the path",
-                        e.to_string(),
-                    )
-                })?;
-                for (node, (c1, c0)) in other
-                    .coefficients()
-                    .iter()
-                    .zip(k.coefficients())
-                    .enumerate()
-                {
-                    let col = &mut columns[node][j];
-                    col.n = n;
-                    for i in 0..n {
-                        col.a[i] = (c1.a[i] - c0.a[i]) / step;
-                        col.b[i] = (c1.b[i] - c0.b[i]) / step;
-                        col.c[i] = (c1.c[i] - c0.c[i]) / step;
-                    }
-                }
-            }
-        }
+        let columns = match (est.as_ref(), sets.as_ref(), opts.online_sets) {
+            (Some(e), Some(k), true) => Self::parameter_columns(ctx, &chain, &limits, e, k)?,
+            _ => Vec::new(),
+        };
         let mut set_limits = [0.0; MAX_N];
         for i in 0..n {
             set_limits[i] = limits[i] * (1.0 - opts.set_margin);
@@ -626,16 +789,17 @@ impl AraiTachiRobust {
         let (vlimits, speed_capped) = super::online_velocity_limits(&chain, plan);
         Ok(AraiTachiRobust {
             name: name.to_string(),
-            data,
+            data: ModelData::new(&chain),
             limits,
             vlimits,
             speed_capped,
             chain,
             path: ctx.path.clone(),
             plan: ctx.plan.clone(),
-            dynm,
+            dynm: PathDynamics::new(n),
             proj: Projector::new(n),
             opts,
+            sizes,
             sets,
             period: ctx.control_period,
             n,
@@ -649,7 +813,7 @@ impl AraiTachiRobust {
             estimate: [0.0; MAX_N],
             at_break,
             reserve,
-            dtheta,
+            dtheta: terms.dtheta,
             set_limits,
             work_lower: vec![0.0; len],
             work_upper: vec![0.0; len],
@@ -673,6 +837,111 @@ impl AraiTachiRobust {
         })
     }
 
+    /// Each node's reserve: the torque of `ẍ = ±δ` per normal direction, for the model's δ and
+    /// for the sampling's. Empty where neither has any.
+    fn node_reserves(
+        terms: &NodeTerms,
+        sampling: &[[f64; MAX_N]],
+        n: usize,
+        sizes: &RobustSizes,
+    ) -> Vec<NodeReserve> {
+        if sizes.reserve_model <= 0.0 && sizes.sampling_reserve <= 0.0 {
+            return Vec::new();
+        }
+        let model = [sizes.reserve_model; MAX_N];
+        terms
+            .m_tilde
+            .iter()
+            .zip(sampling)
+            .map(|(mt, d)| NodeReserve {
+                model: reserve_offsets(mt, n, &model[..n - 1]),
+                sampling: reserve_offsets(mt, n, &d[..n - 1]),
+            })
+            .collect()
+    }
+
+    /// The reserved controllable sets at the full reserve.
+    fn reserved_sets(
+        ctx: &ControllerContext,
+        chain: &Chain,
+        limits: &[f64],
+        opts: &RobustOptions,
+        reserve: &[NodeReserve],
+    ) -> Result<ControllableSets, ModelError> {
+        let n = chain.dof();
+        let full: Vec<Reserve> = reserve.iter().map(|r| r.at(1.0)).collect();
+        ControllableSets::compute_reserved(
+            chain,
+            ctx.path.as_ref(),
+            &ctx.plan.s,
+            &ctx.plan.theta[0][..n],
+            limits,
+            opts.set_margin,
+            &full,
+            opts.mvc_margin,
+            opts.interval_ends,
+            &super::set_velocity_limits(&ctx.plan),
+        )
+        .map_err(|e| {
+            ModelError::invalid(
+                chain.source.as_ref(),
+                "controllable sets of the path",
+                e.to_string(),
+            )
+        })
+    }
+
+    /// The sets' coefficients move with the estimate: their columns, by difference of the
+    /// sets' own sampling with each parameter moved (the same θ(s), the kinematics being the
+    /// same).
+    fn parameter_columns(
+        ctx: &ControllerContext,
+        chain: &Chain,
+        limits: &[f64],
+        est: &PayloadEstimator,
+        sets: &ControllableSets,
+    ) -> Result<Vec<[Coefficients; BODY_PARAMS]>, ModelError> {
+        let n = chain.dof();
+        let mut columns = vec![[Coefficients::default(); BODY_PARAMS]; sets.len()];
+        let b = est.body();
+        let mass = chain.bodies[b].mass.max(f64::MIN_POSITIVE);
+        for (j, unit) in COLUMN_STEP.iter().enumerate() {
+            let step = unit * mass;
+            let mut moved = chain.clone();
+            moved.bodies[b] = PayloadEstimator::body_with_change(&chain.bodies[b], j, step);
+            let other = ControllableSets::compute(
+                &moved,
+                ctx.path.as_ref(),
+                &ctx.plan.s,
+                &ctx.plan.theta[0][..n],
+                limits,
+                0.0,
+            )
+            .map_err(|e| {
+                ModelError::invalid(
+                    chain.source.as_ref(),
+                    "controllable sets of the path",
+                    e.to_string(),
+                )
+            })?;
+            for (node, (c1, c0)) in other
+                .coefficients()
+                .iter()
+                .zip(sets.coefficients())
+                .enumerate()
+            {
+                let col = &mut columns[node][j];
+                col.n = n;
+                for i in 0..n {
+                    col.a[i] = (c1.a[i] - c0.a[i]) / step;
+                    col.b[i] = (c1.b[i] - c0.b[i]) / step;
+                    col.c[i] = (c1.c[i] - c0.c[i]) / step;
+                }
+            }
+        }
+        Ok(columns)
+    }
+
     /// The controller with a deliberate fault (test use only, through [`super::testing`]).
     #[cfg(feature = "sabotage")]
     pub(crate) fn sabotaged(mut self, sabotage: RobustSabotage) -> Self {
@@ -682,8 +951,7 @@ impl AraiTachiRobust {
 
     /// Up to `refresh_nodes` nodes of the backward sweep that recomputes the reserved sets with
     /// the adapted friction `F̂ sgn θ' + D̂ θ' ṡ` (ṡ by its chord `ṡ² / √K⁺` between rest and
-    /// the current K⁺); at node 0
-    /// the new sets replace the old. No allocation.
+    /// the current K⁺); at node 0 the new sets replace the old. No allocation.
     fn refresh_sets(&mut self) {
         let n = self.n;
         let fraction = self.reserve_fraction();
@@ -709,19 +977,7 @@ impl AraiTachiRobust {
         }
         let (fc, fv) = self.sweep_friction;
         let scale = self.sweep_reserve;
-        let scaled = |r: Option<&Reserve>| {
-            r.map(|r| {
-                let mut r = *r;
-                if scale != 1.0 {
-                    for o in r.offsets[..r.count].iter_mut() {
-                        for v in o[..n].iter_mut() {
-                            *v *= scale;
-                        }
-                    }
-                }
-                r
-            })
-        };
+        let width = self.sizes.sign_width;
         // The change of node k's coefficients by the estimate: the friction `F̂ sgn θ' + D̂ θ' ṡ`
         // and the body's columns. The viscous term is linear in ṡ, the sets' coefficients in
         // ṡ²: it takes the chord `ṡ ≈ ṡ² / √K⁺`, exact at rest and at the node's K⁺. (The
@@ -735,7 +991,7 @@ impl AraiTachiRobust {
             let mut shift = Shift::default();
             for i in 0..n {
                 let dth = self.dtheta[k][i];
-                shift.c[i] = fc[i] * smooth_sign(dth * v_ref);
+                shift.c[i] = fc[i] * friction_sign(dth * v_ref, width[i]);
                 shift.b[i] = fv[i] * dth / v_ref;
             }
             if let Some(cols) = self.columns.get(k) {
@@ -752,7 +1008,7 @@ impl AraiTachiRobust {
         if self.refresh_k == len - 1 {
             self.next_shift = node_shift(len - 1);
         }
-        for _ in 0..self.opts.refresh_nodes {
+        for _ in 0..self.sizes.refresh_nodes {
             if self.refresh_k == 0 {
                 break;
             }
@@ -760,12 +1016,13 @@ impl AraiTachiRobust {
             let shift = node_shift(k);
             let next = (self.work_lower[k + 1], self.work_upper[k + 1]);
             let at = |j: usize| {
-                let r = self.reserve.get(j);
-                if self.at_break.get(j).copied().unwrap_or(false) {
-                    r.copied()
-                } else {
-                    scaled(r)
-                }
+                self.reserve.get(j).map(|r| {
+                    if self.at_break.get(j).copied().unwrap_or(false) {
+                        r.at(1.0)
+                    } else {
+                        r.at(scale)
+                    }
+                })
             };
             let (r0, r1) = (at(k), at(k + 1));
             let (lo, hi) = sets.node_interval(
@@ -792,9 +1049,9 @@ impl AraiTachiRobust {
         }
     }
 
-    /// The reserve the next sweep takes, as a fraction of the full one (`reserve_accel`).
+    /// The model reserve the next sweep takes, as a fraction of the full one.
     fn reserve_fraction(&self) -> f64 {
-        let (full, min) = (self.opts.reserve_accel, self.opts.reserve_min);
+        let (full, min) = (self.sizes.reserve_model, self.sizes.reserve_min);
         if full <= 0.0 || self.est.is_none() {
             return 1.0;
         }
@@ -825,19 +1082,27 @@ impl AraiTachiRobust {
                 f64::INFINITY
             }
         });
-        let decay = (-self.period / self.opts.reserve_hold.max(1e-9)).exp();
-        let raised = normal / self.opts.reserve_doubt.max(1e-12);
+        let z = &self.sizes;
+        let decay = (-self.period / z.reserve_hold.max(1e-9)).exp();
+        let raised = normal / z.reserve_doubt.max(1e-12);
         self.doubt = (self.doubt * decay).max(raised.min(1.0));
         // A model the estimate had to correct is a model in doubt: the body's change against
         // the sizes the bench's benign cases reach.
         let b = e.body_change();
-        let moved = (b[0].abs() / BODY_DOUBT_KG).max(b[1].hypot(b[2]).hypot(b[3]) / BODY_DOUBT_KGM);
+        let (kg, kgm) = z.body_doubt;
+        let moved = (b[0].abs() / kg).max(b[1].hypot(b[2]).hypot(b[3]) / kgm);
         self.doubt = self.doubt.max(moved.min(1.0));
     }
 
     /// The doubt in the model now (1: the full reserve; see [`RobustOptions::reserve_min`]).
     pub fn model_doubt(&self) -> f64 {
         self.doubt
+    }
+
+    /// The sizes it runs with ([`RobustSizes`]: as given, or derived from the arm, the plan,
+    /// the gains and the control period).
+    pub fn sizes(&self) -> &RobustSizes {
+        &self.sizes
     }
 
     /// The observer's estimate of the torque acting on each joint beyond the model (friction
@@ -855,6 +1120,178 @@ impl AraiTachiRobust {
     /// The reserved controllable sets it aims at (None with `feasibility = false`).
     pub fn sets(&self) -> Option<&ControllableSets> {
         self.sets.as_ref()
+    }
+
+    // The stages of a step.
+
+    /// The model at the measured state, corrected by the identified body; the observers' and
+    /// the identification's period; the path-coordinate dynamics.
+    fn measure(&mut self, q: &[f64], qd: &[f64]) -> Result<(), ControlError> {
+        let n = self.n;
+        self.data.update(&self.chain, q, qd);
+        // With the identification, its own momentum observer and friction replace the adapted
+        // channel's.
+        match self.est.as_mut() {
+            Some(e) => {
+                e.update(&self.chain, &self.data, qd, &self.obs.tau[..n], self.period);
+                e.correct(&mut self.data);
+            }
+            None if self.opts.observer => {
+                self.obs
+                    .update(n, &self.data, qd, self.period, &self.sizes, &self.opts);
+            }
+            None => {}
+        }
+        self.dynm.update(
+            self.path.as_ref(),
+            &self.data,
+            qd,
+            self.s_prev,
+            &self.limits,
+        )?;
+        Ok(())
+    }
+
+    /// The observed disturbance into b̃ (and so T̃, the s̈ interval, Ũ' and eq. 17), held at
+    /// zero once at rest in the terminal phase (see `rest_band_m`); the observers run on.
+    fn apply_disturbance(&mut self, qd: &[f64], metres_per_s: f64) {
+        let n = self.n;
+        if self.opts.rest_band_m > 0.0
+            && self.phase == Phase::Terminal
+            && self.dynm.pd[n - 1].abs() * metres_per_s < self.sizes.rest_speed
+        {
+            self.rested = true;
+        }
+        if self.est.is_none() && !self.opts.observer {
+            return;
+        }
+        let mut fresh = [0.0; MAX_N];
+        match self.est.as_ref() {
+            Some(e) => e.disturbance(
+                qd,
+                self.opts.observer,
+                self.opts.friction_model,
+                &mut fresh[..n],
+            ),
+            None => {
+                for (i, f) in fresh.iter_mut().enumerate().take(n) {
+                    *f = self.obs.estimate(i);
+                }
+            }
+        }
+        for i in 0..n {
+            self.estimate[i] = if self.rested { 0.0 } else { fresh[i] };
+            #[cfg(feature = "sabotage")]
+            if self.sabotage == RobustSabotage::ObserverSignFlipped {
+                self.estimate[i] = -self.estimate[i];
+            }
+            self.dynm.b_tilde[i] -= self.estimate[i];
+            self.dynm.lo[i] = -self.limits[i] - self.dynm.b_tilde[i];
+            self.dynm.hi[i] = self.limits[i] - self.dynm.b_tilde[i];
+        }
+    }
+
+    /// The path acceleration wanted at `(s, ṡ)`: the aim at the reserved sets while tracking,
+    /// the arrival and the terminal regulator after; then capped by the velocity limits.
+    fn path_command(
+        &mut self,
+        (s, sd): (f64, f64),
+        qd: &[f64],
+        xdd_c: &[f64; MAX_N],
+        metres_per_s: f64,
+    ) -> (f64, f64) {
+        let n = self.n;
+        let g = self.opts.gains;
+        let (s0, sf) = self.path.s_range();
+        let (x_n, sdd_n) = self.plan.state(s.clamp(s0, sf));
+        // A stall is slow against the plan and against the sets this controller aims at: where
+        // the sets dip below the plan (a sharp corner the plan takes at its margin's speed) the
+        // arm braking to them is not stalled, and the terminal regulator, handed the rest of the
+        // path from there, would arrive at the end too fast.
+        let stalled = super::stalling(self.path.as_ref(), s, sd, x_n)
+            && self
+                .sets
+                .as_ref()
+                .is_none_or(|k| sd < STALL_FRACTION * k.upper_at(s.clamp(s0, sf)).max(0.0).sqrt());
+        if s >= self.s_terminal.min(sf - END_BAND * (sf - s0)) || stalled {
+            self.phase = Phase::Terminal;
+        }
+        let x = sd * sd.abs();
+        let sdd_c = match (self.phase, &self.sets) {
+            (Phase::Tracking, Some(k)) => {
+                // Aim ṡ² at the upper edge of the reserved sets one period ahead, under it at
+                // every node the period crosses, floored at the lower edge.
+                let delta = k.grid_step(s).max(sd.abs() * self.period).max(1e-12);
+                // Over the last step to the end, aim at rest at sf itself (the distance left,
+                // not a whole step: a full step there would overshoot the end).
+                let ahead = (s + delta).min(sf);
+                k.aim_through(s, x, ahead)
+            }
+            (Phase::Tracking, None) => sdd_n + g.ks * (x_n - x),
+            // Arriving: within the last band, still moving towards the end faster than rest,
+            // the constant deceleration that stops at sf (the aim's last step, continued where a
+            // period carries the arm past the band's edge); then the terminal regulator.
+            (Phase::Terminal, _)
+                if self.opts.rest_band_m > 0.0
+                    && s < sf
+                    && sd > 0.0
+                    && sd * metres_per_s > self.sizes.rest_speed
+                    && sf - s <= END_BAND * (sf - s0) =>
+            {
+                -sd * sd / (2.0 * (sf - s))
+            }
+            (Phase::Terminal, _) => g.terminal_sdd(self.brake, (s, sd), sf, self.s_integral),
+        };
+        // The path speed yields to the joints' velocity limits as the paper's method's does.
+        let sdd_c = if self.speed_capped {
+            let vl = &self.vlimits[..n];
+            super::cap_speed_command(&self.dynm, qd, vl, &xdd_c[..n - 1], self.period, sdd_c)
+        } else {
+            sdd_c
+        };
+        (sdd_c, x_n)
+    }
+
+    /// The integrators after the period's command `r`: frozen while it is not realised
+    /// (anti-windup, method §6) and within the rest band of the end point; while the normal
+    /// command is projected they follow the preset instead (a conditioned integrator), so that
+    /// the transient left when the command is realised again holds no slow pole either.
+    fn advance(
+        &mut self,
+        r: &Realised,
+        e: &[f64; 2],
+        at: &PathState,
+        sdd_c: f64,
+        metres_per_s: f64,
+    ) {
+        let n = self.n;
+        let g = self.opts.gains;
+        let (_, sf) = self.path.s_range();
+        let band = self.opts.rest_band_m;
+        let in_band = band > 0.0
+            && self.phase == Phase::Terminal
+            && (sf - at.s).abs() * metres_per_s <= band
+            && e.iter().all(|v| v.abs() <= band);
+        if in_band {
+            return;
+        }
+        let ed: [f64; 2] = std::array::from_fn(|k| if k + 1 < n { self.dynm.pd[k] } else { 0.0 });
+        advance_integrals(
+            (&mut self.integral, &mut self.s_integral),
+            r,
+            #[cfg(feature = "sabotage")]
+            false,
+            e,
+            at,
+            (sf, sdd_c),
+            g.terminal_omega,
+            self.period,
+        );
+        if let (Some(f), true) = (self.preset, r.projected) {
+            for k in 0..n - 1 {
+                self.integral[k] = preset(f, e[k], ed[k]);
+            }
+        }
     }
 }
 
@@ -896,76 +1333,18 @@ impl Controller for AraiTachiRobust {
         out: &mut Internals,
     ) -> Result<(), ControlError> {
         let n = self.n;
-        let g = self.opts.gains;
         let (s0, sf) = self.path.s_range();
-        self.data.update(&self.chain, q, qd);
-        // The identified body corrects the model (M and b at the measured state) before the
-        // path-coordinate dynamics are formed from it.
-        // With the identification, its own momentum observer and friction replace the adapted
-        // channel's.
-        match self.est.as_mut() {
-            Some(e) => {
-                e.update(&self.chain, &self.data, qd, &self.obs.tau[..n], self.period);
-                e.correct(&mut self.data);
-            }
-            None if self.opts.observer => {
-                self.obs.update(n, &self.data, qd, self.period, &self.opts);
-            }
-            None => {}
-        }
-        self.dynm.update(
-            self.path.as_ref(),
-            &self.data,
-            qd,
-            self.s_prev,
-            &self.limits,
-        )?;
-        // At rest in the terminal phase the estimate is held (see `rest_band_m`).
         let metres_per_s = self.path.length() / (sf - s0);
-        if self.opts.rest_band_m > 0.0
-            && self.phase == Phase::Terminal
-            && self.dynm.pd[n - 1].abs() * metres_per_s < REST_SPEED
-        {
-            self.rested = true;
-        }
-        let resting = self.rested;
-        // The observed disturbance enters b̃ (and so T̃, the s̈ interval, Ũ' and eq. 17). The
-        // observers run on while it is held.
-        if self.est.is_some() || self.opts.observer {
-            let mut fresh = [0.0; MAX_N];
-            match self.est.as_ref() {
-                Some(e) => e.disturbance(
-                    qd,
-                    self.opts.observer,
-                    self.opts.friction_model,
-                    &mut fresh[..n],
-                ),
-                None => {
-                    for (i, f) in fresh.iter_mut().enumerate().take(n) {
-                        *f = self.obs.estimate(i);
-                    }
-                }
-            }
-            for i in 0..n {
-                self.estimate[i] = if resting { 0.0 } else { fresh[i] };
-                #[cfg(feature = "sabotage")]
-                if self.sabotage == RobustSabotage::ObserverSignFlipped {
-                    self.estimate[i] = -self.estimate[i];
-                }
-                self.dynm.b_tilde[i] -= self.estimate[i];
-                self.dynm.lo[i] = -self.limits[i] - self.dynm.b_tilde[i];
-                self.dynm.hi[i] = self.limits[i] - self.dynm.b_tilde[i];
-            }
-        }
+        self.measure(q, qd)?;
+        self.apply_disturbance(qd, metres_per_s);
         if self.opts.online_sets
             && (self.est.is_some() || (self.opts.observer && self.opts.friction_model))
         {
             self.update_doubt();
             self.refresh_sets();
         }
-        let d = &self.dynm;
-        let s = d.p[n - 1];
-        let sd = d.pd[n - 1];
+        let s = self.dynm.p[n - 1];
+        let sd = self.dynm.pd[n - 1];
         self.s_prev = s;
 
         // Normal direction first: PID, its integrators started from the first error.
@@ -973,64 +1352,23 @@ impl Controller for AraiTachiRobust {
             self.started = true;
             if let Some(f) = self.preset {
                 for k in 0..n - 1 {
-                    self.integral[k] = preset(f, d.p[k] - self.path.x_d()[k], d.pd[k]);
+                    self.integral[k] =
+                        preset(f, self.dynm.p[k] - self.path.x_d()[k], self.dynm.pd[k]);
                 }
             }
         }
-        let (e, xdd_c) = g.normal_pid(d, self.path.x_d(), &self.integral);
+        let (e, xdd_c) = self
+            .opts
+            .gains
+            .normal_pid(&self.dynm, self.path.x_d(), &self.integral);
 
         // Along the path.
-        let (x_n, sdd_n) = self.plan.state(s.clamp(s0, sf));
-        // A stall is slow against the plan and against the sets this controller aims at: where
-        // the sets dip below the plan (a sharp corner the plan takes at its margin's speed) the
-        // arm braking to them is not stalled, and the terminal regulator, handed the rest of the
-        // path from there, would arrive at the end too fast.
-        let stalled = super::stalling(self.path.as_ref(), s, sd, x_n)
-            && self
-                .sets
-                .as_ref()
-                .is_none_or(|k| sd < STALL_FRACTION * k.upper_at(s.clamp(s0, sf)).max(0.0).sqrt());
-        if s >= self.s_terminal.min(sf - END_BAND * (sf - s0)) || stalled {
-            self.phase = Phase::Terminal;
-        }
-        let x = sd * sd.abs();
-        let sdd_c = match (self.phase, &self.sets) {
-            (Phase::Tracking, Some(k)) => {
-                // Aim ṡ² at the upper edge of the next reserved set, floored at its lower edge.
-                let delta = k.grid_step(s).max(sd.abs() * self.period).max(1e-12);
-                // Over the last step to the end, aim at rest at sf itself (the distance left,
-                // not a whole step: a full step there would overshoot the end).
-                let ahead = (s + delta).min(sf);
-                k.aim(ahead, x, (ahead - s).max(1e-9))
-            }
-            (Phase::Tracking, None) => sdd_n + g.ks * (x_n - x),
-            // Arriving: within the last band, still moving towards the end faster than rest,
-            // the constant deceleration that stops at sf (the aim's last step, continued where a
-            // period carries the arm past the band's edge); then the terminal regulator.
-            (Phase::Terminal, _)
-                if self.opts.rest_band_m > 0.0
-                    && s < sf
-                    && sd > 0.0
-                    && sd * metres_per_s > REST_SPEED
-                    && sf - s <= END_BAND * (sf - s0) =>
-            {
-                -sd * sd / (2.0 * (sf - s))
-            }
-            (Phase::Terminal, _) => g.terminal_sdd(self.brake, (s, sd), sf, self.s_integral),
-        };
-
-        // The path speed yields to the joints' velocity limits as the paper's method's does.
-        let sdd_c = if self.speed_capped {
-            let vl = &self.vlimits[..n];
-            super::cap_speed_command(d, qd, vl, &xdd_c[..n - 1], self.period, sdd_c)
-        } else {
-            sdd_c
-        };
+        let (sdd_c, x_n) = self.path_command((s, sd), qd, &xdd_c, metres_per_s);
 
         // Feasibility of ẍ_c, projection onto Ũ' otherwise, and eq. 17 with the observed b̃.
         let r = realise(
             &mut self.proj,
-            d,
+            &self.dynm,
             &self.limits,
             &xdd_c,
             sdd_c,
@@ -1044,7 +1382,6 @@ impl Controller for AraiTachiRobust {
         for i in 0..n {
             self.obs.tau[i] = tau[i].clamp(-self.limits[i], self.limits[i]);
         }
-
         let at = PathState {
             s,
             sdot: sd,
@@ -1053,35 +1390,7 @@ impl Controller for AraiTachiRobust {
             normal: e,
             phase: self.phase,
         };
-        // Integrators, frozen while the command is not realised (anti-windup, method §6) and
-        // within the rest band of the end point.
-        let band = self.opts.rest_band_m;
-        let in_band = band > 0.0
-            && self.phase == Phase::Terminal
-            && (sf - s).abs() * metres_per_s <= band
-            && e.iter().all(|v| v.abs() <= band);
-        let ed: [f64; 2] = std::array::from_fn(|k| if k + 1 < n { self.dynm.pd[k] } else { 0.0 });
-        if !in_band {
-            advance_integrals(
-                (&mut self.integral, &mut self.s_integral),
-                &r,
-                #[cfg(feature = "sabotage")]
-                false,
-                &e,
-                &at,
-                (sf, sdd_c),
-                g.terminal_omega,
-                self.period,
-            );
-            // While the normal command is projected the integrators do not wind up (above): they
-            // follow the preset instead, so that the transient left when the command is
-            // realised again holds no slow pole either (a conditioned integrator).
-            if let (Some(f), true) = (self.preset, r.projected) {
-                for k in 0..n - 1 {
-                    self.integral[k] = preset(f, e[k], ed[k]);
-                }
-            }
-        }
+        self.advance(&r, &e, &at, sdd_c, metres_per_s);
         *out = r.internals(&at, &xdd_c, sdd_c);
         Ok(())
     }

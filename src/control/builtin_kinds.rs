@@ -242,21 +242,25 @@ impl ControllerKind for TimeScalingKind {
 /// `kind = "arai-tachi-robust"`: the bench's own controller beyond the paper (issue 15,
 /// [`AraiTachiRobust`]). Keys: the gains of `arai-tachi` (`omega` or `kp`/`kv`/`ki`, `ks`,
 /// `terminal_omega`, `terminal_time`), and its parts, each switchable:
-/// `feasibility` (bool, default true), `reserve_accel` (m/s², ≥ 0, default 0.5: the reserve
-/// while the model is in doubt), `reserve_min` (m/s², in [0, reserve_accel], default 0.05:
-/// where the identified model explains the arm), `reserve_doubt` (m/s², > 0, default 0.05: the
-/// unexplained normal acceleration that brings the full reserve back), `reserve_hold` (s, > 0,
-/// default 0.05: the doubt's decay time), `mvc_margin`
-/// (in [0, 1), default 0.01), `set_margin` (in [0, 1), default 0), `observer` (bool, default
-/// true), `observer_gain` (1/s, > 0, at most 1/control_period, default 150), `friction_model`
-/// (bool, default true), `friction_gain` (1/s, > 0, default 20), `online_sets` (bool, default
-/// true), `refresh_nodes` (whole number ≥ 1, default 8), `identify` (bool, default true: the
-/// tip body's inertial parameters and, with `friction_model`, the joints' friction identified
-/// online, [`crate::control::PayloadEstimator`]), `rest_band_m` (m, in [0, 0.001], default 2e-5:
-/// the stiction-aware terminal regulation; 0: off), `integral_preset` (bool, default true: the
+/// `feasibility` (bool, default true), `reserve_accel` (m/s², ≥ 0; default: `reserve_fraction`
+/// of the largest reserve the arm holds on the path), `reserve_fraction` (in [0, 1), default
+/// 0.1), `sampling_reserve` (bool, default true: the zero-order hold's normal acceleration
+/// added at each node), `reserve_min` (m/s², in [0, the full reserve]; default a tenth of it:
+/// where the identified model explains the arm), `reserve_doubt` (m/s², > 0; default a tenth
+/// of the full reserve: the unexplained normal acceleration that brings the full reserve back),
+/// `reserve_hold` (s, > 0; default 3/ω: the doubt's decay time), `mvc_margin` (in [0, 1),
+/// default 0.01), `set_margin` (in [0, 1), default 0), `observer` (bool, default true),
+/// `observer_gain` (1/s, > 0, at most 1/control_period; default 2.5 ω, at most
+/// 1/control_period), `friction_model` (bool, default true), `friction_gain` (1/s, > 0;
+/// default ω/3), `online_sets` (bool, default true), `refresh_nodes` (whole number ≥ 1;
+/// default: a sweep within `reserve_hold`), `identify` (bool, default true: the tip body's
+/// inertial parameters and, with `friction_model`, the joints' friction identified online,
+/// [`crate::control::PayloadEstimator`]), `rest_band_m` (m, in [0, 0.001], default 2e-5: the
+/// stiction-aware terminal regulation; 0: off), `integral_preset` (bool, default true: the
 /// normal integrators start, and while the normal command is projected follow, where the error
 /// needs them), `interval_ends` (bool, default true: the sets hold each interval's torque
-/// limits at both its ends).
+/// limits at both its ends). ω is the normal PID's `K_v / 3` (the `omega` key's triple pole);
+/// every default is derived ([`crate::control::RobustSizes`]).
 pub struct AraiTachiRobustKind;
 
 fn boolean(t: &mut ControllerTable, key: &str) -> Result<Option<bool>, ConfigError> {
@@ -341,26 +345,30 @@ impl ControllerKind for AraiTachiRobustKind {
         let kp = g.kp;
         w.terminal(kp, &mut g.terminal_omega, &mut g.terminal_time);
         o.feasibility = feasibility.unwrap_or(o.feasibility);
-        set(&mut o.reserve_accel, reserve);
-        // Without its own key the smaller reserve follows a full one set below it.
-        o.reserve_min = reserve_min.unwrap_or(o.reserve_min.min(o.reserve_accel));
-        if o.reserve_min > o.reserve_accel {
-            return Err(ConfigError::new(
-                "reserve_min",
-                format!(
-                    "{} must be at most reserve_accel ({})",
-                    o.reserve_min, o.reserve_accel
-                ),
-            ));
+        o.reserve_accel = reserve.or(o.reserve_accel);
+        if let Some(f) = fraction(t, "reserve_fraction")? {
+            o.reserve_fraction = f;
         }
-        set(&mut o.reserve_doubt, reserve_doubt);
-        set(&mut o.reserve_hold, reserve_hold);
+        o.sampling_reserve = boolean(t, "sampling_reserve")?.unwrap_or(o.sampling_reserve);
+        // Without its own key the smaller reserve is a tenth of the full one (derived when the
+        // controller is built, and then at most the full one).
+        o.reserve_min = reserve_min.or(o.reserve_min);
+        if let (Some(min), Some(full)) = (o.reserve_min, o.reserve_accel) {
+            if min > full {
+                return Err(ConfigError::new(
+                    "reserve_min",
+                    format!("{min} must be at most reserve_accel ({full})"),
+                ));
+            }
+        }
+        o.reserve_doubt = reserve_doubt.or(o.reserve_doubt);
+        o.reserve_hold = reserve_hold.or(o.reserve_hold);
         set(&mut o.mvc_margin, mvc_margin);
         set(&mut o.set_margin, set_margin);
         o.observer = observer.unwrap_or(o.observer);
-        set(&mut o.observer_gain, observer_gain);
+        o.observer_gain = observer_gain.or(o.observer_gain);
         o.friction_model = friction_model.unwrap_or(o.friction_model);
-        set(&mut o.friction_gain, friction_gain);
+        o.friction_gain = friction_gain.or(o.friction_gain);
         // Online sets need the sets, the observer and the friction channel: asked for without
         // one of them they would be off without a word.
         if online_sets == Some(true) {
@@ -382,9 +390,7 @@ impl ControllerKind for AraiTachiRobustKind {
         o.integral_preset = integral_preset.unwrap_or(o.integral_preset);
         o.interval_ends = interval_ends.unwrap_or(o.interval_ends);
         set(&mut o.rest_band_m, rest_band);
-        if let Some(r) = refresh_nodes {
-            o.refresh_nodes = r;
-        }
+        o.refresh_nodes = refresh_nodes.or(o.refresh_nodes);
         Ok(o)
     }
     fn build(
@@ -395,32 +401,46 @@ impl ControllerKind for AraiTachiRobustKind {
     ) -> Result<Box<dyn Controller>, BuildError> {
         // The discrete observer is a first-order filter r ← r + K_O T (d − r): stable and
         // without overshoot for K_O T ≤ 1.
-        if o.observer && o.observer_gain * ctx.control_period > 1.0 {
-            return Err(ConfigError::new(
-                "observer_gain",
-                format!(
-                    "{} exceeds 1 / control_period = {} (the discrete observer would overshoot)",
-                    o.observer_gain,
-                    1.0 / ctx.control_period
-                ),
-            )
-            .into());
-        }
-        // A reserve whose torque alone exceeds a joint's limit at a node cannot be held there:
-        // the sets would drop it without a word (1e3 and 1e300 ran as 0, issue 39 item 8).
-        if o.feasibility && o.reserve_accel > 0.0 {
-            let (max, joint, s) = AraiTachiRobust::largest_reserve(ctx)?;
-            if o.reserve_accel >= max {
+        // (The derived gain is at most that.)
+        if let (true, Some(gain)) = (o.observer, o.observer_gain) {
+            if gain * ctx.control_period > 1.0 {
                 return Err(ConfigError::new(
-                    "reserve_accel",
+                    "observer_gain",
                     format!(
-                        "{:e} m/s²: the reserve alone needs more than joint {joint}'s torque limit at s = {s:.4} on this path; it must be below {max:.4} m/s² here",
-                        o.reserve_accel
+                        "{gain} exceeds 1 / control_period = {} (the discrete observer would overshoot)",
+                        1.0 / ctx.control_period
                     ),
                 )
                 .into());
             }
         }
-        Ok(Box::new(AraiTachiRobust::new(name, ctx, *o)?))
+        // A reserve whose torque alone exceeds a joint's limit at a node cannot be held there:
+        // the sets would drop it without a word (1e3 and 1e300 ran as 0, issue 39 item 8).
+        if let (true, Some(reserve)) = (o.feasibility, o.reserve_accel) {
+            let (max, joint, s) = AraiTachiRobust::largest_reserve(ctx)?;
+            if reserve > 0.0 && reserve >= max {
+                return Err(ConfigError::new(
+                    "reserve_accel",
+                    format!(
+                        "{reserve:e} m/s²: the reserve alone needs more than joint {joint}'s torque limit at s = {s:.4} on this path; it must be below {max:.4} m/s² here"
+                    ),
+                )
+                .into());
+            }
+        }
+        let c = AraiTachiRobust::new(name, ctx, *o)?;
+        // A smaller reserve given against a full one derived on this arm.
+        let z = c.sizes();
+        if z.reserve_min > z.reserve_model {
+            return Err(ConfigError::new(
+                "reserve_min",
+                format!(
+                    "{} must be at most the full reserve, here {:.6} m/s² (reserve_fraction {} of the largest, {:.6} m/s²)",
+                    z.reserve_min, z.reserve_model, o.reserve_fraction, z.largest_reserve
+                ),
+            )
+            .into());
+        }
+        Ok(Box::new(c))
     }
 }

@@ -38,6 +38,7 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
+use super::momentum::{friction_sign, MomentumObserver};
 use super::MAX_N;
 use crate::model::{Body, Chain, ModelData, GRAVITY};
 
@@ -77,13 +78,14 @@ pub struct IdentifyOptions {
     pub friction: bool,
     /// The largest mass the body may gain, kg (the estimate's physical bound).
     pub max_payload_kg: f64,
-    /// Velocity scale of the Coulomb column's sign, rad/s or m/s (`tanh(θ̇ / ε)`).
-    pub sign_epsilon: f64,
-    /// An excitation check (0: none), rad/s or m/s: no update while a joint moves slower than
-    /// this, nor for three observer time constants `3 / K_O` after. About a reversal dry
-    /// friction sticks and breaks away, which no column explains; the residual then would
-    /// teach the estimate friction and inertia that are not there.
-    pub sign_band: f64,
+    /// Per joint, the width of the Coulomb column's sign model, rad/s or m/s
+    /// ([`friction_sign`]: linear within `±width`).
+    pub sign_width: [f64; MAX_N],
+    /// Per joint, an excitation check (0: none), rad/s or m/s: no update while a joint moves
+    /// slower than this, nor for three observer time constants `3 / K_O` after. About a
+    /// reversal dry friction sticks and breaks away, which no column explains; the residual
+    /// then would teach the estimate friction and inertia that are not there.
+    pub sign_band: [f64; MAX_N],
 }
 
 impl Default for IdentifyOptions {
@@ -100,8 +102,8 @@ impl Default for IdentifyOptions {
             residual_noise: 0.01,
             friction: true,
             max_payload_kg: 5.0,
-            sign_epsilon: 0.01,
-            sign_band: 0.0,
+            sign_width: [0.01; MAX_N],
+            sign_band: [0.0; MAX_N],
         }
     }
 }
@@ -178,13 +180,8 @@ pub struct PayloadEstimator {
     nominal: [f64; BODY_PARAMS],
     params: usize,
     started: bool,
-    // The model's own observer.
-    p0: [f64; MAX_N],
-    integral: [f64; MAX_N],
-    r: [f64; MAX_N],
-    prev_mass: [[f64; MAX_N]; MAX_N],
-    prev_bias: [f64; MAX_N],
-    prev_qd: [f64; MAX_N],
+    /// The model's momentum observer (its residual is what the columns explain).
+    observer: MomentumObserver,
     // The regressor observer, per parameter column.
     yp0: [[f64; MAX_N]; BODY_PARAMS],
     q_int: [[f64; MAX_N]; BODY_PARAMS],
@@ -258,12 +255,7 @@ impl PayloadEstimator {
             nominal,
             params,
             started: false,
-            p0: [0.0; MAX_N],
-            integral: [0.0; MAX_N],
-            r: [0.0; MAX_N],
-            prev_mass: [[0.0; MAX_N]; MAX_N],
-            prev_bias: [0.0; MAX_N],
-            prev_qd: [0.0; MAX_N],
+            observer: MomentumObserver::default(),
             yp0: [[0.0; MAX_N]; BODY_PARAMS],
             q_int: [[0.0; MAX_N]; BODY_PARAMS],
             rj: [[0.0; MAX_N]; BODY_PARAMS],
@@ -286,8 +278,7 @@ impl PayloadEstimator {
     pub fn reset(&mut self) {
         let o = self.opts;
         self.started = false;
-        self.integral = [0.0; MAX_N];
-        self.r = [0.0; MAX_N];
+        self.observer = MomentumObserver::default();
         self.q_int = [[0.0; MAX_N]; BODY_PARAMS];
         self.rj = [[0.0; MAX_N]; BODY_PARAMS];
         self.fc = [0.0; MAX_N];
@@ -385,55 +376,45 @@ impl PayloadEstimator {
         let mut dm = [[[0.0; MAX_N]; MAX_N]; BODY_PARAMS];
         let mut db = [[0.0; MAX_N]; BODY_PARAMS];
         self.columns(data, &mut dm, &mut db, chain);
-        let mut p = [0.0; MAX_N];
         let mut yp = [[0.0; MAX_N]; BODY_PARAMS];
-        for i in 0..n {
-            for k in 0..n {
-                p[i] += data.mass[(i, k)] * qd[k];
-                for j in 0..BODY_PARAMS {
+        for j in 0..BODY_PARAMS {
+            for i in 0..n {
+                for k in 0..n {
                     yp[j][i] += dm[j][i][k] * qd[k];
                 }
             }
         }
+        // The previous period's velocity (held over it), before the observer moves on.
+        let prev_qd = *self.observer.last_velocity();
+        self.observer.update(n, data, qd, tau, k_o, dt);
         if !self.started {
             self.started = true;
-            self.p0 = p;
             self.yp0 = yp;
         } else {
             for i in 0..n {
-                let mut mdot_qd = 0.0;
-                for k in 0..n {
-                    mdot_qd += (data.mass[(i, k)] - self.prev_mass[i][k])
-                        * 0.5
-                        * (qd[k] + self.prev_qd[k]);
-                }
-                self.integral[i] +=
-                    dt * (tau[i] + self.r[i] - 0.5 * (data.bias[i] + self.prev_bias[i])) + mdot_qd;
                 for j in 0..BODY_PARAMS {
                     let mut dmdot_qd = 0.0;
                     for k in 0..n {
                         dmdot_qd +=
-                            (dm[j][i][k] - self.prev_dm[j][i][k]) * 0.5 * (qd[k] + self.prev_qd[k]);
+                            (dm[j][i][k] - self.prev_dm[j][i][k]) * 0.5 * (qd[k] + prev_qd[k]);
                     }
                     self.q_int[j][i] +=
                         dmdot_qd - dt * (0.5 * (db[j][i] + self.prev_db[j][i]) + self.rj[j][i]);
                 }
                 // The friction columns at the previous period's velocity (held over it).
-                let eps = self.opts.sign_epsilon;
-                let c = -(self.prev_qd[i] / eps).tanh();
-                let v = -self.prev_qd[i];
+                let c = -friction_sign(prev_qd[i], self.opts.sign_width[i]);
+                let v = -prev_qd[i];
                 self.fc[i] += dt * k_o * (c - self.fc[i]);
                 self.fv[i] += dt * k_o * (v - self.fv[i]);
             }
             for i in 0..n {
-                self.r[i] = k_o * (p[i] - self.p0[i] - self.integral[i]);
                 for j in 0..BODY_PARAMS {
                     self.rj[j][i] = -k_o * (yp[j][i] - self.yp0[j][i] - self.q_int[j][i]);
                 }
             }
             // The excitation check.
-            let band = self.opts.sign_band;
-            let slow = band > 0.0 && qd[..n].iter().any(|v| v.abs() < band);
+            let band = &self.opts.sign_band;
+            let slow = (0..n).any(|i| band[i] > 0.0 && qd[i].abs() < band[i]);
             if slow {
                 self.quiet = (3.0 / (k_o * dt)).ceil() as u32;
             }
@@ -442,13 +423,6 @@ impl PayloadEstimator {
             } else if !slow {
                 self.quiet -= 1;
             }
-        }
-        for i in 0..n {
-            for k in 0..n {
-                self.prev_mass[i][k] = data.mass[(i, k)];
-            }
-            self.prev_bias[i] = data.bias[i];
-            self.prev_qd[i] = qd[i];
         }
         self.prev_dm = dm;
         self.prev_db = db;
@@ -473,7 +447,7 @@ impl PayloadEstimator {
                 for b in 0..np {
                     self.info[(a, b)] += w * phi[a] * phi[b];
                 }
-                self.rhs[a] += w * phi[a] * self.r[i];
+                self.rhs[a] += w * phi[a] * self.observer.residual()[i];
             }
         }
         if let Some(ch) = self.info.cholesky() {
@@ -597,7 +571,7 @@ impl PayloadEstimator {
 
     /// The model residual the estimate explains (the observer's `r`), per joint.
     pub fn residual(&self) -> &[f64] {
-        &self.r[..self.n]
+        &self.observer.residual()[..self.n]
     }
 
     /// The tip body with the estimated change applied (mass, centre of mass, inertia about it),
@@ -640,7 +614,7 @@ impl PayloadEstimator {
     }
 
     /// The torque acting on each joint beyond the corrected model, as the estimate sees it at
-    /// velocity `qd`: with `friction`, the identified friction `−F̂ tanh(θ̇/ε) − D̂ θ̇` (zero when
+    /// velocity `qd`: with `friction`, the identified friction `−F̂ σ(θ̇) − D̂ θ̇` (σ: [`friction_sign`]) (zero when
     /// the estimator does not identify friction) plus, with `residual`, what the estimate leaves
     /// unexplained of the observer's residual (`r − Σ r_j π̂_j − Σ f φ̂`: a first-order filtered
     /// disturbance, the momentum observer's estimate for whatever the parameters cannot
@@ -658,14 +632,11 @@ impl PayloadEstimator {
         } else {
             [0.0; MAX_N]
         };
-        let eps = self.opts.sign_epsilon;
+        let r = self.observer.residual();
         for i in 0..n {
-            let f = -e.coulomb[i] * (qd[i] / eps).tanh() - e.viscous[i] * qd[i];
-            let rest = if residual {
-                self.r[i] - predicted[i]
-            } else {
-                0.0
-            };
+            let f = -e.coulomb[i] * friction_sign(qd[i], self.opts.sign_width[i])
+                - e.viscous[i] * qd[i];
+            let rest = if residual { r[i] - predicted[i] } else { 0.0 };
             out[i] = f + rest;
         }
     }
@@ -675,8 +646,9 @@ impl PayloadEstimator {
     /// the friction among the columns).
     pub fn unexplained(&self, out: &mut [f64]) {
         let predicted = self.predicted_residual(&self.body_estimate());
+        let r = self.observer.residual();
         for (i, o) in out.iter_mut().enumerate().take(self.n) {
-            *o = self.r[i] - predicted[i];
+            *o = r[i] - predicted[i];
         }
     }
 
@@ -836,7 +808,7 @@ mod tests {
     fn the_excitation_check_skips_the_reversals() {
         let chain = arm();
         let o = IdentifyOptions {
-            sign_band: 0.05,
+            sign_band: [0.05; MAX_N],
             ..IdentifyOptions::default()
         };
         let mut est = PayloadEstimator::new(&chain, o).unwrap();

@@ -12,6 +12,7 @@ mod builtin_kinds;
 mod computed_torque;
 mod identify;
 mod kind;
+mod momentum;
 mod process;
 pub(crate) mod projection;
 mod registry;
@@ -21,11 +22,12 @@ pub mod testing;
 mod time_scaling;
 
 pub use arai_tachi::{AraiTachi, AraiTachiGains};
-pub use arai_tachi_robust::{AraiTachiRobust, RobustOptions};
+pub use arai_tachi_robust::{AraiTachiRobust, RobustOptions, RobustSizes};
 pub use builtin_kinds::ControllableSetConfig;
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains};
 pub use identify::{IdentifyOptions, PayloadEstimate, PayloadEstimator};
 pub use kind::{BuildError, ConfigError, ControllerKind, ControllerTable};
+pub use momentum::{friction_sign, MomentumObserver};
 pub use process::{
     ProcessConfig, ProcessController, Setup, SetupArm, SetupJoint, SetupPath, SetupPlan, SetupTip,
 };

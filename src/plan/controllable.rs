@@ -334,6 +334,24 @@ impl ControllableSets {
         aim.max(floor)
     }
 
+    /// As [`Self::aim`] from `x = ṡ²` at `s`, but the chord `x + 2 (σ − s) u` also stays under
+    /// `K⁺` at every node σ it crosses before `ahead`: a sampled controller holds its command for
+    /// a period, in which the arm may cross several of the sets' intervals, and a chord aimed at
+    /// the far end alone passes above a dip of `K⁺` between (and leaves the sets there).
+    pub fn aim_through(&self, s: f64, x: f64, ahead: f64) -> f64 {
+        let dist = (ahead - s).max(1e-9);
+        let mut aim = (self.upper_at(ahead) - x) / (2.0 * dist);
+        let first = self.s.partition_point(|v| *v <= s);
+        for (sj, kj) in self.s[first..].iter().zip(&self.upper[first..]) {
+            if *sj >= ahead {
+                break;
+            }
+            aim = aim.min((kj - x) / (2.0 * (sj - s).max(1e-12)));
+        }
+        let floor = (self.lower_at(ahead) - x) / (2.0 * dist);
+        aim.max(floor)
+    }
+
     /// The duration of the greedy forward pass inside the sets (maximum u under `|τ_i| ≤
     /// limits_i` that keeps `x_{i+1} ≤ K⁺_{i+1}`): the time-optimal profile on this grid
     /// (Pham & Pham).

@@ -141,7 +141,8 @@ fn build(
             let sabotage = match v {
                 ObserverSignFlipped => RobustSabotage::ObserverSignFlipped,
                 NoReserve => {
-                    o.reserve_accel = 0.0;
+                    o.reserve_accel = Some(0.0);
+                    o.sampling_reserve = false;
                     RobustSabotage::None
                 }
                 SetsNeverRefreshed => {

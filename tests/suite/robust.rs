@@ -223,7 +223,8 @@ fn reserved_sets_lie_inside_the_nominal_ones() {
     );
     for (delta, eps) in [(0.1, 0.0), (0.2, 0.0), (0.0, 0.01), (0.0, 0.03), (1.0, 0.0)] {
         let mut o = RobustOptions::from_omega(60.0);
-        o.reserve_accel = delta;
+        o.reserve_accel = Some(delta);
+        o.sampling_reserve = false;
         o.mvc_margin = eps;
         let c = AraiTachiRobust::new("x", &ctx, o).unwrap();
         let d = c.sets().unwrap().greedy_duration(&limits);
@@ -252,7 +253,8 @@ fn reserved_sets_lie_inside_the_nominal_ones() {
     // No margin and the limits at each interval's first node alone: the same sets.
     let plain = AraiTachiRobust::new("p", &ctx, {
         let mut o = RobustOptions::from_omega(60.0);
-        o.reserve_accel = 0.0;
+        o.reserve_accel = Some(0.0);
+        o.sampling_reserve = false;
         o.mvc_margin = 0.0;
         o.interval_ends = false;
         o
@@ -347,7 +349,9 @@ fn bad_keys_are_named() {
         ("omega = 60\nrest_band_m = -1e-5", "rest_band_m"),
         ("omega = 60\nrest_band_m = 0.01", "rest_band_m"),
         ("omega = 60\nreserve_min = -0.1", "reserve_min"),
-        ("omega = 60\nreserve_min = 0.6", "reserve_min"),
+        ("omega = 60\nreserve_fraction = 1.0", "reserve_fraction"),
+        ("omega = 60\nreserve_fraction = -0.1", "reserve_fraction"),
+        ("omega = 60\nsampling_reserve = 1", "sampling_reserve"),
         (
             "omega = 60\nreserve_accel = 0.2\nreserve_min = 0.3",
             "reserve_min",
@@ -381,10 +385,10 @@ fn bad_keys_are_named() {
     .unwrap();
     let spec = ControllerSpec::parse("r", &ok, base).unwrap();
     let o = spec.config::<RobustOptions>().unwrap();
-    assert!(!o.observer && o.reserve_accel == 0.0 && o.refresh_nodes == 4);
+    assert!(!o.observer && o.reserve_accel == Some(0.0) && o.refresh_nodes == Some(4));
     assert!(!o.identify && o.rest_band_m == 5e-5);
-    // Without its own key the smaller reserve is at most the full one (here 0).
-    assert_eq!(o.reserve_min, 0.0);
+    // Without its own key the smaller reserve is derived when the controller is built.
+    assert_eq!(o.reserve_min, None);
     let ok: toml::Table = toml::from_str(
         "kind = \"arai-tachi-robust\"\nomega = 60\nreserve_min = 0.5\nreserve_doubt = 0.1\n\
          reserve_hold = 0.2\ninterval_ends = false\nintegral_preset = false",
@@ -392,7 +396,9 @@ fn bad_keys_are_named() {
     .unwrap();
     let spec = ControllerSpec::parse("r", &ok, base).unwrap();
     let o = spec.config::<RobustOptions>().unwrap();
-    assert!(o.reserve_min == 0.5 && o.reserve_doubt == 0.1 && o.reserve_hold == 0.2);
+    assert!(
+        o.reserve_min == Some(0.5) && o.reserve_doubt == Some(0.1) && o.reserve_hold == Some(0.2)
+    );
     assert!(!o.interval_ends && !o.integral_preset);
 }
 
