@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The ablation of arai-tachi-robust's issue-28 parts (docs/beyond.md): each shipped scenario
-# that runs arai-tachi-robust, copied with variants beside it — `identify = false`,
-# `rest_band_m = 0`, `interval_ends = false`, `reserve_min = 0.5` (the fixed reserve),
-# `integral_preset = false`, and all of them off (the round-2 design) — run with `pathtrack run --json` (one run)
-# or `pathtrack montecarlo --csv` (a study), one table row per controller.
+# The ablation of arai-tachi-robust's parts (docs/beyond.md): each shipped scenario that runs
+# arai-tachi-robust, copied with variants beside it — issue 28's `identify = false`,
+# `rest_band_m = 0`, `interval_ends = false`, a fixed reserve (`reserve_accel = reserve_min =
+# 0.5`), `integral_preset = false`, all of them off (the round-2 design); issue 38's
+# `sampling_reserve = false` and the absolute reserve before it (0.5 / 0.05 / 0.05
+# m/s², no sampling reserve) — run with `pathtrack run --json` (one run) or `pathtrack
+# montecarlo --csv` (a study), one table row per controller.
 #
 #   scripts/ablation-robust.sh [BIN] [SCENARIO...]
 #
@@ -15,7 +17,7 @@ shift || true
 scenarios=("$@")
 if [ ${#scenarios[@]} -eq 0 ]; then
   scenarios=(beyond_nominal_full beyond_friction_full beyond_initial_error_full beyond_payload
-             beyond_heavy_full mismatch_inertia mc_mismatch mc_friction_full)
+             beyond_heavy_full mismatch_inertia mc_mismatch mc_friction_full untuned_placeholder)
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -27,9 +29,12 @@ for name in "${scenarios[@]}"; do
   # The variants beside the scenario's own controllers (without its bounds).
   sed -e "s#\.\./models#$root/models#g" -e '/^\[expect/,$d' "$src" > "$f"
   for v in "robust-no-identify:identify = false" "robust-no-rest:rest_band_m = 0.0" \
-           "robust-node-sets:interval_ends = false" "robust-fixed-reserve:reserve_min = 0.5" \
+           "robust-node-sets:interval_ends = false" \
+           "robust-fixed-reserve:reserve_accel = 0.5|reserve_min = 0.5" \
            "robust-no-preset:integral_preset = false" \
-           "robust-round2:identify = false|rest_band_m = 0.0|interval_ends = false|integral_preset = false"; do
+           "robust-round2:identify = false|rest_band_m = 0.0|interval_ends = false|integral_preset = false|reserve_accel = 0.5|reserve_min = 0.5|sampling_reserve = false" \
+           "robust-no-sampling:sampling_reserve = false" \
+           "robust-absolute-reserve:reserve_accel = 0.5|reserve_min = 0.05|reserve_doubt = 0.05|sampling_reserve = false"; do
     grep -q "^\[controller.${v%%:*}\]" "$f" && continue
     printf '\n[controller.%s]\nkind = "arai-tachi-robust"\nomega = 60.0\n%s\n' "${v%%:*}" \
       "$(printf '%s' "${v#*:}" | tr '|' '\n')" >> "$f"

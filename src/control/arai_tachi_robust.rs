@@ -196,7 +196,7 @@ pub struct RobustSizes {
     /// The friction channel's adaptation gain, 1/s.
     pub friction_gain: f64,
     /// Per joint, the width of the friction sign model ([`friction_sign`]), rad/s or m/s:
-    /// half a percent of the joint's peak speed on the plan.
+    /// 0.3 % of the joint's peak speed on the plan.
     pub sign_width: [f64; MAX_N],
     /// The tip speed below which the arm counts as at rest in the terminal phase, m/s.
     pub rest_speed: f64,
@@ -209,8 +209,8 @@ pub struct RobustSizes {
     pub identify: IdentifyOptions,
 }
 
-/// Half a percent of a joint's peak speed on the plan: the width of its friction sign model.
-const SIGN_FRACTION: f64 = 0.005;
+/// 0.3 % of a joint's peak speed on the plan: the width of its friction sign model.
+const SIGN_FRACTION: f64 = 0.003;
 
 /// The sets' nodes where a curvature break's crossing shakes the normal loop: from one period
 /// before each break ([`PathMap::breaks`]) to where the arm, at the speed of the sets' `K⁺`
@@ -459,13 +459,22 @@ impl NodeTerms {
             out.dtheta.push(dth);
             out.m_tilde.push(mt);
         }
-        // The hold: the torque the plan had one period before, against its own now.
+        // The hold: the torque the plan had one period before, against its own now; its
+        // normal acceleration grows from 0 at the sample to this at the next, and the normal
+        // loop sees its mean, half of it. Not across a curvature break: the period that
+        // crosses one is the break's own (see [`break_nodes`]), and its jump of `Δκ ṡ²` no
+        // reserve could hold.
         let period = ctx.control_period;
+        let breaks = ctx.path.breaks();
         for k in 1..len {
             let t = plan.t[k] - period;
             let j = plan.t.partition_point(|v| *v <= t).clamp(1, len - 1) - 1;
             let w = ((t - plan.t[j]) / (plan.t[j + 1] - plan.t[j]).max(f64::MIN_POSITIVE))
                 .clamp(0.0, 1.0);
+            let s_held = plan.s[j] + w * (plan.s[j + 1] - plan.s[j]);
+            if breaks.iter().any(|b| *b > s_held && *b <= plan.s[k]) {
+                continue;
+            }
             let mut dtau = [0.0; MAX_N];
             for i in 0..n {
                 let before = (1.0 - w) * at_start[j][i] + w * at_end[j + 1][i];
@@ -475,7 +484,7 @@ impl NodeTerms {
             let accel = solve_small(&mut m, &mut dtau, n);
             for dir in 0..n - 1 {
                 out.hold[k][dir] = if accel[dir].is_finite() {
-                    accel[dir]
+                    0.5 * accel[dir]
                 } else {
                     0.0
                 };
@@ -488,6 +497,11 @@ impl NodeTerms {
     /// within `window` seconds of its time on the plan.
     fn sampling_reserve(&self, plan: &Plan, n: usize, window: f64) -> Vec<[f64; MAX_N]> {
         let len = self.hold.len();
+        if std::env::var("PT_DIAG").is_ok() {
+            for k in 0..len {
+                eprintln!("{:.4} {:.4} {:.3}", plan.t[k], plan.s[k], self.hold[k][0]);
+            }
+        }
         let mut out = vec![[0.0f64; MAX_N]; len];
         let mut from = 0;
         let mut to = 0;
@@ -578,8 +592,10 @@ impl RobustSizes {
             .unwrap_or((2.5 * omega).min(1.0 / ctx.control_period));
         let top = terms.peak_speed[..n].iter().fold(0.0f64, |a, v| a.max(*v));
         let mut sign_width = [0.0; MAX_N];
+        let mut sign_band = [0.0; MAX_N];
         for i in 0..n {
             sign_width[i] = SIGN_FRACTION * terms.peak_speed[i].max(1e-3 * top);
+            sign_band[i] = 2.0 * sign_width[i];
         }
         let len = ctx.plan.s.len();
         let periods = (reserve_hold / ctx.control_period).max(1.0);
@@ -611,19 +627,20 @@ impl RobustSizes {
             // The changes a bench expects (a payload up to half the tip body's mass at the
             // tip, a link 30 % off its model) cheap, others dear (5 % of its mass, a 60th of
             // its mass times its length, a 180th of its inertia); friction up to the weakest
-            // joint's limit (its Coulomb level; the viscous coefficient that makes it at the
-            // plan's peak speed); no update about a joint's reversal.
+            // joint's limit (its Coulomb level; the viscous coefficient that makes it at one
+            // radian per plan duration); no update about a joint's reversal (slower than twice
+            // the sign model's width).
             prior_payload_kg: 0.5 * mass,
             prior_scale: 0.3,
             prior_mass: 0.05 * mass,
             prior_moment: mass * length / 60.0,
             prior_inertia: inertia / 180.0,
             prior_coulomb: weakest,
-            prior_viscous: weakest / top.max(f64::MIN_POSITIVE),
+            prior_viscous: weakest * ctx.plan.duration,
             residual_noise: 0.01 * weakest,
             max_payload_kg: 5.0 * mass,
             sign_width,
-            sign_band: sign_width,
+            sign_band,
         };
         RobustSizes {
             omega,
@@ -751,7 +768,7 @@ impl AraiTachiRobust {
         let (t_end_s, _, _) = plan.at_time(plan.duration - opts.gains.terminal_time);
         let terms = NodeTerms::measure(ctx, &chain, &limits)?;
         let omega = RobustSizes::derive(&opts, ctx, &chain, &terms, 0.0).omega;
-        let window = opts.reserve_hold.unwrap_or(3.0 / omega);
+        let window = (1.0 / omega).max(3.0 * ctx.control_period);
         let sampling = if opts.sampling_reserve {
             terms.sampling_reserve(plan, n, window)
         } else {

@@ -305,6 +305,8 @@ impl ControllerKind for AraiTachiRobustKind {
             }
             v => v,
         };
+        let reserve_fraction = fraction(t, "reserve_fraction")?;
+        let sampling_reserve = boolean(t, "sampling_reserve")?;
         let reserve_doubt = t.positive("reserve_doubt")?;
         let reserve_hold = t.positive("reserve_hold")?;
         let mvc_margin = fraction(t, "mvc_margin")?;
@@ -346,10 +348,10 @@ impl ControllerKind for AraiTachiRobustKind {
         w.terminal(kp, &mut g.terminal_omega, &mut g.terminal_time);
         o.feasibility = feasibility.unwrap_or(o.feasibility);
         o.reserve_accel = reserve.or(o.reserve_accel);
-        if let Some(f) = fraction(t, "reserve_fraction")? {
+        if let Some(f) = reserve_fraction {
             o.reserve_fraction = f;
         }
-        o.sampling_reserve = boolean(t, "sampling_reserve")?.unwrap_or(o.sampling_reserve);
+        o.sampling_reserve = sampling_reserve.unwrap_or(o.sampling_reserve);
         // Without its own key the smaller reserve is a tenth of the full one (derived when the
         // controller is built, and then at most the full one).
         o.reserve_min = reserve_min.or(o.reserve_min);

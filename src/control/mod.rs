@@ -469,7 +469,9 @@ pub(crate) fn realise(
             u_prime = [iv.0, iv.1];
         }
     }
-    let mut sdd_a = sdd_c.clamp(smin, smax);
+    // (Not `clamp`, which panics on a NaN bound: a sabotaged or singular interval gives a
+    // non-finite command the loop ends as a fault.)
+    let mut sdd_a = sdd_c.max(smin).min(smax);
     if s <= s0 && sd <= 0.0 && smax > 0.0 {
         sdd_a = sdd_a.max(0.0_f64.min(smax));
     }

@@ -87,7 +87,7 @@ impl Projector {
         match self.n {
             2 => {
                 let (a, b) = self.interval(m_tilde, lo, hi)?;
-                out[0] = xdd_c[0].clamp(a, b);
+                out[0] = xdd_c[0].max(a).min(b);
                 Some((a, b))
             }
             3 => {

@@ -38,7 +38,7 @@ impl Rk4 {
         let rhs = DVector::from_fn(n, |i, _| {
             tau[i]
                 - self.data.bias[i]
-                - self.coulomb[i] * (qd[i] / EPS).tanh()
+                - self.coulomb[i] * pathtrack::control::friction_sign(qd[i], EPS)
                 - self.viscous[i] * qd[i]
         });
         let qdd = self.data.mass.clone().lu().solve(&rhs).unwrap();

@@ -299,13 +299,26 @@ fn no_shipped_scenario_drives_a_joint_past_its_velocity_limit() {
     // Every shipped scenario with the plant's overspeed trip on: no run of any controller ends
     // on a joint past its <limit velocity> (where the limits bind the plan, and where they do
     // not: no shipped scenario's run reached its arm's limit before the planner honoured them).
+    // A scenario that turns the planner's velocity limits off (`plan.velocity_limits = false`,
+    // untuned_placeholder: a lap far above its arm's 0.8 rad/s) asks for exactly that, and is
+    // left out; it must be the only kind left out.
     use rayon::prelude::*;
     let mut files: Vec<PathBuf> = std::fs::read_dir(repo("scenarios"))
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .filter(|p| {
+            let text = std::fs::read_to_string(p).unwrap();
+            let s = Scenario::from_str(&text, p, p.parent().unwrap(), &[]).unwrap();
+            s.plan.velocity_limits
+        })
         .collect();
     files.sort();
+    assert!(
+        files.len() >= 24,
+        "{} scenarios honour velocity limits",
+        files.len()
+    );
     let on = [(
         "plant.overspeed_fault".to_string(),
         toml::Value::Boolean(true),

@@ -651,6 +651,12 @@ fn random_users_paths_on_four_arms_complete() {
             failures.push(format!("{:?}: {}\n{text}", run.status, run.reason));
             continue;
         }
+        if run.max_normal_error_m > 1e-3 {
+            println!(
+                "case {case}: {:.4} mm\n{text}",
+                run.max_normal_error_m * 1e3
+            );
+        }
         worst = worst.max(run.max_normal_error_m);
         slowest = slowest.max(run.completion_time_s.unwrap() / run.plan_duration_s);
         // The same path with a payload in the plant that the controller does not know.
