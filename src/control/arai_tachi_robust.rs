@@ -71,7 +71,7 @@ pub struct RobustOptions {
     /// arm can hold on this path, [`RobustSizes::largest_reserve`]).
     pub reserve_accel: Option<f64>,
     /// The model reserve as a fraction of the largest the arm can hold on the path
-    /// (`reserve_fraction`, in [0, 1), default 0.1): the normal acceleration that a tenth of
+    /// (`reserve_fraction`, in [0, 1), default 0.1): the normal acceleration that 10 % of
     /// the weakest joint's torque gives where it gives least.
     pub reserve_fraction: f64,
     /// Add to the model reserve, at each node, the normal acceleration that holding the
@@ -196,7 +196,7 @@ pub struct RobustSizes {
     /// The friction channel's adaptation gain, 1/s.
     pub friction_gain: f64,
     /// Per joint, the width of the friction sign model ([`friction_sign`]), rad/s or m/s:
-    /// 0.3 % of the joint's peak speed on the plan.
+    /// 0.6 % of the joint's peak speed on the plan.
     pub sign_width: [f64; MAX_N],
     /// The tip speed below which the arm counts as at rest in the terminal phase, m/s.
     pub rest_speed: f64,
@@ -209,8 +209,8 @@ pub struct RobustSizes {
     pub identify: IdentifyOptions,
 }
 
-/// 0.3 % of a joint's peak speed on the plan: the width of its friction sign model.
-const SIGN_FRACTION: f64 = 0.003;
+/// 0.6 % of a joint's peak speed on the plan: the width of its friction sign model.
+const SIGN_FRACTION: f64 = 0.006;
 
 /// The sets' nodes where a curvature break's crossing shakes the normal loop: from one period
 /// before each break ([`PathMap::breaks`]) to where the arm, at the speed of the sets' `K⁺`
@@ -497,11 +497,6 @@ impl NodeTerms {
     /// within `window` seconds of its time on the plan.
     fn sampling_reserve(&self, plan: &Plan, n: usize, window: f64) -> Vec<[f64; MAX_N]> {
         let len = self.hold.len();
-        if std::env::var("PT_DIAG").is_ok() {
-            for k in 0..len {
-                eprintln!("{:.4} {:.4} {:.3}", plan.t[k], plan.s[k], self.hold[k][0]);
-            }
-        }
         let mut out = vec![[0.0f64; MAX_N]; len];
         let mut from = 0;
         let mut to = 0;
@@ -595,7 +590,7 @@ impl RobustSizes {
         let mut sign_band = [0.0; MAX_N];
         for i in 0..n {
             sign_width[i] = SIGN_FRACTION * terms.peak_speed[i].max(1e-3 * top);
-            sign_band[i] = 2.0 * sign_width[i];
+            sign_band[i] = sign_width[i];
         }
         let len = ctx.plan.s.len();
         let periods = (reserve_hold / ctx.control_period).max(1.0);
@@ -628,8 +623,8 @@ impl RobustSizes {
             // tip, a link 30 % off its model) cheap, others dear (5 % of its mass, a 60th of
             // its mass times its length, a 180th of its inertia); friction up to the weakest
             // joint's limit (its Coulomb level; the viscous coefficient that makes it at one
-            // radian per plan duration); no update about a joint's reversal (slower than twice
-            // the sign model's width).
+            // radian per plan duration); no update about a joint's reversal (slower than the
+            // sign model's width).
             prior_payload_kg: 0.5 * mass,
             prior_scale: 0.3,
             prior_mass: 0.05 * mass,

@@ -452,8 +452,9 @@ fn a_curvature_break_keeps_the_full_reserve() {
     // the PID corrects the normal velocity that leaves (a 34 mm blend at 0.8 m/s: 1.2 m/s² of
     // command). With the doubt's reserve there (0.05 m/s²) the arm arrived at the second corner
     // above its velocity curve and left the path by 101.8 mm at t = 0.932 s; with the full
-    // reserve at the breaks' nodes it completes, 0.0501 mm at most, at rest from 1.101 s
-    // (measured; the plan at a margin of 0.9 takes 1.144 s).
+    // reserve at the breaks' nodes it completes, 0.0424 mm at most, at rest from 1.109 s
+    // (measured; 0.0501 mm and 1.101 s before issue 38 derived its sizes; the plan at a margin
+    // of 0.9 takes 1.144 s).
     let text = r#"
 name = "break_reserve"
 [robot]
@@ -488,11 +489,11 @@ ks = 20.0
     assert_eq!(robust.status, Status::Completed, "{}", robust.reason);
     assert!(
         robust.max_normal_error_m < 6e-5,
-        "{:.4e} (measured 5.01e-5)",
+        "{:.4e} (measured 4.24e-5)",
         robust.max_normal_error_m
     );
     let t = robust.completion_time_s.unwrap();
-    assert!((t - 1.101).abs() < 0.005, "{t} (measured 1.101 s)");
+    assert!((t - 1.109).abs() < 0.005, "{t} (measured 1.109 s)");
     // The paper's controller, at the plan's margin, completes here too (0.283 mm).
     assert_eq!(r.runs[1].status, Status::Completed, "{}", r.runs[1].reason);
 }
@@ -505,7 +506,8 @@ fn a_long_path_without_max_time_runs_as_long_as_its_plan_needs() {
     // A user's closed 3-D spline on the RRP arm whose plan takes 3.179 s (measured): with the
     // old fixed default of 3 s every run was cut off ("not finished within max_time = 3 s",
     // λ = 0.82 for arai-tachi-robust). Without `sim.max_time` the run may last 2.5 × the plan:
-    // it completes at 3.632 s (measured). With the key given, the key holds.
+    // it completes at 3.605 s (measured; 3.632 s before issue 38). With the key given, the key
+    // holds.
     let text = |max_time: &str| {
         format!(
             r#"
@@ -535,7 +537,7 @@ omega = 60.0
     let run = &r.runs[0];
     assert_eq!(run.status, Status::Completed, "{}", run.reason);
     let t = run.completion_time_s.unwrap();
-    assert!((t - 3.632).abs() < 0.01, "{t} s (measured 3.632 s)");
+    assert!((t - 3.605).abs() < 0.01, "{t} s (measured 3.605 s)");
 
     let sc = Scenario::from_str(
         &text("[sim]\nmax_time = 3.0"),
@@ -692,13 +694,17 @@ fn random_users_paths_on_four_arms_complete() {
     );
     assert!(failures.is_empty(), "{failures:#?}");
     assert!(planned >= 20, "{planned} planned (measured 23)");
-    assert!(worst < 3.5e-4, "{worst:.4e} (measured 2.923e-4)");
-    assert!(slowest < 1.2, "{slowest:.3} (measured 1.153)");
+    assert!(
+        worst < 1.0e-4,
+        "{worst:.4e} (measured 8.96e-5; 2.923e-4 before issue 38)"
+    );
+    assert!(slowest < 1.2, "{slowest:.3} (measured 1.140)");
     // With the unknown payload the first, saturated acceleration runs before the identification
-    // has seen the mass: on the heavier arm (limits 3 / 0.8 N·m) one path ends 61 mm off
-    // (docs/beyond.md, part 7a; left open). Measured: median 0.1374 mm, at most 2.806 mm on the
-    // other arms, 60.99 mm on the heavier one.
-    assert!(median < 2e-4, "{median:.4e} (measured 1.374e-4)");
-    assert!(light < 3.5e-3, "{light:.4e} (measured 2.806e-3)");
-    assert!(heavy < 0.07, "{heavy:.4e} (measured 6.099e-2)");
+    // has seen the mass. Measured: median 0.1058 mm, at most 2.349 mm on the other arms, 2.320
+    // mm on the heavier one (limits 3 / 0.8 N·m). Before issue 38 sized the priors by the arm
+    // (the viscous prior by the plan's duration) one path on the heavier arm ended 61 mm off
+    // (docs/beyond.md, part 7a): median 0.1374 mm, 2.806 mm, 60.99 mm.
+    assert!(median < 1.2e-4, "{median:.4e} (measured 1.058e-4)");
+    assert!(light < 2.6e-3, "{light:.4e} (measured 2.349e-3)");
+    assert!(heavy < 2.6e-3, "{heavy:.4e} (measured 2.320e-3)");
 }

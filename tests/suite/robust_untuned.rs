@@ -218,6 +218,65 @@ fn on_the_icube_tutorial_arm_the_robust_controller_stays_on_the_circle() {
     );
 }
 
+#[test]
+fn on_a_light_cad_style_arm_the_robust_controller_stays_on_the_circle() {
+    // An arm of our own with the features of a CAD SCARA exported from Onshape: light links
+    // (0.35 and 0.22 kg) with products of inertia, joint 2's frame written upside down, a
+    // quill and a wrist locked, efforts 10 N·m, planned at a margin of 0.5. Before issue 38
+    // (on the exported file itself) the robust controller left the circle by 18.7 mm, the
+    // paper's method 0.18 mm.
+    let dir = tempfile::tempdir().unwrap();
+    let d = Drawn {
+        family: "cad",
+        lengths: [0.25, 0.2],
+        bodies: [
+            (
+                0.35,
+                0.45,
+                [2.1e-4, -3.0e-5, 1.2e-5, 1.9e-3, 4.0e-6, 1.95e-3],
+            ),
+            (
+                0.22,
+                0.4,
+                [9.0e-5, 2.2e-5, -8.0e-6, 7.6e-4, -3.0e-6, 8.0e-4],
+            ),
+        ],
+        efforts: [10.0, 10.0],
+        friction: [(0.01, 0.02), (0.01, 0.02)],
+        flipped: [false, true],
+        wrist: true,
+        elbow: 1.5,
+    };
+    let file = dir.path().join("cad.urdf");
+    std::fs::write(&file, urdf(&d, [10.0, 10.0])).unwrap();
+    let s = circle(
+        &file,
+        "tip = \"tool0\"\nik_seed = [0.5, 1.5]\nlocked_joints = { joint3 = 0.05, joint4 = 0.3 }",
+        ([0.2, 0.25], 0.05),
+        0.5,
+        "urdf",
+        1e-3,
+        60.0,
+        3.0,
+    );
+    let (p, r) = pair(&s);
+    println!(
+        "CAD-style: plan {:.4} s, paper's method {:.4} mm, arai-tachi-robust {:.4} mm (time ratio {:.3})",
+        p.plan_duration_s,
+        mm(&p),
+        mm(&r),
+        time_ratio(&r)
+    );
+    assert_eq!(p.status, Status::Completed, "{}", p.reason);
+    assert_eq!(r.status, Status::Completed, "{}", r.reason);
+    assert!(
+        mm(&r) <= mm(&p),
+        "{:.4} mm against {:.4} mm",
+        mm(&r),
+        mm(&p)
+    );
+}
+
 /// An arm of the generator: link lengths, bodies, efforts, friction, frames.
 #[derive(Debug, Clone)]
 struct Drawn {
@@ -493,16 +552,8 @@ fn on_a_wide_family_of_drawn_arms_the_robust_controller_keeps_up_with_the_paper(
         let duration = rng.uniform(0.1f64.ln(), 3f64.ln()).exp();
         if let Err(e) = sized(&mut d, &file, &robot, path, duration) {
             let _ = writeln!(table, "{case:2} {:11}: not run: {e}", d.family);
-            if std::env::var("PT_KEEP").is_ok() {
-                std::fs::copy(&file, format!("/tmp/r38/fail{case}.urdf")).unwrap();
-                println!("{robot}\n{path:?}");
-            }
             refused += 2;
             continue;
-        }
-        if std::env::var("PT_KEEP").is_ok() {
-            std::fs::copy(&file, format!("/tmp/r38/drawn{case}.urdf")).unwrap();
-            println!("{case}: {robot}\n{path:?}");
         }
         for margin in [0.9, 1.0] {
             let s = circle(&file, &robot, path, margin, "urdf", 1e-3, 60.0, 12.0);
