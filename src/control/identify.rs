@@ -43,8 +43,11 @@ use crate::model::{Body, Chain, ModelData, GRAVITY};
 
 /// Inertial parameters of one body.
 pub const BODY_PARAMS: usize = 10;
+/// The most joints the estimator identifies on (the n ≤ 3 arms; its fixed-size normal
+/// equations keep their size, and their bits, as `MAX_N` grows).
+pub const MAX_IDENTIFIED: usize = 3;
 /// The most parameters the estimator carries: one body's ten and two per joint.
-pub const MAX_PARAMS: usize = BODY_PARAMS + 2 * MAX_N;
+pub const MAX_PARAMS: usize = BODY_PARAMS + 2 * MAX_IDENTIFIED;
 
 type Info = SMatrix<f64, MAX_PARAMS, MAX_PARAMS>;
 type Vector<const D: usize> = SVector<f64, D>;
@@ -208,12 +211,12 @@ pub struct PayloadEstimator {
 
 impl PayloadEstimator {
     /// An estimator for `chain` (its tip body's parameters); `None` when the tip sits on the
-    /// fixed base, the chain has more than `MAX_N` joints or the prior is singular (every
+    /// fixed base, the chain has more than `MAX_IDENTIFIED` joints or the prior is singular (every
     /// per-parameter deviation zero).
     pub fn new(chain: &Chain, opts: IdentifyOptions) -> Option<Self> {
         let n = chain.dof();
         let body = chain.tip.body?;
-        if n > MAX_N {
+        if n > MAX_IDENTIFIED {
             return None;
         }
         let nominal = to_pi(&chain.bodies[body]);

@@ -17,6 +17,7 @@ pub use error::ModelError;
 pub(crate) use urdf::MAX_XML_DEPTH;
 pub use urdf::{LockError, UrdfSource, ENGINE_RANGE, WORLD_LINK};
 
-/// Most joints a controlled and planned chain may have: the path maps have n ≤ 3, and the
+/// Most joints a controlled and planned chain may have: the path maps have n ≤ 4 (the SCARA
+/// task: tip position and tool yaw), and the
 /// planner's samples and the controllers' stack buffers are sized by it.
-pub const MAX_DOF: usize = 3;
+pub const MAX_DOF: usize = 4;
