@@ -118,6 +118,7 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
             ),
         ));
     }
+    check_task(scenario, &chain)?;
     // A linear encoder resolution on an arm without a prismatic joint would have no effect.
     let prismatic = chain.joints.iter().any(|j| !j.kind.is_rotary());
     if !prismatic {
@@ -169,6 +170,9 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
     };
     let path = scenario.path.build();
     let plan = plan(&chain, path.as_ref(), &seed, &scenario.plan).map_err(|e| {
+        if let Some(e) = yaw_past_the_wrist(scenario, &chain, &e) {
+            return e;
+        }
         let mut e = plan_error(file, e);
         if let Some(hint) = non_planar(&chain, scenario.path.dim()) {
             e.message = format!("{} ({hint})", e.message);
@@ -295,6 +299,126 @@ fn load_model(scenario: &Scenario) -> Result<(UrdfSource, UrdfSource, Chain), Sc
         ScenarioError::new(file, field, e.to_string())
     })?;
     Ok((raw, urdf, chain))
+}
+
+/// Each joint's axis in the base frame at the zero pose.
+fn base_axes(chain: &Chain) -> Vec<nalgebra::Vector3<f64>> {
+    let mut rot = nalgebra::UnitQuaternion::identity();
+    chain
+        .joints
+        .iter()
+        .map(|j| {
+            rot *= j.origin.rotation;
+            rot * j.axis.into_inner()
+        })
+        .collect()
+}
+
+/// What `path.z` and `path.yaw` need of the arm (the SCARA task, n = 3 and 4): a tool yaw
+/// needs every revolute joint about the vertical (the yaw is then the integral of the tip's
+/// vertical angular velocity) and the last joint a revolute one (the wrist); a height needs a
+/// vertical prismatic joint (the quill) whose stroke reaches it.
+fn check_task(scenario: &Scenario, chain: &Chain) -> Result<(), ScenarioError> {
+    let file = scenario.file.as_path();
+    let axes = base_axes(chain);
+    let vertical = |a: &nalgebra::Vector3<f64>| a.x.abs() <= 1e-9 && a.y.abs() <= 1e-9;
+    if scenario.path.yaw().is_some() {
+        let last = chain.joints.last();
+        if let Some(j) = last.filter(|j| !j.kind.is_rotary()) {
+            return Err(ScenarioError::new(
+                file,
+                "path.yaw",
+                format!(
+                    "a tool yaw needs the arm's last joint to turn about the vertical (a wrist): '{}' of {} is prismatic",
+                    j.name, chain.name
+                ),
+            ));
+        }
+        for (j, a) in chain.joints.iter().zip(&axes) {
+            if j.kind.is_rotary() && !vertical(a) {
+                return Err(ScenarioError::new(
+                    file,
+                    "path.yaw",
+                    format!(
+                        "a tool yaw needs every revolute joint of the arm about the vertical (a SCARA): '{}' of {} turns about [{:.3}, {:.3}, {:.3}]",
+                        j.name, chain.name, a.x, a.y, a.z
+                    ),
+                ));
+            }
+        }
+    }
+    if let Some(z) = scenario.path.height() {
+        let quill = chain
+            .joints
+            .iter()
+            .zip(&axes)
+            .position(|(j, a)| !j.kind.is_rotary() && vertical(a));
+        let Some(k) = quill else {
+            return Err(ScenarioError::new(
+                file,
+                "path.z",
+                format!(
+                    "a height needs a vertical prismatic joint (a quill): {} has none",
+                    chain.name
+                ),
+            ));
+        };
+        let j = &chain.joints[k];
+        let mut data = ModelData::new(chain);
+        let mut tip_z = |d: f64| {
+            let mut q = vec![0.0; chain.dof()];
+            q[k] = d;
+            kinematics::place_frames(chain, &mut data, &q);
+            data.tip.z
+        };
+        let (a, b) = (tip_z(j.lower), tip_z(j.upper));
+        let (lo, hi) = (a.min(b), a.max(b));
+        if !(lo..=hi).contains(&z) {
+            return Err(ScenarioError::new(
+                file,
+                "path.z",
+                format!(
+                    "{z} m is out of the quill's stroke: joint '{}' ([{}, {}] m) puts the tip between z = {lo:.4} and {hi:.4} m",
+                    j.name, j.lower, j.upper
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A planning failure at the wrist's limits on a path with a tool yaw, as an error of
+/// `path.yaw` that says where the yaw takes the wrist (a `yaw = "tangent"` on a closed curve
+/// turns a full 2π per lap).
+fn yaw_past_the_wrist(scenario: &Scenario, chain: &Chain, e: &PlanError) -> Option<ScenarioError> {
+    let yaw = scenario.path.yaw()?;
+    let PlanError::JointLimit {
+        joint,
+        s,
+        value,
+        lower,
+        upper,
+    } = e
+    else {
+        return None;
+    };
+    let wrist = chain.joints.last()?;
+    if &wrist.name != joint {
+        return None;
+    }
+    let hint = match yaw {
+        crate::scenario::YawSpec::Tangent { .. } => {
+            " (a tangent yaw turns with the path: a full 2π on each lap of a closed curve)"
+        }
+        _ => "",
+    };
+    Some(ScenarioError::new(
+        scenario.file.as_path(),
+        "path.yaw",
+        format!(
+            "needs the wrist '{joint}' at {value:.4} rad at s = {s:.6}, outside its limits [{lower}, {upper}]{hint}"
+        ),
+    ))
 }
 
 /// For a planar path (2 coordinates in the horizontal plane): the first joint that does not
@@ -595,12 +719,12 @@ impl Prepared {
     pub fn initial_state(&self, offset: &[f64]) -> Result<Vec<f64>, ScenarioError> {
         let n = self.chain.dof();
         let (s0, _) = self.path.s_range();
-        let mut p = [0.0; 3];
+        let mut p = [0.0; crate::model::MAX_DOF];
         for k in 0..n - 1 {
             p[k] = self.path.x_d()[k] + offset.get(k).copied().unwrap_or(0.0);
         }
         p[n - 1] = s0;
-        let mut target = [0.0; 3];
+        let mut target = [0.0; crate::model::MAX_DOF];
         self.path.point(&p[..n], &mut target[..n]);
         let mut sampler = Sampler::new(&self.chain, self.path.as_ref())
             .map_err(|e| plan_error(&self.scenario.file, e))?;

@@ -9,6 +9,7 @@ use super::projection::Projector;
 use super::ProjectionFault;
 use super::{
     realise, ControlError, Controller, ControllerContext, Internals, PathState, Phase, MAX_N,
+    MAX_NORMALS,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -55,10 +56,10 @@ impl AraiTachiGains {
         &self,
         d: &PathDynamics,
         x_d: &[f64],
-        integral: &[f64; 2],
-    ) -> ([f64; 2], [f64; MAX_N]) {
+        integral: &[f64; MAX_NORMALS],
+    ) -> ([f64; MAX_NORMALS], [f64; MAX_N]) {
         let n = d.dim();
-        let mut e = [0.0; 2];
+        let mut e = [0.0; MAX_NORMALS];
         let mut xdd_c = [0.0; MAX_N];
         for k in 0..n - 1 {
             e[k] = d.p[k] - x_d[k];
@@ -156,14 +157,14 @@ pub struct AraiTachi {
     brake: f64,
     // State.
     s_prev: f64,
-    integral: [f64; 2],
+    integral: [f64; MAX_NORMALS],
     s_integral: f64,
     phase: Phase,
     #[cfg(feature = "sabotage")]
     sabotage: Sabotage,
     /// The normal offset at the first step (for [`Sabotage::HoldInitialOffset`]).
     #[cfg(feature = "sabotage")]
-    x_start: Option<[f64; 2]>,
+    x_start: Option<[f64; MAX_NORMALS]>,
     /// The torque computed the period before (for [`Sabotage::OnePeriodDelay`]).
     #[cfg(feature = "sabotage")]
     delayed: [f64; MAX_N],
@@ -199,7 +200,7 @@ impl AraiTachi {
             s_terminal: t_end_s,
             brake: terminal_brake(&ctx.plan),
             s_prev: s0,
-            integral: [0.0; 2],
+            integral: [0.0; MAX_NORMALS],
             s_integral: 0.0,
             phase: Phase::Tracking,
             #[cfg(feature = "sabotage")]
@@ -242,7 +243,7 @@ impl Controller for AraiTachi {
     }
     fn reset(&mut self) {
         self.s_prev = self.path.s_range().0;
-        self.integral = [0.0; 2];
+        self.integral = [0.0; MAX_NORMALS];
         self.s_integral = 0.0;
         self.phase = Phase::Tracking;
         #[cfg(feature = "sabotage")]
@@ -280,11 +281,13 @@ impl Controller for AraiTachi {
         let s = d.p[n - 1];
         let sd = d.pd[n - 1];
         self.s_prev = s;
-        let mut x_d = [0.0; 2];
+        let mut x_d = [0.0; MAX_NORMALS];
         x_d[..n - 1].copy_from_slice(&self.path.x_d()[..n - 1]);
         #[cfg(feature = "sabotage")]
         if self.sabotage == Sabotage::HoldInitialOffset {
-            let start = *self.x_start.get_or_insert([d.p[0], d.p[1.min(n - 2)]]);
+            let start = *self
+                .x_start
+                .get_or_insert([d.p[0], d.p[1.min(n - 2)], d.p[2.min(n - 2)]]);
             x_d[..n - 1].copy_from_slice(&start[..n - 1]);
         }
 

@@ -39,7 +39,7 @@ use super::projection::Projector;
 use super::ProjectionFault;
 use super::{
     realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, PathState,
-    Phase, MAX_N,
+    Phase, MAX_N, MAX_NORMALS,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -391,7 +391,7 @@ pub struct AraiTachiRobust {
     brake: f64,
     // State.
     s_prev: f64,
-    integral: [f64; 2],
+    integral: [f64; MAX_NORMALS],
     s_integral: f64,
     phase: Phase,
     obs: Observer,
@@ -642,7 +642,7 @@ impl AraiTachiRobust {
             s_terminal: t_end_s,
             brake: terminal_brake(plan),
             s_prev: s0,
-            integral: [0.0; 2],
+            integral: [0.0; MAX_NORMALS],
             s_integral: 0.0,
             phase: Phase::Tracking,
             obs: Observer::default(),
@@ -867,7 +867,7 @@ impl Controller for AraiTachiRobust {
     }
     fn reset(&mut self) {
         self.s_prev = self.path.s_range().0;
-        self.integral = [0.0; 2];
+        self.integral = [0.0; MAX_NORMALS];
         self.s_integral = 0.0;
         self.phase = Phase::Tracking;
         self.obs = Observer::default();
@@ -1060,7 +1060,7 @@ impl Controller for AraiTachiRobust {
             && self.phase == Phase::Terminal
             && (sf - s).abs() * metres_per_s <= band
             && e.iter().all(|v| v.abs() <= band);
-        let ed: [f64; 2] = std::array::from_fn(|k| if k + 1 < n { self.dynm.pd[k] } else { 0.0 });
+        let ed: [f64; MAX_NORMALS] = std::array::from_fn(|k| if k + 1 < n { self.dynm.pd[k] } else { 0.0 });
         if !in_band {
             advance_integrals(
                 (&mut self.integral, &mut self.s_integral),

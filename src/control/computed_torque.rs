@@ -121,8 +121,12 @@ impl Controller for ComputedTorque {
             for c in 0..n {
                 v += self.data.jacobian[(r, c)] * qd[c];
             }
-            a[r] = qdd_d + self.gains.kv * (qd_d - v) + self.gains.kp * (q_d[r] - self.data.tip[r])
-                - self.data.jdot_qdot[r];
+            // The task error; the tool yaw's (n = 4) on its copy nearest 0.
+            let mut err = q_d[r] - self.data.task(r);
+            if r == 3 {
+                err -= std::f64::consts::TAU * (err / std::f64::consts::TAU).round();
+            }
+            a[r] = qdd_d + self.gains.kv * (qd_d - v) + self.gains.kp * err - self.data.task_bias(r);
         }
         for r in 0..n {
             for c in 0..n {

@@ -46,6 +46,9 @@ use projection::Projector;
 
 /// Most path coordinates a controller handles: [`crate::model::MAX_DOF`].
 pub(crate) use crate::model::MAX_DOF as MAX_N;
+/// Most normal coordinates of a path (n − 1): the position's one or two, and the tool yaw's
+/// error for n = 4.
+pub const MAX_NORMALS: usize = MAX_N - 1;
 
 /// What a controller is given to build itself: its own analytic model of the arm (the
 /// controller-side [`Chain`], built once from the URDF), the path and the offline plan.
@@ -128,12 +131,13 @@ pub struct Internals {
     pub sdot_n: f64,
     /// λ = (s − s0)/(sf − s0).
     pub lambda: f64,
-    /// Normal deviation `x − x_d` (first n − 1 entries used).
-    pub normal: [f64; 2],
+    /// Normal deviation `x − x_d` (first n − 1 entries used; for n = 4 the third is the tool
+    /// yaw's error ψ − ψ_d(s), rad).
+    pub normal: [f64; MAX_NORMALS],
     /// Wanted and realised normal accelerations `ẍ_c`, `ẍ_a`.
-    pub xdd_c: [f64; 2],
+    pub xdd_c: [f64; MAX_NORMALS],
     /// `ẍ_a`.
-    pub xdd_a: [f64; 2],
+    pub xdd_a: [f64; MAX_NORMALS],
     /// The feasible path acceleration interval `[s̈_min, s̈_max]` at `ẍ_a`, `s̈_c` and `s̈_a`.
     pub sdd_min: f64,
     /// `s̈_max`.
@@ -253,9 +257,9 @@ impl Internals {
             sdot: f64::NAN,
             sdot_n: f64::NAN,
             lambda: f64::NAN,
-            normal: [f64::NAN; 2],
-            xdd_c: [f64::NAN; 2],
-            xdd_a: [f64::NAN; 2],
+            normal: [f64::NAN; MAX_NORMALS],
+            xdd_c: [f64::NAN; MAX_NORMALS],
+            xdd_a: [f64::NAN; MAX_NORMALS],
             sdd_min: f64::NAN,
             sdd_max: f64::NAN,
             sdd_c: f64::NAN,
@@ -285,7 +289,7 @@ pub fn measure_on_path(
     let n = meas.dim();
     let s = meas.p[n - 1];
     *s_prev = s;
-    let mut normal = [0.0; 2];
+    let mut normal = [0.0; MAX_NORMALS];
     for k in 0..n - 1 {
         normal[k] = meas.p[k] - path.x_d()[k];
     }
@@ -295,8 +299,8 @@ pub fn measure_on_path(
         sdot_n: plan.sdot(s),
         lambda: path.progress(s),
         normal,
-        xdd_c: [f64::NAN; 2],
-        xdd_a: [f64::NAN; 2],
+        xdd_c: [f64::NAN; MAX_NORMALS],
+        xdd_a: [f64::NAN; MAX_NORMALS],
         sdd_min: f64::NAN,
         sdd_max: f64::NAN,
         sdd_c: f64::NAN,
@@ -337,7 +341,7 @@ pub(crate) struct PathState {
     /// `ṡ_n²` of the plan at s.
     pub x_n: f64,
     pub lambda: f64,
-    pub normal: [f64; 2],
+    pub normal: [f64; MAX_NORMALS],
     pub phase: Phase,
 }
 
@@ -350,8 +354,8 @@ impl Realised {
             sdot_n: at.x_n.sqrt(),
             lambda: at.lambda,
             normal: at.normal,
-            xdd_c: [xdd_c[0], xdd_c[1]],
-            xdd_a: [self.xdd_a[0], self.xdd_a[1]],
+            xdd_c: [xdd_c[0], xdd_c[1], xdd_c[2]],
+            xdd_a: [self.xdd_a[0], self.xdd_a[1], self.xdd_a[2]],
             sdd_min: self.sdd_min,
             sdd_max: self.sdd_max,
             sdd_c,
@@ -371,10 +375,10 @@ impl Realised {
 /// friction), so that a normal approach does not wind it up.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn advance_integrals(
-    (integral, s_integral): (&mut [f64; 2], &mut f64),
+    (integral, s_integral): (&mut [f64; MAX_NORMALS], &mut f64),
     r: &Realised,
     #[cfg(feature = "sabotage")] wind_up: bool,
-    e: &[f64; 2],
+    e: &[f64; MAX_NORMALS],
     at: &PathState,
     (sf, sdd_c): (f64, f64),
     terminal_omega: f64,

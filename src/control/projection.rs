@@ -4,6 +4,12 @@
 //! `Ũ'`, its projection along the s̈ axis, is spanned by the `ẍ` parts of the vertices
 //! `M̃⁻¹ τ̃_v`: an interval for n = 2, a convex polygon (hull of 8 points) for n = 3. The
 //! realised `ẍ_a` is the point of `Ũ'` nearest `ẍ_c`.
+//!
+//! For n = 4 (a SCARA's tip position and tool yaw, `ẍ = [ẍ1, ẍ2, ẍ_ψ]`) the normals are
+//! realised in order of priority (docs/method.md, "n = 4"): the position's two first, as the
+//! point nearest `(ẍ1, ẍ2)_c` of the polygon that projects `Ũ` along `(ẍ_ψ, s̈)` (hull of 16
+//! points); then the yaw, `ẍ_ψ,c` clamped to the interval that `Ũ` leaves it at that position
+//! acceleration ([`yaw_interval`]); s̈ last, as for every n.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -98,6 +104,16 @@ impl Projector {
                 out[1] = p[1];
                 Some((f64::NAN, f64::NAN))
             }
+            4 => {
+                let count = self.vertices(m_tilde, lo, hi)?;
+                let h = convex_hull(&self.pts[..count], &mut self.hull);
+                let p = nearest_in_polygon(&self.hull[..h], [xdd_c[0], xdd_c[1]]);
+                out[0] = p[0];
+                out[1] = p[1];
+                let (a, b) = yaw_interval(m_tilde, lo, hi, p);
+                out[2] = xdd_c[2].clamp(a, b);
+                Some((f64::NAN, f64::NAN))
+            }
             _ => None,
         }
     }
@@ -137,6 +153,67 @@ pub fn convex_hull(points: &[[f64; 2]], out: &mut [[f64; 2]; 1 << MAX_N]) -> usi
     let m = (k - 1).min(out.len());
     out[..m].copy_from_slice(&hull[..m]);
     m
+}
+
+/// n = 4: the interval of the yaw's normal acceleration `ẍ_ψ` (column 2 of `M̃`) for which some
+/// s̈ (column 3) keeps every joint row within `[lo, hi]` at the position normals' `xy`
+/// (columns 0 and 1): the `ẍ_ψ` extent of the polygon `lo_i − M̃_i,xy·xy ≤ M̃_i2 ẍ_ψ + M̃_i3 s̈ ≤
+/// hi_i − …`, by its vertices (the crossings of two rows' bounds that all rows admit, within
+/// 10⁻⁹ of each row's width). Where rounding leaves no crossing admitted (`xy` on the edge of
+/// the position's polygon, the slice one point), the crossing that violates least.
+pub fn yaw_interval(
+    m_tilde: &DMatrix<f64>,
+    lo: &DVector<f64>,
+    hi: &DVector<f64>,
+    xy: [f64; 2],
+) -> (f64, f64) {
+    let mut l = [0.0; 4];
+    let mut h = [0.0; 4];
+    for i in 0..4 {
+        let r = m_tilde[(i, 0)] * xy[0] + m_tilde[(i, 1)] * xy[1];
+        l[i] = lo[i] - r;
+        h[i] = hi[i] - r;
+    }
+    let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut least = (f64::INFINITY, f64::NAN);
+    for i in 0..4 {
+        for j in i + 1..4 {
+            let (a1, b1, a2, b2) = (
+                m_tilde[(i, 2)],
+                m_tilde[(i, 3)],
+                m_tilde[(j, 2)],
+                m_tilde[(j, 3)],
+            );
+            let det = a1 * b2 - a2 * b1;
+            if det.abs() <= 1e-300 {
+                continue;
+            }
+            for ri in [l[i], h[i]] {
+                for rj in [l[j], h[j]] {
+                    let u = (ri * b2 - rj * b1) / det;
+                    let v = (a1 * rj - a2 * ri) / det;
+                    let mut worst: f64 = 0.0;
+                    for k in 0..4 {
+                        let t = m_tilde[(k, 2)] * u + m_tilde[(k, 3)] * v;
+                        let width = (h[k] - l[k]).abs().max(f64::MIN_POSITIVE);
+                        worst = worst.max((l[k] - t).max(t - h[k]).max(0.0) / width);
+                    }
+                    if worst <= 1e-9 {
+                        a = a.min(u);
+                        b = b.max(u);
+                    }
+                    if worst < least.0 {
+                        least = (worst, u);
+                    }
+                }
+            }
+        }
+    }
+    if a <= b {
+        (a, b)
+    } else {
+        (least.1, least.1)
+    }
 }
 
 /// The point of a convex polygon (counter-clockwise vertices) nearest `p`.
@@ -237,6 +314,50 @@ mod tests {
         let mut out = [0.0; 2];
         p.project(&m, &lo, &hi, &[0.1, -0.2], &mut out).unwrap();
         assert_eq!(out, [0.1, -0.2]);
+    }
+
+    #[test]
+    fn n4_projection_puts_the_position_first_then_the_yaw_and_stays_realisable() {
+        let m = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.3, -0.1, 0.05, 0.02, 0.08, 0.2, -0.07, 0.04, 0.02, 0.04, 0.5, -0.1, 0.01, -0.03,
+                0.06, 0.4,
+            ],
+        );
+        let lo = DVector::from_row_slice(&[-2.0, -1.0, -3.0, -1.5]);
+        let hi = DVector::from_row_slice(&[1.5, 1.2, 4.0, 2.5]);
+        let mut p = Projector::new(4);
+        let inv = m.clone().try_inverse().unwrap();
+        for c in [[40.0, -3.0, 5.0], [-25.0, 30.0, -80.0], [0.5, 0.5, 100.0], [3.0, -60.0, 0.0]] {
+            let mut out = [0.0; 3];
+            p.project(&m, &lo, &hi, &c, &mut out).unwrap();
+            // Realisable: some s̈ puts every torque within the box.
+            let (smin, smax) = crate::control::sdd_interval(&m, &lo, &hi, &out);
+            assert!(
+                smin <= smax + 1e-9 * (smin.abs() + 1.0),
+                "{c:?}: {out:?}, empty s̈ interval {smin} > {smax}"
+            );
+            // The position first: no torque in the box brings (ẍ1, ẍ2) nearer its command
+            // (checked on a grid of the box's 4-D torques).
+            let d = ((out[0] - c[0]).powi(2) + (out[1] - c[1]).powi(2)).sqrt();
+            let steps = 16;
+            let mut best = f64::INFINITY;
+            for k in 0..(steps + 1usize).pow(4) {
+                let t = DVector::from_fn(4, |r, _| {
+                    let f = (k / (steps + 1).pow(r as u32)) % (steps + 1);
+                    lo[r] + (hi[r] - lo[r]) * f as f64 / steps as f64
+                });
+                let y = &inv * t;
+                best = best.min(((y[0] - c[0]).powi(2) + (y[1] - c[1]).powi(2)).sqrt());
+            }
+            assert!(d <= best + 1e-9, "{c:?}: {out:?} at {d} vs sampled {best}");
+        }
+        // Feasible as a whole: unchanged.
+        let mut out = [0.0; 3];
+        p.project(&m, &lo, &hi, &[0.1, -0.2, 0.3], &mut out).unwrap();
+        assert_eq!(out, [0.1, -0.2, 0.3]);
     }
 
     #[test]

@@ -43,10 +43,19 @@ pub struct ModelData {
     pub tip: Vector3<f64>,
     /// Tip linear velocity `J2 θ̇`, m/s.
     pub tip_velocity: Vector3<f64>,
-    /// Tip position Jacobian `J2 = ∂tip/∂θ`, 3 × n.
+    /// Task Jacobian `J2`, 3 × n for n ≤ 3 (the tip position's, `∂tip/∂θ`) and 4 × n for
+    /// n = 4, whose fourth row is the tool yaw's `∂ψ/∂θ` (the vertical component of the tip
+    /// frame's angular velocity per joint rate: `a_j,z` for a rotary joint, 0 for a prismatic
+    /// one; ψ is the integral of ω_z where the tool's z axis stays vertical, as on a SCARA).
     pub jacobian: DMatrix<f64>,
     /// Tip bias acceleration `J̇2 θ̇`, m/s².
     pub jdot_qdot: Vector3<f64>,
+    /// The tool yaw ψ (n = 4 only, else 0): the tip frame's x axis's angle about the world's
+    /// vertical, `atan2(R₁₀, R₀₀)`, rad in (−π, π].
+    pub tip_yaw: f64,
+    /// The yaw row of `J̇2 θ̇` (n = 4 only, else 0): the tip frame's vertical angular
+    /// acceleration at `θ̈ = 0`, rad/s².
+    pub jdot_qdot_yaw: f64,
     /// Joint-space mass matrix `M(θ)`, n × n.
     pub mass: DMatrix<f64>,
     /// Bias force `b(θ, θ̇)` (Coriolis, centrifugal and gravity), N·m or N.
@@ -77,12 +86,41 @@ impl ModelData {
             tip_pose: Isometry3::identity(),
             tip: Vector3::zeros(),
             tip_velocity: Vector3::zeros(),
-            jacobian: DMatrix::zeros(3, n),
+            jacobian: DMatrix::zeros(task_rows(n), n),
             jdot_qdot: Vector3::zeros(),
+            tip_yaw: 0.0,
+            jdot_qdot_yaw: 0.0,
             mass: DMatrix::zeros(n, n),
             bias: DVector::zeros(n),
             tau: DVector::zeros(n),
         }
+    }
+
+    /// Task coordinate `r` of the tip (the task point's n coordinates: x, y, z of the tip,
+    /// then the tool yaw ψ for n = 4).
+    #[inline]
+    pub fn task(&self, r: usize) -> f64 {
+        if r < 3 {
+            self.tip[r]
+        } else {
+            self.tip_yaw
+        }
+    }
+
+    /// Row `r` of the task bias acceleration `J̇2 θ̇` (the yaw's for `r = 3`).
+    #[inline]
+    pub fn task_bias(&self, r: usize) -> f64 {
+        if r < 3 {
+            self.jdot_qdot[r]
+        } else {
+            self.jdot_qdot_yaw
+        }
+    }
+
+    /// Whether the task holds the tool yaw (n = 4: `J2` has four rows).
+    #[inline]
+    pub fn has_yaw(&self) -> bool {
+        self.jacobian.nrows() == 4
     }
 
     /// Everything a controller needs at `(θ, θ̇)`: tip, `J2`, `J̇2θ̇`, `M` and `b`.
@@ -104,5 +142,15 @@ impl ModelData {
         super::kinematics::place_masses(chain, self);
         super::rnea::bias(chain, self, qd);
         super::crba::mass_matrix(chain, self);
+    }
+}
+
+/// Rows of the task Jacobian for an n-joint chain: the tip position's three, and the tool yaw
+/// for n = 4.
+pub(crate) fn task_rows(n: usize) -> usize {
+    if n >= 4 {
+        4
+    } else {
+        3
     }
 }

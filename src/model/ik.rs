@@ -1,6 +1,8 @@
-//! Inverse kinematics of the tip: joint positions `θ` that put the first n tip coordinates at a
-//! task point (n = the chain's joints, at most [`super::MAX_DOF`] = 3), by iterations on the
-//! residual `e = x_target − x(θ)` with the task Jacobian `J2` (its n × n block).
+//! Inverse kinematics of the tip: joint positions `θ` that put the first n task coordinates at a
+//! task point (n = the chain's joints, at most [`super::MAX_DOF`] = 4: the tip's x, y, z, then
+//! the tool yaw ψ), by iterations on the residual `e = x_target − x(θ)` (its yaw row wrapped
+//! to (−π, π]) with the task Jacobian `J2` (its n × n block). The loop runs on 3 × 3 matrices
+//! for n ≤ 3 (their bits as before the fourth coordinate) and on 4 × 4 ones for n = 4.
 //!
 //! Both users share the residual, the Jacobian and the loop; each keeps its own step, so that
 //! its figures stay what they are:
@@ -10,7 +12,7 @@
 //! - [`newton`], the time-scaling baselines' (`time-scaling`, `controllable-set`): a few plain
 //!   Newton steps from the previous reference.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Const, DimMin, SMatrix, SVector};
 
 use super::{kinematics, Chain, ModelData};
 
@@ -21,24 +23,43 @@ pub struct IkMiss {
     pub miss: f64,
 }
 
-/// The residual at one `θ`.
-struct Residual {
+/// The residual at one `θ`, on D × D matrices (D = 3 for n ≤ 3, 4 for n = 4).
+struct Residual<const D: usize> {
     /// `x_target − x(θ)` on the n task rows (0 below).
-    e: Vector3<f64>,
+    e: SVector<f64, D>,
     /// `|e|`.
     norm: f64,
     /// The n × n block of `J2`, the identity outside it.
-    j: Matrix3<f64>,
+    j: SMatrix<f64, D, D>,
+}
+
+/// An angle wrapped to (−π, π].
+fn wrap(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if a > -PI && a <= PI {
+        a
+    } else {
+        a - TAU * ((a + PI) / TAU).floor()
+    }
 }
 
 /// Evaluates the tip and `J2` at `q` (n entries) into `data` and the residual from `target`.
-fn residual(chain: &Chain, data: &mut ModelData, q: &[f64], target: &[f64]) -> Residual {
+fn residual<const D: usize>(
+    chain: &Chain,
+    data: &mut ModelData,
+    q: &[f64],
+    target: &[f64],
+) -> Residual<D> {
     let n = q.len();
     kinematics::tip_and_jacobian(chain, data, q);
-    let mut e = Vector3::zeros();
-    let mut j = Matrix3::identity();
+    let mut e = SVector::<f64, D>::zeros();
+    let mut j = SMatrix::<f64, D, D>::identity();
     for r in 0..n {
-        e[r] = target[r] - data.tip[r];
+        e[r] = if r < 3 {
+            target[r] - data.tip[r]
+        } else {
+            wrap(target[r] - data.tip_yaw)
+        };
         for c in 0..n {
             j[(r, c)] = data.jacobian[(r, c)];
         }
@@ -54,18 +75,18 @@ fn residual(chain: &Chain, data: &mut ModelData, q: &[f64], target: &[f64]) -> R
 /// updated); done when `|e| < tol`; stopped by a non-finite residual or a step that cannot be
 /// taken (`step` gives `None`); else `q += step` (its n first entries). `Err` carries the
 /// smallest `|e|` seen.
-fn iterate(
+fn iterate<const D: usize>(
     chain: &Chain,
     data: &mut ModelData,
     target: &[f64],
     q: &mut [f64],
     (iterations, tol): (usize, f64),
-    mut step: impl FnMut(&Residual) -> Option<Vector3<f64>>,
+    mut step: impl FnMut(&Residual<D>) -> Option<SVector<f64, D>>,
 ) -> Result<(), f64> {
     let n = q.len();
     let mut best = f64::INFINITY;
     for _ in 0..iterations {
-        let r = residual(chain, data, q, target);
+        let r = residual::<D>(chain, data, q, target);
         if !r.norm.is_finite() {
             break;
         }
@@ -103,10 +124,27 @@ pub fn damped_least_squares_placed(
     target: &[f64],
     q: &mut [f64],
 ) -> Result<bool, IkMiss> {
+    if q.len() <= 3 {
+        dls::<3>(chain, data, target, q)
+    } else {
+        dls::<4>(chain, data, target, q)
+    }
+}
+
+/// [`damped_least_squares_placed`] on D × D matrices.
+fn dls<const D: usize>(
+    chain: &Chain,
+    data: &mut ModelData,
+    target: &[f64],
+    q: &mut [f64],
+) -> Result<bool, IkMiss>
+where
+    Const<D>: DimMin<Const<D>, Output = Const<D>>,
+{
     let n = q.len();
-    let solved = iterate(chain, data, target, q, (200, 1e-13), |r| {
-        let mut jj = Matrix3::identity();
-        let mut jt = Matrix3::zeros();
+    let solved = iterate::<D>(chain, data, target, q, (200, 1e-13), |r| {
+        let mut jj = SMatrix::<f64, D, D>::identity();
+        let mut jt = SMatrix::<f64, D, D>::zeros();
         for row in 0..n {
             for c in 0..n {
                 jt[(c, row)] = r.j[(row, c)];
@@ -122,7 +160,7 @@ pub fn damped_least_squares_placed(
         }
         let inv = jj.try_inverse()?;
         let mut d = jt * (inv * r.e);
-        for k in n..3 {
+        for k in n..D {
             d[k] = 0.0;
         }
         let norm = d.norm();
@@ -146,7 +184,24 @@ pub fn newton(
     target: &[f64],
     q: &mut [f64],
 ) -> Result<(), IkMiss> {
-    iterate(chain, data, target, q, (20, 1e-12), |r| {
+    if q.len() <= 3 {
+        newton_in::<3>(chain, data, target, q)
+    } else {
+        newton_in::<4>(chain, data, target, q)
+    }
+}
+
+/// [`newton`] on D × D matrices.
+fn newton_in<const D: usize>(
+    chain: &Chain,
+    data: &mut ModelData,
+    target: &[f64],
+    q: &mut [f64],
+) -> Result<(), IkMiss>
+where
+    Const<D>: DimMin<Const<D>, Output = Const<D>>,
+{
+    iterate::<D>(chain, data, target, q, (20, 1e-12), |r| {
         r.j.try_inverse().map(|inv| inv * r.e)
     })
     .map_err(|best| IkMiss { miss: best })

@@ -24,6 +24,15 @@ pub fn place_frames(chain: &Chain, data: &mut ModelData, q: &[f64]) {
         None => chain.tip.offset,
     };
     data.tip = data.tip_pose.translation.vector;
+    if data.has_yaw() {
+        data.tip_yaw = yaw_of(&data.tip_pose.rotation);
+    }
+}
+
+/// The angle of a frame's x axis about the world's vertical, `atan2(R₁₀, R₀₀)`, rad.
+pub fn yaw_of(r: &UnitQuaternion<f64>) -> f64 {
+    let x = r * Vector3::x();
+    x.y.atan2(x.x)
 }
 
 /// The bodies' `pose`, `axis`, `origin` of [`place_frames`].
@@ -70,6 +79,14 @@ pub fn jacobian(chain: &Chain, data: &mut ModelData) {
             data.axis[j]
         };
         data.jacobian.fixed_view_mut::<3, 1>(0, j).copy_from(&col);
+        if data.has_yaw() {
+            // The yaw row: ω_z per joint rate.
+            data.jacobian[(3, j)] = if j < last && joint.kind.is_rotary() {
+                data.axis[j].z
+            } else {
+                0.0
+            };
+        }
     }
 }
 
@@ -86,5 +103,11 @@ pub fn tip_and_jacobian(chain: &Chain, data: &mut ModelData, q: &[f64]) {
         }
         None => chain.tip.offset.translation.vector,
     };
+    if data.has_yaw() {
+        data.tip_yaw = yaw_of(&match chain.tip.body {
+            Some(b) => data.pose[b].rotation * chain.tip.offset.rotation,
+            None => chain.tip.offset.rotation,
+        });
+    }
     jacobian(chain, data);
 }

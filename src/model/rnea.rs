@@ -107,16 +107,19 @@ pub fn bias(chain: &Chain, data: &mut ModelData, qd: &[f64]) {
         }
         None => Vector3::zeros(),
     };
+    data.jdot_qdot_yaw = yaw_bias(chain, data);
     data.tip_velocity = tip_velocity(chain, data, qd);
     backward_pass(chain, data, -GRAVITY, false);
 }
 
 /// The tip bias acceleration `J̇2 θ̇` alone (the velocity-product pass of [`bias`], without
-/// its backward pass), returned; `data`'s `omega`, `alpha`, `acc` are overwritten. Needs
+/// its backward pass), returned (the yaw row, n = 4, into `data.jdot_qdot_yaw`); `data`'s
+/// `omega`, `alpha`, `acc` are overwritten. Needs
 /// [`forward_kinematics`](super::kinematics::forward_kinematics) at the same θ.
 pub fn tip_bias_acceleration(chain: &Chain, data: &mut ModelData, qd: &[f64]) -> Vector3<f64> {
     assert_eq!(qd.len(), chain.dof(), "qd has the wrong size");
     forward_pass(chain, data, qd, None, Vector3::zeros());
+    data.jdot_qdot_yaw = yaw_bias(chain, data);
     match chain.tip.body {
         Some(b) => {
             let d = data.tip - data.origin[b];
@@ -124,6 +127,15 @@ pub fn tip_bias_acceleration(chain: &Chain, data: &mut ModelData, qd: &[f64]) ->
             data.acc[b] + data.alpha[b].cross(&d) + w.cross(&w.cross(&d))
         }
         None => Vector3::zeros(),
+    }
+}
+
+/// The yaw row of `J̇2 θ̇` after the velocity-product pass: the tip body's vertical angular
+/// acceleration at `θ̈ = 0` (n = 4 only; 0 otherwise).
+fn yaw_bias(chain: &Chain, data: &ModelData) -> f64 {
+    match chain.tip.body {
+        Some(b) if data.has_yaw() => data.alpha[b].z,
+        _ => 0.0,
     }
 }
 

@@ -114,8 +114,10 @@ impl PathDynamics {
         limits: &[f64],
     ) -> Result<(), DynamicsError> {
         let n = self.n;
-        let mut task = [0.0; 3];
-        task[..n].copy_from_slice(&data.tip.as_slice()[..n]);
+        let mut task = [0.0; MAX_DOF];
+        for (r, t) in task.iter_mut().enumerate().take(n) {
+            *t = data.task(r);
+        }
         path.coords(&task[..n], s_hint, self.p.as_mut_slice())?;
         self.evaluate(path, data, qd, limits)
     }
@@ -197,7 +199,7 @@ impl PathDynamics {
                 v += data.jacobian[(r, c)] * qd[c];
             }
             self.task_v[r] = v;
-            self.task_a[r] = data.jdot_qdot[r];
+            self.task_a[r] = data.task_bias(r);
         }
         // ṗ = J1⁻¹ J2 θ̇
         self.pd.gemv(1.0, &self.j1_inv, &self.task_v, 0.0);

@@ -2,13 +2,15 @@
 //! `x = x_d`, `s0 ≤ s ≤ sf`.
 //!
 //! Task coordinates `q ∈ Rⁿ` are the first n components of the tip position in the base frame
-//! (x, y for a planar arm; x, y, z for n = 3).
+//! (x, y for a planar arm; x, y, z for n = 3), then the tool yaw ψ for n = 4 (a SCARA's task:
+//! [`Lifted`] appends the height to a planar curve and the yaw to a 3-D one).
 
 mod circle;
 pub mod curve;
 mod cylinder;
 pub(crate) mod dynamics;
 mod error;
+mod lifted;
 mod polyline;
 mod segment;
 mod tube;
@@ -18,6 +20,7 @@ pub use circle::Circle;
 pub use cylinder::Cylinder;
 pub use dynamics::{DynamicsError, PathDynamics};
 pub use error::PathError;
+pub use lifted::{tangent_profile, Appended, Lifted, Profile};
 pub use polyline::BlendedPolyline;
 pub use segment::Segment;
 pub use tube::TubeMap;
@@ -69,7 +72,7 @@ pub trait PathMap: Send + Sync + std::fmt::Debug {
     /// A point of the desired path (x = x_d) at `s`.
     fn desired_point(&self, s: f64, q: &mut [f64]) {
         let n = self.dim();
-        let mut p = [0.0; 4];
+        let mut p = [0.0; crate::model::MAX_DOF];
         p[..n - 1].copy_from_slice(self.x_d());
         p[n - 1] = s;
         self.point(&p[..n], q);
@@ -86,11 +89,11 @@ pub trait PathMap: Send + Sync + std::fmt::Debug {
     fn on_path(&self, s: f64, q: &mut [f64], j1: &mut DMatrix<f64>, bias: &mut [f64]) {
         let n = self.dim();
         self.desired_point(s, q);
-        let mut p = [0.0; 4];
+        let mut p = [0.0; crate::model::MAX_DOF];
         p[..n - 1].copy_from_slice(self.x_d());
         p[n - 1] = s;
         self.jacobian(&p[..n], j1);
-        let mut pd = [0.0; 4];
+        let mut pd = [0.0; crate::model::MAX_DOF];
         pd[n - 1] = 1.0;
         self.bias(&p[..n], &pd[..n], bias);
     }
@@ -102,7 +105,7 @@ pub trait PathMap: Send + Sync + std::fmt::Debug {
     }
 
     /// The desired path sampled at `count + 1` points, as task points padded to 3-D with
-    /// `z` for planar paths.
+    /// `z` for planar paths (the tip's position only: a yaw coordinate is left out).
     fn polyline(&self, count: usize, z: f64) -> Vec<[f64; 3]> {
         let (s0, sf) = self.s_range();
         let n = self.dim();

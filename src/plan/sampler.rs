@@ -8,7 +8,7 @@ use fnv::FnvHasher;
 
 use super::constraints::{Coefficients, MAX_DOF};
 use super::PlanError;
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{Const, DMatrix, DimMin, SMatrix, SVector};
 
 use crate::model::{ik, kinematics, rnea, Chain, ModelData};
 use crate::path::dynamics::{relative_det, SINGULAR_DET};
@@ -226,8 +226,36 @@ impl<'a> Sampler<'a> {
     ) -> Result<([f64; MAX_DOF], [f64; MAX_DOF]), PlanError> {
         let n = self.n;
         self.place(theta);
-        // J2 on the n task rows, padded to 3 × 3 with the identity.
-        let mut j2 = Matrix3::identity();
+        let (dtheta, ddtheta) = if n <= 3 {
+            self.derivatives_in::<3>(s)?
+        } else {
+            self.derivatives_in::<4>(s)?
+        };
+        let finite = dtheta[..n]
+            .iter()
+            .chain(&ddtheta[..n])
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err(PlanError::NonFinite {
+                s,
+                what: "the replay's derivatives of θ(s)".into(),
+            });
+        }
+        Ok((dtheta, ddtheta))
+    }
+
+    /// [`derivatives_at`](Self::derivatives_at)'s solves on D × D matrices (D = 3 for n ≤ 3,
+    /// their bits as before the fourth coordinate; 4 for n = 4), the frames at θ in place.
+    fn derivatives_in<const D: usize>(
+        &mut self,
+        s: f64,
+    ) -> Result<([f64; MAX_DOF], [f64; MAX_DOF]), PlanError>
+    where
+        Const<D>: DimMin<Const<D>, Output = Const<D>>,
+    {
+        let n = self.n;
+        // J2 on the n task rows, padded to D × D with the identity.
+        let mut j2 = SMatrix::<f64, D, D>::identity();
         for r in 0..n {
             for c in 0..n {
                 j2[(r, c)] = self.data.jacobian[(r, c)];
@@ -256,7 +284,7 @@ impl<'a> Sampler<'a> {
         if relative_det(&self.j1).abs() < SINGULAR_DET {
             return Err(PlanError::PathSingular { s });
         }
-        let mut rhs = Vector3::zeros();
+        let mut rhs = SVector::<f64, D>::zeros();
         for r in 0..n {
             rhs[r] = self.j1[(r, n - 1)];
         }
@@ -264,23 +292,13 @@ impl<'a> Sampler<'a> {
         let mut dtheta = [0.0; MAX_DOF];
         dtheta[..n].copy_from_slice(&d1.as_slice()[..n]);
         let jdot = rnea::tip_bias_acceleration(self.chain, &mut self.data, &dtheta[..n]);
-        let mut rhs = Vector3::zeros();
+        let mut rhs = SVector::<f64, D>::zeros();
         for r in 0..n {
-            rhs[r] = self.j1dot[r] - jdot[r];
+            rhs[r] = self.j1dot[r] - if r < 3 { jdot[r] } else { self.data.jdot_qdot_yaw };
         }
         let d2 = lu.solve(&rhs).ok_or(PlanError::Singularity { s, det })?;
         let mut ddtheta = [0.0; MAX_DOF];
         ddtheta[..n].copy_from_slice(&d2.as_slice()[..n]);
-        let finite = dtheta[..n]
-            .iter()
-            .chain(&ddtheta[..n])
-            .all(|v| v.is_finite());
-        if !finite {
-            return Err(PlanError::NonFinite {
-                s,
-                what: "the replay's derivatives of θ(s)".into(),
-            });
-        }
         Ok((dtheta, ddtheta))
     }
 

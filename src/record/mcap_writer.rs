@@ -688,7 +688,7 @@ impl Recorder for McapRecorder {
             );
         }
         let i = r.internals;
-        let m = n.saturating_sub(1).min(2);
+        let m = n.saturating_sub(1).min(crate::control::MAX_NORMALS);
         self.sink.write(
             run.path,
             seq,

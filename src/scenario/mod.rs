@@ -34,7 +34,7 @@ pub use keys::keys;
 pub(crate) use controllers::MAX_CONTROLLER_NAME_BYTES;
 pub(crate) use montecarlo::MAX_MONTECARLO_RUNS;
 pub use montecarlo::{MonteCarloSpec, Range};
-pub use path::PathSpec;
+pub use path::{PathSpec, YawSpec};
 pub(crate) use path::{MAX_CURVE_POINTS, MAX_LAPS, MAX_POINTS_FILE, MIN_SEGMENT_M};
 pub(crate) use scenario::MAX_NAME_BYTES;
 pub use scenario::{Scenario, UrdfInput};

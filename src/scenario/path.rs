@@ -19,8 +19,21 @@ use super::check::Check;
 use super::raw::RawPath;
 use super::ScenarioError;
 use crate::path::curve::{ArcLength, CubicSpline, CurveError, Ellipse};
+use crate::path::{tangent_profile, Appended, Lifted, Profile};
 use crate::path::{BlendedPolyline, CubicSpline3, SpaceCurve, TubeMap3};
 use crate::path::{Circle, Cylinder, PathMap, Segment, TubeMap};
+
+/// `path.yaw`: the tool's yaw along the path (the fourth task coordinate of a SCARA).
+#[derive(Debug, Clone, PartialEq)]
+pub enum YawSpec {
+    /// A constant world yaw, rad.
+    Constant(f64),
+    /// The tool's x axis along the path's horizontal tangent, plus `offset` (rad).
+    Tangent { offset: f64 },
+    /// Given per point (the 4th entry of a spline's or polyline's points), rad, interpolated
+    /// through the points' s by a cubic spline.
+    Points(Vec<f64>),
+}
 
 /// The path of a scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -92,6 +105,16 @@ pub enum PathSpec {
         /// `path.laps` (closed paths).
         laps: f64,
     },
+    /// A curve with the tool's height (`path.z`, a planar curve) and/or its yaw (`path.yaw`)
+    /// appended as task coordinates ([`Lifted`]): n = 3 or 4 on a SCARA.
+    Task {
+        /// The curve of the tip's position.
+        curve: Box<PathSpec>,
+        /// `path.z`, m.
+        z: Option<f64>,
+        /// `path.yaw`.
+        yaw: Option<YawSpec>,
+    },
     /// An ellipse, in tube coordinates (method §8).
     Ellipse {
         /// `path.center`, m.
@@ -113,6 +136,43 @@ impl PathSpec {
     /// The path-coordinate map.
     pub fn build(&self) -> Arc<dyn PathMap> {
         match *self {
+            PathSpec::Task {
+                ref curve,
+                z,
+                ref yaw,
+            } => {
+                let mut map = curve.build();
+                if let Some(z) = z {
+                    map = Arc::new(Lifted::new(
+                        map,
+                        Appended::Height,
+                        Profile::constant(z),
+                        &format!("z = {z} m"),
+                    ));
+                }
+                match yaw {
+                    None => map,
+                    Some(YawSpec::Constant(v)) => Arc::new(Lifted::new(
+                        map,
+                        Appended::Yaw,
+                        Profile::constant(*v),
+                        &format!("yaw {v} rad"),
+                    )),
+                    Some(YawSpec::Tangent { offset }) => {
+                        let prof = tangent_profile(map.as_ref(), *offset);
+                        Arc::new(Lifted::new(
+                            map,
+                            Appended::Yaw,
+                            prof,
+                            &format!("yaw along the tangent + {offset} rad"),
+                        ))
+                    }
+                    Some(YawSpec::Points(values)) => {
+                        let prof = point_profile(map.as_ref(), &curve.points(), values, curve.closed());
+                        Arc::new(Lifted::new(map, Appended::Yaw, prof, "yaw per point"))
+                    }
+                }
+            }
             PathSpec::Circle {
                 center,
                 radius,
@@ -189,9 +249,85 @@ impl PathSpec {
     pub fn dim(&self) -> usize {
         match self {
             PathSpec::Cylinder { .. } | PathSpec::Spline3 { .. } => 3,
+            PathSpec::Task { curve, z, yaw } => {
+                curve.dim() + usize::from(z.is_some()) + usize::from(yaw.is_some())
+            }
             _ => 2,
         }
     }
+
+    /// `path.z`, where given.
+    pub fn height(&self) -> Option<f64> {
+        match self {
+            PathSpec::Task { z, .. } => *z,
+            _ => None,
+        }
+    }
+
+    /// `path.yaw`, where given.
+    pub fn yaw(&self) -> Option<&YawSpec> {
+        match self {
+            PathSpec::Task { yaw, .. } => yaw.as_ref(),
+            _ => None,
+        }
+    }
+
+    /// The points of a spline or polyline (planar ones at z = 0); empty for other types.
+    fn points(&self) -> Vec<[f64; 3]> {
+        match self {
+            PathSpec::Spline { points, .. } | PathSpec::Polyline { points, .. } => {
+                points.iter().map(|p| [p[0], p[1], 0.0]).collect()
+            }
+            PathSpec::Spline3 { points, .. } => points.clone(),
+            PathSpec::Task { curve, .. } => curve.points(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// Whether the curve is closed.
+    fn closed(&self) -> bool {
+        match self {
+            PathSpec::Spline { closed, .. }
+            | PathSpec::Spline3 { closed, .. }
+            | PathSpec::Polyline { closed, .. } => *closed,
+            PathSpec::Task { curve, .. } => curve.closed(),
+            _ => true,
+        }
+    }
+}
+
+/// The per-point yaw through the points' s on `map` (each point's foot on the path, found
+/// from the last one's; an open curve's last point at its end, a closed curve's first point
+/// again at its end), a natural cubic spline. Points whose foot does not advance are skipped.
+fn point_profile(map: &dyn PathMap, points: &[[f64; 3]], values: &[f64], closed: bool) -> Profile {
+    let n = map.dim();
+    let (s0, sf) = map.s_range();
+    let mut s = vec![s0];
+    let mut y = vec![values[0]];
+    let mut p = [0.0; crate::model::MAX_DOF];
+    let count = points.len().min(values.len());
+    for k in 1..count {
+        let hint = s[s.len() - 1];
+        let sk = if k + 1 == count && !closed {
+            sf
+        } else if map.coords(&points[k][..n], hint, &mut p[..n]).is_ok() {
+            p[n - 1]
+        } else {
+            continue;
+        };
+        if sk > hint && sk <= sf {
+            s.push(sk);
+            y.push(values[k]);
+        }
+    }
+    if closed && s[s.len() - 1] < sf {
+        s.push(sf);
+        y.push(values[0]);
+    }
+    if s.len() < 2 {
+        return Profile::constant(values[0]);
+    }
+    Profile::spline(s, y, None)
 }
 
 /// The shortest segment path, m (twice the end tolerance of a run).
@@ -255,7 +391,7 @@ impl PathType {
 /// Reads `[path]` (a points file resolves against `base`): a path of any type at least
 /// [`MIN_SEGMENT_M`] long (a shorter one "completes" at once, within the end tolerance).
 pub(super) fn read(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, ScenarioError> {
-    let spec = read_spec(c, p, base)?;
+    let spec = task_keys(c, p, read_spec(c, p, base)?)?;
     // A spline through points is at least as long as its chords: only a short one is built
     // again to measure it (a polyline's blends cut corners: it is measured).
     let chords = |pts: &mut dyn Iterator<Item = [f64; 3]>| {
@@ -289,7 +425,7 @@ pub(super) fn read(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, Scen
                 | PathSpec::Spline { laps, .. }
                 | PathSpec::Spline3 { laps, .. }
                 | PathSpec::Polyline { laps, .. } => laps,
-                PathSpec::Segment { .. } => 1.0,
+                PathSpec::Segment { .. } | PathSpec::Task { .. } => 1.0,
             };
             let field = match spec {
                 _ if laps < 1.0 => "path.laps",
@@ -354,17 +490,18 @@ fn read_spec(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, ScenarioEr
             PathSpec::Segment { start, end }
         }
         PathType::Spline => {
-            let curve = points_spec(c, p, base)?;
+            let mut curve = points_spec(c, p, base)?;
             let (field, closed, laps) = (curve.field, curve.closed, curve.laps);
             if curve.dim == 3 {
                 let spline = CubicSpline3::new(&curve.points, closed)
                     .map_err(|e| c.err(field, e.to_string()))?;
                 SpaceCurve::new(spline).map_err(|e| c.err(field, e.to_string()))?;
-                PathSpec::Spline3 {
-                    points: curve.points,
+                let spec = PathSpec::Spline3 {
+                    points: curve.points.clone(),
                     closed,
                     laps,
-                }
+                };
+                curve.with_yaw(spec, None)
             } else {
                 let points = curve.planar();
                 CubicSpline::new(&points, closed).map_err(|e| c.err(field, e.to_string()))?;
@@ -376,8 +513,23 @@ fn read_spec(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, ScenarioEr
             }
         }
         PathType::Polyline => {
-            let curve = points_spec(c, p, base)?;
+            let mut curve = points_spec(c, p, base)?;
             let (field, closed, laps) = (curve.field, curve.closed, curve.laps);
+            // Points [x, y, z, ψ]: a planar polyline at the height z (the same in every point).
+            let height = match (&curve.yaw, curve.points.first()) {
+                (Some(_), Some(first)) => {
+                    let z = first[2];
+                    if let Some((k, _)) = curve.points.iter().enumerate().find(|(_, p)| p[2] != z) {
+                        return Err(c.err(
+                            field,
+                            format!("point {k} has z = {} but point 0 has {z}: a polyline is planar (one height)", curve.points[k][2]),
+                        ));
+                    }
+                    curve.dim = 2;
+                    Some(z)
+                }
+                _ => None,
+            };
             if curve.dim == 3 {
                 return Err(c.err(
                     field,
@@ -394,12 +546,13 @@ fn read_spec(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, ScenarioEr
                 };
                 c.err(field, e.to_string())
             })?;
-            PathSpec::Polyline {
+            let spec = PathSpec::Polyline {
                 points,
                 blend_radius,
                 closed,
                 laps,
-            }
+            };
+            curve.with_yaw(spec, height)
         }
         PathType::Ellipse => {
             let (center, start_angle, ccw, laps) = round_path(c, p)?;
@@ -441,6 +594,100 @@ fn read_spec(c: &Check, p: &RawPath, base: &Path) -> Result<PathSpec, ScenarioEr
             }
         }
     })
+}
+
+/// `path.z`, `path.yaw` and `path.yaw_offset` (and a per-point yaw read with the points): the
+/// height of a planar curve and the tool's yaw, appended as task coordinates
+/// ([`PathSpec::Task`]). What the arm must have for them (a vertical prismatic joint with the
+/// height in its stroke, a last joint about the vertical) is checked with the arm, in
+/// `bench::prepare`.
+fn task_keys(c: &Check, p: &RawPath, spec: PathSpec) -> Result<PathSpec, ScenarioError> {
+    let (curve, mut z, mut yaw) = match spec {
+        PathSpec::Task { curve, z, yaw } => (curve, z, yaw),
+        other => (Box::new(other), None, None),
+    };
+    let per_point = matches!(yaw, Some(YawSpec::Points(_)));
+    if let Some(v) = p.z {
+        let field = "path.z";
+        match *curve {
+            PathSpec::Cylinder { .. } => {
+                return Err(c.err(field, "a cylinder has its height in path.height"))
+            }
+            PathSpec::Spline3 { .. } => {
+                return Err(c.err(
+                    field,
+                    "a 3-D spline carries z in its points: path.z is for a planar curve",
+                ))
+            }
+            _ if z.is_some() => {
+                return Err(c.err(field, "the points give the height already (their z)"))
+            }
+            _ => z = Some(c.finite(field, v)?),
+        }
+    }
+    let tangent = matches!(&p.yaw, Some(toml::Value::String(t)) if t == "tangent");
+    if let Some(v) = &p.yaw {
+        let field = "path.yaw";
+        if per_point {
+            return Err(c.err(
+                field,
+                "the points carry the yaw already (their 4th entry, [x, y, z, ψ])",
+            ));
+        }
+        yaw = Some(match v {
+            toml::Value::Float(_) | toml::Value::Integer(_) => {
+                let x = v.as_float().unwrap_or_else(|| v.as_integer().unwrap_or(0) as f64);
+                YawSpec::Constant(c.finite(field, x)?)
+            }
+            toml::Value::String(t) if t == "tangent" => YawSpec::Tangent {
+                offset: c.finite("path.yaw_offset", p.yaw_offset.unwrap_or(0.0))?,
+            },
+            toml::Value::Array(_) => {
+                let takes = matches!(*curve, PathSpec::Spline { .. } | PathSpec::Spline3 { .. } | PathSpec::Polyline { .. });
+                return Err(c.err(
+                    field,
+                    if takes {
+                        format!("{v} is not a yaw: a per-point yaw is the 4th entry of each point, [x, y, z, ψ]")
+                    } else {
+                        format!(
+                            "{v}: a {} path takes no per-point yaw (only a spline's or polyline's points carry one, as [x, y, z, ψ]); give a number (rad) or \"tangent\"",
+                            p.kind
+                        )
+                    },
+                ));
+            }
+            other => {
+                return Err(c.err(
+                    field,
+                    format!("{other} must be a number (rad) or \"tangent\""),
+                ))
+            }
+        });
+    }
+    if p.yaw_offset.is_some() && !tangent {
+        return Err(c.err(
+            "path.yaw_offset",
+            "is an offset of yaw = \"tangent\" (give path.yaw = \"tangent\")",
+        ));
+    }
+    if per_point {
+        let laps = match *curve {
+            PathSpec::Spline { laps, .. }
+            | PathSpec::Spline3 { laps, .. }
+            | PathSpec::Polyline { laps, .. } => laps,
+            _ => 1.0,
+        };
+        if laps != 1.0 {
+            return Err(c.err(
+                "path.laps",
+                format!("{laps}: a per-point yaw is given for one lap"),
+            ));
+        }
+    }
+    if z.is_none() && yaw.is_none() {
+        return Ok(*curve);
+    }
+    Ok(PathSpec::Task { curve, z, yaw })
 }
 
 /// `path.laps`: > 0 and at most [`MAX_LAPS`].
@@ -504,9 +751,23 @@ struct CurvePoints {
     dim: usize,
     closed: bool,
     laps: f64,
+    /// The per-point yaw (points given as `[x, y, z, ψ]`), rad.
+    yaw: Option<Vec<f64>>,
 }
 
 impl CurvePoints {
+    /// The curve with its per-point yaw, where the points carry one.
+    fn with_yaw(&mut self, curve: PathSpec, z: Option<f64>) -> PathSpec {
+        match self.yaw.take() {
+            Some(v) => PathSpec::Task {
+                curve: Box::new(curve),
+                z,
+                yaw: Some(YawSpec::Points(v)),
+            },
+            None => curve,
+        }
+    }
+
     /// The points as `[x, y]` (of a planar curve).
     fn planar(&self) -> Vec<[f64; 2]> {
         self.points.iter().map(|p| [p[0], p[1]]).collect()
@@ -562,13 +823,13 @@ fn points_spec(c: &Check, p: &RawPath, base: &Path) -> Result<CurvePoints, Scena
                 }
                 let row: Result<Vec<f64>, _> = record.iter().map(str::parse::<f64>).collect();
                 match row {
-                    Ok(r) if r.len() == 2 || r.len() == 3 => pts.push(r),
+                    Ok(r) if (2..=4).contains(&r.len()) => pts.push(r),
                     _ => {
                         let shown: Vec<&str> = record.iter().collect();
                         return Err(c.err(
                             "path.points_file",
                             format!(
-                                "{} line {line}: '{}' is not x,y or x,y,z",
+                                "{} line {line}: '{}' is not x,y or x,y,z (or x,y,z,yaw)",
                                 csv.display(),
                                 shown_line(&shown.join(","))
                             ),
@@ -589,27 +850,37 @@ fn points_spec(c: &Check, p: &RawPath, base: &Path) -> Result<CurvePoints, Scena
         ));
     }
     // Every point [x, y] (a planar curve, n = 2) or every point [x, y, z] (n = 3).
+    // Or every point [x, y, z, ψ]: the tool's yaw per point (rad).
     let dim = raw.first().map_or(2, |v| v.len());
     let mut points = Vec::with_capacity(raw.len());
+    let mut yaw = Vec::new();
     for (k, v) in raw.iter().enumerate() {
         match v.as_slice() {
             [x, y] if dim == 2 => points.push([*x, *y, 0.0]),
             [x, y, z] if dim == 3 => points.push([*x, *y, *z]),
+            [x, y, z, psi] if dim == 4 => {
+                if !psi.is_finite() {
+                    return Err(c.err(field, format!("point {k} {v:?}: the yaw {psi} is not finite")));
+                }
+                points.push([*x, *y, *z]);
+                yaw.push(*psi);
+            }
             _ => {
                 return Err(c.err(
                     field,
                     format!(
                         "point {k} {v:?} is not {}",
-                        if dim == 3 {
-                            "[x, y, z] like point 0"
-                        } else {
-                            "[x, y] like point 0 (or give every point as [x, y, z])"
+                        match dim {
+                            3 => "[x, y, z] like point 0",
+                            4 => "[x, y, z, ψ] like point 0",
+                            _ => "[x, y] like point 0 (or give every point as [x, y, z])",
                         }
                     ),
                 ))
             }
         }
     }
+    let (dim, yaw) = if dim == 4 { (3, Some(yaw)) } else { (dim, None) };
     let laps = match p.laps {
         Some(_) if !closed => {
             return Err(c.err("path.laps", "only a closed curve has laps"));
@@ -623,5 +894,6 @@ fn points_spec(c: &Check, p: &RawPath, base: &Path) -> Result<CurvePoints, Scena
         dim,
         closed,
         laps,
+        yaw,
     })
 }

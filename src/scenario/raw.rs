@@ -61,6 +61,12 @@ pub struct RawPath {
     /// Ellipse semi-axes `[a, b]` (m) and rotation (rad).
     pub semi_axes: Option<Vec<f64>>,
     pub rotation: Option<f64>,
+    /// The height of a planar curve on an arm with a vertical prismatic joint, m.
+    pub z: Option<f64>,
+    /// The tool yaw: a number (rad), `"tangent"` or, per point, a 4th entry of the points.
+    pub yaw: Option<toml::Value>,
+    /// Added to the tangent yaw, rad.
+    pub yaw_offset: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
