@@ -46,6 +46,17 @@ pub(crate) fn print(result: &ScenarioResult, path: &str) {
         "rms normal error (mm)",
         runs.iter().map(|m| mm(m.rms_normal_error_m)).collect(),
     );
+    if runs.iter().any(|m| m.max_yaw_error_rad.is_some()) {
+        let mrad = |v: Option<f64>| v.map_or("-".into(), |v| format!("{:.4}", v * 1e3));
+        row(
+            "max yaw error (mrad)",
+            runs.iter().map(|m| mrad(m.max_yaw_error_rad)).collect(),
+        );
+        row(
+            "rms yaw error (mrad)",
+            runs.iter().map(|m| mrad(m.rms_yaw_error_rad)).collect(),
+        );
+    }
     row(
         "settled at (s)",
         runs.iter()

@@ -34,19 +34,44 @@ pub struct AraiTachiGains {
     /// The terminal phase starts where the plan has this much time left, s (default 0: at
     /// the end of the plan), or earlier if the arm stalls in the second half of the path.
     pub terminal_time: f64,
+    /// The PID on the tool yaw's error (n = 4, its own coordinate in rad), `ẍ_ψ,c = −K_v,ψ ė
+    /// − K_p,ψ e − K_i,ψ ∫e`: a triple pole at −ω_ψ (`yaw_omega`, by default
+    /// [`YAW_OMEGA_FACTOR`] × ω). Unused for n ≤ 3.
+    pub yaw_kp: f64,
+    pub yaw_kv: f64,
+    pub yaw_ki: f64,
 }
+
+/// The tool yaw's default bandwidth over the position's: a SCARA's wrist carries a small
+/// inertia, so the friction it does not know (and the arm's, coupled through the off-axis
+/// tool) moves the yaw far more per N·m than the arm moves the tip: at ω = 60 rad/s the yaw
+/// of `scenarios/scara4_contour.toml` strays 12.3 mrad at the position's bandwidth, 1.97 at
+/// twice it, 0.73 at three times (0.37 at four).
+pub const YAW_OMEGA_FACTOR: f64 = 3.0;
 
 impl AraiTachiGains {
     /// PID gains with a triple pole at −ω: `K_v = 3ω`, `K_p = 3ω²`, `K_i = ω³`.
     pub fn from_omega(omega: f64, ks: f64) -> Self {
-        AraiTachiGains {
+        let mut g = AraiTachiGains {
             kp: 3.0 * omega * omega,
             kv: 3.0 * omega,
             ki: omega * omega * omega,
             ks,
             terminal_omega: omega,
             terminal_time: 0.0,
-        }
+            yaw_kp: 0.0,
+            yaw_kv: 0.0,
+            yaw_ki: 0.0,
+        };
+        g.set_yaw_omega(YAW_OMEGA_FACTOR * omega);
+        g
+    }
+
+    /// Places the tool yaw's PID at a triple pole −ω_ψ (rad/s).
+    pub fn set_yaw_omega(&mut self, w: f64) {
+        self.yaw_kp = 3.0 * w * w;
+        self.yaw_kv = 3.0 * w;
+        self.yaw_ki = w * w * w;
     }
 
     /// Method §4.1, the normal direction first: the PID `ẍ_c = −K_v ẋ − K_p e − K_i ∫e` on
@@ -63,7 +88,12 @@ impl AraiTachiGains {
         let mut xdd_c = [0.0; MAX_N];
         for k in 0..n - 1 {
             e[k] = d.p[k] - x_d[k];
-            xdd_c[k] = -self.kv * d.pd[k] - self.kp * e[k] - self.ki * integral[k];
+            xdd_c[k] = if k == 2 {
+                // The tool yaw's error (n = 4), with its own gains.
+                -self.yaw_kv * d.pd[k] - self.yaw_kp * e[k] - self.yaw_ki * integral[k]
+            } else {
+                -self.kv * d.pd[k] - self.kp * e[k] - self.ki * integral[k]
+            };
         }
         (e, xdd_c)
     }

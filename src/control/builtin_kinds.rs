@@ -38,6 +38,7 @@ impl ControllerKind for ControllableSetKind {
         let base = w.base(kind)?;
         Written::unused("ki", w.ki, kind)?;
         Written::unused("ks", w.ks, kind)?;
+        Written::unused("yaw_omega", w.yaw_omega, kind)?;
         let mut g = TimeScalingGains::from_omega(base, 0.0);
         set(&mut g.kp, w.kp);
         set(&mut g.kv, w.kv);
@@ -64,6 +65,7 @@ struct Written {
     ki: Option<f64>,
     ks: Option<f64>,
     t_omega: Option<f64>,
+    yaw_omega: Option<f64>,
     t_time: Option<f64>,
 }
 
@@ -75,7 +77,7 @@ pub const MAX_OMEGA: f64 = 1e4;
 /// [`MAX_OMEGA`] (K_p ≤ 3ω², K_v ≤ 3ω, K_i ≤ ω³), K_s ≤ 10⁶, `terminal_time` ≤ 10⁴ s.
 fn gain_limit(key: &str) -> f64 {
     match key {
-        "omega" | "terminal_omega" => MAX_OMEGA,
+        "omega" | "terminal_omega" | "yaw_omega" => MAX_OMEGA,
         "kp" => 3.0 * MAX_OMEGA * MAX_OMEGA,
         "kv" => 3.0 * MAX_OMEGA,
         "ki" => MAX_OMEGA * MAX_OMEGA * MAX_OMEGA,
@@ -109,6 +111,7 @@ impl Written {
             ks: gain(t, "ks")?,
             t_omega: gain(t, "terminal_omega")?,
             t_time: gain(t, "terminal_time")?,
+            yaw_omega: gain(t, "yaw_omega")?,
         };
         t.finish()?;
         Ok(w)
@@ -131,6 +134,18 @@ impl Written {
                 "omega",
                 format!("a {kind} controller needs omega (or kp and kv)"),
             )),
+        }
+    }
+    /// The tool yaw's PID (n = 4): at `yaw_omega` where given; else at
+    /// [`YAW_OMEGA_FACTOR`](crate::control::YAW_OMEGA_FACTOR) × ω, or, with
+    /// explicit kp/kv/ki instead of ω, the position's gains.
+    fn yaw(&self, g: &mut AraiTachiGains) {
+        match self.yaw_omega {
+            Some(w) => g.set_yaw_omega(w),
+            None if self.omega.is_none() => {
+                (g.yaw_kp, g.yaw_kv, g.yaw_ki) = (g.kp, g.kv, g.ki);
+            }
+            None => {}
         }
     }
     /// Without ω the terminal regulator takes the bandwidth √kp.
@@ -167,6 +182,7 @@ impl ControllerKind for AraiTachiKind {
         // The integral is off unless given when ω is not.
         g.ki = w.ki.unwrap_or(if w.omega.is_some() { g.ki } else { 0.0 });
         w.terminal(g.kp, &mut g.terminal_omega, &mut g.terminal_time);
+        w.yaw(&mut g);
         Ok(g)
     }
     fn build(
@@ -195,6 +211,7 @@ impl ControllerKind for ComputedTorqueKind {
         Written::unused("ks", w.ks, kind)?;
         Written::unused("terminal_omega", w.t_omega, kind)?;
         Written::unused("terminal_time", w.t_time, kind)?;
+        Written::unused("yaw_omega", w.yaw_omega, kind)?;
         let mut g = ComputedTorqueGains::from_omega(base);
         set(&mut g.kp, w.kp);
         set(&mut g.kv, w.kv);
@@ -223,6 +240,7 @@ impl ControllerKind for TimeScalingKind {
         let w = Written::read(t)?;
         let base = w.base(kind)?;
         Written::unused("ki", w.ki, kind)?;
+        Written::unused("yaw_omega", w.yaw_omega, kind)?;
         let mut g = TimeScalingGains::from_omega(base, w.ks.unwrap_or(20.0));
         set(&mut g.kp, w.kp);
         set(&mut g.kv, w.kv);
@@ -340,6 +358,7 @@ impl ControllerKind for AraiTachiRobustKind {
         g.ki = w.ki.unwrap_or(if w.omega.is_some() { g.ki } else { 0.0 });
         let kp = g.kp;
         w.terminal(kp, &mut g.terminal_omega, &mut g.terminal_time);
+        w.yaw(g);
         o.feasibility = feasibility.unwrap_or(o.feasibility);
         set(&mut o.reserve_accel, reserve);
         // Without its own key the smaller reserve follows a full one set below it.

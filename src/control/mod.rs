@@ -20,7 +20,7 @@ mod registry;
 pub mod testing;
 mod time_scaling;
 
-pub use arai_tachi::{AraiTachi, AraiTachiGains};
+pub use arai_tachi::{AraiTachi, AraiTachiGains, YAW_OMEGA_FACTOR};
 pub use arai_tachi_robust::{AraiTachiRobust, RobustOptions};
 pub use builtin_kinds::ControllableSetConfig;
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains};

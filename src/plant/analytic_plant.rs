@@ -20,6 +20,7 @@ pub struct AnalyticPlant {
     applied: Vec<f64>,
     acc: DVector<f64>,
     tip: [f64; 3],
+    yaw: f64,
 }
 
 impl AnalyticPlant {
@@ -41,12 +42,14 @@ impl AnalyticPlant {
             applied: vec![0.0; n],
             acc: DVector::zeros(n),
             tip: [0.0; 3],
+            yaw: 0.0,
         }
     }
 
     fn update_tip(&mut self) {
         kinematics::forward_kinematics(&self.chain, &mut self.data, &self.q);
         self.tip = [self.data.tip.x, self.data.tip.y, self.data.tip.z];
+        self.yaw = kinematics::yaw_of(&self.data.tip_pose.rotation);
     }
 
     /// θ̈ = M⁻¹ (τ − b).
@@ -146,6 +149,9 @@ impl Plant for AnalyticPlant {
     }
     fn tip_position(&self) -> [f64; 3] {
         self.tip
+    }
+    fn tip_yaw(&self) -> f64 {
+        self.yaw
     }
     fn link_poses(&self, out: &mut Vec<([f64; 3], [f64; 4])>) {
         out.clear();

@@ -239,6 +239,9 @@ impl<P: Plant> Plant for DrivenPlant<P> {
     fn tip_position(&self) -> [f64; 3] {
         self.inner.tip_position()
     }
+    fn tip_yaw(&self) -> f64 {
+        self.inner.tip_yaw()
+    }
     fn link_poses(&self, out: &mut Vec<([f64; 3], [f64; 4])>) {
         self.inner.link_poses(out)
     }

@@ -72,6 +72,11 @@ pub trait Plant {
     fn applied_torque(&self) -> &[f64];
     /// Tip frame position in the world, m, from the engine's own link pose.
     fn tip_position(&self) -> [f64; 3];
+    /// The tool's yaw in the world (the tip frame's x axis about the vertical,
+    /// `atan2(R₁₀, R₀₀)`), rad; NaN where the plant does not report it.
+    fn tip_yaw(&self) -> f64 {
+        f64::NAN
+    }
     /// World poses of the links as `(position, quaternion [x, y, z, w])`, in URDF link order.
     fn link_poses(&self, out: &mut Vec<([f64; 3], [f64; 4])>);
     /// Why the plant tripped, if it did (a joint at its hard stop, an overspeed; see

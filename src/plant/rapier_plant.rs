@@ -884,6 +884,17 @@ impl Plant for RapierPlant {
             })
             .unwrap_or([f64::NAN; 3])
     }
+    fn tip_yaw(&self) -> f64 {
+        self.world
+            .bodies
+            .get(self.tip)
+            .map(|rb| {
+                let r = rb.position().rotation * self.tip_offset.rotation;
+                let x = r * crate::plant::rapier_plant::v3([1.0, 0.0, 0.0]);
+                (x.y as f64).atan2(x.x as f64)
+            })
+            .unwrap_or(f64::NAN)
+    }
     fn fault(&self) -> Option<&str> {
         self.fault.as_deref()
     }

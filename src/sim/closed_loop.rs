@@ -145,7 +145,7 @@ pub fn simulate(input: SimInput<'_>, recorder: &mut dyn Recorder) -> Metrics {
         }
         k += 1;
     }
-    run.finish(k, config, &mut m);
+    run.finish(k, config, geometry, &mut m);
     recorder.end_run(&m);
     m
 }
@@ -235,6 +235,12 @@ struct Run {
     ring: Vec<f64>,
     /// The state went non-finite: the run's figures are undefined (issue 39 item 1).
     nonfinite: bool,
+    /// The tool's yaw error this period (rad; NaN without a yaw), its largest, Σ of its
+    /// squares, and that sum where the rest at the end began (rewound to as `sum_sq` is).
+    yaw_err: f64,
+    yaw_max: f64,
+    yaw_sum_sq: f64,
+    yaw_sum_sq_settled: f64,
 }
 
 impl Run {
@@ -271,6 +277,10 @@ impl Run {
             tail_periods,
             ring: vec![f64::NAN; ring_len],
             nonfinite: false,
+            yaw_err: f64::NAN,
+            yaw_max: 0.0,
+            yaw_sum_sq: 0.0,
+            yaw_sum_sq_settled: 0.0,
         }
     }
 
@@ -353,6 +363,10 @@ impl Run {
         let progress = geometry.progress(tip, &mut self.segment);
         let err = geometry.distance_near(tip, self.segment);
         self.err = err;
+        if geometry.has_yaw() {
+            self.yaw_err = geometry.yaw_error(plant.tip_yaw(), progress, self.segment);
+            self.yaw_max = self.yaw_max.max(self.yaw_err);
+        }
         if k == 0 {
             self.err0 = err;
         }
@@ -386,6 +400,9 @@ impl Run {
         let at_end = self.length - progress <= config.end_tolerance_m
             && m.end_error_m <= config.end_tolerance_m;
         if at_rest && at_end {
+            if self.settled.is_none() {
+                self.yaw_sum_sq_settled = self.yaw_sum_sq;
+            }
             let since = *self.settled.get_or_insert((
                 t,
                 k,
@@ -410,6 +427,7 @@ impl Run {
                     self.saturated_periods,
                     self.projected_periods,
                 ) = since;
+                self.yaw_sum_sq = self.yaw_sum_sq_settled;
                 return Some(last);
             }
         } else {
@@ -470,6 +488,9 @@ impl Run {
         self.saturated_periods += any as usize;
         self.projected_periods += self.internals.projected as usize;
         self.sum_sq += self.err * self.err;
+        if !self.yaw_err.is_nan() {
+            self.yaw_sum_sq += self.yaw_err * self.yaw_err;
+        }
         if recorder.wants_steps() {
             plant.link_poses(&mut self.poses);
         }
@@ -492,7 +513,19 @@ impl Run {
     }
 
     /// The run's totals after its last period `k`: settling, the tail, the means.
-    fn finish(&self, k: usize, config: &SimConfig, m: &mut Metrics) {
+    fn finish(&self, k: usize, config: &SimConfig, geometry: &PathGeometry, m: &mut Metrics) {
+        if geometry.has_yaw() {
+            m.max_yaw_error_rad = Some(if self.nonfinite {
+                f64::NAN
+            } else {
+                self.yaw_max
+            });
+            m.rms_yaw_error_rad = Some(if self.nonfinite || k == 0 {
+                f64::NAN
+            } else {
+                (self.yaw_sum_sq / k as f64).sqrt()
+            });
+        }
         let err = self.err;
         m.periods = k;
         m.final_normal_error_m = err;

@@ -20,6 +20,8 @@ pub struct PathGeometry {
     /// Arc length at each vertex, m.
     arc: Vec<f64>,
     length: f64,
+    /// The tool's desired yaw `ψ_d` at each vertex, rad (a path with a yaw, n = 4; else empty).
+    yaw: Vec<f64>,
 }
 
 impl PathGeometry {
@@ -27,6 +29,19 @@ impl PathGeometry {
     pub fn new(path: &dyn PathMap, z: f64) -> Self {
         let count = ((path.length() * SEGMENTS_PER_METRE).ceil() as usize).clamp(512, 400_000);
         let points = path.polyline(count, z);
+        let n = path.dim();
+        let yaw = if n == 4 {
+            let (s0, sf) = path.s_range();
+            (0..=count)
+                .map(|k| {
+                    let mut q = [0.0; 4];
+                    path.desired_point(s0 + (sf - s0) * k as f64 / count as f64, &mut q);
+                    q[3]
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let mut arc = Vec::with_capacity(points.len());
         let mut acc = 0.0;
         for (i, p) in points.iter().enumerate() {
@@ -46,7 +61,32 @@ impl PathGeometry {
             points,
             arc,
             length: acc,
+            yaw,
         }
+    }
+
+    /// Whether the path carries the tool's yaw.
+    pub fn has_yaw(&self) -> bool {
+        !self.yaw.is_empty()
+    }
+
+    /// The tool's yaw error `|ψ − ψ_d|` (on the nearest copy, rad) at the path point of arc
+    /// length `progress` on `segment` (what [`Self::progress`] returned and set), `ψ_d`
+    /// interpolated linearly between the segment's vertices. NaN without a yaw.
+    pub fn yaw_error(&self, yaw: f64, progress: f64, segment: usize) -> f64 {
+        if self.yaw.is_empty() {
+            return f64::NAN;
+        }
+        let k = segment.min(self.yaw.len() - 2);
+        let span = self.arc[k + 1] - self.arc[k];
+        let t = if span > 0.0 {
+            ((progress - self.arc[k]) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let want = self.yaw[k] + t * (self.yaw[k + 1] - self.yaw[k]);
+        let e = yaw - want;
+        (e - std::f64::consts::TAU * (e / std::f64::consts::TAU).round()).abs()
     }
 
     /// Length of the desired path, m.

@@ -105,6 +105,13 @@ pub struct Metrics {
     /// The simulated time, s.
     #[serde(deserialize_with = "null_as_nan")]
     pub sim_time_s: f64,
+    /// Largest error of the tool's yaw from the path's `ψ_d` at the tip's nearest path point,
+    /// `|ψ − ψ_d|` on the nearest copy, rad (a path with `path.yaw`, n = 4; absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_yaw_error_rad: Option<f64>,
+    /// Root mean square of that error over the control periods, rad (absent without a yaw).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms_yaw_error_rad: Option<f64>,
 }
 
 /// JSON writes a NaN (the metrics of a faulted run) as `null`: read it back as NaN, so every
@@ -143,6 +150,8 @@ impl Metrics {
             reason: String::new(),
             periods: 0,
             sim_time_s: 0.0,
+            max_yaw_error_rad: None,
+            rms_yaw_error_rad: None,
         }
     }
 
@@ -220,6 +229,21 @@ impl Metrics {
                 Some(t) => t / self.plan_duration_s,
                 None => return Some(Err(not_completed())),
             },
+            "max_yaw_error_rad" | "rms_yaw_error_rad" => {
+                let v = if key == "max_yaw_error_rad" {
+                    self.max_yaw_error_rad
+                } else {
+                    self.rms_yaw_error_rad
+                };
+                match v {
+                    Some(v) => v,
+                    None => {
+                        return Some(Err(
+                            "undefined: the path has no tool yaw (path.yaw)".to_string()
+                        ))
+                    }
+                }
+            }
             _ => return None,
         };
         Some(if v.is_finite() {
@@ -239,7 +263,7 @@ impl Metrics {
     }
 
     /// The numeric metric keys.
-    pub const KEYS: [&'static str; 18] = [
+    pub const KEYS: [&'static str; 20] = [
         "max_normal_error_m",
         "peak_excess_m",
         "rms_normal_error_m",
@@ -258,6 +282,8 @@ impl Metrics {
         "end_error_m",
         "sim_time_s",
         "time_ratio",
+        "max_yaw_error_rad",
+        "rms_yaw_error_rad",
     ];
 
     /// Keys that are reported but cannot be bounds, with the reason.
