@@ -87,6 +87,9 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
     let file = scenario.file.as_path();
     let (raw_urdf, urdf, chain) = load_model(scenario)?;
     let n = chain.dof();
+    // What the height and the yaw need of the arm, before the count of coordinates: a yaw on
+    // an arm without a wrist is named as such.
+    check_task(scenario, &chain)?;
     if scenario.path.dim() != n {
         if !scenario.locked_joints.is_empty() {
             let locked: Vec<String> = scenario
@@ -118,7 +121,6 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared, ScenarioError> {
             ),
         ));
     }
-    check_task(scenario, &chain)?;
     // A linear encoder resolution on an arm without a prismatic joint would have no effect.
     let prismatic = chain.joints.iter().any(|j| !j.kind.is_rotary());
     if !prismatic {

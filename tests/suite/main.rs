@@ -44,6 +44,7 @@ mod record_rrd;
 mod record_three_joints;
 mod repro_bad_input;
 mod robust;
+mod scara4;
 mod scenario_errors;
 mod study_cli;
 mod study_montecarlo;

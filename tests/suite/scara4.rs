@@ -1,0 +1,224 @@
+//! Issue 37: all four axes of a SCARA (n = 4): the tool's height and yaw on the path. The
+//! unlocked `models/scara4.urdf` on its two scenarios (a closed contour at a set height with a
+//! constant yaw; an open climbing seam with the yaw along the tangent), the four-joint arm
+//! locked as before, and one clear error per bad value of the new keys.
+
+use std::path::Path;
+
+use pathtrack::bench::prepare;
+use pathtrack::record::NullRecorder;
+use pathtrack::scenario::Scenario;
+use pathtrack::sim::Status;
+
+use crate::common::{pathtrack, repo};
+
+/// A copy of scenario `base` with `edit` applied, its model paths made absolute.
+fn variant(dir: &Path, base: &str, name: &str, edit: impl Fn(String) -> String) -> String {
+    let text = std::fs::read_to_string(repo(&format!("scenarios/{base}.toml"))).unwrap();
+    let models = repo("models");
+    let text = edit(text).replace("\"../models", &format!("\"{}", models.display()));
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, text).unwrap();
+    file.to_string_lossy().into_owned()
+}
+
+/// (max normal error m, max yaw error rad, status) of each controller of a scenario.
+fn figures(file: &str) -> Vec<(String, f64, f64, Status)> {
+    let s = Scenario::load(repo(file)).unwrap();
+    let prep = prepare(&s).unwrap();
+    assert_eq!(prep.chain.dof(), 4, "{file}: all four joints free");
+    let out = prep.run_all(&mut NullRecorder).unwrap();
+    out.runs
+        .iter()
+        .map(|m| {
+            (
+                m.controller.clone(),
+                m.max_normal_error_m,
+                m.max_yaw_error_rad.expect("a yaw metric on a path with a yaw"),
+                m.status,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn the_papers_method_tracks_both_scara4_paths_within_half_a_millimetre_and_2_mrad() {
+    // Measured (Rapier plant, URDF friction): contour arai-tachi 0.350 mm, 0.734 mrad;
+    // computed torque 11.35 mm, 251 mrad (stalled). Seam arai-tachi 0.217 mm, 1.115 mrad;
+    // computed torque 26.9 mm, 189 mrad (stalled).
+    let cases = [
+        ("scenarios/scara4_contour.toml", 0.40e-3, 0.85e-3, 8e-3, 0.2),
+        ("scenarios/scara4_seam.toml", 0.25e-3, 1.3e-3, 20e-3, 0.15),
+    ];
+    for (file, at_err, at_yaw, ct_err, ct_yaw) in cases {
+        let runs = figures(file);
+        let at = runs.iter().find(|r| r.0 == "arai-tachi").unwrap();
+        assert_eq!(at.3, Status::Completed, "{file}: arai-tachi {at:?}");
+        assert!(at.1 < at_err, "{file}: arai-tachi normal error {} m", at.1);
+        assert!(at.2 < at_yaw, "{file}: arai-tachi yaw error {} rad", at.2);
+        let ct = runs.iter().find(|r| r.0 == "computed-torque").unwrap();
+        assert!(
+            ct.1 > ct_err && ct.2 > ct_yaw,
+            "{file}: computed torque leaves the path and the heading: {ct:?}"
+        );
+    }
+}
+
+#[test]
+fn the_four_joint_arm_locked_without_a_yaw_gives_todays_figures_bit_for_bit() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathtrack"))
+        .args(["run", "scenarios/scara4_locked.toml", "--no-record", "--json"])
+        .current_dir(repo(""))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let golden = std::fs::read(repo("tests/golden/scara4_locked.json")).unwrap();
+    assert!(
+        out.stdout == golden,
+        "scara4_locked's figures moved from tests/golden/scara4_locked.json"
+    );
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("yaw"));
+}
+
+/// A case: its name, the base scenario, the edit, the words the error must contain.
+type Case = (
+    &'static str,
+    &'static str,
+    Box<dyn Fn(String) -> String>,
+    Vec<&'static str>,
+);
+
+#[test]
+fn each_bad_value_of_the_height_and_yaw_keys_is_one_line_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    // The SCARA with its wrist turning about x: not a SCARA's wrist.
+    let urdf = std::fs::read_to_string(repo("models/scara4.urdf")).unwrap();
+    let at = urdf.find("<joint name=\"joint4\"").unwrap();
+    let axis = at + urdf[at..].find("<axis xyz=\"0 0 1\"/>").unwrap();
+    let tilted = format!(
+        "{}<axis xyz=\"1 0 0\"/>{}",
+        &urdf[..axis],
+        &urdf[axis + "<axis xyz=\"0 0 1\"/>".len()..]
+    );
+    let tilted_file = dir.path().join("scara4_tilted.urdf");
+    std::fs::write(&tilted_file, tilted).unwrap();
+    let tilted_path = tilted_file.to_string_lossy().into_owned();
+    let cases: Vec<Case> = vec![
+        (
+            "yaw_on_a_prismatic_last_joint",
+            "rrp_spline3d",
+            Box::new(|s: String| s.replace("laps = 1", "laps = 1\nyaw = 0.3")),
+            vec!["path.yaw", "last joint", "prismatic"],
+        ),
+        (
+            "yaw_on_a_wrist_not_about_the_vertical",
+            "scara4_contour",
+            Box::new(move |s: String| {
+                s.replace("\"../models/scara4.urdf\"", &format!("\"{tilted_path}\""))
+            }),
+            vec!["path.yaw", "vertical", "joint4"],
+        ),
+        (
+            "height_out_of_the_stroke",
+            "scara4_contour",
+            Box::new(|s: String| s.replace("z = 0.08 ", "z = 0.2 ")),
+            vec!["path.z", "0.2", "stroke", "joint3"],
+        ),
+        (
+            "height_on_an_arm_without_a_quill",
+            "paper_nominal",
+            Box::new(|s: String| s.replace("laps = 1", "laps = 1\nz = 0.1")),
+            vec!["path.z", "vertical prismatic"],
+        ),
+        (
+            "height_on_a_space_spline",
+            "scara4_seam",
+            Box::new(|s: String| s.replace("yaw = \"tangent\"", "yaw = \"tangent\"\nz = 0.05")),
+            vec!["path.z", "3-D spline"],
+        ),
+        (
+            "per_point_yaw_on_a_circle",
+            "scara4_contour",
+            Box::new(|s: String| s.replace("yaw = 0.5 ", "yaw = [0.1, 0.2] ")),
+            vec!["path.yaw", "ellipse", "per-point"],
+        ),
+        (
+            "tangent_yaw_on_a_closed_curve_past_the_wrist",
+            "scara4_contour",
+            Box::new(|s: String| s.replace("yaw = 0.5 ", "yaw = \"tangent\" ")),
+            vec!["path.yaw", "joint4", "limits", "2π"],
+        ),
+        (
+            "yaw_neither_number_nor_tangent",
+            "scara4_contour",
+            Box::new(|s: String| s.replace("yaw = 0.5 ", "yaw = \"normal\" ")),
+            vec!["path.yaw", "normal", "tangent"],
+        ),
+        (
+            "nan_yaw",
+            "scara4_contour",
+            Box::new(|s: String| s.replace("yaw = 0.5 ", "yaw = nan ")),
+            vec!["path.yaw", "NaN"],
+        ),
+        (
+            "yaw_offset_without_a_tangent",
+            "scara4_contour",
+            Box::new(|s: String| s.replace("yaw = 0.5 ", "yaw = 0.5\nyaw_offset = 0.1 ")),
+            vec!["path.yaw_offset", "tangent"],
+        ),
+        (
+            "per_point_yaw_and_a_yaw",
+            "scara4_seam",
+            Box::new(|s: String| {
+                s.replace("0.0], [0.15", "0.0, 0.1], [0.15")
+                    .replace("0.025], [0.0", "0.025, 0.2], [0.0")
+                    .replace("0.05], [-0.15", "0.05, 0.3], [-0.15")
+                    .replace("0.075],", "0.075, 0.4],")
+                    .replace("0.1],\n]", "0.1, 0.5],\n]")
+            }),
+            vec!["path.yaw", "4th entry"],
+        ),
+        (
+            "yaw_omega_on_computed_torque",
+            "scara4_contour",
+            Box::new(|s: String| {
+                s.replace(
+                    "[controller.computed-torque]\nomega = 60.0",
+                    "[controller.computed-torque]\nomega = 60.0\nyaw_omega = 100.0",
+                )
+            }),
+            vec!["yaw_omega", "computed-torque"],
+        ),
+    ];
+    for (name, base, edit, words) in cases {
+        let file = variant(dir.path(), base, name, edit);
+        let (code, _, stderr) = pathtrack(&["run", &file, "--no-record"]);
+        assert_eq!(code, Some(2), "{name}: exit {code:?}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        assert!(stderr.contains(&format!("{name}.toml")), "{name}: {stderr}");
+        for w in &words {
+            assert!(stderr.contains(w), "{name}: '{}' lacks '{w}'", stderr.trim());
+        }
+    }
+}
+
+#[test]
+fn a_per_point_yaw_on_the_seam_runs_and_is_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = variant(dir.path(), "scara4_seam", "seam_points", |s| {
+        s.replace("0.0], [0.15", "0.0, 1.0], [0.15")
+            .replace("0.025], [0.0", "0.025, 1.2], [0.0")
+            .replace("0.05], [-0.15", "0.05, 1.5], [-0.15")
+            .replace("0.075],", "0.075, 1.7],")
+            .replace("0.1],\n]", "0.1, 1.8],\n]")
+            .replace("yaw = \"tangent\"", "")
+    });
+    let (code, stdout, stderr) = pathtrack(&["run", &file, "--no-record", "--json"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let at = &v["runs"][0];
+    assert_eq!(at["status"], "completed", "{at}");
+    let yaw = at["max_yaw_error_rad"].as_f64().unwrap();
+    assert!(yaw < 2e-3, "per-point yaw error {yaw} rad");
+}
