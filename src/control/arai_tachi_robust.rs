@@ -1060,7 +1060,8 @@ impl Controller for AraiTachiRobust {
             && self.phase == Phase::Terminal
             && (sf - s).abs() * metres_per_s <= band
             && e.iter().all(|v| v.abs() <= band);
-        let ed: [f64; MAX_NORMALS] = std::array::from_fn(|k| if k + 1 < n { self.dynm.pd[k] } else { 0.0 });
+        let ed: [f64; MAX_NORMALS] =
+            std::array::from_fn(|k| if k + 1 < n { self.dynm.pd[k] } else { 0.0 });
         if !in_band {
             advance_integrals(
                 (&mut self.integral, &mut self.s_integral),
@@ -1189,12 +1190,16 @@ mod tests {
         let mut a = [[0.0; MAX_N]; MAX_N];
         a[0][..2].copy_from_slice(&[0.0, 2.0]);
         a[1][..2].copy_from_slice(&[4.0, 1.0]);
-        let mut rhs = [2.0, 9.0, 0.0];
+        let mut rhs = [0.0; MAX_N];
+        rhs[..2].copy_from_slice(&[2.0, 9.0]);
         let y = solve_small(&mut a, &mut rhs, 2);
         assert_eq!((y[0], y[1]), (2.0, 1.0));
         // Singular: not finite, which the doubt reads as full doubt.
-        let mut a = [[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0; 3]];
-        let mut rhs = [1.0, 1.0, 0.0];
+        let mut a = [[0.0; MAX_N]; MAX_N];
+        a[0][..2].copy_from_slice(&[1.0, 2.0]);
+        a[1][..2].copy_from_slice(&[2.0, 4.0]);
+        let mut rhs = [0.0; MAX_N];
+        rhs[..2].copy_from_slice(&[1.0, 1.0]);
         assert!(!solve_small(&mut a, &mut rhs, 2)
             .iter()
             .take(2)

@@ -126,7 +126,8 @@ impl Controller for ComputedTorque {
             if r == 3 {
                 err -= std::f64::consts::TAU * (err / std::f64::consts::TAU).round();
             }
-            a[r] = qdd_d + self.gains.kv * (qd_d - v) + self.gains.kp * err - self.data.task_bias(r);
+            a[r] =
+                qdd_d + self.gains.kv * (qd_d - v) + self.gains.kp * err - self.data.task_bias(r);
         }
         for r in 0..n {
             for c in 0..n {

@@ -330,7 +330,12 @@ mod tests {
         let hi = DVector::from_row_slice(&[1.5, 1.2, 4.0, 2.5]);
         let mut p = Projector::new(4);
         let inv = m.clone().try_inverse().unwrap();
-        for c in [[40.0, -3.0, 5.0], [-25.0, 30.0, -80.0], [0.5, 0.5, 100.0], [3.0, -60.0, 0.0]] {
+        for c in [
+            [40.0, -3.0, 5.0],
+            [-25.0, 30.0, -80.0],
+            [0.5, 0.5, 100.0],
+            [3.0, -60.0, 0.0],
+        ] {
             let mut out = [0.0; 3];
             p.project(&m, &lo, &hi, &c, &mut out).unwrap();
             // Realisable: some s̈ puts every torque within the box.
@@ -356,7 +361,8 @@ mod tests {
         }
         // Feasible as a whole: unchanged.
         let mut out = [0.0; 3];
-        p.project(&m, &lo, &hi, &[0.1, -0.2, 0.3], &mut out).unwrap();
+        p.project(&m, &lo, &hi, &[0.1, -0.2, 0.3], &mut out)
+            .unwrap();
         assert_eq!(out, [0.1, -0.2, 0.3]);
     }
 

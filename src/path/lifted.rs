@@ -117,7 +117,8 @@ impl Profile {
         let (m0, m1) = (self.m[k], self.m[k + 1]);
         let (y0, y1) = (self.y[k], self.y[k + 1]);
         let f = a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
-        let df = (y1 - y0) / h - (3.0 * a * a - 1.0) * h * m0 / 6.0 + (3.0 * b * b - 1.0) * h * m1 / 6.0;
+        let df =
+            (y1 - y0) / h - (3.0 * a * a - 1.0) * h * m0 / 6.0 + (3.0 * b * b - 1.0) * h * m1 / 6.0;
         let ddf = a * m0 + b * m1;
         (f, df, ddf)
     }
@@ -201,7 +202,10 @@ impl Lifted {
     /// `inner` (dimension m < [`MAX_DOF`]) with the coordinate `what` appended, its desired
     /// value `profile(s)`; `describe` says what the profile is ("z = 0.1 m", "yaw tangent").
     pub fn new(inner: Arc<dyn PathMap>, what: Appended, profile: Profile, describe: &str) -> Self {
-        assert!(inner.dim() < MAX_DOF, "a lifted map has at most MAX_DOF coordinates");
+        assert!(
+            inner.dim() < MAX_DOF,
+            "a lifted map has at most MAX_DOF coordinates"
+        );
         let mut x_d = inner.x_d().to_vec();
         x_d.push(0.0);
         let describe = format!("{}, {describe}", inner.describe());

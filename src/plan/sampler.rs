@@ -294,7 +294,12 @@ impl<'a> Sampler<'a> {
         let jdot = rnea::tip_bias_acceleration(self.chain, &mut self.data, &dtheta[..n]);
         let mut rhs = SVector::<f64, D>::zeros();
         for r in 0..n {
-            rhs[r] = self.j1dot[r] - if r < 3 { jdot[r] } else { self.data.jdot_qdot_yaw };
+            rhs[r] = self.j1dot[r]
+                - if r < 3 {
+                    jdot[r]
+                } else {
+                    self.data.jdot_qdot_yaw
+                };
         }
         let d2 = lu.solve(&rhs).ok_or(PlanError::Singularity { s, det })?;
         let mut ddtheta = [0.0; MAX_DOF];

@@ -168,7 +168,8 @@ impl PathSpec {
                         ))
                     }
                     Some(YawSpec::Points(values)) => {
-                        let prof = point_profile(map.as_ref(), &curve.points(), values, curve.closed());
+                        let prof =
+                            point_profile(map.as_ref(), &curve.points(), values, curve.closed());
                         Arc::new(Lifted::new(map, Appended::Yaw, prof, "yaw per point"))
                     }
                 }
@@ -636,14 +637,19 @@ fn task_keys(c: &Check, p: &RawPath, spec: PathSpec) -> Result<PathSpec, Scenari
         }
         yaw = Some(match v {
             toml::Value::Float(_) | toml::Value::Integer(_) => {
-                let x = v.as_float().unwrap_or_else(|| v.as_integer().unwrap_or(0) as f64);
+                let x = v
+                    .as_float()
+                    .unwrap_or_else(|| v.as_integer().unwrap_or(0) as f64);
                 YawSpec::Constant(c.finite(field, x)?)
             }
             toml::Value::String(t) if t == "tangent" => YawSpec::Tangent {
                 offset: c.finite("path.yaw_offset", p.yaw_offset.unwrap_or(0.0))?,
             },
             toml::Value::Array(_) => {
-                let takes = matches!(*curve, PathSpec::Spline { .. } | PathSpec::Spline3 { .. } | PathSpec::Polyline { .. });
+                let takes = matches!(
+                    *curve,
+                    PathSpec::Spline { .. } | PathSpec::Spline3 { .. } | PathSpec::Polyline { .. }
+                );
                 return Err(c.err(
                     field,
                     if takes {
@@ -860,7 +866,10 @@ fn points_spec(c: &Check, p: &RawPath, base: &Path) -> Result<CurvePoints, Scena
             [x, y, z] if dim == 3 => points.push([*x, *y, *z]),
             [x, y, z, psi] if dim == 4 => {
                 if !psi.is_finite() {
-                    return Err(c.err(field, format!("point {k} {v:?}: the yaw {psi} is not finite")));
+                    return Err(c.err(
+                        field,
+                        format!("point {k} {v:?}: the yaw {psi} is not finite"),
+                    ));
                 }
                 points.push([*x, *y, *z]);
                 yaw.push(*psi);
@@ -880,7 +889,11 @@ fn points_spec(c: &Check, p: &RawPath, base: &Path) -> Result<CurvePoints, Scena
             }
         }
     }
-    let (dim, yaw) = if dim == 4 { (3, Some(yaw)) } else { (dim, None) };
+    let (dim, yaw) = if dim == 4 {
+        (3, Some(yaw))
+    } else {
+        (dim, None)
+    };
     let laps = match p.laps {
         Some(_) if !closed => {
             return Err(c.err("path.laps", "only a closed curve has laps"));

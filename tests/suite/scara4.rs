@@ -34,7 +34,8 @@ fn figures(file: &str) -> Vec<(String, f64, f64, Status)> {
             (
                 m.controller.clone(),
                 m.max_normal_error_m,
-                m.max_yaw_error_rad.expect("a yaw metric on a path with a yaw"),
+                m.max_yaw_error_rad
+                    .expect("a yaw metric on a path with a yaw"),
                 m.status,
             )
         })
@@ -67,7 +68,12 @@ fn the_papers_method_tracks_both_scara4_paths_within_half_a_millimetre_and_2_mra
 #[test]
 fn the_four_joint_arm_locked_without_a_yaw_gives_todays_figures_bit_for_bit() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathtrack"))
-        .args(["run", "scenarios/scara4_locked.toml", "--no-record", "--json"])
+        .args([
+            "run",
+            "scenarios/scara4_locked.toml",
+            "--no-record",
+            "--json",
+        ])
         .current_dir(repo(""))
         .output()
         .unwrap();
@@ -133,7 +139,7 @@ fn each_bad_value_of_the_height_and_yaw_keys_is_one_line_naming_it() {
         (
             "height_on_a_space_spline",
             "scara4_seam",
-            Box::new(|s: String| s.replace("yaw = \"tangent\"", "yaw = \"tangent\"\nz = 0.05")),
+            Box::new(|s: String| s.replace("\nyaw = \"tangent\"", "\nz = 0.05\nyaw = \"tangent\"")),
             vec!["path.z", "3-D spline"],
         ),
         (
@@ -198,7 +204,11 @@ fn each_bad_value_of_the_height_and_yaw_keys_is_one_line_naming_it() {
         assert!(!stderr.contains("panicked"), "{name}: {stderr}");
         assert!(stderr.contains(&format!("{name}.toml")), "{name}: {stderr}");
         for w in &words {
-            assert!(stderr.contains(w), "{name}: '{}' lacks '{w}'", stderr.trim());
+            assert!(
+                stderr.contains(w),
+                "{name}: '{}' lacks '{w}'",
+                stderr.trim()
+            );
         }
     }
 }
@@ -212,7 +222,7 @@ fn a_per_point_yaw_on_the_seam_runs_and_is_measured() {
             .replace("0.05], [-0.15", "0.05, 1.5], [-0.15")
             .replace("0.075],", "0.075, 1.7],")
             .replace("0.1],\n]", "0.1, 1.8],\n]")
-            .replace("yaw = \"tangent\"", "")
+            .replace("\nyaw = \"tangent\"", "\n")
     });
     let (code, stdout, stderr) = pathtrack(&["run", &file, "--no-record", "--json"]);
     assert_eq!(code, Some(0), "{stderr}");
