@@ -45,11 +45,11 @@ fn figures(file: &str) -> Vec<(String, f64, f64, Status)> {
 #[test]
 fn the_papers_method_tracks_both_scara4_paths_within_half_a_millimetre_and_2_mrad() {
     // Measured (Rapier plant, URDF friction): contour arai-tachi 0.350 mm, 0.734 mrad;
-    // computed torque 11.35 mm, 251 mrad (stalled). Seam arai-tachi 0.217 mm, 1.115 mrad;
-    // computed torque 26.9 mm, 189 mrad (stalled).
+    // computed torque 11.35 mm, 251 mrad (stalled). Seam arai-tachi 0.209 mm, 1.028 mrad;
+    // computed torque 9.68 mm, 109 mrad (stalled).
     let cases = [
         ("scenarios/scara4_contour.toml", 0.40e-3, 0.85e-3, 8e-3, 0.2),
-        ("scenarios/scara4_seam.toml", 0.25e-3, 1.3e-3, 20e-3, 0.15),
+        ("scenarios/scara4_seam.toml", 0.24e-3, 1.2e-3, 6e-3, 0.07),
     ];
     for (file, at_err, at_yaw, ct_err, ct_yaw) in cases {
         let runs = figures(file);
