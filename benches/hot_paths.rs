@@ -137,6 +137,73 @@ fn control(c: &mut Criterion) {
     }
 }
 
+/// Issue 37: one control step of each controller on the whole SCARA task (n = 4: tip x, y, z
+/// and the tool's yaw), `scenarios/scara4_contour.toml`, at a state on the path moving at the
+/// plan's speed; and the unlocked four-joint plant's period.
+fn control4(c: &mut Criterion) {
+    let s = Scenario::load(repo("scenarios/scara4_contour.toml")).unwrap();
+    let prep = prepare(&s).unwrap();
+    let ctx = prep.context();
+    let p = &prep.plan;
+    let k = p.s.len() / 3;
+    let q = p.theta[k];
+    let qd = [1.2, -0.9, 0.01, -0.3];
+    let mut controllers: Vec<Box<dyn Controller>> = vec![
+        Box::new(
+            AraiTachi::new("arai-tachi", &ctx, AraiTachiGains::from_omega(60.0, 20.0)).unwrap(),
+        ),
+        Box::new(
+            ComputedTorque::new(
+                "computed-torque",
+                &ctx,
+                ComputedTorqueGains::from_omega(60.0),
+            )
+            .unwrap(),
+        ),
+        Box::new(
+            TimeScaling::new(
+                "time-scaling",
+                &ctx,
+                TimeScalingGains::from_omega(60.0, 20.0),
+            )
+            .unwrap(),
+        ),
+        Box::new(
+            AraiTachiRobust::new("arai-tachi-robust", &ctx, RobustOptions::from_omega(60.0))
+                .unwrap(),
+        ),
+    ];
+    let mut tau = [0.0; 4];
+    let mut internals = Internals::default();
+    for ctrl in controllers.iter_mut() {
+        c.bench_function(&format!("control step n = 4: {}", ctrl.kind()), |b| {
+            b.iter(|| {
+                ctrl.step(
+                    black_box(0.4),
+                    black_box(&q),
+                    black_box(&qd),
+                    &mut tau,
+                    &mut internals,
+                )
+                .unwrap();
+                black_box(tau[0])
+            })
+        });
+    }
+    let arm4 = UrdfSource::load(repo("models/scara4.urdf")).unwrap();
+    let mut plant4 = RapierPlant::new(&arm4, Some("tool0"), PlantOptions::default()).unwrap();
+    plant4.reset(&q, &[0.0; 4]).unwrap();
+    c.bench_function(
+        "plant: one 1 ms control period of scara4, all four joints free",
+        |b| {
+            b.iter(|| {
+                plant4.step(black_box(&[0.05, -0.02, 0.0, 0.001]));
+                black_box(plant4.q()[0])
+            })
+        },
+    );
+}
+
 fn plant(c: &mut Criterion) {
     let urdf = UrdfSource::load(repo("models/scara.urdf")).unwrap();
     let mut plant = RapierPlant::new(&urdf, None, PlantOptions::default()).unwrap();
@@ -381,5 +448,5 @@ fn tube_paths(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, model, planning, control, plant, whole_run, tube_paths);
+criterion_group!(benches, model, planning, control, control4, plant, whole_run, tube_paths);
 criterion_main!(benches);
