@@ -666,7 +666,19 @@ impl Recorder for McapRecorder {
                 frame_id: "world",
                 pose: Pose {
                     position: r.tip.into(),
-                    orientation: fj::Quaternion::IDENTITY,
+                    // The tool's frame on a path with a yaw: Foxglove draws the pose's x axis
+                    // as an arrow, the tool's heading.
+                    orientation: if r.tip_yaw.is_finite() {
+                        let h = 0.5 * r.tip_yaw;
+                        fj::Quaternion {
+                            x: 0.0,
+                            y: 0.0,
+                            z: h.sin(),
+                            w: h.cos(),
+                        }
+                    } else {
+                        fj::Quaternion::IDENTITY
+                    },
                 },
             },
         );

@@ -221,6 +221,8 @@ struct Run {
     settled: Option<(f64, usize, f64, usize, usize)>,
     /// This period's tip position (the previous one's until [`Run::judge`]).
     tip: [f64; 3],
+    /// This period's tool yaw (NaN on a path without one).
+    tip_yaw: f64,
     max_periods: usize,
     /// Settling: the last evaluation above the threshold and the largest error since.
     last_above: Option<f64>,
@@ -269,6 +271,7 @@ impl Run {
             rest_since: None,
             settled: None,
             tip: plant.tip_position(),
+            tip_yaw: f64::NAN,
             max_periods,
             last_above: None,
             max_since_above: 0.0,
@@ -364,7 +367,8 @@ impl Run {
         let err = geometry.distance_near(tip, self.segment);
         self.err = err;
         if geometry.has_yaw() {
-            self.yaw_err = geometry.yaw_error(plant.tip_yaw(), progress, self.segment);
+            self.tip_yaw = plant.tip_yaw();
+            self.yaw_err = geometry.yaw_error(self.tip_yaw, progress, self.segment);
             self.yaw_max = self.yaw_max.max(self.yaw_err);
         }
         if k == 0 {
@@ -503,6 +507,7 @@ impl Run {
             limits: &self.limits,
             saturated: &self.saturated,
             tip: self.tip,
+            tip_yaw: self.tip_yaw,
             normal_error: self.err,
             lambda: m.final_lambda,
             internals: &self.internals,

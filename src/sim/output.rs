@@ -63,6 +63,9 @@ pub struct StepRecord<'a> {
     pub saturated: &'a [bool],
     /// Plant tip position, m.
     pub tip: [f64; 3],
+    /// The plant's tool yaw (its x axis about the vertical), rad, on a path with a yaw
+    /// (`path.yaw`, n = 4); NaN otherwise. The recordings draw the tool's x axis from it.
+    pub tip_yaw: f64,
     /// Plant-side distance to the path, m.
     pub normal_error: f64,
     /// Plant-side progress.

@@ -232,3 +232,22 @@ fn a_per_point_yaw_on_the_seam_runs_and_is_measured() {
     let yaw = at["max_yaw_error_rad"].as_f64().unwrap();
     assert!(yaw < 2e-3, "per-point yaw error {yaw} rad");
 }
+
+#[test]
+fn the_mcap_recording_draws_the_tools_x_axis_on_a_path_with_a_yaw() {
+    // Foxglove draws a pose's x axis as an arrow: the tip's pose carries the tool's yaw.
+    let dir = tempfile::tempdir().unwrap();
+    let file = variant(dir.path(), "scara4_contour", "yaw_recorded", |s| s);
+    let (code, _, stderr) = pathtrack(&["run", &file, "--out", dir.path().to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let data = crate::record_support::read_mcap(&dir.path().join("scara4_contour.mcap"));
+    let tips = data.on("/arai-tachi/tip");
+    assert!(tips.len() > 500, "{} tip poses", tips.len());
+    for m in &tips {
+        let o = &m.json["pose"]["orientation"];
+        let (z, w) = (o["z"].as_f64().unwrap(), o["w"].as_f64().unwrap());
+        let yaw = 2.0 * z.atan2(w);
+        // The path's yaw is 0.5 rad; the tool holds it within the run's 0.73 mrad.
+        assert!((yaw - 0.5).abs() < 1e-3, "tool yaw {yaw} at {}", m.log_time);
+    }
+}

@@ -233,6 +233,29 @@ impl RerunRecorder {
         }
 
         self.log_arm(t, &c, col, top, transforms, arm3d, r.tip);
+        if r.tip_yaw.is_finite() {
+            // The tool's x axis (a path with a yaw, n = 4): 40 mm arrows from the tip, in the
+            // top view (y drawn downwards) and in 3-D.
+            let (s, co) = (r.tip_yaw.sin() as f32, r.tip_yaw.cos() as f32);
+            let tip = r.tip.map(|v| v as f32);
+            self.stream.log_at(
+                t,
+                path(&["top", &c, "tool"]),
+                &Arrows2D::from_vectors([[0.04 * co, -0.04 * s]])
+                    .with_origins([[tip[0], -tip[1]]])
+                    .with_colors([col])
+                    .with_draw_order(5.2),
+            );
+            if arm3d {
+                self.stream.log_at(
+                    t,
+                    path(&["arm3d", &c, "tool"]),
+                    &rerun::Arrows3D::from_vectors([[0.04 * co, 0.04 * s, 0.0]])
+                        .with_origins([tip])
+                        .with_colors([col]),
+                );
+            }
+        }
         if let Some((chain, data)) = self.believed.as_mut() {
             crate::model::kinematics::forward_kinematics(chain, data, r.q);
             let p = data.tip;
