@@ -404,13 +404,36 @@ impl HtmlReport {
             h.push_str("</table>\n");
         }
         // Metrics of the runs drawn.
-        h.push_str("<table class=\"metrics\">\n<tr><th>controller</th><th>status</th><th>max normal error (mm)</th><th>rms (mm)</th><th>settled at (s)</th><th>completion (s)</th><th>time / plan</th><th>saturated periods</th></tr>\n");
+        // The tool yaw's columns where a run has a yaw (n = 4).
+        let yaw = series.runs.iter().any(|r| {
+            r.metrics
+                .as_ref()
+                .is_some_and(|m| m.max_yaw_error_rad.is_some())
+        });
+        let _ = writeln!(
+            h,
+            "<table class=\"metrics\">\n<tr><th>controller</th><th>status</th><th>max normal error (mm)</th><th>rms (mm)</th>{}<th>settled at (s)</th><th>completion (s)</th><th>time / plan</th><th>saturated periods</th></tr>",
+            if yaw {
+                "<th>max yaw error (mrad)</th><th>rms (mrad)</th>"
+            } else {
+                ""
+            }
+        );
         for (k, r) in series.runs.iter().enumerate() {
             let Some(m) = &r.metrics else { continue };
             let c = run_colour(k);
+            let yaw_cells = if yaw {
+                format!(
+                    "<td>{}</td><td>{}</td>",
+                    number(m.max_yaw_error_rad, 1e3, 4),
+                    number(m.rms_yaw_error_rad, 1e3, 4)
+                )
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 h,
-                "<tr><td><span class=\"key\" style=\"background:rgb({},{},{})\"></span>{}</td><td title=\"{}\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                "<tr><td><span class=\"key\" style=\"background:rgb({},{},{})\"></span>{}</td><td title=\"{}\">{}</td><td>{}</td><td>{}</td>{}<td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                 (c[0] * 255.0) as u8,
                 (c[1] * 255.0) as u8,
                 (c[2] * 255.0) as u8,
@@ -419,6 +442,7 @@ impl HtmlReport {
                 m.status.as_str(),
                 number(Some(m.max_normal_error_m), 1e3, 4),
                 number(Some(m.rms_normal_error_m), 1e3, 4),
+                yaw_cells,
                 m.settle_time_s.map_or("never".into(), |t| format!("{t:.3}")),
                 number(m.completion_time_s, 1.0, 3),
                 number(m.value("time_ratio").and_then(|v| v.ok()), 1.0, 3),
