@@ -134,7 +134,7 @@ impl Controller for ComputedTorque {
                 self.j2_inv[(r, c)] = self.data.jacobian[(r, c)];
             }
         }
-        if !self.j2_inv.try_inverse_mut() {
+        if !crate::path::dynamics::invert_in_place(&mut self.j2_inv) {
             return Err(ControlError::Dynamics(
                 crate::path::DynamicsError::KinematicSingularity { det: 0.0 },
             ));

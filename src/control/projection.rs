@@ -44,7 +44,7 @@ impl Projector {
     ) -> Option<usize> {
         let n = self.n;
         self.inv.copy_from(m_tilde);
-        if !self.inv.try_inverse_mut() {
+        if !crate::path::dynamics::invert_in_place(&mut self.inv) {
             return None;
         }
         let count = 1usize << n;

@@ -34,7 +34,34 @@ pub fn relative_det(a: &DMatrix<f64>) -> f64 {
     if norm == 0.0 {
         return 0.0;
     }
-    a.determinant() / norm.powi(n)
+    // n = 4 on a stack copy: nalgebra's determinant of a larger dynamic matrix factors a heap
+    // copy (an allocation per control step); n ≤ 3 use their closed forms as before.
+    let det = if n == 4 {
+        nalgebra::Matrix4::from_fn(|r, c| a[(r, c)]).determinant()
+    } else {
+        a.determinant()
+    };
+    det / norm.powi(n)
+}
+
+/// Inverts a square matrix in place, false where it is singular: nalgebra's own for n ≤ 3 (the
+/// same bits as before n = 4), and for n = 4 through a stack copy (nalgebra inverts a 4 × 4
+/// dynamic matrix from a heap copy: an allocation per control step).
+pub fn invert_in_place(a: &mut DMatrix<f64>) -> bool {
+    if a.nrows() == 4 {
+        let mut m = nalgebra::Matrix4::from_fn(|r, c| a[(r, c)]);
+        if !m.try_inverse_mut() {
+            return false;
+        }
+        for r in 0..4 {
+            for c in 0..4 {
+                a[(r, c)] = m[(r, c)];
+            }
+        }
+        true
+    } else {
+        a.try_inverse_mut()
+    }
 }
 
 /// Path-coordinate state and dynamics at one joint state; buffers allocated once.
@@ -173,9 +200,9 @@ impl PathDynamics {
             return Err(DynamicsError::PathSingularity { det: det1 });
         }
         // In-place inverses: no allocation for n ≤ 4.
-        self.j2_inv.try_inverse_mut();
+        invert_in_place(&mut self.j2_inv);
         self.j1_inv.copy_from(&self.j1);
-        self.j1_inv.try_inverse_mut();
+        invert_in_place(&mut self.j1_inv);
         // H = J2⁻¹ J1, M̃ = M H
         self.h.gemm(1.0, &self.j2_inv, &self.j1, 0.0);
         self.m_tilde.gemm(1.0, &data.mass, &self.h, 0.0);

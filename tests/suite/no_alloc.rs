@@ -49,17 +49,17 @@ fn allocations_in(f: impl FnOnce()) -> usize {
 }
 
 fn controllers_allocate_nothing(urdf_file: &str, path: Arc<dyn PathMap>, seed: &[f64]) {
-    controllers_allocate_nothing_at(urdf_file, path, seed, 500)
+    controllers_allocate_nothing_at((urdf_file, None), path, seed, 500)
 }
 
 fn controllers_allocate_nothing_at(
-    urdf_file: &str,
+    (urdf_file, tip): (&str, Option<&str>),
     path: Arc<dyn PathMap>,
     seed: &[f64],
     resolution: usize,
 ) {
     let urdf = UrdfSource::load(repo(urdf_file)).unwrap();
-    let chain = Chain::from_urdf(&urdf, None).unwrap();
+    let chain = Chain::from_urdf(&urdf, tip).unwrap();
     let n = chain.dof();
     let mut o = PlanOptions::default();
     o.resolution = Some(resolution);
@@ -144,7 +144,21 @@ fn hot_paths_do_not_allocate() {
         ),
     ] {
         let s = pathtrack::scenario::Scenario::load(repo(file)).unwrap();
-        controllers_allocate_nothing_at(urdf, s.path.build(), seed, 2000);
+        controllers_allocate_nothing_at((urdf, None), s.path.build(), seed, 2000);
+    }
+    // The whole SCARA task (n = 4): the height and the yaw appended to the curves' maps, on the
+    // unlocked four-joint arm, a constant yaw and a tangent one.
+    for (file, seed) in [
+        ("scenarios/scara4_contour.toml", &[0.0, 1.5, 0.05, 0.0][..]),
+        ("scenarios/scara4_seam.toml", &[0.0, 1.5, 0.05, 0.0][..]),
+    ] {
+        let s = pathtrack::scenario::Scenario::load(repo(file)).unwrap();
+        controllers_allocate_nothing_at(
+            ("models/scara4.urdf", Some("tool0")),
+            s.path.build(),
+            seed,
+            500,
+        );
     }
 }
 
