@@ -55,8 +55,16 @@ fn the_papers_method_tracks_both_scara4_paths_within_half_a_millimetre_and_2_mra
         let runs = figures(file);
         let at = runs.iter().find(|r| r.0 == "arai-tachi").unwrap();
         assert_eq!(at.3, Status::Completed, "{file}: arai-tachi {at:?}");
-        assert!(at.1 < at_err, "{file}: arai-tachi normal error {} m", at.1);
-        assert!(at.2 < at_yaw, "{file}: arai-tachi yaw error {} rad", at.2);
+        assert!(
+            at.1 < at_err,
+            "{file}: arai-tachi normal error {} m (bound {at_err})",
+            at.1
+        );
+        assert!(
+            at.2 < at_yaw,
+            "{file}: arai-tachi yaw error {} rad (bound {at_yaw})",
+            at.2
+        );
         let ct = runs.iter().find(|r| r.0 == "computed-torque").unwrap();
         assert!(
             ct.1 > ct_err && ct.2 > ct_yaw,
@@ -229,8 +237,14 @@ fn a_per_point_yaw_on_the_seam_runs_and_is_measured() {
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let at = &v["runs"][0];
     assert_eq!(at["status"], "completed", "{at}");
+    // Measured: 0.364 mrad (0.208 mm), the yaw turning 0.8 rad along the seam.
     let yaw = at["max_yaw_error_rad"].as_f64().unwrap();
-    assert!(yaw < 2e-3, "per-point yaw error {yaw} rad");
+    assert!(
+        yaw < 0.45e-3,
+        "per-point yaw error {yaw} rad (measured 0.364 mrad)"
+    );
+    let err = at["max_normal_error_m"].as_f64().unwrap();
+    assert!(err < 0.24e-3, "normal error {err} m (measured 0.208 mm)");
 }
 
 #[test]
