@@ -265,3 +265,50 @@ fn the_mcap_recording_draws_the_tools_x_axis_on_a_path_with_a_yaw() {
         assert!((yaw - 0.5).abs() < 1e-3, "tool yaw {yaw} at {}", m.log_time);
     }
 }
+
+#[test]
+fn a_joint_the_task_does_not_need_stays_lockable_and_a_polyline_takes_a_per_point_yaw() {
+    let dir = tempfile::tempdir().unwrap();
+    // The wrist locked, no yaw: the contour at its height on the three other joints (n = 3).
+    let wrist_locked = variant(dir.path(), "scara4_contour", "wrist_locked", |s| {
+        s.replace(
+            "ik_seed = [0.0, 1.5, 0.05, 0.0]",
+            "ik_seed = [0.0, 1.5, 0.05]\nlocked_joints = { joint4 = 0.3 }",
+        )
+        .replace("\nyaw = 0.5 ", "\n# ")
+        .replace("max_yaw_error_rad", "# ")
+        .replace("rms_yaw_error_rad", "# ")
+    });
+    // A blended polyline at one height with the yaw given per corner, [x, y, z, ψ].
+    let polyline = variant(dir.path(), "scara4_contour", "polyline", |s| {
+        s.replace("type = \"ellipse\"", "type = \"polyline\"\nblend_radius = 0.03")
+            .replace("center = [0.0, 0.3]", "points = [[0.15, 0.25, 0.06, 0.0], [0.15, 0.38, 0.06, 0.5], [-0.15, 0.38, 0.06, 1.0], [-0.15, 0.25, 0.06, 1.5]]")
+            .replace("semi_axes = [0.09, 0.06]", "")
+            .replace("\nlaps = 1", "\n")
+            .replace("\nz = 0.08 ", "\n# ")
+            .replace("\nyaw = 0.5 ", "\n# ")
+    });
+    // Measured: 0.343 mm with the wrist locked; on the polyline 0.572 mm and 0.760 mrad.
+    for (file, err_bound, yaw_bound) in [
+        (wrist_locked, 0.40e-3, None),
+        (polyline, 0.65e-3, Some(0.9e-3)),
+    ] {
+        let (code, stdout, stderr) = pathtrack(&["run", &file, "--no-record", "--json"]);
+        assert_eq!(code, Some(0), "{file}: {stderr}");
+        let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        let at = &v["runs"][0];
+        assert_eq!(at["status"], "completed", "{file}: {at}");
+        let err = at["max_normal_error_m"].as_f64().unwrap();
+        assert!(
+            err < err_bound,
+            "{file}: normal error {err} m (bound {err_bound})"
+        );
+        match yaw_bound {
+            Some(b) => {
+                let yaw = at["max_yaw_error_rad"].as_f64().unwrap();
+                assert!(yaw < b, "{file}: yaw error {yaw} rad (bound {b})");
+            }
+            None => assert!(at.get("max_yaw_error_rad").is_none(), "{file}: {at}"),
+        }
+    }
+}
