@@ -75,23 +75,30 @@ fn the_papers_method_tracks_both_scara4_paths_within_half_a_millimetre_and_2_mra
 
 #[test]
 fn the_four_joint_arm_locked_without_a_yaw_gives_todays_figures_bit_for_bit() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathtrack"))
-        .args([
-            "run",
-            "scenarios/scara4_locked.toml",
-            "--no-record",
-            "--json",
-        ])
-        .current_dir(repo(""))
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let golden = std::fs::read(repo("tests/golden/scara4_locked.json")).unwrap();
-    assert!(
-        out.stdout == golden,
-        "scara4_locked's figures moved from tests/golden/scara4_locked.json"
-    );
-    assert!(!String::from_utf8_lossy(&out.stdout).contains("yaw"));
+    // Every shipped scenario on an R R P R arm with joints locked and no yaw: the CAD SCARA
+    // planar, and one arm of the dual-arm torso (the rest held).
+    for name in ["scara4_locked", "real_dual_arm"] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathtrack"))
+            .args([
+                "run",
+                &format!("scenarios/{name}.toml"),
+                "--no-record",
+                "--json",
+            ])
+            .current_dir(repo(""))
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{name}");
+        let golden = std::fs::read(repo(&format!("tests/golden/{name}.json"))).unwrap();
+        assert!(
+            out.stdout == golden,
+            "{name}'s figures moved from tests/golden/{name}.json"
+        );
+        assert!(
+            !String::from_utf8_lossy(&out.stdout).contains("yaw"),
+            "{name}"
+        );
+    }
 }
 
 /// A case: its name, the base scenario, the edit, the words the error must contain.
