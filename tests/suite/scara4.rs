@@ -319,3 +319,46 @@ fn a_joint_the_task_does_not_need_stays_lockable_and_a_polyline_takes_a_per_poin
         }
     }
 }
+
+#[test]
+fn drive_effects_mismatch_and_studies_reach_the_quill_and_the_wrist() {
+    let dir = tempfile::tempdir().unwrap();
+    // Encoders on every joint (the quill's linear one too) and a plant whose quill and wrist
+    // are heavier than the controllers' model says.
+    let file = variant(dir.path(), "scara4_contour", "drive_mismatch", |s| {
+        s.replace(
+            "friction = \"urdf\"",
+            "friction = \"urdf\"\nencoder_counts_per_rev = 65536\nencoder_resolution_m = 1e-6\n\n[plant.mismatch]\nmass_scale = { wrist = 1.3, quill = 1.2 }",
+        )
+    });
+    let (code, stdout, stderr) = pathtrack(&["run", &file, "--no-record", "--json"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let at = &v["runs"][0];
+    assert_eq!(at["status"], "completed", "{at}");
+    // Measured: 0.310 mm and 4.34 mrad (the wrist 30 % heavier than its model).
+    let yaw = at["max_yaw_error_rad"].as_f64().unwrap();
+    assert!(yaw < 5e-3, "yaw error {yaw} rad (measured 4.34 mrad)");
+    let err = at["max_normal_error_m"].as_f64().unwrap();
+    assert!(err < 0.36e-3, "normal error {err} m (measured 0.310 mm)");
+    // A sweep over the new keys: the height and the yaw of the path.
+    let sweep = variant(dir.path(), "scara4_contour", "sweep", |s| s);
+    let (code, stdout, stderr) = pathtrack(&[
+        "sweep",
+        "--set",
+        "path.z=0.05,0.1",
+        "--set",
+        "path.yaw=0.0,1.0",
+        "--json",
+        "-",
+        &sweep,
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let text = v.to_string();
+    assert!(
+        text.contains("max_yaw_error_rad"),
+        "the study keeps the yaw metrics"
+    );
+    assert!(text.matches("\"completed\"").count() >= 4, "{text:.400}");
+}
