@@ -40,7 +40,7 @@ use super::projection::Projector;
 use super::ProjectionFault;
 use super::{
     realise, AraiTachiGains, ControlError, Controller, ControllerContext, Internals, PathState,
-    Phase, Realised, MAX_N,
+    Phase, Realised, MAX_N, MAX_NORMALS,
 };
 use crate::model::{Chain, ModelData, ModelError};
 use crate::path::{PathDynamics, PathMap};
@@ -694,7 +694,7 @@ pub struct AraiTachiRobust {
     brake: f64,
     // State.
     s_prev: f64,
-    integral: [f64; 2],
+    integral: [f64; MAX_NORMALS],
     s_integral: f64,
     phase: Phase,
     obs: Observer,
@@ -818,7 +818,7 @@ impl AraiTachiRobust {
             s_terminal: t_end_s,
             brake: terminal_brake(plan),
             s_prev: s0,
-            integral: [0.0; 2],
+            integral: [0.0; MAX_NORMALS],
             s_integral: 0.0,
             phase: Phase::Tracking,
             obs: Observer::default(),
@@ -1271,7 +1271,7 @@ impl AraiTachiRobust {
     fn advance(
         &mut self,
         r: &Realised,
-        e: &[f64; 2],
+        e: &[f64; MAX_NORMALS],
         at: &PathState,
         sdd_c: f64,
         metres_per_s: f64,
@@ -1287,7 +1287,8 @@ impl AraiTachiRobust {
         if in_band {
             return;
         }
-        let ed: [f64; 2] = std::array::from_fn(|k| if k + 1 < n { self.dynm.pd[k] } else { 0.0 });
+        let ed: [f64; MAX_NORMALS] =
+            std::array::from_fn(|k| if k + 1 < n { self.dynm.pd[k] } else { 0.0 });
         advance_integrals(
             (&mut self.integral, &mut self.s_integral),
             r,
@@ -1316,7 +1317,7 @@ impl Controller for AraiTachiRobust {
     }
     fn reset(&mut self) {
         self.s_prev = self.path.s_range().0;
-        self.integral = [0.0; 2];
+        self.integral = [0.0; MAX_NORMALS];
         self.s_integral = 0.0;
         self.phase = Phase::Tracking;
         self.obs = Observer::default();
@@ -1510,12 +1511,16 @@ mod tests {
         let mut a = [[0.0; MAX_N]; MAX_N];
         a[0][..2].copy_from_slice(&[0.0, 2.0]);
         a[1][..2].copy_from_slice(&[4.0, 1.0]);
-        let mut rhs = [2.0, 9.0, 0.0];
+        let mut rhs = [0.0; MAX_N];
+        rhs[..2].copy_from_slice(&[2.0, 9.0]);
         let y = solve_small(&mut a, &mut rhs, 2);
         assert_eq!((y[0], y[1]), (2.0, 1.0));
         // Singular: not finite, which the doubt reads as full doubt.
-        let mut a = [[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0; 3]];
-        let mut rhs = [1.0, 1.0, 0.0];
+        let mut a = [[0.0; MAX_N]; MAX_N];
+        a[0][..2].copy_from_slice(&[1.0, 2.0]);
+        a[1][..2].copy_from_slice(&[2.0, 4.0]);
+        let mut rhs = [0.0; MAX_N];
+        rhs[..2].copy_from_slice(&[1.0, 1.0]);
         assert!(!solve_small(&mut a, &mut rhs, 2)
             .iter()
             .take(2)

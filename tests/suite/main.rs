@@ -45,6 +45,7 @@ mod record_three_joints;
 mod repro_bad_input;
 mod robust;
 mod robust_untuned;
+mod scara4;
 mod scenario_errors;
 mod study_cli;
 mod study_montecarlo;
