@@ -138,7 +138,7 @@ impl Profile {
 }
 
 /// The horizontal tangent direction of `inner`'s desired path, unwrapped along it, plus
-/// `offset`: `ψ_d(s) = atan2(c′_y, c′_x) + offset`, tabulated at [`TANGENT_NODES`] + 1 values of
+/// `offset`: `ψ_d(s) = atan2(c′_y, c′_x) + offset`, tabulated at `TANGENT_NODES` + 1 values of
 /// s, with its exact slope `ψ′ = (c′_x c″_y − c′_y c″_x)/(c′_x² + c′_y²)` at both ends (`c′` is
 /// `J1`'s s column and `c″` the bias `J̇1 e_s` on the path).
 pub fn tangent_profile(inner: &dyn PathMap, offset: f64) -> Profile {

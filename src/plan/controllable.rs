@@ -42,7 +42,7 @@ fn fraction(field: &'static str, value: f64) -> Result<(), PlanError> {
 pub const MAX_OFFSETS: usize = 1 << (MAX_DOF - 1);
 
 /// Torque offsets a node of [`ControllableSets::compute_reserved`] must absorb (up to
-/// [`MAX_OFFSETS`]).
+/// `MAX_OFFSETS`).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Reserve {
     pub count: usize,
@@ -140,7 +140,7 @@ impl ControllableSets {
     /// As [`compute`](Self::compute), with two margins placed where the state needs them
     /// (the robust controller, issue 15):
     ///
-    /// - `reserve[k]`: torque offsets (up to [`MAX_OFFSETS`] vectors, `count` of them) that joint torques at
+    /// - `reserve[k]`: torque offsets (up to `MAX_OFFSETS` vectors, `count` of them) that joint torques at
     ///   node k must be able to absorb, each on its own, with some `u` (the offset is the torque
     ///   of a normal correction `M̃_x ẍ` for the corners of a box of `ẍ`). The set is the
     ///   intersection over the offsets: `K_k = ∩_o { x : ∃ u, lo ≤ a u + b x + c + o ≤ hi,
