@@ -562,6 +562,17 @@ impl NodeReserve {
 }
 
 impl RobustSizes {
+    /// The normal loop's bandwidth `ω = K_v / 3` (the triple pole of `omega`); without a
+    /// positive K_v, one over the plan's duration.
+    fn omega(opts: &RobustOptions, ctx: &ControllerContext) -> f64 {
+        let kv = opts.gains.kv;
+        if kv > 0.0 && kv.is_finite() {
+            kv / 3.0
+        } else {
+            1.0 / ctx.plan.duration.max(ctx.control_period)
+        }
+    }
+
     /// The sizes of `opts` on this arm, plan and control period.
     fn derive(
         opts: &RobustOptions,
@@ -572,12 +583,7 @@ impl RobustSizes {
     ) -> Self {
         let n = chain.dof();
         let limits = chain.effort_limits();
-        let kv = opts.gains.kv;
-        let omega = if kv > 0.0 && kv.is_finite() {
-            kv / 3.0
-        } else {
-            1.0 / ctx.plan.duration.max(ctx.control_period)
-        };
+        let omega = Self::omega(opts, ctx);
         let reserve_model = opts
             .reserve_accel
             .unwrap_or(opts.reserve_fraction * terms.largest.0.min(f64::MAX));
@@ -762,8 +768,7 @@ impl AraiTachiRobust {
         let plan = &ctx.plan;
         let (t_end_s, _, _) = plan.at_time(plan.duration - opts.gains.terminal_time);
         let terms = NodeTerms::measure(ctx, &chain, &limits)?;
-        let omega = RobustSizes::derive(&opts, ctx, &chain, &terms, 0.0).omega;
-        let window = (1.0 / omega).max(3.0 * ctx.control_period);
+        let window = (1.0 / RobustSizes::omega(&opts, ctx)).max(3.0 * ctx.control_period);
         let sampling = if opts.sampling_reserve {
             terms.sampling_reserve(plan, n, window)
         } else {
